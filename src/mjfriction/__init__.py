@@ -1,0 +1,3 @@
+"""mjfriction: a MuJoCo testbed for friction modelling and friction compensation."""
+
+__version__ = "0.1.0"

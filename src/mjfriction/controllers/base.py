@@ -1,0 +1,38 @@
+"""Controller interface of the sampled-data loop."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+__all__ = ["Controller", "OpenLoop"]
+
+
+class Controller:
+    """A discrete-time controller run every control period ``T``.
+
+    :meth:`step` receives the time, the measured signals, the reference and
+    the friction estimate of the observer (``None`` without one) and returns
+    the commands (held by zero-order hold until the next call).
+    """
+
+    name = ""
+    command_units: dict[str, str] = {}
+
+    def reset(self) -> None:
+        """Clear the internal state (integrators, memories)."""
+
+    def step(self, t: float, y: Mapping[str, float], r: Mapping[str, float],
+             estimate: Mapping[str, float] | None) -> dict[str, float]:
+        raise NotImplementedError
+
+
+class OpenLoop(Controller):
+    """Zero command: the plant runs on its kinematic inputs alone."""
+
+    name = "none"
+
+    def __init__(self, commands: Mapping[str, str]):
+        self.command_units = dict(commands)
+
+    def step(self, t, y, r, estimate):
+        return {k: 0.0 for k in self.command_units}

@@ -1,0 +1,55 @@
+"""Error types shared by the package.
+
+`ConfigError` is raised for bad user input (scenario files, ``--set``
+overrides, parameter values).  It carries the file, the key path and what was
+expected so that the CLI can print one clear line and exit with status 2.
+`DivergenceError` is raised by the sampled-data loop when the simulated state
+stops being finite; the run's log is kept.
+"""
+
+from __future__ import annotations
+
+__all__ = ["ConfigError", "DivergenceError", "RunInterrupted"]
+
+
+class ConfigError(ValueError):
+    """Invalid configuration: names the file, the key and what was expected."""
+
+    def __init__(self, key: str, expected: str, *, file: str | None = None, got: object = None,
+                 has_got: bool = False):
+        self.file = file
+        self.key = key
+        self.expected = expected
+        self.got = got
+        self.has_got = has_got
+        super().__init__(self._text())
+
+    def _text(self) -> str:
+        where = f"{self.file}: " if self.file else ""
+        key = f"key '{self.key}': " if self.key else ""
+        got = f" (got {self.got!r})" if self.has_got else ""
+        return f"{where}{key}expected {self.expected}{got}"
+
+    def with_file(self, file: str) -> "ConfigError":
+        """The same error, attributed to ``file`` (if it has no file yet)."""
+        if self.file is None:
+            return ConfigError(self.key, self.expected, file=file, got=self.got, has_got=self.has_got)
+        return self
+
+
+class DivergenceError(RuntimeError):
+    """The simulated state became non-finite (or left its declared bounds)."""
+
+    def __init__(self, time: float, what: str):
+        self.time = time
+        self.what = what
+        super().__init__(f"run diverged at t = {time:.6g} s: {what}")
+
+
+class RunInterrupted(RuntimeError):
+    """The run was stopped by SIGINT/SIGTERM; the log up to ``time`` is kept."""
+
+    def __init__(self, time: float, signal_name: str):
+        self.time = time
+        self.signal_name = signal_name
+        super().__init__(f"run interrupted by {signal_name} at t = {time:.6g} s")

@@ -1,0 +1,183 @@
+"""Common interface of the friction laws, and the true-stick mechanism.
+
+Sign convention (all laws): ``F`` is the friction force (or torque) in the
+joint's positive direction *opposing* the motion, i.e. ``F`` has the sign of
+the velocity while sliding; the generalised force applied to the joint is
+``-F``.  Units: N and m/s for slide joints, N·m and rad/s for hinges.
+
+A law is a frozen dataclass of its parameters with three methods:
+
+* :meth:`FrictionLaw.initial_state` -- the internal state at rest (held by
+  MuJoCo as the friction actuator's activation, ``n_state`` entries);
+* :meth:`FrictionLaw.step` -- the single place that evaluates the force: from
+  the joint velocity, the internal state and the *stick context* (the
+  acceleration the joint would have from all other forces and its mobility)
+  it returns the force for this physics step and the state at the end of it;
+* :meth:`FrictionLaw.steady` -- the steady-state friction-velocity curve
+  (vectorised), used for closed-form checks, plots and predictors.
+
+The same objects serve as the plant's true friction (through
+:mod:`mjfriction.injection`) and as predictors inside compensators and
+observers (which call :meth:`~FrictionLaw.steady` or :meth:`~FrictionLaw.step`
+without a stick context).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+__all__ = ["FrictionLaw", "StaticFrictionLaw", "StickContext", "STICK", "SLIP", "sgn"]
+
+STICK = 1.0
+"""Mode value of a static law while the contact sticks."""
+SLIP = 0.0
+"""Mode value of a static law while the contact slides."""
+
+
+def sgn(x: float) -> float:
+    """Sign function with ``sgn(0) = 0``."""
+    return (x > 0.0) - (x < 0.0)
+
+
+@dataclass(frozen=True)
+class StickContext:
+    """What a static law needs to hold a joint exactly at rest.
+
+    Attributes
+    ----------
+    a_free : float
+        Acceleration of the joint (m/s² or rad/s²) caused by every force except
+        this friction, ``(M^-1 tau)_i``.
+    minv : float
+        Mobility ``(M^-1)_ii`` of the joint (1/kg or 1/(kg·m²)).
+    h : float
+        Physics time step (s).
+    """
+
+    a_free: float
+    minv: float
+    h: float
+
+    def stick_force(self, v: float) -> float:
+        """Friction that brings the joint velocity exactly to zero at the end of the step.
+
+        With MuJoCo's semi-implicit Euler step ``v+ = v + h*(a_free - minv*F)``,
+        ``v+ = 0`` gives ``F = (v/h + a_free)/minv``.  While the joint is at rest
+        (``v = 0``) this is the applied force the friction has to balance.
+        """
+        return (v / self.h + self.a_free) / self.minv
+
+
+@dataclass(frozen=True)
+class FrictionLaw:
+    """Base class of all friction laws (see the module docstring)."""
+
+    name: ClassVar[str] = ""
+    n_state: ClassVar[int] = 0
+    state_names: ClassVar[tuple[str, ...]] = ()
+    state_units: ClassVar[tuple[str, ...]] = ()
+
+    def initial_state(self) -> tuple[float, ...]:
+        """Internal state at rest (one value per activation)."""
+        return ()
+
+    def step(self, v: float, state: tuple[float, ...] | np.ndarray, ctx: StickContext | None,
+             h: float) -> tuple[float, tuple[float, ...]]:
+        """Friction force for this step and the internal state at its end.
+
+        Parameters
+        ----------
+        v
+            Joint velocity at the start of the step (m/s or rad/s).
+        state
+            Internal state at the start of the step (``n_state`` values).
+        ctx
+            Stick context (only the plant has one; predictors pass ``None``).
+        h
+            Step length (s): the physics step in the plant, the sample period
+            in a predictor.
+        """
+        raise NotImplementedError
+
+    def steady(self, v: np.ndarray) -> np.ndarray:
+        """Steady-state friction against constant velocity ``v`` (vectorised)."""
+        raise NotImplementedError
+
+    def validate(self, prefix: str) -> None:  # pragma: no cover - overridden where needed
+        """Cross-field checks (called after the fields are validated one by one)."""
+
+
+@dataclass(frozen=True)
+class StaticFrictionLaw(FrictionLaw):
+    """A static (memoryless while sliding) law with true stick at rest.
+
+    Subclasses give the sliding curve :meth:`slip_force` and the breakaway
+    levels :meth:`breakaway`.  This class holds the stick/slip mode as the
+    single internal state (``1`` stick, ``0`` slip) and implements, once for
+    all static laws, the hybrid model of Leonard & Krishnaprasad (P4) eq. (1):
+    at rest the friction equals the applied force up to the static level
+    ("Fs*sgn(F) at rest"), while moving it follows the sliding curve.
+
+    Notes
+    -----
+    Departure from a textbook statement of eq. (1), for the discrete-time
+    simulator: the stick force is the dead-beat force of
+    :meth:`StickContext.stick_force`, which cancels both the applied force and
+    the joint's residual velocity in one step, so a stuck joint does not creep
+    (velocity zero to round-off).  A sliding joint sticks in the step where
+    its velocity would cross zero, if the force needed to hold it is within
+    the static level; otherwise it reverses.  Events are therefore resolved to
+    one physics step.
+    """
+
+    n_state: ClassVar[int] = 1
+    state_names: ClassVar[tuple[str, ...]] = ("mode",)
+    state_units: ClassVar[tuple[str, ...]] = ("1=stick,0=slip",)
+
+    def initial_state(self) -> tuple[float, ...]:
+        return (STICK,)
+
+    def slip_force(self, v: float, s: float) -> float:
+        """Sliding friction at velocity ``v``; ``s`` (±1) is the direction used when ``v = 0``."""
+        raise NotImplementedError
+
+    def breakaway(self, s: float) -> float:
+        """Static level (magnitude) for an applied force of direction ``s`` (±1)."""
+        raise NotImplementedError
+
+    def step(self, v, state, ctx, h):
+        mode = state[0] if len(state) else SLIP
+        if ctx is None:  # predictor use: no information about the applied force
+            return (self.slip_force(v, sgn(v)) if v != 0.0 else 0.0), (SLIP if v != 0.0 else STICK,)
+        f_stick = ctx.stick_force(v)
+        if mode == STICK or v == 0.0:
+            s = sgn(f_stick)
+            if s == 0.0 or abs(f_stick) <= self.breakaway(s):
+                return f_stick, (STICK,)
+            # breakaway: slide in the direction of the applied force
+            return self.slip_force(0.0, s), (SLIP,)
+        s = sgn(v)
+        f = self.slip_force(v, s)
+        v_next = v + h * (ctx.a_free - ctx.minv * f)
+        if v_next * s <= 0.0:  # the velocity reaches or crosses zero in this step
+            s_hold = sgn(f_stick)
+            if s_hold == 0.0 or abs(f_stick) <= self.breakaway(s_hold):
+                return f_stick, (STICK,)
+        return f, (SLIP,)
+
+    def steady(self, v):
+        v = np.asarray(v, dtype=float)
+        out = np.zeros_like(v)
+        flat_v, flat_o = v.reshape(-1), out.reshape(-1)
+        for k, vk in enumerate(flat_v):
+            flat_o[k] = self.slip_force(float(vk), sgn(float(vk))) if vk != 0.0 else 0.0
+        return out
+
+
+def exp_relax(x: float, target: float, rate: float, h: float) -> float:
+    """Exact solution after ``h`` of ``dx/dt = rate*(target - x)`` with constant ``rate >= 0``."""
+    return target + (x - target) * math.exp(-rate * h)

@@ -1,0 +1,60 @@
+"""Karnopp stick-slip friction (P0; Karnopp 1985)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import ClassVar
+
+from ..errors import ConfigError
+from ..params import param
+from .base import FrictionLaw, sgn
+
+__all__ = ["Karnopp"]
+
+_SRC = "P0 (Karnopp model), section 2"
+
+
+@dataclass(frozen=True)
+class Karnopp(FrictionLaw):
+    """Karnopp model with stick band ``dv`` (P0, section 2).
+
+    * ``|v| < dv`` (stick band): ``F = F_app`` if ``|F_app| <= Fs``, else
+      ``F = Fs*sgn(F_app)`` (breakaway);
+    * ``|v| >= dv`` (slip): ``F = Fc*sgn(v) + b*v``.
+
+    Notes
+    -----
+    In the band Karnopp's model cancels the net force, which only holds the
+    velocity *constant*.  With ``deadbeat = true`` (default) the band force is
+    the dead-beat force of :meth:`~.base.StickContext.stick_force`, which also
+    cancels the residual velocity in one step (true stick, no creep).  With
+    ``deadbeat = false`` the original form is used.  The law has no internal
+    state (the band is decided from the velocity alone); as a predictor
+    (no stick context) it returns the sliding branch outside the band and zero
+    inside.
+    """
+
+    name: ClassVar[str] = "karnopp"
+    fc: float = param(6.0, unit="N", source=_SRC, doc="Coulomb level Fc", min=0.0)
+    fs: float = param(25.0, unit="N", source=_SRC, doc="maximum static level Fs", min=0.0)
+    dv: float = param(0.02, unit="m/s", source=_SRC, doc="half-width of the stick band", min=0.0, exclusive_min=True)
+    viscous: float = param(0.0, unit="N·s/m", source="assumed: P0 has none; 0 disables", doc="viscous coefficient b", min=0.0)
+    deadbeat: bool = param(True, unit="", source="departure from P0, see Notes", doc="cancel the residual velocity in the band")
+
+    def validate(self, prefix: str) -> None:
+        if self.fc > self.fs:
+            raise ConfigError(f"{prefix}.fc", f"a Coulomb level <= fs = {self.fs:g}", got=self.fc, has_got=True)
+
+    def step(self, v, state, ctx, h):
+        if abs(v) >= self.dv:
+            return self.fc * sgn(v) + self.viscous * v, ()
+        if ctx is None:
+            return 0.0, ()
+        f = ctx.stick_force(v) if self.deadbeat else ctx.a_free / ctx.minv
+        return math.copysign(min(abs(f), self.fs), f), ()
+
+    def steady(self, v):
+        import numpy as np
+        v = np.asarray(v, dtype=float)
+        return np.where(np.abs(v) >= self.dv, self.fc * np.sign(v) + self.viscous * v, 0.0)

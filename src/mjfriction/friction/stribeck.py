@@ -1,0 +1,43 @@
+"""Stribeck friction (Leonard & Krishnaprasad, P4 eq. 4)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import ClassVar
+
+from ..errors import ConfigError
+from ..params import param
+from .base import StaticFrictionLaw
+
+__all__ = ["Stribeck"]
+
+_SRC = "P4 eq. (4)"
+
+
+@dataclass(frozen=True)
+class Stribeck(StaticFrictionLaw):
+    """``F = Fk*sgn(V) + mu*V + (Fs - Fk)*exp(-(|V|/Vstr)^delta)*sgn(V)`` (P4 eq. 4).
+
+    P4 uses the Gaussian shape ``delta = 2``.  At rest the joint sticks up to
+    ``Fs`` (true stick, see :class:`~.base.StaticFrictionLaw`); the sliding
+    curve tends to ``Fs`` as ``V -> 0``, so breakaway is continuous.
+    """
+
+    name: ClassVar[str] = "stribeck"
+    fs: float = param(1.0, unit="N or N·m", source=_SRC, doc="static (breakaway) level", min=0.0)
+    fk: float = param(0.5, unit="N or N·m", source=_SRC, doc="kinetic (Coulomb) level", min=0.0)
+    viscous: float = param(0.0, unit="N·s/m or N·m·s/rad", source=_SRC, doc="viscous coefficient (P4's mu)", min=0.0)
+    v_stribeck: float = param(0.01, unit="m/s or rad/s", source=_SRC, doc="Stribeck velocity Vstr", min=0.0, exclusive_min=True)
+    shape: float = param(2.0, unit="-", source="P4 eq. (4) (Gaussian)", doc="Stribeck exponent delta", min=0.0, exclusive_min=True)
+
+    def validate(self, prefix: str) -> None:
+        if self.fk > self.fs:
+            raise ConfigError(f"{prefix}.fk", f"a kinetic level <= fs = {self.fs:g}", got=self.fk, has_got=True)
+
+    def slip_force(self, v, s):
+        drop = (self.fs - self.fk) * math.exp(-((abs(v) / self.v_stribeck) ** self.shape))
+        return (self.fk + drop) * s + self.viscous * v
+
+    def breakaway(self, s):
+        return self.fs

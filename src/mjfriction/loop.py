@@ -1,0 +1,104 @@
+"""The sampled-data loop: physics at its step, controller and observer at their period.
+
+Every control period ``T`` (a whole multiple of the physics step ``h``):
+
+1. the sensors sample the plant's true signals (noise, quantisation, delay);
+2. the observer updates its friction estimate from the measurements and the
+   command held during the last period;
+3. the controller computes the command from measurements, reference and
+   estimate; the command is held (zero-order hold) for ``T/h`` physics steps;
+4. the recorder logs the sample (every ``log_period``), then the plant steps.
+
+The loop knows nothing about any particular plant, controller or observer.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ConfigError, DivergenceError
+from .params import param
+
+__all__ = ["LoopSettings", "run_loop", "whole_multiple"]
+
+
+@dataclass(frozen=True)
+class LoopSettings:
+    """Timing of a run (the ``[run]`` table of a scenario)."""
+
+    duration: float = param(100.0, unit="s", source="P1 section IV (100 s)", doc="simulated time", min=0.0, exclusive_min=True)
+    physics_dt: float = param(1e-3, unit="s", source="P1 verification target (1 ms)", doc="physics step h", min=0.0, exclusive_min=True)
+    control_period: float = param(1e-2, unit="s", source="assumed: P1 states no sample rate; 100 Hz is 50x the closed loop's fastest pole",
+                                  doc="controller/observer period T (multiple of h)", min=0.0, exclusive_min=True)
+    log_period: float = param(1e-2, unit="s", source="scenario", doc="logging period (multiple of T)", min=0.0, exclusive_min=True)
+    seed: int = param(0, unit="", source="scenario", doc="seed of every noise source", min=0)
+
+    def validate(self, prefix: str) -> None:
+        whole_multiple(self.control_period, self.physics_dt, f"{prefix}.control_period", "physics_dt")
+        whole_multiple(self.log_period, self.control_period, f"{prefix}.log_period", "control_period")
+        whole_multiple(self.duration, self.control_period, f"{prefix}.duration", "control_period")
+
+    @property
+    def substeps(self) -> int:
+        return int(round(self.control_period / self.physics_dt))
+
+    @property
+    def log_every(self) -> int:
+        return int(round(self.log_period / self.control_period))
+
+    @property
+    def n_control(self) -> int:
+        return int(round(self.duration / self.control_period))
+
+
+def whole_multiple(value: float, base: float, key: str, base_name: str) -> int:
+    """``value/base`` as an integer, or a ConfigError if it is not one (to 1e-9 relative)."""
+    n = value / base
+    k = int(round(n))
+    if k < 1 or not math.isclose(n, k, rel_tol=1e-9, abs_tol=1e-9):
+        raise ConfigError(key, f"a whole multiple of {base_name} = {base:g} s", got=value, has_got=True)
+    return k
+
+
+def run_loop(plant, controller, observer, sensors, reference, settings: LoopSettings, recorder,
+             progress=None) -> None:
+    """Run the sampled-data loop (see the module docstring).
+
+    Raises
+    ------
+    DivergenceError
+        When the plant's state or the command becomes non-finite; what was
+        logged until then stays in ``recorder``.
+    """
+    n_sub, log_every = settings.substeps, settings.log_every
+    T = settings.control_period
+    d = plant.data
+    u_prev = {k: 0.0 for k in controller.command_units}
+    est = None
+    for k in range(settings.n_control):
+        t = k * T
+        true = plant.true_state()
+        y = sensors.measure(true)
+        r = reference(t)
+        est = observer.update(t, y, r, u_prev) if observer is not None else None
+        u = controller.step(t, y, r, est)
+        if observer is not None:
+            observer.applied(u)
+        if not all(math.isfinite(x) for x in u.values()):
+            raise DivergenceError(t, f"non-finite command {u}")
+        plant.set_command(u)
+        if k % log_every == 0:
+            recorder.sample(t, plant, true, y, r, u, est)
+        plant.step(n_sub)
+        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all() and np.isfinite(d.act).all()):
+            raise DivergenceError(plant.time, "non-finite plant state")
+        u_prev = u
+        if progress is not None:
+            progress(k + 1)
+    if settings.n_control % log_every == 0:  # the final sample, at t = duration (command held, last estimate)
+        t = settings.n_control * T
+        true = plant.true_state()
+        recorder.sample(t, plant, true, sensors.measure(true), reference(t), u_prev, est)

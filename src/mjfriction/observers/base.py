@@ -1,0 +1,29 @@
+"""Observer interface of the sampled-data loop."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+__all__ = ["Observer"]
+
+
+class Observer:
+    """A discrete-time friction observer run every control period.
+
+    :meth:`update` receives the time, the measured signals, the reference and the command
+    applied during the last period, and returns the estimate (at least
+    ``F_hat``, the estimated friction force) used by the controller now.
+    """
+
+    name = ""
+    estimate_units: dict[str, str] = {}
+
+    def reset(self) -> None:
+        """Return to the initial estimate."""
+
+    def update(self, t: float, y: Mapping[str, float], r: Mapping[str, float],
+               u_prev: Mapping[str, float]) -> dict[str, float]:
+        raise NotImplementedError
+
+    def applied(self, u: Mapping[str, float]) -> None:
+        """Record the command that the controller has just issued (held until the next update)."""

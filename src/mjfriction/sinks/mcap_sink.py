@@ -1,0 +1,113 @@
+"""MCAP log of a run: one JSON channel per signal group, written while the run proceeds.
+
+* Messages are JSON objects ``{"t": ..., "<signal>": ...}`` stamped with the
+  simulation time (``log_time = publish_time = t`` in ns) on channels with a
+  JSON schema; channel metadata carry the units (``"units"``: JSON object).
+* MCAP metadata records: ``scenario`` (resolved TOML and source file),
+  ``versions`` (package versions), ``run`` (status and message, written at
+  the end).
+* Chunks are small and the file is flushed every ``flush_every`` samples, so a
+  writer killed outright loses at most its open chunk; a run stopped by
+  SIGINT/SIGTERM finishes the file (summary included) before exiting.
+
+:func:`read_mcap` reads a run back (falling back to streaming the complete
+chunks of a truncated file).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+from mcap.reader import make_reader
+from mcap.stream_reader import StreamReader
+from mcap.records import Channel, Message, Metadata, Schema
+from mcap.writer import CompressionType, Writer
+
+from .recorder import RunData
+
+__all__ = ["McapSink", "read_mcap"]
+
+
+class McapSink:
+    """Live MCAP writer (see the module docstring)."""
+
+    def __init__(self, path: str | Path, metadata: dict[str, dict[str, str]], *, chunk_size: int = 32768,
+                 flush_every: int = 200):
+        self.path = Path(path)
+        self._f = open(self.path, "wb")
+        self._w = Writer(self._f, chunk_size=chunk_size, compression=CompressionType.ZSTD)
+        self._w.start(profile="", library="mjfriction")
+        self._metadata = metadata
+        self._channels: dict[str, int] = {}
+        self._n = 0
+        self.flush_every = flush_every
+        self._closed = False
+
+    def open(self, units: dict[str, dict[str, str]]) -> None:
+        for name, data in self._metadata.items():
+            self._w.add_metadata(name, data)
+        for topic, u in units.items():
+            schema = {"type": "object", "title": topic,
+                      "properties": {n: {"type": "number", "description": f"unit: {unit}"} for n, unit in u.items()}}
+            sid = self._w.register_schema(name=topic, encoding="jsonschema", data=json.dumps(schema).encode())
+            self._channels[topic] = self._w.register_channel(
+                topic=topic, message_encoding="json", schema_id=sid,
+                metadata={"units": json.dumps(u, ensure_ascii=False)})
+        self._f.flush()
+
+    def write(self, topic: str, names: list[str], row: list[float]) -> None:
+        ns = int(round(row[0] * 1e9))
+        payload = json.dumps({n: (v if np.isfinite(v) else None) for n, v in zip(names, row)}).encode()
+        self._w.add_message(self._channels[topic], log_time=ns, data=payload, publish_time=ns)
+        self._n += 1
+        if self._n % self.flush_every == 0:
+            self._f.flush()
+
+    def add_metadata(self, name: str, data: dict[str, str]) -> None:
+        self._w.add_metadata(name, data)
+
+    def close(self) -> None:
+        if not self._closed:
+            self._closed = True
+            self._w.finish()
+            self._f.close()
+
+
+def read_mcap(path: str | Path) -> RunData:
+    """Read a run's MCAP back into :class:`RunData` (works on a truncated file too)."""
+    path = Path(path)
+    rows: dict[str, list[dict]] = {}
+    units: dict[str, dict[str, str]] = {}
+    metadata: dict[str, dict[str, str]] = {}
+    try:
+        with open(path, "rb") as f:
+            reader = make_reader(f)
+            for _schema, channel, message in reader.iter_messages(log_time_order=True):
+                units.setdefault(channel.topic, json.loads(channel.metadata.get("units", "{}")))
+                rows.setdefault(channel.topic, []).append(json.loads(message.data))
+            for md in reader.iter_metadata():
+                metadata[md.name] = dict(md.metadata)
+    except Exception:  # truncated file: stream the complete records
+        rows, units, metadata = {}, {}, {}
+        channels: dict[int, Channel] = {}
+        with open(path, "rb") as f:
+            try:
+                for rec in StreamReader(f, skip_magic=False).records:
+                    if isinstance(rec, Channel):
+                        channels[rec.id] = rec
+                        units.setdefault(rec.topic, json.loads(rec.metadata.get("units", "{}")))
+                    elif isinstance(rec, Message) and rec.channel_id in channels:
+                        rows.setdefault(channels[rec.channel_id].topic, []).append(json.loads(rec.data))
+                    elif isinstance(rec, Metadata):
+                        metadata[rec.name] = dict(rec.metadata)
+                    elif isinstance(rec, Schema):
+                        pass
+            except Exception:
+                pass  # the incomplete tail
+    signals = {}
+    for topic, msgs in rows.items():
+        names = list(units.get(topic) or msgs[0].keys())
+        signals[topic] = {n: np.array([np.nan if m.get(n) is None else m.get(n) for m in msgs], dtype=float) for n in names}
+    return RunData(signals=signals, units=units, metadata=metadata)

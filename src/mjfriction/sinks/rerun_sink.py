@@ -1,0 +1,50 @@
+"""Rerun recording of a run, written with the columnar API (``send_columns``).
+
+Every logged scalar becomes an entity ``<topic>/<signal>`` on the timeline
+``sim_time``; the plant's bodies are boxes under ``world/<body>`` whose
+translations come from the ``/pose`` group.  The same function serves the
+end of a run and ``mjfriction replay`` (which reads the MCAP alone).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import rerun as rr
+
+from .recorder import RunData
+
+__all__ = ["write_rerun"]
+
+
+def _send(rec: rr.RecordingStream, run: RunData) -> None:
+    for topic, sig in run.signals.items():
+        t = sig["t"]
+        times = [rr.TimeColumn("sim_time", duration=t)]
+        if topic == "/pose":
+            bodies = sorted({n.split(".")[0] for n in sig if n != "t"})
+            for b in bodies:
+                xyz = np.stack([sig[f"{b}.{ax}"] for ax in "xyz"], axis=1)
+                rec.log(f"world/{b}", rr.Boxes3D(half_sizes=[[0.1, 0.1, 0.1]]), static=True)
+                rr.send_columns(f"world/{b}", indexes=times, columns=rr.Transform3D.columns(translation=xyz),
+                                recording=rec)
+            continue
+        for name, values in sig.items():
+            if name == "t":
+                continue
+            rr.send_columns(f"{topic.strip('/')}/{name}", indexes=times,
+                            columns=rr.Scalars.columns(scalars=values), recording=rec)
+
+
+def write_rerun(run: RunData, path: str | Path | None = None, *, spawn: bool = False,
+                application_id: str = "mjfriction") -> None:
+    """Write ``run`` to the ``.rrd`` file ``path``, or show it in a spawned viewer."""
+    rec = rr.RecordingStream(application_id)
+    if spawn:
+        rr.spawn(recording=rec)
+    else:
+        rec.save(str(path))
+    _send(rec, run)
+    rec.flush()
+    rec.disconnect()
