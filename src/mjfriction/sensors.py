@@ -53,6 +53,11 @@ class Sensors:
             params.setdefault(name, SensorParams())
         return cls(params, rng)
 
+    @staticmethod
+    def default() -> SensorParams:
+        """An ideal sensor (no noise, no quantisation, no delay)."""
+        return SensorParams()
+
     def reset(self) -> None:
         self._previous = None
 

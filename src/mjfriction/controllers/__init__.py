@@ -1,32 +1,18 @@
-"""Controllers, one per module; built from the scenario's ``[controller]`` table."""
+"""Controllers, one per module; the registry maps the scenario's ``controller.type``."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
-from ..errors import ConfigError
-from ..params import build
 from .base import Controller, OpenLoop
 from .wagon_pid import WagonPID, WagonPIDParams
 
-__all__ = ["Controller", "OpenLoop", "WagonPID", "WagonPIDParams", "CONTROLLERS", "make_controller"]
+__all__ = ["Controller", "OpenLoop", "WagonPID", "WagonPIDParams", "CONTROLLERS", "build_controller"]
 
-CONTROLLERS = {"none": None, "wagon_pid": (WagonPID, WagonPIDParams)}
+CONTROLLERS = {"none": (OpenLoop, None), "wagon_pid": (WagonPID, WagonPIDParams)}
+"""``type`` -> (controller class, parameter dataclass)."""
 
 
-def make_controller(table, plant, period: float, prefix: str = "controller") -> Controller:
-    """Build the controller named by ``table['type']`` for ``plant``."""
-    table = dict(table or {"type": "none"})
-    kind = table.get("type", "none")
-    if kind not in CONTROLLERS:
-        raise ConfigError(f"{prefix}.type", "one of " + ", ".join(repr(k) for k in CONTROLLERS), got=kind, has_got=True)
+def build_controller(kind: str, params, plant, period: float) -> Controller:
+    """Instantiate controller ``kind`` with validated ``params`` for ``plant``."""
     if kind == "none":
-        build(_Empty, table, prefix, ignore=("type",))
         return OpenLoop({k: s.unit for k, s in plant.commands.items()})
-    cls, params_cls = CONTROLLERS[kind]
-    return cls(build(params_cls, table, prefix, ignore=("type",)), plant.constants(), period)
-
-
-@dataclass(frozen=True)
-class _Empty:
-    """No parameters."""
+    return CONTROLLERS[kind][0](params, plant.constants(), period)

@@ -1,27 +1,18 @@
-"""Friction observers, one per module; built from the scenario's ``[observer]`` table."""
+"""Friction observers, one per module; the registry maps the scenario's ``observer.type``."""
 
 from __future__ import annotations
 
-from ..errors import ConfigError
-from ..params import build
 from .base import Observer
 from .friedland_park import FriedlandPark, FriedlandParkParams
 
-__all__ = ["Observer", "FriedlandPark", "FriedlandParkParams", "OBSERVERS", "make_observer"]
+__all__ = ["Observer", "FriedlandPark", "FriedlandParkParams", "OBSERVERS", "build_observer"]
 
-OBSERVERS = {"none": None, "friedland_park": (FriedlandPark, FriedlandParkParams)}
+OBSERVERS = {"none": (None, None), "friedland_park": (FriedlandPark, FriedlandParkParams)}
+"""``type`` -> (observer class, parameter dataclass)."""
 
 
-def make_observer(table, plant, period: float, prefix: str = "observer") -> Observer | None:
-    """Build the observer named by ``table['type']`` (``None`` for ``"none"``)."""
-    table = dict(table or {"type": "none"})
-    kind = table.get("type", "none")
-    if kind not in OBSERVERS:
-        raise ConfigError(f"{prefix}.type", "one of " + ", ".join(repr(k) for k in OBSERVERS), got=kind, has_got=True)
+def build_observer(kind: str, params, plant, period: float) -> Observer | None:
+    """Instantiate observer ``kind`` (``None`` for ``"none"``)."""
     if kind == "none":
-        if len(table) > 1:
-            extra = next(k for k in table if k != "type")
-            raise ConfigError(f"{prefix}.{extra}", "no other key for observer type 'none'")
         return None
-    cls, params_cls = OBSERVERS[kind]
-    return cls(build(params_cls, table, prefix, ignore=("type",)), plant.constants(), period)
+    return OBSERVERS[kind][0](params, plant.constants(), period)

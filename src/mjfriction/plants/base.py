@@ -168,12 +168,12 @@ class Plant:
     def warnings(self) -> dict[str, int]:
         """MuJoCo warnings raised so far (name -> count), only the non-zero ones."""
         out = {}
-        for w in mujoco.mjtWarning:
-            if w.name == "mjNWARNING":
+        for name, w in mujoco.mjtWarning.__members__.items():
+            if name == "mjNWARNING":
                 continue
             n = int(self.data.warning[int(w)].number)
             if n:
-                out[w.name] = n
+                out[name] = n
         return out
 
     def close(self) -> None:

@@ -1,0 +1,1 @@
+"""Analysis tools: closed forms, metrics, stability checks and plots."""

@@ -1,0 +1,123 @@
+"""Command-line interface: ``mjfriction run | list | replay | schema``.
+
+Exit status: 0 on success, 2 on bad input (the message names the file, the
+key and what was expected), 1 on a failed run (diverged or interrupted; its
+log is kept and the message says where).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tomllib
+from pathlib import Path
+
+from .errors import ConfigError
+
+__all__ = ["main"]
+
+
+def _err(msg: str) -> None:
+    print(f"mjfriction: error: {msg}", file=sys.stderr)
+
+
+def _cmd_run(args) -> int:
+    from .runner import run_study
+    from .scenario import load_scenario
+
+    scenarios = [load_scenario(p, args.set) for p in args.scenario]  # validate all before writing anything
+    failed = 0
+    for sc in scenarios:
+        out = Path(args.out) / sc.info.name if args.out and len(scenarios) > 1 else (Path(args.out) if args.out else None)
+        results = run_study(sc, out_dir=out, progress=not args.no_progress)
+        for r in results:
+            where = r.files.get("mcap") or r.out_dir
+            if r.ok:
+                print(f"{r.scenario.info.name}: ok, {r.summary['simulated_s']:.6g} s simulated in "
+                      f"{r.summary['wall_time_s']:.3g} s; logs in {r.out_dir}")
+            else:
+                failed += 1
+                print(f"{r.scenario.info.name}: {r.status}: {r.message}; log kept in {where}", file=sys.stderr)
+    return 1 if failed else 0
+
+
+def _cmd_list(args) -> int:
+    from .paths import scenarios_dir
+
+    folder = Path(args.dir) if args.dir else scenarios_dir()
+    for p in sorted(folder.glob("*.toml")):
+        try:
+            info = tomllib.loads(p.read_text(encoding="utf-8")).get("scenario", {})
+            desc = info.get("description", "")
+        except tomllib.TOMLDecodeError as e:
+            desc = f"(invalid TOML: {e})"
+        print(f"{p.name:34s} {desc}")
+    return 0
+
+
+def _cmd_replay(args) -> int:
+    from .sinks.mcap_sink import read_mcap
+    from .sinks.rerun_sink import write_rerun
+
+    path = Path(args.run)
+    if path.is_dir():
+        path = path / "run.mcap"
+    if not path.is_file():
+        raise ConfigError("RUN", "a run folder holding run.mcap, or an .mcap file", file=str(path))
+    data = read_mcap(path)
+    if not data.signals:
+        raise ConfigError("RUN", "an MCAP file with mjfriction messages", file=str(path))
+    if args.save:
+        write_rerun(data, args.save)
+        print(f"wrote {args.save}")
+    else:
+        write_rerun(data, spawn=True)
+    return 0
+
+
+def _cmd_schema(args) -> int:
+    from .schema_doc import schema_text
+
+    print(schema_text(), end="")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="mjfriction", description="MuJoCo friction testbed: run, list and replay scenarios.")
+    sub = p.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="run one or more scenarios", description="Run scenarios; write run.mcap, "
+                       "run.rrd, summary.json and plot.png into the output folder.")
+    r.add_argument("scenario", nargs="+", help="scenario TOML file(s)")
+    r.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
+                   help="override a scenario value (TOML literal), validated like the file; repeatable")
+    r.add_argument("--out", help="output folder (default runs/<scenario name>)")
+    r.add_argument("--no-progress", action="store_true", help="no progress bar")
+    r.set_defaults(func=_cmd_run)
+    ls = sub.add_parser("list", help="list the shipped scenarios", description="List scenarios with their one-line description.")
+    ls.add_argument("--dir", help="folder to list (default: the shipped scenarios)")
+    ls.set_defaults(func=_cmd_list)
+    rp = sub.add_parser("replay", help="open a recorded run in Rerun", description="Replay a run from its MCAP "
+                        "alone: open the Rerun viewer, or write a .rrd with --save.")
+    rp.add_argument("run", help="run folder or .mcap file")
+    rp.add_argument("--save", help="write this .rrd instead of opening the viewer")
+    rp.set_defaults(func=_cmd_replay)
+    sc = sub.add_parser("schema", help="print the scenario schema (Markdown)", description="Print the scenario schema.")
+    sc.set_defaults(func=_cmd_schema)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except ConfigError as e:
+        _err(str(e))
+        return 2
+    except KeyboardInterrupt:
+        _err("interrupted")
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

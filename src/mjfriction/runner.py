@@ -1,0 +1,205 @@
+"""Run a scenario end to end: build, simulate, log, summarise, plot.
+
+The Python API of the package::
+
+    from mjfriction import run_scenario
+    res = run_scenario("scenarios/p1_observer.toml", overrides=["plant.damping=2"])
+    res.signal("/state/true", "x")     # numpy array
+    res.summary["max_abs_error_tail_m"]
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import signal
+import threading
+import time
+from dataclasses import dataclass, field
+from importlib import metadata as importlib_metadata
+from pathlib import Path
+
+import numpy as np
+
+from .analysis.metrics import summarize
+from .analysis.plots import plot_run, plot_study
+from .controllers import build_controller
+from .errors import DivergenceError
+from .loop import run_loop
+from .observers import build_observer
+from .plants import PLANTS
+from .scenario import Scenario, load_scenario, variant
+from .sensors import Sensors
+from .sinks.mcap_sink import McapSink
+from .sinks.recorder import Recorder, RunData
+from .sinks.rerun_sink import write_rerun
+
+__all__ = ["RunResult", "run_scenario", "run_study", "versions"]
+
+
+@dataclass
+class RunResult:
+    """What a run leaves: status, logged signals, metrics and the files written."""
+
+    scenario: Scenario
+    out_dir: Path | None
+    data: RunData
+    summary: dict
+    status: str  # "ok" | "diverged" | "interrupted"
+    message: str = ""
+    files: dict[str, Path] = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    def signal(self, topic: str, name: str) -> np.ndarray:
+        """Logged signal ``name`` of group ``topic`` (e.g. ``"/state/true", "x"``)."""
+        return self.data.signals[topic][name]
+
+
+class _Terminated(Exception):
+    """Raised from the SIGTERM handler inside the loop."""
+
+
+@contextlib.contextmanager
+def _stop_on_signals():
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum, frame):
+        raise _Terminated()
+
+    old = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
+def versions() -> dict[str, str]:
+    """Versions of the package and of the libraries a run depends on."""
+    out = {}
+    for dist in ("mjfriction", "mujoco", "numpy", "scipy", "mcap", "rerun-sdk", "control", "dm-control"):
+        try:
+            out[dist] = importlib_metadata.version(dist)
+        except importlib_metadata.PackageNotFoundError:
+            out[dist] = "not installed"
+    return out
+
+
+def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str | Path | None = None,
+                 write: bool = True, progress: bool = False) -> RunResult:
+    """Run a scenario.
+
+    Parameters
+    ----------
+    scenario
+        Path of a TOML scenario, or a loaded :class:`~mjfriction.scenario.Scenario`.
+    overrides
+        ``key.path=value`` strings (as ``mjfriction run --set``).
+    out_dir
+        Output folder (default ``runs/<scenario name>``).
+    write
+        Write the output files (MCAP, Rerun, summary, plots, as the scenario's
+        ``[outputs]`` say); ``False`` keeps everything in memory.
+    progress
+        Show a progress bar on stderr.
+
+    Returns
+    -------
+    RunResult
+        With ``status`` ``"ok"``, ``"diverged"`` or ``"interrupted"``; the
+        signals logged up to the end or the stop are in ``data``.
+
+    Raises
+    ------
+    ConfigError
+        For bad input (nothing is written then).
+    """
+    sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario, overrides)
+    out = Path(out_dir) if out_dir is not None else Path("runs") / sc.info.name
+    plant_cls = PLANTS[sc.info.model]
+    plant = plant_cls(sc.plant, {j: sc.friction for j in plant_cls.friction_joints}, physics_dt=sc.run.physics_dt)
+    files: dict[str, Path] = {}
+    try:
+        T = sc.run.control_period
+        controller = build_controller(sc.controller_type, sc.controller, plant, T)
+        observer = build_observer(sc.observer_type, sc.observer, plant, T)
+        available = {s.name: s.unit for s in plant.state_signals}
+        sensors = Sensors({n: sc.sensors.get(n) or Sensors.default() for n in available}, np.random.default_rng(sc.run.seed))
+        sinks = []
+        meta = {"scenario": {"file": sc.path, "resolved_json": sc.resolved_json()},
+                "versions": versions()}
+        if write:
+            out.mkdir(parents=True, exist_ok=True)
+            if sc.outputs.mcap:
+                files["mcap"] = out / "run.mcap"
+                sinks.append(McapSink(files["mcap"], meta))
+        rec = Recorder(plant, sensors, controller, observer, sinks)
+        bar = None
+        if progress:
+            from tqdm import tqdm
+            bar = tqdm(total=sc.run.n_control, unit="step", desc=sc.info.name, mininterval=0.5, leave=False, disable=None)
+            step_every = max(1, sc.run.n_control // 200)
+
+            def prog(k):
+                if k % step_every == 0 or k == sc.run.n_control:
+                    bar.n = k
+                    bar.refresh()
+        else:
+            prog = None
+        status, message = "ok", ""
+        t0 = time.perf_counter()
+        try:
+            with _stop_on_signals():
+                run_loop(plant, controller, observer, sensors, sc.reference, sc.run, rec, prog)
+        except DivergenceError as e:
+            status, message = "diverged", str(e)
+        except (KeyboardInterrupt, _Terminated) as e:
+            status = "interrupted"
+            message = f"run interrupted by {'SIGINT' if isinstance(e, KeyboardInterrupt) else 'SIGTERM'} at t = {plant.time:.6g} s"
+        finally:
+            wall = time.perf_counter() - t0
+            if bar is not None:
+                bar.close()
+            for s in sinks:
+                s.add_metadata("run", {"status": status, "message": message, "wall_time_s": f"{wall:.6f}"})
+            rec.close()
+        data = rec.data(meta)
+        summary = {"scenario": sc.info.name, "status": status, "message": message,
+                   "simulated_s": plant.time, "wall_time_s": round(wall, 4),
+                   "realtime_factor": round(plant.time / wall, 3) if wall > 0 else None,
+                   "mujoco_warnings": plant.warnings(), **summarize(data)}
+        if write:
+            files["summary"] = out / "summary.json"
+            files["summary"].write_text(json.dumps(summary, indent=2) + "\n")
+            if sc.outputs.rerun:
+                files["rerun"] = out / "run.rrd"
+                write_rerun(data, files["rerun"], application_id="mjfriction")
+            if sc.outputs.plots and len(data.signals.get("/state/true", {}).get("t", [])):
+                files["plot"] = plot_run(data, out / "plot.png", sc.info.figure or sc.info.name)
+        return RunResult(scenario=sc, out_dir=out if write else None, data=data, summary=summary,
+                         status=status, message=message, files=files)
+    finally:
+        plant.close()
+
+
+def run_study(scenario: str | Path | Scenario, overrides=(), *, out_dir: str | Path | None = None,
+              write: bool = True, progress: bool = False) -> list[RunResult]:
+    """Run every variant of a scenario's ``[study]`` (one sub-folder each) and overlay them."""
+    sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario, overrides)
+    if sc.study is None:
+        return [run_scenario(sc, out_dir=out_dir, write=write, progress=progress)]
+    out = Path(out_dir) if out_dir is not None else Path("runs") / sc.info.name
+    results = []
+    for v in sc.study.values:
+        sub = variant(sc, v)
+        results.append(run_scenario(sub, out_dir=out / f"{sc.study.key}={v:g}", write=write, progress=progress))
+    if write and sc.outputs.plots:
+        labels = [(sc.study.label or (sc.study.key + " = {}")).replace("{}", f"{v:g}") for v in sc.study.values]
+        plot_study([r.data for r in results], labels, out / "study.png", sc.info.figure or sc.info.name)
+        (out / "study.json").write_text(json.dumps({f"{sc.study.key}={v:g}": r.summary for v, r in
+                                                    zip(sc.study.values, results)}, indent=2) + "\n")
+    return results

@@ -1,0 +1,252 @@
+"""Scenario files (TOML): loading, ``--set`` overrides and validation.
+
+A scenario names a model and configures every part of a run::
+
+    [scenario]   name, description, model, figure
+    [run]        duration, physics_dt, control_period, log_period, seed
+    [plant]      the model's physical parameters (see the plant's Params)
+    [friction]   law = "<name>" and the law's parameters (the true friction)
+    [reference]  type = "ramp" | "hold" and its parameters
+    [controller] type = "none" | "wagon_pid" and its gains
+    [observer]   type = "none" | "friedland_park" and its gains
+    [sensors.<signal>]  quantization, noise_std, delay
+    [outputs]    mcap, rerun, plots
+    [study]      key = "plant.damping", values = [1.0, 2.0, 3.0]  (optional:
+                 one run per value, overlaid in one plot)
+
+Loading validates everything: unknown keys, wrong types and out-of-range
+values raise :class:`~mjfriction.errors.ConfigError` naming the file, the key
+and what was expected.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .controllers import CONTROLLERS
+from .errors import ConfigError
+from .friction import FrictionLaw, make_law
+from .loop import LoopSettings
+from .observers import OBSERVERS
+from .params import as_dict, build, param
+from .plants import PLANTS
+from .references import Reference, make_reference
+from .sensors import SensorParams
+
+__all__ = ["ScenarioInfo", "Outputs", "Scenario", "load_scenario", "parse_overrides", "SECTIONS"]
+
+SECTIONS = ("scenario", "run", "plant", "friction", "reference", "controller", "observer", "sensors", "outputs",
+            "study")
+
+
+@dataclass(frozen=True)
+class ScenarioInfo:
+    """The ``[scenario]`` table."""
+
+    name: str = param("", unit="", source="scenario", doc="short name (also the default output folder)")
+    description: str = param("", unit="", source="scenario", doc="one line shown by `mjfriction list`")
+    model: str = param("wagon", unit="", source="scenario", doc="model folder under models/", choices=tuple(PLANTS))
+    figure: str = param("", unit="", source="scenario", doc="title of the plots (the paper figure they stand for)")
+
+
+@dataclass(frozen=True)
+class Outputs:
+    """The ``[outputs]`` table."""
+
+    mcap: bool = param(True, unit="", source="scenario", doc="write run.mcap")
+    rerun: bool = param(True, unit="", source="scenario", doc="write run.rrd")
+    plots: bool = param(True, unit="", source="scenario", doc="write PNG plots")
+
+
+@dataclass(frozen=True)
+class Study:
+    """The optional ``[study]`` table: one run per value of one key."""
+
+    key: str = param("", unit="", source="scenario", doc="dotted key varied by the study, e.g. plant.damping")
+    values: tuple[float, ...] = param((), unit="unit of the key", source="scenario", doc="values of the key, one run each")
+    label: str = param("", unit="", source="scenario", doc="legend label, '{}' is replaced by the value")
+
+    def validate(self, prefix: str) -> None:
+        if not self.key or not self.values:
+            raise ConfigError(f"{prefix}.key", "a key and a non-empty array of values")
+        if self.key.split(".")[0] in ("study", "scenario", "outputs"):
+            raise ConfigError(f"{prefix}.key", "a key of run, plant, friction, reference, controller, observer or sensors",
+                              got=self.key, has_got=True)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario (every part built, nothing compiled yet)."""
+
+    path: str
+    info: ScenarioInfo
+    run: LoopSettings
+    plant: Any
+    friction: FrictionLaw
+    reference: Reference
+    controller_type: str
+    controller: Any
+    observer_type: str
+    observer: Any
+    sensors: dict[str, SensorParams]
+    outputs: Outputs
+    study: Study | None = None
+    raw: dict = field(repr=False, default_factory=dict)
+
+    def resolved(self) -> dict[str, Any]:
+        """The scenario with every default filled in (as written to the MCAP metadata)."""
+        out = {"scenario": as_dict(self.info), "run": as_dict(self.run), "plant": as_dict(self.plant),
+               "friction": {"law": self.friction.name, **as_dict(self.friction)},
+               "reference": {"type": self.reference.name, **as_dict(self.reference)},
+               "controller": {"type": self.controller_type, **(as_dict(self.controller) if self.controller else {})},
+               "observer": {"type": self.observer_type, **(as_dict(self.observer) if self.observer else {})},
+               "sensors": {k: as_dict(v) for k, v in self.sensors.items()},
+               "outputs": as_dict(self.outputs)}
+        return out
+
+    def resolved_json(self) -> str:
+        return json.dumps(self.resolved(), indent=2, ensure_ascii=False)
+
+
+def parse_overrides(items: list[str] | tuple[str, ...]) -> list[tuple[str, Any]]:
+    """Parse ``key.path=value`` items; values are TOML literals (bare words are strings)."""
+    out = []
+    for item in items:
+        if "=" not in item:
+            raise ConfigError(item, "an override of the form key.path=value", file="--set")
+        key, text = item.split("=", 1)
+        key = key.strip()
+        if not key or any(not p for p in key.split(".")):
+            raise ConfigError(key, "a dotted key path such as plant.mass", file="--set")
+        try:
+            value = tomllib.loads(f"v = {text}")["v"]
+        except tomllib.TOMLDecodeError:
+            if text.replace("_", "").replace("-", "").isalnum():
+                value = text  # bare word: a string
+            else:
+                raise ConfigError(key, "a TOML literal value (number, true/false, \"string\", [array])",
+                                  file="--set", got=text, has_got=True) from None
+        out.append((key, value))
+    return out
+
+
+def _apply(raw: dict, key: str, value: Any) -> None:
+    parts = key.split(".")
+    node = raw
+    for p in parts[:-1]:
+        nxt = node.setdefault(p, {})
+        if not isinstance(nxt, dict):
+            raise ConfigError(key, f"'{p}' to be a table", file="--set")
+        node = nxt
+    node[parts[-1]] = value
+
+
+def _table(raw: dict, name: str) -> dict:
+    t = raw.get(name, {})
+    if not isinstance(t, dict):
+        raise ConfigError(name, "a table", got=t, has_got=True)
+    return t
+
+
+def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Scenario:
+    """Load, override and validate a scenario file.
+
+    Parameters
+    ----------
+    path
+        The TOML file.
+    overrides
+        ``key.path=value`` strings applied on top of the file (``--set``).
+
+    Raises
+    ------
+    ConfigError
+        Naming the file (or ``--set``), the key and what was expected.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError("", "an existing scenario file", file=str(path))
+    try:
+        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as e:
+        raise ConfigError("", f"valid TOML ({e})", file=str(path)) from None
+    except UnicodeDecodeError:
+        raise ConfigError("", "a UTF-8 text file", file=str(path)) from None
+    raw = copy.deepcopy(raw)
+    pairs = parse_overrides(overrides)
+    for key, value in pairs:
+        _apply(raw, key, value)
+    overridden = {k for k, _ in pairs}
+    try:
+        return _validate(raw, str(path))
+    except ConfigError as e:
+        hit = any(e.key == k or e.key.startswith(k + ".") or k.startswith(e.key + ".") for k in overridden)
+        raise e.with_file("--set" if hit else str(path)) from None
+
+
+def _validate(raw: dict, path: str) -> Scenario:
+    for k in raw:
+        if k not in SECTIONS:
+            raise ConfigError(k, "one of the sections " + ", ".join(SECTIONS))
+    info = build(ScenarioInfo, _table(raw, "scenario"), "scenario")
+    if not info.name:
+        info = ScenarioInfo(name=Path(path).stem, description=info.description, model=info.model, figure=info.figure)
+    run = build(LoopSettings, _table(raw, "run"), "run")
+    plant_cls = PLANTS[info.model]
+    plant = build(plant_cls.Params, _table(raw, "plant"), "plant")
+    ftab = _table(raw, "friction")
+    if "law" not in ftab:
+        raise ConfigError("friction.law", "the name of the true friction law")
+    friction = make_law(ftab, "friction")
+    reference = make_reference(_table(raw, "reference") or None, "reference")
+    ctab = dict(_table(raw, "controller") or {"type": "none"})
+    ctype = ctab.get("type", "none")
+    if ctype not in CONTROLLERS:
+        raise ConfigError("controller.type", "one of " + ", ".join(repr(k) for k in CONTROLLERS), got=ctype, has_got=True)
+    controller = None
+    if ctype != "none":
+        controller = build(CONTROLLERS[ctype][1], ctab, "controller", ignore=("type",))
+    elif len(ctab) > 1:
+        raise ConfigError("controller." + next(k for k in ctab if k != "type"), "no other key for controller type 'none'")
+    otab = dict(_table(raw, "observer") or {"type": "none"})
+    otype = otab.get("type", "none")
+    if otype not in OBSERVERS:
+        raise ConfigError("observer.type", "one of " + ", ".join(repr(k) for k in OBSERVERS), got=otype, has_got=True)
+    observer = None
+    if otype != "none":
+        observer = build(OBSERVERS[otype][1], otab, "observer", ignore=("type",))
+    elif len(otab) > 1:
+        raise ConfigError("observer." + next(k for k in otab if k != "type"), "no other key for observer type 'none'")
+    available = [s.name for s in plant_cls.state_signals]
+    sensors = {}
+    for name, sub in _table(raw, "sensors").items():
+        if name not in available:
+            raise ConfigError(f"sensors.{name}", "a measurable signal: " + ", ".join(available))
+        if not isinstance(sub, dict):
+            raise ConfigError(f"sensors.{name}", "a table", got=sub, has_got=True)
+        sensors[name] = build(SensorParams, sub, f"sensors.{name}")
+    outputs = build(Outputs, _table(raw, "outputs"), "outputs")
+    study = build(Study, _table(raw, "study"), "study") if "study" in raw else None
+    sc = Scenario(path=path, info=info, run=run, plant=plant, friction=friction, reference=reference,
+                  controller_type=ctype, controller=controller, observer_type=otype, observer=observer,
+                  sensors=sensors, outputs=outputs, study=study, raw=raw)
+    if study is not None:
+        for v in study.values:  # every variant must validate too
+            variant(sc, v)
+    return sc
+
+
+def variant(sc: Scenario, value: float) -> Scenario:
+    """The scenario with its study key set to ``value`` (and no study)."""
+    raw = copy.deepcopy(sc.raw)
+    raw.pop("study", None)
+    _apply(raw, sc.study.key, value)
+    try:
+        return _validate(raw, sc.path)
+    except ConfigError as e:
+        raise ConfigError("study.values", f"values valid for {sc.study.key} ({e.expected})", got=value, has_got=True) from None
