@@ -99,7 +99,7 @@ class Wagon(Plant):
         d = self.data
         return {"x": float(d.qpos[self._qx]), "v": float(d.qvel[self._vx]),
                 "x1": float(d.qpos[self._qx1]), "v1": float(d.qvel[self._vx1]),
-                "spring": float(-d.qfrc_passive[self._vx])}
+                "spring": float(d.qfrc_passive[self._vx])}
 
     def constants(self) -> dict[str, float]:
         """``m`` (kg), ``k`` (N/m), ``c`` (N·s/m), ``x1_0`` (m), ``v1`` (m/s), from the compiled model."""
