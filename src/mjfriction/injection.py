@@ -93,6 +93,8 @@ class Dispatcher:
 
     def _uninstall(self) -> None:
         if self._installed:
+            mujoco.set_mjcb_act_dyn(None)
+            mujoco.set_mjcb_act_bias(None)
             mujoco.mj_resetCallbacks()
             self._installed = False
 

@@ -1,0 +1,50 @@
+"""Every model: runs for a second without MuJoCo warnings; every element is named; determinism."""
+
+import mujoco
+import numpy as np
+import pytest
+
+from mjfriction.friction import Tustin
+from mjfriction.paths import models_dir
+from mjfriction.plants import PLANTS
+from mjfriction import run_scenario
+
+MODELS = sorted(p.name for p in models_dir().iterdir() if p.is_dir())
+
+
+def test_every_model_has_a_plant_and_readme():
+    assert MODELS and set(MODELS) == set(PLANTS)
+    for m in MODELS:
+        assert (models_dir() / m / "README.md").is_file()
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_model_runs_one_second_without_warnings(name):
+    cls = PLANTS[name]
+    with cls(cls.Params(), {j: Tustin() for j in cls.friction_joints}) as plant:
+        plant.step(int(1.0 / plant.dt))
+        assert plant.warnings() == {}
+        assert np.isfinite(plant.data.qpos).all()
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_every_element_is_named(name):
+    cls = PLANTS[name]
+    with cls(cls.Params(), {j: Tustin() for j in cls.friction_joints}) as plant:
+        m = plant.model
+        for kind, n in [(mujoco.mjtObj.mjOBJ_JOINT, m.njnt), (mujoco.mjtObj.mjOBJ_GEOM, m.ngeom),
+                        (mujoco.mjtObj.mjOBJ_ACTUATOR, m.nu), (mujoco.mjtObj.mjOBJ_SENSOR, m.nsensor),
+                        (mujoco.mjtObj.mjOBJ_TENDON, m.ntendon), (mujoco.mjtObj.mjOBJ_BODY, m.nbody)]:
+            for i in range(1 if kind == mujoco.mjtObj.mjOBJ_BODY else 0, n):  # body 0 is the world
+                assert mujoco.mj_id2name(m, kind, i), f"unnamed {kind.name} {i} in {name}"
+
+
+def test_same_seed_same_log_bit_for_bit(scenario_path):
+    sets = ["run.duration=5.0", "sensors.x.noise_std=1e-4", "sensors.v.noise_std=1e-3"]
+    a = run_scenario(scenario_path("p1_observer"), sets + ["run.seed=3"], write=False)
+    b = run_scenario(scenario_path("p1_observer"), sets + ["run.seed=3"], write=False)
+    c = run_scenario(scenario_path("p1_observer"), sets + ["run.seed=4"], write=False)
+    for topic in a.data.signals:
+        for n in a.data.signals[topic]:
+            np.testing.assert_array_equal(a.data.signals[topic][n], b.data.signals[topic][n])
+    assert not np.array_equal(a.signal("/state/measured", "x"), c.signal("/state/measured", "x"))
