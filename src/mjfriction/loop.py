@@ -17,12 +17,16 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import mujoco
 import numpy as np
 
 from .errors import ConfigError, DivergenceError
 from .params import param
 
 __all__ = ["LoopSettings", "run_loop", "whole_multiple"]
+
+_BAD_STATE = tuple(int(w) for w in (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL,
+                                    mujoco.mjtWarning.mjWARN_BADQPOS))
 
 
 @dataclass(frozen=True)
@@ -95,6 +99,9 @@ def run_loop(plant, controller, observer, sensors, reference, settings: LoopSett
         plant.step(n_sub)
         if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all() and np.isfinite(d.act).all()):
             raise DivergenceError(plant.time, "non-finite plant state")
+        for w in _BAD_STATE:  # MuJoCo resets a non-finite state itself and only warns
+            if d.warning[w].number:
+                raise DivergenceError(plant.time, f"MuJoCo warning {mujoco.mjtWarning(w).name} (state reset by MuJoCo)")
         u_prev = u
         if progress is not None:
             progress(k + 1)

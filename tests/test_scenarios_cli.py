@@ -1,0 +1,77 @@
+"""Scenario validation, --set overrides, CLI exit codes, README schema in step with the code."""
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from mjfriction.cli import main
+from mjfriction.errors import ConfigError
+from mjfriction.paths import scenarios_dir
+from mjfriction.scenario import load_scenario
+from mjfriction.schema_doc import schema_text
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.mark.parametrize("path", sorted(scenarios_dir().glob("*.toml")), ids=lambda p: p.name)
+def test_shipped_scenarios_validate(path):
+    sc = load_scenario(path)
+    assert sc.info.description
+
+
+BAD = [  # (toml text, key named in the error, fragment of the expectation)
+    ('[scenario]\nmodel="wagon"\n[friction]\nlaw="tustin"\nmuu=3\n', "friction.muu", "known keys"),
+    ('[scenario]\nmodel="wagon"\n[friction]\nlaw="tustin"\n[plant]\nmass=-1\n', "plant.mass", "> 0"),
+    ('[scenario]\nmodel="wagon"\n[friction]\nlaw="tustin"\n[plant]\nmass="heavy"\n', "plant.mass", "a number"),
+    ('[scenario]\nmodel="wagon"\n[friction]\nlaw="tustin"\n[run]\ncontrol_period=0.0015\n', "run.control_period", "whole multiple"),
+    ('[scenario]\nmodel="wagon"\n[friction]\nlaw="nope"\n', "friction.law", "one of"),
+    ('[scenario]\nmodel="wagon"\n', "friction.law", "true friction law"),
+    ('[scenario]\nmodel="tank"\n[friction]\nlaw="tustin"\n', "scenario.model", "one of"),
+    ('[scenario]\nmodel="wagon"\n[friction]\nlaw="tustin"\n[sensors.z]\nnoise_std=1\n', "sensors.z", "measurable"),
+    ('[scenario]\nmodel="wagon"\n[friction]\nlaw="tustin"\n[bogus]\n', "bogus", "sections"),
+]
+
+
+@pytest.mark.parametrize("text,key,expected", BAD)
+def test_bad_input_names_file_key_and_expectation(tmp_path, text, key, expected):
+    f = tmp_path / "bad.toml"
+    f.write_text(text)
+    with pytest.raises(ConfigError) as e:
+        load_scenario(f)
+    msg = str(e.value)
+    assert str(f) in msg and f"'{key}'" in msg and expected in msg
+
+
+def test_override_errors_name_set(scenario_path):
+    with pytest.raises(ConfigError, match=r"^--set: key 'plant.stiffness'"):
+        load_scenario(scenario_path("p1_pid"), ["plant.stiffness=-3"])
+    sc = load_scenario(scenario_path("p1_pid"), ["plant.stiffness=3", "friction.mu=5", "scenario.name=x"])
+    assert sc.plant.stiffness == 3.0 and sc.friction.mu == 5.0 and sc.info.name == "x"
+
+
+def test_cli_exit_codes_and_nothing_written_on_bad_input(tmp_path, scenario_path, capsys):
+    out = tmp_path / "o"
+    assert main(["run", str(scenario_path("p1_pid")), "--set", "plant.mass=0", "--out", str(out)]) == 2
+    assert not out.exists()
+    assert "plant.mass" in capsys.readouterr().err
+    assert main(["run", str(tmp_path / "missing.toml")]) == 2
+    assert main(["list"]) == 0
+    assert "p1_observer.toml" in capsys.readouterr().out
+    assert main(["run", str(scenario_path("p1_pid")), "--set", "run.duration=2.0", "--out", str(out), "--no-progress"]) == 0
+    assert {p.name for p in out.iterdir()} >= {"run.mcap", "run.rrd", "summary.json", "plot.png"}
+
+
+def test_help_on_every_command():
+    for cmd in ([], ["run"], ["list"], ["replay"], ["schema"]):
+        r = subprocess.run([sys.executable, "-m", "mjfriction.cli", *cmd, "--help"], capture_output=True, text=True)
+        assert r.returncode == 0 and "usage" in r.stdout
+
+
+def test_readme_schema_is_generated_from_code():
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    m = re.search(r"<!-- schema:start -->\n(.*?)<!-- schema:end -->", readme, re.S)
+    assert m, "README lacks the generated schema section"
+    assert m.group(1) == schema_text(), "README schema is stale: run `mjfriction schema` and paste it"
