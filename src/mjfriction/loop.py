@@ -26,7 +26,7 @@ from .params import param
 __all__ = ["LoopSettings", "run_loop", "whole_multiple"]
 
 _BAD_STATE = tuple(int(w) for w in (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL,
-                                    mujoco.mjtWarning.mjWARN_BADQPOS))
+                                    mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADCTRL))
 
 
 @dataclass(frozen=True)
