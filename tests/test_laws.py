@@ -117,8 +117,9 @@ def test_lugre_steady_state_presliding_and_exact_step():
         return [v - law.sigma0 * abs(v) * y[0] / law.g(v)]
 
     assert law.step(v, (z0,), None, h)[1][0] == pytest.approx(_integrate(rhs, z0, h), rel=1e-8)
-    dz = 1e-9  # pre-sliding: dF/dx = sigma0 + 0 at z = 0
-    assert law.sigma0 * dz / dz == law.sigma0
+    v, dx = 1e-4, 1e-9  # pre-sliding from rest: the bristle deflects by dx, F = sigma0*dx to first order
+    _, (z,) = law.step(v, (0.0,), None, dx / v)
+    assert law.sigma0 * z / dx == pytest.approx(law.sigma0, rel=1e-3)
 
 
 def test_registry_and_validation_errors():

@@ -189,6 +189,19 @@ def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ())
         raise e.with_file("--set" if hit else str(path)) from None
 
 
+def _typed(raw: dict, section: str, registry: dict) -> tuple[str, Any]:
+    """``(type, validated params or None)`` of a ``[section]`` selected by its ``type`` key."""
+    tab = dict(_table(raw, section) or {"type": "none"})
+    kind = tab.get("type", "none")
+    if kind not in registry:
+        raise ConfigError(f"{section}.type", "one of " + ", ".join(repr(k) for k in registry), got=kind, has_got=True)
+    if kind == "none":
+        if len(tab) > 1:
+            raise ConfigError(f"{section}." + next(k for k in tab if k != "type"), f"no other key for {section} type 'none'")
+        return kind, None
+    return kind, build(registry[kind][1], tab, section, ignore=("type",))
+
+
 def _validate(raw: dict, path: str) -> Scenario:
     for k in raw:
         if k not in SECTIONS:
@@ -204,24 +217,8 @@ def _validate(raw: dict, path: str) -> Scenario:
         raise ConfigError("friction.law", "the name of the true friction law")
     friction = make_law(ftab, "friction")
     reference = make_reference(_table(raw, "reference") or None, "reference")
-    ctab = dict(_table(raw, "controller") or {"type": "none"})
-    ctype = ctab.get("type", "none")
-    if ctype not in CONTROLLERS:
-        raise ConfigError("controller.type", "one of " + ", ".join(repr(k) for k in CONTROLLERS), got=ctype, has_got=True)
-    controller = None
-    if ctype != "none":
-        controller = build(CONTROLLERS[ctype][1], ctab, "controller", ignore=("type",))
-    elif len(ctab) > 1:
-        raise ConfigError("controller." + next(k for k in ctab if k != "type"), "no other key for controller type 'none'")
-    otab = dict(_table(raw, "observer") or {"type": "none"})
-    otype = otab.get("type", "none")
-    if otype not in OBSERVERS:
-        raise ConfigError("observer.type", "one of " + ", ".join(repr(k) for k in OBSERVERS), got=otype, has_got=True)
-    observer = None
-    if otype != "none":
-        observer = build(OBSERVERS[otype][1], otab, "observer", ignore=("type",))
-    elif len(otab) > 1:
-        raise ConfigError("observer." + next(k for k in otab if k != "type"), "no other key for observer type 'none'")
+    ctype, controller = _typed(raw, "controller", CONTROLLERS)
+    otype, observer = _typed(raw, "observer", OBSERVERS)
     available = [s.name for s in plant_cls.state_signals]
     sensors = {}
     for name, sub in _table(raw, "sensors").items():
