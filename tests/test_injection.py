@@ -1,7 +1,6 @@
 """Friction injection: true stick (no creep), breakaway, several models in one process."""
 
 import mujoco
-import numpy as np
 import pytest
 
 from mjfriction.friction import Classical, Dahl, Karnopp, LuGre, Stribeck, Tustin

@@ -1,7 +1,6 @@
 """MCAP/Rerun logs: channels, units, metadata; replay from MCAP alone; SIGTERM and divergence keep the log."""
 
 import json
-import os
 import signal
 import subprocess
 import sys
@@ -58,3 +57,22 @@ def test_divergence_stops_with_message_and_keeps_log(tmp_path, scenario_path, ca
     assert "diverged" in capsys.readouterr().err
     d = read_mcap(tmp_path / "run.mcap")
     assert d.metadata["run"]["status"] == "diverged" and len(d["/state/true"]["t"]) >= 1
+
+
+def test_record_stopped_mid_sample_keeps_whole_samples(scenario_path):
+    """A signal can stop a run between two groups of one sample: the record is trimmed, metrics still work."""
+    from mjfriction.analysis.metrics import summarize
+    from mjfriction.runner import run_scenario
+    from mjfriction.sinks.recorder import GROUPS, Recorder
+
+    res = run_scenario(scenario_path("p1_observer"), ["run.duration=1.0"], write=False)
+    assert {len(res.data.signals[g]["t"]) for g in res.data.signals} == {101}
+    rec = Recorder.__new__(Recorder)  # an in-memory record with one group one sample ahead
+    rec.units = res.data.units
+    rec._names = {g: list(u) for g, u in res.data.units.items()}
+    rec._rows = {g: [list(r) for r in zip(*(res.data.signals[g][n] for n in rec._names[g]))] for g in rec._names}
+    first = next(g for g in GROUPS if g in rec._rows)
+    rec._rows[first].append(list(rec._rows[first][-1]))
+    d = rec.data()
+    assert {len(d.signals[g]["t"]) for g in d.signals} == {101}
+    assert summarize(d)["samples"] == 101

@@ -3,6 +3,7 @@
 import re
 import subprocess
 import sys
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -16,10 +17,24 @@ from mjfriction.schema_doc import schema_text
 ROOT = Path(__file__).resolve().parents[1]
 
 
-@pytest.mark.parametrize("path", sorted(scenarios_dir().glob("*.toml")), ids=lambda p: p.name)
+def _is_sweep(p: Path) -> bool:
+    return "sweep" in tomllib.loads(p.read_text())
+
+
+@pytest.mark.parametrize("path", sorted(p for p in scenarios_dir().glob("*.toml") if not _is_sweep(p)),
+                         ids=lambda p: p.name)
 def test_shipped_scenarios_validate(path):
     sc = load_scenario(path)
     assert sc.info.description
+
+
+@pytest.mark.parametrize("path", sorted(p for p in scenarios_dir().glob("*.toml") if _is_sweep(p)),
+                         ids=lambda p: p.name)
+def test_shipped_sweeps_validate(path):
+    from mjfriction.sweep import load_sweep
+
+    sw = load_sweep(path)
+    assert sw.info.description and len(sw.tasks) > 1 and sw.plots
 
 
 BAD = [  # (toml text, key named in the error, fragment of the expectation)

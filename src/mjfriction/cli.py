@@ -1,4 +1,4 @@
-"""Command-line interface: ``mjfriction run | list | replay | schema``.
+"""Command-line interface: ``mjfriction run | sweep | list | replay | schema``.
 
 Exit status: 0 on success, 2 on bad input (the message names the file, the
 key and what was expected), 1 on a failed run (diverged or interrupted; its
@@ -41,14 +41,36 @@ def _cmd_run(args) -> int:
     return 1 if failed else 0
 
 
+def _cmd_sweep(args) -> int:
+    from .sweep import load_sweep, run_sweep
+
+    sw = load_sweep(args.sweep, args.set)
+    res = run_sweep(sw, executor=args.executor, workers=args.workers, address=args.address, out_dir=args.out,
+                    progress=not args.no_progress)
+    counts: dict[str, int] = {}
+    for r in res.rows:
+        counts[r["status"]] = counts.get(r["status"], 0) + 1
+    tally = ", ".join(f"{n} {k}" for k, n in sorted(counts.items()))
+    print(f"{sw.name}: {len(res.rows)} of {len(sw.tasks)} runs recorded ({tally}); this call ran {res.ran} "
+          f"in {res.wall_s:.3g} s, {res.skipped} were already done; results in {res.files['results']}")
+    for r in res.failed[:5]:
+        print(f"  run {r['index']} {r['status']}: {r['message']}", file=sys.stderr)
+    if len(res.failed) > 5:
+        print(f"  ... {len(res.failed) - 5} more failed runs (see the status column)", file=sys.stderr)
+    if res.status != "complete":
+        print(f"{sw.name}: interrupted; run the same command again to resume", file=sys.stderr)
+        return 1
+    return 0
+
+
 def _cmd_list(args) -> int:
     from .paths import scenarios_dir
 
     folder = Path(args.dir) if args.dir else scenarios_dir()
     for p in sorted(folder.glob("*.toml")):
         try:
-            info = tomllib.loads(p.read_text(encoding="utf-8")).get("scenario", {})
-            desc = info.get("description", "")
+            raw = tomllib.loads(p.read_text(encoding="utf-8"))
+            desc = (raw.get("scenario") or raw.get("sweep") or {}).get("description", "")
         except tomllib.TOMLDecodeError as e:
             desc = f"(invalid TOML: {e})"
         print(f"{p.name:34s} {desc}")
@@ -83,7 +105,7 @@ def _cmd_schema(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="mjfriction", description="MuJoCo friction testbed: run, list and replay scenarios.")
+    p = argparse.ArgumentParser(prog="mjfriction", description="MuJoCo friction testbed: run scenarios and sweeps, list and replay them.")
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run one or more scenarios", description="Run scenarios; write run.mcap, "
                        "run.rrd, summary.json and plot.png into the output folder.")
@@ -93,6 +115,20 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--out", help="output folder (default runs/<scenario name>)")
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
     r.set_defaults(func=_cmd_run)
+    sw = sub.add_parser("sweep", help="run a parameter sweep", description="Run (or resume) a sweep: one run per "
+                        "point of its axes and seed; results.csv (one row per run, appended as runs finish), "
+                        "results.parquet, summary.csv/.md and plots in the output folder. Rerunning the same "
+                        "command resumes.")
+    sw.add_argument("sweep", help="sweep TOML file")
+    sw.add_argument("--executor", choices=("local", "ray"), default="local",
+                    help="local worker processes (default) or Ray (pip install 'mjfriction[ray]')")
+    sw.add_argument("--address", help="Ray cluster address (default: start a local Ray instance)")
+    sw.add_argument("--workers", type=int, help="parallel runs (default: all CPUs)")
+    sw.add_argument("--out", help="output folder (default runs/<sweep name>)")
+    sw.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
+                    help="override a value of the base scenario; repeatable")
+    sw.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sw.set_defaults(func=_cmd_sweep)
     ls = sub.add_parser("list", help="list the shipped scenarios", description="List scenarios with their one-line description.")
     ls.add_argument("--dir", help="folder to list (default: the shipped scenarios)")
     ls.set_defaults(func=_cmd_list)

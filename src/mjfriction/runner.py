@@ -10,10 +10,7 @@ The Python API of the package::
 
 from __future__ import annotations
 
-import contextlib
 import json
-import signal
-import threading
 import time
 from dataclasses import dataclass, field
 from importlib import metadata as importlib_metadata
@@ -33,6 +30,7 @@ from .sensors import Sensors
 from .sinks.mcap_sink import McapSink
 from .sinks.recorder import Recorder, RunData
 from .sinks.rerun_sink import write_rerun
+from .stopping import Terminated, sigterm_raises
 
 __all__ = ["RunResult", "run_scenario", "run_study", "versions"]
 
@@ -58,26 +56,6 @@ class RunResult:
         return self.data.signals[topic][name]
 
 
-class _Terminated(Exception):
-    """Raised from the SIGTERM handler inside the loop."""
-
-
-@contextlib.contextmanager
-def _stop_on_signals():
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-
-    def handler(signum, frame):
-        raise _Terminated()
-
-    old = signal.signal(signal.SIGTERM, handler)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, old)
-
-
 def versions() -> dict[str, str]:
     """Versions of the package and of the libraries a run depends on."""
     out = {}
@@ -90,7 +68,7 @@ def versions() -> dict[str, str]:
 
 
 def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str | Path | None = None,
-                 write: bool = True, progress: bool = False) -> RunResult:
+                 write: bool = True, progress: bool = False, handle_signals: bool = True) -> RunResult:
     """Run a scenario.
 
     Parameters
@@ -106,6 +84,10 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str 
         ``[outputs]`` say); ``False`` keeps everything in memory.
     progress
         Show a progress bar on stderr.
+    handle_signals
+        Turn SIGTERM into a clean stop (status ``"interrupted"``, logs
+        finished); sweep workers pass ``False`` and leave signals to their
+        executor.
 
     Returns
     -------
@@ -153,11 +135,11 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str 
         status, message = "ok", ""
         t0 = time.perf_counter()
         try:
-            with _stop_on_signals():
+            with sigterm_raises(handle_signals):
                 run_loop(plant, controller, observer, sensors, sc.reference, sc.run, rec, prog)
         except DivergenceError as e:
             status, message = "diverged", str(e)
-        except (KeyboardInterrupt, _Terminated) as e:
+        except (KeyboardInterrupt, Terminated) as e:
             status = "interrupted"
             message = f"run interrupted by {'SIGINT' if isinstance(e, KeyboardInterrupt) else 'SIGTERM'} at t = {plant.time:.6g} s"
         finally:
@@ -171,7 +153,7 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str 
         summary = {"scenario": sc.info.name, "status": status, "message": message,
                    "simulated_s": plant.time, "wall_time_s": round(wall, 4),
                    "realtime_factor": round(plant.time / wall, 3) if wall > 0 else None,
-                   "mujoco_warnings": plant.warnings(), **summarize(data)}
+                   "mujoco_warnings": plant.warnings(), **summarize(data, sc.analysis)}
         if write:
             files["summary"] = out / "summary.json"
             files["summary"].write_text(json.dumps(summary, indent=2) + "\n")

@@ -11,6 +11,7 @@ A scenario names a model and configures every part of a run::
     [observer]   type = "none" | "friedland_park" and its gains
     [sensors.<signal>]  quantization, noise_std, delay
     [outputs]    mcap, rerun, plots
+    [analysis]   tail, stick_tol, steady_tol (windows of the summary metrics)
     [study]      key = "plant.damping", values = [1.0, 2.0, 3.0]  (optional:
                  one run per value, overlaid in one plot)
 
@@ -28,6 +29,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from .analysis.metrics import AnalysisSettings
 from .controllers import CONTROLLERS
 from .errors import ConfigError
 from .friction import FrictionLaw, make_law
@@ -38,10 +40,10 @@ from .plants import PLANTS
 from .references import Reference, make_reference
 from .sensors import SensorParams
 
-__all__ = ["ScenarioInfo", "Outputs", "Scenario", "load_scenario", "parse_overrides", "SECTIONS"]
+__all__ = ["ScenarioInfo", "Outputs", "Scenario", "load_scenario", "validate_raw", "apply_override", "parse_overrides", "SECTIONS"]
 
 SECTIONS = ("scenario", "run", "plant", "friction", "reference", "controller", "observer", "sensors", "outputs",
-            "study")
+            "analysis", "study")
 
 
 @dataclass(frozen=True)
@@ -75,7 +77,7 @@ class Study:
         if not self.key or not self.values:
             raise ConfigError(f"{prefix}.key", "a key and a non-empty array of values")
         if self.key.split(".")[0] in ("study", "scenario", "outputs"):
-            raise ConfigError(f"{prefix}.key", "a key of run, plant, friction, reference, controller, observer or sensors",
+            raise ConfigError(f"{prefix}.key", "a key of run, plant, friction, reference, controller, observer, sensors or analysis",
                               got=self.key, has_got=True)
 
 
@@ -95,6 +97,7 @@ class Scenario:
     observer: Any
     sensors: dict[str, SensorParams]
     outputs: Outputs
+    analysis: AnalysisSettings = field(default_factory=AnalysisSettings)
     study: Study | None = None
     raw: dict = field(repr=False, default_factory=dict)
 
@@ -106,7 +109,7 @@ class Scenario:
                "controller": {"type": self.controller_type, **(as_dict(self.controller) if self.controller else {})},
                "observer": {"type": self.observer_type, **(as_dict(self.observer) if self.observer else {})},
                "sensors": {k: as_dict(v) for k, v in self.sensors.items()},
-               "outputs": as_dict(self.outputs)}
+               "outputs": as_dict(self.outputs), "analysis": as_dict(self.analysis)}
         return out
 
     def resolved_json(self) -> str:
@@ -135,7 +138,8 @@ def parse_overrides(items: list[str] | tuple[str, ...]) -> list[tuple[str, Any]]
     return out
 
 
-def _apply(raw: dict, key: str, value: Any) -> None:
+def apply_override(raw: dict, key: str, value: Any) -> None:
+    """Set dotted ``key`` of a raw scenario dict to ``value`` (creating tables)."""
     parts = key.split(".")
     node = raw
     for p in parts[:-1]:
@@ -180,7 +184,7 @@ def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ())
     raw = copy.deepcopy(raw)
     pairs = parse_overrides(overrides)
     for key, value in pairs:
-        _apply(raw, key, value)
+        apply_override(raw, key, value)
     overridden = {k for k, _ in pairs}
     try:
         return _validate(raw, str(path))
@@ -202,7 +206,14 @@ def _typed(raw: dict, section: str, registry: dict) -> tuple[str, Any]:
     return kind, build(registry[kind][1], tab, section, ignore=("type",))
 
 
+def validate_raw(raw: dict, path: str) -> Scenario:
+    """Validate a scenario given as a parsed TOML dict (``path`` is only for messages)."""
+    return _validate(copy.deepcopy(raw), path)
+
+
 def _validate(raw: dict, path: str) -> Scenario:
+    if "sweep" in raw and "scenario" not in raw:
+        raise ConfigError("sweep", "a scenario file (this is a sweep file: run it with `mjfriction sweep`)")
     for k in raw:
         if k not in SECTIONS:
             raise ConfigError(k, "one of the sections " + ", ".join(SECTIONS))
@@ -228,10 +239,11 @@ def _validate(raw: dict, path: str) -> Scenario:
             raise ConfigError(f"sensors.{name}", "a table", got=sub, has_got=True)
         sensors[name] = build(SensorParams, sub, f"sensors.{name}")
     outputs = build(Outputs, _table(raw, "outputs"), "outputs")
+    analysis = build(AnalysisSettings, _table(raw, "analysis"), "analysis")
     study = build(Study, _table(raw, "study"), "study") if "study" in raw else None
     sc = Scenario(path=path, info=info, run=run, plant=plant, friction=friction, reference=reference,
                   controller_type=ctype, controller=controller, observer_type=otype, observer=observer,
-                  sensors=sensors, outputs=outputs, study=study, raw=raw)
+                  sensors=sensors, outputs=outputs, analysis=analysis, study=study, raw=raw)
     if study is not None:
         for v in study.values:  # every variant must validate too
             variant(sc, v)
@@ -242,7 +254,7 @@ def variant(sc: Scenario, value: float) -> Scenario:
     """The scenario with its study key set to ``value`` (and no study)."""
     raw = copy.deepcopy(sc.raw)
     raw.pop("study", None)
-    _apply(raw, sc.study.key, value)
+    apply_override(raw, sc.study.key, value)
     try:
         return _validate(raw, sc.path)
     except ConfigError as e:

@@ -5,6 +5,7 @@ The README's "Scenario schema" section is this text; a test keeps them equal.
 
 from __future__ import annotations
 
+from .analysis.metrics import AnalysisSettings
 from .controllers import CONTROLLERS
 from .friction import LAWS
 from .loop import LoopSettings
@@ -34,5 +35,6 @@ def schema_text() -> str:
             parts.append(schema_markdown(params, f"[observer] type = \"{name}\""))
     parts.append(schema_markdown(SensorParams, "[sensors.<signal>]"))
     parts.append(schema_markdown(Outputs, "[outputs]"))
+    parts.append(schema_markdown(AnalysisSettings, "[analysis]"))
     parts.append(schema_markdown(Study, "[study] (optional)"))
     return "\n".join(parts)

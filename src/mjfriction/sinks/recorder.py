@@ -91,8 +91,10 @@ class Recorder:
             s.close()
 
     def data(self, metadata=None) -> RunData:
+        """The record; a run stopped in the middle of a sample keeps only its whole samples."""
         sig = {}
+        n = min((len(r) for r in self._rows.values()), default=0)
         for g, rows in self._rows.items():
-            arr = np.asarray(rows, dtype=float).reshape(-1, len(self._names[g]))
+            arr = np.asarray(rows[:n], dtype=float).reshape(-1, len(self._names[g]))
             sig[g] = {n: arr[:, i].copy() for i, n in enumerate(self._names[g])}
         return RunData(signals=sig, units=self.units, metadata=dict(metadata or {}))

@@ -1,0 +1,166 @@
+"""Run a sweep: skip finished runs, execute the rest, record rows as they finish.
+
+::
+
+    from mjfriction.sweep import load_sweep, run_sweep
+    res = run_sweep(load_sweep("scenarios/p1_stickslip_map.toml"), workers=2)
+    res.rows          # one dict per recorded run, sorted by index
+    res.status        # "complete" | "interrupted"
+
+The output folder holds ``sweep.json`` (what the sweep is, its fingerprint),
+``results.csv`` (the table of record, appended as runs finish),
+``results.parquet``, ``summary.csv``/``summary.md`` (per point, over seeds),
+the plots, and ``runs/<index>_<run_id>/`` for runs with logs.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..analysis.sweep_plots import plot_line, plot_map
+from ..errors import ConfigError
+from ..stopping import Terminated, sigterm_raises
+from .executors import check_executor_args, make_executor
+from .results import ResultsFile, columns, write_parquet, write_summary
+from .spec import Sweep
+
+__all__ = ["SweepResult", "run_sweep"]
+
+
+@dataclass
+class SweepResult:
+    sweep: Sweep
+    out_dir: Path
+    status: str  # "complete" | "interrupted"
+    rows: list[dict]
+    ran: int  # runs executed by this invocation
+    skipped: int  # runs found finished (resume)
+    wall_s: float
+    files: dict[str, Path] = field(default_factory=dict)
+
+    @property
+    def failed(self) -> list[dict]:
+        return [r for r in self.rows if r["status"] != "ok"]
+
+
+def _check_folder(sweep: Sweep, out: Path) -> None:
+    meta = out / "sweep.json"
+    if meta.exists():
+        try:
+            fp = json.loads(meta.read_text()).get("fingerprint")
+        except json.JSONDecodeError:
+            fp = None
+        if fp != sweep.fingerprint:
+            raise ConfigError("--out", f"a folder of this sweep (it holds results of another sweep, fingerprint {fp}, "
+                              f"this one is {sweep.fingerprint}; use another --out or remove it)", file=str(out))
+    elif (out / "results.csv").exists():
+        raise ConfigError("--out", "a folder of this sweep (results.csv without sweep.json)", file=str(out))
+
+
+def run_sweep(sweep: Sweep, *, executor: str = "local", workers: int | None = None, address: str | None = None,
+              out_dir: str | Path | None = None, progress: bool = True, max_runs: int | None = None) -> SweepResult:
+    """Run (or resume) ``sweep``.
+
+    Parameters
+    ----------
+    executor
+        ``"local"`` (worker processes on this machine) or ``"ray"``.
+    workers
+        Parallel runs (default: the CPUs of the machine or cluster).
+    address
+        Ray cluster address (default: start a local Ray instance).
+    out_dir
+        Output folder (default ``runs/<sweep name>``). Rerunning into the same
+        folder resumes: recorded runs are neither lost nor redone.
+    max_runs
+        Stop after this many new runs (status ``"interrupted"``), as if killed.
+
+    A run that fails (diverged, invalid value, error) is recorded with its
+    status and message and the sweep goes on. Ctrl-C or SIGTERM stops the
+    sweep; every finished run stays recorded.
+    """
+    check_executor_args(executor, workers, address)
+    out = Path(out_dir) if out_dir is not None else Path("runs") / sweep.name
+    _check_folder(sweep, out)
+    out.mkdir(parents=True, exist_ok=True)
+    from ..runner import versions
+
+    (out / "sweep.json").write_text(json.dumps({
+        "name": sweep.name, "file": sweep.path, "fingerprint": sweep.fingerprint, "runs": len(sweep.tasks),
+        "columns": columns(sweep), "definition": sweep.describe(), "versions": versions()},
+        indent=2, default=str) + "\n")
+    cols = columns(sweep)
+    results = ResultsFile(out / "results.csv", cols)
+    done = {r["run_id"] for r in results.rows}
+    todo = [t for t in sweep.tasks if t.run_id not in done]
+    skipped = len(sweep.tasks) - len(todo)
+    if max_runs is not None:
+        todo = todo[:max_runs]
+    files = {"results": results.path, "sweep": out / "sweep.json"}
+    t0 = time.perf_counter()
+    status, ran = "complete", 0
+    bar = None
+    ex = None
+    try:
+        with sigterm_raises():
+            if todo:
+                ex = make_executor(executor, sweep.base_raw, sweep.base.path, sweep.info.metrics,
+                                   str(out / "runs"), workers=workers, address=address)
+                if progress:
+                    from tqdm import tqdm
+                    bar = tqdm(total=len(sweep.tasks), initial=skipped, unit="run", desc=sweep.name,
+                               mininterval=0.5, smoothing=0.1)
+                    nfail = sum(r["status"] != "ok" for r in results.rows)
+                    bar.set_postfix(failed=nfail, refresh=False)
+                for row in ex.run(todo):
+                    if row["status"] == "interrupted":
+                        status = "interrupted"
+                        continue
+                    results.append(row)
+                    ran += 1
+                    if bar is not None:
+                        nfail += row["status"] != "ok"
+                        bar.set_postfix(failed=nfail, refresh=False)
+                        bar.update(1)
+                ex.finish()
+                ex = None
+            if max_runs is not None and skipped + ran < len(sweep.tasks):
+                status = "interrupted"
+    except (KeyboardInterrupt, Terminated):
+        status = "interrupted"
+    finally:
+        if ex is not None:
+            ex.close()
+        if bar is not None:
+            bar.close()
+        results.close()
+    rows = sorted(results.rows, key=lambda r: r["index"])
+    pq = write_parquet(rows, cols, out / "results.parquet")
+    if pq is not None:
+        files["parquet"] = pq
+    if rows:
+        files["summary_csv"], files["summary_md"] = write_summary(rows, sweep, out)
+        files.update(_plots(sweep, rows, out))
+    return SweepResult(sweep=sweep, out_dir=out, status=status, rows=rows, ran=ran, skipped=skipped,
+                       wall_s=time.perf_counter() - t0, files=files)
+
+
+def _plots(sweep: Sweep, rows: list[dict], out: Path) -> dict[str, Path]:
+    axes = {a.key: a for a in sweep.axes}
+    units = {k: sweep.unit(k) for k in axes}
+    files = {}
+    for i, p in enumerate(sweep.plots):
+        title = sweep.info.figure or sweep.name
+        path = out / f"plot_{i}_{p.kind}_{p.metric}.png"
+        log_x = axes[p.x].scale == "log" or axes[p.x].sample == "loguniform"
+        if p.kind == "line":
+            files[f"plot_{i}"] = plot_line(rows, p.x, p.metric, path, title, group=p.group, log_x=log_x,
+                                             units=units)
+        else:
+            log_y = axes[p.y].scale == "log" or axes[p.y].sample == "loguniform"
+            files[f"plot_{i}"] = plot_map(rows, p.x, p.y, p.metric, path, title, log_x=log_x, log_y=log_y,
+                                          regime=p.regime and "regime" in sweep.info.metrics, units=units)
+    return files

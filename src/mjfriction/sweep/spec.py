@@ -1,0 +1,376 @@
+"""Sweep files (TOML): a base scenario, fixed overrides, axes, seeds, metrics, plots.
+
+::
+
+    [sweep]
+    name = "p1_stickslip_map"
+    scenario = "p1_stickslip_base.toml"   # relative to this file
+    metrics = ["regime", "spring_force_ptp_tail"]
+    seeds = [0, 1, 2]                     # run.seed of the repetitions
+    samples = 0                           # draws of the random axes
+    sample_seed = 0                       # seed of those draws
+    logs = "auto"                         # auto | all | none
+    log_runs = [0]                        # run indices always logged
+
+    [set]                                 # merged into the base scenario
+    "run.duration" = 80.0
+
+    [[axis]]                              # grid: explicit values ...
+    key = "plant.stiffness"
+    values = [1.0, 3.0, 10.0]
+    [[axis]]                              # ... or a range ...
+    key = "plant.drive_velocity"
+    range = [0.05, 2.0]
+    num = 8
+    scale = "log"
+    [[axis]]                              # ... or seeded random samples
+    key = "plant.damping"
+    sample = "uniform"                    # uniform | loguniform | normal
+    low = 0.5
+    high = 2.0
+
+    [[plot]]
+    kind = "map"                          # map (2 axes) | line (1 axis)
+    x = "plant.drive_velocity"
+    y = "plant.stiffness"
+    metric = "spring_force_ptp_tail"
+
+The runs are the Cartesian product of the grid axes, times ``samples``
+draws of the random axes (drawn once, in the driver, from ``sample_seed``),
+times the seeds. Every run has an index (its place in that order) and a
+``run_id`` (a hash of its overrides and seed) by which a restarted sweep
+knows what is done.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import hashlib
+import itertools
+import json
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..analysis.metrics import METRICS
+from ..errors import ConfigError
+from ..params import build, param
+from ..scenario import Scenario, apply_override, load_scenario, validate_raw
+
+__all__ = ["SweepInfo", "Axis", "PlotSpec", "Sweep", "Task", "load_sweep", "AUTO_LOG_LIMIT"]
+
+AUTO_LOG_LIMIT = 20
+"""``logs = "auto"`` writes every run's logs up to this many runs, none above."""
+
+_SECTIONS = ("sweep", "set", "axis", "plot")
+_SWEEPABLE = ("run", "plant", "friction", "reference", "controller", "observer", "sensors", "analysis")
+
+
+@dataclass(frozen=True)
+class SweepInfo:
+    """The ``[sweep]`` table."""
+
+    scenario: str = param("", unit="", source="sweep", doc="base scenario file (relative to the sweep file)")
+    name: str = param("", unit="", source="sweep", doc="short name (default output folder runs/<name>)")
+    description: str = param("", unit="", source="sweep", doc="one line shown by `mjfriction list`")
+    figure: str = param("", unit="", source="sweep", doc="title of the sweep's plots")
+    metrics: tuple[str, ...] = param((), unit="", source="sweep",
+                                     doc="summary metrics collected per run (see the metrics table)")
+    seeds: tuple[int, ...] = param((), unit="", source="sweep",
+                                   doc="run.seed of each repetition (default: the base scenario's seed)")
+    samples: int = param(0, unit="", source="sweep", doc="number of draws of the random axes", min=0)
+    sample_seed: int = param(0, unit="", source="sweep", doc="seed of the random axes' draws", min=0)
+    logs: str = param("auto", unit="", source="sweep", choices=("auto", "all", "none"),
+                      doc=f"per-run logs: all, none, or auto (all up to {AUTO_LOG_LIMIT} runs, else none)")
+    log_runs: tuple[int, ...] = param((), unit="", source="sweep", doc="run indices whose logs are always written")
+
+    def validate(self, prefix: str) -> None:
+        if not self.scenario:
+            raise ConfigError(f"{prefix}.scenario", "the base scenario file")
+        if not self.metrics:
+            raise ConfigError(f"{prefix}.metrics", "a non-empty array of metric names")
+        for i, m in enumerate(self.metrics):
+            if m not in METRICS:
+                raise ConfigError(f"{prefix}.metrics[{i}]", "a metric name: " + ", ".join(METRICS), got=m, has_got=True)
+        if len(set(self.seeds)) != len(self.seeds):
+            raise ConfigError(f"{prefix}.seeds", "distinct seeds", got=list(self.seeds), has_got=True)
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One ``[[axis]]`` table: a grid (``values`` or ``range``) or a random draw (``sample``)."""
+
+    key: str = param("", unit="", source="sweep", doc="dotted scenario key, e.g. plant.stiffness")
+    values: tuple[int | float | str, ...] = param((), unit="unit of the key", source="sweep", doc="grid values")
+    range: tuple[float, ...] = param((), unit="unit of the key", source="sweep", doc="[start, stop] of a grid (inclusive)")
+    num: int = param(0, unit="", source="sweep", doc="points of a range", min=0)
+    scale: str = param("linear", unit="", source="sweep", choices=("linear", "log"),
+                       doc="spacing of a range (and of the plot axis)")
+    sample: str = param("", unit="", source="sweep", choices=("", "uniform", "loguniform", "normal"),
+                        doc="random axis: distribution of its draws")
+    low: float = param(math.nan, unit="unit of the key", source="sweep", doc="lower bound (uniform, loguniform)")
+    high: float = param(math.nan, unit="unit of the key", source="sweep", doc="upper bound (uniform, loguniform)")
+    mean: float = param(math.nan, unit="unit of the key", source="sweep", doc="mean (normal)")
+    std: float = param(math.nan, unit="unit of the key", source="sweep", doc="standard deviation (normal)")
+
+    def validate(self, prefix: str) -> None:
+        if not self.key or any(not p for p in self.key.split(".")):
+            raise ConfigError(f"{prefix}.key", "a dotted scenario key such as plant.stiffness", got=self.key, has_got=True)
+        if self.key.split(".")[0] not in _SWEEPABLE:
+            raise ConfigError(f"{prefix}.key", "a key of " + ", ".join(_SWEEPABLE), got=self.key, has_got=True)
+        forms = [bool(self.values), bool(self.range), bool(self.sample)]
+        if sum(forms) != 1:
+            raise ConfigError(prefix, "exactly one of values = [...], range = [start, stop] (with num) or sample = \"...\"")
+        if self.range:
+            if len(self.range) != 2:
+                raise ConfigError(f"{prefix}.range", "[start, stop]", got=list(self.range), has_got=True)
+            if self.num < 1:
+                raise ConfigError(f"{prefix}.num", "the number of points of the range (>= 1)", got=self.num, has_got=True)
+            if self.scale == "log" and min(self.range) <= 0:
+                raise ConfigError(f"{prefix}.range", "positive bounds for scale = \"log\"", got=list(self.range), has_got=True)
+        if self.sample in ("uniform", "loguniform"):
+            if not (math.isfinite(self.low) and math.isfinite(self.high) and self.low < self.high):
+                raise ConfigError(f"{prefix}.low", f"low < high for sample = \"{self.sample}\"")
+            if self.sample == "loguniform" and self.low <= 0:
+                raise ConfigError(f"{prefix}.low", "a positive bound for sample = \"loguniform\"", got=self.low, has_got=True)
+        if self.sample == "normal" and not (math.isfinite(self.mean) and math.isfinite(self.std) and self.std > 0):
+            raise ConfigError(f"{prefix}.std", "mean and std > 0 for sample = \"normal\"")
+
+    @property
+    def random(self) -> bool:
+        return bool(self.sample)
+
+    def grid(self) -> list:
+        """The grid values (a grid axis)."""
+        if self.values:
+            return list(self.values)
+        a, b = self.range
+        pts = np.geomspace(a, b, self.num) if self.scale == "log" else np.linspace(a, b, self.num)
+        return [float(v) for v in pts]
+
+    def draw(self, rng: np.random.Generator) -> float:
+        """One draw (a random axis)."""
+        if self.sample == "uniform":
+            return float(rng.uniform(self.low, self.high))
+        if self.sample == "loguniform":
+            return float(math.exp(rng.uniform(math.log(self.low), math.log(self.high))))
+        return float(rng.normal(self.mean, self.std))
+
+
+@dataclass(frozen=True)
+class PlotSpec:
+    """One ``[[plot]]`` table."""
+
+    kind: str = param("line", unit="", source="sweep", choices=("line", "map"),
+                      doc="line: metric against x (spread over seeds); map: metric over x and y")
+    x: str = param("", unit="", source="sweep", doc="axis key on the horizontal axis")
+    y: str = param("", unit="", source="sweep", doc="axis key on the vertical axis (map)")
+    metric: str = param("", unit="", source="sweep", doc="metric shown (a collected metric)")
+    group: str = param("", unit="", source="sweep", doc="line: one curve per value of this axis key")
+    regime: bool = param(True, unit="", source="sweep", doc="map: mark the cells by the 'regime' metric if collected")
+
+
+@dataclass(frozen=True)
+class Task:
+    """One run of a sweep."""
+
+    index: int
+    run_id: str
+    overrides: tuple[tuple[str, Any], ...]  # axis values, in axis order
+    seed: int
+    log: bool
+
+    def label(self) -> str:
+        return ", ".join(f"{k}={v!r}" for k, v in self.overrides) + f", seed={self.seed}"
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """A validated sweep."""
+
+    path: str
+    info: SweepInfo
+    base: Scenario
+    base_raw: dict = field(repr=False)
+    axes: tuple[Axis, ...]
+    plots: tuple[PlotSpec, ...]
+    tasks: tuple[Task, ...]
+    fingerprint: str
+
+    @property
+    def name(self) -> str:
+        return self.info.name
+
+    @property
+    def axis_keys(self) -> list[str]:
+        return [a.key for a in self.axes]
+
+    def unit(self, key: str) -> str:
+        """Unit of a scenario key, from its parameter declaration ('' if unknown)."""
+        section, _, name = key.partition(".")
+        obj = {"run": self.base.run, "plant": self.base.plant, "friction": self.base.friction,
+               "reference": self.base.reference, "controller": self.base.controller,
+               "observer": self.base.observer, "analysis": self.base.analysis}.get(section)
+        if obj is None or not dataclasses.is_dataclass(obj):
+            return ""
+        f = {f.name: f for f in dataclasses.fields(obj)}.get(name)
+        return f.metadata.get("mjf", {}).get("unit", "") if f is not None else ""
+
+    def describe(self) -> dict:
+        """What identifies the sweep (written to sweep.json; its hash is the fingerprint)."""
+        return {"base": self.base.resolved(), "axes": [a.__dict__ for a in self.axes],
+                "seeds": sorted({t.seed for t in self.tasks}), "samples": self.info.samples,
+                "sample_seed": self.info.sample_seed, "metrics": list(self.info.metrics)}
+
+
+def _flatten(table: dict, prefix: str = "") -> list[tuple[str, Any]]:
+    out = []
+    for k, v in table.items():
+        key = f"{prefix}.{k}" if prefix else k
+        if isinstance(v, dict):
+            out.extend(_flatten(v, key))
+        else:
+            out.append((key, v))
+    return out
+
+
+def _leaf_keys(d: dict, prefix: str = "") -> set[str]:
+    return {k for k, _ in _flatten(d, prefix)}
+
+
+def run_id(overrides, seed: int) -> str:
+    """Stable identity of a run: hash of its overrides and seed."""
+    text = json.dumps([[k, v] for k, v in overrides] + [["run.seed", seed]], sort_keys=False)
+    return hashlib.sha1(text.encode()).hexdigest()[:12]
+
+
+def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Sweep:
+    """Load and validate a sweep file.
+
+    Parameters
+    ----------
+    path
+        The sweep TOML file.
+    overrides
+        ``key.path=value`` strings applied to the base scenario (``--set``).
+
+    Raises
+    ------
+    ConfigError
+        Naming the file, the key and what was expected. Values that are
+        merely out of range for one run are not errors here: that run is
+        recorded as invalid and the sweep goes on.
+    """
+    path = Path(path)
+    fname = str(path)
+    if not path.is_file():
+        raise ConfigError("", "an existing sweep file", file=fname)
+    try:
+        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as e:
+        raise ConfigError("", f"valid TOML ({e})", file=fname) from None
+    try:
+        for k in raw:
+            if k not in _SECTIONS:
+                raise ConfigError(k, "one of the sections [sweep], [set], [[axis]], [[plot]]")
+        if not isinstance(raw.get("sweep"), dict):
+            raise ConfigError("sweep", "a [sweep] table naming the base scenario and the metrics")
+        info = build(SweepInfo, raw["sweep"], "sweep")
+        if not info.name:
+            info = SweepInfo(**{**info.__dict__, "name": path.stem})
+        axes_raw = raw.get("axis", [])
+        if not isinstance(axes_raw, list) or not axes_raw or not all(isinstance(a, dict) for a in axes_raw):
+            raise ConfigError("axis", "one or more [[axis]] tables")
+        axes = tuple(build(Axis, a, f"axis[{i}]") for i, a in enumerate(axes_raw))
+        keys = [a.key for a in axes]
+        for i, k in enumerate(keys):
+            if k in keys[:i]:
+                raise ConfigError(f"axis[{i}].key", "a key not swept by another axis", got=k, has_got=True)
+            if k == "run.seed":
+                raise ConfigError(f"axis[{i}].key", "a key other than run.seed (use sweep.seeds)", got=k, has_got=True)
+        if any(a.random for a in axes) and info.samples < 1:
+            raise ConfigError("sweep.samples", "the number of draws (>= 1) for the random axes")
+        if info.samples and not any(a.random for a in axes):
+            raise ConfigError("sweep.samples", "0 when no axis has sample = \"...\"", got=info.samples, has_got=True)
+        set_tab = raw.get("set", {})
+        if not isinstance(set_tab, dict):
+            raise ConfigError("set", "a table of scenario keys and values")
+        plots_raw = raw.get("plot", [])
+        if not isinstance(plots_raw, list) or not all(isinstance(p, dict) for p in plots_raw):
+            raise ConfigError("plot", "[[plot]] tables")
+        plots = tuple(build(PlotSpec, p, f"plot[{i}]") for i, p in enumerate(plots_raw))
+    except ConfigError as e:
+        raise e.with_file(fname) from None
+
+    scen_path = (path.parent / info.scenario)
+    base = load_scenario(scen_path, overrides)  # errors name the scenario file or --set
+    base_raw = copy.deepcopy(base.raw)
+    base_raw.pop("study", None)
+    try:
+        for key, value in _flatten(set_tab):
+            if key.split(".")[0] not in _SWEEPABLE:
+                raise ConfigError(f"set.{key}", "a key of " + ", ".join(_SWEEPABLE))
+            apply_override(base_raw, key, value)
+        try:
+            base = validate_raw(base_raw, str(scen_path))
+        except ConfigError as e:
+            raise ConfigError(f"set.{e.key}", e.expected, got=e.got, has_got=e.has_got) from None
+        known = _leaf_keys(base.resolved())
+        for i, a in enumerate(axes):
+            if a.key not in known:
+                raise ConfigError(f"axis[{i}].key", "a key of the base scenario (see `mjfriction schema`)",
+                                  got=a.key, has_got=True)
+        for i, p in enumerate(plots):
+            _check_plot(p, f"plot[{i}]", keys, info.metrics)
+    except ConfigError as e:
+        raise e.with_file(fname) from None
+
+    seeds = list(info.seeds) or [base.run.seed]
+    grid_axes = [a for a in axes if not a.random]
+    rand_axes = [a for a in axes if a.random]
+    rng = np.random.default_rng(info.sample_seed)
+    draws = [{a.key: a.draw(rng) for a in rand_axes} for _ in range(max(info.samples, 1 if not rand_axes else 0))]
+    points = []
+    for combo in itertools.product(*[a.grid() for a in grid_axes]):
+        g = dict(zip([a.key for a in grid_axes], combo))
+        for d in draws:
+            points.append(tuple((a.key, g[a.key] if a.key in g else d[a.key]) for a in axes))
+    n = len(points) * len(seeds)
+    for i, r in enumerate(info.log_runs):
+        if not 0 <= r < n:
+            raise ConfigError(f"sweep.log_runs[{i}]", f"a run index in 0..{n - 1}", got=r, has_got=True, file=fname)
+    log_all = info.logs == "all" or (info.logs == "auto" and n <= AUTO_LOG_LIMIT)
+    tasks, seen = [], set()
+    for p in points:
+        for s in seeds:
+            rid = run_id(p, s)
+            if rid in seen:
+                raise ConfigError("axis", "distinct runs (two axis points coincide)", got=dict(p), has_got=True, file=fname)
+            seen.add(rid)
+            idx = len(tasks)
+            tasks.append(Task(index=idx, run_id=rid, overrides=p, seed=s, log=log_all or idx in info.log_runs))
+    sw = Sweep(path=fname, info=info, base=base, base_raw=base_raw, axes=axes, plots=plots, tasks=tuple(tasks),
+               fingerprint="")
+    fp = hashlib.sha1(json.dumps(sw.describe(), sort_keys=True, default=str).encode()).hexdigest()[:16]
+    return Sweep(path=fname, info=info, base=base, base_raw=base_raw, axes=axes, plots=plots, tasks=tuple(tasks),
+                 fingerprint=fp)
+
+
+def _check_plot(p: PlotSpec, prefix: str, keys: list[str], metrics: tuple[str, ...]) -> None:
+    if p.x not in keys:
+        raise ConfigError(f"{prefix}.x", "an axis key: " + ", ".join(keys), got=p.x, has_got=True)
+    if p.metric not in metrics:
+        raise ConfigError(f"{prefix}.metric", "a collected metric: " + ", ".join(metrics), got=p.metric, has_got=True)
+    if p.kind == "map":
+        if p.y not in keys or p.y == p.x:
+            raise ConfigError(f"{prefix}.y", "an axis key other than x: " + ", ".join(keys), got=p.y, has_got=True)
+    if p.group and (p.group not in keys or p.group == p.x):
+        raise ConfigError(f"{prefix}.group", "an axis key other than x", got=p.group, has_got=True)
+    if p.metric == "regime" and p.kind == "line":
+        raise ConfigError(f"{prefix}.metric", "a numeric metric for a line plot", got=p.metric, has_got=True)
+
