@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -10,7 +11,7 @@ from typing import ClassVar
 from .errors import ConfigError
 from .params import build, param
 
-__all__ = ["Reference", "Ramp", "Hold", "make_reference", "REFERENCES"]
+__all__ = ["Reference", "Ramp", "Hold", "Sine", "Step", "make_reference", "REFERENCES"]
 
 
 @dataclass(frozen=True)
@@ -46,7 +47,37 @@ class Hold(Reference):
         return {"x_d": self.value, "v_d": 0.0, "a_d": 0.0}
 
 
-REFERENCES = {c.name: c for c in (Ramp, Hold)}
+@dataclass(frozen=True)
+class Sine(Reference):
+    """``x_d(t) = offset + A*sin(2*pi*f*t)`` (P4 eq. 28: A = 0.25 rad, f = 0.1 ... 1 Hz)."""
+
+    name: ClassVar[str] = "sine"
+    amplitude: float = param(0.25, unit="m or rad", source="P4 eq. (28), section 4 (A = 0.25 rad)", doc="amplitude A")
+    frequency: float = param(0.5, unit="Hz", source="P4 Table 1 (1, 0.5, 0.25, 0.1 Hz)", doc="frequency f", min=0.0,
+                             exclusive_min=True)
+    offset: float = param(0.0, unit="m or rad", source="P4 section 4 (initial position, Table 2)", doc="centre of the motion")
+
+    def __call__(self, t):
+        w = 2.0 * math.pi * self.frequency
+        s, c = math.sin(w * t), math.cos(w * t)
+        return {"x_d": self.offset + self.amplitude * s, "v_d": self.amplitude * w * c,
+                "a_d": -self.amplitude * w * w * s}
+
+
+@dataclass(frozen=True)
+class Step(Reference):
+    """``x_d = offset`` before ``time``, ``offset + amplitude`` from then on (P4 section 4: 0.25 rad step)."""
+
+    name: ClassVar[str] = "step"
+    amplitude: float = param(0.25, unit="m or rad", source="P4 section 4 (0.25 rad step)", doc="step height")
+    time: float = param(0.0, unit="s", source="scenario", doc="time of the step", min=0.0)
+    offset: float = param(0.0, unit="m or rad", source="scenario", doc="value before the step")
+
+    def __call__(self, t):
+        return {"x_d": self.offset + (self.amplitude if t >= self.time else 0.0), "v_d": 0.0, "a_d": 0.0}
+
+
+REFERENCES = {c.name: c for c in (Ramp, Hold, Sine, Step)}
 
 
 def make_reference(table, prefix: str = "reference") -> Reference:

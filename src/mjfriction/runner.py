@@ -107,10 +107,12 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str 
     files: dict[str, Path] = {}
     try:
         T = sc.run.control_period
-        controller = build_controller(sc.controller_type, sc.controller, plant, T)
-        observer = build_observer(sc.observer_type, sc.observer, plant, T)
         available = {s.name: s.unit for s in plant.state_signals}
-        sensors = Sensors({n: sc.sensors.get(n) or Sensors.default() for n in available}, np.random.default_rng(sc.run.seed))
+        sensor_params = {n: sc.sensors.get(n) or Sensors.default() for n in available}
+        controller = build_controller(sc.controller_type, sc.controller, plant, T,
+                                      {n: sp.quantization for n, sp in sensor_params.items()})
+        observer = build_observer(sc.observer_type, sc.observer, plant, T)
+        sensors = Sensors(sensor_params, np.random.default_rng(sc.run.seed))
         sinks = []
         meta = {"scenario": {"file": sc.path, "resolved_json": sc.resolved_json()},
                 "versions": versions()}

@@ -26,6 +26,10 @@ class AnalysisSettings:
                         doc="final window of the steady-state metrics (*_tail)", min=0.0, exclusive_min=True)
     stick_tol: float = param(1e-9, unit="m/s or rad/s", source="assumed: injected static laws stick exactly (creep < 1e-12)",
                              doc="|v| at or below which the joint counts as stuck", min=0.0)
+    rms_start: float = param(0.0, unit="s", min=0.0, source="P4 Table 1 ('time elapsed before error calculated')",
+                             doc="start of the window of rms_error_window")
+    rms_length: float = param(0.0, unit="s", min=0.0, source="P4 section 4 (16 s, 800 samples); 0: to the end",
+                              doc="length of the window of rms_error_window")
     steady_tol: float = param(0.01, unit="-", source="assumed: 1 % ripple separates sliding from a limit cycle",
                               doc="velocity peak-to-peak / |mean velocity| below which sliding counts as steady",
                               min=0.0, exclusive_min=True)
@@ -40,7 +44,7 @@ METRICS: dict[str, tuple[str, str]] = {
     "simulated_s": ("s", "simulated time"),
     "wall_time_s": ("s", "wall-clock time of the simulation loop"),
     "realtime_factor": ("-", "simulated / wall-clock time"),
-    "mujoco_warnings": ("-", "count of MuJoCo warnings raised"),
+    "mujoco_warnings": ("-", "MuJoCo warnings raised, by kind (a sweep records their total)"),
     "stick_intervals_over_1s": ("-", "stick intervals lasting at least 1 s"),
     "longest_stick_s": ("s", "longest stick interval"),
     "stick_intervals_in_tail": ("-", "stick intervals (>= 1 s) ending in the tail window"),
@@ -54,6 +58,10 @@ METRICS: dict[str, tuple[str, str]] = {
     "rms_error_m": ("m", "RMS tracking error over the run"),
     "max_abs_error_tail_m": ("m", "max |x_d - x| over the tail window"),
     "final_error_m": ("m", "x_d - x at the end"),
+    "rms_error_window": ("m or rad", "RMS tracking error over [rms_start, rms_start + rms_length] (P4 Table 1)"),
+    "rms_velocity_window": ("m/s or rad/s", "RMS velocity over the same window (P4 Fig. 5b abscissa)"),
+    "fk_hat_final": ("N or N·m", "adaptive kinetic-friction estimate at the end (AEC I, II)"),
+    "omega_mean_window": ("1/s", "mean predictor omega over the window (AEC III)"),
     "friction_estimate_rms_error_tail": ("N or N·m", "RMS of observer estimate - true friction over the tail window"),
     "mu_hat_final": ("N", "observer's Coulomb estimate at the end"),
 }
@@ -124,12 +132,20 @@ def summarize(data, settings: AnalysisSettings | None = None) -> dict:
         out["rms_error_m"] = float(np.sqrt(np.mean(e ** 2)))
         out["max_abs_error_tail_m"] = float(np.max(np.abs(e[w])))
         out["final_error_m"] = float(e[-1])
+        win = (t >= s.rms_start - 1e-9) & ((t < s.rms_start + s.rms_length - 1e-9) if s.rms_length > 0 else True)
+        if win.any():
+            out["rms_error_window"] = float(np.sqrt(np.mean(e[win] ** 2)))
+            out["rms_velocity_window"] = float(np.sqrt(np.mean(st["v"][win] ** 2))) if "v" in st else None
     est = data.signals.get("/friction/estimate")
     if est is not None and "F_hat" in est and names:
         err = est["F_hat"] - fr[names[0]]
         out["friction_estimate_rms_error_tail"] = float(np.sqrt(np.nanmean(err[w] ** 2)))
         if "mu_hat" in est:
             out["mu_hat_final"] = float(est["mu_hat"][-1])
+        if "fk_hat" in est:
+            out["fk_hat_final"] = float(est["fk_hat"][-1])
+        if "omega" in est and ref is not None and "x" in st and win.any():
+            out["omega_mean_window"] = float(np.mean(est["omega"][win]))
     unknown = set(out) - set(METRICS)
     assert not unknown, f"metrics missing from METRICS: {unknown}"
     return {k: (round(v, 12) if isinstance(v, float) else v) for k, v in out.items()}

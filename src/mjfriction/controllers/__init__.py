@@ -3,16 +3,26 @@
 from __future__ import annotations
 
 from .base import Controller, OpenLoop
+from .computed_torque import ComputedTorque, ComputedTorqueParams
 from .wagon_pid import WagonPID, WagonPIDParams
 
-__all__ = ["Controller", "OpenLoop", "WagonPID", "WagonPIDParams", "CONTROLLERS", "build_controller"]
+__all__ = ["Controller", "OpenLoop", "WagonPID", "WagonPIDParams", "ComputedTorque", "ComputedTorqueParams",
+           "CONTROLLERS", "build_controller"]
 
-CONTROLLERS = {"none": (OpenLoop, None), "wagon_pid": (WagonPID, WagonPIDParams)}
+CONTROLLERS = {"none": (OpenLoop, None), "wagon_pid": (WagonPID, WagonPIDParams),
+               "computed_torque": (ComputedTorque, ComputedTorqueParams)}
 """``type`` -> (controller class, parameter dataclass)."""
 
 
-def build_controller(kind: str, params, plant, period: float) -> Controller:
-    """Instantiate controller ``kind`` with validated ``params`` for ``plant``."""
+def build_controller(kind: str, params, plant, period: float, resolutions: dict[str, float] | None = None) -> Controller:
+    """Instantiate controller ``kind`` with validated ``params`` for ``plant``.
+
+    ``resolutions`` (signal -> sensor quantisation) is given to controllers
+    whose design uses it (the P4 benchmark's step tuning).
+    """
     if kind == "none":
         return OpenLoop({k: s.unit for k, s in plant.commands.items()})
-    return CONTROLLERS[kind][0](params, plant.constants(), period)
+    cls = CONTROLLERS[kind][0]
+    if cls is ComputedTorque:
+        return cls(params, plant.constants(), period, resolutions)
+    return cls(params, plant.constants(), period)

@@ -3,11 +3,17 @@
 from __future__ import annotations
 
 from .base import Observer
+from .craig import Craig, CraigParams
 from .friedland_park import FriedlandPark, FriedlandParkParams
+from .gilbert_winston import GilbertWinston, GilbertWinstonParams
+from .walrath import Walrath, WalrathParams
 
-__all__ = ["Observer", "FriedlandPark", "FriedlandParkParams", "OBSERVERS", "build_observer"]
+__all__ = ["Observer", "FriedlandPark", "FriedlandParkParams", "GilbertWinston", "GilbertWinstonParams", "Craig",
+           "CraigParams", "Walrath", "WalrathParams", "OBSERVERS", "build_observer"]
 
-OBSERVERS = {"none": (None, None), "friedland_park": (FriedlandPark, FriedlandParkParams)}
+OBSERVERS = {"none": (None, None), "friedland_park": (FriedlandPark, FriedlandParkParams),
+             "aec1": (GilbertWinston, GilbertWinstonParams), "aec2": (Craig, CraigParams),
+             "aec3": (Walrath, WalrathParams)}
 """``type`` -> (observer class, parameter dataclass)."""
 
 

@@ -44,6 +44,7 @@ class Plant:
     commands: ClassVar[dict[str, Signal]]  # command name -> actuator name carried in Signal.doc
     state_signals: ClassVar[tuple[Signal, ...]]
     bodies: ClassVar[tuple[str, ...]] = ()
+    position_unit: ClassVar[str] = "m"  # unit of the reference x_d and of the tracked signal "x"
 
     def __init__(self, params: Any, friction: dict[str, FrictionLaw], *, physics_dt: float | None = None):
         self.params = params

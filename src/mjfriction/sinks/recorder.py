@@ -57,7 +57,8 @@ class Recorder:
         units = {
             "/state/true": {s.name: s.unit for s in plant.state_signals},
             "/state/measured": {n: next(s.unit for s in plant.state_signals if s.name == n) for n in sensors.params},
-            "/reference": {"x_d": "m", "v_d": "m/s", "a_d": "m/s^2"},
+            "/reference": {"x_d": plant.position_unit, "v_d": f"{plant.position_unit}/s",
+                           "a_d": f"{plant.position_unit}/s^2"},
             "/command": dict(controller.command_units),
             "/friction/true": fr["force"],
             "/friction/estimate": dict(observer.estimate_units) if observer is not None else {},

@@ -144,12 +144,16 @@ def run_sweep(sweep: Sweep, *, executor: str = "local", workers: int | None = No
     if rows:
         files["summary_csv"], files["summary_md"] = write_summary(rows, sweep, out)
         files.update(_plots(sweep, rows, out))
+        if sweep.info.report:
+            from ..analysis.reports import REPORTS
+
+            files.update(REPORTS[sweep.info.report](rows, sweep, out))
     return SweepResult(sweep=sweep, out_dir=out, status=status, rows=rows, ran=ran, skipped=skipped,
                        wall_s=time.perf_counter() - t0, files=files)
 
 
 def _plots(sweep: Sweep, rows: list[dict], out: Path) -> dict[str, Path]:
-    axes = {a.key: a for a in sweep.axes}
+    axes = {k: a for a in sweep.axes for k in a.names}
     units = {k: sweep.unit(k) for k in axes}
     files = {}
     for i, p in enumerate(sweep.plots):

@@ -88,6 +88,8 @@ class SweepInfo:
     logs: str = param("auto", unit="", source="sweep", choices=("auto", "all", "none"),
                       doc=f"per-run logs: all, none, or auto (all up to {AUTO_LOG_LIMIT} runs, else none)")
     log_runs: tuple[int, ...] = param((), unit="", source="sweep", doc="run indices whose logs are always written")
+    report: str = param("", unit="", source="sweep", choices=("", "p4_table1", "p4_table2", "p4_fig5"),
+                        doc="paper report written from the results (tables beside the paper's numbers, figures)")
 
     def validate(self, prefix: str) -> None:
         if not self.scenario:
@@ -106,7 +108,10 @@ class Axis:
     """One ``[[axis]]`` table: a grid (``values`` or ``range``) or a random draw (``sample``)."""
 
     key: str = param("", unit="", source="sweep", doc="dotted scenario key, e.g. plant.stiffness")
-    values: tuple[int | float | str, ...] = param((), unit="unit of the key", source="sweep", doc="grid values")
+    keys: tuple[str, ...] = param((), unit="", source="sweep",
+                                  doc="several keys varied together (zipped): values = [[v1, v2], ...]")
+    values: tuple[int | float | str | bool | tuple[int | float | str | bool, ...], ...] = param(
+        (), unit="unit of the key", source="sweep", doc="grid values (arrays of len(keys) with keys)")
     range: tuple[float, ...] = param((), unit="unit of the key", source="sweep", doc="[start, stop] of a grid (inclusive)")
     num: int = param(0, unit="", source="sweep", doc="points of a range", min=0)
     scale: str = param("linear", unit="", source="sweep", choices=("linear", "log"),
@@ -119,10 +124,23 @@ class Axis:
     std: float = param(math.nan, unit="unit of the key", source="sweep", doc="standard deviation (normal)")
 
     def validate(self, prefix: str) -> None:
-        if not self.key or any(not p for p in self.key.split(".")):
-            raise ConfigError(f"{prefix}.key", "a dotted scenario key such as plant.stiffness", got=self.key, has_got=True)
-        if self.key.split(".")[0] not in _SWEEPABLE:
-            raise ConfigError(f"{prefix}.key", "a key of " + ", ".join(_SWEEPABLE), got=self.key, has_got=True)
+        if self.keys:
+            if self.key:
+                raise ConfigError(f"{prefix}.keys", "either key or keys, not both")
+            if self.range or self.sample:
+                raise ConfigError(f"{prefix}.keys", "values = [[...], ...] with keys (no range or sample)")
+            for i, v in enumerate(self.values):
+                if not isinstance(v, tuple) or len(v) != len(self.keys):
+                    raise ConfigError(f"{prefix}.values[{i}]", f"an array of {len(self.keys)} values (one per key)",
+                                      got=v, has_got=True)
+        names = self.keys or (self.key,)
+        for k in names:
+            if not k or any(not p for p in k.split(".")):
+                raise ConfigError(f"{prefix}.key", "a dotted scenario key such as plant.stiffness", got=k, has_got=True)
+            if k.split(".")[0] not in _SWEEPABLE:
+                raise ConfigError(f"{prefix}.key", "a key of " + ", ".join(_SWEEPABLE), got=k, has_got=True)
+        if not self.keys and any(isinstance(v, tuple) for v in self.values):
+            raise ConfigError(f"{prefix}.values", "single values (arrays only with keys = [...])")
         forms = [bool(self.values), bool(self.range), bool(self.sample)]
         if sum(forms) != 1:
             raise ConfigError(prefix, "exactly one of values = [...], range = [start, stop] (with num) or sample = \"...\"")
@@ -144,6 +162,15 @@ class Axis:
     @property
     def random(self) -> bool:
         return bool(self.sample)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The scenario keys this axis sets."""
+        return self.keys or (self.key,)
+
+    def assign(self, value) -> tuple[tuple[str, Any], ...]:
+        """``(key, value)`` pairs of one axis value."""
+        return tuple(zip(self.keys, value)) if self.keys else ((self.key, value),)
 
     def grid(self) -> list:
         """The grid values (a grid axis)."""
@@ -208,7 +235,7 @@ class Sweep:
 
     @property
     def axis_keys(self) -> list[str]:
-        return [a.key for a in self.axes]
+        return [k for a in self.axes for k in a.names]
 
     def unit(self, key: str) -> str:
         """Unit of a scenario key, from its parameter declaration ('' if unknown)."""
@@ -287,12 +314,14 @@ def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) ->
         if not isinstance(axes_raw, list) or not axes_raw or not all(isinstance(a, dict) for a in axes_raw):
             raise ConfigError("axis", "one or more [[axis]] tables")
         axes = tuple(build(Axis, a, f"axis[{i}]") for i, a in enumerate(axes_raw))
-        keys = [a.key for a in axes]
-        for i, k in enumerate(keys):
-            if k in keys[:i]:
-                raise ConfigError(f"axis[{i}].key", "a key not swept by another axis", got=k, has_got=True)
+        keys = [k for a in axes for k in a.names]
+        owner = [i for i, a in enumerate(axes) for _ in a.names]
+        for j, k in enumerate(keys):
+            if k in keys[:j]:
+                raise ConfigError(f"axis[{owner[j]}].key", "a key not swept by another axis", got=k, has_got=True)
             if k == "run.seed":
-                raise ConfigError(f"axis[{i}].key", "a key other than run.seed (use sweep.seeds)", got=k, has_got=True)
+                raise ConfigError(f"axis[{owner[j]}].key", "a key other than run.seed (use sweep.seeds)", got=k,
+                                  has_got=True)
         if any(a.random for a in axes) and info.samples < 1:
             raise ConfigError("sweep.samples", "the number of draws (>= 1) for the random axes")
         if info.samples and not any(a.random for a in axes):
@@ -322,9 +351,10 @@ def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) ->
             raise ConfigError(f"set.{e.key}", e.expected, got=e.got, has_got=e.has_got) from None
         known = _leaf_keys(base.resolved())
         for i, a in enumerate(axes):
-            if a.key not in known:
-                raise ConfigError(f"axis[{i}].key", "a key of the base scenario (see `mjfriction schema`)",
-                                  got=a.key, has_got=True)
+            for k in a.names:
+                if k not in known:
+                    raise ConfigError(f"axis[{i}].key", "a key of the base scenario (see `mjfriction schema`)",
+                                      got=k, has_got=True)
         for i, p in enumerate(plots):
             _check_plot(p, f"plot[{i}]", keys, info.metrics)
     except ConfigError as e:
@@ -337,9 +367,9 @@ def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) ->
     draws = [{a.key: a.draw(rng) for a in rand_axes} for _ in range(max(info.samples, 1 if not rand_axes else 0))]
     points = []
     for combo in itertools.product(*[a.grid() for a in grid_axes]):
-        g = dict(zip([a.key for a in grid_axes], combo))
+        g = {id(a): v for a, v in zip(grid_axes, combo)}
         for d in draws:
-            points.append(tuple((a.key, g[a.key] if a.key in g else d[a.key]) for a in axes))
+            points.append(tuple(kv for a in axes for kv in a.assign(g[id(a)] if id(a) in g else d[a.key])))
     n = len(points) * len(seeds)
     for i, r in enumerate(info.log_runs):
         if not 0 <= r < n:

@@ -46,7 +46,7 @@ def execute(task: Task, base_raw: dict, base_path: str, metrics: tuple[str, ...]
             res = run_scenario(sc, out_dir=out, write=out is not None, progress=False, handle_signals=False)
             row.update(status=res.status, message=res.message, log_dir=str(out) if out is not None else "")
             for m in metrics:
-                values[m] = res.summary.get(m)
+                values[m] = _scalar(res.summary.get(m))
     except KeyboardInterrupt:
         row.update(status="interrupted", message="interrupted")
     except Exception as e:  # noqa: BLE001 - a sweep records every failure and goes on
@@ -55,6 +55,13 @@ def execute(task: Task, base_raw: dict, base_path: str, metrics: tuple[str, ...]
     row["run_wall_s"] = round(time.perf_counter() - t0, 6)
     row.update(values)
     return row
+
+
+def _scalar(v):
+    """A metric as one table cell: counts of a dict are summed (``mujoco_warnings``), others kept."""
+    if isinstance(v, dict):
+        return int(sum(v.values()))
+    return v
 
 
 def worker_versions() -> dict[str, str]:

@@ -1,0 +1,199 @@
+"""Paper reports written from a sweep's rows: our tables beside the paper's numbers, and figures.
+
+A sweep names its report with ``[sweep] report = "..."``; each function takes
+``(rows, sweep, out_dir)`` and returns the files it wrote. The paper's numbers
+are the CSVs in ``models/dcmotor/paper/`` (copies of P4's Tables 1-3).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ..paths import models_dir  # noqa: E402
+
+__all__ = ["REPORTS", "p4_variant", "p4_table1", "p4_table2", "p4_fig5"]
+
+P4_ORDER = ("PID", "Dither", "AEC I", "AEC II", "AEC III")
+
+
+def p4_variant(row: dict) -> str:
+    """Name of P4's controller a row ran (from observer.type and controller.dither)."""
+    obs = row.get("observer.type", "none")
+    if obs == "none":
+        return "Dither" if row.get("controller.dither") else "PID"
+    return {"aec1": "AEC I", "aec2": "AEC II", "aec3": "AEC III"}[obs]
+
+
+def _paper(name: str) -> list[dict]:
+    with open(models_dir() / "dcmotor" / "paper" / name, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def _num(text: str) -> float:
+    return float(text) if text not in ("", None) else math.nan
+
+
+def _fmt(v: float, spec: str) -> str:
+    return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, spec)
+
+
+def _write(out: Path, stem: str, header: list[str], rows: list[list], title: str, notes: str) -> dict[str, Path]:
+    csv_path, md_path = out / f"{stem}.csv", out / f"{stem}.md"
+    with open(csv_path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        w.writerows([["" if (isinstance(c, float) and math.isnan(c)) else (repr(c) if isinstance(c, float) else c)
+                      for c in r] for r in rows])
+    md = [f"# {title}", "", notes, "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for r in rows:
+        md.append("| " + " | ".join(_fmt(c, ".4g") if isinstance(c, float) else str(c) for c in r) + " |")
+    md_path.write_text("\n".join(md) + "\n")
+    return {stem + "_csv": csv_path, stem + "_md": md_path}
+
+
+def p4_table1(rows: list[dict], sweep, out: Path) -> dict[str, Path]:
+    """Table 1 (50 Hz) and Table 3 (50 vs 100 Hz) beside P4's, and a Figs. 7-9-style bar plot."""
+    ok = [r for r in rows if r["status"] == "ok"]
+    sim: dict[tuple[str, float, float], float] = {}
+    for r in ok:
+        sim[(p4_variant(r), r["reference.frequency"], r.get("run.control_period", 0.02))] = r["rms_error_window"]
+    paper = {(r["controller"].replace("AC III", "AEC III"), float(r["frequency_hz"])): r for r in _paper("leonard_table1.csv")}
+    freqs = sorted({k[1] for k in sim}, reverse=True)
+    files: dict[str, Path] = {}
+    t1 = []
+    for f in freqs:
+        pid = sim.get(("PID", f, 0.02), math.nan)
+        for name in P4_ORDER:
+            ours = sim.get((name, f, 0.02), math.nan)
+            pr = paper.get((name, f), {})
+            red = (1 - ours / pid) * 100 if name != "PID" else math.nan
+            t1.append([name, f, ours, red, _num(pr.get("rms_error_rad", "")), _num(pr.get("reduction_pct", ""))])
+    files.update(_write(out, "table1", ["controller", "f (Hz)", "RMS error sim (rad)", "reduction sim (%)",
+                                        "RMS error P4 (rad)", "reduction P4 (%)"], t1,
+                        "P4 Table 1: RMS position error, 50 Hz (simulated beside the paper)",
+                        "RMS over 16 s after the settle time of each controller (PID/dither 12 s here, "
+                        "AEC I 400 s, AEC II/III 12 s); reduction relative to the PID benchmark at the same f."))
+    if any(k[2] == 0.01 for k in sim):
+        p3 = {float(r["frequency_hz"]): r for r in _paper("leonard_table3.csv")}
+        t3 = []
+        for f in freqs:
+            line = [f]
+            for name, col in (("AEC II", "aec2"), ("AEC III", "aec3")):
+                for T, hz in ((0.02, "50hz"), (0.01, "100hz")):
+                    pid = sim.get(("PID", f, T), math.nan)
+                    line.append((1 - sim.get((name, f, T), math.nan) / pid) * 100)
+                    line.append(_num(p3.get(f, {}).get(f"{col}_{hz}_pct", "")))
+            t3.append(line)
+        files.update(_write(out, "table3", ["f (Hz)", "AEC II 50 Hz sim", "AEC II 50 Hz P4", "AEC II 100 Hz sim",
+                                            "AEC II 100 Hz P4", "AEC III 50 Hz sim", "AEC III 50 Hz P4",
+                                            "AEC III 100 Hz sim", "AEC III 100 Hz P4"], t3,
+                            "P4 Table 3: % RMS error reduction from PID, 50 vs 100 Hz (simulated beside the paper)",
+                            "Each rate against the PID benchmark tuned and run at the same rate."))
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=False)
+    width = 0.16
+    for ax, source in zip(axes, ("sim", "P4")):
+        for i, name in enumerate(P4_ORDER):
+            vals = [sim.get((name, f, 0.02), math.nan) if source == "sim" else _num(paper.get((name, f), {}).get("rms_error_rad", ""))
+                    for f in freqs]
+            ax.bar(np.arange(len(freqs)) + (i - 2) * width, vals, width, label=name)
+        ax.set_xticks(range(len(freqs)), [f"{f:g} Hz" for f in freqs])
+        ax.set_ylabel("RMS position error (rad)")
+        ax.set_title("simulated (this testbed)" if source == "sim" else "P4 (hardware)", fontsize=10)
+        ax.grid(True, axis="y", alpha=0.3)
+    axes[0].legend(fontsize=8)
+    fig.suptitle("P4 Table 1 / Figs. 7-9: RMS position error by controller and frequency, 50 Hz", fontsize=11)
+    fig.tight_layout()
+    fig.savefig(out / "table1.png", dpi=120)
+    plt.close(fig)
+    files["table1_png"] = out / "table1.png"
+    return files
+
+
+def p4_table2(rows: list[dict], sweep, out: Path) -> dict[str, Path]:
+    """Table 2: 15 initial positions at 0.5 Hz (PID RMS, AEC II/III reductions), mean and std."""
+    ok = [r for r in rows if r["status"] == "ok"]
+    by: dict[tuple[float, str], float] = {(r["plant.initial_position"], p4_variant(r)): r["rms_error_window"] for r in ok}
+    paper = {float(r["initial_position_rad"]): r for r in _paper("leonard_table2.csv")}
+    table, cols = [], {"pid": [], "a2": [], "a3": []}
+    for x0 in sorted({k[0] for k in by}):
+        pid = by.get((x0, "PID"), math.nan)
+        a2 = (1 - by.get((x0, "AEC II"), math.nan) / pid) * 100
+        a3 = (1 - by.get((x0, "AEC III"), math.nan) / pid) * 100
+        pr = paper.get(x0, {})
+        table.append([x0, pid, a2, a3, _num(pr.get("pid_rms_error_rad", "")), _num(pr.get("aec2_reduction_pct", "")),
+                      _num(pr.get("aec3_reduction_pct", ""))])
+        cols["pid"].append(pid), cols["a2"].append(a2), cols["a3"].append(a3)
+    mean = [float(np.nanmean(cols[k])) for k in ("pid", "a2", "a3")]
+    std = [float(np.nanstd(cols[k], ddof=1)) for k in ("pid", "a2", "a3")]
+    table.append(["mean", *mean, 0.0074, 27.0, 38.0])
+    table.append(["std", *std, 0.00087, 6.4, 8.9])
+    return _write(out, "table2", ["initial position (rad)", "PID RMS sim (rad)", "AEC II red. sim (%)",
+                                  "AEC III red. sim (%)", "PID RMS P4 (rad)", "AEC II red. P4 (%)",
+                                  "AEC III red. P4 (%)"], table,
+                  "P4 Table 2: initial positions at f = 0.5 Hz (simulated beside the paper)",
+                  "The torque ripple makes the result depend on where the motion is centred.")
+
+
+def p4_fig5(rows: list[dict], sweep, out: Path) -> dict[str, Path]:
+    """Fig. 5a (RMS error against a fixed omega, per frequency) and Fig. 5b (omega_opt against RMS velocity, fitted line)."""
+    ok = [r for r in rows if r["status"] == "ok"]
+    freqs = sorted({r["reference.frequency"] for r in ok})
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
+    pts = []
+    for f in freqs:
+        rs = sorted((r for r in ok if r["reference.frequency"] == f), key=lambda r: r["observer.omega"])
+        om = np.array([r["observer.omega"] for r in rs])
+        err = np.array([r["rms_error_window"] for r in rs])
+        k = int(np.argmin(err))
+        if 0 < k < len(om) - 1:  # parabola through the minimum and its neighbours (in log omega)
+            x = np.log(om[k - 1:k + 2])
+            c = np.polyfit(x, err[k - 1:k + 2], 2)
+            w_opt = float(np.exp(-c[1] / (2 * c[0]))) if c[0] > 0 else float(om[k])
+        else:
+            w_opt = float(om[k])
+        v_rms = float(np.mean([r["rms_velocity_window"] for r in rs]))
+        pts.append((f, v_rms, w_opt, float(err[k])))
+        a.plot(om, err, ".-", label=f"f = {f:g} Hz (thd_rms {v_rms:.2f} rad/s)")
+        a.plot([w_opt], [np.interp(w_opt, om, err)], "kx")
+    a.set_xscale("log")
+    a.set_xlabel("omega = 1/tau (1/s)")
+    a.set_ylabel("RMS position error (rad)")
+    a.set_title("Fig. 5a: RMS error against a fixed omega (x: omega_opt)", fontsize=10)
+    a.legend(fontsize=7)
+    a.grid(True, alpha=0.3)
+    v = np.array([p[1] for p in pts])
+    w = np.array([p[2] for p in pts])
+    slope, intercept = np.polyfit(v, w, 1)
+    pred = slope * v + intercept
+    r2 = 1 - np.sum((w - pred) ** 2) / np.sum((w - w.mean()) ** 2) if len(w) > 2 else 1.0
+    b.plot(v, w, "o", label="omega_opt (this testbed)")
+    vv = np.linspace(0, v.max() * 1.1, 50)
+    b.plot(vv, slope * vv + intercept, "-", label=f"fit: {slope:.2f}*thd_rms + {intercept:.2f}  (R² = {r2:.3f})")
+    b.plot([0.3], [3.5], "s", mfc="none", label="P4: 3.5 1/s at 0.3 rad/s")
+    b.set_xlabel("RMS velocity (rad/s)")
+    b.set_ylabel("omega_opt (1/s)")
+    b.set_title("Fig. 5b: omega_opt against RMS velocity", fontsize=10)
+    b.legend(fontsize=8)
+    b.grid(True, alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out / "fig5.png", dpi=120)
+    plt.close(fig)
+    files = _write(out, "fig5", ["f (Hz)", "RMS velocity (rad/s)", "omega_opt (1/s)", "RMS error at omega_opt (rad)"],
+                   [list(p) for p in pts], "P4 Fig. 5b: optimal omega against RMS velocity",
+                   f"Fitted line: omega_opt = {slope:.4g} * thd_rms + {intercept:.4g} (R² = {r2:.4f}); "
+                   "P4: 3.5 1/s at 0.3 rad/s (f = 0.25 Hz).")
+    files["fig5_png"] = out / "fig5.png"
+    (out / "fig5_fit.txt").write_text(f"slope {slope!r}\nintercept {intercept!r}\nr2 {r2!r}\n")
+    files["fig5_fit"] = out / "fig5_fit.txt"
+    return files
+
+
+REPORTS = {"p4_table1": p4_table1, "p4_table2": p4_table2, "p4_fig5": p4_fig5}

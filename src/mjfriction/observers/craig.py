@@ -1,0 +1,104 @@
+"""AEC II: Craig's adaptive computed torque with friction regressors (P4 section 3, eqs. 7-11).
+
+The controller (:mod:`..controllers.computed_torque`) adds ``(c2/c3)*F_hat``;
+with ``F_hat = phi(thd)^T p_hat`` the error obeys
+
+    ë + kd*ė + kp*e + ki*int(e) = c2*(Tf - phi^T p_hat)
+
+and Craig's law adapts along the regressor with the filtered error
+``e1 = ė + psi*e`` (P4 after Craig 1988): ``dp_hat/dt = gamma * phi * e1``,
+integrated at the control period. The parameters are kept in a box (P4
+reports drift of this law and suggests resetting or bounding it).
+
+Regressors (``model``), in torque units, ``s = sgn(thd)`` of the measured velocity:
+
+* ``a`` (eq. 8): ``[thd, s]``, p = (extra viscous, kinetic)
+* ``b`` (eq. 9): ``[thd(1+s)/2, thd(1-s)/2, (s+1)/2, (s-1)/2]``, asymmetric
+* ``c`` (eq. 10): ``[thd, s, thd^2 s]``, Taylor-linearised Stribeck
+* ``d`` (eq. 11): ``[thd, s, |thd|^0.5 s]``, Stribeck after Canudas de Wit
+
+``fk_hat`` is the kinetic estimate (``p2``; for ``b`` the mean of ``p3, p4``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..params import param
+from .base import Observer
+
+__all__ = ["CraigParams", "Craig", "regressor"]
+
+
+@dataclass(frozen=True)
+class CraigParams:
+    """Adaptation of AEC II (gains chosen in the README, "The DC motor testbed")."""
+
+    model: str = param("a", unit="", source="P4 eqs. (8)-(11); Table 1 uses model (a)", choices=("a", "b", "c", "d"),
+                       doc="friction regressor")
+    gamma: float = param(10.0, unit="N·m/rad", min=0.0,
+                         source="chosen (README): the kinetic estimate settles within the 12 s P4 waits before measuring",
+                         doc="adaptation gain of the Coulomb-like terms")
+    gamma_viscous: float = param(0.0, unit="N·m·s/rad^2", min=0.0,
+                                 source="chosen (README): 0, the viscous part is the nominal c1 of the computed torque; "
+                                        "adapted too (0.2-1), it trades against the kinetic term (the drift P4 reports)",
+                                 doc="adaptation gain of the velocity-weighted terms")
+    psi: float = param(3.0, unit="1/s", min=0.0,
+                       source="chosen (README): 3 gave the kinetic estimate within 6 % at 0.5 and 1 Hz (10 gave 20 %)",
+                       doc="filtered error e1 = ė + psi*e")
+    bound: float = param(3.0, unit="-", min=0.0, exclusive_min=True,
+                         source="assumed: |p| <= bound x the nominal kinetic friction (anti-drift box)",
+                         doc="parameter box, in units of design_fk (and design_fk per rad/s for velocity terms)")
+    design_fk: float = param(0.0813, unit="N·m", min=0.0, exclusive_min=True,
+                             source="P4 section 4: kinetic friction 0.72 lbf·in", doc="scale of the parameter box")
+
+
+def regressor(model: str, v: float) -> np.ndarray:
+    """Friction regressor of P4 eqs. (8)-(11) at velocity ``v`` (rad/s)."""
+    s = float(np.sign(v))
+    if model == "a":
+        return np.array([v, s])
+    if model == "b":
+        return np.array([v * (1 + s) / 2, v * (1 - s) / 2, (s + 1) / 2, (s - 1) / 2])
+    if model == "c":
+        return np.array([v, s, v * v * s])
+    return np.array([v, s, math.sqrt(abs(v)) * s])
+
+
+_VELOCITY_TERMS = {"a": (True, False), "b": (True, True, False, False), "c": (True, False, True),
+                   "d": (True, False, False)}
+
+
+class Craig(Observer):
+    """See the module docstring."""
+
+    name = "aec2"
+
+    def __init__(self, params: CraigParams, constants: dict[str, float], period: float):
+        self.p = params
+        self.T = period
+        vel = np.array(_VELOCITY_TERMS[params.model])
+        self.gain = np.where(vel, params.gamma_viscous, params.gamma)
+        self.hi = np.where(vel, params.bound * params.design_fk, params.bound * params.design_fk)
+        self.lo = np.where(vel, -self.hi, 0.0)  # Coulomb-like terms are dissipative: >= 0
+        n = len(vel)
+        self.estimate_units = {"F_hat": "N·m", "fk_hat": "N·m", **{f"p{i + 1}": "N·m or N·m·s/rad" for i in range(n)}}
+        self.reset()
+
+    def reset(self):
+        self.theta = np.zeros(len(self.gain))
+
+    def _out(self, v: float) -> dict[str, float]:
+        f = float(regressor(self.p.model, v) @ self.theta)
+        fk = 0.5 * (self.theta[2] + self.theta[3]) if self.p.model == "b" else self.theta[1]
+        return {"F_hat": f, "fk_hat": float(fk), **{f"p{i + 1}": float(x) for i, x in enumerate(self.theta)}}
+
+    def update(self, t, y, r, u_prev):
+        e = r["x_d"] - y["x"]
+        e1 = (r["v_d"] - y["v"]) + self.p.psi * e
+        phi = regressor(self.p.model, y["v"])
+        self.theta = np.clip(self.theta + self.T * self.gain * phi * e1, self.lo, self.hi)
+        return self._out(y["v"])

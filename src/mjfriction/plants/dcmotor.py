@@ -1,0 +1,134 @@
+"""Direct-drive brush DC motor of Leonard & Krishnaprasad (P4 section 4).
+
+P4 eq. (5): ``thdd + c1*thd = -c2*Tf + c3*u``. Written physically, with rotor
+inertia ``J``, viscous plus back-EMF damping ``b`` and motor constant ``K``
+(N·m per volt of amplifier input, quasi-static electrics):
+
+.. math:: J \\ddot\\theta = -b \\dot\\theta - T_f + K u + T_r(\\theta)
+
+so ``c1 = b/J``, ``c2 = 1/J``, ``c3 = K/J``. ``T_r`` is the torque ripple, a
+position-dependent torque that P4 names as the cause of Table 2:
+``T_r = A_r*sin(N_r*theta + phi_r)``. It is imposed through
+``qfrc_applied`` before every physics step, from the position at the start
+of that step.
+
+The paper does not give c1, c2 or c3. ``J`` is calibrated so that the PID
+benchmark lands near Table 1's PID column (README, "The DC motor testbed");
+``b`` and ``K`` are assumed. The choice of ``K`` does not change any result,
+because every controller divides by the same ``c3``; it only sets the scale of
+``u`` in volts.
+
+Signals:
+
+============== ========= ================================================
+name           unit      meaning
+============== ========= ================================================
+``x``          rad       rotor angle ``theta_p`` (``rotor_hinge``)
+``v``          rad/s     rotor velocity
+``ripple``     N·m       torque ripple applied in the last step
+============== ========= ================================================
+
+Command: ``u`` (V) -> actuator ``motor``, saturated at ``voltage_limit``.
+Friction joint: ``rotor_hinge`` -> actuator ``rotor_friction``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import ClassVar
+
+import mujoco
+import numpy as np
+
+from ..params import param
+from .base import Plant, Signal
+
+__all__ = ["DCMotorParams", "DCMotor", "LBF_IN"]
+
+LBF_IN = 0.1129848290276167
+"""1 lbf·in in N·m (P4 quotes friction in lbf·in)."""
+
+
+@dataclass(frozen=True)
+class DCMotorParams:
+    """Physical parameters of the P4 motor (see the module docstring for what is calibrated or assumed)."""
+
+    inertia: float = param(0.008, unit="kg·m^2", min=0.0, exclusive_min=True,
+                           source="calibrated (README): P4 gives no c2 = 1/J; J sets the PID benchmark near Table 1",
+                           doc="rotor + load inertia J")
+    damping: float = param(0.015, unit="N·m·s/rad", min=0.0,
+                           source="assumed: viscous + back-EMF, c1 = b/J = 0.5 1/s, small against the 50 Hz loop",
+                           doc="viscous damping b (P4's c1 includes viscous friction)")
+    motor_constant: float = param(0.1, unit="N·m/V", min=0.0, exclusive_min=True,
+                                  source="assumed: only scales u (controllers divide by c3 = K/J)",
+                                  doc="torque per volt of input K")
+    voltage_limit: float = param(10.0, unit="V", min=0.0, exclusive_min=True,
+                                 source="assumed: +-10 V amplifier input, peak torque 1 N·m = 12 x kinetic friction",
+                                 doc="input saturation |u| <= u_max")
+    ripple_amplitude: float = param(0.008, unit="N·m", min=0.0,
+                                    source="assumed: 10 % of kinetic friction; P4 reports ripple but not its size",
+                                    doc="torque ripple amplitude A_r")
+    ripple_periods: float = param(4.0, unit="1/rev", min=0.0,
+                                  source="assumed: 4 ripple periods per revolution", doc="ripple periods per revolution N_r")
+    ripple_phase: float = param(0.0, unit="rad", source="assumed", doc="ripple phase phi_r")
+    initial_position: float = param(0.0, unit="rad", source="P4 Tables 1, 2 (0 rad; 15 others in Table 2)",
+                                    doc="rotor angle at t = 0")
+
+
+class DCMotor(Plant):
+    """Direct-drive DC motor (see the module docstring)."""
+
+    model_name: ClassVar[str] = "dcmotor"
+    Params: ClassVar[type] = DCMotorParams
+    friction_joints: ClassVar[dict[str, str]] = {"rotor_hinge": "rotor_friction"}
+    commands: ClassVar[dict[str, Signal]] = {"u": Signal("u", "V", "motor")}
+    state_signals: ClassVar[tuple[Signal, ...]] = (
+        Signal("x", "rad", "rotor angle"), Signal("v", "rad/s", "rotor velocity"),
+        Signal("ripple", "N·m", "torque ripple T_r(theta)"))
+    bodies: ClassVar[tuple[str, ...]] = ("rotor",)
+    position_unit: ClassVar[str] = "rad"
+
+    def edit_spec(self, spec: mujoco.MjSpec) -> None:
+        p: DCMotorParams = self.params
+        body = spec.body("rotor")
+        body.inertia = [p.inertia / 2, p.inertia / 2, p.inertia]
+        spec.joint("rotor_hinge").damping = [p.damping, 0.0, 0.0]
+        a = spec.actuator("motor")
+        a.gear = [p.motor_constant, 0, 0, 0, 0, 0]
+        a.ctrlrange = [-p.voltage_limit, p.voltage_limit]
+
+    def _post_compile(self) -> None:
+        j = self._id(mujoco.mjtObj.mjOBJ_JOINT, "rotor_hinge")
+        self._q = int(self.model.jnt_qposadr[j])
+        self._dof = int(self.model.jnt_dofadr[j])
+
+    def initial_state(self):
+        if not hasattr(self, "_q"):
+            self._post_compile()
+        qpos = np.zeros(self.model.nq)
+        qpos[self._q] = self.params.initial_position
+        return qpos, np.zeros(self.model.nv)
+
+    def ripple(self, theta: float) -> float:
+        """Torque ripple ``A_r*sin(N_r*theta + phi_r)`` (N·m)."""
+        p = self.params
+        return p.ripple_amplitude * math.sin(p.ripple_periods * theta + p.ripple_phase)
+
+    def prescribe(self, t: float) -> None:
+        self.data.qfrc_applied[self._dof] = self.ripple(float(self.data.qpos[self._q]))
+
+    def true_state(self) -> dict[str, float]:
+        d = self.data
+        return {"x": float(d.qpos[self._q]), "v": float(d.qvel[self._dof]),
+                "ripple": float(d.qfrc_applied[self._dof])}
+
+    def constants(self) -> dict[str, float]:
+        """``c1`` (1/s), ``c2`` (1/(kg·m^2)), ``c3`` (rad/(s^2·V)) of P4 eq. (5), and ``J``, ``b``, ``K``, ``u_max``."""
+        m = self.model
+        J = float(m.body_inertia[self._id(mujoco.mjtObj.mjOBJ_BODY, "rotor"), 2]) + float(m.dof_armature[self._dof])
+        b = float(np.ravel(m.dof_damping[self._dof])[0])
+        a = self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, "motor")
+        K = float(m.actuator_gear[a, 0])
+        return {"J": J, "b": b, "K": K, "c1": b / J, "c2": 1.0 / J, "c3": K / J,
+                "u_max": float(m.actuator_ctrlrange[a, 1])}
