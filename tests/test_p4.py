@@ -100,3 +100,4 @@ def test_pid_benchmark_near_table1(table1_short):
     for fr in (1.0, 0.5):
         sim = table1_short[("PID", fr)]["rms_error_window"]
         assert 0.5 < sim / paper[fr] < 2.0, (fr, sim, paper[fr])
+
