@@ -15,7 +15,7 @@ from mjfriction.friction import Classical
 from mjfriction.plants import DCMotor, DCMotorParams
 from mjfriction.runner import run_scenario
 
-SHARED = Path(__file__).resolve().parents[2] / "shared" / "reference"
+PAPER = Path(__file__).resolve().parents[1] / "models" / "dcmotor" / "paper"  # copies of ../shared/reference
 
 
 def test_plant_matches_eq5_closed_form():
@@ -95,9 +95,18 @@ def test_aec2_kinetic_estimate_near_true(table1_short):
 
 def test_pid_benchmark_near_table1(table1_short):
     """Calibration check: the simulated PID benchmark is within a factor 2 of Table 1's PID column."""
-    with open(SHARED / "leonard_table1.csv") as f:
+    with open(PAPER / "leonard_table1.csv") as f:
         paper = {float(r["frequency_hz"]): float(r["rms_error_rad"]) for r in csv.DictReader(f) if r["controller"] == "PID"}
     for fr in (1.0, 0.5):
         sim = table1_short[("PID", fr)]["rms_error_window"]
         assert 0.5 < sim / paper[fr] < 2.0, (fr, sim, paper[fr])
 
+
+
+def test_paper_copies_equal_shared_reference():
+    """The package's copies of P4's tables are those of ../shared/reference (when that folder is present)."""
+    shared = Path(__file__).resolve().parents[2] / "shared" / "reference"
+    if not shared.is_dir():
+        pytest.skip("../shared/reference is not beside this checkout")
+    for name in ("leonard_table1.csv", "leonard_table2.csv", "leonard_table3.csv"):
+        assert (PAPER / name).read_bytes() == (shared / name).read_bytes(), name
