@@ -130,7 +130,8 @@ def p4_table2(rows: list[dict], sweep, out: Path) -> dict[str, Path]:
         pr = paper.get(x0, {})
         table.append([x0, pid, a2, a3, _num(pr.get("pid_rms_error_rad", "")), _num(pr.get("aec2_reduction_pct", "")),
                       _num(pr.get("aec3_reduction_pct", ""))])
-        cols["pid"].append(pid), cols["a2"].append(a2), cols["a3"].append(a3)
+        for k, v in (("pid", pid), ("a2", a2), ("a3", a3)):
+            cols[k].append(v)
     mean = [float(np.nanmean(cols[k])) for k in ("pid", "a2", "a3")]
     std = [float(np.nanstd(cols[k], ddof=1)) for k in ("pid", "a2", "a3")]
     table.append(["mean", *mean, 0.0074, 27.0, 38.0])

@@ -90,7 +90,6 @@ class ComputedTorque(Controller):
 
     def reset(self):
         self.integral = 0.0
-        self.k = 0
 
     def step(self, t, y, r, estimate):
         c, p = self.c, self.p
@@ -105,5 +104,4 @@ class ComputedTorque(Controller):
             self.integral += self.T * e
         if p.dither:
             u += self.dither_volts * (1.0 if math.sin(2 * math.pi * p.dither_frequency * (t + self.T / 4)) >= 0 else -1.0)
-        self.k += 1
         return {"u": u}

@@ -82,7 +82,7 @@ class Craig(Observer):
         self.T = period
         vel = np.array(_VELOCITY_TERMS[params.model])
         self.gain = np.where(vel, params.gamma_viscous, params.gamma)
-        self.hi = np.where(vel, params.bound * params.design_fk, params.bound * params.design_fk)
+        self.hi = np.full(len(vel), params.bound * params.design_fk)
         self.lo = np.where(vel, -self.hi, 0.0)  # Coulomb-like terms are dissipative: >= 0
         n = len(vel)
         self.estimate_units = {"F_hat": "N·m", "fk_hat": "N·m", **{f"p{i + 1}": "N·m or N·m·s/rad" for i in range(n)}}
