@@ -13,7 +13,6 @@ import pytest
 from mjfriction.controllers.tuning import gains_from_poles, sampled_radius
 from mjfriction.friction import Classical
 from mjfriction.plants import DCMotor, DCMotorParams
-from mjfriction.runner import run_scenario
 
 PAPER = Path(__file__).resolve().parents[1] / "models" / "dcmotor" / "paper"  # copies of ../shared/reference
 

@@ -17,12 +17,10 @@ CONTROLLERS = {"none": (OpenLoop, None), "wagon_pid": (WagonPID, WagonPIDParams)
 def build_controller(kind: str, params, plant, period: float, resolutions: dict[str, float] | None = None) -> Controller:
     """Instantiate controller ``kind`` with validated ``params`` for ``plant``.
 
-    ``resolutions`` (signal -> sensor quantisation) is given to controllers
-    whose design uses it (the P4 benchmark's step tuning).
+    ``resolutions`` (signal -> sensor quantisation) is given to every
+    controller; those whose design uses it (the P4 benchmark's step tuning)
+    read it, the others ignore it.
     """
     if kind == "none":
         return OpenLoop({k: s.unit for k, s in plant.commands.items()})
-    cls = CONTROLLERS[kind][0]
-    if cls is ComputedTorque:
-        return cls(params, plant.constants(), period, resolutions)
-    return cls(params, plant.constants(), period)
+    return CONTROLLERS[kind][0](params, plant.constants(), period, resolutions)

@@ -41,7 +41,8 @@ class WagonPID(Controller):
     name = "wagon_pid"
     command_units = {"U": "N"}
 
-    def __init__(self, params: WagonPIDParams, constants: dict[str, float], period: float):
+    def __init__(self, params: WagonPIDParams, constants: dict[str, float], period: float,
+                 resolutions: dict[str, float] | None = None):
         self.p = params
         self.c = constants
         self.T = period

@@ -22,7 +22,7 @@ from collections.abc import Iterable, Iterator
 
 from ..errors import ConfigError
 from .spec import Task
-from .worker import execute, worker_versions
+from .worker import execute, task_row, worker_versions
 
 __all__ = ["Executor", "LocalExecutor", "RayExecutor", "make_executor", "check_executor_args", "EXECUTORS"]
 
@@ -60,8 +60,7 @@ def _run_local(task: Task) -> dict:
 
 def crash_row(task: Task, what: str) -> dict:
     """Row of a run whose worker process died (a crash inside MuJoCo, the OOM killer, ...)."""
-    return {"index": task.index, "run_id": task.run_id, **dict(task.overrides), "seed": task.seed,
-            "status": "error", "message": f"{task.label()}: {what}", "run_wall_s": 0.0, "log_dir": ""}
+    return task_row(task, "error", f"{task.label()}: {what}")
 
 
 class LocalExecutor(Executor):

@@ -385,10 +385,9 @@ def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) ->
             idx = len(tasks)
             tasks.append(Task(index=idx, run_id=rid, overrides=p, seed=s, log=log_all or idx in info.log_runs))
     sw = Sweep(path=fname, info=info, base=base, base_raw=base_raw, axes=axes, plots=plots, tasks=tuple(tasks),
-               fingerprint="")
+               fingerprint="")  # the fingerprint hashes describe(), which needs the sweep
     fp = hashlib.sha1(json.dumps(sw.describe(), sort_keys=True, default=str).encode()).hexdigest()[:16]
-    return Sweep(path=fname, info=info, base=base, base_raw=base_raw, axes=axes, plots=plots, tasks=tuple(tasks),
-                 fingerprint=fp)
+    return dataclasses.replace(sw, fingerprint=fp)
 
 
 def _check_plot(p: PlotSpec, prefix: str, keys: list[str], metrics: tuple[str, ...]) -> None:

@@ -16,7 +16,7 @@ from ..errors import ConfigError
 from ..scenario import apply_override, validate_raw
 from .spec import Task
 
-__all__ = ["STATUSES", "execute", "worker_versions"]
+__all__ = ["STATUSES", "execute", "task_row", "worker_versions"]
 
 STATUSES = ("ok", "diverged", "invalid", "error", "interrupted")
 """Row status: ok; diverged (the run stopped, message says when); invalid (a
@@ -24,11 +24,16 @@ swept value out of range for the model); error (an unexpected exception,
 message has it); interrupted (not recorded: redone on resume)."""
 
 
+def task_row(task: Task, status: str = "ok", message: str = "") -> dict:
+    """The identifying columns of a task's row (index, run_id, axis values, seed) with a status."""
+    return {"index": task.index, "run_id": task.run_id, **dict(task.overrides), "seed": task.seed,
+            "status": status, "message": message, "run_wall_s": 0.0, "log_dir": ""}
+
+
 def execute(task: Task, base_raw: dict, base_path: str, metrics: tuple[str, ...], log_root: str | None) -> dict:
     """Run ``task`` and return its result row (metrics missing from the run are ``None``)."""
     t0 = time.perf_counter()
-    row = {"index": task.index, "run_id": task.run_id, **{k: v for k, v in task.overrides}, "seed": task.seed,
-           "status": "ok", "message": "", "run_wall_s": 0.0, "log_dir": ""}
+    row = task_row(task)
     values = {m: None for m in metrics}
     try:
         raw = copy.deepcopy(base_raw)
