@@ -51,15 +51,90 @@ def test_gains_from_poles_and_sampled_radius():
     assert sampled_radius(kp, kd, ki, 0.5, 0.02) > 1.0
 
 
+class _Constant:
+    """A controller that commands a constant voltage (for the loop-delay check)."""
+
+    command_units = {"u": "V"}
+
+    def __init__(self, u):
+        self.u = u
+
+    def step(self, t, y, r, est):
+        return {"u": self.u}
+
+
+class _Trace:
+    def __init__(self):
+        self.rows = []
+
+    def sample(self, t, plant, true, y, r, u, est):
+        self.rows.append((t, true["v"]))
+
+
+@pytest.mark.parametrize("delay", [0.0, 0.5, 1.0])
+def test_computation_delay_shifts_the_command_by_d_periods(delay):
+    """A constant command with computation delay d*T acts from d*T: thd(t) = (c3 u/c1)(1 - exp(-c1 (t - d T)))."""
+    from mjfriction.loop import LoopSettings, run_loop
+    from mjfriction.sensors import Sensors
+
+    p = DCMotor(DCMotorParams(ripple_amplitude=0.0), {"rotor_hinge": Classical(fs_pos=0, fs_neg=0, fk_pos=0, fk_neg=0)})
+    try:
+        c = p.constants()
+        T = 0.02
+        st = LoopSettings(duration=0.2, physics_dt=0.001, control_period=T, log_period=T, input_delay=delay)
+        rec = _Trace()
+        run_loop(p, _Constant(2.0), None, Sensors({}, np.random.default_rng(0)), lambda t: {}, st, rec)
+        for t, v in rec.rows[1:]:
+            exact = c["c3"] * 2.0 / c["c1"] * (1 - math.exp(-c["c1"] * max(0.0, t - delay * T)))
+            assert v == pytest.approx(exact, rel=3e-3, abs=1e-9), (t, v, exact)
+    finally:
+        p.close()
+
+
+def test_input_delay_must_be_whole_physics_steps():
+    from mjfriction.errors import ConfigError
+    from mjfriction.loop import LoopSettings
+
+    with pytest.raises(ConfigError, match="input_delay"):
+        LoopSettings(physics_dt=0.001, control_period=0.02, log_period=0.02, duration=1.0,
+                     input_delay=0.33).validate("run")
+
+
+def test_sampled_radius_with_delay_matches_a_simulation_of_the_linear_loop():
+    """The modified-ZOH loop of the tuner against a brute-force simulation of the same linear loop."""
+    kp, kd, ki = gains_from_poles(20.0, 0.8, 0.5)  # radius 0.76, 0.79, 0.90, 1.02 at d = 0, 0.5, 0.75, 1
+    c1, T = 1.875, 0.02
+    for d in (0.0, 0.5, 0.75, 1.0):
+        rad = sampled_radius(kp, kd, ki, c1, T, d)
+        # simulate: fine Euler steps, u_k computed at t_k acts from t_k + d*T
+        n_sub, h = 200, T / 200
+        th, w, integ, u_old = 1.0, 0.0, 0.0, 0.0
+        norms = []
+        for k in range(400):
+            u = -kp * th - kd * w + ki * integ + c1 * w
+            integ += T * (-th)
+            for i in range(n_sub):
+                a = (u_old if i < round(d * n_sub) else u) - c1 * w
+                w += h * a
+                th += h * w
+            u_old = u
+            norms.append(math.hypot(th, w / 10))
+        decay = (norms[-1] / norms[199]) ** (1 / 200)  # per-sample decay over the last 200 samples
+        assert decay == pytest.approx(rad, abs=0.005), (d, decay, rad)
+    # the delay-free limit of the delayed model is the plain ZOH model
+    assert sampled_radius(kp, kd, ki, c1, T, 1e-9) == pytest.approx(sampled_radius(kp, kd, ki, c1, T), abs=1e-7)
+
+
 ALL_F = (1.0, 0.5, 0.25, 0.1)
 
 
 @pytest.fixture(scope="module")
 def table1_short(tmp_path_factory):
-    """Short form of Table 1 at 50 Hz (each run: its settle time + the 16 s window, as the full sweep).
+    """Short form of Tables 1 and 3 (each run: its settle time + the 16 s window, as the full sweep).
 
-    PID, AEC II, AEC III at all four frequencies; dither at 1 and 0.5 Hz;
-    AEC I (416 s) at 0.25 Hz, the lowest frequency P4 ran it at.
+    At 50 Hz: PID, dither, AEC II, AEC III at all four frequencies; AEC I
+    (416 s) at 0.25 Hz, the lowest frequency P4 ran it at. At 100 Hz: PID
+    and AEC II at all four (Table 3).
     """
     from mjfriction.sweep import load_sweep, run_sweep
 
@@ -67,13 +142,11 @@ def table1_short(tmp_path_factory):
     sw = load_sweep(root / "scenarios" / "p4_table1.toml")
 
     def wanted(o):
-        if o["run.control_period"] != 0.02:
-            return False
         f, obs = o["reference.frequency"], o["observer.type"]
+        if o["run.control_period"] != 0.02:
+            return obs in ("none", "aec2") and not o["controller.dither"]
         if obs == "aec1":
             return f == 0.25
-        if o["controller.dither"]:
-            return f in (1.0, 0.5)
         return True
 
     keep = [dataclasses.replace(t, log=False) for t in sw.tasks if wanted(dict(t.overrides))]
@@ -84,18 +157,22 @@ def table1_short(tmp_path_factory):
     for r in res.rows:
         name = {("none", False): "PID", ("none", True): "Dither", ("aec1", False): "AEC I", ("aec2", False): "AEC II",
                 ("aec3", False): "AEC III"}[(r["observer.type"], r["controller.dither"])]
-        out[(name, r["reference.frequency"])] = r
+        out[(name, r["reference.frequency"], round(1 / r["run.control_period"]))] = r
     return out
 
 
-def _rms(t, name, f):
-    return t[(name, f)]["rms_error_window"]
+def _rms(t, name, f, rate=50):
+    return t[(name, f, rate)]["rms_error_window"]
+
+
+def _gain(t, name, f, rate=50):
+    return 1 - _rms(t, name, f, rate) / _rms(t, "PID", f, rate)
 
 
 def test_every_estimator_beats_pid_at_every_frequency(table1_short):
-    for (name, f) in table1_short:
+    for (name, f, rate) in table1_short:
         if name.startswith("AEC"):
-            assert _rms(table1_short, name, f) < _rms(table1_short, "PID", f), (name, f)
+            assert _rms(table1_short, name, f, rate) < _rms(table1_short, "PID", f, rate), (name, f, rate)
 
 
 def test_aec3_at_least_as_good_as_aec2_at_50hz(table1_short):
@@ -103,26 +180,46 @@ def test_aec3_at_least_as_good_as_aec2_at_50hz(table1_short):
         assert _rms(table1_short, "AEC III", f) <= _rms(table1_short, "AEC II", f), f
 
 
-def test_dither_gain_is_small_at_the_higher_frequencies(table1_short):
+def test_dither_gain_is_small(table1_short):
+    """P4: dither "does not significantly improve" on PID (4, 13, 25 % at 0.5, 0.25, 0.1 Hz).
+
+    Below AEC III everywhere and below AEC II at 1-0.25 Hz; at 0.1 Hz AEC II at 50 Hz is itself
+    barely better than PID here (README, Table 1), so it is not the yardstick there.
+    """
+    for f in ALL_F:
+        g = _gain(table1_short, "Dither", f)
+        assert g < 0.3, (f, g)
+        assert g < _gain(table1_short, "AEC III", f), f
+        if f >= 0.25:
+            assert g < _gain(table1_short, "AEC II", f), f
+    assert max(_gain(table1_short, "Dither", f) for f in (1.0, 0.5)) < 0.05  # P4: 4 % at 0.5 Hz
+
+
+def test_aec2_improves_from_50_to_100hz(table1_short):
+    """P4 Table 3: AEC II gains from 100 Hz, "particularly" at 1 and 0.5 Hz (25 -> 64 %, 41 -> 60 %)."""
+    for f in ALL_F:
+        assert _gain(table1_short, "AEC II", f, 100) > _gain(table1_short, "AEC II", f, 50) + 0.1, f
     for f in (1.0, 0.5):
-        gain = 1 - _rms(table1_short, "Dither", f) / _rms(table1_short, "PID", f)
-        assert gain < 0.15, (f, gain)  # P4: 4 % at 0.5 Hz, no result at 1 Hz
-        assert gain < 1 - _rms(table1_short, "AEC II", f) / _rms(table1_short, "PID", f)
+        assert _gain(table1_short, "AEC II", f, 100) - _gain(table1_short, "AEC II", f, 50) > 0.2, f
 
 
 def test_aec2_kinetic_estimate_near_true(table1_short):
-    for f in (1.0, 0.5, 0.25):
-        fk = table1_short[("AEC II", f)]["fk_hat_final"]
-        assert abs(fk - 0.0813) / 0.0813 < 0.2, (f, fk)
+    """Mean estimate over the RMS window within 20 % of the true 0.0813 N·m where AEC II is not rate-limited.
+
+    At 50 Hz only 1 Hz qualifies: below it the estimate swings with the reversals (README, Table 1).
+    """
+    for f, rate in ((1.0, 50), (1.0, 100), (0.5, 100), (0.25, 100)):
+        fk = table1_short[("AEC II", f, rate)]["fk_hat_mean_window"]
+        assert abs(fk - 0.0813) / 0.0813 < 0.2, (f, rate, fk)
 
 
 def test_pid_benchmark_near_table1(table1_short):
-    """Calibration check: the simulated PID benchmark is within a factor 2 of Table 1's PID column (1-0.25 Hz)."""
+    """Calibration check: the simulated PID benchmark is within 40 % of Table 1's PID column (1-0.25 Hz)."""
     with open(PAPER / "leonard_table1.csv") as f:
         paper = {float(r["frequency_hz"]): float(r["rms_error_rad"]) for r in csv.DictReader(f) if r["controller"] == "PID"}
     for fr in (1.0, 0.5, 0.25):
         sim = _rms(table1_short, "PID", fr)
-        assert 0.5 < sim / paper[fr] < 2.0, (fr, sim, paper[fr])
+        assert 0.7 < sim / paper[fr] < 1.4, (fr, sim, paper[fr])
 
 
 def test_fig5b_omega_opt_grows_linearly_with_rms_velocity(tmp_path):

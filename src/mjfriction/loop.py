@@ -7,6 +7,11 @@ Every control period ``T`` (a whole multiple of the physics step ``h``):
    command held during the last period;
 3. the controller computes the command from measurements, reference and
    estimate; the command is held (zero-order hold) for ``T/h`` physics steps;
+   with a computation delay ``input_delay = d`` (a fraction of ``T``) the
+   previous command stays on the plant for the first ``d*T`` of the period
+   and the new one takes over after it (``d = 1``: the command computed at
+   ``t_k`` acts from ``t_{k+1}``, the usual "output at the next tick" of a
+   digital controller);
 4. the recorder logs the sample (every ``log_period``), then the plant steps.
 
 The loop knows nothing about any particular plant, controller or observer.
@@ -39,15 +44,25 @@ class LoopSettings:
                                   doc="controller/observer period T (multiple of h)", min=0.0, exclusive_min=True)
     log_period: float = param(1e-2, unit="s", source="scenario", doc="logging period (multiple of T)", min=0.0, exclusive_min=True)
     seed: int = param(0, unit="", source="scenario", doc="seed of every noise source", min=0)
+    input_delay: float = param(0.0, unit="control periods", min=0.0, max=1.0, source="scenario (0: none)",
+                               doc="computation delay d: a command acts d*T after the sample it was computed from")
 
     def validate(self, prefix: str) -> None:
         whole_multiple(self.control_period, self.physics_dt, f"{prefix}.control_period", "physics_dt")
+        if self.input_delay > 0:
+            whole_multiple(self.input_delay * self.control_period, self.physics_dt, f"{prefix}.input_delay",
+                           "physics_dt (as input_delay x control_period)")
         whole_multiple(self.log_period, self.control_period, f"{prefix}.log_period", "control_period")
         whole_multiple(self.duration, self.control_period, f"{prefix}.duration", "control_period")
 
     @property
     def substeps(self) -> int:
         return int(round(self.control_period / self.physics_dt))
+
+    @property
+    def delay_steps(self) -> int:
+        """Physics steps of each period during which the previous command still acts."""
+        return int(round(self.input_delay * self.control_period / self.physics_dt))
 
     @property
     def log_every(self) -> int:
@@ -77,7 +92,7 @@ def run_loop(plant, controller, observer, sensors, reference, settings: LoopSett
         When the plant's state or the command becomes non-finite; what was
         logged until then stays in ``recorder``.
     """
-    n_sub, log_every = settings.substeps, settings.log_every
+    n_sub, log_every, n_delay = settings.substeps, settings.log_every, settings.delay_steps
     T = settings.control_period
     d = plant.data
     u_prev = {k: 0.0 for k in controller.command_units}
@@ -93,10 +108,19 @@ def run_loop(plant, controller, observer, sensors, reference, settings: LoopSett
             observer.applied(u)
         if not all(math.isfinite(x) for x in u.values()):
             raise DivergenceError(t, f"non-finite command {u}")
-        plant.set_command(u)
-        if k % log_every == 0:
-            recorder.sample(t, plant, true, y, r, u, est)
-        plant.step(n_sub)
+        if n_delay:  # the previous command acts for the first n_delay steps (computation delay)
+            plant.set_command(u_prev)
+            if k % log_every == 0:
+                recorder.sample(t, plant, true, y, r, u, est)
+            plant.step(n_delay)
+            plant.set_command(u)
+            if n_sub > n_delay:
+                plant.step(n_sub - n_delay)
+        else:
+            plant.set_command(u)
+            if k % log_every == 0:
+                recorder.sample(t, plant, true, y, r, u, est)
+            plant.step(n_sub)
         if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all() and np.isfinite(d.act).all()):
             raise DivergenceError(plant.time, "non-finite plant state")
         for w in _BAD_STATE:  # MuJoCo resets a non-finite state itself and only warns

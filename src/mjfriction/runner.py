@@ -119,7 +119,8 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str 
         available = {s.name: s.unit for s in plant.state_signals}
         sensor_params = {n: sc.sensors.get(n) or Sensors.default() for n in available}
         controller = build_controller(sc.controller_type, sc.controller, plant, T,
-                                      {n: sp.quantization for n, sp in sensor_params.items()})
+                                      {n: sp.quantization for n, sp in sensor_params.items()},
+                                      sc.run.input_delay)
         observer = build_observer(sc.observer_type, sc.observer, plant, T)
         sensors = Sensors(sensor_params, np.random.default_rng(sc.run.seed))
         sinks = []

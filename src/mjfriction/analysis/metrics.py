@@ -61,6 +61,7 @@ METRICS: dict[str, tuple[str, str]] = {
     "rms_error_window": ("m or rad", "RMS tracking error over [rms_start, rms_start + rms_length] (P4 Table 1)"),
     "rms_velocity_window": ("m/s or rad/s", "RMS velocity over the same window (P4 Fig. 5b abscissa)"),
     "fk_hat_final": ("N or N·m", "adaptive kinetic-friction estimate at the end (AEC I, II)"),
+    "fk_hat_mean_window": ("N or N·m", "mean adaptive kinetic-friction estimate over the RMS window (AEC I, II)"),
     "omega_mean_window": ("1/s", "mean predictor omega over the window (AEC III)"),
     "friction_estimate_rms_error_tail": ("N or N·m", "RMS of observer estimate - true friction over the tail window"),
     "mu_hat_final": ("N", "observer's Coulomb estimate at the end"),
@@ -144,6 +145,8 @@ def summarize(data, settings: AnalysisSettings | None = None) -> dict:
             out["mu_hat_final"] = float(est["mu_hat"][-1])
         if "fk_hat" in est:
             out["fk_hat_final"] = float(est["fk_hat"][-1])
+            if ref is not None and "x" in st and win.any():
+                out["fk_hat_mean_window"] = float(np.mean(est["fk_hat"][win]))
         if "omega" in est and ref is not None and "x" in st and win.any():
             out["omega_mean_window"] = float(np.mean(est["omega"][win]))
     unknown = set(out) - set(METRICS)

@@ -14,13 +14,15 @@ CONTROLLERS = {"none": (OpenLoop, None), "wagon_pid": (WagonPID, WagonPIDParams)
 """``type`` -> (controller class, parameter dataclass)."""
 
 
-def build_controller(kind: str, params, plant, period: float, resolutions: dict[str, float] | None = None) -> Controller:
+def build_controller(kind: str, params, plant, period: float, resolutions: dict[str, float] | None = None,
+                     input_delay: float = 0.0) -> Controller:
     """Instantiate controller ``kind`` with validated ``params`` for ``plant``.
 
     ``resolutions`` (signal -> sensor quantisation) is given to every
     controller; those whose design uses it (the P4 benchmark's step tuning)
-    read it, the others ignore it.
+    read it, the others ignore it; so is ``input_delay``, the loop's
+    computation delay as a fraction of ``period``.
     """
     if kind == "none":
         return OpenLoop({k: s.unit for k, s in plant.commands.items()})
-    return CONTROLLERS[kind][0](params, plant.constants(), period, resolutions)
+    return CONTROLLERS[kind][0](params, plant.constants(), period, resolutions, input_delay)

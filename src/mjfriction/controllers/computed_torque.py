@@ -71,7 +71,7 @@ class ComputedTorque(Controller):
     command_units = {"u": "V"}
 
     def __init__(self, params: ComputedTorqueParams, constants: dict[str, float], period: float,
-                 resolutions: dict[str, float] | None = None):
+                 resolutions: dict[str, float] | None = None, input_delay: float = 0.0):
         self.p = params
         self.c = constants
         self.T = period
@@ -84,7 +84,8 @@ class ComputedTorque(Controller):
                                          u_max=constants["u_max"], fk=params.design_fk, viscous=0.0,
                                          period=params.tuning_period or period,
                                          q_pos=res.get("x", 0.0), q_vel=res.get("v", 0.0),
-                                         overshoot_weight=params.overshoot_weight, max_radius=params.max_radius)
+                                         overshoot_weight=params.overshoot_weight, max_radius=params.max_radius,
+                                         delay=input_delay)
             self.kp, self.kd, self.ki = self.design.kp, self.design.kd, self.design.ki
         else:
             self.design = None

@@ -10,14 +10,17 @@ in places, where a simplex stalls) over the closed-loop pole pattern:
     cost = t_rise(10-90 %) + overshoot_weight * overshoot   (s; overshoot as a fraction)
 
 subject to the sampled linear loop having spectral radius <= ``max_radius``
-(python-control ``sample``: ZOH plant, the controller at the sample period).
+(python-control ``sample``: ZOH plant, the controller at the sample period;
+with a computation delay ``d*T`` the ZOH model is the modified one,
+``x+ = Phi x + Gamma0 u_k + Gamma1 u_{k-1}``, Franklin, Powell & Workman,
+*Digital Control of Dynamic Systems*, section 4.3.4).
 The gains are parametrised by the continuous characteristic polynomial
 ``(s + alpha*w)(s^2 + 2*zeta*w*s + w^2) = s^3 + kd s^2 + kp s + ki``.
 
 The step is simulated on the design model (not MuJoCo): 1 ms semi-implicit
 Euler, classical friction with a stick band, the sensors' quantisation, the
-input saturation and the zero-order hold, so that the optimiser sees what
-limits the real loop.
+input saturation, the zero-order hold and the computation delay, so that the
+optimiser sees what limits the real loop.
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ from dataclasses import dataclass
 
 import control
 import numpy as np
+from scipy.linalg import expm
 from scipy.optimize import differential_evolution, minimize
 
 __all__ = ["StepDesign", "tune_benchmark", "step_response", "gains_from_poles", "sampled_radius"]
@@ -57,29 +61,60 @@ def gains_from_poles(w: float, zeta: float, alpha: float) -> tuple[float, float,
     return kp, kd, ki
 
 
-def sampled_radius(kp: float, kd: float, ki: float, c1: float, period: float) -> float:
-    """Spectral radius of the sampled loop (plant ``1/(s(s+c1))`` in c3-normalised input, ZOH at ``period``)."""
-    plant = control.ss([[0.0, 1.0], [0.0, -c1]], [[0.0], [1.0]], np.eye(2), np.zeros((2, 1)))
-    d = control.sample_system(plant, period, method="zoh")
-    A, B = np.asarray(d.A), np.asarray(d.B)
+def _zoh(A: np.ndarray, B: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(e^{At}, int_0^t e^{As} ds B)`` from one matrix exponential."""
+    n, m = B.shape
+    M = np.zeros((n + m, n + m))
+    M[:n, :n], M[:n, n:] = A * t, B * t
+    E = expm(M)
+    return E[:n, :n], E[:n, n:]
+
+
+def sampled_radius(kp: float, kd: float, ki: float, c1: float, period: float, delay: float = 0.0) -> float:
+    """Spectral radius of the sampled loop (plant ``1/(s(s+c1))`` in c3-normalised input, ZOH at ``period``).
+
+    ``delay`` is the computation delay as a fraction of the period (0 to 1).
+    """
     # states [theta, theta_dot, I]; reference 0: e = -theta, e_dot = -theta_dot, I_{k+1} = I_k + T*e
     # c3*u = -kp*theta - kd*theta_dot + ki*I + c1*theta_dot  (computed torque, viscous term cancelled)
     K = np.array([[-kp, -kd + c1, ki]])
-    Acl = np.zeros((3, 3))
-    Acl[:2, :2] = A
-    Acl[:2, :] += B @ K
-    Acl[2, :] = [-period, 0.0, 1.0]
+    if delay <= 0.0:
+        plant = control.ss([[0.0, 1.0], [0.0, -c1]], [[0.0], [1.0]], np.eye(2), np.zeros((2, 1)))
+        d = control.sample_system(plant, period, method="zoh")
+        A, B = np.asarray(d.A), np.asarray(d.B)
+        Acl = np.zeros((3, 3))
+        Acl[:2, :2] = A
+        Acl[:2, :] += B @ K
+        Acl[2, :] = [-period, 0.0, 1.0]
+        return float(max(abs(np.linalg.eigvals(Acl))))
+    # delayed: u_{k-1} acts for delay*T, then u_k (modified z-transform); states [theta, theta_dot, I, u_{k-1}]
+    Ac, Bc = np.array([[0.0, 1.0], [0.0, -c1]]), np.array([[0.0], [1.0]])
+    tau = min(delay, 1.0) * period
+    Phi_a, G_a = _zoh(Ac, Bc, period - tau)  # new command over the end of the period
+    Phi_b, G_b = _zoh(Ac, Bc, tau)  # old command over its start
+    Phi, G0, G1 = Phi_a @ Phi_b, G_a, Phi_a @ G_b
+    Acl = np.zeros((4, 4))
+    Acl[:2, :2] = Phi
+    Acl[:2, :3] += G0 @ K
+    Acl[:2, 3:] = G1
+    Acl[2, :] = [-period, 0.0, 1.0, 0.0]
+    Acl[3, :3] = K
     return float(max(abs(np.linalg.eigvals(Acl))))
 
 
 def step_response(kp: float, kd: float, ki: float, *, c1: float, c2: float, c3: float, u_max: float,
                   fk: float, viscous: float, period: float, q_pos: float, q_vel: float,
-                  amplitude: float = 0.25, duration: float = 1.5, dt: float = 1e-3) -> np.ndarray:
-    """Angle (rad) at every control instant of the design-model step response (see the module docstring)."""
+                  amplitude: float = 0.25, duration: float = 1.5, dt: float = 1e-3, delay: float = 0.0) -> np.ndarray:
+    """Angle (rad) at every control instant of the design-model step response (see the module docstring).
+
+    ``delay``: computation delay as a fraction of the period (the previous
+    command acts for the first ``round(delay*period/dt)`` sub-steps).
+    """
     n_sub = max(1, int(round(period / dt)))
     h = period / n_sub
     n = int(round(duration / period))
-    th = w = integ = 0.0
+    n_delay = min(n_sub, int(round(delay * n_sub)))
+    th = w = integ = u_old = 0.0
     out = np.empty(n + 1)
     for k in range(n + 1):
         out[k] = th
@@ -90,8 +125,8 @@ def step_response(kp: float, kd: float, ki: float, *, c1: float, c2: float, c3: 
         if abs(u) < u_max or u * e < 0:  # anti-windup: integrate only while not pushing into the limit
             integ += period * e
         u = min(max(u, -u_max), u_max)
-        for _ in range(n_sub):
-            drive = c3 * u - c1 * w
+        for i in range(n_sub):
+            drive = c3 * (u_old if i < n_delay else u) - c1 * w
             if w == 0.0 and abs(drive) <= c2 * fk:
                 continue  # stuck: friction balances the drive
             a = drive - c2 * (fk * math.copysign(1.0, w if w != 0.0 else drive) + viscous * w)
@@ -100,6 +135,7 @@ def step_response(kp: float, kd: float, ki: float, *, c1: float, c2: float, c3: 
                 w_new = 0.0
             w = w_new
             th += h * w
+        u_old = u
     return out
 
 
@@ -123,11 +159,12 @@ def _metrics(y: np.ndarray, period: float, amplitude: float) -> tuple[float, flo
 @functools.lru_cache(maxsize=64)
 def tune_benchmark(*, c1: float, c2: float, c3: float, u_max: float, fk: float, viscous: float, period: float,
                    q_pos: float, q_vel: float, overshoot_weight: float = 2.0, max_radius: float = 0.9,
-                   amplitude: float = 0.25) -> StepDesign:
+                   amplitude: float = 0.25, delay: float = 0.0) -> StepDesign:
     """Optimise the benchmark gains (cached per argument set; deterministic).
 
     Parameters are the design model (P4 eq. 5 constants, input limit, kinetic
-    and viscous friction), the sample period and the sensor resolutions.
+    and viscous friction), the sample period, the sensor resolutions and the
+    computation delay (fraction of the period).
     """
 
     def unpack(z):
@@ -136,11 +173,11 @@ def tune_benchmark(*, c1: float, c2: float, c3: float, u_max: float, fk: float, 
     def cost(z):
         w, zeta, alpha = unpack(z)
         kp, kd, ki = gains_from_poles(w, zeta, alpha)
-        rad = sampled_radius(kp, kd, ki, c1, period)
+        rad = sampled_radius(kp, kd, ki, c1, period, delay)
         if rad > max_radius:
             return 10.0 + 100.0 * (rad - max_radius)
         y = step_response(kp, kd, ki, c1=c1, c2=c2, c3=c3, u_max=u_max, fk=fk, viscous=viscous, period=period,
-                          q_pos=q_pos, q_vel=q_vel, amplitude=amplitude)
+                          q_pos=q_pos, q_vel=q_vel, amplitude=amplitude, delay=delay)
         rise, os_ = _metrics(y, period, amplitude)
         return rise + overshoot_weight * os_
 
@@ -154,7 +191,7 @@ def tune_benchmark(*, c1: float, c2: float, c3: float, u_max: float, fk: float, 
     w, zeta, alpha = unpack(best.x)
     kp, kd, ki = gains_from_poles(w, zeta, alpha)
     y = step_response(kp, kd, ki, c1=c1, c2=c2, c3=c3, u_max=u_max, fk=fk, viscous=viscous, period=period,
-                      q_pos=q_pos, q_vel=q_vel, amplitude=amplitude)
+                      q_pos=q_pos, q_vel=q_vel, amplitude=amplitude, delay=delay)
     rise, os_ = _metrics(y, period, amplitude)
     return StepDesign(kp=kp, kd=kd, ki=ki, w=w, zeta=zeta, alpha=alpha, rise_time=rise, overshoot=os_,
-                      radius=sampled_radius(kp, kd, ki, c1, period), cost=float(best.fun))
+                      radius=sampled_radius(kp, kd, ki, c1, period, delay), cost=float(best.fun))

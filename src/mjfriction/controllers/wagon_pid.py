@@ -42,7 +42,7 @@ class WagonPID(Controller):
     command_units = {"U": "N"}
 
     def __init__(self, params: WagonPIDParams, constants: dict[str, float], period: float,
-                 resolutions: dict[str, float] | None = None):
+                 resolutions: dict[str, float] | None = None, input_delay: float = 0.0):
         self.p = params
         self.c = constants
         self.T = period

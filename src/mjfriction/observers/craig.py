@@ -40,7 +40,8 @@ class CraigParams:
     model: str = param("a", unit="", source="P4 eqs. (8)-(11); Table 1 uses model (a)", choices=("a", "b", "c", "d"),
                        doc="friction regressor")
     gamma: float = param(10.0, unit="N·m/rad", min=0.0,
-                         source="chosen (README): the kinetic estimate settles within the 12 s P4 waits before measuring",
+                         source="chosen (README): the kinetic estimate settles within the 12 s P4 waits before measuring; "
+                                "at 50 Hz it then swings with the reversals (P4's drift), at 100 Hz it is steady",
                          doc="adaptation gain of the Coulomb-like terms")
     gamma_viscous: float = param(0.0, unit="N·m·s/rad^2", min=0.0,
                                  source="chosen (README): 0, the viscous part is the nominal c1 of the computed torque; "
