@@ -108,19 +108,14 @@ def run_loop(plant, controller, observer, sensors, reference, settings: LoopSett
             observer.applied(u)
         if not all(math.isfinite(x) for x in u.values()):
             raise DivergenceError(t, f"non-finite command {u}")
-        if n_delay:  # the previous command acts for the first n_delay steps (computation delay)
-            plant.set_command(u_prev)
-            if k % log_every == 0:
-                recorder.sample(t, plant, true, y, r, u, est)
+        plant.set_command(u_prev if n_delay else u)  # computation delay: the previous command acts first
+        if k % log_every == 0:
+            recorder.sample(t, plant, true, y, r, u, est)
+        if n_delay:
             plant.step(n_delay)
             plant.set_command(u)
-            if n_sub > n_delay:
-                plant.step(n_sub - n_delay)
-        else:
-            plant.set_command(u)
-            if k % log_every == 0:
-                recorder.sample(t, plant, true, y, r, u, est)
-            plant.step(n_sub)
+        if n_sub > n_delay:
+            plant.step(n_sub - n_delay)
         if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all() and np.isfinite(d.act).all()):
             raise DivergenceError(plant.time, "non-finite plant state")
         for w in _BAD_STATE:  # MuJoCo resets a non-finite state itself and only warns
