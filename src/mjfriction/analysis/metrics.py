@@ -128,13 +128,16 @@ def summarize(data, settings: AnalysisSettings | None = None) -> dict:
     if names:
         out["friction_ptp_tail"] = float(np.ptp(fr[names[0]][w]))
     ref = data.signals.get("/reference")
+    win = None  # the RMS window (P4 Table 1), where a reference is tracked
     if ref is not None and "x" in st:
         e = ref["x_d"] - st["x"]
         out["rms_error_m"] = float(np.sqrt(np.mean(e ** 2)))
         out["max_abs_error_tail_m"] = float(np.max(np.abs(e[w])))
         out["final_error_m"] = float(e[-1])
         win = (t >= s.rms_start - 1e-9) & ((t < s.rms_start + s.rms_length - 1e-9) if s.rms_length > 0 else True)
-        if win.any():
+        if not win.any():
+            win = None
+        else:
             out["rms_error_window"] = float(np.sqrt(np.mean(e[win] ** 2)))
             out["rms_velocity_window"] = float(np.sqrt(np.mean(st["v"][win] ** 2))) if "v" in st else None
     est = data.signals.get("/friction/estimate")
@@ -145,9 +148,9 @@ def summarize(data, settings: AnalysisSettings | None = None) -> dict:
             out["mu_hat_final"] = float(est["mu_hat"][-1])
         if "fk_hat" in est:
             out["fk_hat_final"] = float(est["fk_hat"][-1])
-            if ref is not None and "x" in st and win.any():
+            if win is not None:
                 out["fk_hat_mean_window"] = float(np.mean(est["fk_hat"][win]))
-        if "omega" in est and ref is not None and "x" in st and win.any():
+        if "omega" in est and win is not None:
             out["omega_mean_window"] = float(np.mean(est["omega"][win]))
     unknown = set(out) - set(METRICS)
     assert not unknown, f"metrics missing from METRICS: {unknown}"

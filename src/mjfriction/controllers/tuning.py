@@ -10,7 +10,7 @@ in places, where a simplex stalls) over the closed-loop pole pattern:
     cost = t_rise(10-90 %) + overshoot_weight * overshoot   (s; overshoot as a fraction)
 
 subject to the sampled linear loop having spectral radius <= ``max_radius``
-(python-control ``sample``: ZOH plant, the controller at the sample period;
+(scipy ``cont2discrete``: ZOH plant, the controller at the sample period;
 with a computation delay ``d*T`` the ZOH model is the modified one,
 ``x+ = Phi x + Gamma0 u_k + Gamma1 u_{k-1}``, Franklin, Powell & Workman,
 *Digital Control of Dynamic Systems*, section 4.3.4).
@@ -29,10 +29,9 @@ import functools
 import math
 from dataclasses import dataclass
 
-import control
 import numpy as np
-from scipy.linalg import expm
 from scipy.optimize import differential_evolution, minimize
+from scipy.signal import cont2discrete
 
 __all__ = ["StepDesign", "tune_benchmark", "step_response", "gains_from_poles", "sampled_radius"]
 
@@ -61,42 +60,30 @@ def gains_from_poles(w: float, zeta: float, alpha: float) -> tuple[float, float,
     return kp, kd, ki
 
 
-def _zoh(A: np.ndarray, B: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
-    """``(e^{At}, int_0^t e^{As} ds B)`` from one matrix exponential."""
-    n, m = B.shape
-    M = np.zeros((n + m, n + m))
-    M[:n, :n], M[:n, n:] = A * t, B * t
-    E = expm(M)
-    return E[:n, :n], E[:n, n:]
+def _zoh(c1: float, t: float) -> tuple[np.ndarray, np.ndarray]:
+    """ZOH discretisation over ``t`` of the plant ``1/(s(s+c1))``: ``(e^{At}, int_0^t e^{As} ds B)`` (scipy)."""
+    A, B = np.array([[0.0, 1.0], [0.0, -c1]]), np.array([[0.0], [1.0]])
+    Ad, Bd, *_ = cont2discrete((A, B, np.eye(2), np.zeros((2, 1))), t, method="zoh")
+    return Ad, Bd
 
 
 def sampled_radius(kp: float, kd: float, ki: float, c1: float, period: float, delay: float = 0.0) -> float:
     """Spectral radius of the sampled loop (plant ``1/(s(s+c1))`` in c3-normalised input, ZOH at ``period``).
 
-    ``delay`` is the computation delay as a fraction of the period (0 to 1).
+    ``delay`` is the computation delay as a fraction of the period (0 to 1):
+    ``u_{k-1}`` acts for ``delay*T``, then ``u_k`` (modified ZOH model; with
+    ``delay = 0`` the extra state ``u_{k-1}`` only adds an eigenvalue at 0).
     """
-    # states [theta, theta_dot, I]; reference 0: e = -theta, e_dot = -theta_dot, I_{k+1} = I_k + T*e
+    # states [theta, theta_dot, I, u_{k-1}]; reference 0: e = -theta, e_dot = -theta_dot, I_{k+1} = I_k + T*e
     # c3*u = -kp*theta - kd*theta_dot + ki*I + c1*theta_dot  (computed torque, viscous term cancelled)
     K = np.array([[-kp, -kd + c1, ki]])
-    if delay <= 0.0:
-        plant = control.ss([[0.0, 1.0], [0.0, -c1]], [[0.0], [1.0]], np.eye(2), np.zeros((2, 1)))
-        d = control.sample_system(plant, period, method="zoh")
-        A, B = np.asarray(d.A), np.asarray(d.B)
-        Acl = np.zeros((3, 3))
-        Acl[:2, :2] = A
-        Acl[:2, :] += B @ K
-        Acl[2, :] = [-period, 0.0, 1.0]
-        return float(max(abs(np.linalg.eigvals(Acl))))
-    # delayed: u_{k-1} acts for delay*T, then u_k (modified z-transform); states [theta, theta_dot, I, u_{k-1}]
-    Ac, Bc = np.array([[0.0, 1.0], [0.0, -c1]]), np.array([[0.0], [1.0]])
-    tau = min(delay, 1.0) * period
-    Phi_a, G_a = _zoh(Ac, Bc, period - tau)  # new command over the end of the period
-    Phi_b, G_b = _zoh(Ac, Bc, tau)  # old command over its start
-    Phi, G0, G1 = Phi_a @ Phi_b, G_a, Phi_a @ G_b
+    tau = min(max(delay, 0.0), 1.0) * period
+    Phi_a, G0 = _zoh(c1, period - tau)  # the new command over the end of the period
+    Phi_b, G_b = _zoh(c1, tau)  # the old command over its start
     Acl = np.zeros((4, 4))
-    Acl[:2, :2] = Phi
+    Acl[:2, :2] = Phi_a @ Phi_b
     Acl[:2, :3] += G0 @ K
-    Acl[:2, 3:] = G1
+    Acl[:2, 3:] = Phi_a @ G_b
     Acl[2, :] = [-period, 0.0, 1.0, 0.0]
     Acl[3, :3] = K
     return float(max(abs(np.linalg.eigvals(Acl))))
