@@ -62,6 +62,8 @@ METRICS: dict[str, tuple[str, str]] = {
     "rms_velocity_window": ("m/s or rad/s", "RMS velocity over the same window (P4 Fig. 5b abscissa)"),
     "fk_hat_final": ("N or N·m", "adaptive kinetic-friction estimate at the end (AEC I, II)"),
     "fk_hat_mean_window": ("N or N·m", "mean adaptive kinetic-friction estimate over the RMS window (AEC I, II)"),
+    "fk_fit_window": ("N or N·m", "least-squares fit c of the true friction to c*sgn(v) over the RMS window: "
+                      "the kinetic level a Coulomb-regressor estimate (AEC I, II) can at best reach on this run"),
     "omega_mean_window": ("1/s", "mean predictor omega over the window (AEC III)"),
     "friction_estimate_rms_error_tail": ("N or N·m", "RMS of observer estimate - true friction over the tail window"),
     "mu_hat_final": ("N", "observer's Coulomb estimate at the end"),
@@ -150,6 +152,9 @@ def summarize(data, settings: AnalysisSettings | None = None) -> dict:
             out["fk_hat_final"] = float(est["fk_hat"][-1])
             if win is not None:
                 out["fk_hat_mean_window"] = float(np.mean(est["fk_hat"][win]))
+                sgn = np.sign(st["v"][win])  # least squares of Tf = c*sgn(v): c = <Tf sgn> / <sgn^2>
+                if sgn.any():
+                    out["fk_fit_window"] = float(np.dot(fr[names[0]][win], sgn) / np.dot(sgn, sgn))
         if "omega" in est and win is not None:
             out["omega_mean_window"] = float(np.mean(est["omega"][win]))
     unknown = set(out) - set(METRICS)

@@ -5,10 +5,23 @@ with ``F_hat = phi(thd)^T p_hat`` the error obeys
 
     ë + kd*ė + kp*e + ki*int(e) = c2*(Tf - phi^T p_hat)
 
-and Craig's law adapts along the regressor with the filtered error
-``e1 = ė + psi*e`` (P4 after Craig 1988): ``dp_hat/dt = gamma * phi * e1``,
-integrated at the control period. The parameters are kept in a box (P4
-reports drift of this law and suggests resetting or bounding it).
+and Craig's law adapts along the regressor with a filtered error
+(P4 after Craig 1988): ``dp_hat/dt = gamma * phi * e1``, integrated at the
+control period. Craig's computed torque has no integral and filters
+``e1 = ė + psi*e``; P4 adds integration to the loop, and its KYP-lemma proof
+needs the map from the friction mismatch ``c2*(Tf - F_hat)`` to ``e1`` to be
+strictly positive real. With the integral ``H(s) = (s^2 + psi*s) / (s^3 + kd s^2
++ kp s + ki)`` is not (its real part is negative at low frequency, and a
+constant mismatch gives e1 = 0 once the integrator has absorbed it), so here
+
+    e1 = ė + psi*e + psi_integral*int(e)
+
+and with ``psi = kp/kd``, ``psi_integral = ki/kd`` (the PID feedback over kd)
+``H(s) = (kd s^2 + kp s + ki) / (kd (s^3 + kd s^2 + kp s + ki))``, positive
+real when ``kp < kd^2`` and ``kp^2 > 2 ki kd`` (true of the benchmark gains); the sampled, delayed loop keeps it positive up to ~10 Hz. The estimate
+then converges to the least-squares fit of the regressor to the true friction
+along the motion (metric ``fk_fit_window``). The parameters are kept in a box
+(P4 reports drift of this law and suggests resetting or bounding it).
 
 Regressors (``model``), in torque units, ``s = sgn(thd)`` of the measured velocity:
 
@@ -39,17 +52,24 @@ class CraigParams:
 
     model: str = param("a", unit="", source="P4 eqs. (8)-(11); Table 1 uses model (a)", choices=("a", "b", "c", "d"),
                        doc="friction regressor")
-    gamma: float = param(10.0, unit="N·m/rad", min=0.0,
-                         source="chosen (README): the kinetic estimate settles within the 12 s P4 waits before measuring; "
-                                "at 50 Hz it then swings with the reversals (P4's drift), at 100 Hz it is steady",
+    gamma: float = param(5.0, unit="N·m/rad", min=0.0,
+                         source="chosen (README): of 1, 2, 3, 5, 7, 10 the one with the best worst-case "
+                                "reduction over the four P4 frequencies at 50 Hz (11, 23, 28, 33, 0, -16 %, "
+                                "all at 0.1 Hz); above it a ~9 Hz oscillation of the delayed 50 Hz loop grows",
                          doc="adaptation gain of the Coulomb-like terms")
     gamma_viscous: float = param(0.0, unit="N·m·s/rad^2", min=0.0,
                                  source="chosen (README): 0, the viscous part is the nominal c1 of the computed torque; "
                                         "adapted too (0.2-1), it trades against the kinetic term (the drift P4 reports)",
                                  doc="adaptation gain of the velocity-weighted terms")
-    psi: float = param(3.0, unit="1/s", min=0.0,
-                       source="chosen (README): 3 gave the kinetic estimate within 6 % at 0.5 and 1 Hz (10 gave 20 %)",
-                       doc="filtered error e1 = ė + psi*e")
+    psi: float = param(14.66, unit="1/s", min=0.0,
+                       source="chosen (README): kp/kd of the P4 50 Hz benchmark gains, so e1 = (PID feedback)/kd "
+                              "and the map from friction mismatch to e1 is positive real up to ~10 Hz",
+                       doc="proportional weight of the filtered error e1 = ė + psi*e + psi_integral*int(e)")
+    psi_integral: float = param(49.53, unit="1/s^2", min=0.0,
+                                source="chosen (README): ki/kd of the P4 50 Hz benchmark gains (see psi); "
+                                       "0 (Craig's e1 = ė + psi*e) leaves a negative real part below 0.4 Hz "
+                                       "with the integral action, which biased the estimate low",
+                                doc="integral weight of the filtered error")
     bound: float = param(3.0, unit="-", min=0.0, exclusive_min=True,
                          source="assumed: |p| <= bound x the nominal kinetic friction (anti-drift box)",
                          doc="parameter box, in units of design_fk (and design_fk per rad/s for velocity terms)")
@@ -91,6 +111,7 @@ class Craig(Observer):
 
     def reset(self):
         self.theta = np.zeros(len(self.gain))
+        self.integral = 0.0
 
     def _out(self, v: float) -> dict[str, float]:
         f = float(regressor(self.p.model, v) @ self.theta)
@@ -99,7 +120,8 @@ class Craig(Observer):
 
     def update(self, t, y, r, u_prev):
         e = r["x_d"] - y["x"]
-        e1 = (r["v_d"] - y["v"]) + self.p.psi * e
+        e1 = (r["v_d"] - y["v"]) + self.p.psi * e + self.p.psi_integral * self.integral
+        self.integral += self.T * e
         phi = regressor(self.p.model, y["v"])
         self.theta = np.clip(self.theta + self.T * self.gain * phi * e1, self.lo, self.hi)
         return self._out(y["v"])
