@@ -54,7 +54,7 @@ class CraigParams:
                        doc="friction regressor")
     gamma: float = param(5.0, unit="N·m/rad", min=0.0,
                          source="chosen (README): of 1, 2, 3, 5, 7, 10 the one with the best worst-case "
-                                "reduction over the four P4 frequencies at 50 Hz (11, 23, 28, 33, 0, -16 %, "
+                                "reduction over the four P4 frequencies at 50 Hz (11, 23, 28, 33, 0, -16 % with psi_integral 49.5, "
                                 "all at 0.1 Hz); above it a ~9 Hz oscillation of the delayed 50 Hz loop grows",
                          doc="adaptation gain of the Coulomb-like terms")
     gamma_viscous: float = param(0.0, unit="N·m·s/rad^2", min=0.0,
