@@ -128,6 +128,12 @@ def test_sampled_radius_with_delay_matches_a_simulation_of_the_linear_loop():
 ALL_F = (1.0, 0.5, 0.25, 0.1)
 
 
+class _Table(dict):
+    """Rows keyed by (controller, f, rate), with the report's files as ``files``."""
+
+    files: dict
+
+
 @pytest.fixture(scope="module")
 def table1_short(tmp_path_factory):
     """Short form of Tables 1 and 3 (each run: its settle time + the 16 s window, as the full sweep).
@@ -153,7 +159,8 @@ def table1_short(tmp_path_factory):
     sw = dataclasses.replace(sw, tasks=tuple(keep))
     res = run_sweep(sw, workers=2, out_dir=tmp_path_factory.mktemp("t1"), progress=False)
     assert res.status == "complete" and not res.failed, res.failed
-    out = {}
+    out = _Table()
+    out.files = res.files
     for r in res.rows:
         name = {("none", False): "PID", ("none", True): "Dither", ("aec1", False): "AEC I", ("aec2", False): "AEC II",
                 ("aec3", False): "AEC III"}[(r["observer.type"], r["controller.dither"])]
@@ -242,6 +249,19 @@ def test_aec2_estimate_converges_to_the_best_coulomb_fit(table1_short):
         for rate in (50, 100):
             row = table1_short[("AEC II", f, rate)]
             assert row["fk_hat_mean_window"] == pytest.approx(row["fk_fit_window"], rel=0.05), (f, rate)
+
+
+def test_estimates_report_sets_the_estimate_beside_fit_and_fc(table1_short):
+    """The Table 1 report writes estimates.csv/.md/.png: AEC II's estimate vs its fit and vs Fc."""
+    files = table1_short.files
+    assert {"estimates_csv", "estimates_md", "estimates_png"} <= set(files), sorted(files)
+    with open(files["estimates_csv"]) as f:
+        rows = [r for r in csv.DictReader(f) if r["controller"] == "AEC II"]
+    assert len(rows) == 8
+    for r in rows:
+        assert abs(float(r["estimate vs fit (%)"])) < 5, r
+        fk = table1_short[("AEC II", float(r["f (Hz)"]), int(r["rate (Hz)"]))]["fk_hat_mean_window"]
+        assert float(r["estimate vs Fc (%)"]) == pytest.approx((fk / 0.0813 - 1) * 100, abs=1e-6)
 
 
 @pytest.mark.parametrize("f,rate", [(1.0, 50), (0.5, 50), (0.25, 50), (0.1, 100)])

@@ -118,6 +118,56 @@ def p4_table1(rows: list[dict], sweep, out: Path) -> dict[str, Path]:
     traces = _figs7_9(ok, out)
     if traces is not None:
         files["figs7_9_png"] = traces
+    files.update(_estimates(ok, out))
+    return files
+
+
+P4_FK = 0.0813        # N·m, P4 section 4: kinetic friction 0.72 lbf·in (constant-velocity tests)
+P4_FK_HAT = 0.09378   # N·m, P4 section 5: AEC II's converged estimate 0.83 lbf·in (1 lbf·in = 0.112985 N·m)
+
+
+def _estimates(ok: list[dict], out: Path) -> dict[str, Path]:
+    """AEC I/II kinetic estimates (window mean) beside the least-squares Coulomb fit of the true
+    friction on the same run, the true Fc and P4's converged 0.83 lbf·in; table and plot."""
+    rows = [r for r in ok if p4_variant(r) in ("AEC I", "AEC II") and r.get("fk_hat_mean_window") is not None]
+    if not rows:
+        return {}
+    rows.sort(key=lambda r: (p4_variant(r), -r["reference.frequency"], -r.get("run.control_period", 0.02)))
+    table = []
+    for r in rows:
+        fk, fit = r["fk_hat_mean_window"], r.get("fk_fit_window", math.nan)
+        fit = math.nan if fit is None else fit
+        table.append([p4_variant(r), r["reference.frequency"], round(1 / r.get("run.control_period", 0.02)), fk, fit,
+                      (fk / fit - 1) * 100, (fk / P4_FK - 1) * 100])
+    files = _write(out, "estimates", ["controller", "f (Hz)", "rate (Hz)", "estimate (N·m)", "Coulomb fit (N·m)",
+                                      "estimate vs fit (%)", "estimate vs Fc (%)"], table,
+                   "P4 section 5: converged kinetic-friction estimates (simulated)",
+                   f"Mean over the RMS window. Coulomb fit: least squares of the true friction to c·sgn(v) over "
+                   f"the same window (the best a Coulomb regressor can reach). True Fc = {P4_FK} N·m; P4's AEC II "
+                   f"converged to {P4_FK_HAT:.4g} N·m (0.83 lbf·in, +15 %).")
+    fig, ax = plt.subplots(figsize=(7.5, 4.2))
+    ax.axhspan(0.8 * P4_FK, 1.2 * P4_FK, color="0.9", label="Fc ± 20 %")
+    ax.axhline(P4_FK, color="k", lw=1, label="true Fc (0.72 lbf·in)")
+    ax.axhline(P4_FK_HAT, color="k", lw=1, ls=":", label="P4's AEC II estimate (0.83 lbf·in)")
+    for i, (name, hz) in enumerate([(n, h) for n in ("AEC II", "AEC I") for h in (50, 100)]):
+        sel = [t for t in table if t[0] == name and t[2] == hz]
+        if not sel:
+            continue
+        x = np.arange(len(sel)) + (i - 1.5) * 0.12
+        ax.plot(x, [t[3] for t in sel], "o", color=f"C{i}", label=f"{name} {hz} Hz: estimate")
+        ax.plot(x, [t[4] for t in sel], "_", color=f"C{i}", ms=14, mew=2, label=f"{name} {hz} Hz: Coulomb fit")
+        ax.set_xticks(range(len(sel)), [f"{t[1]:g} Hz" for t in sel])
+    ax.set_ylabel("kinetic friction (N·m)")
+    ax.set_xlabel("reference frequency")
+    ax.set_ylim(0, 0.11)
+    ax.grid(True, axis="y", alpha=0.3)
+    ax.legend(fontsize=7, ncol=2, loc="lower left")
+    ax.set_title("P4 section 5: converged kinetic-friction estimates of AEC II (model a) and AEC I against the true friction",
+                 fontsize=9)
+    fig.tight_layout()
+    fig.savefig(out / "estimates.png", dpi=120)
+    plt.close(fig)
+    files["estimates_png"] = out / "estimates.png"
     return files
 
 
