@@ -59,7 +59,8 @@ class CraigParams:
                          doc="adaptation gain of the Coulomb-like terms")
     gamma_viscous: float = param(0.0, unit="N·m·s/rad^2", min=0.0,
                                  source="chosen (README): 0, the viscous part is the nominal c1 of the computed torque; "
-                                        "adapted too (0.2-1), it trades against the kinetic term (the drift P4 reports)",
+                                        "adapted too (0.5), it trades against the kinetic term: at 1 Hz and 50 Hz "
+                                        "the kinetic estimate runs to 0.18 N·m and AEC II gains 0 % over PID",
                                  doc="adaptation gain of the velocity-weighted terms")
     psi: float = param(14.66, unit="1/s", min=0.0,
                        source="chosen (README): kp/kd of the P4 50 Hz benchmark gains, so e1 = (PID feedback)/kd "
