@@ -135,8 +135,8 @@ def _estimates(ok: list[dict], out: Path) -> dict[str, Path]:
     rows.sort(key=lambda r: (p4_variant(r), -r["reference.frequency"], -r.get("run.control_period", 0.02)))
     table = []
     for r in rows:
-        fk, fit = r["fk_hat_mean_window"], r.get("fk_fit_window", math.nan)
-        fit = math.nan if fit is None else fit
+        fk = r["fk_hat_mean_window"]
+        fit = math.nan if r.get("fk_fit_window") is None else r["fk_fit_window"]
         table.append([p4_variant(r), r["reference.frequency"], round(1 / r.get("run.control_period", 0.02)), fk, fit,
                       (fk / fit - 1) * 100, (fk / P4_FK - 1) * 100])
     files = _write(out, "estimates", ["controller", "f (Hz)", "rate (Hz)", "estimate (N·m)", "Coulomb fit (N·m)",
@@ -162,8 +162,8 @@ def _estimates(ok: list[dict], out: Path) -> dict[str, Path]:
     ax.set_ylim(0, 0.11)
     ax.grid(True, axis="y", alpha=0.3)
     ax.legend(fontsize=7, ncol=2, loc="lower left")
-    ax.set_title("P4 section 5: converged kinetic-friction estimates of AEC II (model a) and AEC I against the true friction",
-                 fontsize=9)
+    ax.set_title("P4 section 5: converged kinetic-friction estimates of AEC II (model a) and AEC I "
+                 "against the true friction", fontsize=9)
     fig.tight_layout()
     fig.savefig(out / "estimates.png", dpi=120)
     plt.close(fig)

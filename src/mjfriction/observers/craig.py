@@ -18,7 +18,8 @@ constant mismatch gives e1 = 0 once the integrator has absorbed it), so here
 
 and with ``psi = kp/kd``, ``psi_integral = ki/kd`` (the PID feedback over kd)
 ``H(s) = (kd s^2 + kp s + ki) / (kd (s^3 + kd s^2 + kp s + ki))``, positive
-real when ``kp < kd^2`` and ``kp^2 > 2 ki kd`` (true of the benchmark gains); the sampled, delayed loop keeps it positive up to ~10 Hz. The estimate
+real when ``kp < kd^2`` and ``kp^2 > 2 ki kd`` (true of the benchmark gains);
+the sampled, delayed loop keeps it positive up to ~10 Hz. The estimate
 then converges to the least-squares fit of the regressor to the true friction
 along the motion (metric ``fk_fit_window``). The parameters are kept in a box
 (P4 reports drift of this law and suggests resetting or bounding it).
@@ -54,8 +55,9 @@ class CraigParams:
                        doc="friction regressor")
     gamma: float = param(5.0, unit="N·m/rad", min=0.0,
                          source="chosen (README): of 1, 2, 3, 5, 7, 10 the one with the best worst-case "
-                                "reduction over the four P4 frequencies at 50 Hz (11, 23, 28, 33, 0, -16 % with psi_integral 49.5, "
-                                "all at 0.1 Hz); above it a ~9 Hz oscillation of the delayed 50 Hz loop grows",
+                                "reduction over the four P4 frequencies at 50 Hz (11, 23, 28, 33, 0, -16 % "
+                                "with psi_integral 49.5, all at 0.1 Hz); above it a ~9 Hz oscillation of the "
+                                "delayed 50 Hz loop grows",
                          doc="adaptation gain of the Coulomb-like terms")
     gamma_viscous: float = param(0.0, unit="N·m·s/rad^2", min=0.0,
                                  source="chosen (README): 0, the viscous part is the nominal c1 of the computed torque; "
