@@ -58,7 +58,8 @@ class DCMotorParams:
                            source="calibrated (README): P4 gives no c2 = 1/J; J sets the PID benchmark near Table 1",
                            doc="rotor + load inertia J")
     damping: float = param(0.015, unit="N·m·s/rad", min=0.0,
-                           source="assumed: viscous + back-EMF, c1 = b/J = 0.5 1/s, small against the 50 Hz loop",
+                           source="assumed: viscous + back-EMF, c1 = b/J = 1.9 1/s with J = 0.008, "
+                                  "small against the 50 Hz loop",
                            doc="viscous damping b (P4's c1 includes viscous friction)")
     motor_constant: float = param(0.1, unit="N·m/V", min=0.0, exclusive_min=True,
                                   source="assumed: only scales u (controllers divide by c3 = K/J)",
