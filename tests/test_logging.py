@@ -75,4 +75,4 @@ def test_record_stopped_mid_sample_keeps_whole_samples(scenario_path):
     rec._rows[first].append(list(rec._rows[first][-1]))
     d = rec.data()
     assert {len(d.signals[g]["t"]) for g in d.signals} == {101}
-    assert summarize(d)["samples"] == 101
+    assert summarize(d)[0]["samples"] == 101

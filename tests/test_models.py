@@ -6,22 +6,30 @@ import pytest
 
 from mjfriction.friction import Tustin
 from mjfriction.paths import models_dir
-from mjfriction.plants import PLANTS
 from mjfriction import run_scenario
+from mjfriction.plants import PLANTS, MjcfPlant, resolve_model
 
 MODELS = sorted(p.name for p in models_dir().iterdir() if p.is_dir())
 
 
+def _plant(name):
+    """The model's plant (a registered class, or the generic MJCF plant), Tustin on every frictional joint."""
+    cls, xml = resolve_model(name, None)
+    params = cls.Params()
+    joints = cls.declare(params, xml).friction_joints
+    return cls(params, {j: Tustin() for j in joints}, model=xml)
+
+
 def test_every_model_has_a_plant_and_readme():
-    assert MODELS and set(MODELS) == set(PLANTS)
+    assert set(PLANTS) <= set(MODELS)
     for m in MODELS:
         assert (models_dir() / m / "README.md").is_file()
+        assert resolve_model(m, None)[0] is (PLANTS[m] if m in PLANTS else MjcfPlant)
 
 
 @pytest.mark.parametrize("name", MODELS)
 def test_model_runs_one_second_without_warnings(name):
-    cls = PLANTS[name]
-    with cls(cls.Params(), {j: Tustin() for j in cls.friction_joints}) as plant:
+    with _plant(name) as plant:
         plant.step(int(1.0 / plant.dt))
         assert plant.warnings() == {}
         assert np.isfinite(plant.data.qpos).all()
@@ -29,8 +37,7 @@ def test_model_runs_one_second_without_warnings(name):
 
 @pytest.mark.parametrize("name", MODELS)
 def test_every_element_is_named(name):
-    cls = PLANTS[name]
-    with cls(cls.Params(), {j: Tustin() for j in cls.friction_joints}) as plant:
+    with _plant(name) as plant:
         m = plant.model
         for kind, n in [(mujoco.mjtObj.mjOBJ_JOINT, m.njnt), (mujoco.mjtObj.mjOBJ_GEOM, m.ngeom),
                         (mujoco.mjtObj.mjOBJ_ACTUATOR, m.nu), (mujoco.mjtObj.mjOBJ_SENSOR, m.nsensor),

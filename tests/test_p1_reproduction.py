@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from mjfriction import run_scenario
-from mjfriction.analysis.routh import p1_routh
-from mjfriction.analysis.stickslip import stick_intervals
+from mjfriction.analysis.intervals import stick_intervals
+from mjfriction.papers.p1.routh import p1_routh
 
 
 def test_fig5_without_observer_stairs(scenario_path):
@@ -25,7 +25,7 @@ def test_fig6_with_observer_no_stick_and_converges(scenario_path):
     late = t > 20.0  # after the transient
     assert stick_intervals(t[late], v[late], min_duration=1.0) == []
     assert np.min(v[late]) > 0.0  # the wagon never stops
-    assert r.summary["max_abs_error_tail_m"] < 1e-3  # |position error| over the last 20 s
+    assert r.summary["max_abs_error_tail"] < 1e-3  # |position error| over the last 20 s
     assert r.summary["mu_hat_final"] == pytest.approx(4.0, rel=1e-3)  # Fig. 7 left: estimate converges
 
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mjfriction.controllers.tuning import gains_from_poles, sampled_radius
+from mjfriction.papers.p4.tuning import gains_from_poles, sampled_radius
 from mjfriction.friction import Classical
 from mjfriction.plants import DCMotor, DCMotorParams
 
@@ -22,11 +22,11 @@ def test_plant_matches_eq5_closed_form():
     p = DCMotor(DCMotorParams(ripple_amplitude=0.0), {"rotor_hinge": Classical(fs_pos=0, fs_neg=0, fk_pos=0, fk_neg=0)})
     try:
         c = p.constants()
-        assert c["c2"] == pytest.approx(1 / 0.008) and c["c1"] == pytest.approx(0.015 / 0.008)
+        assert c.c2 == pytest.approx(1 / 0.008) and c.c1 == pytest.approx(0.015 / 0.008)
         p.set_command({"u": 2.0})
         p.step(2000)
         t = p.time
-        v_exact = c["c3"] * 2.0 / c["c1"] * (1 - math.exp(-c["c1"] * t))
+        v_exact = c.c3 * 2.0 / c.c1 * (1 - math.exp(-c.c1 * t))
         assert p.true_state()["v"] == pytest.approx(v_exact, rel=2e-3)
     finally:
         p.close()
@@ -85,7 +85,7 @@ def test_computation_delay_shifts_the_command_by_d_periods(delay):
         rec = _Trace()
         run_loop(p, _Constant(2.0), None, Sensors({}, np.random.default_rng(0)), lambda t: {}, st, rec)
         for t, v in rec.rows[1:]:
-            exact = c["c3"] * 2.0 / c["c1"] * (1 - math.exp(-c["c1"] * max(0.0, t - delay * T)))
+            exact = c.c3 * 2.0 / c.c1 * (1 - math.exp(-c.c1 * max(0.0, t - delay * T)))
             assert v == pytest.approx(exact, rel=3e-3, abs=1e-9), (t, v, exact)
     finally:
         p.close()
@@ -209,12 +209,10 @@ def test_aec2_improves_from_50_to_100hz(table1_short):
 
 def _benchmark_gains():
     from mjfriction.controllers import build_controller
-    from mjfriction.plants import PLANTS
     from mjfriction.scenario import load_scenario
 
     sc = load_scenario(Path(__file__).resolve().parents[1] / "scenarios" / "p4_pid.toml", [])
-    cls = PLANTS[sc.info.model]
-    plant = cls(sc.plant, {j: sc.friction for j in cls.friction_joints}, physics_dt=sc.run.physics_dt)
+    plant = sc.build_plant()
     try:
         c = build_controller(sc.controller_type, sc.controller, plant, sc.run.control_period,
                              {n: sc.sensors[n].quantization for n in ("x", "v")}, sc.run.input_delay)

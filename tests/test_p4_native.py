@@ -2,15 +2,16 @@
 
 from __future__ import annotations
 
+import dataclasses
 
 import mujoco
 import pytest
 
-from mjfriction.analysis.crosscheck import crosscheck
 from mjfriction.cli import main
 from mjfriction.friction import LuGre
+from mjfriction.papers.p4.crosscheck import crosscheck
+from mjfriction.papers.p4.dcmotor_native import NativeDCMotor
 from mjfriction.plants import DCMotor, DCMotorParams
-from mjfriction.plants.dcmotor_native import NativeDCMotor
 
 LAW = LuGre(sigma0=0.95, sigma1=0.0, sigma2=0.0, fc=0.0813, fs=0.0976, vs=0.01)
 PARAMS = DCMotorParams(ripple_amplitude=0.02, ripple_phase=0.4)
@@ -32,7 +33,7 @@ def test_native_mapping_equal_accelerations(theta, omega, z, u):
             mujoco.mj_forward(p.model, d)
             acc.append(float(d.qacc[0]))
         assert acc[1] == pytest.approx(acc[0], abs=1e-9)
-        assert native.constants() == pytest.approx(ours.constants(), rel=1e-12)
+        assert dataclasses.astuple(native.constants()) == pytest.approx(dataclasses.astuple(ours.constants()), rel=1e-12)
     finally:
         ours.close()
         native.close()

@@ -44,7 +44,15 @@ BAD = [  # (toml text, key named in the error, fragment of the expectation)
     ('[scenario]\nmodel="wagon"\n[friction]\nlaw="tustin"\n[run]\ncontrol_period=0.0015\n', "run.control_period", "whole multiple"),
     ('[scenario]\nmodel="wagon"\n[friction]\nlaw="nope"\n', "friction.law", "one of"),
     ('[scenario]\nmodel="wagon"\n', "friction.law", "true friction law"),
-    ('[scenario]\nmodel="tank"\n[friction]\nlaw="tustin"\n', "scenario.model", "one of"),
+    ('[scenario]\nmodel="tank"\n[friction]\nlaw="tustin"\n', "scenario.model", "registered plant"),
+    ('[scenario]\nmodel="nothere.xml"\n[friction]\nlaw="tustin"\n', "scenario.model", "readable MJCF"),
+    ('[scenario]\nmodel="./bad.toml"\n[friction]\nlaw="tustin"\n', "scenario.model", "readable MJCF file ("),
+    ('[scenario]\nmodel="wagon"\n[friction]\nlaw="tustin"\n[friction.hinge]\nlaw="none"\n', "friction.hinge",
+     "frictional joint of the plant: wagon_slide"),
+    ('[scenario]\nmodel="wagon"\n[friction]\nlaw="tustin"\n[controller]\ntype="computed_torque"\n', "controller.type",
+     "'computed_torque' needs the constants 'c1', 'c2', 'c3', 'u_max', which plant 'wagon' does not declare"),
+    ('[scenario]\nmodel="dcmotor"\n[friction]\nlaw="lugre"\n[observer]\ntype="friedland_park"\n', "observer.type",
+     "'friedland_park' needs the constants 'm', 'k', 'c', 'v1', which plant 'dcmotor' does not declare"),
     ('[scenario]\nmodel="wagon"\n[friction]\nlaw="tustin"\n[sensors.z]\nnoise_std=1\n', "sensors.z", "measurable"),
     ('[scenario]\nmodel="wagon"\n[friction]\nlaw="tustin"\n[bogus]\n', "bogus", "sections"),
 ]
@@ -64,7 +72,7 @@ def test_override_errors_name_set(scenario_path):
     with pytest.raises(ConfigError, match=r"^--set: key 'plant.stiffness'"):
         load_scenario(scenario_path("p1_pid"), ["plant.stiffness=-3"])
     sc = load_scenario(scenario_path("p1_pid"), ["plant.stiffness=3", "friction.mu=5", "scenario.name=x"])
-    assert sc.plant.stiffness == 3.0 and sc.friction.mu == 5.0 and sc.info.name == "x"
+    assert sc.plant.stiffness == 3.0 and sc.friction["wagon_slide"].mu == 5.0 and sc.info.name == "x"
 
 
 def test_cli_exit_codes_and_nothing_written_on_bad_input(tmp_path, scenario_path, capsys):
@@ -90,3 +98,12 @@ def test_readme_schema_is_generated_from_code():
     m = re.search(r"<!-- schema:start -->\n(.*?)<!-- schema:end -->", readme, re.S)
     assert m, "README lacks the generated schema section"
     assert m.group(1) == schema_text(), "README schema is stale: run `mjfriction schema` and paste it"
+
+
+def test_readme_contracts_are_generated_from_code():
+    from mjfriction.schema_doc import contracts_text
+
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    m = re.search(r"<!-- contracts:start -->\n(.*?)<!-- contracts:end -->", readme, re.S)
+    assert m, "README lacks the generated contracts section"
+    assert m.group(1) == contracts_text(), "README contracts are stale: paste mjfriction.schema_doc.contracts_text()"

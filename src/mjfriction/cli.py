@@ -1,4 +1,6 @@
-"""Command-line interface: ``mjfriction run | sweep | crosscheck | list | replay | schema``.
+"""Command-line interface: ``mjfriction run | sweep | list | replay | schema`` and the papers' subcommands.
+
+The paper packages add their own (``crosscheck`` of P4) through :mod:`mjfriction.papers.registry`.
 
 Exit status: 0 on success, 2 on bad input (the message names the file, the
 key and what was expected), 1 on a failed run (diverged or interrupted; its
@@ -60,27 +62,6 @@ def _cmd_sweep(args) -> int:
     if res.status != "complete":
         print(f"{sw.name}: interrupted; run the same command again to resume", file=sys.stderr)
         return 1
-    return 0
-
-
-def _cmd_crosscheck(args) -> int:
-    from .analysis.crosscheck import crosscheck, write_crosscheck
-    from .paths import scenarios_dir
-    from .scenario import load_scenario
-
-    sc = load_scenario(args.scenario or scenarios_dir() / "p4_pid.toml", args.set)
-    if args.duration is not None and not args.duration > 0:
-        raise ConfigError("--duration", "a positive number of seconds", got=args.duration, has_got=True)
-    checks = crosscheck(sc, duration=args.duration)
-    out = Path(args.out) if args.out else Path("runs") / f"{sc.info.name}_crosscheck"
-    files = write_crosscheck(checks, out)
-    for c in checks:
-        s = c.stats()
-        print(f"{s['case']:16s} max |dtheta| {s['max_abs_dx_rad']:.3g} rad ({100 * s['max_abs_dx_rel']:.2g} % of range), "
-              f"max |dTf| {s['max_abs_dTf_Nm']:.3g} N·m"
-              + (f"; RMS tracking error ours {s['rms_error_ours_rad']:.4g}, native {s['rms_error_native_rad']:.4g} rad"
-                 if c.rms_error else ""))
-    print(f"wrote {files['md']}, {files['csv']}, {files['png']}")
     return 0
 
 
@@ -150,17 +131,11 @@ def build_parser() -> argparse.ArgumentParser:
                     help="override a value of the base scenario; repeatable")
     sw.add_argument("--no-progress", action="store_true", help="no progress bar")
     sw.set_defaults(func=_cmd_sweep)
-    cc = sub.add_parser("crosscheck", help="P4 plant vs MuJoCo's native dcmotor + lugre",
-                        description="Replay the same voltages (the PID's closed-loop voltage, a breakaway triangle, "
-                        "and the PID voltage without friction) on the P4 plant and on a twin built on MuJoCo's "
-                        "native dcmotor actuator with cogging and lugre; write crosscheck.csv/.md/.png.")
-    cc.add_argument("scenario", nargs="?", default=None,
-                    help="a P4 scenario with LuGre friction (default scenarios/p4_pid.toml)")
-    cc.add_argument("--duration", type=float, help="seconds of input to replay (default: the scenario's duration)")
-    cc.add_argument("--out", help="output folder (default runs/<scenario name>_crosscheck)")
-    cc.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
-                    help="override a scenario value; repeatable")
-    cc.set_defaults(func=_cmd_crosscheck)
+    from .papers import registry
+    for cmd in registry.commands().values():  # the paper packages' subcommands (e.g. P4's crosscheck)
+        sp = sub.add_parser(cmd.name, help=cmd.help, description=cmd.description)
+        cmd.configure(sp)
+        sp.set_defaults(func=cmd.run)
     ls = sub.add_parser("list", help="list the shipped scenarios", description="List scenarios with their one-line description.")
     ls.add_argument("--dir", help="folder to list (default: the shipped scenarios)")
     ls.set_defaults(func=_cmd_list)

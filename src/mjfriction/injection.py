@@ -15,15 +15,28 @@ on (measured, see the README):
 * in ``mj_fwdActuation`` the dynamics callback of an actuator runs *before*
   the forces, and the bias callback of an actuator sees the forces of the
   actuators declared before it -- so friction actuators are declared after the
-  drives, and all the law's work is done in the bias callback, which also
-  writes ``act_dot``: ``(state_next - state)/h``, which MuJoCo's Euler update
-  of the activation turns into exactly ``state_next`` (the dynamics callback
-  only returns the rate already there);
+  drives, and the bias callback of the *first* friction actuator does the
+  work for all of them: it builds the generalised force of everything but
+  friction (passive, applied, Cartesian applied, bias, and every drive through
+  its transmission's ``actuator_moment``, so tendon and other transmissions
+  count), solves ``M^-1`` for it and for the friction joints' unit vectors
+  (``mj_solveM``), and hands the joints' accelerations and their block of
+  ``M^-1`` to :func:`~mjfriction.friction.stick.solve_stick`, which holds the
+  stuck joints *together* (coupled joints, several stuck at once) and
+  releases those whose required force exceeds their static level; the other
+  friction callbacks of the step return the forces found.  It also writes
+  ``act_dot``: ``(state_next - state)/h``, which MuJoCo's Euler update of the
+  activation turns into exactly ``state_next`` (the dynamics callback only
+  returns the rate already there);
 * compiling a model with user actuators fails while a Python callback is
   installed: use :meth:`Dispatcher.compiling` around ``MjSpec.compile``;
 * installed callbacks turn on profiling timers that halve the speed of tiny
   models; :meth:`Dispatcher.unregister` of the last model calls
   ``mj_resetCallbacks``.
+
+Constraint forces (joint limits, contacts, equality constraints) are not in
+the stick computation: a stuck joint that also presses on a limit or a
+contact is held against the smooth forces only.
 
 Parallel runs must use processes, not threads.
 """
@@ -39,7 +52,8 @@ import mujoco
 import numpy as np
 
 from .errors import ConfigError
-from .friction import FrictionLaw, StickContext
+from .friction import FrictionLaw
+from .friction.stick import solve_stick
 
 __all__ = ["FrictionBinding", "Dispatcher", "dispatcher"]
 
@@ -69,11 +83,36 @@ class FrictionBinding:
 @dataclass
 class _Entry:
     model: mujoco.MjModel
-    bindings: dict[int, FrictionBinding]
-    drive_ids: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
-    drive_dofs: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
-    drive_gears: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    bindings: list[FrictionBinding]  # in actuator order
+    first_id: int  # the first friction actuator: its callback solves every friction of the step
+    joint_drives: np.ndarray = field(default_factory=lambda: np.zeros(0, int))  # drives on a joint: moment = gear
+    joint_dofs: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
+    joint_gears: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    other_drives: tuple[int, ...] = ()  # tendon, site, body, ... transmissions: moments read each step
+    dofs: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
+    forces: list[float] = field(default_factory=list)
+    slot: dict[int, int] = field(default_factory=dict)  # actuator id -> index in bindings
     h: float = 0.0
+    views: "_Views | None" = None
+
+
+class _Views:
+    """The arrays of one MjData the stick solve reads, wrapped once (a wrapper costs ~1 µs per access)."""
+
+    def __init__(self, d: mujoco.MjData, entry: _Entry):
+        self.d = d
+        self.passive, self.applied, self.bias = d.qfrc_passive, d.qfrc_applied, d.qfrc_bias
+        self.xfrc, self.xipos, self.force = d.xfrc_applied, d.xipos, d.actuator_force
+        self.qvel, self.act, self.act_dot = d.qvel, d.act, d.act_dot
+        k, nv = len(entry.bindings), entry.model.nv
+        self.rhs = np.zeros((k + 1, nv))  # row 0: the generalised force, rows 1..k: unit vectors of the dofs
+        self.rhs[np.arange(1, k + 1), entry.dofs] = 1.0
+        self.sol = np.empty_like(self.rhs)
+        self.states = [(b.act_adr, b.act_adr + b.law.n_state) for b in entry.bindings]
+
+
+def _name(model: mujoco.MjModel, kind: mujoco.mjtObj, i: int) -> str:
+    return mujoco.mj_id2name(model, kind, i) or f"#{i}"
 
 
 class Dispatcher:
@@ -112,40 +151,67 @@ class Dispatcher:
 
     # -- registration -------------------------------------------------------
     def register(self, model: mujoco.MjModel, bindings: list[FrictionBinding]) -> None:
-        """Serve the friction actuators ``bindings`` of ``model`` from now on."""
+        """Serve the friction actuators ``bindings`` of ``model`` from now on.
+
+        Raises
+        ------
+        ConfigError
+            If a friction actuator is missing, does not drive the joint it is
+            bound to through a joint transmission with gear 1, acts on a joint
+            that is not a slide or a hinge, has the wrong ``actdim``; if a
+            drive is declared after a friction actuator; or if another actuator
+            of the model has a user bias that nothing here computes.
+        """
         if model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4:
             raise ConfigError("physics.integrator", "Euler or implicitfast (RK4 would evaluate the "
                               "friction state update four times per step)")
-        entry = _Entry(model=model, bindings={}, h=float(model.opt.timestep))
-        friction_ids = set()
+        A, J = mujoco.mjtObj.mjOBJ_ACTUATOR, mujoco.mjtObj.mjOBJ_JOINT
         for b in bindings:
-            aid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, b.actuator)
-            jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, b.joint)
+            aid = mujoco.mj_name2id(model, A, b.actuator)
+            jid = mujoco.mj_name2id(model, J, b.joint)
             if aid < 0 or jid < 0:
                 raise ConfigError("model", f"an actuator '{b.actuator}' on joint '{b.joint}'")
+            where = f"actuator {b.actuator}"
+            if int(model.actuator_trntype[aid]) != int(mujoco.mjtTrn.mjTRN_JOINT) or int(model.actuator_trnid[aid, 0]) != jid:
+                raise ConfigError(where, f"a joint transmission on joint '{b.joint}' (the friction is bound to it)")
+            if int(model.jnt_type[jid]) not in (int(mujoco.mjtJoint.mjJNT_SLIDE), int(mujoco.mjtJoint.mjJNT_HINGE)):
+                raise ConfigError(where, f"a slide or hinge joint (joint '{b.joint}' is a "
+                                  f"{mujoco.mjtJoint(int(model.jnt_type[jid])).name[6:].lower()} joint)")
+            if float(model.actuator_gear[aid, 0]) != 1.0:
+                raise ConfigError(where, "gear 1 (the friction force is in joint units)",
+                                  got=float(model.actuator_gear[aid, 0]), has_got=True)
             if model.actuator_biastype[aid] != mujoco.mjtBias.mjBIAS_USER:
-                raise ConfigError(f"actuator {b.actuator}", "biastype 'user'")
+                raise ConfigError(where, "biastype 'user'")
             if model.actuator_actnum[aid] != b.law.n_state:
-                raise ConfigError(f"actuator {b.actuator}", f"actdim = {b.law.n_state} for law '{b.law.name}'")
+                raise ConfigError(where, f"actdim = {b.law.n_state} for law '{b.law.name}'")
             b.actuator_id, b.dof = aid, int(model.jnt_dofadr[jid])
             b.act_adr = int(model.actuator_actadr[aid])
-            entry.bindings[aid] = b
-            friction_ids.add(aid)
-        first_friction = min(friction_ids) if friction_ids else model.nu
-        ids, dofs, gears = [], [], []
+        bindings = sorted(bindings, key=lambda b: b.actuator_id)
+        if len({b.dof for b in bindings}) != len(bindings):
+            raise ConfigError("model", "one friction actuator per joint")
+        friction_ids = {b.actuator_id for b in bindings}
+        first = min(friction_ids) if friction_ids else model.nu
+        drives, joint_drives, joint_dofs, joint_gears, other = [], [], [], [], []
         for aid in range(model.nu):
             if aid in friction_ids:
                 continue
-            if aid > first_friction:
-                raise ConfigError(f"actuator {mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, aid)}",
+            if model.actuator_biastype[aid] == mujoco.mjtBias.mjBIAS_USER:
+                raise ConfigError(f"actuator {_name(model, A, aid)}", "a bias other than 'user' (only the friction "
+                                  "actuators have a user bias, computed by their laws)")
+            if aid > first:
+                raise ConfigError(f"actuator {_name(model, A, aid)}",
                                   "every drive actuator declared before the friction actuators")
-            if model.actuator_trntype[aid] != mujoco.mjtTrn.mjTRN_JOINT:
-                raise ConfigError(f"actuator {mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, aid)}",
-                                  "a joint transmission (the stick force needs the drive's generalised force)")
-            ids.append(aid)
-            dofs.append(int(model.jnt_dofadr[model.actuator_trnid[aid, 0]]))
-            gears.append(float(model.actuator_gear[aid, 0]))
-        entry.drive_ids, entry.drive_dofs, entry.drive_gears = np.array(ids, int), np.array(dofs, int), np.array(gears)
+            drives.append(aid)
+            if int(model.actuator_trntype[aid]) == int(mujoco.mjtTrn.mjTRN_JOINT):
+                joint_drives.append(aid)
+                joint_dofs.append(int(model.jnt_dofadr[model.actuator_trnid[aid, 0]]))
+                joint_gears.append(float(model.actuator_gear[aid, 0]))
+            else:
+                other.append(aid)
+        entry = _Entry(model=model, bindings=bindings, first_id=first, joint_drives=np.array(joint_drives, int),
+                       joint_dofs=np.array(joint_dofs, int), joint_gears=np.array(joint_gears), other_drives=tuple(other),
+                       dofs=np.array([b.dof for b in bindings], int), forces=[0.0] * len(bindings),
+                       slot={b.actuator_id: k for k, b in enumerate(bindings)}, h=float(model.opt.timestep))
         with self._lock:
             self._entries[model._address] = entry
             self._install()
@@ -171,26 +237,40 @@ class Dispatcher:
 
     def _bias(self, m, d, i):
         entry = self._entries[m._address]
-        b = entry.bindings[i]
-        # Generalised force of everything but this friction (constraint forces excluded).
-        tau = d.qfrc_passive + d.qfrc_applied - d.qfrc_bias
-        if entry.drive_ids.size:
-            np.add.at(tau, entry.drive_dofs, entry.drive_gears * d.actuator_force[entry.drive_ids])
-        for j, other in entry.bindings.items():
-            if j < i:  # friction forces computed earlier in this step
-                tau[other.dof] += d.actuator_force[j]
-        x = np.empty(m.nv)
-        mujoco.mj_solveM(m, d, x.reshape(1, -1), tau.reshape(1, -1))
-        e = np.zeros(m.nv)
-        e[b.dof] = 1.0
-        y = np.empty(m.nv)
-        mujoco.mj_solveM(m, d, y.reshape(1, -1), e.reshape(1, -1))
-        n = b.law.n_state
-        state = d.act[b.act_adr:b.act_adr + n]
-        f, new = b.law.step(float(d.qvel[b.dof]), tuple(state), StickContext(float(x[b.dof]), float(y[b.dof]), entry.h), entry.h)
-        if n:
-            d.act_dot[b.act_adr:b.act_adr + n] = (np.asarray(new) - state) / entry.h
-        return -f
+        if i == entry.first_id:  # first friction actuator of this evaluation: solve all of them together
+            self._solve(entry, m, d)
+        return -entry.forces[entry.slot[i]]
+
+    @staticmethod
+    def _solve(entry: _Entry, m, d) -> None:
+        """Every friction force of the step, and the laws' next states as activation rates."""
+        v = entry.views
+        if v is None or v.d is not d:
+            v = entry.views = _Views(d, entry)
+        # Generalised force of everything but friction (constraint forces excluded): passive, applied
+        # (joint and Cartesian) and bias forces, and the drives through their transmissions' moments
+        # (a joint transmission's moment is its gear).
+        tau = v.passive + v.applied - v.bias
+        if np.count_nonzero(v.xfrc):
+            for body in np.flatnonzero(np.abs(v.xfrc).sum(axis=1)):
+                mujoco.mj_applyFT(m, d, v.xfrc[body, :3], v.xfrc[body, 3:], v.xipos[body], int(body), tau)
+        if entry.joint_drives.size:
+            np.add.at(tau, entry.joint_dofs, entry.joint_gears * v.force[entry.joint_drives])
+        for a in entry.other_drives:
+            adr, nnz = d.moment_rowadr[a], d.moment_rownnz[a]
+            tau[d.moment_colind[adr:adr + nnz]] += d.actuator_moment[adr:adr + nnz] * v.force[a]
+        v.rhs[0] = tau
+        mujoco.mj_solveM(m, d, v.sol, v.rhs)
+        sol = v.sol[:, entry.dofs].tolist()  # row 0: free accelerations a; rows 1..k: the block W of M^-1
+        h = entry.h
+        act = v.act
+        states = [tuple(act[i:j].tolist()) for i, j in v.states]
+        forces, new = solve_stick([b.law for b in entry.bindings], v.qvel[entry.dofs].tolist(), states,
+                                  sol[0], sol[1:], h)
+        entry.forces = forces
+        for (i, j), st, nw in zip(v.states, states, new):
+            if j > i:
+                v.act_dot[i:j] = [(x - y) / h for x, y in zip(nw, st)]
 
 
 dispatcher = Dispatcher()

@@ -1,26 +1,37 @@
-"""Reference trajectories (desired position, velocity, acceleration)."""
+"""Reference trajectories (desired position, velocity, acceleration), one per tracked coordinate.
+
+A :class:`Reference` is one scalar trajectory; :class:`References` holds one
+per tracked coordinate of the plant (:class:`~mjfriction.plants.contract.Coordinate`)
+and gives the loop the flat mapping ``{<position>_d, <velocity>_d,
+<acceleration>_d}`` of every coordinate (``x_d``, ``v_d``, ``a_d`` for the
+wagon and the motor).
+
+Scenario form: ``[reference]`` with a ``type`` applies to every tracked
+coordinate; ``[reference.<coordinate>]`` tables give each its own (a
+coordinate without one holds 0).
+"""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import ClassVar
 
-
-
 from .errors import ConfigError
 from .params import build, param
 
-__all__ = ["Reference", "Ramp", "Hold", "Sine", "Step", "make_reference", "REFERENCES"]
+__all__ = ["Reference", "References", "Ramp", "Hold", "Sine", "Step", "make_reference", "make_references",
+           "REFERENCES"]
 
 
 @dataclass(frozen=True)
 class Reference:
-    """Base: :meth:`__call__` returns ``{"x_d", "v_d", "a_d"}`` at time ``t``."""
+    """Base: :meth:`__call__` returns ``(position, velocity, acceleration)`` at time ``t``."""
 
     name: ClassVar[str] = ""
 
-    def __call__(self, t: float) -> dict[str, float]:
+    def __call__(self, t: float) -> tuple[float, float, float]:
         raise NotImplementedError
 
 
@@ -33,7 +44,7 @@ class Ramp(Reference):
     offset: float = param(0.0, unit="m", source="P1 section IV (starts at the wagon's rest position)", doc="value at t = 0")
 
     def __call__(self, t):
-        return {"x_d": self.offset + self.slope * t, "v_d": self.slope, "a_d": 0.0}
+        return self.offset + self.slope * t, self.slope, 0.0
 
 
 @dataclass(frozen=True)
@@ -44,7 +55,7 @@ class Hold(Reference):
     value: float = param(0.0, unit="m", source="scenario", doc="set-point")
 
     def __call__(self, t):
-        return {"x_d": self.value, "v_d": 0.0, "a_d": 0.0}
+        return self.value, 0.0, 0.0
 
 
 @dataclass(frozen=True)
@@ -60,8 +71,7 @@ class Sine(Reference):
     def __call__(self, t):
         w = 2.0 * math.pi * self.frequency
         s, c = math.sin(w * t), math.cos(w * t)
-        return {"x_d": self.offset + self.amplitude * s, "v_d": self.amplitude * w * c,
-                "a_d": -self.amplitude * w * w * s}
+        return self.offset + self.amplitude * s, self.amplitude * w * c, -self.amplitude * w * w * s
 
 
 @dataclass(frozen=True)
@@ -74,7 +84,7 @@ class Step(Reference):
     offset: float = param(0.0, unit="m or rad", source="scenario", doc="value before the step")
 
     def __call__(self, t):
-        return {"x_d": self.offset + (self.amplitude if t >= self.time else 0.0), "v_d": 0.0, "a_d": 0.0}
+        return self.offset + (self.amplitude if t >= self.time else 0.0), 0.0, 0.0
 
 
 REFERENCES = {c.name: c for c in (Ramp, Hold, Sine, Step)}
@@ -88,3 +98,45 @@ def make_reference(table, prefix: str = "reference") -> Reference:
     return build(REFERENCES[kind], table, prefix, ignore=("type",))
 
 
+@dataclass(frozen=True)
+class References:
+    """One :class:`Reference` per tracked coordinate; called, the flat mapping the loop and controllers read."""
+
+    coordinates: tuple  # of plants.contract.Coordinate
+    by_coordinate: tuple[Reference, ...]
+    per_coordinate: bool = False  # given as [reference.<coordinate>] tables
+
+    def __call__(self, t: float) -> dict[str, float]:
+        out = {}
+        for c, ref in zip(self.coordinates, self.by_coordinate):
+            pos, vel, acc = ref(t)
+            kq, kv, ka = c.keys
+            out[kq], out[kv], out[ka] = pos, vel, acc
+        return out
+
+    def resolved(self) -> dict:
+        """The scenario form, in the shape it was given, with every default filled in."""
+        tables = [{"type": r.name, **{f.name: getattr(r, f.name) for f in dataclasses.fields(r)}} for r in self.by_coordinate]
+        if self.per_coordinate:
+            return {c.name: t for c, t in zip(self.coordinates, tables)}
+        return tables[0] if tables else {"type": "hold", "value": 0.0}
+
+
+def make_references(table, coordinates, prefix: str = "reference") -> References:
+    """The scenario's ``[reference]`` for the plant's tracked ``coordinates`` (see the module docstring)."""
+    table = dict(table or {})
+    names = [c.name for c in coordinates]
+    subs = {k: v for k, v in table.items() if isinstance(v, dict)}
+    if subs:
+        rest = [k for k in table if k not in subs]
+        if rest:
+            raise ConfigError(f"{prefix}.{rest[0]}", "either one reference for every coordinate ([reference] with a "
+                              "type) or one [reference.<coordinate>] table per coordinate, not both")
+        for k in subs:
+            if k not in names:
+                raise ConfigError(f"{prefix}.{k}", "a tracked coordinate of the plant: " + (", ".join(names) or "none"))
+        refs = tuple(make_reference(subs.get(n), f"{prefix}.{n}") for n in names)
+    else:
+        one = make_reference(table or None, prefix)
+        refs = tuple(one for _ in names)
+    return References(coordinates=tuple(coordinates), by_coordinate=refs, per_coordinate=bool(subs))

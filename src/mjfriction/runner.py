@@ -5,7 +5,7 @@ The Python API of the package::
     from mjfriction import run_scenario
     res = run_scenario("scenarios/p1_observer.toml", overrides=["plant.damping=2"])
     res.signal("/state/true", "x")     # numpy array
-    res.summary["max_abs_error_tail_m"]
+    res.summary["max_abs_error_tail"]
 """
 
 from __future__ import annotations
@@ -18,13 +18,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .analysis.metrics import summarize
+from .analysis.metrics import rounded, summarize
 from .analysis.plots import plot_run, plot_study
 from .controllers import build_controller
 from .errors import DivergenceError
 from .loop import run_loop
 from .observers import build_observer
-from .plants import PLANTS
+from .papers import registry
 from .scenario import Scenario, load_scenario, variant
 from .sensors import Sensors
 from .sinks.mcap_sink import McapSink
@@ -109,14 +109,13 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str 
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario, overrides)
     out = Path(out_dir) if out_dir is not None else Path("runs") / sc.info.name
     if plant is None:
-        plant_cls = PLANTS[sc.info.model]
-        plant = plant_cls(sc.plant, {j: sc.friction for j in plant_cls.friction_joints}, physics_dt=sc.run.physics_dt)
+        plant = sc.build_plant()
     else:
         plant.reset()
     files: dict[str, Path] = {}
     try:
         T = sc.run.control_period
-        available = {s.name: s.unit for s in plant.state_signals}
+        available = plant.contract.signal_units
         sensor_params = {n: sc.sensors.get(n) or Sensors.default() for n in available}
         controller = build_controller(sc.controller_type, sc.controller, plant, T,
                                       {n: sp.quantization for n, sp in sensor_params.items()},
@@ -162,10 +161,12 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str 
                 s.add_metadata("run", {"status": status, "message": message, "wall_time_s": f"{wall:.6f}"})
             rec.close()
         data = rec.data(meta)
+        metrics, windows = summarize(data, sc.analysis, plant.contract.coordinates)
         summary = {"scenario": sc.info.name, "status": status, "message": message,
                    "simulated_s": plant.time, "wall_time_s": round(wall, 4),
                    "realtime_factor": round(plant.time / wall, 3) if wall > 0 else None,
-                   "mujoco_warnings": plant.warnings(), **summarize(data, sc.analysis)}
+                   "mujoco_warnings": plant.warnings(), **metrics,
+                   **rounded(registry.paper_metrics(data, sc.analysis, windows))}
         if write:
             files["summary"] = out / "summary.json"
             files["summary"].write_text(json.dumps(summary, indent=2) + "\n")
@@ -173,7 +174,7 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str 
                 files["rerun"] = out / "run.rrd"
                 write_rerun(data, files["rerun"], application_id="mjfriction")
             if sc.outputs.plots and len(data.signals.get("/state/true", {}).get("t", [])):
-                files["plot"] = plot_run(data, out / "plot.png", sc.info.figure or sc.info.name)
+                files["plot"] = plot_run(data, out / "plot.png", sc.info.figure or sc.info.name, plant.contract)
         return RunResult(scenario=sc, out_dir=out if write else None, data=data, summary=summary,
                          status=status, message=message, files=files)
     finally:
@@ -193,7 +194,7 @@ def run_study(scenario: str | Path | Scenario, overrides=(), *, out_dir: str | P
         results.append(run_scenario(sub, out_dir=out / f"{sc.study.key}={v:g}", write=write, progress=progress))
     if write and sc.outputs.plots:
         labels = [(sc.study.label or (sc.study.key + " = {}")).replace("{}", f"{v:g}") for v in sc.study.values]
-        plot_study([r.data for r in results], labels, out / "study.png", sc.info.figure or sc.info.name)
+        plot_study([r.data for r in results], labels, out / "study.png", sc.info.figure or sc.info.name, sc.contract)
         (out / "study.json").write_text(json.dumps({f"{sc.study.key}={v:g}": r.summary for v, r in
                                                     zip(sc.study.values, results)}, indent=2) + "\n")
     return results

@@ -5,19 +5,28 @@ A scenario names a model and configures every part of a run::
     [scenario]   name, description, model, figure
     [run]        duration, physics_dt, control_period, log_period, seed
     [plant]      the model's physical parameters (see the plant's Params)
-    [friction]   law = "<name>" and the law's parameters (the true friction)
-    [reference]  type = "ramp" | "hold" and its parameters
-    [controller] type = "none" | "wagon_pid" and its gains
-    [observer]   type = "none" | "friedland_park" and its gains
+    [friction]   law = "<name>" and the law's parameters: the true friction of
+                 every frictional joint; [friction.<joint>] tables give a joint
+                 its own law or parameters (law = "none": no friction)
+    [reference]  type = "ramp" | "hold" | "sine" | "step" and its parameters,
+                 for every tracked coordinate; or [reference.<coordinate>]
+    [controller] type = "none" | "wagon_pid" | ... and its gains
+    [observer]   type = "none" | "friedland_park" | ... and its gains
     [sensors.<signal>]  quantization, noise_std, delay
     [outputs]    mcap, rerun, plots
     [analysis]   tail, stick_tol, steady_tol (windows of the summary metrics)
     [study]      key = "plant.damping", values = [1.0, 2.0, 3.0]  (optional:
                  one run per value, overlaid in one plot)
 
+``model`` is a registered plant (``wagon``, ``dcmotor``), a model folder
+under ``models/`` or the path of any MJCF file (relative to the scenario
+file), run by :class:`~mjfriction.plants.mjcf.MjcfPlant`.
+
 Loading validates everything: unknown keys, wrong types and out-of-range
-values raise :class:`~mjfriction.errors.ConfigError` naming the file, the key
-and what was expected.
+values, and a controller or observer that needs a constant, signal, command
+or coordinate the plant does not declare, raise
+:class:`~mjfriction.errors.ConfigError` naming the file, the key and what was
+expected.
 """
 
 from __future__ import annotations
@@ -29,15 +38,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .analysis.metrics import AnalysisSettings
+from .analysis_settings import AnalysisSettings
 from .controllers import CONTROLLERS
 from .errors import ConfigError
-from .friction import FrictionLaw, make_law
+from .friction import FrictionLaw, friction_table, make_friction
 from .loop import LoopSettings
 from .observers import OBSERVERS
 from .params import as_dict, build, param
-from .plants import PLANTS
-from .references import Reference, make_reference
+from .plants import Contract, check_pairing, resolve_model
+from .references import References, make_references
 from .sensors import SensorParams
 
 __all__ = ["ScenarioInfo", "Outputs", "Scenario", "load_scenario", "validate_raw", "apply_override", "parse_overrides", "SECTIONS"]
@@ -52,7 +61,9 @@ class ScenarioInfo:
 
     name: str = param("", unit="", source="scenario", doc="short name (also the default output folder)")
     description: str = param("", unit="", source="scenario", doc="one line shown by `mjfriction list`")
-    model: str = param("wagon", unit="", source="scenario", doc="model folder under models/", choices=tuple(PLANTS))
+    model: str = param("wagon", unit="", source="scenario",
+                       doc="a registered plant (wagon, dcmotor), a model folder under models/, or an MJCF file's path "
+                           "(relative to the scenario file)")
     figure: str = param("", unit="", source="scenario", doc="title of the plots (the paper figure they stand for)")
 
 
@@ -89,8 +100,8 @@ class Scenario:
     info: ScenarioInfo
     run: LoopSettings
     plant: Any
-    friction: FrictionLaw
-    reference: Reference
+    friction: dict[str, FrictionLaw | None]  # frictional joint -> law (None: none)
+    reference: References
     controller_type: str
     controller: Any
     observer_type: str
@@ -100,12 +111,17 @@ class Scenario:
     analysis: AnalysisSettings = field(default_factory=AnalysisSettings)
     study: Study | None = None
     raw: dict = field(repr=False, default_factory=dict)
+    plant_class: type | None = field(repr=False, default=None)
+    model_file: str | None = None  # the MJCF file of a model run by MjcfPlant
+    contract: Contract | None = field(repr=False, default=None)
+    friction_resolved: dict = field(repr=False, default_factory=dict)
 
     def resolved(self) -> dict[str, Any]:
         """The scenario with every default filled in (as written to the MCAP metadata)."""
+        ref = self.reference.resolved()
         out = {"scenario": as_dict(self.info), "run": as_dict(self.run), "plant": as_dict(self.plant),
-               "friction": {"law": self.friction.name, **as_dict(self.friction)},
-               "reference": {"type": self.reference.name, **as_dict(self.reference)},
+               "friction": self.friction_resolved,
+               "reference": {k: (list(v) if isinstance(v, tuple) else v) for k, v in ref.items()},
                "controller": {"type": self.controller_type, **(as_dict(self.controller) if self.controller else {})},
                "observer": {"type": self.observer_type, **(as_dict(self.observer) if self.observer else {})},
                "sensors": {k: as_dict(v) for k, v in self.sensors.items()},
@@ -114,6 +130,20 @@ class Scenario:
 
     def resolved_json(self) -> str:
         return json.dumps(self.resolved(), indent=2, ensure_ascii=False)
+
+    def build_plant(self):
+        """The scenario's plant, compiled, with its friction injected (the caller closes it)."""
+        return self.plant_class(self.plant, self.friction, physics_dt=self.run.physics_dt, model=self.model_file)
+
+    def knows(self, key: str) -> bool:
+        """Whether the dotted ``key`` names a value of this scenario (for sweep axes)."""
+        if key in _leaf_keys(self.resolved()):
+            return True
+        parts = key.split(".")
+        if len(parts) == 3 and parts[0] == "friction" and parts[1] in self.friction:  # friction.<joint>.<param>
+            law = self.friction[parts[1]]
+            return parts[2] == "law" or (law is not None and parts[2] in as_dict(law))
+        return False
 
 
 def parse_overrides(items: list[str] | tuple[str, ...]) -> list[tuple[str, Any]]:
@@ -221,16 +251,25 @@ def _validate(raw: dict, path: str) -> Scenario:
     if not info.name:
         info = ScenarioInfo(name=Path(path).stem, description=info.description, model=info.model, figure=info.figure)
     run = build(LoopSettings, _table(raw, "run"), "run")
-    plant_cls = PLANTS[info.model]
+    plant_cls, model_file = resolve_model(info.model, path)
     plant = build(plant_cls.Params, _table(raw, "plant"), "plant")
+    contract = plant_cls.declare(plant, model_file)
     ftab = _table(raw, "friction")
-    if "law" not in ftab:
-        raise ConfigError("friction.law", "the name of the true friction law")
-    friction = make_law(ftab, "friction")
-    reference = make_reference(_table(raw, "reference") or None, "reference")
+    friction, common = make_friction(ftab, contract.friction_joints, "friction")
+    per_joint = any(isinstance(v, dict) for v in ftab.values()) or len(contract.friction_joints) > 1
+    resolved_friction = friction_table(friction, common, "law" in ftab, per_joint)
+    reference = make_references(_table(raw, "reference"), contract.coordinates, "reference")
     ctype, controller = _typed(raw, "controller", CONTROLLERS)
     otype, observer = _typed(raw, "observer", OBSERVERS)
-    available = [s.name for s in plant_cls.state_signals]
+    for section, kind, params, registry in (("controller", ctype, controller, CONTROLLERS),
+                                            ("observer", otype, observer, OBSERVERS)):
+        cls = registry[kind][0]
+        if cls is not None:
+            check_pairing(contract, cls, section, kind)
+            check = getattr(cls, "check_contract", None)
+            if check is not None:
+                check(params, contract, section)
+    available = contract.signal_units
     sensors = {}
     for name, sub in _table(raw, "sensors").items():
         if name not in available:
@@ -243,11 +282,24 @@ def _validate(raw: dict, path: str) -> Scenario:
     study = build(Study, _table(raw, "study"), "study") if "study" in raw else None
     sc = Scenario(path=path, info=info, run=run, plant=plant, friction=friction, reference=reference,
                   controller_type=ctype, controller=controller, observer_type=otype, observer=observer,
-                  sensors=sensors, outputs=outputs, analysis=analysis, study=study, raw=raw)
+                  sensors=sensors, outputs=outputs, analysis=analysis, study=study, raw=raw,
+                  plant_class=plant_cls, model_file=model_file, contract=contract,
+                  friction_resolved=resolved_friction)
     if study is not None:
         for v in study.values:  # every variant must validate too
             variant(sc, v)
     return sc
+
+
+def _leaf_keys(d: dict, prefix: str = "") -> set[str]:
+    out = set()
+    for k, v in d.items():
+        key = f"{prefix}.{k}" if prefix else k
+        if isinstance(v, dict):
+            out |= _leaf_keys(v, key)
+        else:
+            out.add(key)
+    return out
 
 
 def variant(sc: Scenario, value: float) -> Scenario:

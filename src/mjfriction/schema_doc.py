@@ -1,30 +1,33 @@
-"""The scenario schema as Markdown, generated from the parameter declarations.
+"""The scenario schema and the plant contracts as Markdown, generated from the declarations.
 
-The README's "Scenario schema" section is this text; a test keeps them equal.
+The README's "Scenario schema" section is :func:`schema_text` and its "Plant
+contracts" section is :func:`contracts_text`; a test keeps them equal.
 """
 
 from __future__ import annotations
 
-from .analysis.metrics import AnalysisSettings
+from .analysis_settings import AnalysisSettings
 from .controllers import CONTROLLERS
 from .friction import LAWS
 from .loop import LoopSettings
 from .observers import OBSERVERS
 from .params import schema_markdown
-from .plants import PLANTS
+from .paths import model_xml, models_dir
+from .plants import PLANTS, MjcfParams, MjcfPlant
 from .references import REFERENCES
 from .scenario import Outputs, ScenarioInfo, Study
 from .sensors import SensorParams
 
-__all__ = ["schema_text"]
+__all__ = ["schema_text", "contracts_text"]
 
 
 def schema_text() -> str:
     parts = [schema_markdown(ScenarioInfo, "[scenario]"), schema_markdown(LoopSettings, "[run]")]
     for name, cls in PLANTS.items():
         parts.append(schema_markdown(cls.Params, f"[plant] (model = \"{name}\")"))
+    parts.append(schema_markdown(MjcfParams, "[plant] (any other model: a folder under models/ or an MJCF file)"))
     for name, cls in LAWS.items():
-        parts.append(schema_markdown(cls, f"[friction] law = \"{name}\""))
+        parts.append(schema_markdown(cls, f"[friction] or [friction.<joint>] law = \"{name}\""))
     for name, cls in REFERENCES.items():
         parts.append(schema_markdown(cls, f"[reference] type = \"{name}\""))
     for name, (_c, params) in CONTROLLERS.items():
@@ -37,4 +40,38 @@ def schema_text() -> str:
     parts.append(schema_markdown(Outputs, "[outputs]"))
     parts.append(schema_markdown(AnalysisSettings, "[analysis]"))
     parts.append(schema_markdown(Study, "[study] (optional)"))
+    return "\n".join(parts)
+
+
+def _contract_markdown(c) -> str:
+    import dataclasses
+
+    lines = [f"**`{c.model}`**", "", "| kind | name | unit | MJCF element / meaning |", "|---|---|---|---|"]
+    lines += [f"| joint | `{j.name}` | {j.unit} | {j.kind}{' (frictional)' if j.name in c.friction_joints else ''} |"
+              for j in c.joints]
+    lines += [f"| command | `{m.name}` | {m.unit} | actuator `{m.actuator}`: {m.doc} |" for m in c.commands]
+    lines += [f"| signal | `{s.name}` | {s.unit} | {s.element}: {s.doc} |" for s in c.signals]
+    lines += [f"| coordinate | `{k.name}` | {k.unit} | joint `{k.joint}`, reference `{'`, `'.join(k.keys)}`, "
+              f"driven by `{k.command or '-'}` |" for k in c.coordinates]
+    lines += [f"| constant | `{f.name}` | {f.metadata.get('unit', '')} | `{c.constants.__name__}`: "
+              f"{f.metadata.get('doc', '')} |" for f in dataclasses.fields(c.constants)]
+    return "\n".join(lines) + "\n"
+
+
+def contracts_text() -> str:
+    """The contract of every registered plant and of every other shipped model (on MjcfPlant), and what
+    each controller and observer needs of one."""
+    parts = [_contract_markdown(cls.declare(cls.Params())) for cls in PLANTS.values()]
+    for folder in sorted(p for p in models_dir().iterdir() if p.is_dir() and p.name not in PLANTS):
+        parts.append(_contract_markdown(MjcfPlant.declare(MjcfParams(), str(model_xml(folder.name)))))
+    rows = ["| section | type | constants | signals | commands | coordinates |", "|---|---|---|---|---|---|"]
+    for section, registry in (("controller", CONTROLLERS), ("observer", OBSERVERS)):
+        for name, (cls, _p) in registry.items():
+            if cls is None or name == "none":
+                continue
+            coords = "every tracked one (each driven)" if getattr(cls, "needs_driven_coordinates", False) \
+                else ", ".join(cls.needs_coordinates) or "-"
+            rows.append(f"| {section} | `{name}` | {', '.join(cls.needs_constants) or '-'} | "
+                        f"{', '.join(cls.needs_signals) or '-'} | {', '.join(cls.needs_commands) or '-'} | {coords} |")
+    parts.append("**What controllers and observers need** (checked when a scenario is loaded)\n\n" + "\n".join(rows) + "\n")
     return "\n".join(parts)

@@ -1,9 +1,11 @@
 """Summary metrics of a run (written to ``summary.json``, collected by sweeps).
 
-Every metric a run can report is listed in :data:`METRICS` with its unit and
-meaning; a sweep's ``metrics`` are checked against this list. The windows
-and thresholds are the ``[analysis]`` table of a scenario
-(:class:`AnalysisSettings`).
+Every generic metric a run can report is listed in :data:`METRICS` with its
+unit and meaning (the paper packages register theirs); a sweep's ``metrics``
+are checked against these lists. The windows and thresholds are the
+``[analysis]`` table of a scenario (:class:`AnalysisSettings`). Nothing here
+knows a plant or a paper: the tracked coordinates come from the plant's
+contract.
 """
 
 from __future__ import annotations
@@ -12,27 +14,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..params import param
-from .stickslip import stick_intervals
+from ..analysis_settings import AnalysisSettings
+from .intervals import stick_intervals
 
-__all__ = ["AnalysisSettings", "METRICS", "REGIMES", "summarize", "regime"]
-
-
-@dataclass(frozen=True)
-class AnalysisSettings:
-    """The ``[analysis]`` table: windows and thresholds of the summary metrics."""
-
-    tail: float = param(20.0, unit="s", source="assumed: long enough for a few stick-slip cycles of P1 (period 5-25 s)",
-                        doc="final window of the steady-state metrics (*_tail)", min=0.0, exclusive_min=True)
-    stick_tol: float = param(1e-9, unit="m/s or rad/s", source="assumed: injected static laws stick exactly (creep < 1e-12)",
-                             doc="|v| at or below which the joint counts as stuck", min=0.0)
-    rms_start: float = param(0.0, unit="s", min=0.0, source="P4 Table 1 ('time elapsed before error calculated')",
-                             doc="start of the window of rms_error_window")
-    rms_length: float = param(0.0, unit="s", min=0.0, source="P4 section 4 (16 s, 800 samples); 0: to the end",
-                              doc="length of the window of rms_error_window")
-    steady_tol: float = param(0.01, unit="-", source="assumed: 1 % ripple separates sliding from a limit cycle",
-                              doc="velocity peak-to-peak / |mean velocity| below which sliding counts as steady",
-                              min=0.0, exclusive_min=True)
+__all__ = ["AnalysisSettings", "METRICS", "PER_COORDINATE", "REGIMES", "Windows", "windows", "summarize", "regime",
+           "metric_base", "rounded"]
 
 
 REGIMES = ("stick-slip", "stuck", "steady sliding", "oscillating", "at rest")
@@ -48,27 +34,43 @@ METRICS: dict[str, tuple[str, str]] = {
     "stick_intervals_over_1s": ("-", "stick intervals lasting at least 1 s"),
     "longest_stick_s": ("s", "longest stick interval"),
     "stick_intervals_in_tail": ("-", "stick intervals (>= 1 s) ending in the tail window"),
-    "max_abs_velocity": ("m/s or rad/s", "max |v| over the run"),
+    "max_abs_velocity": ("coordinate unit/s", "max |v| over the run"),
     "stick_fraction_tail": ("-", "fraction of the tail window with |v| <= stick_tol"),
-    "velocity_mean_tail": ("m/s or rad/s", "mean velocity over the tail window"),
-    "velocity_ptp_tail": ("m/s or rad/s", "peak-to-peak velocity over the tail window"),
-    "friction_ptp_tail": ("N or N·m", "peak-to-peak true friction over the tail window"),
-    "spring_force_ptp_tail": ("N", "peak-to-peak string force over the tail window (stick-slip amplitude; plants with a spring)"),
+    "velocity_mean_tail": ("coordinate unit/s", "mean velocity over the tail window"),
+    "velocity_ptp_tail": ("coordinate unit/s", "peak-to-peak velocity over the tail window"),
     "regime": ("-", "stick-slip | stuck | steady sliding | oscillating | at rest, over the tail window"),
-    "rms_error_m": ("m", "RMS tracking error over the run"),
-    "max_abs_error_tail_m": ("m", "max |x_d - x| over the tail window"),
-    "final_error_m": ("m", "x_d - x at the end"),
-    "rms_error_window": ("m or rad", "RMS tracking error over [rms_start, rms_start + rms_length] (P4 Table 1)"),
-    "rms_velocity_window": ("m/s or rad/s", "RMS velocity over the same window (P4 Fig. 5b abscissa)"),
-    "fk_hat_final": ("N or N·m", "adaptive kinetic-friction estimate at the end (AEC I, II)"),
-    "fk_hat_mean_window": ("N or N·m", "mean adaptive kinetic-friction estimate over the RMS window (AEC I, II)"),
-    "fk_fit_window": ("N or N·m", "least-squares fit c of the true friction to c*sgn(v) over the RMS window: "
-                      "the kinetic level a Coulomb-regressor estimate (AEC I, II) can at best reach on this run"),
-    "omega_mean_window": ("1/s", "mean predictor omega over the window (AEC III)"),
-    "friction_estimate_rms_error_tail": ("N or N·m", "RMS of observer estimate - true friction over the tail window"),
-    "mu_hat_final": ("N", "observer's Coulomb estimate at the end"),
+    "rms_error": ("coordinate unit", "RMS tracking error over the run"),
+    "max_abs_error_tail": ("coordinate unit", "max |q_d - q| over the tail window"),
+    "final_error": ("coordinate unit", "q_d - q at the end"),
+    "rms_error_window": ("coordinate unit", "RMS tracking error over [rms_start, rms_start + rms_length] (P4 Table 1)"),
+    "rms_velocity_window": ("coordinate unit/s", "RMS velocity over the same window (P4 Fig. 5b abscissa)"),
+    "friction_ptp_tail": ("joint force unit (N, N·m)", "peak-to-peak true friction over the tail window"),
+    "friction_estimate_rms_error_tail": ("joint force unit (N, N·m)", "RMS of the observer's F_hat - the true "
+                                         "friction at the first tracked coordinate's joint, over the tail window"),
 }
-"""Every metric a run can report: name -> (unit, meaning)."""
+"""The generic metrics: name -> (unit, meaning). Per-coordinate metrics (velocity, stick and tracking
+ones) carry the coordinate's unit and are named ``<metric>`` when the plant tracks one coordinate,
+``<metric>.<coordinate>`` when it tracks several; ``friction_ptp_tail`` likewise per frictional
+joint. Paper-specific metrics are registered by the paper packages (:mod:`mjfriction.papers.registry`)."""
+
+PER_COORDINATE = ("stick_intervals_over_1s", "longest_stick_s", "stick_intervals_in_tail", "max_abs_velocity",
+                  "stick_fraction_tail", "velocity_mean_tail", "velocity_ptp_tail", "regime", "rms_error",
+                  "max_abs_error_tail", "final_error", "rms_error_window", "rms_velocity_window")
+"""Metrics computed for every tracked coordinate."""
+
+
+@dataclass(frozen=True)
+class Windows:
+    """The sample windows of a run's metrics (boolean masks over the logged samples)."""
+
+    t: np.ndarray  # (n,) s
+    tail: np.ndarray  # (n,) bool: the last ``tail`` seconds
+    rms: np.ndarray | None  # (n,) bool: [rms_start, rms_start + rms_length], None where it holds no sample
+
+
+def metric_base(name: str) -> str:
+    """``rms_error.shoulder`` -> ``rms_error`` (the registry name of a per-coordinate or per-joint metric)."""
+    return name.split(".", 1)[0]
 
 
 def regime(v: np.ndarray, settings: AnalysisSettings) -> str:
@@ -92,8 +94,17 @@ def regime(v: np.ndarray, settings: AnalysisSettings) -> str:
     return "steady sliding" if float(np.ptp(v)) <= settings.steady_tol * mean else "oscillating"
 
 
-def summarize(data, settings: AnalysisSettings | None = None) -> dict:
-    """Metrics of a run (a subset of :data:`METRICS`, by the signals logged).
+def windows(t: np.ndarray, settings: AnalysisSettings) -> Windows:
+    """The tail and RMS windows of the sample times ``t``."""
+    s = settings
+    tail = t >= t[-1] - s.tail
+    rms = (t >= s.rms_start - 1e-9) & ((t < s.rms_start + s.rms_length - 1e-9) if s.rms_length > 0 else True)
+    return Windows(t=t, tail=tail, rms=rms if rms.any() else None)
+
+
+def summarize(data, settings: AnalysisSettings | None = None, coordinates=(), *,
+              friction_joint: str | None = None) -> tuple[dict, Windows | None]:
+    """Metrics of a run (a subset of :data:`METRICS`, by the signals logged), and their windows.
 
     Parameters
     ----------
@@ -101,62 +112,64 @@ def summarize(data, settings: AnalysisSettings | None = None) -> dict:
         The logged signals.
     settings : AnalysisSettings
         Tail window and thresholds (defaults if ``None``).
+    coordinates : sequence of Coordinate
+        The plant's tracked coordinates (position and velocity signal names,
+        reference keys); per-coordinate metrics iterate over them.
+    friction_joint
+        Joint whose true friction the observer's ``F_hat`` is compared with
+        (default: the first tracked coordinate's).
     """
     s = settings or AnalysisSettings()
     out: dict = {}
     st = data.signals.get("/state/true")
     if st is None or len(st["t"]) == 0:
-        return out
+        return out, None
     t = st["t"]
-    w = t >= t[-1] - s.tail
+    win = windows(t, s)
+    w = win.tail
     out["samples"] = int(len(t))
     out["t_end_s"] = float(t[-1])
-    if "v" in st:
-        v = st["v"]
-        iv = stick_intervals(t, v, min_duration=1.0, tol=s.stick_tol)
-        out["stick_intervals_over_1s"] = len(iv)
-        out["longest_stick_s"] = max((b - a for a, b in iv), default=0.0)
-        out["stick_intervals_in_tail"] = len([(a, b) for a, b in iv if b > t[-1] - s.tail])
-        out["max_abs_velocity"] = float(np.max(np.abs(v)))
-        out["stick_fraction_tail"] = float(np.mean(np.abs(v[w]) <= s.stick_tol))
-        out["velocity_mean_tail"] = float(np.mean(v[w]))
-        out["velocity_ptp_tail"] = float(np.ptp(v[w]))
-        out["regime"] = regime(v[w], s)
-    if "spring" in st:
-        out["spring_force_ptp_tail"] = float(np.ptp(st["spring"][w]))
+    ref = data.signals.get("/reference")
+    many = len(coordinates) > 1
+    for c in coordinates:
+        def put(name, value, _c=c):
+            out[f"{name}.{_c.name}" if many else name] = value
+        if c.velocity in st:
+            v = st[c.velocity]
+            iv = stick_intervals(t, v, min_duration=1.0, tol=s.stick_tol)
+            put("stick_intervals_over_1s", len(iv))
+            put("longest_stick_s", max((b - a for a, b in iv), default=0.0))
+            put("stick_intervals_in_tail", len([(a, b) for a, b in iv if b > t[-1] - s.tail]))
+            put("max_abs_velocity", float(np.max(np.abs(v))))
+            put("stick_fraction_tail", float(np.mean(np.abs(v[w]) <= s.stick_tol)))
+            put("velocity_mean_tail", float(np.mean(v[w])))
+            put("velocity_ptp_tail", float(np.ptp(v[w])))
+            put("regime", regime(v[w], s))
+        key = c.keys[0]
+        if ref is not None and key in ref and c.position in st:
+            e = ref[key] - st[c.position]
+            put("rms_error", float(np.sqrt(np.mean(e ** 2))))
+            put("max_abs_error_tail", float(np.max(np.abs(e[w]))))
+            put("final_error", float(e[-1]))
+            if win.rms is not None:
+                put("rms_error_window", float(np.sqrt(np.mean(e[win.rms] ** 2))))
+                put("rms_velocity_window", float(np.sqrt(np.mean(st[c.velocity][win.rms] ** 2)))
+                    if c.velocity in st else None)
     # every group has the same sample times (Recorder.data trims a stopped run to whole samples)
     fr = data.signals.get("/friction/true")
     names = [n for n in fr if n != "t"] if fr is not None else []
-    if names:
-        out["friction_ptp_tail"] = float(np.ptp(fr[names[0]][w]))
-    ref = data.signals.get("/reference")
-    win = None  # the RMS window (P4 Table 1), where a reference is tracked
-    if ref is not None and "x" in st:
-        e = ref["x_d"] - st["x"]
-        out["rms_error_m"] = float(np.sqrt(np.mean(e ** 2)))
-        out["max_abs_error_tail_m"] = float(np.max(np.abs(e[w])))
-        out["final_error_m"] = float(e[-1])
-        win = (t >= s.rms_start - 1e-9) & ((t < s.rms_start + s.rms_length - 1e-9) if s.rms_length > 0 else True)
-        if not win.any():
-            win = None
-        else:
-            out["rms_error_window"] = float(np.sqrt(np.mean(e[win] ** 2)))
-            out["rms_velocity_window"] = float(np.sqrt(np.mean(st["v"][win] ** 2))) if "v" in st else None
+    for n in names:
+        out[f"friction_ptp_tail.{n}" if len(names) > 1 else "friction_ptp_tail"] = float(np.ptp(fr[n][w]))
     est = data.signals.get("/friction/estimate")
-    if est is not None and "F_hat" in est and names:
-        err = est["F_hat"] - fr[names[0]]
+    joint = friction_joint or (coordinates[0].joint if coordinates else (names[0] if names else None))
+    if est is not None and "F_hat" in est and joint in names:
+        err = est["F_hat"] - fr[joint]
         out["friction_estimate_rms_error_tail"] = float(np.sqrt(np.nanmean(err[w] ** 2)))
-        if "mu_hat" in est:
-            out["mu_hat_final"] = float(est["mu_hat"][-1])
-        if "fk_hat" in est:
-            out["fk_hat_final"] = float(est["fk_hat"][-1])
-            if win is not None:
-                out["fk_hat_mean_window"] = float(np.mean(est["fk_hat"][win]))
-                sgn = np.sign(st["v"][win])  # least squares of Tf = c*sgn(v): c = <Tf sgn> / <sgn^2>
-                if sgn.any():
-                    out["fk_fit_window"] = float(np.dot(fr[names[0]][win], sgn) / np.dot(sgn, sgn))
-        if "omega" in est and win is not None:
-            out["omega_mean_window"] = float(np.mean(est["omega"][win]))
-    unknown = set(out) - set(METRICS)
+    unknown = {k for k in out if metric_base(k) not in METRICS}
     assert not unknown, f"metrics missing from METRICS: {unknown}"
-    return {k: (round(v, 12) if isinstance(v, float) else v) for k, v in out.items()}
+    return rounded(out), win
+
+
+def rounded(metrics: dict) -> dict:
+    """Floats rounded to 12 significant decimals (the form written to summary.json)."""
+    return {k: (round(v, 12) if isinstance(v, float) else v) for k, v in metrics.items()}

@@ -1,4 +1,4 @@
-"""Plots of runs (PNG), titled with the paper figure they stand for."""
+"""Plots of runs (PNG), titled with the paper figure they stand for, in the plant's own units."""
 
 from __future__ import annotations
 
@@ -8,42 +8,65 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 
 __all__ = ["plot_run", "plot_study"]
 
 
-def plot_run(data, path: str | Path, title: str = "") -> Path:
-    """Position, velocity, friction (true and estimated) and command against time."""
+def _by_unit(names: list[str], units: dict[str, str]) -> dict[str, list[str]]:
+    out: dict[str, list[str]] = {}
+    for n in names:
+        out.setdefault(units.get(n, ""), []).append(n)
+    return out
+
+
+def plot_run(data, path: str | Path, title: str = "", contract=None) -> Path:
+    """Position and velocity of every tracked coordinate (with the reference), friction and commands.
+
+    ``contract`` (the plant's :class:`~mjfriction.plants.contract.Contract`)
+    gives the coordinates, their signals and units; every axis is labelled
+    with the unit the log carries.
+    """
     st = data["/state/true"]
+    su = data.units.get("/state/true", {})
     t = st["t"]
-    fig, ax = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
     ref = data.signals.get("/reference")
-    if ref is not None and any(ref["x_d"] != 0):
-        ax[0].plot(ref["t"], ref["x_d"], "k--", lw=1, label="input (desired) position")
-    ax[0].plot(t, st["x"], lw=1.2, label="output position x")
-    ax[0].set_ylabel("position (m)")
-    if ref is not None and any(ref["v_d"] != 0):
-        ax[1].plot(ref["t"], ref["v_d"], "k--", lw=1, label="input velocity")
-    elif "v1" in st:
-        ax[1].plot(t, st["v1"], "k--", lw=1, label="driver velocity v1")
-    ax[1].plot(t, st["v"], lw=1.0, label="output velocity v")
-    ax[1].set_ylabel("velocity (m/s)")
+    coords = contract.coordinates if contract is not None else ()
     fr = data.signals.get("/friction/true", {})
-    for n in fr:
-        if n != "t":
-            ax[2].plot(fr["t"], fr[n], lw=1.0, label=f"true friction ({n})")
-    est = data.signals.get("/friction/estimate")
-    if est is not None:
-        ax[2].plot(est["t"], est["F_hat"], lw=1.0, label="estimated friction F_hat")
-    ax[2].set_ylabel("friction (N)")
+    fr_units = _by_unit([n for n in fr if n != "t"], data.units.get("/friction/true", {}))
     cmd = data.signals.get("/command", {})
-    for n in cmd:
-        if n != "t":
-            ax[3].plot(cmd["t"], cmd[n], lw=1.0, label=f"command {n}")
-    if "spring" in st:
-        ax[3].plot(t, st["spring"], lw=1.0, label="string force")
-    ax[3].set_ylabel("force (N)")
-    ax[3].set_xlabel("time (s)")
+    cmd_units = _by_unit([n for n in cmd if n != "t"], data.units.get("/command", {}))
+    rows = 2 * len(coords) + len(fr_units) + len(cmd_units)
+    fig, ax = plt.subplots(max(rows, 1), 1, figsize=(9, 2.5 * max(rows, 1) + 0.5), sharex=True, squeeze=False)
+    ax = ax[:, 0]
+    k = 0
+    for c in coords:
+        kq, kv, _ = c.keys
+        if ref is not None and kq in ref and np.any(ref[kq] != 0):
+            ax[k].plot(ref["t"], ref[kq], "k--", lw=1, label=f"desired {c.name}")
+        ax[k].plot(t, st[c.position], lw=1.2, label=c.position if c.position == c.name else f"{c.name} ({c.position})")
+        ax[k].set_ylabel(f"{c.name} ({su.get(c.position, c.unit)})")
+        k += 1
+        if ref is not None and kv in ref and np.any(ref[kv] != 0):
+            ax[k].plot(ref["t"], ref[kv], "k--", lw=1, label=f"desired {c.velocity}")
+        ax[k].plot(t, st[c.velocity], lw=1.0, label=f"{c.velocity}")
+        ax[k].set_ylabel(f"{c.velocity} ({su.get(c.velocity, c.unit + '/s')})")
+        k += 1
+    est = data.signals.get("/friction/estimate")
+    est_units = data.units.get("/friction/estimate", {})
+    for unit, names in fr_units.items():
+        for n in names:
+            ax[k].plot(fr["t"], fr[n], lw=1.0, label=f"true friction ({n})")
+        if est is not None and "F_hat" in est and est_units.get("F_hat") == unit:
+            ax[k].plot(est["t"], est["F_hat"], lw=1.0, label="estimated friction F_hat")
+        ax[k].set_ylabel(f"friction ({unit})")
+        k += 1
+    for unit, names in cmd_units.items():
+        for n in names:
+            ax[k].plot(cmd["t"], cmd[n], lw=1.0, label=f"command {n}")
+        ax[k].set_ylabel(f"command ({unit})")
+        k += 1
+    ax[-1].set_xlabel("time (s)")
     for a in ax:
         a.grid(True, alpha=0.3)
         if a.lines:
@@ -56,19 +79,22 @@ def plot_run(data, path: str | Path, title: str = "") -> Path:
     return path
 
 
-def plot_study(datas, labels, path: str | Path, title: str = "") -> Path:
-    """Positions of several runs against the common reference (e.g. P1 Fig. 7 right)."""
-    fig, ax = plt.subplots(1, 1, figsize=(9, 5))
+def plot_study(datas, labels, path: str | Path, title: str = "", contract=None) -> Path:
+    """Tracked positions of several runs against the common reference (e.g. P1 Fig. 7 right)."""
+    coords = contract.coordinates if contract is not None else ()
+    fig, axes = plt.subplots(max(len(coords), 1), 1, figsize=(9, 4 * max(len(coords), 1) + 1), squeeze=False)
     ref = datas[0].signals.get("/reference")
-    if ref is not None:
-        ax.plot(ref["t"], ref["x_d"], "k--", lw=1, label="input position")
-    for d, lab in zip(datas, labels):
-        ax.plot(d["/state/true"]["t"], d["/state/true"]["x"], lw=1.1, label=lab)
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel("position (m)")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
-    ax.set_title(title)
+    units = datas[0].units.get("/state/true", {})
+    for ax, c in zip(axes[:, 0], coords):
+        if ref is not None and c.keys[0] in ref:
+            ax.plot(ref["t"], ref[c.keys[0]], "k--", lw=1, label=f"desired {c.name}")
+        for d, lab in zip(datas, labels):
+            ax.plot(d["/state/true"]["t"], d["/state/true"][c.position], lw=1.1, label=lab)
+        ax.set_ylabel(f"{c.name} ({units.get(c.position, c.unit)})")
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="best", fontsize=8)
+    axes[-1, 0].set_xlabel("time (s)")
+    axes[0, 0].set_title(title)
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path, dpi=110)

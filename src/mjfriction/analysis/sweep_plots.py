@@ -11,7 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .metrics import METRICS, REGIMES  # noqa: E402
+from .metrics import METRICS, REGIMES, metric_base  # noqa: E402
 
 __all__ = ["plot_line", "plot_map"]
 
@@ -23,8 +23,8 @@ def _num(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
-def _label(metric: str) -> str:
-    unit = METRICS.get(metric, ("", ""))[0]
+def _label(metric: str, units: dict | None = None) -> str:
+    unit = (units or METRICS).get(metric_base(metric), ("", ""))[0]
     return f"{metric} [{unit}]" if unit and unit != "-" else metric
 
 

@@ -24,5 +24,5 @@ def build_controller(kind: str, params, plant, period: float, resolutions: dict[
     computation delay as a fraction of ``period``.
     """
     if kind == "none":
-        return OpenLoop({k: s.unit for k, s in plant.commands.items()})
-    return CONTROLLERS[kind][0](params, plant.constants(), period, resolutions, input_delay)
+        return OpenLoop(plant.contract.command_units)
+    return CONTROLLERS[kind][0](params, plant.constants(), period, resolutions, input_delay, contract=plant.contract)

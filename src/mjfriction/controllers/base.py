@@ -17,6 +17,12 @@ class Controller:
 
     name = ""
     command_units: dict[str, str] = {}
+    # What the controller reads of the plant's contract (checked by the scenario before a run):
+    needs_constants: tuple[str, ...] = ()  # fields of the plant's Constants
+    needs_signals: tuple[str, ...] = ()  # measured signals
+    needs_commands: tuple[str, ...] = ()  # commands it writes
+    needs_coordinates: tuple[str, ...] = ()  # tracked coordinates whose reference it reads
+    needs_driven_coordinates: bool = False  # every tracked coordinate must have a command
 
     def reset(self) -> None:
         """Clear the internal state (integrators, memories)."""
@@ -27,7 +33,7 @@ class Controller:
 
 
 class OpenLoop(Controller):
-    """Zero command: the plant runs on its kinematic inputs alone."""
+    """Zero command on every command of the plant: it runs on its kinematic inputs alone."""
 
     name = "none"
 

@@ -10,7 +10,8 @@ Leonard & Krishnaprasad (P4) section 4, on the motor of eq. (5)
 ``Tf_hat``, taken from the observer's ``F_hat`` when one runs: AEC I, II, III).
 P4 calls this "PID control for convenience". The gains are optimised on a
 0.25 rad step for the plant's nominal constants and the actual sample period
-(:mod:`.tuning`) unless given. The integral is clamped while the input
+by the tuner P4's package registers in :data:`GAIN_TUNERS`
+(:mod:`mjfriction.papers.p4.tuning`) unless given. The integral is clamped while the input
 saturates (anti-windup; the same rule is used in the tuning model).
 
 Dither (P4 section 4): a square wave at ``dither_frequency`` (25 Hz, the
@@ -26,9 +27,13 @@ from dataclasses import dataclass
 from ..errors import ConfigError
 from ..params import param
 from .base import Controller
-from .tuning import tune_benchmark
 
-__all__ = ["ComputedTorqueParams", "ComputedTorque"]
+__all__ = ["ComputedTorqueParams", "ComputedTorque", "GAIN_TUNERS"]
+
+GAIN_TUNERS: dict = {}
+"""``gains = "tuned"``: the function that optimises kp, kd, ki (keyword arguments c1, c2, c3, u_max,
+fk, viscous, period, q_pos, q_vel, overshoot_weight, max_radius, delay; returns an object with
+kp, kd, ki), registered under ``"step"`` by :mod:`mjfriction.papers.p4`."""
 
 _SRC = "P4 section 4"
 
@@ -69,9 +74,13 @@ class ComputedTorque(Controller):
 
     name = "computed_torque"
     command_units = {"u": "V"}
+    needs_constants = ("c1", "c2", "c3", "u_max")
+    needs_signals = ("x", "v")
+    needs_commands = ("u",)
+    needs_coordinates = ("x",)
 
-    def __init__(self, params: ComputedTorqueParams, constants: dict[str, float], period: float,
-                 resolutions: dict[str, float] | None = None, input_delay: float = 0.0):
+    def __init__(self, params: ComputedTorqueParams, constants, period: float,
+                 resolutions: dict[str, float] | None = None, input_delay: float = 0.0, *, contract=None):
         self.p = params
         self.c = constants
         self.T = period
@@ -80,17 +89,20 @@ class ComputedTorque(Controller):
                               "of the control period", got=params.dither_frequency, has_got=True)
         res = resolutions or {}
         if params.gains == "tuned":
-            self.design = tune_benchmark(c1=constants["c1"], c2=constants["c2"], c3=constants["c3"],
-                                         u_max=constants["u_max"], fk=params.design_fk, viscous=0.0,
-                                         period=params.tuning_period or period,
-                                         q_pos=res.get("x", 0.0), q_vel=res.get("v", 0.0),
-                                         overshoot_weight=params.overshoot_weight, max_radius=params.max_radius,
-                                         delay=input_delay)
+            if "step" not in GAIN_TUNERS:
+                from ..papers import registry  # the tuner is P4's: load the paper packages
+                registry.load()
+            self.design = GAIN_TUNERS["step"](c1=constants.c1, c2=constants.c2, c3=constants.c3,
+                                              u_max=constants.u_max, fk=params.design_fk, viscous=0.0,
+                                              period=params.tuning_period or period,
+                                              q_pos=res.get("x", 0.0), q_vel=res.get("v", 0.0),
+                                              overshoot_weight=params.overshoot_weight, max_radius=params.max_radius,
+                                              delay=input_delay)
             self.kp, self.kd, self.ki = self.design.kp, self.design.kd, self.design.ki
         else:
             self.design = None
             self.kp, self.kd, self.ki = params.kp, params.kd, params.ki
-        self.dither_volts = params.dither_ratio * params.static_friction * constants["c2"] / constants["c3"]
+        self.dither_volts = params.dither_ratio * params.static_friction * constants.c2 / constants.c3
         self.reset()
 
     def reset(self):
@@ -102,10 +114,10 @@ class ComputedTorque(Controller):
         v = self.kp * e + self.kd * (r["v_d"] - y["v"]) + self.ki * self.integral
         if p.feedforward:
             v += r["a_d"]
-        u = (v + c["c1"] * y["v"]) / c["c3"]
+        u = (v + c.c1 * y["v"]) / c.c3
         if p.compensate and estimate is not None and "F_hat" in estimate:
-            u += c["c2"] / c["c3"] * estimate["F_hat"]
-        if abs(u) < c["u_max"] or u * e < 0:  # anti-windup (clamping)
+            u += c.c2 / c.c3 * estimate["F_hat"]
+        if abs(u) < c.u_max or u * e < 0:  # anti-windup (clamping)
             self.integral += self.T * e
         if p.dither:
             u += self.dither_volts * (1.0 if math.sin(2 * math.pi * p.dither_frequency * (t + self.T / 4)) >= 0 else -1.0)

@@ -40,9 +40,13 @@ class WagonPID(Controller):
 
     name = "wagon_pid"
     command_units = {"U": "N"}
+    needs_constants = ("m", "k", "c", "v1")
+    needs_signals = ("x", "v", "x1")
+    needs_commands = ("U",)
+    needs_coordinates = ("x",)
 
-    def __init__(self, params: WagonPIDParams, constants: dict[str, float], period: float,
-                 resolutions: dict[str, float] | None = None, input_delay: float = 0.0):
+    def __init__(self, params: WagonPIDParams, constants, period: float,
+                 resolutions: dict[str, float] | None = None, input_delay: float = 0.0, *, contract=None):
         self.p = params
         self.c = constants
         self.T = period
@@ -59,8 +63,8 @@ class WagonPID(Controller):
         self.integral += self.T * e
         if p.feedforward:
             rho_d = y["x1"] - r["x_d"]
-            rho_dot_d = c["v1"] - r["v_d"]
-            u += c["m"] * r["a_d"] - (c["c"] * rho_dot_d + c["k"] * rho_d)
+            rho_dot_d = c.v1 - r["v_d"]
+            u += c.m * r["a_d"] - (c.c * rho_dot_d + c.k * rho_d)
         if p.compensate and estimate is not None:
             u += estimate["F_hat"]
         return {"U": u}

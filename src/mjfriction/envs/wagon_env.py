@@ -90,13 +90,13 @@ class WagonTracking(base.Task):
 
     def get_observation(self, physics: WagonPhysics):
         s = _state(physics)
-        r = self.reference(float(physics.data.time))
+        x_d, _v_d, _a_d = self.reference(float(physics.data.time))
         return collections.OrderedDict(position=np.array([s["x"]]), velocity=np.array([s["v"]]),
-                                       driver=np.array([s["x1"]]), error=np.array([r["x_d"] - s["x"]]))
+                                       driver=np.array([s["x1"]]), error=np.array([x_d - s["x"]]))
 
     def get_reward(self, physics: WagonPhysics) -> float:
         s = _state(physics)
-        e = self.reference(float(physics.data.time))["x_d"] - s["x"]
+        e = self.reference(float(physics.data.time))[0] - s["x"]
         return float(np.exp(-(e / 0.01) ** 2))
 
 

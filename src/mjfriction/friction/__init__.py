@@ -20,7 +20,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from ..errors import ConfigError
-from ..params import build
+from ..params import as_dict, build
 from .base import SLIP, STICK, FrictionLaw, StaticFrictionLaw, StickContext
 from .classical import Classical
 from .dahl import Dahl
@@ -31,7 +31,8 @@ from .stribeck import Stribeck
 from .tustin import Tustin
 from .walrath import Walrath
 
-__all__ = ["FrictionLaw", "StaticFrictionLaw", "StickContext", "STICK", "SLIP", "LAWS", "make_law",
+__all__ = ["FrictionLaw", "StaticFrictionLaw", "StickContext", "STICK", "SLIP", "LAWS", "make_law", "make_friction",
+           "friction_table",
            "Classical", "Stribeck", "Karnopp", "Tustin", "Dahl", "Walrath", "ModifiedDahl", "LuGre"]
 
 LAWS: dict[str, type[FrictionLaw]] = {c.name: c for c in
@@ -44,3 +45,68 @@ def make_law(table: Mapping[str, Any], prefix: str = "friction") -> FrictionLaw:
     if name not in LAWS:
         raise ConfigError(f"{prefix}.law", "one of " + ", ".join(repr(n) for n in LAWS), got=name, has_got="law" in table)
     return build(LAWS[name], table, prefix, ignore=("law",))
+
+
+def make_friction(table: Mapping[str, Any], joints: tuple[str, ...], prefix: str = "friction"
+                  ) -> tuple[dict[str, FrictionLaw | None], FrictionLaw | None]:
+    """The law of every frictional joint from a scenario's ``[friction]`` table, and the common law.
+
+    ``None`` stands for no friction.
+
+    * keys of ``[friction]`` itself (``law`` and its parameters) are the law of
+      every frictional joint in ``joints``;
+    * a ``[friction.<joint>]`` table gives that joint its own: with no ``law``,
+      or the same one, it changes parameters of the common law; with another
+      ``law`` it is that law with its own parameters (defaults for the rest);
+      ``law = "none"`` takes friction off the joint;
+    * without a common ``law`` a joint with no table of its own has no friction.
+    """
+    table = dict(table or {})
+    subs = {k: v for k, v in table.items() if isinstance(v, Mapping)}
+    common = {k: v for k, v in table.items() if k not in subs}
+    for j in subs:
+        if j not in joints:
+            raise ConfigError(f"{prefix}.{j}", "a frictional joint of the plant: " + (", ".join(joints) or "none")
+                              + " (or a parameter of the law)")
+    if not common and not subs:
+        raise ConfigError(f"{prefix}.law", "the name of the true friction law (or \"none\")")
+    if common and "law" not in common:
+        raise ConfigError(f"{prefix}.law", "the name of the law of every frictional joint, beside its parameters "
+                          f"({', '.join(common)})")
+    default = None
+    if common and common["law"] != "none":
+        default = make_law(common, prefix)
+    elif common and len(common) > 1:
+        raise ConfigError(f"{prefix}." + next(k for k in common if k != "law"), "no parameter with law = \"none\"")
+    out: dict[str, FrictionLaw | None] = {}
+    for j in joints:
+        sub = subs.get(j)
+        if sub is None:
+            out[j] = default
+            continue
+        sub = dict(sub)
+        law = sub.get("law", common.get("law"))
+        if law is None:
+            raise ConfigError(f"{prefix}.{j}.law", "the name of the joint's friction law (or \"none\")")
+        if law == "none":
+            if len(sub) > 1 or "law" not in sub:
+                extra = next((k for k in sub if k != "law"), "law")
+                raise ConfigError(f"{prefix}.{j}.{extra}", "no parameter with law = \"none\"")
+            out[j] = None
+            continue
+        merged = {**common, **sub} if law == common.get("law") else {**sub, "law": law}
+        out[j] = make_law(merged, f"{prefix}.{j}")
+    return out, default
+
+
+def friction_table(laws: Mapping[str, FrictionLaw | None], common: FrictionLaw | None, has_common: bool,
+                   per_joint: bool) -> dict:
+    """The resolved ``[friction]`` table: the common law (if one was given), one table per joint if ``per_joint``."""
+    def tab(law):
+        if law is None:
+            return {"law": "none"}
+        return {"law": law.name, **as_dict(law)}
+    out = tab(common) if has_common else {}
+    if per_joint:
+        out.update({j: tab(law) for j, law in laws.items()})
+    return out

@@ -30,12 +30,17 @@ from typing import ClassVar
 
 import numpy as np
 
-__all__ = ["FrictionLaw", "StaticFrictionLaw", "StickContext", "STICK", "SLIP", "sgn"]
+__all__ = ["FrictionLaw", "StaticFrictionLaw", "StickContext", "STICK", "SLIP", "FREE", "HELD", "SLIDING", "sgn"]
 
 STICK = 1.0
 """Mode value of a static law while the contact sticks."""
 SLIP = 0.0
 """Mode value of a static law while the contact slides."""
+
+FREE, HELD, SLIDING = "free", "held", "sliding"
+"""Roles of a joint in the stick solve of :mod:`.stick` (:meth:`FrictionLaw.role`): its force does not
+depend on whether it is held (``free``); it is at rest and may be held (``held``); it slides and may be
+stopped in this step (``sliding``)."""
 
 
 def sgn(x: float) -> float:
@@ -107,6 +112,27 @@ class FrictionLaw:
         """Steady-state friction against constant velocity ``v`` (vectorised)."""
         raise NotImplementedError
 
+    # -- the stick solve of several coupled joints (:mod:`.stick`) -----------------------------
+    def role(self, v: float, state) -> str:
+        """``FREE``, ``HELD`` or ``SLIDING`` at the start of a step (laws without true stick: ``FREE``)."""
+        return FREE
+
+    def hold_limit(self, s: float) -> float:
+        """Largest force that holds the joint at rest against an applied force of direction ``s``."""
+        raise NotImplementedError
+
+    def breakaway_force(self, s: float) -> tuple[float, tuple[float, ...]]:
+        """Force and state of a held joint that breaks away in direction ``s``."""
+        raise NotImplementedError
+
+    def slide(self, v: float) -> tuple[float, tuple[float, ...]]:
+        """Force and state of a sliding joint that is not stopped in this step."""
+        raise NotImplementedError
+
+    def held_state(self) -> tuple[float, ...]:
+        """State of a joint held at rest at the end of the step."""
+        return ()
+
     def validate(self, prefix: str) -> None:  # pragma: no cover - overridden where needed
         """Cross-field checks (called after the fields are validated one by one)."""
 
@@ -149,25 +175,28 @@ class StaticFrictionLaw(FrictionLaw):
         """Static level (magnitude) for an applied force of direction ``s`` (±1)."""
         raise NotImplementedError
 
-    def step(self, v, state, ctx, h):
+    def role(self, v, state):
         mode = state[0] if len(state) else SLIP
+        return HELD if (mode == STICK or v == 0.0) else SLIDING
+
+    def hold_limit(self, s):
+        return self.breakaway(s)
+
+    def breakaway_force(self, s):
+        return self.slip_force(0.0, s), (SLIP,)
+
+    def slide(self, v):
+        return self.slip_force(v, sgn(v)), (SLIP,)
+
+    def held_state(self):
+        return (STICK,)
+
+    def step(self, v, state, ctx, h):
         if ctx is None:  # predictor use: no information about the applied force
             return (self.slip_force(v, sgn(v)) if v != 0.0 else 0.0), (SLIP if v != 0.0 else STICK,)
-        f_stick = ctx.stick_force(v)
-        if mode == STICK or v == 0.0:
-            s = sgn(f_stick)
-            if s == 0.0 or abs(f_stick) <= self.breakaway(s):
-                return f_stick, (STICK,)
-            # breakaway: slide in the direction of the applied force
-            return self.slip_force(0.0, s), (SLIP,)
-        s = sgn(v)
-        f = self.slip_force(v, s)
-        v_next = v + h * (ctx.a_free - ctx.minv * f)
-        if v_next * s <= 0.0:  # the velocity reaches or crosses zero in this step
-            s_hold = sgn(f_stick)
-            if s_hold == 0.0 or abs(f_stick) <= self.breakaway(s_hold):
-                return f_stick, (STICK,)
-        return f, (SLIP,)
+        from .stick import solve_stick  # one joint: the coupled solve is exactly this law's hybrid step
+        f, new = solve_stick([self], [v], [tuple(state)], [ctx.a_free], np.array([[ctx.minv]]), h)
+        return f[0], new[0]
 
     def steady(self, v):
         v = np.asarray(v, dtype=float)

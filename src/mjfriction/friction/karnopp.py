@@ -6,9 +6,11 @@ import math
 from dataclasses import dataclass
 from typing import ClassVar
 
+import numpy as np
+
 from ..errors import ConfigError
 from ..params import param
-from .base import FrictionLaw, sgn
+from .base import FREE, HELD, FrictionLaw, sgn
 
 __all__ = ["Karnopp"]
 
@@ -36,25 +38,37 @@ class Karnopp(FrictionLaw):
     """
 
     name: ClassVar[str] = "karnopp"
-    fc: float = param(6.0, unit="N", source=_SRC, doc="Coulomb level Fc", min=0.0)
-    fs: float = param(25.0, unit="N", source=_SRC, doc="maximum static level Fs", min=0.0)
-    dv: float = param(0.02, unit="m/s", source=_SRC, doc="half-width of the stick band", min=0.0, exclusive_min=True)
-    viscous: float = param(0.0, unit="N·s/m", source="assumed: P0 has none; 0 disables", doc="viscous coefficient b", min=0.0)
+    fc: float = param(6.0, unit="N or N·m", source=_SRC, doc="Coulomb level Fc", min=0.0)
+    fs: float = param(25.0, unit="N or N·m", source=_SRC, doc="maximum static level Fs", min=0.0)
+    dv: float = param(0.02, unit="m/s or rad/s", source=_SRC, doc="half-width of the stick band", min=0.0, exclusive_min=True)
+    viscous: float = param(0.0, unit="N·s/m or N·m·s/rad", source="assumed: P0 has none; 0 disables", doc="viscous coefficient b", min=0.0)
     deadbeat: bool = param(True, unit="", source="departure from P0, see Notes", doc="cancel the residual velocity in the band")
 
     def validate(self, prefix: str) -> None:
         if self.fc > self.fs:
             raise ConfigError(f"{prefix}.fc", f"a Coulomb level <= fs = {self.fs:g}", got=self.fc, has_got=True)
 
+    def role(self, v, state):
+        return HELD if (self.deadbeat and abs(v) < self.dv) else FREE
+
+    def hold_limit(self, s):
+        return self.fs
+
+    def breakaway_force(self, s):
+        return s * self.fs, ()
+
     def step(self, v, state, ctx, h):
         if abs(v) >= self.dv:
             return self.fc * sgn(v) + self.viscous * v, ()
         if ctx is None:
             return 0.0, ()
-        f = ctx.stick_force(v) if self.deadbeat else ctx.a_free / ctx.minv
+        if self.deadbeat:  # the band force of the stick solve (for one joint: the saturated dead-beat force)
+            from .stick import solve_stick
+            f, _ = solve_stick([self], [v], [()], [ctx.a_free], np.array([[ctx.minv]]), h)
+            return f[0], ()
+        f = ctx.a_free / ctx.minv
         return math.copysign(min(abs(f), self.fs), f), ()
 
     def steady(self, v):
-        import numpy as np
         v = np.asarray(v, dtype=float)
         return np.where(np.abs(v) >= self.dv, self.fc * np.sign(v) + self.viscous * v, 0.0)

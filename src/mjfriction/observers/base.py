@@ -17,6 +17,11 @@ class Observer:
 
     name = ""
     estimate_units: dict[str, str] = {}
+    # What the observer reads of the plant's contract (checked by the scenario before a run):
+    needs_constants: tuple[str, ...] = ()
+    needs_signals: tuple[str, ...] = ()
+    needs_commands: tuple[str, ...] = ()  # commands it reads back (the one applied in the last period)
+    needs_coordinates: tuple[str, ...] = ()
 
     def reset(self) -> None:
         """Return to the initial estimate."""

@@ -100,8 +100,10 @@ class Craig(Observer):
     """See the module docstring."""
 
     name = "aec2"
+    needs_signals = ("x", "v")
+    needs_coordinates = ("x",)
 
-    def __init__(self, params: CraigParams, constants: dict[str, float], period: float):
+    def __init__(self, params: CraigParams, constants, period: float):
         self.p = params
         self.T = period
         vel = np.array(_VELOCITY_TERMS[params.model])

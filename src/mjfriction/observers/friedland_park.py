@@ -59,8 +59,12 @@ class FriedlandPark(Observer):
 
     name = "friedland_park"
     estimate_units = {"F_hat": "N", "mu_hat": "N"}
+    needs_constants = ("m", "k", "c", "v1")
+    needs_signals = ("x", "v", "x1")
+    needs_commands = ("U",)
+    needs_coordinates = ("x",)
 
-    def __init__(self, params: FriedlandParkParams, constants: dict[str, float], period: float):
+    def __init__(self, params: FriedlandParkParams, constants, period: float):
         self.p = params
         self.c = constants
         self.T = period
@@ -87,15 +91,15 @@ class FriedlandPark(Observer):
             sigma, known = self.model.split(v0)
             mu_hat = self.z - p.gain * abs(v0) ** p.power
             sv = (v0 > 0) - (v0 < 0)
-            grad = p.gain * p.power * abs(v0) ** (p.power - 1.0) * sv / c["m"]
+            grad = p.gain * p.power * abs(v0) ** (p.power - 1.0) * sv / c.m
             self.z += self.T * grad * (f_other0 - known - mu_hat * sigma)
         rho = y["x1"] - y["x"]
-        rho_dot = c["v1"] - v
-        self._pending_spring = c["k"] * rho + c["c"] * rho_dot
+        rho_dot = c.v1 - v
+        self._pending_spring = c.k * rho + c.c * rho_dot
         est = self._estimate(v, r["v_d"])
         self._v = v
         return est
 
     def applied(self, u: dict[str, float]) -> None:
         """Record the command applied from now on (called by the loop after the controller)."""
-        self._last = (self._v, self._pending_spring + u.get("U", 0.0))
+        self._last = (self._v, self._pending_spring + u["U"])

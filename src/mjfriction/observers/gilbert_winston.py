@@ -54,8 +54,10 @@ class GilbertWinston(Observer):
 
     name = "aec1"
     estimate_units = {"F_hat": "N·m", "fk_hat": "N·m", "a1": "N·m", "a2": "N·m"}
+    needs_signals = ("x", "v")
+    needs_coordinates = ("x",)
 
-    def __init__(self, params: GilbertWinstonParams, constants: dict[str, float], period: float):
+    def __init__(self, params: GilbertWinstonParams, constants, period: float):
         self.p = params
         self.T = period
         self.decay = float(np.exp(-period / params.filter_tau))

@@ -52,8 +52,9 @@ class Walrath(Observer):
 
     name = "aec3"
     estimate_units = {"F_hat": "N·m", "omega": "1/s", "v_rms": "rad/s"}
+    needs_signals = ("v",)
 
-    def __init__(self, params: WalrathParams, constants: dict[str, float], period: float):
+    def __init__(self, params: WalrathParams, constants, period: float):
         self.p = params
         self.T = period
         self.n_window = max(1, int(round(params.window / period)))

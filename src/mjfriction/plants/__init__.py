@@ -1,10 +1,39 @@
-"""Plants: one module per testbed, each beside its MJCF in ``models/``."""
+"""Plants: one module per testbed, each beside its MJCF in ``models/``; any other MJCF model through :mod:`.mjcf`."""
 
-from .base import Plant, Signal
-from .dcmotor import DCMotor, DCMotorParams
-from .wagon import Wagon, WagonParams
+from pathlib import Path
 
-__all__ = ["Plant", "Signal", "Wagon", "WagonParams", "DCMotor", "DCMotorParams", "PLANTS"]
+from ..errors import ConfigError
+from ..paths import model_xml
+from .base import Plant
+from .contract import Command, Contract, Coordinate, Joint, SignalSpec, check_pairing
+from .dcmotor import DCMotor, DCMotorConstants, DCMotorParams
+from .mjcf import MjcfConstants, MjcfParams, MjcfPlant
+from .wagon import Wagon, WagonConstants, WagonParams
+
+__all__ = ["Plant", "Contract", "Joint", "Command", "SignalSpec", "Coordinate", "check_pairing", "Wagon",
+           "WagonParams", "WagonConstants", "DCMotor", "DCMotorParams", "DCMotorConstants", "MjcfPlant",
+           "MjcfParams", "MjcfConstants", "PLANTS", "resolve_model"]
 
 PLANTS: dict[str, type[Plant]] = {"wagon": Wagon, "dcmotor": DCMotor}
-"""Plant classes by model name (the scenario's ``model`` key)."""
+"""Plant classes by model name (the scenario's ``model`` key); other models run on :class:`MjcfPlant`."""
+
+
+def resolve_model(model: str, scenario_path: str | Path | None) -> tuple[type[Plant], str | None]:
+    """``(plant class, model file or None)`` for a scenario's ``model`` entry.
+
+    A registered name gives its plant class; a folder name under ``models/``
+    (``models/<name>/<name>.xml``) or a path to an ``.xml`` file (relative to
+    the scenario file's folder) gives :class:`MjcfPlant` on that file.
+    """
+    if model in PLANTS:
+        return PLANTS[model], None
+    if model and "/" not in model and "\\" not in model and not model.endswith(".xml"):
+        xml = model_xml(model)
+        if not xml.is_file():
+            raise ConfigError("scenario.model", "a registered plant (" + ", ".join(PLANTS) + "), a model folder under "
+                              "models/, or a path to an MJCF .xml file", got=model, has_got=True)
+        return MjcfPlant, str(xml)
+    p = Path(model)
+    if not p.is_absolute() and scenario_path is not None:
+        p = Path(scenario_path).parent / p
+    return MjcfPlant, str(p)

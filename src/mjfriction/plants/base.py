@@ -7,7 +7,6 @@ exposes.  It knows nothing of controllers, observers or sensors.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import mujoco
@@ -16,57 +15,82 @@ import numpy as np
 from ..friction import FrictionLaw
 from ..injection import FrictionBinding, dispatcher
 from ..paths import model_xml
+from .contract import Command, Contract, Coordinate, Joint, SignalSpec
 
-__all__ = ["Plant", "Signal"]
-
-
-@dataclass(frozen=True)
-class Signal:
-    """A logged scalar: name, unit and meaning."""
-
-    name: str
-    unit: str
-    doc: str = ""
+__all__ = ["Plant"]
 
 
 class Plant:
     """Base of all plants (see the module docstring).
 
-    Subclasses set ``model_name``, ``Params``, ``friction_joints`` (joint ->
-    friction actuator name) and implement :meth:`edit_spec`,
+    A subclass declares its contract (:mod:`.contract`) as class data --
+    ``joints``, ``commands``, ``signals``, ``coordinates``, the ``Constants``
+    dataclass, ``friction_joints`` (joint -> friction actuator of the MJCF) --
+    or overrides :meth:`declare` when the contract comes from the model file
+    (:class:`~.mjcf.MjcfPlant`); and it implements :meth:`edit_spec`,
     :meth:`initial_state`, :meth:`prescribe`, :meth:`true_state` and
     :meth:`constants`.
+
+    ``friction`` maps a frictional joint to its law; a joint left out (or
+    mapped to ``None``, the scenario's ``law = "none"``) has no friction: its
+    friction actuator is removed from the model.
     """
 
     model_name: ClassVar[str]
     Params: ClassVar[type]
-    friction_joints: ClassVar[dict[str, str]]
-    commands: ClassVar[dict[str, Signal]]  # command name -> actuator name carried in Signal.doc
-    state_signals: ClassVar[tuple[Signal, ...]]
+    Constants: ClassVar[type]
+    joints: ClassVar[tuple[Joint, ...]] = ()
+    commands: ClassVar[tuple[Command, ...]] = ()
+    signals: ClassVar[tuple[SignalSpec, ...]] = ()
+    coordinates: ClassVar[tuple[Coordinate, ...]] = ()
+    friction_joints: ClassVar[dict[str, str]] = {}
     bodies: ClassVar[tuple[str, ...]] = ()
-    position_unit: ClassVar[str] = "m"  # unit of the reference x_d and of the tracked signal "x"
 
-    def __init__(self, params: Any, friction: dict[str, FrictionLaw], *, physics_dt: float | None = None):
+    @classmethod
+    def declare(cls, params: Any, model: str | None = None) -> Contract:
+        """The plant's contract, without compiling anything (``model``: the scenario's model entry)."""
+        return Contract(model=cls.model_name, joints=cls.joints, commands=cls.commands, signals=cls.signals,
+                        coordinates=cls.coordinates, constants=cls.Constants, friction_joints=tuple(cls.friction_joints))
+
+    def __init__(self, params: Any, friction: dict[str, FrictionLaw | None], *, physics_dt: float | None = None,
+                 model: str | None = None):
         self.params = params
-        self.friction = dict(friction)
-        spec = mujoco.MjSpec.from_file(str(model_xml(self.model_name)))
+        self.contract = self.declare(params, model)
+        unknown = [j for j in friction if j not in self.contract.friction_joints]
+        if unknown:
+            raise ValueError(f"plant '{self.contract.model}' has no frictional joint {unknown[0]!r} "
+                             f"(its frictional joints: {', '.join(self.contract.friction_joints)})")
+        self.friction = {j: law for j, law in friction.items() if law is not None}
+        spec = self.load_spec()
         if physics_dt is not None:
             spec.option.timestep = physics_dt
         self.edit_spec(spec)
-        for joint, actuator in self.friction_joints.items():
-            law = self.friction[joint]
-            a = spec.actuator(actuator)
-            a.actdim = law.n_state
-            a.dyntype = mujoco.mjtDyn.mjDYN_USER if law.n_state else mujoco.mjtDyn.mjDYN_NONE
+        self._friction_actuators = self.attach_friction(spec)
         with dispatcher.compiling():
             self.model = spec.compile()
         self.data = mujoco.MjData(self.model)
-        self._bindings = [FrictionBinding(actuator=a, joint=j, law=self.friction[j])
-                          for j, a in self.friction_joints.items()]
+        self._bindings = [FrictionBinding(actuator=self._friction_actuators[j], joint=j, law=law)
+                          for j, law in self.friction.items()]
         dispatcher.register(self.model, self._bindings)
-        self._ctrl_ids = {name: self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, sig.doc) for name, sig in self.commands.items()}
+        self._ctrl_ids = {c.name: self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, c.actuator) for c in self.contract.commands}
         self._body_ids = [self._id(mujoco.mjtObj.mjOBJ_BODY, b) for b in self.bodies]
         self.reset()
+
+    def load_spec(self) -> mujoco.MjSpec:
+        """The model specification (the plant's own MJCF under ``models/``)."""
+        return mujoco.MjSpec.from_file(str(model_xml(self.model_name)))
+
+    def attach_friction(self, spec: mujoco.MjSpec) -> dict[str, str]:
+        """Size the friction actuators of ``spec`` for their laws (remove the unused); joint -> actuator."""
+        for joint, actuator in self.friction_joints.items():
+            a = spec.actuator(actuator)
+            law = self.friction.get(joint)
+            if law is None:
+                spec.delete(a)
+                continue
+            a.actdim = law.n_state
+            a.dyntype = mujoco.mjtDyn.mjDYN_USER if law.n_state else mujoco.mjtDyn.mjDYN_NONE
+        return {j: a for j, a in self.friction_joints.items() if j in self.friction}
 
     # -- helpers --------------------------------------------------------------
     def _id(self, kind: mujoco.mjtObj, name: str) -> int:
@@ -102,11 +126,11 @@ class Plant:
         """Impose the kinematic inputs (if any) for the step starting at ``t``."""
 
     def true_state(self) -> dict[str, float]:
-        """True values of ``state_signals``."""
+        """True values of the declared signals."""
         raise NotImplementedError
 
-    def constants(self) -> dict[str, float]:
-        """Model constants derived from the compiled model (for controllers/observers)."""
+    def constants(self):
+        """The contract's ``Constants``, filled from the compiled model (for controllers/observers)."""
         raise NotImplementedError
 
     # -- simulation -----------------------------------------------------------
@@ -154,12 +178,13 @@ class Plant:
         return out
 
     def friction_units(self) -> dict[str, dict[str, str]]:
-        """Units of :meth:`friction_signals`."""
+        """Units of :meth:`friction_signals` (the joint's force unit; the laws' state units in joint units)."""
         out: dict[str, dict[str, str]] = {"force": {}, "state": {}, "mode": {}}
         for b in self._bindings:
-            out["force"][b.joint] = "N" if self.model.jnt_type[self._id(mujoco.mjtObj.mjOBJ_JOINT, b.joint)] == mujoco.mjtJoint.mjJNT_SLIDE else "N·m"
+            joint = self.contract.joint(b.joint)
+            out["force"][b.joint] = joint.force_unit
             for nm, unit in zip(b.law.state_names, b.law.state_units):
-                (out["mode"] if nm == "mode" else out["state"])[f"{b.joint}.{nm}"] = unit
+                (out["mode"] if nm == "mode" else out["state"])[f"{b.joint}.{nm}"] = _in_joint_units(unit, joint)
         return out
 
     def body_positions(self) -> np.ndarray:
@@ -186,3 +211,11 @@ class Plant:
 
     def __exit__(self, *exc):
         self.close()
+
+
+def _in_joint_units(unit: str, joint: Joint) -> str:
+    """A law's ``"N or N·m"``-style unit resolved for ``joint`` (slide: the first, hinge: the second)."""
+    if " or " not in unit:
+        return unit
+    first, second = unit.split(" or ", 1)
+    return first if joint.kind == "slide" else second

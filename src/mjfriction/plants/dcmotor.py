@@ -42,9 +42,10 @@ import mujoco
 import numpy as np
 
 from ..params import param
-from .base import Plant, Signal
+from .base import Plant
+from .contract import Command, Coordinate, Joint, SignalSpec, constant
 
-__all__ = ["DCMotorParams", "DCMotor", "LBF_IN"]
+__all__ = ["DCMotorParams", "DCMotorConstants", "DCMotor", "LBF_IN"]
 
 LBF_IN = 0.1129848290276167
 """1 lbf·in in N·m (P4 quotes friction in lbf·in)."""
@@ -77,18 +78,35 @@ class DCMotorParams:
                                     doc="rotor angle at t = 0")
 
 
+@dataclass(frozen=True)
+class DCMotorConstants:
+    """Constants of P4 eq. (5) read from the compiled model (for controllers and observers)."""
+
+    J: float = constant("kg·m^2", "rotor inertia (body inertia + armature of rotor_hinge)")
+    b: float = constant("N·m·s/rad", "damping of rotor_hinge")
+    K: float = constant("N·m/V", "gear of actuator motor")
+    c1: float = constant("1/s", "c1 = b/J (P4 eq. 5)")
+    c2: float = constant("1/(kg·m^2)", "c2 = 1/J (P4 eq. 5)")
+    c3: float = constant("rad/(s^2·V)", "c3 = K/J (P4 eq. 5)")
+    u_max: float = constant("V", "control range of actuator motor")
+
+
 class DCMotor(Plant):
     """Direct-drive DC motor (see the module docstring)."""
 
     model_name: ClassVar[str] = "dcmotor"
     Params: ClassVar[type] = DCMotorParams
+    Constants: ClassVar[type] = DCMotorConstants
+    joints: ClassVar[tuple[Joint, ...]] = (Joint("rotor_hinge", "hinge"),)
+    commands: ClassVar[tuple[Command, ...]] = (Command("u", "motor", "V", "amplifier input voltage"),)
+    signals: ClassVar[tuple[SignalSpec, ...]] = (
+        SignalSpec("x", "rad", "joint rotor_hinge", "rotor angle theta_p"),
+        SignalSpec("v", "rad/s", "joint rotor_hinge", "rotor velocity"),
+        SignalSpec("ripple", "N·m", "qfrc_applied of rotor_hinge", "torque ripple T_r(theta)"))
+    coordinates: ClassVar[tuple[Coordinate, ...]] = (
+        Coordinate("x", "rotor_hinge", position="x", velocity="v", acceleration="a", unit="rad", command="u"),)
     friction_joints: ClassVar[dict[str, str]] = {"rotor_hinge": "rotor_friction"}
-    commands: ClassVar[dict[str, Signal]] = {"u": Signal("u", "V", "motor")}
-    state_signals: ClassVar[tuple[Signal, ...]] = (
-        Signal("x", "rad", "rotor angle"), Signal("v", "rad/s", "rotor velocity"),
-        Signal("ripple", "N·m", "torque ripple T_r(theta)"))
     bodies: ClassVar[tuple[str, ...]] = ("rotor",)
-    position_unit: ClassVar[str] = "rad"
 
     def edit_spec(self, spec: mujoco.MjSpec) -> None:
         p: DCMotorParams = self.params
@@ -124,12 +142,11 @@ class DCMotor(Plant):
         return {"x": float(d.qpos[self._q]), "v": float(d.qvel[self._dof]),
                 "ripple": float(d.qfrc_applied[self._dof])}
 
-    def constants(self) -> dict[str, float]:
-        """``c1`` (1/s), ``c2`` (1/(kg·m^2)), ``c3`` (rad/(s^2·V)) of P4 eq. (5), and ``J``, ``b``, ``K``, ``u_max``."""
+    def constants(self) -> DCMotorConstants:
+        """:class:`DCMotorConstants`: ``c1``, ``c2``, ``c3`` of P4 eq. (5), and ``J``, ``b``, ``K``, ``u_max``."""
         m = self.model
         J = float(m.body_inertia[self._id(mujoco.mjtObj.mjOBJ_BODY, "rotor"), 2]) + float(m.dof_armature[self._dof])
         b = float(np.ravel(m.dof_damping[self._dof])[0])
         a = self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, "motor")
         K = float(m.actuator_gear[a, 0])
-        return {"J": J, "b": b, "K": K, "c1": b / J, "c2": 1.0 / J, "c3": K / J,
-                "u_max": float(m.actuator_ctrlrange[a, 1])}
+        return DCMotorConstants(J=J, b=b, K=K, c1=b / J, c2=1.0 / J, c3=K / J, u_max=float(m.actuator_ctrlrange[a, 1]))

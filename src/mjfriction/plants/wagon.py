@@ -31,9 +31,10 @@ import mujoco
 import numpy as np
 
 from ..params import param
-from .base import Plant, Signal
+from .base import Plant
+from .contract import Command, Coordinate, Joint, SignalSpec, constant
 
-__all__ = ["WagonParams", "Wagon"]
+__all__ = ["WagonParams", "WagonConstants", "Wagon"]
 
 
 @dataclass(frozen=True)
@@ -48,17 +49,34 @@ class WagonParams:
                            doc="string force at t = 0 (sets x1(0) = preload/k)")
 
 
+@dataclass(frozen=True)
+class WagonConstants:
+    """Constants of the wagon read from the compiled model (for controllers and observers)."""
+
+    m: float = constant("kg", "wagon mass (body mass of wagon)")
+    k: float = constant("N/m", "string stiffness (tendon string)")
+    c: float = constant("N·s/m", "string dash-pot (tendon string)")
+    x1_0: float = constant("m", "driver position at t = 0 (keyframe home)")
+    v1: float = constant("m/s", "driver velocity (keyframe home)")
+
+
 class Wagon(Plant):
     """Sliding wagon (see the module docstring)."""
 
     model_name: ClassVar[str] = "wagon"
     Params: ClassVar[type] = WagonParams
+    Constants: ClassVar[type] = WagonConstants
+    joints: ClassVar[tuple[Joint, ...]] = (Joint("wagon_slide", "slide"), Joint("driver_slide", "slide"))
+    commands: ClassVar[tuple[Command, ...]] = (Command("U", "wagon_force", "N", "control force on the wagon"),)
+    signals: ClassVar[tuple[SignalSpec, ...]] = (
+        SignalSpec("x", "m", "joint wagon_slide", "wagon position"),
+        SignalSpec("v", "m/s", "joint wagon_slide", "wagon velocity"),
+        SignalSpec("x1", "m", "joint driver_slide", "driver position"),
+        SignalSpec("v1", "m/s", "joint driver_slide", "driver velocity"),
+        SignalSpec("spring", "N", "tendon string", "string force k*rho + c*rho_dot"))
+    coordinates: ClassVar[tuple[Coordinate, ...]] = (
+        Coordinate("x", "wagon_slide", position="x", velocity="v", acceleration="a", unit="m", command="U"),)
     friction_joints: ClassVar[dict[str, str]] = {"wagon_slide": "wagon_friction"}
-    commands: ClassVar[dict[str, Signal]] = {"U": Signal("U", "N", "wagon_force")}
-    state_signals: ClassVar[tuple[Signal, ...]] = (
-        Signal("x", "m", "wagon position"), Signal("v", "m/s", "wagon velocity"),
-        Signal("x1", "m", "driver position"), Signal("v1", "m/s", "driver velocity"),
-        Signal("spring", "N", "string force k*rho + c*rho_dot"))
     bodies: ClassVar[tuple[str, ...]] = ("driver", "wagon")
 
     def edit_spec(self, spec: mujoco.MjSpec) -> None:
@@ -101,10 +119,10 @@ class Wagon(Plant):
                 "x1": float(d.qpos[self._qx1]), "v1": float(d.qvel[self._vx1]),
                 "spring": float(d.qfrc_passive[self._vx])}
 
-    def constants(self) -> dict[str, float]:
-        """``m`` (kg), ``k`` (N/m), ``c`` (N·s/m), ``x1_0`` (m), ``v1`` (m/s), from the compiled model."""
+    def constants(self) -> WagonConstants:
+        """:class:`WagonConstants` from the compiled model."""
         m = self.model
         mass = float(m.body_mass[self._id(mujoco.mjtObj.mjOBJ_BODY, "wagon")])
         tid = self._id(mujoco.mjtObj.mjOBJ_TENDON, "string")
-        return {"m": mass, "k": float(np.ravel(m.tendon_stiffness[tid])[0]),
-                "c": float(np.ravel(m.tendon_damping[tid])[0]), "x1_0": self._x10, "v1": self._v1}
+        return WagonConstants(m=mass, k=float(np.ravel(m.tendon_stiffness[tid])[0]),
+                              c=float(np.ravel(m.tendon_damping[tid])[0]), x1_0=self._x10, v1=self._v1)

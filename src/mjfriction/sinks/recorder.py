@@ -3,9 +3,9 @@
 Groups (MCAP topic -> content):
 
 ====================== ==================================================
-``/state/true``        the plant's true signals (``Plant.state_signals``)
+``/state/true``        the plant's true signals (its contract's ``signals``)
 ``/state/measured``    the sensors' outputs
-``/reference``         desired trajectory
+``/reference``         desired trajectory of every tracked coordinate
 ``/command``           controller outputs (held by ZOH)
 ``/friction/true``     true friction force per frictional joint
 ``/friction/estimate`` observer estimate (if an observer runs)
@@ -54,11 +54,11 @@ class Recorder:
 
     def __init__(self, plant, sensors, controller, observer, sinks=()):
         fr = plant.friction_units()
+        signal_units = plant.contract.signal_units
         units = {
-            "/state/true": {s.name: s.unit for s in plant.state_signals},
-            "/state/measured": {n: next(s.unit for s in plant.state_signals if s.name == n) for n in sensors.params},
-            "/reference": {"x_d": plant.position_unit, "v_d": f"{plant.position_unit}/s",
-                           "a_d": f"{plant.position_unit}/s^2"},
+            "/state/true": signal_units,
+            "/state/measured": {n: signal_units[n] for n in sensors.params},
+            "/reference": plant.contract.reference_units,
             "/command": dict(controller.command_units),
             "/friction/true": fr["force"],
             "/friction/estimate": dict(observer.estimate_units) if observer is not None else {},

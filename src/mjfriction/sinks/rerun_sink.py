@@ -1,7 +1,8 @@
 """Rerun recording of a run, written with the columnar API (``send_columns``).
 
 Every logged scalar becomes an entity ``<topic>/<signal>`` on the timeline
-``sim_time``; the plant's bodies are boxes under ``world/<body>`` whose
+``sim_time``, its series named ``<signal> [<unit>]`` with the unit the log
+carries (each coordinate in its own unit); the plant's bodies are boxes under ``world/<body>`` whose
 translations come from the ``/pose`` group.  The same function serves the
 end of a run and ``mjfriction replay`` (which reads the MCAP alone).
 """
@@ -30,11 +31,15 @@ def _send(rec: rr.RecordingStream, run: RunData) -> None:
                 rr.send_columns(f"world/{b}", indexes=times, columns=rr.Transform3D.columns(translation=xyz),
                                 recording=rec)
             continue
+        units = run.units.get(topic, {})
         for name, values in sig.items():
             if name == "t":
                 continue
-            rr.send_columns(f"{topic.strip('/')}/{name}", indexes=times,
-                            columns=rr.Scalars.columns(scalars=values), recording=rec)
+            path = f"{topic.strip('/')}/{name}"
+            unit = units.get(name, "")
+            # the legend carries the signal's unit (rad for a hinge, N·m for its friction, V for a motor input)
+            rec.log(path, rr.SeriesLines(names=f"{name} [{unit}]" if unit else name), static=True)
+            rr.send_columns(path, indexes=times, columns=rr.Scalars.columns(scalars=values), recording=rec)
 
 
 def write_rerun(run: RunData, path: str | Path | None = None, *, spawn: bool = False,

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..analysis.sweep_plots import plot_line, plot_map
+from ..papers import registry
 from ..errors import ConfigError
 from ..stopping import Terminated, sigterm_raises
 from .executors import check_executor_args, make_executor
@@ -145,9 +146,7 @@ def run_sweep(sweep: Sweep, *, executor: str = "local", workers: int | None = No
         files["summary_csv"], files["summary_md"] = write_summary(rows, sweep, out)
         files.update(_plots(sweep, rows, out))
         if sweep.info.report:
-            from ..analysis.reports import REPORTS
-
-            files.update(REPORTS[sweep.info.report](rows, sweep, out))
+            files.update(registry.reports()[sweep.info.report](rows, sweep, out))
     return SweepResult(sweep=sweep, out_dir=out, status=status, rows=rows, ran=ran, skipped=skipped,
                        wall_s=time.perf_counter() - t0, files=files)
 

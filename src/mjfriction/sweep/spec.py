@@ -57,8 +57,9 @@ from typing import Any
 
 import numpy as np
 
-from ..analysis.metrics import METRICS
+from ..analysis.metrics import metric_base
 from ..errors import ConfigError
+from ..papers import registry
 from ..params import build, param
 from ..scenario import Scenario, apply_override, load_scenario, validate_raw
 
@@ -88,17 +89,22 @@ class SweepInfo:
     logs: str = param("auto", unit="", source="sweep", choices=("auto", "all", "none"),
                       doc=f"per-run logs: all, none, or auto (all up to {AUTO_LOG_LIMIT} runs, else none)")
     log_runs: tuple[int, ...] = param((), unit="", source="sweep", doc="run indices whose logs are always written")
-    report: str = param("", unit="", source="sweep", choices=("", "p4_table1", "p4_table2", "p4_fig5"),
-                        doc="paper report written from the results (tables beside the paper's numbers, figures)")
+    report: str = param("", unit="", source="sweep",
+                        doc="paper report written from the results (tables beside the paper's numbers, figures); "
+                            "one of the reports the paper packages register")
 
     def validate(self, prefix: str) -> None:
         if not self.scenario:
             raise ConfigError(f"{prefix}.scenario", "the base scenario file")
         if not self.metrics:
             raise ConfigError(f"{prefix}.metrics", "a non-empty array of metric names")
+        known = registry.all_metrics()
         for i, m in enumerate(self.metrics):
-            if m not in METRICS:
-                raise ConfigError(f"{prefix}.metrics[{i}]", "a metric name: " + ", ".join(METRICS), got=m, has_got=True)
+            if metric_base(m) not in known:
+                raise ConfigError(f"{prefix}.metrics[{i}]", "a metric name: " + ", ".join(known), got=m, has_got=True)
+        if self.report and self.report not in registry.reports():
+            raise ConfigError(f"{prefix}.report", "one of the registered reports: " + ", ".join(registry.reports()),
+                              got=self.report, has_got=True)
         if len(set(self.seeds)) != len(self.seeds):
             raise ConfigError(f"{prefix}.seeds", "distinct seeds", got=list(self.seeds), has_got=True)
 
@@ -240,7 +246,11 @@ class Sweep:
     def unit(self, key: str) -> str:
         """Unit of a scenario key, from its parameter declaration ('' if unknown)."""
         section, _, name = key.partition(".")
-        obj = {"run": self.base.run, "plant": self.base.plant, "friction": self.base.friction,
+        laws = [law for law in self.base.friction.values() if law is not None]
+        if section == "friction" and "." in name:  # friction.<joint>.<param>
+            joint, _, name = name.partition(".")
+            laws = [self.base.friction.get(joint)]
+        obj = {"run": self.base.run, "plant": self.base.plant, "friction": laws[0] if laws else None,
                "reference": self.base.reference, "controller": self.base.controller,
                "observer": self.base.observer, "analysis": self.base.analysis}.get(section)
         if obj is None or not dataclasses.is_dataclass(obj):
@@ -264,10 +274,6 @@ def _flatten(table: dict, prefix: str = "") -> list[tuple[str, Any]]:
         else:
             out.append((key, v))
     return out
-
-
-def _leaf_keys(d: dict, prefix: str = "") -> set[str]:
-    return {k for k, _ in _flatten(d, prefix)}
 
 
 def run_id(overrides, seed: int) -> str:
@@ -349,10 +355,9 @@ def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) ->
             base = validate_raw(base_raw, str(scen_path))
         except ConfigError as e:
             raise ConfigError(f"set.{e.key}", e.expected, got=e.got, has_got=e.has_got) from None
-        known = _leaf_keys(base.resolved())
         for i, a in enumerate(axes):
             for k in a.names:
-                if k not in known:
+                if not base.knows(k):
                     raise ConfigError(f"axis[{i}].key", "a key of the base scenario (see `mjfriction schema`)",
                                       got=k, has_got=True)
         for i, p in enumerate(plots):

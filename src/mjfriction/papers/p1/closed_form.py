@@ -1,4 +1,4 @@
-"""Closed forms of open-loop stick-slip and detection of stick intervals.
+"""Closed forms of P1's open-loop stick-slip (the wagon, constant dynamic friction).
 
 Merzouki et al. 2002 (P1) section II-A: constant dynamic friction ``Fd``,
 static level ``alpha0 > Fd``, no dash-pot (``c = 0``), driver at constant
@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["StickSlipClosedForm", "closed_form", "stick_intervals"]
+__all__ = ["StickSlipClosedForm", "closed_form"]
 
 
 @dataclass(frozen=True)
@@ -48,21 +48,3 @@ def closed_form(*, m: float, k: float, v1: float, alpha0: float, fd: float) -> S
     x2 = v1 * t2 + (alpha0 - fd) / k * (1 - math.cos(th)) - v1 / w0 * math.sin(th)
     f2 = alpha0 + k * (v1 * t2 - x2)
     return StickSlipClosedForm(t1=t1, t2=t2, t3=t2 + (alpha0 - f2) / (k * v1), force_at_stop=f2)
-
-
-def stick_intervals(t: np.ndarray, v: np.ndarray, *, min_duration: float = 1.0, tol: float = 1e-9) -> list[tuple[float, float]]:
-    """Intervals ``(start, end)`` (s) where ``|v| <= tol`` for at least ``min_duration``."""
-    still = np.abs(np.asarray(v)) <= tol
-    out = []
-    i, n = 0, len(still)
-    while i < n:
-        if still[i]:
-            j = i
-            while j + 1 < n and still[j + 1]:
-                j += 1
-            if t[j] - t[i] >= min_duration:
-                out.append((float(t[i]), float(t[j])))
-            i = j + 1
-        else:
-            i += 1
-    return out

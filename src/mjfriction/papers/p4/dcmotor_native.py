@@ -27,12 +27,13 @@ Our eq. (5) plant is ``J thdd = -b thd - Tf + K u + Tr``, so:
 
 from __future__ import annotations
 
+import dataclasses
 from typing import ClassVar
 
 import mujoco
 
-from ..friction import FrictionLaw, LuGre
-from .dcmotor import DCMotor, DCMotorParams
+from ...friction import FrictionLaw, LuGre
+from ...plants.dcmotor import DCMotor, DCMotorParams
 
 __all__ = ["NativeDCMotor", "native_mapping"]
 
@@ -108,5 +109,4 @@ class NativeDCMotor(DCMotor):
         """As :meth:`DCMotor.constants`; ``b`` and ``K`` are the parameters the native mapping splits up."""
         c = super().constants()
         b, K = self.params.damping, self.params.motor_constant
-        c.update(b=b, K=K, c1=b / c["J"], c3=K / c["J"])
-        return c
+        return dataclasses.replace(c, b=b, K=K, c1=b / c.J, c3=K / c.J)

@@ -17,7 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ..paths import models_dir  # noqa: E402
+from ...paths import models_dir  # noqa: E402
 
 __all__ = ["REPORTS", "p4_variant", "p4_table1", "p4_table2", "p4_fig5"]
 
@@ -177,7 +177,7 @@ def _figs7_9(ok: list[dict], out: Path, f: float = 0.5) -> Path | None:
     Drawn from the logged runs at ``f`` Hz and 50 Hz (the sweep's ``log_runs``);
     P4 does not say which frequency its figures show, 0.5 Hz is assumed.
     """
-    from ..sinks.mcap_sink import read_mcap
+    from ...sinks.mcap_sink import read_mcap
 
     logged = {p4_variant(r): r for r in ok if r.get("log_dir") and r["reference.frequency"] == f
               and r.get("run.control_period", 0.02) == 0.02}
@@ -240,7 +240,7 @@ def p4_table2(rows: list[dict], sweep, out: Path) -> dict[str, Path]:
 
 def p4_fig5(rows: list[dict], sweep, out: Path) -> dict[str, Path]:
     """Fig. 5a (RMS error against a fixed omega, per frequency) and Fig. 5b (omega_opt against RMS velocity, fitted line)."""
-    f0 = sweep.base.reference.frequency  # a single-frequency sweep (Fig. 5a alone) sets it in [set], not as an axis
+    f0 = sweep.base.reference.by_coordinate[0].frequency  # a single-frequency sweep (Fig. 5a alone) sets it in [set], not as an axis
     ok = [{"reference.frequency": f0, **r} for r in rows if r["status"] == "ok"]
     freqs = sorted({r["reference.frequency"] for r in ok})
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
@@ -298,3 +298,4 @@ def p4_fig5(rows: list[dict], sweep, out: Path) -> dict[str, Path]:
 
 
 REPORTS = {"p4_table1": p4_table1, "p4_table2": p4_table2, "p4_fig5": p4_fig5}
+"""The sweep reports of P4, registered by :mod:`mjfriction.papers.p4`."""

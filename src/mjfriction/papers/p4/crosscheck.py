@@ -30,10 +30,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ..errors import ConfigError  # noqa: E402
-from ..friction import Classical, LuGre  # noqa: E402
-from ..plants.dcmotor import DCMotor  # noqa: E402
-from ..plants.dcmotor_native import NativeDCMotor  # noqa: E402
+from ...errors import ConfigError  # noqa: E402
+from ...friction import Classical, LuGre  # noqa: E402
+from ...plants.dcmotor import DCMotor  # noqa: E402
+from .dcmotor_native import NativeDCMotor  # noqa: E402
 
 __all__ = ["CrossCheck", "replay", "crosscheck", "write_crosscheck"]
 
@@ -89,9 +89,9 @@ def _open_loop(name: str, params, law, u, substeps, physics_dt) -> CrossCheck:
 
 
 def _closed_loop(name: str, sc) -> CrossCheck:
-    from ..runner import run_scenario  # the runner imports analysis: import it late
+    from ...runner import run_scenario  # the runner loads the paper packages: import it late
     out, rms = [], []
-    for plant in (None, NativeDCMotor(sc.plant, {"rotor_hinge": sc.friction}, physics_dt=sc.run.physics_dt)):
+    for plant in (None, NativeDCMotor(sc.plant, sc.friction, physics_dt=sc.run.physics_dt)):
         res = run_scenario(sc, write=False, handle_signals=False, plant=plant)
         if not res.ok:
             raise RuntimeError(f"cross-check run {name} on {'native' if plant else 'our'} plant: {res.status}: {res.message}")
@@ -108,11 +108,12 @@ def crosscheck(scenario="scenarios/p4_pid.toml", overrides=(), *, duration: floa
     ``duration`` shortens the runs; the log period is set to the control
     period so that every applied voltage is kept.
     """
-    from ..scenario import Scenario, load_scenario
+    from ...scenario import Scenario, load_scenario
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario, overrides)
-    if sc.info.model == "dcmotor" and not isinstance(sc.friction, LuGre):
+    law = sc.friction.get("rotor_hinge")
+    if sc.info.model == "dcmotor" and not isinstance(law, LuGre):
         raise ConfigError("friction.law", "\"lugre\" (the only law MuJoCo's dcmotor has natively)",
-                          got=sc.friction.name, has_got=True, file=sc.path)
+                          got=getattr(law, "name", "none"), has_got=True, file=sc.path)
     sc = dataclasses.replace(sc, run=dataclasses.replace(sc.run, duration=duration or sc.run.duration,
                                                          log_period=sc.run.control_period))
     if sc.info.model != "dcmotor":
@@ -122,7 +123,6 @@ def crosscheck(scenario="scenarios/p4_pid.toml", overrides=(), *, duration: floa
     u = np.asarray(closed.ours["u"])
     T, h = sc.run.control_period, sc.run.physics_dt
     substeps = sc.run.substeps
-    law: LuGre = sc.friction
     p = sc.plant
     # Triangle: +-1.5 x the breakaway voltage Fs/K, period 4 s.
     tt = np.arange(len(u)) * T

@@ -1,0 +1,30 @@
+"""The ``[analysis]`` table of a scenario: windows and thresholds of the summary metrics.
+
+Beside :class:`~mjfriction.loop.LoopSettings` (the ``[run]`` table), so that
+loading a scenario needs nothing of :mod:`mjfriction.analysis`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .params import param
+
+__all__ = ["AnalysisSettings"]
+
+
+@dataclass(frozen=True)
+class AnalysisSettings:
+    """The ``[analysis]`` table: windows and thresholds of the summary metrics."""
+
+    tail: float = param(20.0, unit="s", source="assumed: long enough for a few stick-slip cycles of P1 (period 5-25 s)",
+                        doc="final window of the steady-state metrics (*_tail)", min=0.0, exclusive_min=True)
+    stick_tol: float = param(1e-9, unit="m/s or rad/s", source="assumed: injected static laws stick exactly (creep < 1e-12)",
+                             doc="|v| at or below which the joint counts as stuck", min=0.0)
+    rms_start: float = param(0.0, unit="s", min=0.0, source="P4 Table 1 ('time elapsed before error calculated')",
+                             doc="start of the window of rms_error_window")
+    rms_length: float = param(0.0, unit="s", min=0.0, source="P4 section 4 (16 s, 800 samples); 0: to the end",
+                              doc="length of the window of rms_error_window")
+    steady_tol: float = param(0.01, unit="-", source="assumed: 1 % ripple separates sliding from a limit cycle",
+                              doc="velocity peak-to-peak / |mean velocity| below which sliding counts as steady",
+                              min=0.0, exclusive_min=True)

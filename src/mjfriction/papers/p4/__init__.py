@@ -1,0 +1,52 @@
+"""P4, Leonard & Krishnaprasad: reports, paper-only metrics, the benchmark's tuning, the native cross-check.
+
+Registered here (:mod:`mjfriction.papers.registry`): the sweep reports of :mod:`.reports` (Tables 1-3,
+Figs. 5, 7-9), the adaptive-estimate metrics below, the step tuner of the computed-torque benchmark
+(:mod:`.tuning`) and the ``mjfriction crosscheck`` subcommand (:mod:`.crosscheck`, on the native
+``dcmotor`` twin of :mod:`.dcmotor_native`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...controllers.computed_torque import GAIN_TUNERS
+from .. import registry
+from . import cli as _cli  # noqa: F401  (registers the crosscheck subcommand)
+from .reports import REPORTS
+from .tuning import tune_benchmark
+
+__all__ = ["p4_metrics"]
+
+GAIN_TUNERS["step"] = tune_benchmark
+for _name, _fn in REPORTS.items():
+    registry.report(_name)(_fn)
+
+
+@registry.metrics({
+    "fk_hat_final": ("N·m", "adaptive kinetic-friction estimate at the end (AEC I, II)"),
+    "fk_hat_mean_window": ("N·m", "mean adaptive kinetic-friction estimate over the RMS window (AEC I, II)"),
+    "fk_fit_window": ("N·m", "least-squares fit c of the true friction to c*sgn(v) over the RMS window: "
+                      "the kinetic level a Coulomb-regressor estimate (AEC I, II) can at best reach on this run"),
+    "omega_mean_window": ("1/s", "mean predictor omega over the window (AEC III)"),
+})
+def p4_metrics(data, settings, windows) -> dict:
+    """AEC I/II kinetic estimates against the Coulomb fit of the true friction; AEC III's mean omega."""
+    out = {}
+    st = data.signals["/state/true"]
+    est = data.signals.get("/friction/estimate")
+    fr = data.signals.get("/friction/true")
+    names = [n for n in fr if n != "t"] if fr is not None else []
+    if est is None or "F_hat" not in est or not names:
+        return out
+    win = windows.rms
+    if "fk_hat" in est:
+        out["fk_hat_final"] = float(est["fk_hat"][-1])
+        if win is not None:
+            out["fk_hat_mean_window"] = float(np.mean(est["fk_hat"][win]))
+            sgn = np.sign(st["v"][win])  # least squares of Tf = c*sgn(v): c = <Tf sgn> / <sgn^2>
+            if sgn.any():
+                out["fk_fit_window"] = float(np.dot(fr[names[0]][win], sgn) / np.dot(sgn, sgn))
+    if "omega" in est and win is not None:
+        out["omega_mean_window"] = float(np.mean(est["omega"][win]))
+    return out

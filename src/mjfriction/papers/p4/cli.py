@@ -1,0 +1,45 @@
+"""``mjfriction crosscheck``: the P4 plant against MuJoCo's native ``dcmotor`` + ``lugre`` (registered subcommand)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ...errors import ConfigError
+from .. import registry
+
+__all__ = ["configure", "run"]
+
+
+def configure(cc) -> None:
+    cc.add_argument("scenario", nargs="?", default=None,
+                    help="a P4 scenario with LuGre friction (default scenarios/p4_pid.toml)")
+    cc.add_argument("--duration", type=float, help="seconds of input to replay (default: the scenario's duration)")
+    cc.add_argument("--out", help="output folder (default runs/<scenario name>_crosscheck)")
+    cc.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
+                    help="override a scenario value; repeatable")
+
+
+@registry.command("crosscheck", help="P4 plant vs MuJoCo's native dcmotor + lugre",
+                  description="Replay the same voltages (the PID's closed-loop voltage, a breakaway triangle, "
+                  "and the PID voltage without friction) on the P4 plant and on a twin built on MuJoCo's "
+                  "native dcmotor actuator with cogging and lugre; write crosscheck.csv/.md/.png.",
+                  configure=configure)
+def run(args) -> int:
+    from ...paths import scenarios_dir
+    from ...scenario import load_scenario
+    from .crosscheck import crosscheck, write_crosscheck
+
+    sc = load_scenario(args.scenario or scenarios_dir() / "p4_pid.toml", args.set)
+    if args.duration is not None and not args.duration > 0:
+        raise ConfigError("--duration", "a positive number of seconds", got=args.duration, has_got=True)
+    checks = crosscheck(sc, duration=args.duration)
+    out = Path(args.out) if args.out else Path("runs") / f"{sc.info.name}_crosscheck"
+    files = write_crosscheck(checks, out)
+    for c in checks:
+        s = c.stats()
+        print(f"{s['case']:16s} max |dtheta| {s['max_abs_dx_rad']:.3g} rad ({100 * s['max_abs_dx_rel']:.2g} % of range), "
+              f"max |dTf| {s['max_abs_dTf_Nm']:.3g} N·m"
+              + (f"; RMS tracking error ours {s['rms_error_ours_rad']:.4g}, native {s['rms_error_native_rad']:.4g} rad"
+                 if c.rms_error else ""))
+    print(f"wrote {files['md']}, {files['csv']}, {files['png']}")
+    return 0

@@ -1,0 +1,113 @@
+"""What the paper packages add to the generic layers: metrics, sweep reports and CLI subcommands.
+
+Each paper lives in its own package beside this module (``mjfriction.papers.<paper>``)
+and registers its parts here when imported; :func:`load` imports every such
+package, found by listing this folder, so the runner, the sweeps and the CLI
+use paper code through this registry without naming a paper.
+
+* :func:`metrics` registers a function ``fn(data, settings, windows) -> dict``
+  and the names, units and meanings of the metrics it returns (they join the
+  summary of every run, and sweeps may collect them);
+* :func:`report` registers a sweep report ``fn(rows, sweep, out_dir) -> files``
+  under the name a sweep file gives as ``[sweep] report``;
+* :func:`command` registers a CLI subcommand: ``configure(parser)`` adds its
+  arguments, ``run(args) -> exit status`` runs it.
+"""
+
+from __future__ import annotations
+
+import importlib
+import pkgutil
+from collections.abc import Callable
+from dataclasses import dataclass
+
+__all__ = ["metrics", "report", "command", "load", "paper_metrics", "all_metrics", "reports", "commands",
+           "Subcommand"]
+
+_METRICS: dict[str, tuple[str, str]] = {}
+_METRIC_FNS: list[Callable] = []
+_REPORTS: dict[str, Callable] = {}
+_COMMANDS: dict[str, "Subcommand"] = {}
+_loaded = False
+
+
+@dataclass(frozen=True)
+class Subcommand:
+    """A registered CLI subcommand."""
+
+    name: str
+    help: str
+    description: str
+    configure: Callable  # (argparse.ArgumentParser) -> None
+    run: Callable  # (argparse.Namespace) -> int
+
+
+def metrics(table: dict[str, tuple[str, str]]):
+    """Decorator: register a metric function and its metrics ``name -> (unit, meaning)``."""
+    def wrap(fn):
+        clash = set(table) & set(_METRICS)
+        if clash:
+            raise ValueError(f"metrics registered twice: {sorted(clash)}")
+        _METRICS.update(table)
+        _METRIC_FNS.append(fn)
+        return fn
+    return wrap
+
+
+def report(name: str):
+    """Decorator: register a sweep report under ``name``."""
+    def wrap(fn):
+        _REPORTS[name] = fn
+        return fn
+    return wrap
+
+
+def command(name: str, help: str, description: str, configure: Callable) -> Callable:
+    """Decorator: register the run function of a CLI subcommand."""
+    def wrap(fn):
+        _COMMANDS[name] = Subcommand(name, help, description, configure, fn)
+        return fn
+    return wrap
+
+
+def load() -> None:
+    """Import every paper package beside this module (once)."""
+    global _loaded
+    if _loaded:
+        return
+    _loaded = True
+    from .. import papers
+    for mod in sorted(pkgutil.iter_modules(papers.__path__), key=lambda m: m.name):
+        if mod.ispkg:
+            importlib.import_module(f"{papers.__name__}.{mod.name}")
+
+
+def paper_metrics(data, settings, windows) -> dict:
+    """Every registered paper metric a run's signals allow (the functions skip what they cannot compute)."""
+    load()
+    out: dict = {}
+    if windows is None:
+        return out
+    for fn in _METRIC_FNS:
+        got = fn(data, settings, windows)
+        unknown = set(got) - set(_METRICS)
+        assert not unknown, f"{fn.__module__}.{fn.__name__} returned unregistered metrics {unknown}"
+        out.update(got)
+    return out
+
+
+def all_metrics() -> dict[str, tuple[str, str]]:
+    """The generic metrics and the papers' (name -> (unit, meaning))."""
+    from ..analysis.metrics import METRICS
+    load()
+    return {**METRICS, **_METRICS}
+
+
+def reports() -> dict[str, Callable]:
+    load()
+    return dict(_REPORTS)
+
+
+def commands() -> dict[str, Subcommand]:
+    load()
+    return dict(_COMMANDS)
