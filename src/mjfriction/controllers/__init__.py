@@ -4,13 +4,14 @@ from __future__ import annotations
 
 from .base import Controller, OpenLoop
 from .computed_torque import ComputedTorque, ComputedTorqueParams
+from .joint_pd import JointPD, JointPDParams
 from .wagon_pid import WagonPID, WagonPIDParams
 
-__all__ = ["Controller", "OpenLoop", "WagonPID", "WagonPIDParams", "ComputedTorque", "ComputedTorqueParams",
+__all__ = ["Controller", "OpenLoop", "WagonPID", "WagonPIDParams", "ComputedTorque", "ComputedTorqueParams", "JointPD", "JointPDParams",
            "CONTROLLERS", "build_controller"]
 
 CONTROLLERS = {"none": (OpenLoop, None), "wagon_pid": (WagonPID, WagonPIDParams),
-               "computed_torque": (ComputedTorque, ComputedTorqueParams)}
+               "computed_torque": (ComputedTorque, ComputedTorqueParams), "joint_pd": (JointPD, JointPDParams)}
 """``type`` -> (controller class, parameter dataclass)."""
 
 
