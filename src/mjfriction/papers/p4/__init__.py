@@ -13,14 +13,28 @@ import numpy as np
 from ...controllers.computed_torque import GAIN_TUNERS
 from .. import registry
 from . import cli as _cli  # noqa: F401  (registers the crosscheck subcommand)
-from .reports import REPORTS
-from .tuning import tune_benchmark
 
 __all__ = ["p4_metrics"]
 
-GAIN_TUNERS["step"] = tune_benchmark
-for _name, _fn in REPORTS.items():
-    registry.report(_name)(_fn)
+
+# scipy (the tuner) and matplotlib (the reports) are imported when first used, not when the paper
+# packages are loaded: every run loads them for their metrics.
+def _tune_benchmark(**kwargs):
+    from .tuning import tune_benchmark
+    return tune_benchmark(**kwargs)
+
+
+def _report(name: str):
+    def run(rows, sweep, out):
+        from .reports import REPORTS
+        return REPORTS[name](rows, sweep, out)
+    run.__doc__ = f"P4 sweep report {name!r} (:mod:`.reports`)."
+    return run
+
+
+GAIN_TUNERS["step"] = _tune_benchmark
+for _name in ("p4_table1", "p4_table2", "p4_fig5"):
+    registry.report(_name)(_report(_name))
 
 
 @registry.metrics({
