@@ -145,6 +145,12 @@ def test_sweep_addresses_friction_of_one_joint(tmp_path, scenario_path):
     sw = load_sweep(f)
     assert [t.overrides for t in sw.tasks] == [(("friction.elbow.fc", 0.1),), (("friction.elbow.fc", 0.2),)]
     assert sw.unit("friction.elbow.fc") == "N or N·m"
+    from mjfriction.sweep.driver import _metric_units  # the sweep plots' labels: the coordinate's own unit
+
+    f.write_text(f'[sweep]\nscenario = "{scenario_path(ARM)}"\nmetrics = ["rms_error.elbow", "friction_ptp_tail.shoulder"]\n'
+                 '[[axis]]\nkey = "friction.elbow.fc"\nvalues = [0.1, 0.2]\n')
+    units = _metric_units(load_sweep(f))
+    assert units["rms_error.elbow"][0] == "rad" and units["friction_ptp_tail.shoulder"][0] == "N·m"
 
 
 def test_pd_reads_only_its_coordinates(scenario_path):

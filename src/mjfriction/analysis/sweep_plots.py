@@ -24,7 +24,8 @@ def _num(v) -> bool:
 
 
 def _label(metric: str, units: dict | None = None) -> str:
-    unit = (units or METRICS).get(metric_base(metric), ("", ""))[0]
+    table = units or METRICS
+    unit = table.get(metric, table.get(metric_base(metric), ("", "")))[0]
     return f"{metric} [{unit}]" if unit and unit != "-" else metric
 
 
@@ -38,7 +39,7 @@ def _axis_label(key: str, units: dict | None) -> str:
 
 
 def plot_line(rows: list[dict], x: str, metric: str, path: Path, title: str, *, group: str = "",
-              log_x: bool = False, units: dict | None = None) -> Path:
+              log_x: bool = False, units: dict | None = None, metric_units: dict | None = None) -> Path:
     """``metric`` against axis ``x``: each run as a dot, mean and ±1 std (over seeds and any other axes) as a band.
 
     With ``group``, one curve per value of that axis.
@@ -63,7 +64,7 @@ def plot_line(rows: list[dict], x: str, metric: str, path: Path, title: str, *, 
     if log_x:
         ax.set_xscale("log")
     ax.set_xlabel(_axis_label(x, units))
-    ax.set_ylabel(_label(metric))
+    ax.set_ylabel(_label(metric, metric_units))
     ax.set_title(title, fontsize=10)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
@@ -84,7 +85,8 @@ def _edges(vals: np.ndarray, log: bool) -> np.ndarray:
 
 
 def plot_map(rows: list[dict], x: str, y: str, metric: str, path: Path, title: str, *, log_x: bool = False,
-             log_y: bool = False, regime: bool = True, units: dict | None = None) -> Path:
+             log_y: bool = False, regime: bool = True, units: dict | None = None,
+             metric_units: dict | None = None) -> Path:
     """``metric`` (mean over seeds and other axes) over the grid of axes ``x`` and ``y``.
 
     Cells with no successful run are grey. With ``regime`` and a ``regime``
@@ -120,7 +122,7 @@ def plot_map(rows: list[dict], x: str, y: str, metric: str, path: Path, title: s
         cb.ax.set_yticklabels(REGIMES)
     else:
         mesh = ax.pcolormesh(_edges(xs, log_x), _edges(ys, log_y), np.ma.masked_invalid(Z), cmap="viridis")
-        fig.colorbar(mesh, ax=ax, label=_label(metric))
+        fig.colorbar(mesh, ax=ax, label=_label(metric, metric_units))
         for reg, pts in marks.items():
             m, lab = _REGIME_MARK[reg]
             ax.plot(*zip(*pts), m, mfc="none", mec="white", ms=8, mew=1.5, ls="none", label=lab)

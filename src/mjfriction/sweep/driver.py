@@ -151,19 +151,41 @@ def run_sweep(sweep: Sweep, *, executor: str = "local", workers: int | None = No
                        wall_s=time.perf_counter() - t0, files=files)
 
 
+def _metric_units(sweep: Sweep) -> dict[str, tuple[str, str]]:
+    """Unit and meaning of each collected metric, its coordinate's or joint's unit filled in from the plant."""
+    known = registry.all_metrics()  # the papers' metrics have their units too
+    contract = sweep.base.contract
+    coords = {c.name: c for c in contract.coordinates}
+    out = {}
+    for m in sweep.info.metrics:
+        base, _, which = m.partition(".")
+        unit, doc = known.get(base, ("", ""))
+        coord = coords.get(which) or (contract.coordinates[0] if len(coords) == 1 else None)
+        if coord is not None and "coordinate unit" in unit:
+            unit = unit.replace("coordinate unit", coord.unit)
+        joint = which if which in contract.friction_joints else (
+            contract.friction_joints[0] if len(contract.friction_joints) == 1 else "")
+        if joint and unit.startswith("joint force unit"):
+            unit = contract.joint(joint).force_unit
+        out[m] = (unit, doc)
+    return out
+
+
 def _plots(sweep: Sweep, rows: list[dict], out: Path) -> dict[str, Path]:
     axes = {k: a for a in sweep.axes for k in a.names}
     units = {k: sweep.unit(k) for k in axes}
     files = {}
+    metric_units = _metric_units(sweep)
     for i, p in enumerate(sweep.plots):
         title = sweep.info.figure or sweep.name
         path = out / f"plot_{i}_{p.kind}_{p.metric}.png"
         log_x = axes[p.x].scale == "log" or axes[p.x].sample == "loguniform"
         if p.kind == "line":
             files[f"plot_{i}"] = plot_line(rows, p.x, p.metric, path, title, group=p.group, log_x=log_x,
-                                             units=units)
+                                             units=units, metric_units=metric_units)
         else:
             log_y = axes[p.y].scale == "log" or axes[p.y].sample == "loguniform"
             files[f"plot_{i}"] = plot_map(rows, p.x, p.y, p.metric, path, title, log_x=log_x, log_y=log_y,
-                                          regime=p.regime and "regime" in sweep.info.metrics, units=units)
+                                          regime=p.regime and "regime" in sweep.info.metrics, units=units,
+                                          metric_units=metric_units)
     return files
