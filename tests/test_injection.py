@@ -1,6 +1,7 @@
 """Friction injection: true stick (no creep), breakaway, several models in one process."""
 
 import mujoco
+import numpy as np
 import pytest
 
 from mjfriction.friction import Classical, Dahl, Karnopp, LuGre, Stribeck, Tustin
@@ -71,7 +72,39 @@ def test_activation_holds_the_exact_state_update():
 
 
 def test_callbacks_reset_when_last_model_leaves():
+    # Every other test closes its plants, so this one is the last to leave: the callbacks must be gone
+    # (mutation caught: unregister that forgets mj_resetCallbacks, or a plant that leaks its registration).
+    assert dispatcher._entries == {}
     with Wagon(WagonParams(), {"wagon_slide": Tustin()}):
         assert mujoco.get_mjcb_act_bias() is not None
-    if not dispatcher._entries:
-        assert mujoco.get_mjcb_act_bias() is None
+    assert dispatcher._entries == {}
+    assert mujoco.get_mjcb_act_bias() is None
+
+
+def test_lugre_presliding_is_a_damped_spring():
+    """Below breakaway LuGre is a spring sigma0 and a damper sigma1 + sigma2 (Canudas de Wit 1995, eq. 2-4
+    linearised at z = 0): a 1 kg slider under a step push F0 obeys m x'' + (sigma1 + sigma2) x' + sigma0 x = F0.
+    Checked against scipy's solve_ivp of that ODE; the push is 2 % of fc, so the neglected term
+    sigma0 |v| z / g(v) is of order 2 %. Mutations caught: sigma1's sign flipped (the oscillation grows),
+    sigma1 left out of the force (decay 1/(2m) sigma2 only), the z update of the wrong sign."""
+    from scipy.integrate import solve_ivp
+
+    law = LuGre(sigma0=1e4, sigma1=40.0, sigma2=1.0, fc=10.0, fs=12.0, vs=0.05)
+    F0, T = 0.2, 0.5
+    with Wagon(WagonParams(stiffness=1e-9, damping=0.0, drive_velocity=0.0, preload=0.0),
+               {"wagon_slide": law}, physics_dt=1e-4) as p:
+        p.set_command({"U": F0})
+        ts, xs = [], []
+        for _ in range(int(T / p.dt)):
+            p.step(1)
+            ts.append(p.time)
+            xs.append(p.true_state()["x"])
+        z_end, f_end = float(p.data.act[0]), p.friction_signals()["force"]["wagon_slide"]
+    c, k = law.sigma1 + law.sigma2, law.sigma0
+    ref = solve_ivp(lambda t, y: [y[1], F0 - c * y[1] - k * y[0]], (0, T), [0.0, 0.0], t_eval=ts, rtol=1e-10,
+                    atol=1e-14).y[0]
+    xs = np.array(xs)
+    assert np.max(np.abs(xs - ref)) < 0.05 * F0 / k  # within 5 % of the static deflection
+    # settled (decay time 2m/c = 0.05 s): at rest the bristles carry the push exactly, F = sigma0 z = F0
+    # (x itself ends ~5 % further: the sliding part sigma0 |v| z / g of each swing accumulates)
+    assert z_end == pytest.approx(F0 / k, rel=1e-3) and f_end == pytest.approx(F0, rel=1e-3)

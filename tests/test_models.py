@@ -4,7 +4,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjfriction.friction import Tustin
+from mjfriction.friction import Classical
 from mjfriction.paths import models_dir
 from mjfriction import run_scenario
 from mjfriction.plants import PLANTS, MjcfPlant, resolve_model
@@ -12,12 +12,13 @@ from mjfriction.plants import PLANTS, MjcfPlant, resolve_model
 MODELS = sorted(p.name for p in models_dir().iterdir() if p.is_dir())
 
 
-def _plant(name):
-    """The model's plant (a registered class, or the generic MJCF plant), Tustin on every frictional joint."""
+def _plant(name, law=None):
+    """The model's plant (a registered class, or the generic MJCF plant), ``law`` on every frictional joint."""
     cls, xml = resolve_model(name, None)
     params = cls.Params()
     joints = cls.declare(params, xml).friction_joints
-    return cls(params, {j: Tustin() for j in joints}, model=xml)
+    law = law or Classical(fs_pos=0.05, fs_neg=0.05, fk_pos=0.03, fk_neg=0.03)  # small against every drive
+    return cls(params, {j: law for j in joints}, model=xml)
 
 
 def test_every_model_has_a_plant_and_readme():
@@ -29,10 +30,22 @@ def test_every_model_has_a_plant_and_readme():
 
 @pytest.mark.parametrize("name", MODELS)
 def test_model_runs_one_second_without_warnings(name):
+    """Every command at a third of its range for 1 s: the model moves (friction broken away), no MuJoCo
+    warning, a finite state. (Mutation caught: a drive that does not reach its joint, a friction that
+    never releases; the old form ran the motor with an 8 N·m law it could never break.)"""
     with _plant(name) as plant:
+        q0 = plant.data.qpos.copy()
+        m = plant.model
+        plant.set_command({c.name: float(m.actuator_ctrlrange[m.actuator(c.actuator).id, 1]) / 3
+                           if m.actuator_ctrllimited[m.actuator(c.actuator).id] else 0.1
+                           for c in plant.contract.commands})
         plant.step(int(1.0 / plant.dt))
         assert plant.warnings() == {}
         assert np.isfinite(plant.data.qpos).all()
+        moved = np.abs(plant.data.qpos - q0)
+        for j in plant.contract.friction_joints:  # every frictional joint slid
+            assert moved[m.jnt_qposadr[m.joint(j).id]] > 1e-3, j
+        assert plant.friction_signals()["force"]
 
 
 @pytest.mark.parametrize("name", MODELS)

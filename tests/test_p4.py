@@ -201,10 +201,20 @@ def test_dither_gain_is_small(table1_short):
 
 
 def test_aec2_improves_from_50_to_100hz(table1_short):
-    """P4 Table 3: AEC II gains from 100 Hz (25 -> 64, 41 -> 60, 41 -> 45, 27 -> 35 %)."""
+    """Regression form: AEC II gains something from 100 Hz at every frequency (more than 1 point; 4 on
+    average). This is not P4's claim, which the test below asserts; it guards the shape we reach
+    (mutation caught: Table 3 retuning the gains at 100 Hz, or the delay set in seconds, not periods)."""
     for f in ALL_F:
         assert _gain(table1_short, "AEC II", f, 100) > _gain(table1_short, "AEC II", f, 50) + 0.01, f
     assert np.mean([_gain(table1_short, "AEC II", f, 100) - _gain(table1_short, "AEC II", f, 50) for f in ALL_F]) > 0.04
+
+
+@pytest.mark.xfail(strict=True, reason="P4 Table 3 gains 39/19/4/8 points from 100 Hz; we measure +11/+5/+2/+10 "
+                   "(short form), so the 10-point claim fails at 0.5 and 0.25 Hz")
+def test_aec2_gains_ten_points_from_100hz_as_p4(table1_short):
+    """P4 Table 3 (25 -> 64, 41 -> 60 % at 1 and 0.5 Hz): at least 10 points more at 100 Hz at 1, 0.5, 0.25 Hz."""
+    for f in (1.0, 0.5, 0.25):
+        assert _gain(table1_short, "AEC II", f, 100) > _gain(table1_short, "AEC II", f, 50) + 0.10, f
 
 
 def _benchmark_gains():
@@ -242,11 +252,26 @@ def test_aec2_filtered_error_is_positive_real_with_the_benchmark_gains():
 
 def test_aec2_estimate_converges_to_the_best_coulomb_fit(table1_short):
     """AEC II's window-mean estimate equals, within 5 %, the least-squares Coulomb level of
-    the true friction along the same run (fk_fit_window), at both rates and all frequencies."""
+    the true friction along the same run (fk_fit_window), at both rates and all frequencies.
+
+    The fit comes from the same run, so this checks the adaptation law, not the plant: mutation caught,
+    Craig's filtered error without the integral term (psi_integral = 0), whose estimate fell to 0.045 and
+    0.012 N·m at 0.25 and 0.1 Hz against fits of ~0.06 N·m. P4's claim against the true Fc is below."""
     for f in ALL_F:
         for rate in (50, 100):
             row = table1_short[("AEC II", f, rate)]
             assert row["fk_hat_mean_window"] == pytest.approx(row["fk_fit_window"], rel=0.05), (f, rate)
+
+
+@pytest.mark.xfail(strict=True, reason="P4: the AEC II kinetic estimate is within 20 % of the true kinetic friction; "
+                   "on the calibrated soft-pre-sliding plant (sigma0 = 2.5) we measure -23 to -28 % against "
+                   "Fc = 0.0813 N·m (README, 'Why the estimate misses Fc')")
+def test_aec2_estimate_within_20_percent_of_true_fc(table1_short):
+    """P4 section 4: AEC II's estimate of the kinetic level is close to the true one (P4: 0.094 N·m against
+    0.0813, 15 % high). The true value is the plant's own Fc (an independent reference)."""
+    for f in (1.0, 0.5, 0.25):
+        for rate in (50, 100):
+            assert table1_short[("AEC II", f, rate)]["fk_hat_mean_window"] == pytest.approx(0.0813, rel=0.2), (f, rate)
 
 
 def test_estimates_report_sets_the_estimate_beside_fit_and_fc(table1_short):
@@ -306,6 +331,16 @@ def test_fig5b_omega_opt_grows_linearly_with_rms_velocity(tmp_path):
     slope, intercept, r2 = float(fit["slope"]), float(fit["intercept"]), float(fit["r2"])
     assert slope > 0 and r2 > 0.95, (slope, r2)
     assert slope * 0.3 + intercept == pytest.approx(3.5, rel=0.3)  # P4 Fig. 5b: 3.5 1/s at 0.3 rad/s
+
+
+def test_paper_copies_match_their_checksums():
+    """The packaged copies of P4's tables are byte for byte those recorded in SHA256SUMS (taken from
+    ../shared/reference), so an edit of a paper number fails in any clone, not only beside ../shared."""
+    import hashlib
+
+    for line in (PAPER / "SHA256SUMS").read_text().splitlines():
+        digest, name = line.split()
+        assert hashlib.sha256((PAPER / name).read_bytes()).hexdigest() == digest, name
 
 
 def test_paper_copies_equal_shared_reference():

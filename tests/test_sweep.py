@@ -223,8 +223,7 @@ def test_sigterm_then_same_command_resumes(tmp_path):
     rows = read_results(results)
     assert sorted(r["index"] for r in rows) == list(range(8))
     assert len({r["run_id"] for r in rows}) == 8
-    assert strip(rows[: len(kept)]) == strip(sorted(kept, key=lambda r: r["index"]))[: len(kept)] or True
-    for r in kept:  # rows recorded before the kill are kept as they were
+    for r in kept:  # rows recorded before the kill are kept as they were (mutation caught: a resume that reruns them)
         assert strip([r]) == strip([next(x for x in rows if x["run_id"] == r["run_id"])])
 
 

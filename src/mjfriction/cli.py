@@ -10,6 +10,7 @@ log is kept and the message says where).
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import tomllib
 from pathlib import Path
@@ -27,10 +28,15 @@ def _cmd_run(args) -> int:
     from .runner import run_study
     from .scenario import load_scenario
 
+    from .paths import check_output_dir
+
     scenarios = [load_scenario(p, args.set) for p in args.scenario]  # validate all before writing anything
+    outs = [Path(args.out) / sc.info.name if args.out and len(scenarios) > 1 else (Path(args.out) if args.out else None)
+            for sc in scenarios]
+    for sc, out in zip(scenarios, outs):
+        check_output_dir(out if out is not None else Path("runs") / sc.info.name)
     failed = 0
-    for sc in scenarios:
-        out = Path(args.out) / sc.info.name if args.out and len(scenarios) > 1 else (Path(args.out) if args.out else None)
+    for sc, out in zip(scenarios, outs):
         results = run_study(sc, out_dir=out, progress=not args.no_progress)
         for r in results:
             where = r.files.get("mcap") or r.out_dir
@@ -69,12 +75,17 @@ def _cmd_list(args) -> int:
     from .paths import scenarios_dir
 
     folder = Path(args.dir) if args.dir else scenarios_dir()
+    if not folder.is_dir():
+        raise ConfigError("--dir", "an existing folder of scenario and sweep files", got=str(folder), has_got=True)
     for p in sorted(folder.glob("*.toml")):
         try:
             raw = tomllib.loads(p.read_text(encoding="utf-8"))
-            desc = (raw.get("scenario") or raw.get("sweep") or {}).get("description", "")
+            table = raw.get("scenario") or raw.get("sweep") or {}
+            desc = str(table.get("description", "")) if isinstance(table, dict) else ""
         except tomllib.TOMLDecodeError as e:
             desc = f"(invalid TOML: {e})"
+        except (UnicodeDecodeError, OSError) as e:
+            desc = f"(unreadable: {'not a UTF-8 text file' if isinstance(e, UnicodeDecodeError) else e.strerror})"
         print(f"{p.name:34s} {desc}")
     return 0
 
@@ -88,10 +99,17 @@ def _cmd_replay(args) -> int:
         path = path / "run.mcap"
     if not path.is_file():
         raise ConfigError("RUN", "a run folder holding run.mcap, or an .mcap file", file=str(path))
-    data = read_mcap(path)
+    try:
+        data = read_mcap(path)
+    except Exception as e:  # noqa: BLE001 - any malformed record: the file is not an mjfriction log
+        raise ConfigError("RUN", f"an MCAP file with mjfriction messages ({type(e).__name__}: {e})",
+                          file=str(path)) from None
     if not data.signals:
         raise ConfigError("RUN", "an MCAP file with mjfriction messages", file=str(path))
     if args.save:
+        save = Path(args.save)
+        if save.is_dir() or not save.parent.is_dir() or not os.access(save.parent, os.W_OK):
+            raise ConfigError("--save", "a new .rrd file in an existing, writable folder", got=args.save, has_got=True)
         write_rerun(data, args.save)
         print(f"wrote {args.save}")
     else:

@@ -16,9 +16,10 @@ class ConfigError(ValueError):
     """Invalid configuration: names the file, the key and what was expected."""
 
     def __init__(self, key: str, expected: str, *, file: str | None = None, got: object = None,
-                 has_got: bool = False):
+                 has_got: bool = False, also: tuple[str, ...] = ()):
         self.file = file
         self.key = key
+        self.also = tuple(also)  # other keys the error depends on (an override of one of them is to blame)
         self.expected = expected
         self.got = got
         self.has_got = has_got
@@ -31,17 +32,17 @@ class ConfigError(ValueError):
         return f"{where}{key}expected {self.expected}{got}"
 
     def __reduce__(self):  # picklable across worker processes (the default would call __init__ with the text only)
-        return (_config_error, (self.key, self.expected, self.file, self.got, self.has_got))
+        return (_config_error, (self.key, self.expected, self.file, self.got, self.has_got, self.also))
 
     def with_file(self, file: str) -> "ConfigError":
         """The same error, attributed to ``file`` (if it has no file yet)."""
         if self.file is None:
-            return ConfigError(self.key, self.expected, file=file, got=self.got, has_got=self.has_got)
+            return ConfigError(self.key, self.expected, file=file, got=self.got, has_got=self.has_got, also=self.also)
         return self
 
 
-def _config_error(key, expected, file, got, has_got) -> ConfigError:
-    return ConfigError(key, expected, file=file, got=got, has_got=has_got)
+def _config_error(key, expected, file, got, has_got, also=()) -> ConfigError:
+    return ConfigError(key, expected, file=file, got=got, has_got=has_got, also=also)
 
 
 class DivergenceError(RuntimeError):

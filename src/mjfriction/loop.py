@@ -46,8 +46,24 @@ class LoopSettings:
     seed: int = param(0, unit="", source="scenario", doc="seed of every noise source", min=0)
     input_delay: float = param(0.0, unit="control periods", min=0.0, max=1.0, source="scenario (0: none)",
                                doc="computation delay d: a command acts d*T after the sample it was computed from")
+    max_steps: int = param(100_000_000, unit="steps", min=1,
+                           source="assumed: a limit on work, ~2 h of a one-joint plant here; raise it to run longer",
+                           doc="largest number of physics steps (duration/physics_dt) a run may take")
+    max_samples: int = param(2_000_000, unit="samples", min=1,
+                             source="assumed: a limit on memory (~2 GB of in-memory log); raise it to log more",
+                             doc="largest number of logged samples (duration/log_period) a run may keep")
 
     def validate(self, prefix: str) -> None:
+        steps = self.duration / self.physics_dt
+        if not math.isfinite(steps) or steps > self.max_steps:
+            raise ConfigError(f"{prefix}.duration", f"at most {prefix}.max_steps = {self.max_steps} physics steps "
+                              f"(duration/physics_dt = {steps:.3g}; raise {prefix}.max_steps to run longer)",
+                              got=self.duration, has_got=True, also=(f"{prefix}.physics_dt", f"{prefix}.max_steps"))
+        samples = self.duration / self.log_period
+        if not math.isfinite(samples) or samples > self.max_samples:
+            raise ConfigError(f"{prefix}.log_period", f"at most {prefix}.max_samples = {self.max_samples} logged "
+                              f"samples (duration/log_period = {samples:.3g}; raise {prefix}.max_samples to log more)",
+                              got=self.log_period, has_got=True, also=(f"{prefix}.duration", f"{prefix}.max_samples"))
         whole_multiple(self.control_period, self.physics_dt, f"{prefix}.control_period", "physics_dt")
         if self.input_delay > 0:
             whole_multiple(self.input_delay * self.control_period, self.physics_dt, f"{prefix}.input_delay",
@@ -76,6 +92,9 @@ class LoopSettings:
 def whole_multiple(value: float, base: float, key: str, base_name: str) -> int:
     """``value/base`` as an integer, or a ConfigError if it is not one (to 1e-9 relative)."""
     n = value / base
+    if not math.isfinite(n):
+        raise ConfigError(key, f"a whole multiple of {base_name} = {base:g} s (the ratio overflows)", got=value,
+                          has_got=True)
     k = int(round(n))
     if k < 1 or not math.isclose(n, k, rel_tol=1e-9, abs_tol=1e-9):
         raise ConfigError(key, f"a whole multiple of {base_name} = {base:g} s", got=value, has_got=True)

@@ -96,6 +96,8 @@ def _coerce(tp: Any, value: Any, key: str) -> Any:
     if tp is str:
         if not isinstance(value, str):
             raise ConfigError(key, "a string", got=value, has_got=True)
+        if "\x00" in value:
+            raise ConfigError(key, "a string without NUL characters", got=value, has_got=True)
         return value
     if origin is tuple:
         if not isinstance(value, (list, tuple)):

@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
+import os
+import re
 from pathlib import Path
 
-__all__ = ["models_dir", "scenarios_dir", "model_xml"]
+from .errors import ConfigError
+
+__all__ = ["models_dir", "scenarios_dir", "model_xml", "check_name", "check_output_dir"]
 
 _PKG = Path(__file__).resolve().parent
+_NAME = re.compile(r"[A-Za-z0-9_+=.-]+")
 
 
 def _data(name: str) -> Path:
@@ -14,6 +19,28 @@ def _data(name: str) -> Path:
     if checkout.is_dir():
         return checkout
     return _PKG / "_data" / name
+
+
+def check_name(name: str, key: str) -> None:
+    """A name (of a scenario or sweep: the default output folder) is a name, never a path."""
+    if not _NAME.fullmatch(name) or name in (".", ".."):
+        raise ConfigError(key, "a name of letters, digits and . _ + = - (not a path: no / or \\, not . or ..)",
+                          got=name, has_got=True)
+
+
+def check_output_dir(path: str | Path, key: str = "--out") -> Path:
+    """``path`` as an output folder this process can create or write, or a ConfigError (nothing created)."""
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise ConfigError(key, "a folder (this is an existing file)", got=str(p), has_got=True)
+    probe = p
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir():
+        raise ConfigError(key, f"a folder path (its parent '{probe}' is a file)", got=str(p), has_got=True)
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise ConfigError(key, f"a folder this user can write ('{probe}' is not writable)", got=str(p), has_got=True)
+    return p
 
 
 def models_dir() -> Path:

@@ -25,6 +25,7 @@ from .errors import DivergenceError
 from .loop import run_loop
 from .observers import build_observer
 from .papers import registry
+from .paths import check_output_dir
 from .scenario import Scenario, load_scenario, variant
 from .sensors import Sensors
 from .sinks.mcap_sink import McapSink
@@ -108,6 +109,8 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str 
     """
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario, overrides)
     out = Path(out_dir) if out_dir is not None else Path("runs") / sc.info.name
+    if write:
+        check_output_dir(out)
     if plant is None:
         plant = sc.build_plant()
     else:

@@ -45,6 +45,7 @@ from .friction import FrictionLaw, friction_table, make_friction
 from .loop import LoopSettings
 from .observers import OBSERVERS
 from .params import as_dict, build, param
+from .paths import check_name
 from .plants import Contract, check_pairing, resolve_model
 from .references import References, make_references
 from .sensors import SensorParams
@@ -65,6 +66,10 @@ class ScenarioInfo:
                        doc="a registered plant (wagon, dcmotor), a model folder under models/, or an MJCF file's path "
                            "(relative to the scenario file)")
     figure: str = param("", unit="", source="scenario", doc="title of the plots (the paper figure they stand for)")
+
+    def validate(self, prefix: str) -> None:
+        if self.name:
+            check_name(self.name, f"{prefix}.name")
 
 
 @dataclass(frozen=True)
@@ -219,7 +224,8 @@ def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ())
     try:
         return _validate(raw, str(path))
     except ConfigError as e:
-        hit = any(e.key == k or e.key.startswith(k + ".") or k.startswith(e.key + ".") for k in overridden)
+        hit = any(key == k or key.startswith(k + ".") or k.startswith(key + ".")
+                  for k in overridden for key in (e.key, *e.also))
         raise e.with_file("--set" if hit else str(path)) from None
 
 
@@ -250,6 +256,7 @@ def _validate(raw: dict, path: str) -> Scenario:
     info = build(ScenarioInfo, _table(raw, "scenario"), "scenario")
     if not info.name:
         info = ScenarioInfo(name=Path(path).stem, description=info.description, model=info.model, figure=info.figure)
+        check_name(info.name, "scenario.name (from the file's name)")
     run = build(LoopSettings, _table(raw, "run"), "run")
     plant_cls, model_file = resolve_model(info.model, path)
     plant = build(plant_cls.Params, _table(raw, "plant"), "plant")
@@ -288,6 +295,8 @@ def _validate(raw: dict, path: str) -> Scenario:
     if study is not None:
         for v in study.values:  # every variant must validate too
             variant(sc, v)
+    else:  # the model must compile with these parameters (MuJoCo's own checks: masses, inertias, ...)
+        sc.build_plant().close()
     return sc
 
 

@@ -12,6 +12,7 @@ from typing import Any, ClassVar
 import mujoco
 import numpy as np
 
+from ..errors import ConfigError
 from ..friction import FrictionLaw
 from ..injection import FrictionBinding, dispatcher
 from ..paths import model_xml
@@ -67,7 +68,11 @@ class Plant:
         self.edit_spec(spec)
         self._friction_actuators = self.attach_friction(spec)
         with dispatcher.compiling():
-            self.model = spec.compile()
+            try:
+                self.model = spec.compile()
+            except ValueError as e:  # MuJoCo refuses the edited model (e.g. a mass of 1e-300 kg)
+                msg = str(e).strip().splitlines()[0] if str(e).strip() else "compile error"
+                raise ConfigError("plant", f"parameters MuJoCo can compile ({msg})") from None
         self.data = mujoco.MjData(self.model)
         self._bindings = [FrictionBinding(actuator=self._friction_actuators[j], joint=j, law=law)
                           for j, law in self.friction.items()]

@@ -108,6 +108,13 @@ def read_mcap(path: str | Path) -> RunData:
                 pass  # the incomplete tail
     signals = {}
     for topic, msgs in rows.items():
+        if not all(isinstance(m, dict) for m in msgs):
+            raise ValueError(f"messages of {topic} are not JSON objects of named numbers")
         names = list(units.get(topic) or msgs[0].keys())
+        for m in msgs:
+            for n in names:
+                v = m.get(n)
+                if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float))):
+                    raise ValueError(f"{topic}.{n} holds {type(v).__name__} values, not numbers")
         signals[topic] = {n: np.array([np.nan if m.get(n) is None else m.get(n) for m in msgs], dtype=float) for n in names}
     return RunData(signals=signals, units=units, metadata=metadata)

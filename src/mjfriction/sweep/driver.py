@@ -22,6 +22,7 @@ from pathlib import Path
 
 from ..analysis.sweep_plots import plot_line, plot_map
 from ..papers import registry
+from ..paths import check_output_dir
 from ..errors import ConfigError
 from ..stopping import Terminated, sigterm_raises
 from .executors import check_executor_args, make_executor
@@ -51,8 +52,9 @@ def _check_folder(sweep: Sweep, out: Path) -> None:
     meta = out / "sweep.json"
     if meta.exists():
         try:
-            fp = json.loads(meta.read_text()).get("fingerprint")
-        except json.JSONDecodeError:
+            got = json.loads(meta.read_text(encoding="utf-8"))
+            fp = got.get("fingerprint") if isinstance(got, dict) else None
+        except (json.JSONDecodeError, UnicodeDecodeError):
             fp = None
         if fp != sweep.fingerprint:
             raise ConfigError("--out", f"a folder of this sweep (it holds results of another sweep, fingerprint {fp}, "
@@ -84,7 +86,7 @@ def run_sweep(sweep: Sweep, *, executor: str = "local", workers: int | None = No
     sweep; every finished run stays recorded.
     """
     check_executor_args(executor, workers, address)
-    out = Path(out_dir) if out_dir is not None else Path("runs") / sweep.name
+    out = check_output_dir(Path(out_dir) if out_dir is not None else Path("runs") / sweep.name)
     _check_folder(sweep, out)
     out.mkdir(parents=True, exist_ok=True)
     from ..runner import versions

@@ -59,6 +59,7 @@ import numpy as np
 
 from ..analysis.metrics import metric_base
 from ..errors import ConfigError
+from ..paths import check_name
 from ..papers import registry
 from ..params import build, param
 from ..scenario import Scenario, apply_override, load_scenario, validate_raw
@@ -89,11 +90,16 @@ class SweepInfo:
     logs: str = param("auto", unit="", source="sweep", choices=("auto", "all", "none"),
                       doc=f"per-run logs: all, none, or auto (all up to {AUTO_LOG_LIMIT} runs, else none)")
     log_runs: tuple[int, ...] = param((), unit="", source="sweep", doc="run indices whose logs are always written")
+    max_runs: int = param(100_000, unit="runs", min=1,
+                          source="assumed: a limit on work (~1 day of 1 s runs on 2 cores); raise it for more",
+                          doc="largest number of runs (points x seeds) the sweep may have")
     report: str = param("", unit="", source="sweep",
                         doc="paper report written from the results (tables beside the paper's numbers, figures); "
                             "one of the reports the paper packages register")
 
     def validate(self, prefix: str) -> None:
+        if self.name:
+            check_name(self.name, f"{prefix}.name")
         if not self.scenario:
             raise ConfigError(f"{prefix}.scenario", "the base scenario file")
         if not self.metrics:
@@ -307,6 +313,8 @@ def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) ->
         raw = tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as e:
         raise ConfigError("", f"valid TOML ({e})", file=fname) from None
+    except UnicodeDecodeError:
+        raise ConfigError("", "a UTF-8 text file", file=fname) from None
     try:
         for k in raw:
             if k not in _SECTIONS:
@@ -316,6 +324,7 @@ def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) ->
         info = build(SweepInfo, raw["sweep"], "sweep")
         if not info.name:
             info = SweepInfo(**{**info.__dict__, "name": path.stem})
+            check_name(info.name, "sweep.name (from the file's name)")
         axes_raw = raw.get("axis", [])
         if not isinstance(axes_raw, list) or not axes_raw or not all(isinstance(a, dict) for a in axes_raw):
             raise ConfigError("axis", "one or more [[axis]] tables")
@@ -366,6 +375,11 @@ def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) ->
         raise e.with_file(fname) from None
 
     seeds = list(info.seeds) or [base.run.seed]
+    n_runs = math.prod(len(a.values) if a.values else a.num for a in axes if not a.random) \
+        * max(info.samples, 1) * len(seeds)
+    if n_runs > info.max_runs:
+        raise ConfigError("sweep.max_runs", f"a sweep of at most sweep.max_runs = {info.max_runs} runs (this one has "
+                          f"{n_runs}; raise sweep.max_runs to run it)", got=n_runs, has_got=True, file=fname)
     grid_axes = [a for a in axes if not a.random]
     rand_axes = [a for a in axes if a.random]
     rng = np.random.default_rng(info.sample_seed)

@@ -48,10 +48,14 @@ def execute(task: Task, base_raw: dict, base_path: str, metrics: tuple[str, ...]
             from ..runner import run_scenario
 
             out = Path(log_root) / f"{task.index:06d}_{task.run_id}" if (task.log and log_root) else None
-            res = run_scenario(sc, out_dir=out, write=out is not None, progress=False, handle_signals=False)
-            row.update(status=res.status, message=res.message, log_dir=str(out) if out is not None else "")
-            for m in metrics:
-                values[m] = _scalar(res.summary.get(m))
+            try:
+                res = run_scenario(sc, out_dir=out, write=out is not None, progress=False, handle_signals=False)
+            except ConfigError as e:  # refused when built (e.g. parameters MuJoCo cannot compile)
+                row.update(status="invalid", message=f"{task.label()}: {e}")
+            else:
+                row.update(status=res.status, message=res.message, log_dir=str(out) if out is not None else "")
+                for m in metrics:
+                    values[m] = _scalar(res.summary.get(m))
     except KeyboardInterrupt:
         row.update(status="interrupted", message="interrupted")
     except Exception as e:  # noqa: BLE001 - a sweep records every failure and goes on

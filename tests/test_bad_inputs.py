@@ -1,0 +1,140 @@
+"""A corpus of bad inputs (issue 12): each exits 2 with a one-line message naming the file and key,
+no traceback, and nothing written.
+
+Each case is one class of what a hostile or careless user tried; a regression of any fix shows up as a
+traceback (the test errors), another exit code, a message without the key, or a file written.
+"""
+
+import os
+from pathlib import Path
+
+import pytest
+
+from mjfriction.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+P1 = str(ROOT / "scenarios" / "p1_pid.toml")
+MAP = str(ROOT / "scenarios" / "p1_stickslip_map.toml")
+
+# (argv after the command, key named in the message)
+RUN_SET = [
+    (["run.duration=1e307"], "run.duration"),  # was: OverflowError traceback
+    (["run.physics_dt=1e-320"], "run.duration"),  # was: OverflowError traceback
+    (["run.physics_dt=1e-200"], "run.duration"),  # was: accepted, hangs
+    (["run.duration=1e9"], "run.duration"),  # was: accepted, memory grows without bound
+    (["run.log_period=1e-3", "run.control_period=1e-3", "run.duration=3000.0"], "run.log_period"),  # samples limit
+    (["plant.mass=1e-300"], "plant"),  # was: MuJoCo compile ValueError traceback
+    (['scenario.name="a\\u0000b"'], "scenario.name"),  # was: "embedded null byte"
+    (['scenario.name="../../x"'], "scenario.name"),  # was: output folder outside runs/
+    (['scenario.name="/tmp/abs"'], "scenario.name"),
+    (["controller.type=computed_torque"], "controller.type"),  # was: KeyError 'c2' traceback
+]
+
+
+def _check(capsys, code, key, expected_code=2):
+    """Exit code, one line, no traceback, the key named (or, for ``key`` None, a whole-file error)."""
+    err = capsys.readouterr().err
+    assert code == expected_code, err
+    assert (f"key '{key}'" in err if key is not None else "key '" not in err) and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1, err
+    return err
+
+
+@pytest.mark.parametrize("sets,key", RUN_SET, ids=[" ".join(s) for s, _ in RUN_SET])
+def test_run_set(tmp_path, capsys, sets, key):
+    out = tmp_path / "out"
+    argv = ["run", P1, "--out", str(out), "--no-progress"]
+    for s in sets:
+        argv += ["--set", s]
+    _check(capsys, main(argv), key)
+    assert not out.exists()
+
+
+def _out_cases(tmp_path):
+    f = tmp_path / "a_file"
+    f.write_text("x")
+    return {"existing file": f, "under a file": f / "sub"}
+
+
+@pytest.mark.parametrize("case", ["existing file", "under a file"])
+@pytest.mark.parametrize("command", ["run", "sweep"])
+def test_out_not_a_writable_folder(tmp_path, capsys, case, command):
+    out = _out_cases(tmp_path)[case]
+    before = sorted(p.name for p in tmp_path.iterdir())
+    target = P1 if command == "run" else MAP
+    _check(capsys, main([command, target, "--out", str(out), "--no-progress"]), "--out")
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+@pytest.mark.skipif(hasattr(os, "geteuid") and os.geteuid() == 0, reason="root writes to read-only folders")
+def test_out_in_a_read_only_folder(tmp_path, capsys):
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o555)
+    try:
+        _check(capsys, main(["run", P1, "--out", str(ro / "x"), "--no-progress"]), "--out")
+        assert not (ro / "x").exists()
+    finally:
+        ro.chmod(0o755)
+
+
+def test_sweep_file_not_utf8(tmp_path, capsys):
+    f = tmp_path / "s.toml"
+    f.write_bytes(b"[sweep]\nname = \"\xff\xfe\"\n")
+    err = _check(capsys, main(["sweep", str(f), "--out", str(tmp_path / "o")]), None)
+    assert str(f) in err and "UTF-8" in err  # was: UnicodeDecodeError traceback
+    assert not (tmp_path / "o").exists()
+
+
+def test_sweep_too_many_runs(tmp_path, capsys):
+    f = tmp_path / "s.toml"
+    f.write_text(f'[sweep]\nscenario = "{P1}"\nmetrics = ["rms_error"]\n'
+                 '[[axis]]\nkey = "plant.damping"\nrange = [0.0, 1.0]\nnum = 1000000000\n')
+    _check(capsys, main(["sweep", str(f), "--out", str(tmp_path / "o")]), "sweep.max_runs")  # was: MemoryError
+    assert not (tmp_path / "o").exists()
+
+
+def test_sweep_name_is_not_a_path(tmp_path, capsys):
+    f = tmp_path / "s.toml"
+    f.write_text(f'[sweep]\nname = "../../elsewhere"\nscenario = "{P1}"\nmetrics = ["rms_error"]\n'
+                 '[[axis]]\nkey = "plant.damping"\nvalues = [1.0, 2.0]\n')
+    _check(capsys, main(["sweep", str(f)]), "sweep.name")
+
+
+def test_sweep_folder_with_a_foreign_sweep_json(tmp_path, capsys):
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / "sweep.json").write_text("[]")  # was: AttributeError
+    _check(capsys, main(["sweep", MAP, "--out", str(out), "--no-progress"]), "--out")
+    assert sorted(p.name for p in out.iterdir()) == ["sweep.json"]
+
+
+def test_list_missing_folder_and_non_utf8_file(tmp_path, capsys):
+    _check(capsys, main(["list", "--dir", str(tmp_path / "nope")]), "--dir")  # was: exit 0, silent
+    (tmp_path / "bad.toml").write_bytes(b"\xff\xfe")
+    assert main(["list", "--dir", str(tmp_path)]) == 0  # was: UnicodeDecodeError traceback
+    assert "not a UTF-8 text file" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("payload", [b"[1, 2, 3]", b"not json", b'{"t": "x"}', b'{"t": [1]}'])
+def test_replay_of_foreign_mcap(tmp_path, capsys, payload):
+    from mcap.writer import Writer
+
+    f = tmp_path / "x.mcap"
+    with open(f, "wb") as fh:
+        w = Writer(fh)
+        w.start()
+        sid = w.register_schema(name="s", encoding="jsonschema", data=b"{}")
+        cid = w.register_channel(topic="/state/true", message_encoding="json", schema_id=sid)
+        w.add_message(cid, log_time=0, data=payload, publish_time=0)
+        w.finish()
+    _check(capsys, main(["replay", str(f), "--save", str(tmp_path / "x.rrd")]), "RUN")  # was: tracebacks
+    assert not (tmp_path / "x.rrd").exists()
+
+
+def test_replay_save_in_missing_folder(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["run", P1, "--set", "run.duration=0.1", "--out", str(out), "--no-progress"]) == 0
+    capsys.readouterr()
+    _check(capsys, main(["replay", str(out), "--save", str(tmp_path / "nodir" / "x.rrd")]), "--save")
+    assert not (tmp_path / "nodir").exists()
