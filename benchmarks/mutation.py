@@ -63,12 +63,18 @@ MUTANTS = [
 ]
 
 
-def run(mutants, workers: str) -> list[tuple[str, bool, float]]:
+def run(mutants) -> list[tuple[str, bool, float]]:
     out = []
     with tempfile.TemporaryDirectory() as tmp:
         tree = Path(tmp) / "tree"
         shutil.copytree(ROOT, tree, ignore=shutil.ignore_patterns(".git", ".venv", "runs", "__pycache__", "docs"))
         pkg = tree / "src" / "mjfriction"
+        cmd = [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", *TESTS]
+        env = {"PYTHONPATH": str(tree / "src"), "PATH": "/usr/bin:/bin", "HOME": tmp}
+        base = subprocess.run(cmd, cwd=tree, capture_output=True, text=True, env=env)
+        if base.returncode != 0:  # the tests must pass on the unmutated copy, or a "kill" means nothing
+            raise SystemExit("the tests fail on the unmutated tree:\n" + base.stdout[-2000:])
+        print("unmutated tree: tests pass", flush=True)
         for rel, old, new, what in mutants:
             f = pkg / rel
             text = f.read_text()
@@ -76,9 +82,7 @@ def run(mutants, workers: str) -> list[tuple[str, bool, float]]:
                 raise SystemExit(f"mutant {what!r}: the text to change occurs {text.count(old)} times in {rel}")
             f.write_text(text.replace(old, new))
             t0 = time.perf_counter()
-            r = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", *TESTS],
-                               cwd=tree, capture_output=True, text=True,
-                               env={"PYTHONPATH": str(tree / "src"), "PATH": "/usr/bin:/bin"})
+            r = subprocess.run(cmd, cwd=tree, capture_output=True, text=True, env=env)
             f.write_text(text)
             out.append((what, r.returncode != 0, time.perf_counter() - t0))
             print(f"{'killed  ' if r.returncode else 'SURVIVED'} {what} ({out[-1][2]:.0f} s)", flush=True)
@@ -93,7 +97,7 @@ def main():
         for rel, _old, _new, what in MUTANTS:
             print(f"{rel:24s} {what}")
         return
-    res = run(MUTANTS, "")
+    res = run(MUTANTS)
     killed = sum(k for _, k, _ in res)
     print(f"\n{killed} of {len(res)} mutants killed ({100 * killed / len(res):.0f} %)")
     for what, k, _ in res:

@@ -138,3 +138,27 @@ def test_replay_save_in_missing_folder(tmp_path, capsys):
     capsys.readouterr()
     _check(capsys, main(["replay", str(out), "--save", str(tmp_path / "nodir" / "x.rrd")]), "--save")
     assert not (tmp_path / "nodir").exists()
+
+
+def test_second_writer_of_an_out_folder_is_refused(tmp_path, capsys):
+    # was: two runs into one --out both exit 0 with a corrupt run.mcap; two sweeps run every point twice
+    from mjfriction.paths import LOCK_NAME, output_lock
+
+    out = tmp_path / "o"
+    with output_lock(out):  # another process writing the folder (flock: a second open conflicts too)
+        err = _check(capsys, main(["run", P1, "--set", "run.duration=0.1", "--out", str(out), "--no-progress"]),
+                     "--out")
+        assert f"process {os.getpid()} holds it" in err
+        _check(capsys, main(["sweep", MAP, "--out", str(out), "--no-progress"]), "--out")
+    assert sorted(p.name for p in out.iterdir()) == [LOCK_NAME]
+    assert main(["run", P1, "--set", "run.duration=0.1", "--out", str(out), "--no-progress"]) == 0  # released
+
+
+def test_reused_out_keeps_nothing_of_the_previous_run(tmp_path):
+    # was: a reused --out kept the old plot.png and run.rrd beside the new run.mcap
+    out = tmp_path / "o"
+    assert main(["run", P1, "--set", "run.duration=0.1", "--out", str(out), "--no-progress"]) == 0
+    assert {"plot.png", "run.rrd"} <= {p.name for p in out.iterdir()}
+    assert main(["run", P1, "--set", "run.duration=0.1", "--set", "outputs.plots=false", "--set", "outputs.rerun=false",
+                 "--out", str(out), "--no-progress"]) == 0
+    assert not (out / "plot.png").exists() and not (out / "run.rrd").exists() and (out / "run.mcap").exists()

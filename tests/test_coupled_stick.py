@@ -138,3 +138,18 @@ def test_one_joint_path_equals_the_general_search():
             fast = solve_stick([law], [v], [state], [a], [[w]], H)
             slow = solve_stick([law], [v], [state], [a], [[w]], H, general=True)
             assert fast == slow, (law.name, v, state, a, w)
+
+
+def test_worst_violator_breaks_away_first(tmp_path):
+    # A 6 N step push on the rider in the world frame: held together, joint A needs 6 N (2x its 3 N static
+    # level) and joint B 6 N (1.2x its 5 N). Releasing the worst, A, leaves B needing
+    # (P mA + mB fk_A)/(mA + mB) = (6 + 4)/3 = 3.3 N < 5 N: the pair slides together, B stays stuck on A.
+    # Releasing B first instead (the least violating) would leave A with B's kinetic 4 N > 3 N: both slide.
+    with _nested(tmp_path, {"jA": _law(3.0, 2.0), "jB": _law(5.0, 4.0)}) as p:
+        p.set_command({"push": 6.0})
+        vb = 0.0
+        for _ in range(200):
+            p.step(1)
+            vb = max(vb, abs(p.true_state()["jB_vel"]))
+        s = p.true_state()
+    assert vb < 1e-12 and s["jA_vel"] == pytest.approx((6.0 - 2.0) / (MA + MB) * 0.2, rel=1e-2)

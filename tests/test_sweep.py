@@ -297,3 +297,38 @@ def test_results_cells_round_trip_exactly():
     for v in (True, False, 3, 0.1 + 0.2, "aec2", None):
         back = parse_cell(_cell(v))
         assert back == v and type(back) is type(v), (v, back)
+
+
+def test_workers_die_with_a_killed_driver(tmp_path):
+    """kill -9 of the sweep driver: its worker processes end within seconds (no orphans holding its stdout).
+
+    Mutation caught: the workers' parent watch left out (they would run their task and idle for good)."""
+    p = small(tmp_path, stiffness="[3.0, 5.0, 10.0, 30.0]", extra='logs = "none"', duration=400.0)  # runs of ~25 s: the workers are busy when the driver dies
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "mjfriction", "sweep", str(p), "--workers", "2", "--out", str(out), "--no-progress"]
+    log = open(tmp_path / "driver.err", "w")
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=log)
+    deadline = time.monotonic() + 60
+    workers: list[int] = []
+    while time.monotonic() < deadline and not workers:
+        r = subprocess.run(["ps", "-ww", "-o", "pid=,args=", "--ppid", str(proc.pid)], capture_output=True, text=True)
+        workers = [int(line.split()[0]) for line in r.stdout.splitlines() if "spawn_main" in line
+                   and "resource_tracker" not in line]
+        time.sleep(0.1)
+    assert workers, f"the driver (exit {proc.poll()}) did not start its workers: " + \
+        (tmp_path / "driver.err").read_text()[-1000:]
+    proc.kill()
+    proc.wait(timeout=10)
+    deadline = time.monotonic() + 10
+    alive = workers
+    while alive and time.monotonic() < deadline:
+        alive = [w for w in alive if os.path.exists(f"/proc/{w}") and "Z" not in _state(w)]
+        time.sleep(0.1)
+    assert not alive, f"workers {alive} outlived their driver"
+
+
+def _state(pid: int) -> str:
+    try:
+        return open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return "gone"

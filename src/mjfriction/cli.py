@@ -46,6 +46,8 @@ def _cmd_run(args) -> int:
             else:
                 failed += 1
                 print(f"{r.scenario.info.name}: {r.status}: {r.message}; log kept in {where}", file=sys.stderr)
+        if any(r.status == "interrupted" for r in results):  # the first signal stops the command
+            break
     return 1 if failed else 0
 
 

@@ -2,13 +2,18 @@
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import os
 import re
 from pathlib import Path
 
 from .errors import ConfigError
 
-__all__ = ["models_dir", "scenarios_dir", "model_xml", "check_name", "check_output_dir"]
+__all__ = ["models_dir", "scenarios_dir", "model_xml", "check_name", "check_output_dir", "output_lock", "LOCK_NAME"]
+
+LOCK_NAME = ".mjfriction.lock"
+"""The lock file of an output folder (held with ``flock`` while a run or sweep writes the folder)."""
 
 _PKG = Path(__file__).resolve().parent
 _NAME = re.compile(r"[A-Za-z0-9_+=.-]+")
@@ -41,6 +46,29 @@ def check_output_dir(path: str | Path, key: str = "--out") -> Path:
     if not os.access(probe, os.W_OK | os.X_OK):
         raise ConfigError(key, f"a folder this user can write ('{probe}' is not writable)", got=str(p), has_got=True)
     return p
+
+
+@contextlib.contextmanager
+def output_lock(path: Path, key: str = "--out"):
+    """Hold ``path``'s lock while the block writes the folder; a second writer gets a ConfigError.
+
+    The lock is an advisory ``flock`` on ``<path>/.mjfriction.lock``; the kernel releases it when the
+    process ends, however it ends (kill -9 included), so a stale lock file never blocks a later run.
+    """
+    path.mkdir(parents=True, exist_ok=True)
+    fd = os.open(path / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 64, 0).decode(errors="replace").strip() or "?"
+            raise ConfigError(key, f"a folder no other run or sweep is writing (process {holder} holds it)",
+                              got=str(path), has_got=True) from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        yield path
+    finally:
+        os.close(fd)  # closing the descriptor releases the lock
 
 
 def models_dir() -> Path:

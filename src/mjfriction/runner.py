@@ -10,6 +10,7 @@ The Python API of the package::
 
 from __future__ import annotations
 
+import contextlib
 import json
 import time
 from dataclasses import dataclass, field
@@ -25,7 +26,7 @@ from .errors import DivergenceError
 from .loop import run_loop
 from .observers import build_observer
 from .papers import registry
-from .paths import check_output_dir
+from .paths import check_output_dir, output_lock
 from .scenario import Scenario, load_scenario, variant
 from .sensors import Sensors
 from .sinks.mcap_sink import McapSink
@@ -33,7 +34,10 @@ from .sinks.recorder import Recorder, RunData
 from .sinks.rerun_sink import write_rerun
 from .stopping import Terminated, sigterm_raises
 
-__all__ = ["RunResult", "run_scenario", "run_study", "versions"]
+__all__ = ["RunResult", "run_scenario", "run_study", "versions", "RUN_FILES"]
+
+RUN_FILES = ("run.mcap", "run.rrd", "summary.json", "plot.png")
+"""The files a run writes into its folder (a reused folder is emptied of them first)."""
 
 
 @dataclass
@@ -116,6 +120,7 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str 
     else:
         plant.reset()
     files: dict[str, Path] = {}
+    lock = contextlib.ExitStack()
     try:
         T = sc.run.control_period
         available = plant.contract.signal_units
@@ -129,7 +134,9 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str 
         meta = {"scenario": {"file": sc.path, "resolved_json": sc.resolved_json()},
                 "versions": versions()}
         if write:
-            out.mkdir(parents=True, exist_ok=True)
+            lock.enter_context(output_lock(out))  # a second writer of this folder is refused (exit 2)
+            for stale in RUN_FILES:  # a reused folder keeps nothing of the previous run
+                (out / stale).unlink(missing_ok=True)
             if sc.outputs.mcap:
                 files["mcap"] = out / "run.mcap"
                 sinks.append(McapSink(files["mcap"], meta))
@@ -182,6 +189,7 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str 
                          status=status, message=message, files=files)
     finally:
         plant.close()
+        lock.close()
 
 
 def run_study(scenario: str | Path | Scenario, overrides=(), *, out_dir: str | Path | None = None,
@@ -192,12 +200,21 @@ def run_study(scenario: str | Path | Scenario, overrides=(), *, out_dir: str | P
         return [run_scenario(sc, out_dir=out_dir, write=write, progress=progress)]
     out = Path(out_dir) if out_dir is not None else Path("runs") / sc.info.name
     results = []
-    for v in sc.study.values:
-        sub = variant(sc, v)
-        results.append(run_scenario(sub, out_dir=out / f"{sc.study.key}={v:g}", write=write, progress=progress))
-    if write and sc.outputs.plots:
-        labels = [(sc.study.label or (sc.study.key + " = {}")).replace("{}", f"{v:g}") for v in sc.study.values]
-        plot_study([r.data for r in results], labels, out / "study.png", sc.info.figure or sc.info.name, sc.contract)
-        (out / "study.json").write_text(json.dumps({f"{sc.study.key}={v:g}": r.summary for v, r in
-                                                    zip(sc.study.values, results)}, indent=2) + "\n")
+    with contextlib.ExitStack() as lock:
+        if write:
+            check_output_dir(out)
+            lock.enter_context(output_lock(out))
+            for stale in ("study.png", "study.json"):
+                (out / stale).unlink(missing_ok=True)
+        for v in sc.study.values:
+            sub = variant(sc, v)
+            results.append(run_scenario(sub, out_dir=out / f"{sc.study.key}={v:g}", write=write, progress=progress))
+            if results[-1].status == "interrupted":  # the first signal stops the study: no further variants
+                return results
+        if write and sc.outputs.plots:
+            labels = [(sc.study.label or (sc.study.key + " = {}")).replace("{}", f"{v:g}") for v in sc.study.values]
+            plot_study([r.data for r in results], labels, out / "study.png", sc.info.figure or sc.info.name,
+                       sc.contract)
+            (out / "study.json").write_text(json.dumps({f"{sc.study.key}={v:g}": r.summary for v, r in
+                                                        zip(sc.study.values, results)}, indent=2) + "\n")
     return results

@@ -22,7 +22,7 @@ from pathlib import Path
 
 from ..analysis.sweep_plots import plot_line, plot_map
 from ..papers import registry
-from ..paths import check_output_dir
+from ..paths import check_output_dir, output_lock
 from ..errors import ConfigError
 from ..stopping import Terminated, sigterm_raises
 from .executors import check_executor_args, make_executor
@@ -87,8 +87,13 @@ def run_sweep(sweep: Sweep, *, executor: str = "local", workers: int | None = No
     """
     check_executor_args(executor, workers, address)
     out = check_output_dir(Path(out_dir) if out_dir is not None else Path("runs") / sweep.name)
-    _check_folder(sweep, out)
-    out.mkdir(parents=True, exist_ok=True)
+    _check_folder(sweep, out)  # before the lock file is written into a folder that is not this sweep's
+    with output_lock(out):  # a second sweep into this folder is refused (it would run every point twice)
+        return _run_locked(sweep, out, executor, workers, address, progress, max_runs)
+
+
+def _run_locked(sweep: Sweep, out: Path, executor: str, workers: int | None, address: str | None, progress: bool,
+                max_runs: int | None) -> SweepResult:
     from ..runner import versions
 
     (out / "sweep.json").write_text(json.dumps({

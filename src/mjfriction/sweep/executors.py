@@ -18,6 +18,8 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 import os
 import signal
+import threading
+import time
 from collections.abc import Iterable, Iterator
 
 from ..errors import ConfigError
@@ -46,12 +48,27 @@ class Executor:
 _BASE: tuple | None = None
 
 
-def _init_worker(base_raw: dict, base_path: str, metrics: tuple[str, ...], log_root: str | None) -> None:
+def _init_worker(base_raw: dict, base_path: str, metrics: tuple[str, ...], log_root: str | None,
+                 driver: int | None = None) -> None:
     global _BASE
     # The driver owns Ctrl-C and SIGTERM; a worker is simply terminated.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     _BASE = (base_raw, base_path, metrics, log_root)
+    _die_with(driver if driver is not None else os.getppid())  # the driver's pid, taken in the driver: it may
+    # already be dead when a slow start-up reaches this line
+
+
+def _die_with(driver: int, every: float = 0.2) -> None:
+    """End this worker when its driver is gone (kill -9 included: the worker is re-parented, its parent
+    pid changes), at most ``every`` seconds later; the multiprocessing resource tracker then sees its
+    pipes close and ends too. A daemon thread: it never keeps the worker alive."""
+    def watch():
+        while os.getppid() == driver:
+            time.sleep(every)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="die-with-driver", daemon=True).start()
 
 
 def _run_local(task: Task) -> dict:
@@ -82,7 +99,7 @@ class LocalExecutor(Executor):
 
     def _new_pool(self) -> ProcessPoolExecutor:
         return ProcessPoolExecutor(self.workers, mp_context=mp.get_context("spawn"), initializer=_init_worker,
-                                   initargs=self._initargs)
+                                   initargs=(*self._initargs, os.getpid()))
 
     def _restart(self) -> None:
         self._kill()
