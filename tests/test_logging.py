@@ -7,6 +7,7 @@ import sys
 import time
 
 import numpy as np
+import pytest
 
 from mjfriction import run_scenario
 from mjfriction.cli import main
@@ -76,3 +77,72 @@ def test_record_stopped_mid_sample_keeps_whole_samples(scenario_path):
     d = rec.data()
     assert {len(d.signals[g]["t"]) for g in d.signals} == {101}
     assert summarize(d)[0]["samples"] == 101
+
+
+def _mcap_is_whole(path):
+    """The file has its footer and every message reads back (make_reader, the strict reader)."""
+    from mcap.reader import make_reader
+
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        n = sum(1 for _ in reader.iter_messages())
+        summary = reader.get_summary()
+    assert summary is not None and n > 0
+    return n
+
+
+@pytest.mark.parametrize("stage", ["writer", "post-processing"])
+def test_signal_inside_the_writer_or_after_the_loop_keeps_a_whole_log(tmp_path, scenario_path, monkeypatch, stage):
+    """SIGINT (and a second one at once) raised from inside McapSink.write, or from the Rerun writer after the
+    loop: the run stops at a period boundary (or completes), and the MCAP has its footer, the summary and the
+    other files are written. Mutation caught: a signal handled as an exception thrown into the writer (was:
+    "I/O operation on closed file", no footer, no summary)."""
+    import os
+    import signal as sig
+
+    from mjfriction.sinks import mcap_sink, rerun_sink
+
+    calls = {"n": 0}
+    if stage == "writer":
+        orig = mcap_sink.McapSink.write
+
+        def write(self, topic, names, row):
+            calls["n"] += 1
+            if calls["n"] in (300, 301):  # two signals in a row, the second while the first is handled
+                os.kill(os.getpid(), sig.SIGINT)
+            return orig(self, topic, names, row)
+        monkeypatch.setattr(mcap_sink.McapSink, "write", write)
+    else:
+        orig_rr = rerun_sink.write_rerun
+
+        def write_rerun(*a, **k):
+            os.kill(os.getpid(), sig.SIGINT)
+            return orig_rr(*a, **k)
+        import mjfriction.runner as runner
+        monkeypatch.setattr(runner, "write_rerun", write_rerun)
+    res = run_scenario(scenario_path("p1_pid"), ["run.duration=5.0"], out_dir=tmp_path)
+    assert res.stopped_by == "SIGINT"
+    n = _mcap_is_whole(res.files["mcap"])
+    assert {"summary", "rerun", "plot"} <= set(res.files) and all(p.exists() for p in res.files.values())
+    if stage == "writer":
+        assert res.status == "interrupted" and "SIGINT" in res.message and n < 9 * 501
+    else:
+        assert res.status == "ok" and n == len(res.data.signals) * 501
+
+
+def test_random_signals_never_corrupt_the_log(tmp_path, scenario_path):
+    """SIGINT or SIGTERM at random moments of a CLI run (start-up, loop, files): every run folder left
+    behind holds a whole MCAP (footer included), and no traceback is printed."""
+    rng = np.random.default_rng(12)
+    for i in range(6):
+        out = tmp_path / f"o{i}"
+        p = subprocess.Popen([sys.executable, "-m", "mjfriction", "run", str(scenario_path("p1_pid")), "--set",
+                              "run.duration=20.0", "--out", str(out), "--no-progress"],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        time.sleep(float(rng.uniform(0.3, 4.0)))
+        p.send_signal(signal.SIGINT if i % 2 == 0 else signal.SIGTERM)
+        _, err = p.communicate(timeout=120)
+        assert "Traceback" not in err, err
+        if (out / "run.mcap").exists() and p.returncode == 1 and "interrupted by" in err:
+            _mcap_is_whole(out / "run.mcap")
+            assert (out / "summary.json").exists()

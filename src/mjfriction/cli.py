@@ -46,7 +46,10 @@ def _cmd_run(args) -> int:
             else:
                 failed += 1
                 print(f"{r.scenario.info.name}: {r.status}: {r.message}; log kept in {where}", file=sys.stderr)
-        if any(r.status == "interrupted" for r in results):  # the first signal stops the command
+        if any(r.stopped_by or r.status == "interrupted" for r in results):  # the first signal stops the command
+            if not failed:
+                print("mjfriction: stopped by a signal after a complete run; nothing further started", file=sys.stderr)
+                failed = 1
             break
     return 1 if failed else 0
 
@@ -170,9 +173,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    try:
+    try:  # start-up (the paper packages' subcommands load here) is covered too: Ctrl-C is one line, exit 1
+        parser = build_parser()
+        args = parser.parse_args(argv)
         return args.func(args)
     except ConfigError as e:
         _err(str(e))

@@ -102,8 +102,11 @@ def whole_multiple(value: float, base: float, key: str, base_name: str) -> int:
 
 
 def run_loop(plant, controller, observer, sensors, reference, settings: LoopSettings, recorder,
-             progress=None) -> None:
+             progress=None, stop=None) -> None:
     """Run the sampled-data loop (see the module docstring).
+
+    ``stop`` (a :class:`~mjfriction.stopping.StopFlag`) ends the loop after the
+    period in which it is set, without the final sample.
 
     Raises
     ------
@@ -143,6 +146,8 @@ def run_loop(plant, controller, observer, sensors, reference, settings: LoopSett
         u_prev = u
         if progress is not None:
             progress(k + 1)
+        if stop:  # a signal arrived: end between two periods, with every logged sample whole
+            return
     if settings.n_control % log_every == 0:  # the final sample, at t = duration (command held, last estimate)
         t = settings.n_control * T
         true = plant.true_state()

@@ -32,7 +32,7 @@ from .sensors import Sensors
 from .sinks.mcap_sink import McapSink
 from .sinks.recorder import Recorder, RunData
 from .sinks.rerun_sink import write_rerun
-from .stopping import Terminated, sigterm_raises
+from .stopping import StopFlag
 
 __all__ = ["RunResult", "run_scenario", "run_study", "versions", "RUN_FILES"]
 
@@ -51,6 +51,7 @@ class RunResult:
     status: str  # "ok" | "diverged" | "interrupted"
     message: str = ""
     files: dict[str, Path] = field(default_factory=dict)
+    stopped_by: str | None = None  # SIGINT/SIGTERM received during the run or its post-processing (the command stops)
 
     @property
     def ok(self) -> bool:
@@ -91,9 +92,10 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str 
     progress
         Show a progress bar on stderr.
     handle_signals
-        Turn SIGTERM into a clean stop (status ``"interrupted"``, logs
-        finished); sweep workers pass ``False`` and leave signals to their
-        executor.
+        Turn SIGINT and SIGTERM into a clean stop at the next control period
+        (status ``"interrupted"``, logs finished, a second signal deferred
+        until the files are written); sweep workers pass ``False`` and leave
+        signals to their executor.
     plant
         Run on this plant instead of building the scenario's (it must take
         the same commands and expose the same signals, e.g. the native
@@ -121,6 +123,9 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str 
         plant.reset()
     files: dict[str, Path] = {}
     lock = contextlib.ExitStack()
+    # From here to the end, SIGINT/SIGTERM only set a flag: the loop stops at the next period boundary and
+    # the files are finished; a second signal is deferred (stopping.StopFlag).
+    stop = lock.enter_context(StopFlag(handle_signals))
     try:
         T = sc.run.control_period
         available = plant.contract.signal_units
@@ -156,13 +161,13 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str 
         status, message = "ok", ""
         t0 = time.perf_counter()
         try:
-            with sigterm_raises(handle_signals):
-                run_loop(plant, controller, observer, sensors, sc.reference, sc.run, rec, prog)
+            run_loop(plant, controller, observer, sensors, sc.reference, sc.run, rec, prog, stop)
+            if stop:
+                status, message = "interrupted", f"run interrupted by {stop.signal_name} at t = {plant.time:.6g} s"
         except DivergenceError as e:
             status, message = "diverged", str(e)
-        except (KeyboardInterrupt, Terminated) as e:
-            status = "interrupted"
-            message = f"run interrupted by {'SIGINT' if isinstance(e, KeyboardInterrupt) else 'SIGTERM'} at t = {plant.time:.6g} s"
+        except KeyboardInterrupt:  # signals not handled here (handle_signals=False): the caller's choice
+            status, message = "interrupted", f"run interrupted by SIGINT at t = {plant.time:.6g} s"
         finally:
             wall = time.perf_counter() - t0
             if bar is not None:
@@ -186,7 +191,7 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str 
             if sc.outputs.plots and len(data.signals.get("/state/true", {}).get("t", [])):
                 files["plot"] = plot_run(data, out / "plot.png", sc.info.figure or sc.info.name, plant.contract)
         return RunResult(scenario=sc, out_dir=out if write else None, data=data, summary=summary,
-                         status=status, message=message, files=files)
+                         status=status, message=message, files=files, stopped_by=stop.signal_name)
     finally:
         plant.close()
         lock.close()
@@ -209,7 +214,7 @@ def run_study(scenario: str | Path | Scenario, overrides=(), *, out_dir: str | P
         for v in sc.study.values:
             sub = variant(sc, v)
             results.append(run_scenario(sub, out_dir=out / f"{sc.study.key}={v:g}", write=write, progress=progress))
-            if results[-1].status == "interrupted":  # the first signal stops the study: no further variants
+            if results[-1].stopped_by or results[-1].status == "interrupted":  # the first signal stops the study
                 return results
         if write and sc.outputs.plots:
             labels = [(sc.study.label or (sc.study.key + " = {}")).replace("{}", f"{v:g}") for v in sc.study.values]
