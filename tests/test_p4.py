@@ -335,18 +335,15 @@ def test_fig5b_omega_opt_grows_linearly_with_rms_velocity(tmp_path):
 
 def test_paper_copies_match_their_checksums():
     """The packaged copies of P4's tables are byte for byte those recorded in SHA256SUMS (taken from
-    ../shared/reference), so an edit of a paper number fails in any clone, not only beside ../shared."""
+    ../shared/reference), so an edit of a paper number fails in any clone; beside ../shared the recorded
+    digests are also those of the shared originals."""
     import hashlib
 
-    for line in (PAPER / "SHA256SUMS").read_text().splitlines():
-        digest, name = line.split()
-        assert hashlib.sha256((PAPER / name).read_bytes()).hexdigest() == digest, name
-
-
-def test_paper_copies_equal_shared_reference():
-    """The package's copies of P4's tables are those of ../shared/reference (when that folder is present)."""
+    names = ("leonard_table1.csv", "leonard_table2.csv", "leonard_table3.csv")
+    sums = dict(reversed(line.split()) for line in (PAPER / "SHA256SUMS").read_text().splitlines())
+    assert sorted(sums) == sorted(names)
     shared = Path(__file__).resolve().parents[2] / "shared" / "reference"
-    if not shared.is_dir():
-        pytest.skip("../shared/reference is not beside this checkout")
-    for name in ("leonard_table1.csv", "leonard_table2.csv", "leonard_table3.csv"):
-        assert (PAPER / name).read_bytes() == (shared / name).read_bytes(), name
+    for name in names:
+        assert hashlib.sha256((PAPER / name).read_bytes()).hexdigest() == sums[name], name
+        if (shared / name).is_file():
+            assert hashlib.sha256((shared / name).read_bytes()).hexdigest() == sums[name], name

@@ -94,6 +94,7 @@ class _Entry:
     slot: dict[int, int] = field(default_factory=dict)  # actuator id -> index in bindings
     h: float = 0.0
     views: "_Views | None" = None
+    laws: tuple = ()  # the bindings' laws, in the same order
 
 
 class _Views:
@@ -211,7 +212,8 @@ class Dispatcher:
         entry = _Entry(model=model, bindings=bindings, first_id=first, joint_drives=np.array(joint_drives, int),
                        joint_dofs=np.array(joint_dofs, int), joint_gears=np.array(joint_gears), other_drives=tuple(other),
                        dofs=np.array([b.dof for b in bindings], int), forces=[0.0] * len(bindings),
-                       slot={b.actuator_id: k for k, b in enumerate(bindings)}, h=float(model.opt.timestep))
+                       slot={b.actuator_id: k for k, b in enumerate(bindings)}, h=float(model.opt.timestep),
+                       laws=tuple(b.law for b in bindings))
         with self._lock:
             self._entries[model._address] = entry
             self._install()
@@ -265,7 +267,7 @@ class Dispatcher:
         h = entry.h
         act = v.act
         states = [tuple(act[i:j].tolist()) for i, j in v.states]
-        forces, new = solve_stick([b.law for b in entry.bindings], v.qvel[entry.dofs].tolist(), states,
+        forces, new = solve_stick(entry.laws, v.qvel[entry.dofs].tolist(), states,
                                   sol[0], sol[1:], h)
         entry.forces = forces
         for (i, j), st, nw in zip(v.states, states, new):

@@ -3,8 +3,8 @@
 The Python API of the package::
 
     from mjfriction import run_scenario
-    res = run_scenario("scenarios/p1_observer.toml", overrides=["plant.damping=2"])
-    res.signal("/state/true", "x")     # numpy array
+    res = run_scenario("scenarios/<name>.toml", overrides=["plant.<param>=2"])
+    res.signal("/state/true", "<signal>")     # numpy array
     res.summary["max_abs_error_tail"]
 """
 

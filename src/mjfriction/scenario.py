@@ -50,7 +50,7 @@ from .plants import Contract, check_pairing, resolve_model
 from .references import References, make_references
 from .sensors import SensorParams
 
-__all__ = ["ScenarioInfo", "Outputs", "Scenario", "load_scenario", "validate_raw", "apply_override", "parse_overrides", "SECTIONS"]
+__all__ = ["ScenarioInfo", "Outputs", "Scenario", "load_scenario", "validate_raw", "apply_override", "parse_overrides", "flatten", "SECTIONS"]
 
 SECTIONS = ("scenario", "run", "plant", "friction", "reference", "controller", "observer", "sensors", "outputs",
             "analysis", "study")
@@ -142,7 +142,7 @@ class Scenario:
 
     def knows(self, key: str) -> bool:
         """Whether the dotted ``key`` names a value of this scenario (for sweep axes)."""
-        if key in _leaf_keys(self.resolved()):
+        if key in {k for k, _ in flatten(self.resolved())}:
             return True
         parts = key.split(".")
         if len(parts) == 3 and parts[0] == "friction" and parts[1] in self.friction:  # friction.<joint>.<param>
@@ -300,14 +300,15 @@ def _validate(raw: dict, path: str) -> Scenario:
     return sc
 
 
-def _leaf_keys(d: dict, prefix: str = "") -> set[str]:
-    out = set()
-    for k, v in d.items():
+def flatten(table: dict, prefix: str = "") -> list[tuple[str, Any]]:
+    """``(dotted key, value)`` of every leaf of a nested table (``{"a": {"b": 1}}`` -> ``[("a.b", 1)]``)."""
+    out = []
+    for k, v in table.items():
         key = f"{prefix}.{k}" if prefix else k
         if isinstance(v, dict):
-            out |= _leaf_keys(v, key)
+            out.extend(flatten(v, key))
         else:
-            out.add(key)
+            out.append((key, v))
     return out
 
 

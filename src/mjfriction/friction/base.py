@@ -50,7 +50,12 @@ def sgn(x: float) -> float:
 
 @dataclass(frozen=True)
 class StickContext:
-    """What a static law needs to hold a joint exactly at rest.
+    """What a static law needs to hold a joint exactly at rest (one joint; several: :mod:`.stick`).
+
+    The dead-beat stick force follows from MuJoCo's semi-implicit Euler step
+    ``v+ = v + h*(a_free - minv*F)``: ``v+ = 0`` gives ``F = (v/h + a_free)/minv``,
+    which at rest (``v = 0``) is the applied force the friction balances
+    (:func:`~.stick.solve_stick` computes it).
 
     Attributes
     ----------
@@ -66,15 +71,6 @@ class StickContext:
     a_free: float
     minv: float
     h: float
-
-    def stick_force(self, v: float) -> float:
-        """Friction that brings the joint velocity exactly to zero at the end of the step.
-
-        With MuJoCo's semi-implicit Euler step ``v+ = v + h*(a_free - minv*F)``,
-        ``v+ = 0`` gives ``F = (v/h + a_free)/minv``.  While the joint is at rest
-        (``v = 0``) this is the applied force the friction has to balance.
-        """
-        return (v / self.h + self.a_free) / self.minv
 
 
 @dataclass(frozen=True)
@@ -151,8 +147,8 @@ class StaticFrictionLaw(FrictionLaw):
     Notes
     -----
     Departure from a textbook statement of eq. (1), for the discrete-time
-    simulator: the stick force is the dead-beat force of
-    :meth:`StickContext.stick_force`, which cancels both the applied force and
+    simulator: the stick force is the dead-beat force of :class:`StickContext`
+    (solved by :func:`~.stick.solve_stick`), which cancels both the applied force and
     the joint's residual velocity in one step, so a stuck joint does not creep
     (velocity zero to round-off).  A sliding joint sticks in the step where
     its velocity would cross zero, if the force needed to hold it is within
@@ -195,7 +191,7 @@ class StaticFrictionLaw(FrictionLaw):
         if ctx is None:  # predictor use: no information about the applied force
             return (self.slip_force(v, sgn(v)) if v != 0.0 else 0.0), (SLIP if v != 0.0 else STICK,)
         from .stick import solve_stick  # one joint: the coupled solve is exactly this law's hybrid step
-        f, new = solve_stick([self], [v], [tuple(state)], [ctx.a_free], np.array([[ctx.minv]]), h)
+        f, new = solve_stick([self], [v], [tuple(state)], [ctx.a_free], [[ctx.minv]], h)
         return f[0], new[0]
 
     def steady(self, v):

@@ -29,7 +29,7 @@ class Karnopp(FrictionLaw):
     -----
     In the band Karnopp's model cancels the net force, which only holds the
     velocity *constant*.  With ``deadbeat = true`` (default) the band force is
-    the dead-beat force of :meth:`~.base.StickContext.stick_force`, which also
+    the dead-beat force of :class:`~.base.StickContext` (:func:`~.stick.solve_stick`), which also
     cancels the residual velocity in one step (true stick, no creep).  With
     ``deadbeat = false`` the original form is used.  The law has no internal
     state (the band is decided from the velocity alone); as a predictor
@@ -64,7 +64,7 @@ class Karnopp(FrictionLaw):
             return 0.0, ()
         if self.deadbeat:  # the band force of the stick solve (for one joint: the saturated dead-beat force)
             from .stick import solve_stick
-            f, _ = solve_stick([self], [v], [()], [ctx.a_free], np.array([[ctx.minv]]), h)
+            f, _ = solve_stick([self], [v], [()], [ctx.a_free], [[ctx.minv]], h)
             return f[0], ()
         f = ctx.a_free / ctx.minv
         return math.copysign(min(abs(f), self.fs), f), ()

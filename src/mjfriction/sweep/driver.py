@@ -3,7 +3,7 @@
 ::
 
     from mjfriction.sweep import load_sweep, run_sweep
-    res = run_sweep(load_sweep("scenarios/p1_stickslip_map.toml"), workers=2)
+    res = run_sweep(load_sweep("scenarios/<sweep>.toml"), workers=2)
     res.rows          # one dict per recorded run, sorted by index
     res.status        # "complete" | "interrupted"
 

@@ -3,8 +3,8 @@
 ::
 
     [sweep]
-    name = "p1_stickslip_map"
-    scenario = "p1_stickslip_base.toml"   # relative to this file
+    name = "stickslip_map"
+    scenario = "wagon_pull.toml"          # relative to this file
     metrics = ["regime", "spring_force_ptp_tail"]
     seeds = [0, 1, 2]                     # run.seed of the repetitions
     samples = 0                           # draws of the random axes
@@ -62,7 +62,7 @@ from ..errors import ConfigError
 from ..paths import check_name
 from ..papers import registry
 from ..params import build, param
-from ..scenario import Scenario, apply_override, load_scenario, validate_raw
+from ..scenario import Scenario, apply_override, flatten, load_scenario, validate_raw
 
 __all__ = ["SweepInfo", "Axis", "PlotSpec", "Sweep", "Task", "load_sweep", "AUTO_LOG_LIMIT"]
 
@@ -271,17 +271,6 @@ class Sweep:
                 "sample_seed": self.info.sample_seed, "metrics": list(self.info.metrics)}
 
 
-def _flatten(table: dict, prefix: str = "") -> list[tuple[str, Any]]:
-    out = []
-    for k, v in table.items():
-        key = f"{prefix}.{k}" if prefix else k
-        if isinstance(v, dict):
-            out.extend(_flatten(v, key))
-        else:
-            out.append((key, v))
-    return out
-
-
 def run_id(overrides, seed: int) -> str:
     """Stable identity of a run: hash of its overrides and seed."""
     text = json.dumps([[k, v] for k, v in overrides] + [["run.seed", seed]], sort_keys=False)
@@ -356,7 +345,7 @@ def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) ->
     base_raw = copy.deepcopy(base.raw)
     base_raw.pop("study", None)
     try:
-        for key, value in _flatten(set_tab):
+        for key, value in flatten(set_tab):
             if key.split(".")[0] not in _SWEEPABLE:
                 raise ConfigError(f"set.{key}", "a key of " + ", ".join(_SWEEPABLE))
             apply_override(base_raw, key, value)
