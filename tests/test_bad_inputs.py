@@ -162,3 +162,29 @@ def test_reused_out_keeps_nothing_of_the_previous_run(tmp_path):
     assert main(["run", P1, "--set", "run.duration=0.1", "--set", "outputs.plots=false", "--set", "outputs.rerun=false",
                  "--out", str(out), "--no-progress"]) == 0
     assert not (out / "plot.png").exists() and not (out / "run.rrd").exists() and (out / "run.mcap").exists()
+
+
+@pytest.mark.parametrize("address", ["127.0.0.1:1", "no-port", "ray://127.0.0.1:99999"])
+def test_sweep_on_a_ray_address_that_does_not_answer(tmp_path, capsys, address):
+    # was: --address 127.0.0.1:1 hung > 120 s after writing sweep.json and results.csv
+    pytest.importorskip("ray")
+    out = tmp_path / "o"
+    err = _check(capsys, main(["sweep", MAP, "--executor", "ray", "--address", address, "--out", str(out),
+                               "--no-progress"]), "--address")
+    assert address in err and not out.exists()
+
+
+def test_list_into_a_closed_pipe_is_quiet(tmp_path):
+    # was: BrokenPipeError traceback for `mjfriction list | head -1`
+    import subprocess
+    import sys
+
+    for unbuffered in ("1", ""):  # a write per line, or one at the end
+        env = {**os.environ, "PYTHONUNBUFFERED": unbuffered}
+        p = subprocess.Popen([sys.executable, "-m", "mjfriction", "list"], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, env=env)
+        if unbuffered:
+            p.stdout.readline()
+        p.stdout.close()  # the reader leaves (after one line, as `head -1` does)
+        err = p.stderr.read().decode()
+        assert p.wait(timeout=60) == 1 and err == "", err

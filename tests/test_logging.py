@@ -146,3 +146,39 @@ def test_random_signals_never_corrupt_the_log(tmp_path, scenario_path):
         if (out / "run.mcap").exists() and p.returncode == 1 and "interrupted by" in err:
             _mcap_is_whole(out / "run.mcap")
             assert (out / "summary.json").exists()
+
+
+_KILLER = """
+import os, signal, sys
+from mjfriction.runner import run_scenario
+from mjfriction.sinks import recorder
+orig, n = recorder.Recorder.sample, {"k": 0}
+def sample(self, *a):
+    orig(self, *a)
+    n["k"] += 1
+    if n["k"] == int(sys.argv[3]):
+        os.kill(os.getpid(), signal.SIGKILL)
+recorder.Recorder.sample = sample
+run_scenario(sys.argv[1], ["run.duration=20.0", "outputs.flush_every=" + sys.argv[4]], out_dir=sys.argv[2])
+"""
+
+
+@pytest.mark.parametrize("killed_after, flush_every", [(537, 50), (1, 50), (120, 1)])
+def test_kill_9_loses_at_most_one_flush_interval(tmp_path, scenario_path, killed_after, flush_every):
+    """kill -9 right after sample ``killed_after``: the MCAP (no footer) reads back as whole samples, every
+    sample up to the last flush, bit-identical to an uninterrupted run, and loses fewer than ``flush_every``.
+    Mutation caught: the file flushed without closing the MCAP chunk (a killed writer then lost the whole
+    open chunk: 0.36 s of P1 in the issue's corpus), or a chunk closed mid-sample."""
+    out = tmp_path / "run"
+    p = subprocess.run([sys.executable, "-c", _KILLER, str(scenario_path("p1_pid")), str(out), str(killed_after),
+                        str(flush_every)], capture_output=True, text=True, timeout=300)
+    assert p.returncode == -signal.SIGKILL, p.stderr
+    d = read_mcap(out / "run.mcap")
+    kept = {g: len(v["t"]) for g, v in d.signals.items()}
+    assert len(set(kept.values())) <= 1, kept  # whole samples only
+    n = next(iter(kept.values()), 0)
+    assert n == killed_after // flush_every * flush_every and killed_after - n < flush_every
+    full = run_scenario(scenario_path("p1_pid"), ["run.duration=20.0"], write=False).data
+    for g, sig in d.signals.items():
+        for name, v in sig.items():
+            np.testing.assert_array_equal(v, full.signals[g][name][:n])

@@ -332,3 +332,95 @@ def _state(pid: int) -> str:
         return open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()[0]
     except OSError:
         return "gone"
+
+
+def _descendants(pid: int) -> dict[int, str]:
+    """Every living descendant of ``pid`` (from /proc), with its command name."""
+    children: dict[int, list[int]] = {}
+    names = {}
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                stat = open(f"/proc/{d}/stat").read()
+            except OSError:
+                continue
+            name, rest = stat[stat.index("(") + 1:stat.rindex(")")], stat.rsplit(")", 1)[1].split()
+            children.setdefault(int(rest[1]), []).append(int(d))
+            names[int(d)] = name
+    out, todo = {}, [pid]
+    while todo:
+        for c in children.get(todo.pop(), []):
+            out[c] = names[c]
+            todo.append(c)
+    return out
+
+
+def test_ray_workers_and_raylet_die_with_a_killed_driver(tmp_path):
+    """kill -9 of a driver that started its own Ray instance: the Ray task workers, the raylet and the GCS
+    end within 30 s (Ray fate-shares them with the driver). Ray's two per-node agents (dashboard and
+    runtime-env) are not checked here: they exit on their own about 60-90 s later, when their raylet watch
+    gives up reporting to the dead GCS (measured with Ray 2.61)."""
+    pytest.importorskip("ray")
+    p = small(tmp_path, stiffness="[3.0, 5.0, 10.0, 30.0]", extra='logs = "none"', duration=400.0)
+    cmd = [sys.executable, "-m", "mjfriction", "sweep", str(p), "--executor", "ray", "--workers", "2",
+           "--out", str(tmp_path / "out"), "--no-progress"]
+    log = open(tmp_path / "driver.err", "w")
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=log)
+    deadline = time.monotonic() + 120
+    tree: dict[int, str] = {}
+    while time.monotonic() < deadline and "ray::execute" not in tree.values() and proc.poll() is None:
+        tree = _descendants(proc.pid)
+        time.sleep(0.2)
+    assert "ray::execute" in tree.values(), f"the driver (exit {proc.poll()}) started no Ray task: " + \
+        (tmp_path / "driver.err").read_text()[-1000:]
+    watched = {k: v for k, v in tree.items() if v not in ("ray::DashboardA", "ray::RuntimeEnv")}  # comm: 15 chars
+    assert {"raylet", "gcs_server"} <= set(watched.values()), watched
+    proc.kill()
+    proc.wait(timeout=10)
+    deadline = time.monotonic() + 30
+    alive = list(watched)
+    while alive and time.monotonic() < deadline:
+        alive = [w for w in alive if os.path.exists(f"/proc/{w}") and "Z" not in _state(w)]
+        time.sleep(0.2)
+    assert not alive, f"Ray processes {[watched[a] for a in alive]} outlived their driver"
+
+
+def test_random_signals_never_corrupt_a_sweep(tmp_path):
+    """SIGINT to the whole process group (as Ctrl-C in a terminal) or SIGTERM to the driver, at random
+    moments (start-up, runs, post-processing), five times into one folder, then the same command once more:
+    no traceback; exit 1 naming the signal (or 0 if the sweep was done); results.csv is whole lines after
+    every stop, no worker outlives its driver; the rows at the end are those of an uninterrupted sweep,
+    each once. Mutation caught: a signal raised as an exception inside ResultsFile.append (a cut line the
+    next resume drops, a run redone) or a stop flag the executor never reads (the sweep runs to the end)."""
+    p = small(tmp_path, stiffness="[3.0, 5.0, 10.0, 30.0]", extra='logs = "none"', duration=4.0)
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "mjfriction", "sweep", str(p), "--workers", "2", "--out", str(out), "--no-progress"]
+    rng = np.random.default_rng(3)
+    stopped = 0
+    for i in range(5):
+        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                start_new_session=True)
+        time.sleep(float(rng.uniform(0.5, 4.0)))
+        tree = _descendants(proc.pid)
+        if i % 2 == 0:
+            os.killpg(proc.pid, signal.SIGINT)
+        else:
+            proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=120)
+        assert "Traceback" not in err, err
+        assert proc.returncode in (0, 1), err
+        if proc.returncode == 1:
+            stopped += 1
+            assert f"interrupted by {'SIGINT' if i % 2 == 0 else 'SIGTERM'}" in err, err
+        if (out / "results.csv").exists():
+            assert (out / "results.csv").read_bytes().endswith(b"\n")
+        if proc.returncode == 1 and (out / "results.csv").exists():
+            assert len(read_results(out / "results.csv")) < 8  # it stopped, not ran on to the end
+        time.sleep(0.5)
+        assert not [w for w in tree if os.path.exists(f"/proc/{w}") and "Z" not in _state(w)], "orphans"
+    assert stopped >= 2  # the random moments did stop sweeps in the middle
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    rows = read_results(out / "results.csv")
+    ref = run_sweep(load_sweep(p), workers=2, out_dir=tmp_path / "ref", progress=False)
+    assert len(rows) == 8 and strip(rows) == strip(ref.rows)

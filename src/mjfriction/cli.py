@@ -64,14 +64,16 @@ def _cmd_sweep(args) -> int:
     for r in res.rows:
         counts[r["status"]] = counts.get(r["status"], 0) + 1
     tally = ", ".join(f"{n} {k}" for k, n in sorted(counts.items()))
+    where = f"results in {res.files['results']}" if "results" in res.files else "nothing written"
     print(f"{sw.name}: {len(res.rows)} of {len(sw.tasks)} runs recorded ({tally}); this call ran {res.ran} "
-          f"in {res.wall_s:.3g} s, {res.skipped} were already done; results in {res.files['results']}")
+          f"in {res.wall_s:.3g} s, {res.skipped} were already done; {where}")
     for r in res.failed[:5]:
         print(f"  run {r['index']} {r['status']}: {r['message']}", file=sys.stderr)
     if len(res.failed) > 5:
         print(f"  ... {len(res.failed) - 5} more failed runs (see the status column)", file=sys.stderr)
     if res.status != "complete":
-        print(f"{sw.name}: interrupted; run the same command again to resume", file=sys.stderr)
+        by = f" by {res.stopped_by}" if res.stopped_by else ""
+        print(f"{sw.name}: interrupted{by}; run the same command again to resume", file=sys.stderr)
         return 1
     return 0
 
@@ -139,7 +141,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="override a scenario value (TOML literal), validated like the file; repeatable")
     r.add_argument("--out", help="output folder (default runs/<scenario name>)")
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
-    r.set_defaults(func=_cmd_run)
+    r.set_defaults(func=_cmd_run, preload=("mjfriction.runner",))
     sw = sub.add_parser("sweep", help="run a parameter sweep", description="Run (or resume) a sweep: one run per "
                         "point of its axes and seed; results.csv (one row per run, appended as runs finish), "
                         "results.parquet, summary.csv/.md and plots in the output folder. Rerunning the same "
@@ -153,7 +155,7 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
                     help="override a value of the base scenario; repeatable")
     sw.add_argument("--no-progress", action="store_true", help="no progress bar")
-    sw.set_defaults(func=_cmd_sweep)
+    sw.set_defaults(func=_cmd_sweep, preload=("mjfriction.sweep", "mjfriction.runner"))
     from .papers import registry
     for cmd in registry.commands().values():  # the paper packages' subcommands (e.g. P4's crosscheck)
         sp = sub.add_parser(cmd.name, help=cmd.help, description=cmd.description)
@@ -173,16 +175,53 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    try:  # start-up (the paper packages' subcommands load here) is covered too: Ctrl-C is one line, exit 1
-        parser = build_parser()
-        args = parser.parse_args(argv)
-        return args.func(args)
+    import importlib
+
+    from .stopping import StopFlag, signals_raise
+
+    # Start-up is covered too. While the parser is built (the paper packages' subcommands load here) and
+    # the command's heavy modules (MuJoCo, NumPy) are imported, a signal only sets a flag, read once they
+    # are in: a signal inside a C extension's import would otherwise surface as any exception at all.
+    # Afterwards SIGINT and SIGTERM raise until a run's or sweep's own stop flag takes over.
+    try:
+        with StopFlag() as startup:
+            parser = build_parser()
+            args = parser.parse_args(argv)
+            for module in getattr(args, "preload", ()):
+                importlib.import_module(module)
+        if startup:
+            raise KeyboardInterrupt(startup.signal_name)
+        with signals_raise():
+            code = args.func(args)
+            sys.stdout.flush()  # a closed pipe shows here, inside the handler below, not at interpreter exit
+            return code
     except ConfigError as e:
         _err(str(e))
         return 2
-    except KeyboardInterrupt:
-        _err("interrupted")
+    except BrokenPipeError:  # `mjfriction list | head`: the reader left; say nothing more (Python docs' recipe)
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
         return 1
+    except Exception as e:  # a signal inside a C extension's import surfaces as its ImportError, caused by it
+        name = _interrupting_signal(e)
+        if name is None:
+            raise
+        _err(f"interrupted by {name}")
+        return 1
+    except KeyboardInterrupt as e:
+        _err(f"interrupted by {_interrupting_signal(e)}")
+        return 1
+
+
+def _interrupting_signal(e: BaseException) -> str | None:
+    """The signal that raised ``e`` or one of its causes ("SIGINT", "SIGTERM"), or None."""
+    seen = set()
+    while e is not None and id(e) not in seen:
+        if isinstance(e, KeyboardInterrupt):
+            return getattr(e, "signal_name", None) or (e.args[0] if e.args else "SIGINT")
+        seen.add(id(e))
+        e = e.__cause__ or e.__context__
+    return None
 
 
 if __name__ == "__main__":

@@ -55,6 +55,7 @@ def output_lock(path: Path, key: str = "--out"):
     The lock is an advisory ``flock`` on ``<path>/.mjfriction.lock``; the kernel releases it when the
     process ends, however it ends (kill -9 included), so a stale lock file never blocks a later run.
     """
+    created = not path.exists()
     path.mkdir(parents=True, exist_ok=True)
     fd = os.open(path / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o644)
     try:
@@ -66,7 +67,14 @@ def output_lock(path: Path, key: str = "--out"):
                               got=str(path), has_got=True) from None
         os.ftruncate(fd, 0)
         os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
-        yield path
+        try:
+            yield path
+        except BaseException:  # refused before writing anything (e.g. a Ray cluster not joined): leave no trace
+            if [p.name for p in path.iterdir()] == [LOCK_NAME]:
+                (path / LOCK_NAME).unlink(missing_ok=True)
+                if created:
+                    path.rmdir()
+            raise
     finally:
         os.close(fd)  # closing the descriptor releases the lock
 

@@ -144,7 +144,7 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str 
                 (out / stale).unlink(missing_ok=True)
             if sc.outputs.mcap:
                 files["mcap"] = out / "run.mcap"
-                sinks.append(McapSink(files["mcap"], meta))
+                sinks.append(McapSink(files["mcap"], meta, flush_every=sc.outputs.flush_every))
         rec = Recorder(plant, sensors, controller, observer, sinks)
         bar = None
         if progress:

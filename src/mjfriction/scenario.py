@@ -79,6 +79,14 @@ class Outputs:
     mcap: bool = param(True, unit="", source="scenario", doc="write run.mcap")
     rerun: bool = param(True, unit="", source="scenario", doc="write run.rrd")
     plots: bool = param(True, unit="", source="scenario", doc="write PNG plots")
+    flush_every: int = param(100, unit="samples", source="assumed: 1 s of a 100 Hz log, no measurable "
+                             "cost; flushing every sample costs +35 % writer time and a 3.6x larger file (P1)",
+                             doc="run.mcap reaches the disk every this many samples: a killed run loses at most these")
+
+    def validate(self, prefix: str) -> None:
+        if self.flush_every < 1:
+            raise ConfigError(f"{prefix}.flush_every", "an integer of at least 1 (samples)", got=self.flush_every,
+                              has_got=True)
 
 
 @dataclass(frozen=True)

@@ -1,11 +1,11 @@
-"""Signals as a clean stop: an exception for the sweep driver, a flag for a run.
+"""Signals as a clean stop: a flag, never an exception thrown into a writer.
 
-* :func:`sigterm_raises` turns SIGTERM into :class:`Terminated` (the sweep driver, which stops between
-  whole runs).
-* :class:`StopFlag` turns SIGINT and SIGTERM into a flag that the sampled-data loop reads between two
-  control periods, so a signal never lands inside the MCAP writer or the post-processing: the run
-  ends at the next sample boundary, writes its footer, summary and files, and reports which signal
-  stopped it. A second signal during that orderly stop only sets the flag again (deferred).
+:class:`StopFlag` turns SIGINT and SIGTERM into a flag. The sampled-data loop reads it between two
+control periods, so a signal never lands inside the MCAP writer or the post-processing: the run ends
+at the next sample boundary, writes its footer, summary and files, and reports which signal stopped
+it. The sweep driver's executors read it while they wait for results, so a sweep stops between two
+rows of ``results.csv`` and still writes the summary of what it recorded. A second signal during that
+orderly stop only sets the flag again (deferred).
 """
 
 from __future__ import annotations
@@ -14,22 +14,27 @@ import contextlib
 import signal
 import threading
 
-__all__ = ["Terminated", "sigterm_raises", "StopFlag"]
+__all__ = ["StopFlag", "Interrupted", "signals_raise"]
 
 
-class Terminated(Exception):
-    """Raised in the main thread when SIGTERM arrives inside :func:`sigterm_raises`."""
+class Interrupted(KeyboardInterrupt):
+    """A signal outside a run's or a sweep's loop (start-up, argument parsing): ``signal_name`` says which."""
+
+    def __init__(self, signal_name: str):
+        super().__init__(signal_name)
+        self.signal_name = signal_name
 
 
 @contextlib.contextmanager
-def sigterm_raises(enabled: bool = True):
-    """Turn SIGTERM into :class:`Terminated` for the duration of the block (main thread only)."""
-    if not enabled or threading.current_thread() is not threading.main_thread():
+def signals_raise():
+    """SIGTERM raises :class:`Interrupted` (as SIGINT raises KeyboardInterrupt) for the block: a command's
+    start-up, before a :class:`StopFlag` takes over, ends with one line instead of a silent death."""
+    if threading.current_thread() is not threading.main_thread():
         yield
         return
 
     def handler(signum, frame):
-        raise Terminated()
+        raise Interrupted(signal.Signals(signum).name)
 
     old = signal.signal(signal.SIGTERM, handler)
     try:

@@ -6,9 +6,12 @@
 * MCAP metadata records: ``scenario`` (resolved TOML and source file),
   ``versions`` (package versions), ``run`` (status and message, written at
   the end).
-* Chunks are small and the file is flushed every ``flush_every`` samples, so a
-  writer killed outright loses at most its open chunk; a run stopped by
-  SIGINT/SIGTERM finishes the file (summary included) before exiting.
+* Every ``flush_every`` samples (``outputs.flush_every``) the open chunk is
+  closed and written through to the operating system, at a sample boundary
+  (a sample is one row of every channel): a writer killed outright (``kill
+  -9``, power aside) loses at most the last ``flush_every`` samples, and what
+  survives is whole samples. A run stopped by SIGINT/SIGTERM finishes the
+  file (summary section included) before exiting.
 
 :func:`read_mcap` reads a run back (falling back to streaming the complete
 chunks of a truncated file).
@@ -33,10 +36,13 @@ __all__ = ["McapSink", "read_mcap"]
 class McapSink:
     """Live MCAP writer (see the module docstring)."""
 
-    def __init__(self, path: str | Path, metadata: dict[str, dict[str, str]], *, chunk_size: int = 32768,
-                 flush_every: int = 200):
+    def __init__(self, path: str | Path, metadata: dict[str, dict[str, str]], *, flush_every: int = 100,
+                 chunk_size: int = 1 << 22):
+        if flush_every < 1:
+            raise ValueError("flush_every must be at least one sample")
         self.path = Path(path)
         self._f = open(self.path, "wb")
+        # chunk_size only bounds a chunk of very wide samples; chunks normally end at a flush (a sample boundary)
         self._w = Writer(self._f, chunk_size=chunk_size, compression=CompressionType.ZSTD)
         self._w.start(profile="", library="mjfriction")
         self._metadata = metadata
@@ -61,9 +67,12 @@ class McapSink:
         ns = int(round(row[0] * 1e9))
         payload = json.dumps({n: (v if np.isfinite(v) else None) for n, v in zip(names, row)}).encode()
         self._w.add_message(self._channels[topic], log_time=ns, data=payload, publish_time=ns)
+
+    def end_sample(self) -> None:
+        """One sample (a row of every channel) is complete; every ``flush_every`` of them reach the file."""
         self._n += 1
         if self._n % self.flush_every == 0:
-            self._f.flush()
+            self._w.flush()  # closes the chunk, writes it and its message indexes, flushes the stream
 
     def add_metadata(self, name: str, data: dict[str, str]) -> None:
         self._w.add_metadata(name, data)

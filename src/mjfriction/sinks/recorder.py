@@ -86,6 +86,8 @@ class Recorder:
             self._rows[g].append(row)
             for s in self.sinks:
                 s.write(g, names, row)
+        for s in self.sinks:
+            s.end_sample()
 
     def close(self) -> None:
         for s in self.sinks:

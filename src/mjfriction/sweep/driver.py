@@ -24,9 +24,9 @@ from ..analysis.sweep_plots import plot_line, plot_map
 from ..papers import registry
 from ..paths import check_output_dir, output_lock
 from ..errors import ConfigError
-from ..stopping import Terminated, sigterm_raises
+from ..stopping import StopFlag
 from .executors import check_executor_args, make_executor
-from .results import ResultsFile, columns, write_parquet, write_summary
+from .results import ResultsFile, columns, recorded_rows, write_parquet, write_summary
 from .spec import Sweep
 
 __all__ = ["SweepResult", "run_sweep"]
@@ -42,6 +42,7 @@ class SweepResult:
     skipped: int  # runs found finished (resume)
     wall_s: float
     files: dict[str, Path] = field(default_factory=dict)
+    stopped_by: str | None = None  # "SIGINT" or "SIGTERM" when a signal stopped the sweep
 
     @property
     def failed(self) -> list[dict]:
@@ -96,34 +97,40 @@ def _run_locked(sweep: Sweep, out: Path, executor: str, workers: int | None, add
                 max_runs: int | None) -> SweepResult:
     from ..runner import versions
 
-    (out / "sweep.json").write_text(json.dumps({
-        "name": sweep.name, "file": sweep.path, "fingerprint": sweep.fingerprint, "runs": len(sweep.tasks),
-        "columns": columns(sweep), "definition": sweep.describe(), "versions": versions()},
-        indent=2, default=str) + "\n")
     cols = columns(sweep)
-    results = ResultsFile(out / "results.csv", cols)
-    done = {r["run_id"] for r in results.rows}
+    done = {r["run_id"] for r in recorded_rows(out / "results.csv", cols)}
     todo = [t for t in sweep.tasks if t.run_id not in done]
     skipped = len(sweep.tasks) - len(todo)
     if max_runs is not None:
         todo = todo[:max_runs]
-    files = {"results": results.path, "sweep": out / "sweep.json"}
+    files = {"results": out / "results.csv", "sweep": out / "sweep.json"}
     t0 = time.perf_counter()
     status, ran = "complete", 0
     bar = None
     ex = None
-    try:
-        with sigterm_raises():
-            if todo:
+    results = None
+    # SIGINT/SIGTERM from here to the end set a flag that the executor reads while it waits (every
+    # executors.POLL_S): no exception lands inside a write; runs in flight are abandoned (redone on
+    # resume); the summary and plots of the recorded runs are still written; a second signal is deferred.
+    with StopFlag() as stop:
+        try:
+            if todo:  # started before anything is written: a cluster that cannot be joined leaves no files
                 ex = make_executor(executor, sweep.base_raw, sweep.base.path, sweep.info.metrics,
                                    str(out / "runs"), workers=workers, address=address)
+            if not stop:
+                (out / "sweep.json").write_text(json.dumps({
+                    "name": sweep.name, "file": sweep.path, "fingerprint": sweep.fingerprint,
+                    "runs": len(sweep.tasks), "columns": cols, "definition": sweep.describe(),
+                    "versions": versions()}, indent=2, default=str) + "\n")
+                results = ResultsFile(out / "results.csv", cols)
+            if todo and results is not None:
                 if progress:
                     from tqdm import tqdm
                     bar = tqdm(total=len(sweep.tasks), initial=skipped, unit="run", desc=sweep.name,
                                mininterval=0.5, smoothing=0.1)
                     nfail = sum(r["status"] != "ok" for r in results.rows)
                     bar.set_postfix(failed=nfail, refresh=False)
-                for row in ex.run(todo):
+                for row in ex.run(todo, stop):
                     if row["status"] == "interrupted":
                         status = "interrupted"
                         continue
@@ -133,29 +140,34 @@ def _run_locked(sweep: Sweep, out: Path, executor: str, workers: int | None, add
                         nfail += row["status"] != "ok"
                         bar.set_postfix(failed=nfail, refresh=False)
                         bar.update(1)
-                ex.finish()
-                ex = None
-            if max_runs is not None and skipped + ran < len(sweep.tasks):
+                if not stop:
+                    ex.finish()
+                    ex = None
+            if stop or (max_runs is not None and skipped + ran < len(sweep.tasks)):
                 status = "interrupted"
-    except (KeyboardInterrupt, Terminated):
-        status = "interrupted"
-    finally:
-        if ex is not None:
-            ex.close()
-        if bar is not None:
-            bar.close()
-        results.close()
-    rows = sorted(results.rows, key=lambda r: r["index"])
-    pq = write_parquet(rows, cols, out / "results.parquet")
-    if pq is not None:
-        files["parquet"] = pq
-    if rows:
-        files["summary_csv"], files["summary_md"] = write_summary(rows, sweep, out)
-        files.update(_plots(sweep, rows, out))
-        if sweep.info.report:
-            files.update(registry.reports()[sweep.info.report](rows, sweep, out))
+        except KeyboardInterrupt:  # no stop flag outside the main thread: Ctrl-C then raises
+            status = "interrupted"
+        finally:
+            if ex is not None:
+                ex.close()
+            if bar is not None:
+                bar.close()
+            if results is not None:
+                results.close()
+        if results is None:  # stopped while the executor started: nothing was written
+            return SweepResult(sweep=sweep, out_dir=out, status="interrupted", rows=[], ran=0, skipped=skipped,
+                               wall_s=time.perf_counter() - t0, files={}, stopped_by=stop.signal_name)
+        rows = sorted(results.rows, key=lambda r: r["index"])
+        pq = write_parquet(rows, cols, out / "results.parquet")
+        if pq is not None:
+            files["parquet"] = pq
+        if rows:
+            files["summary_csv"], files["summary_md"] = write_summary(rows, sweep, out)
+            files.update(_plots(sweep, rows, out))
+            if sweep.info.report:
+                files.update(registry.reports()[sweep.info.report](rows, sweep, out))
     return SweepResult(sweep=sweep, out_dir=out, status=status, rows=rows, ran=ran, skipped=skipped,
-                       wall_s=time.perf_counter() - t0, files=files)
+                       wall_s=time.perf_counter() - t0, files=files, stopped_by=stop.signal_name)
 
 
 def _metric_units(sweep: Sweep) -> dict[str, tuple[str, str]]:

@@ -31,13 +31,22 @@ __all__ = ["Executor", "LocalExecutor", "RayExecutor", "make_executor", "check_e
 EXECUTORS = ("local", "ray")
 
 
+POLL_S = 0.1  # how often an executor waiting for results looks at the stop flag (s)
+
+
 class Executor:
-    """Runs tasks; ``run(tasks)`` yields result rows in completion order."""
+    """Runs tasks; ``run(tasks, stop)`` yields result rows in completion order.
+
+    ``stop`` is read every :data:`POLL_S` seconds while the executor waits for
+    results (a :class:`~mjfriction.stopping.StopFlag`, or anything whose
+    truth says "stop"): once it is set, ``run`` returns without yielding the
+    runs still in flight (they are redone on resume).
+    """
 
     name = "?"
     workers = 1
 
-    def run(self, tasks: Iterable[Task]) -> Iterator[dict]:
+    def run(self, tasks: Iterable[Task], stop=None) -> Iterator[dict]:
         raise NotImplementedError
 
     def close(self) -> None:
@@ -105,14 +114,19 @@ class LocalExecutor(Executor):
         self._kill()
         self._pool = self._new_pool()
 
-    def run(self, tasks: Iterable[Task]) -> Iterator[dict]:
+    def run(self, tasks: Iterable[Task], stop=None) -> Iterator[dict]:
         pending = deque(tasks)
         suspects: deque[Task] = deque()
         inflight: dict = {}
         while pending or suspects or inflight:
+            if stop:
+                return
             if suspects and not inflight:  # isolate: one suspect alone in a fresh pool
                 t = suspects.popleft()
                 f = self._pool.submit(self._fn, t)
+                while not wait([f], timeout=POLL_S).done:
+                    if stop:
+                        return
                 try:
                     yield f.result()
                 except BrokenProcessPool:
@@ -122,7 +136,7 @@ class LocalExecutor(Executor):
             while pending and not suspects and len(inflight) < 2 * self.workers:
                 t = pending.popleft()
                 inflight[self._pool.submit(self._fn, t)] = t
-            done, _ = wait(inflight, return_when=FIRST_COMPLETED)
+            done, _ = wait(inflight, timeout=POLL_S, return_when=FIRST_COMPLETED)
             broken = False
             for f in done:
                 t = inflight.pop(f)
@@ -168,10 +182,18 @@ class RayExecutor(Executor):
         self._own = not ray.is_initialized()
         if self._own:
             kw = dict(include_dashboard=False, log_to_driver=False, logging_level=logging.ERROR)
-            if address:
-                ray.init(address=address, **kw)
-            else:
-                ray.init(num_cpus=workers or os.cpu_count() or 1, **kw)
+            try:
+                if address:
+                    ray.init(address=address, **kw)
+                else:
+                    ray.init(num_cpus=workers or os.cpu_count() or 1, **kw)
+            except (ConnectionError, RuntimeError, ValueError) as e:  # an address that answers but is no Ray GCS
+                if ray.is_initialized():
+                    ray.shutdown()
+                if not address:
+                    raise RuntimeError(f"a local Ray instance did not start: {str(e).splitlines()[0]}") from None
+                raise ConfigError("--address", f"a Ray cluster at {address} (ray.init failed: "
+                                  f"{str(e).splitlines()[0]})", file="command line") from None
         cpus = int(ray.cluster_resources().get("CPU", 1))
         self.workers = max(1, min(workers or cpus, cpus))
         self._exec = ray.remote(num_cpus=1, max_retries=0)(execute)
@@ -188,7 +210,7 @@ class RayExecutor(Executor):
         self._args = (ray.put(base_raw), base_path, tuple(metrics), log_root)
         self._refs: list = []
 
-    def run(self, tasks: Iterable[Task]) -> Iterator[dict]:
+    def run(self, tasks: Iterable[Task], stop=None) -> Iterator[dict]:
         ray = self._ray
         pending = list(tasks)[::-1]
         inflight = self.workers * 2
@@ -203,7 +225,9 @@ class RayExecutor(Executor):
 
         submit()
         while self._refs:
-            done, self._refs = ray.wait(self._refs, num_returns=1)
+            if stop:
+                return
+            done, self._refs = ray.wait(self._refs, num_returns=1, timeout=POLL_S)
             for r in done:
                 t = task_of.pop(r)
                 try:
@@ -242,6 +266,35 @@ def check_executor_args(kind: str, workers: int | None, address: str | None) -> 
         except ImportError:
             raise ConfigError("--executor", "Ray installed for --executor ray (pip install 'mjfriction[ray]')",
                               file="command line") from None
+        if address:
+            check_ray_address(address)
+
+
+def check_ray_address(address: str, timeout: float = 5.0) -> None:
+    """A Ray address answers before ``ray.init`` is asked to join it.
+
+    ``ray.init`` retries an address where nothing listens for minutes (the
+    GCS reconnect timeout) without a word; here a TCP connection to the
+    address's host and port must open within ``timeout`` seconds, or the
+    sweep stops with exit 2 before it writes anything. ``auto`` and
+    ``local`` are left to Ray (it answers them at once).
+    """
+    if address in ("auto", "local"):
+        return
+    hostport = address.split("://", 1)[-1].rstrip("/")
+    host, sep, port = hostport.rpartition(":")
+    host = host.strip("[]")
+    if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
+        raise ConfigError("--address", "a Ray cluster address host:port (or ray://host:port, auto)", got=address,
+                          has_got=True, file="command line")
+    import socket
+
+    try:
+        with socket.create_connection((host, int(port)), timeout=timeout):
+            pass
+    except OSError as e:
+        raise ConfigError("--address", f"a running Ray cluster at {host}:{port} (connecting failed within "
+                          f"{timeout:g} s: {e.strerror or type(e).__name__})", file="command line") from None
 
 
 def make_executor(kind: str, base_raw: dict, base_path: str, metrics, log_root, *, workers=None,

@@ -70,6 +70,23 @@ def _decode(cols: list[str], cells: list[str]) -> dict:
     return {c: (t if c in TEXT_COLUMNS else parse_cell(t)) for c, t in zip(cols, cells)}
 
 
+def recorded_rows(path: Path, cols: list[str]) -> list[dict]:
+    """The whole rows of an existing ``results.csv`` (none if it is absent), read without changing it."""
+    path = Path(path)
+    if not path.exists():
+        return []
+    data = path.read_bytes()
+    data = data[: data.rfind(b"\n") + 1]  # a line cut by a kill is not a row
+    try:
+        rows = list(csv.reader(io.StringIO(data.decode("utf-8"), newline="")))
+    except (UnicodeDecodeError, csv.Error):
+        rows = []
+    if not rows or rows[0] != cols:
+        raise ConfigError("--out", "an output folder of this sweep (its results.csv has other columns; "
+                          "use another --out or remove it)", file=str(path))
+    return [_decode(cols, r) for r in rows[1:] if r]
+
+
 class ResultsFile:
     """Append-only ``results.csv`` (see the module docstring)."""
 
@@ -92,11 +109,7 @@ class ResultsFile:
             data = data[: data.rfind(b"\n") + 1]
             with open(self.path, "r+b") as f:
                 f.truncate(len(data))
-        rows = list(csv.reader(io.StringIO(data.decode("utf-8"), newline="")))
-        if not rows or rows[0] != self.cols:
-            raise ConfigError("--out", "an output folder of this sweep (its results.csv has other columns; "
-                              "use another --out or remove it)", file=str(self.path))
-        self.rows = [_decode(self.cols, r) for r in rows[1:] if r]
+        self.rows = recorded_rows(self.path, self.cols)
 
     def append(self, row: dict) -> None:
         self._w.writerow([_cell(row.get(c)) for c in self.cols])
