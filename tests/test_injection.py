@@ -39,13 +39,14 @@ def test_breakaway_above_static_level(name):
 
 
 def test_two_models_in_one_process_are_independent():
-    def run(law, n):
+    def run(law):
         with Wagon(WagonParams(), {"wagon_slide": law}) as p:
             p.set_command({"U": 1.0})
-            p.step(n)
+            for _ in range(3):  # the same periods as below (the driver is reset exactly at each boundary)
+                p.step(1000)
             return p.true_state()["x"], float(p.data.act[0])
 
-    alone_a, alone_b = run(Tustin(), 3000), run(Dahl(sigma=1e3, fc=9.0), 3000)
+    alone_a, alone_b = run(Tustin()), run(Dahl(sigma=1e3, fc=9.0))
     a = Wagon(WagonParams(), {"wagon_slide": Tustin()})
     b = Wagon(WagonParams(), {"wagon_slide": Dahl(sigma=1e3, fc=9.0)})
     try:
@@ -74,11 +75,19 @@ def test_activation_holds_the_exact_state_update():
 def test_callbacks_reset_when_last_model_leaves():
     # Every other test closes its plants, so this one is the last to leave: the callbacks must be gone
     # (mutation caught: unregister that forgets mj_resetCallbacks, or a plant that leaks its registration).
+    import ctypes
+
+    from mjfriction.native.memory import _lib
+
+    def installed():  # the C global itself: the compiled path writes it directly, not through the bindings
+        return ctypes.c_void_p.in_dll(_lib, "mjcb_act_bias").value
+
     assert dispatcher._entries == {}
-    with Wagon(WagonParams(), {"wagon_slide": Tustin()}):
-        assert mujoco.get_mjcb_act_bias() is not None
-    assert dispatcher._entries == {}
-    assert mujoco.get_mjcb_act_bias() is None
+    for native in (True, False):
+        with Wagon(WagonParams(), {"wagon_slide": Tustin()}, native=native):
+            assert installed() is not None and dispatcher.mode == ("native" if native else "python")
+        assert dispatcher._entries == {} and dispatcher.mode is None
+        assert installed() is None and mujoco.get_mjcb_act_bias() is None
 
 
 def test_lugre_presliding_is_a_damped_spring():

@@ -30,9 +30,11 @@
     <!-- The floor is visual: friction with it is the wagon_friction actuator, not MuJoCo contact. -->
     <geom name="floor" class="visual" type="plane" size="20 1 0.05" rgba="0.8 0.8 0.8 1"/>
 
-    <!-- Driven part: position prescribed by the plant (kinematic input x1(t)). -->
+    <!-- Driven part: the kinematic input x1(t) = x1(0) + v1*t, realised in the model so that MuJoCo steps a
+         whole control period without Python: an armature of 1e12 kg makes the string's pull (a few N) change
+         v1 by ~1e-13 m/s per 10 ms period, and the plant resets x1 and v1 exactly at every period boundary. -->
     <body name="driver" pos="0.5 0 0.1">
-      <joint name="driver_slide" class="rail"/>
+      <joint name="driver_slide" class="rail" armature="1e12"/>
       <geom name="driver_geom" class="visual" type="box" size="0.05 0.1 0.1" mass="1" rgba="0.2 0.4 0.8 1"/>
     </body>
 

@@ -141,7 +141,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="override a scenario value (TOML literal), validated like the file; repeatable")
     r.add_argument("--out", help="output folder (default runs/<scenario name>)")
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
-    r.set_defaults(func=_cmd_run, preload=("mjfriction.runner",))
+    r.set_defaults(func=_cmd_run, preload=("mjfriction.runner", "mjfriction.native.callback"))
     sw = sub.add_parser("sweep", help="run a parameter sweep", description="Run (or resume) a sweep: one run per "
                         "point of its axes and seed; results.csv (one row per run, appended as runs finish), "
                         "results.parquet, summary.csv/.md and plots in the output folder. Rerunning the same "
@@ -155,7 +155,8 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
                     help="override a value of the base scenario; repeatable")
     sw.add_argument("--no-progress", action="store_true", help="no progress bar")
-    sw.set_defaults(func=_cmd_sweep, preload=("mjfriction.sweep", "mjfriction.runner"))
+    sw.set_defaults(func=_cmd_sweep,
+                    preload=("mjfriction.sweep", "mjfriction.runner", "mjfriction.native.callback"))
     from .papers import registry
     for cmd in registry.commands().values():  # the paper packages' subcommands (e.g. P4's crosscheck)
         sp = sub.add_parser(cmd.name, help=cmd.help, description=cmd.description)
@@ -188,7 +189,10 @@ def main(argv: list[str] | None = None) -> int:
             parser = build_parser()
             args = parser.parse_args(argv)
             for module in getattr(args, "preload", ()):
-                importlib.import_module(module)
+                try:
+                    importlib.import_module(module)
+                except ImportError:  # an optional part (the compiled path without Numba): used without it
+                    pass
         if startup:
             raise KeyboardInterrupt(startup.signal_name)
         with signals_raise():

@@ -45,6 +45,7 @@ from __future__ import annotations
 
 import atexit
 import contextlib
+import math
 import threading
 from dataclasses import dataclass, field
 
@@ -95,6 +96,8 @@ class _Entry:
     h: float = 0.0
     views: "_Views | None" = None
     laws: tuple = ()  # the bindings' laws, in the same order
+    native: object = None  # native.callback.Context of (model, data) when the compiled path serves it
+    periodic: tuple = ()  # (dof, qposadr, amplitude, periods, phase): position-periodic torques written each step
 
 
 class _Views:
@@ -121,22 +124,48 @@ class Dispatcher:
 
     def __init__(self) -> None:
         self._entries: dict[int, _Entry] = {}
-        self._installed = False
+        self._installed: str | None = None  # None, "python" or "native"
         self._lock = threading.Lock()
 
     # -- installation -------------------------------------------------------
+    @property
+    def mode(self) -> str | None:
+        """The callbacks installed now: ``"native"`` (compiled, every registered model has a context),
+        ``"python"`` or None."""
+        return self._installed
+
+    def _wanted(self) -> str | None:
+        if not self._entries:
+            return None
+        return "native" if all(e.native is not None for e in self._entries.values()) else "python"
+
     def _install(self) -> None:
-        if not self._installed:
+        want = self._wanted()
+        if want == self._installed:
+            return
+        self._uninstall()
+        if want == "native":
+            from .native.callback import callback
+            from .native.memory import set_act_bias
+
+            # no dynamics callback: MuJoCo leaves act_dot of a user-dynamics actuator to the callback
+            # (none here), and the bias callback writes it (tested bit for bit against the Python pair)
+            set_act_bias(callback().address)
+        elif want == "python":
             mujoco.set_mjcb_act_dyn(self._dyn)
             mujoco.set_mjcb_act_bias(self._bias)
-            self._installed = True
+        self._installed = want
 
     def _uninstall(self) -> None:
-        if self._installed:
+        if self._installed == "native":
+            from .native.memory import set_act_bias
+
+            set_act_bias(None)
+        elif self._installed:
             mujoco.set_mjcb_act_dyn(None)
             mujoco.set_mjcb_act_bias(None)
             mujoco.mj_resetCallbacks()
-            self._installed = False
+        self._installed = None
 
     @contextlib.contextmanager
     def compiling(self):
@@ -150,9 +179,22 @@ class Dispatcher:
                 if was and self._entries:
                     self._install()
 
+    def native_for(self, model: mujoco.MjModel) -> bool:
+        """Whether the compiled callback serves ``model`` now."""
+        e = self._entries.get(model._address)
+        return e is not None and e.native is not None and self._installed == "native"
+
     # -- registration -------------------------------------------------------
-    def register(self, model: mujoco.MjModel, bindings: list[FrictionBinding]) -> None:
+    def register(self, model: mujoco.MjModel, bindings: list[FrictionBinding], data: mujoco.MjData | None = None,
+                 native: bool = True, periodic: tuple = ()) -> None:
         """Serve the friction actuators ``bindings`` of ``model`` from now on.
+
+        With ``data`` (the one MjData the model is stepped with) and ``native``, the compiled callback
+        serves it when Numba is available and every law has a kernel; otherwise, or as soon as one
+        registered model is not compiled, the Python callbacks serve every model (same results).
+        ``periodic`` terms ``(dof, qposadr, A, N, phi)`` make the callback write
+        ``qfrc_applied[dof] = A*sin(N*qpos[qposadr] + phi)`` at the start of every step (a torque ripple
+        realised without Python between two control samples).
 
         Raises
         ------
@@ -213,21 +255,36 @@ class Dispatcher:
                        joint_dofs=np.array(joint_dofs, int), joint_gears=np.array(joint_gears), other_drives=tuple(other),
                        dofs=np.array([b.dof for b in bindings], int), forces=[0.0] * len(bindings),
                        slot={b.actuator_id: k for k, b in enumerate(bindings)}, h=float(model.opt.timestep),
-                       laws=tuple(b.law for b in bindings))
+                       laws=tuple(b.law for b in bindings),
+                       periodic=tuple((int(a), int(b), float(c), float(n), float(f)) for a, b, c, n, f in periodic))
+        if native and data is not None:
+            entry.native = _native_context(entry, data)
         with self._lock:
+            old = self._entries.pop(model._address, None)
+            if old is not None and old.native is not None:
+                old.native.unregister()
+            if entry.native is not None:
+                entry.native.register()
             self._entries[model._address] = entry
             self._install()
 
     def unregister(self, model: mujoco.MjModel) -> None:
         """Stop serving ``model``; the last one out resets MuJoCo's callbacks."""
         with self._lock:
-            self._entries.pop(model._address, None)
+            entry = self._entries.pop(model._address, None)
+            if entry is not None and entry.native is not None:
+                entry.native.unregister()
             if not self._entries:
                 self._uninstall()
+            else:
+                self._install()
 
     def close(self) -> None:
         """Forget every model and reset the callbacks (registered with ``atexit``)."""
         with self._lock:
+            for entry in self._entries.values():
+                if entry.native is not None:
+                    entry.native.unregister()
             self._entries.clear()
             self._uninstall()
 
@@ -249,6 +306,8 @@ class Dispatcher:
         v = entry.views
         if v is None or v.d is not d:
             v = entry.views = _Views(d, entry)
+        for dof, qadr, amp, periods, phase in entry.periodic:  # position-periodic torques (e.g. a motor's ripple)
+            v.applied[dof] = amp * math.sin(periods * float(d.qpos[qadr]) + phase)
         # Generalised force of everything but friction (constraint forces excluded): passive, applied
         # (joint and Cartesian) and bias forces, and the drives through their transmissions' moments
         # (a joint transmission's moment is its gear).
@@ -273,6 +332,25 @@ class Dispatcher:
         for (i, j), st, nw in zip(v.states, states, new):
             if j > i:
                 v.act_dot[i:j] = [(x - y) / h for x, y in zip(nw, st)]
+
+
+def _native_context(entry: _Entry, data: mujoco.MjData):
+    """The compiled callback's context of (model, data), or None where it cannot serve them."""
+    from . import native
+
+    if not native.available():
+        return None
+    from .native.callback import Context
+    from .native.laws import pack
+
+    try:
+        packed = [pack(b.law) for b in entry.bindings]
+    except TypeError:  # a law without a kernel (a user's own): the Python callbacks serve this model
+        return None
+    return Context(entry.model, data, [c for c, _ in packed], [p for _, p in packed],
+                   [b.actuator_id for b in entry.bindings], entry.dofs,
+                   [b.act_adr if b.law.n_state else -1 for b in entry.bindings], entry.first_id,
+                   entry.joint_drives, entry.joint_dofs, entry.joint_gears, entry.other_drives, periodic=entry.periodic)
 
 
 dispatcher = Dispatcher()

@@ -138,6 +138,9 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str 
         sinks = []
         meta = {"scenario": {"file": sc.path, "resolved_json": sc.resolved_json()},
                 "versions": versions()}
+        built = controller.report()
+        if built:  # e.g. gains the controller tuned itself
+            meta["controller"] = {k: repr(float(v)) if isinstance(v, float) else str(v) for k, v in built.items()}
         if write:
             lock.enter_context(output_lock(out))  # a second writer of this folder is refused (exit 2)
             for stale in RUN_FILES:  # a reused folder keeps nothing of the previous run
@@ -180,7 +183,7 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str 
         summary = {"scenario": sc.info.name, "status": status, "message": message,
                    "simulated_s": plant.time, "wall_time_s": round(wall, 4),
                    "realtime_factor": round(plant.time / wall, 3) if wall > 0 else None,
-                   "mujoco_warnings": plant.warnings(), **metrics,
+                   "mujoco_warnings": plant.warnings(), **({"controller": built} if built else {}), **metrics,
                    **rounded(registry.paper_metrics(data, sc.analysis, windows))}
         if write:
             files["summary"] = out / "summary.json"

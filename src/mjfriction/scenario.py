@@ -146,7 +146,8 @@ class Scenario:
 
     def build_plant(self):
         """The scenario's plant, compiled, with its friction injected (the caller closes it)."""
-        return self.plant_class(self.plant, self.friction, physics_dt=self.run.physics_dt, model=self.model_file)
+        return self.plant_class(self.plant, self.friction, physics_dt=self.run.physics_dt, model=self.model_file,
+                                native=self.run.injection == "native")
 
     def knows(self, key: str) -> bool:
         """Whether the dotted ``key`` names a value of this scenario (for sweep axes)."""

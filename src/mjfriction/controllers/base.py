@@ -24,6 +24,11 @@ class Controller:
     needs_coordinates: tuple[str, ...] = ()  # tracked coordinates whose reference it reads
     needs_driven_coordinates: bool = False  # every tracked coordinate must have a command
 
+    def report(self) -> dict[str, float | str]:
+        """What the controller was built with that a reader of the results needs (gains it computed
+        itself, their origin): written to ``summary.json`` and the MCAP metadata (``controller``)."""
+        return {}
+
     def reset(self) -> None:
         """Clear the internal state (integrators, memories)."""
 

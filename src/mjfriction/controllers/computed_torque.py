@@ -105,6 +105,13 @@ class ComputedTorque(Controller):
         self.dither_volts = params.dither_ratio * params.static_friction * constants.c2 / constants.c3
         self.reset()
 
+    def report(self):
+        out = {"gains": self.p.gains, "kp": float(self.kp), "kd": float(self.kd), "ki": float(self.ki)}
+        if self.design is not None:
+            out.update(rise_time=float(self.design.rise_time), overshoot=float(self.design.overshoot),
+                       radius=float(self.design.radius))
+        return out
+
     def reset(self):
         self.integral = 0.0
 

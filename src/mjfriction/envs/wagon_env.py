@@ -46,6 +46,7 @@ class WagonPhysics(dm_mujoco.Physics):
     def from_plant(cls, plant: Wagon) -> "WagonPhysics":
         physics = cls.from_model(dm_mujoco.wrapper.MjModel(plant.model))
         physics.plant = plant
+        plant.use_data(physics.data._data)  # the compiled friction callback serves dm_control's MjData
         return physics
 
     def _prescribe(self) -> None:

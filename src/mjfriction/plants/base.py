@@ -54,7 +54,7 @@ class Plant:
                         coordinates=cls.coordinates, constants=cls.Constants, friction_joints=tuple(cls.friction_joints))
 
     def __init__(self, params: Any, friction: dict[str, FrictionLaw | None], *, physics_dt: float | None = None,
-                 model: str | None = None):
+                 model: str | None = None, native: bool = True):
         self.params = params
         self.contract = self.declare(params, model)
         unknown = [j for j in friction if j not in self.contract.friction_joints]
@@ -76,10 +76,20 @@ class Plant:
         self.data = mujoco.MjData(self.model)
         self._bindings = [FrictionBinding(actuator=self._friction_actuators[j], joint=j, law=law)
                           for j, law in self.friction.items()]
-        dispatcher.register(self.model, self._bindings)
+        self._periodic = tuple(self.periodic_torques())
+        dispatcher.register(self.model, self._bindings, self.data, native=native, periodic=self._periodic)
+        # Python must impose the inputs before every step only where no friction callback realises them
+        self._per_step = bool(self._periodic) and not self._bindings
         self._ctrl_ids = {c.name: self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, c.actuator) for c in self.contract.commands}
         self._body_ids = [self._id(mujoco.mjtObj.mjOBJ_BODY, b) for b in self.bodies]
         self.reset()
+
+    def use_data(self, data: mujoco.MjData) -> None:
+        """Step this plant's model with another MjData (e.g. dm_control's): the compiled friction callback
+        finds a model's friction by the MjData it is given, so the data must be registered. A data that
+        is not gets no friction from the compiled path (the Python path finds it by the model)."""
+        dispatcher.register(self.model, self._bindings, data, native=dispatcher.native_for(self.model),
+                            periodic=self._periodic)
 
     def load_spec(self) -> mujoco.MjSpec:
         """The model specification (the plant's own MJCF under ``models/``)."""
@@ -128,7 +138,14 @@ class Plant:
         raise NotImplementedError
 
     def prescribe(self, t: float) -> None:
-        """Impose the kinematic inputs (if any) for the step starting at ``t``."""
+        """Impose the inputs that are not in the model (if any) at ``t``: called before and after each
+        :meth:`step` call, i.e. once per control period. Inputs that must change between two periods are
+        realised in the model (the wagon's driver) or by the friction callback (:meth:`periodic_torques`)."""
+
+    def periodic_torques(self) -> list[tuple[int, int, float, float, float]]:
+        """Position-periodic joint torques ``(dof, qposadr, A, N, phi)``: ``A*sin(N*q + phi)`` written into
+        ``qfrc_applied`` at the start of every physics step by the friction callback (none by default)."""
+        return []
 
     def true_state(self) -> dict[str, float]:
         """True values of the declared signals."""
@@ -158,11 +175,16 @@ class Plant:
             self.data.ctrl[self._ctrl_ids[name]] = value
 
     def step(self, n: int = 1) -> None:
-        """Advance ``n`` physics steps, imposing the kinematic inputs before each."""
+        """Advance ``n`` physics steps in one ``mj_step(m, d, n)`` (no Python between them), the inputs
+        imposed before and after (:meth:`prescribe`)."""
         m, d = self.model, self.data
-        for _ in range(n):
+        if self._per_step:  # periodic torques but no callback to write them: Python does it, step by step
+            for _ in range(n):
+                self.prescribe(d.time)
+                mujoco.mj_step(m, d)
+        else:
             self.prescribe(d.time)
-            mujoco.mj_step(m, d)
+            mujoco.mj_step(m, d, n)
         self.prescribe(d.time)
         mujoco.mj_fwdPosition(m, d)
         mujoco.mj_sensorPos(m, d)

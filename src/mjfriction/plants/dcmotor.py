@@ -137,6 +137,15 @@ class DCMotor(Plant):
     def prescribe(self, t: float) -> None:
         self.data.qfrc_applied[self._dof] = self.ripple(float(self.data.qpos[self._q]))
 
+    def periodic_torques(self):
+        """The ripple, written by the friction callback at every step (the same formula as :meth:`ripple`)."""
+        if not hasattr(self, "_q"):
+            self._post_compile()
+        p = self.params
+        if p.ripple_amplitude == 0.0:
+            return []
+        return [(self._dof, self._q, p.ripple_amplitude, p.ripple_periods, p.ripple_phase)]
+
     def true_state(self) -> dict[str, float]:
         d = self.data
         return {"x": float(d.qpos[self._q]), "v": float(d.qvel[self._dof]),

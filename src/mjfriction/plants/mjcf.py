@@ -144,12 +144,13 @@ class MjcfPlant(Plant):
         return Contract(model=Path(model).stem, joints=tuple(joints), commands=tuple(commands), signals=tuple(signals),
                         coordinates=coords, constants=MjcfConstants, friction_joints=tuple(by_name))
 
-    def __init__(self, params: MjcfParams, friction, *, physics_dt: float | None = None, model: str | None = None):
+    def __init__(self, params: MjcfParams, friction, *, physics_dt: float | None = None, model: str | None = None,
+                 native: bool = True):
         self._path = str(model)
         self.model_name = Path(self._path).stem
         m = read_model(self._path)
         self.bodies = tuple(n for n in (_name(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in range(1, m.nbody)) if n)
-        super().__init__(params, friction, physics_dt=physics_dt, model=model)
+        super().__init__(params, friction, physics_dt=physics_dt, model=model, native=native)
 
     def load_spec(self) -> mujoco.MjSpec:
         return mujoco.MjSpec.from_file(self._path)

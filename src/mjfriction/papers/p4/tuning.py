@@ -147,12 +147,41 @@ def _metrics(y: np.ndarray, period: float, amplitude: float) -> tuple[float, flo
 def tune_benchmark(*, c1: float, c2: float, c3: float, u_max: float, fk: float, viscous: float, period: float,
                    q_pos: float, q_vel: float, overshoot_weight: float = 2.0, max_radius: float = 0.9,
                    amplitude: float = 0.25, delay: float = 0.0) -> StepDesign:
-    """Optimise the benchmark gains (cached per argument set; deterministic).
+    """Optimise the benchmark gains (deterministic), cached in the process and on disk.
 
     Parameters are the design model (P4 eq. 5 constants, input limit, kinetic
     and viscous friction), the sample period, the sensor resolutions and the
-    computation delay (fraction of the period).
+    computation delay (fraction of the period). The disk cache
+    (:mod:`mjfriction.cache`) is keyed by these, this file's source and the
+    NumPy and SciPy versions; a miss prints one line on stderr while it tunes
+    (about 5 s here) with BLAS limited to one thread, since the matrices are
+    2x2 to 3x3 and threaded OpenBLAS under a busy second core turned each
+    ``cont2discrete`` from 38 µs into up to 2.3 ms.
     """
+    import sys
+
+    import scipy
+    from threadpoolctl import threadpool_limits
+
+    from ...cache import cached_json
+
+    args = dict(c1=c1, c2=c2, c3=c3, u_max=u_max, fk=fk, viscous=viscous, period=period, q_pos=q_pos, q_vel=q_vel,
+                overshoot_weight=overshoot_weight, max_radius=max_radius, amplitude=amplitude, delay=delay)
+
+    def compute() -> dict:
+        print(f"mjfriction: tuning the benchmark gains (P4, T = {period:g} s, delay {delay:g} T); "
+              "cached for later runs", file=sys.stderr, flush=True)
+        with threadpool_limits(limits=1):
+            return _tune(**args).__dict__
+
+    value, _, _ = cached_json("p4_benchmark_gains", args, compute, sources=(__file__,),
+                              versions={"numpy": np.__version__, "scipy": scipy.__version__})
+    return StepDesign(**value)
+
+
+def _tune(*, c1, c2, c3, u_max, fk, viscous, period, q_pos, q_vel, overshoot_weight, max_radius, amplitude,
+          delay) -> StepDesign:
+    """The optimisation of :func:`tune_benchmark` (uncached)."""
 
     def unpack(z):
         return math.exp(z[0]), z[1], z[2]

@@ -1,0 +1,133 @@
+"""The one unsafe module: raw addresses turned into arrays, and MuJoCo's C functions called from compiled code.
+
+Everything else of :mod:`mjfriction.native` works on arrays this module hands out; nothing outside it
+converts an integer to a pointer. What it relies on:
+
+* an ``mjModel``/``mjData`` pointer is the ``_address`` of the Python binding's object, and the numpy arrays
+  the binding exposes (``data.qvel``, ...) are views of buffers that live as long as that object (their
+  ``ctypes.data`` never changes), so their addresses, taken once in Python, stay valid while the plant
+  holds the object;
+* ``mj_solveM`` and ``mj_applyFT`` are the very library's the bindings loaded (``mujoco/libmujoco.so.*``),
+  registered with LLVM by symbol name, with the C signatures of ``mujoco.h``.
+
+Tests: ``tests/test_native.py`` reads and writes MjData arrays through these helpers and compares
+``mj_solveM``/``mj_applyFT`` called from compiled code with the bindings' own.
+"""
+
+from __future__ import annotations
+
+import ctypes
+from pathlib import Path
+
+import llvmlite.binding as llvm
+import mujoco
+import numpy as np
+from llvmlite import ir
+from numba import carray, njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
+
+__all__ = ["as_pointer", "pointer_as_int", "f64_array", "i32_array", "i64_array", "address", "mj_solveM", "mj_applyFT"]
+
+
+@intrinsic
+def as_pointer(typingctx, addr):
+    """``(void*) addr`` for an integer address (compiled code only)."""
+    if not isinstance(addr, types.Integer):
+        return None
+    sig = types.voidptr(addr)
+
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], cgutils.voidptr_t)
+    return sig, codegen
+
+
+@njit(cache=True, inline="always")
+def f64_array(addr, n):
+    """``n`` doubles at ``addr`` as a writable 1-D array (no copy)."""
+    return carray(as_pointer(addr), (n,), dtype=np.float64)
+
+
+@njit(cache=True, inline="always")
+def i32_array(addr, n):
+    """``n`` C ints at ``addr`` (MuJoCo's index arrays)."""
+    return carray(as_pointer(addr), (n,), dtype=np.int32)
+
+
+@njit(cache=True, inline="always")
+def i64_array(addr, n):
+    """``n`` 64-bit integers at ``addr`` (the callback's own tables)."""
+    return carray(as_pointer(addr), (n,), dtype=np.int64)
+
+
+def address(array: np.ndarray) -> int:
+    """Address of a C-contiguous array's first element (checked, so a copy is never addressed)."""
+    if not array.flags.c_contiguous:
+        raise ValueError("only a C-contiguous array has one address")
+    return int(array.ctypes.data)
+
+
+def _library() -> ctypes.CDLL:
+    libs = sorted(Path(mujoco.__file__).parent.glob("libmujoco.so*")) + \
+        sorted(Path(mujoco.__file__).parent.glob("libmujoco*.dylib"))
+    if not libs:
+        raise ImportError("the MuJoCo shared library beside the bindings was not found")
+    return ctypes.CDLL(str(libs[0]))
+
+
+_lib = _library()
+
+
+def _external(name: str, restype, *argtypes) -> types.ExternalFunction:
+    """MuJoCo's C function ``name`` for compiled code, bound by symbol name (so the kernels that call it
+    can be cached on disk: the symbol is registered with LLVM in every process before any is loaded)."""
+    llvm.add_symbol(name, ctypes.cast(getattr(_lib, name), ctypes.c_void_p).value)
+    return types.ExternalFunction(name, restype(*argtypes))
+
+
+_p = types.voidptr
+# void mj_solveM(const mjModel* m, mjData* d, mjtNum* x, const mjtNum* y, int n);
+mj_solveM = _external("mj_solveM", types.void, _p, _p, _p, _p, types.intc)
+# void mj_applyFT(const mjModel* m, mjData* d, const mjtNum force[3], const mjtNum torque[3],
+#                 const mjtNum point[3], int body, mjtNum* qfrc_target);
+mj_applyFT = _external("mj_applyFT", types.void, _p, _p, _p, _p, _p, types.intc, _p)
+
+@intrinsic
+def pointer_as_int(typingctx, ptr):
+    """The address held by a ``void*`` (compiled code only)."""
+    if not isinstance(ptr, (types.RawPointer, types.CPointer)):
+        return None
+    sig = types.int64(ptr)
+
+    def codegen(context, builder, signature, args):
+        return builder.ptrtoint(args[0], cgutils.intp_t)
+    return sig, codegen
+
+
+def symbol_address(name: str, addr: int):
+    """An intrinsic returning the address registered as symbol ``name`` (``llvm.add_symbol``): compiled
+    code that reads process-specific memory through it can still be cached, since the address is
+    resolved when the cached code is loaded, not written into it."""
+    llvm.add_symbol(name, addr)
+
+    @intrinsic
+    def _address(typingctx):
+        sig = types.int64()
+
+        def codegen(context, builder, signature, args):
+            gv = cgutils.add_global_variable(builder.module, ir.IntType(8), name)
+            gv.linkage = "external"
+            return builder.ptrtoint(gv, ir.IntType(64))
+        return sig, codegen
+    return _address
+
+
+def set_act_bias(fn_address: int | None) -> None:
+    """Write MuJoCo's global ``mjcb_act_bias`` directly (``None``: NULL).
+
+    ``mujoco.set_mjcb_act_bias`` given the same compiled function installs the same address but also
+    turns on MuJoCo's profiling timers, which cost 0.75 µs per step on the wagon (2.85 against 2.10 µs with
+    a callback that returns 0, 1.99 µs with none; measured with mujoco 4.0.1): the compiled path writes
+    the pointer itself.
+    """
+    ctypes.c_void_p.in_dll(_lib, "mjcb_act_bias").value = fn_address
