@@ -69,6 +69,7 @@ class Context:
                                       [float(model.opt.timestep)], per[:, 2:].reshape(-1)])
         # scratch: rhs (k+1) x nv | sol (k+1) x nv | v | states | a | W (k x k) | f | new
         self.scratch = np.zeros(2 * (k + 1) * nv + 6 * k + k * k)
+        self.scratch[:(k + 1) * nv].reshape(k + 1, nv)[np.arange(1, k + 1), np.asarray(dofs, int)] = 1.0  # unit rows
         self.arrays = (data.qfrc_passive, data.qfrc_applied, data.qfrc_bias, data.actuator_force, data.xfrc_applied,
                        data.xipos, data.qvel, data.act, data.act_dot, data.moment_rowadr, data.moment_rownnz,
                        data.moment_colind, data.actuator_moment)
@@ -152,10 +153,7 @@ def solve_entry(m, d, c):
             moment = f64_array(c[P_MOMENT] + 8 * adr, nnz)
             for r in range(nnz):
                 tau[colind[r]] += moment[r] * force[act]
-    for i in range(k):
-        for j in range(nv):
-            rhs[1 + i, j] = 0.0
-        rhs[1 + i, dofs[i]] = 1.0
+    # rows 1..k of rhs are the friction dofs' unit vectors, written once by Context (mj_solveM reads them)
     mj_solveM(m, d, as_pointer(c[P_SCRATCH] + 8 * (k + 1) * nv), as_pointer(c[P_SCRATCH]), k + 1)
     for i in range(k):
         a[i] = sol[0, dofs[i]]
