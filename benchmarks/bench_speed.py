@@ -71,7 +71,7 @@ def _plant(cls, params, laws, native: bool, period: int = 10) -> tuple[float, fl
     """(stepping in one mj_step call, the plant's step once per 10-step control period, creep)."""
     with cls(params, laws, native=native) as p:
         p.step(500)
-        creep = abs(float(p.true_state()["x"]) - 0.0)
+        creep = abs(float(p.true_state()["x"]))  # the wagon starts at x = 0
         p.reset()
         n = int(SIM / p.dt)
         t0 = time.perf_counter()

@@ -249,3 +249,20 @@ def test_tuned_gains_are_cached_on_disk_and_reported(tmp_path, monkeypatch, scen
     assert gains["gains"] == "tuned" and gains["kp"] > 0 and gains["kp"] == r.summary["controller"]["kp"]
     assert float(read_mcap(tmp_path / "run" / "run.mcap").metadata["controller"]["kp"]) == gains["kp"]
     assert len(list((tmp_path / "cache" / "p4_benchmark_gains").glob("*.json"))) == 1
+
+
+def test_stale_kernel_cache_is_dropped_when_a_source_changes(tmp_path):
+    """Numba would keep a caller's cached code after an edit of a callee's file; the package's digest
+    check empties the cache then. Mutation caught: a digest of one file only, or no check at all."""
+    from mjfriction.native import drop_stale_cache
+
+    (tmp_path / "a.py").write_text("x = 1\n")
+    (tmp_path / "b.py").write_text("y = 1\n")
+    cache = tmp_path / "__pycache__"
+    cache.mkdir()
+    (cache / "a.f-1.py311.nbi").write_text("index")
+    assert drop_stale_cache(tmp_path)  # first sight: no digest yet
+    (cache / "a.f-1.py311.nbi").write_text("index")
+    assert not drop_stale_cache(tmp_path) and (cache / "a.f-1.py311.nbi").exists()  # unchanged sources
+    (tmp_path / "b.py").write_text("y = 2\n")  # the callee's file changes
+    assert drop_stale_cache(tmp_path) and not (cache / "a.f-1.py311.nbi").exists()

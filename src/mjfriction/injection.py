@@ -56,7 +56,7 @@ from .errors import ConfigError
 from .friction import FrictionLaw
 from .friction.stick import solve_stick
 
-__all__ = ["FrictionBinding", "Dispatcher", "dispatcher"]
+__all__ = ["FrictionBinding", "Dispatcher", "dispatcher", "periodic_torque"]
 
 
 @dataclass
@@ -307,7 +307,7 @@ class Dispatcher:
         if v is None or v.d is not d:
             v = entry.views = _Views(d, entry)
         for dof, qadr, amp, periods, phase in entry.periodic:  # position-periodic torques (e.g. a motor's ripple)
-            v.applied[dof] = amp * math.sin(periods * float(d.qpos[qadr]) + phase)
+            v.applied[dof] = periodic_torque(amp, periods, phase, float(d.qpos[qadr]))
         # Generalised force of everything but friction (constraint forces excluded): passive, applied
         # (joint and Cartesian) and bias forces, and the drives through their transmissions' moments
         # (a joint transmission's moment is its gear).
@@ -332,6 +332,12 @@ class Dispatcher:
         for (i, j), st, nw in zip(v.states, states, new):
             if j > i:
                 v.act_dot[i:j] = [(x - y) / h for x, y in zip(nw, st)]
+
+
+def periodic_torque(amp: float, periods: float, phase: float, q: float) -> float:
+    """``amp*sin(periods*q + phase)``: a position-periodic joint torque such as a motor's ripple (the one
+    formula of it; ``native/callback.py`` repeats it in the same order of operations)."""
+    return amp * math.sin(periods * q + phase)
 
 
 def _native_context(entry: _Entry, data: mujoco.MjData):

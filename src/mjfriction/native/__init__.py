@@ -12,7 +12,42 @@ back to the Python callbacks otherwise, or when a scenario sets ``run.injection 
 
 from __future__ import annotations
 
-__all__ = ["available"]
+import hashlib
+from pathlib import Path
+
+__all__ = ["available", "drop_stale_cache"]
+
+
+def drop_stale_cache(folder: Path | None = None) -> bool:
+    """Remove Numba's cached kernels of ``folder`` (this package) when any of its sources changed.
+
+    Numba checks only the file that defines a cached function, not the files of the functions it calls
+    (documented limitation): after an edit of ``laws.py`` the cached ``stick.solve`` and callback would
+    still embed the old law. So the cache is keyed here by the digest of every source of the package
+    and emptied when it differs. (An installed package is rewritten whole by pip, which changes every
+    file's stamp: there Numba's own check suffices.) Returns whether files were removed.
+    """
+    folder = Path(__file__).parent if folder is None else Path(folder)
+    cache = folder / "__pycache__"
+    digest = hashlib.sha256(b"".join(p.read_bytes() for p in sorted(folder.glob("*.py")))).hexdigest()
+    stamp = cache / "native-sources.sha256"
+    try:
+        if stamp.read_text() == digest:
+            return False
+    except OSError:
+        pass
+    stale = list(cache.glob("*.nbi")) + list(cache.glob("*.nbc"))
+    try:
+        for f in stale:
+            f.unlink(missing_ok=True)
+        cache.mkdir(exist_ok=True)
+        stamp.write_text(digest)
+    except OSError:  # a read-only install: Numba caches elsewhere and checks stamps itself
+        return False
+    return bool(stale)
+
+
+drop_stale_cache()  # before any kernel module is imported (they load their cached code at import)
 
 
 def available() -> bool:

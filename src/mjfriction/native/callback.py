@@ -31,8 +31,8 @@ TABLE = np.zeros(2 * MAX_ENTRIES, np.int64)  # (data address, context address) p
 
 # context layout (int64 slots)
 (M, D, K, NV, FIRST, NJD, NOD, NBODY, NU, P_PASSIVE, P_APPLIED, P_BIAS, P_FORCE, P_XFRC, P_XIPOS, P_QVEL, P_ACT,
- P_ACT_DOT, P_ROWADR, P_ROWNNZ, P_COLIND, P_MOMENT, P_INT, P_FLT, P_SCRATCH, GENERAL, NPER, P_QPOS,
- CTX_LEN) = range(29)
+ P_ACT_DOT, P_ROWADR, P_ROWNNZ, P_COLIND, P_MOMENT, P_INT, P_FLT, P_SCRATCH, NPER, P_QPOS,
+ CTX_LEN) = range(28)
 
 
 class Context:
@@ -50,10 +50,13 @@ class Context:
         The first friction actuator (its callback solves the step).
     joint_drives, joint_dofs, joint_gears, other_drives
         The drives, as in :class:`mjfriction.injection._Entry`.
+    periodic
+        ``(dof, qposadr, A, N, phi)`` terms: ``qfrc_applied[dof] = A*sin(N*q + phi)`` before each solve
+        (:func:`mjfriction.injection.periodic_torque`, same order of operations).
     """
 
     def __init__(self, model, data, codes, params, actuator_ids, dofs, act_adrs, first_id, joint_drives, joint_dofs,
-                 joint_gears, other_drives, general=False, periodic=()):
+                 joint_gears, other_drives, periodic=()):
         k, nv, nu = len(codes), int(model.nv), int(model.nu)
         self.model, self.data = model, data
         slot = np.full(nu, -1, np.int64)
@@ -79,7 +82,6 @@ class Context:
         for slot_id, arr in zip(range(P_PASSIVE, P_MOMENT + 1), self.arrays):
             c[slot_id] = address(arr) if arr.size else 0
         c[P_INT], c[P_FLT], c[P_SCRATCH] = address(self.ints), address(self.floats), address(self.scratch)
-        c[GENERAL] = int(general)
         c[NPER], c[P_QPOS] = len(per), address(data.qpos)
         self.ctx = c
 
@@ -161,7 +163,7 @@ def solve_entry(m, d, c):
             W[i, j] = sol[1 + i, dofs[j]]
         v[i] = qvel[dofs[i]]
         states[i] = f64_array(c[P_ACT] + 8 * act_adr[i], 1)[0] if act_adr[i] >= 0 else 0.0
-    solve(codes, params, v, states, a, W, h, f, new, c[GENERAL] != 0)
+    solve(codes, params, v, states, a, W, h, f, new, False)
     for i in range(k):
         if act_adr[i] >= 0:
             f64_array(c[P_ACT_DOT] + 8 * act_adr[i], 1)[0] = (new[i] - states[i]) / h

@@ -27,7 +27,8 @@ from numba import carray, njit, types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
-__all__ = ["as_pointer", "pointer_as_int", "f64_array", "i32_array", "i64_array", "address", "mj_solveM", "mj_applyFT"]
+__all__ = ["as_pointer", "pointer_as_int", "f64_array", "i32_array", "i64_array", "address", "mj_solveM", "mj_applyFT",
+           "symbol_address", "set_act_bias"]
 
 
 @intrinsic

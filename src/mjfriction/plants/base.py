@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..friction import FrictionLaw
-from ..injection import FrictionBinding, dispatcher
+from ..injection import FrictionBinding, dispatcher, periodic_torque
 from ..paths import model_xml
 from .contract import Command, Contract, Coordinate, Joint, SignalSpec
 
@@ -144,8 +144,16 @@ class Plant:
 
     def periodic_torques(self) -> list[tuple[int, int, float, float, float]]:
         """Position-periodic joint torques ``(dof, qposadr, A, N, phi)``: ``A*sin(N*q + phi)`` written into
-        ``qfrc_applied`` at the start of every physics step by the friction callback (none by default)."""
+        ``qfrc_applied`` at the start of every physics step by the friction callback, and by the plant
+        around each :meth:`step` call (none by default)."""
         return []
+
+    def _impose(self, t: float) -> None:
+        """:meth:`prescribe` and the periodic torques at the current position."""
+        d = self.data
+        for dof, qadr, amp, periods, phase in self._periodic:
+            d.qfrc_applied[dof] = periodic_torque(amp, periods, phase, float(d.qpos[qadr]))
+        self.prescribe(t)
 
     def true_state(self) -> dict[str, float]:
         """True values of the declared signals."""
@@ -166,7 +174,7 @@ class Plant:
         for b in self._bindings:
             n = b.law.n_state
             d.act[b.act_adr:b.act_adr + n] = b.law.initial_state()
-        self.prescribe(0.0)
+        self._impose(0.0)
         mujoco.mj_forward(m, d)
 
     def set_command(self, u: dict[str, float]) -> None:
@@ -180,12 +188,12 @@ class Plant:
         m, d = self.model, self.data
         if self._per_step:  # periodic torques but no callback to write them: Python does it, step by step
             for _ in range(n):
-                self.prescribe(d.time)
+                self._impose(d.time)
                 mujoco.mj_step(m, d)
         else:
-            self.prescribe(d.time)
+            self._impose(d.time)
             mujoco.mj_step(m, d, n)
-        self.prescribe(d.time)
+        self._impose(d.time)
         mujoco.mj_fwdPosition(m, d)
         mujoco.mj_sensorPos(m, d)
         mujoco.mj_fwdVelocity(m, d)

@@ -34,13 +34,13 @@ Friction joint: ``rotor_hinge`` -> actuator ``rotor_friction``.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import ClassVar
 
 import mujoco
 import numpy as np
 
+from ..injection import periodic_torque
 from ..params import param
 from .base import Plant
 from .contract import Command, Coordinate, Joint, SignalSpec, constant
@@ -132,13 +132,10 @@ class DCMotor(Plant):
     def ripple(self, theta: float) -> float:
         """Torque ripple ``A_r*sin(N_r*theta + phi_r)`` (N·m)."""
         p = self.params
-        return p.ripple_amplitude * math.sin(p.ripple_periods * theta + p.ripple_phase)
-
-    def prescribe(self, t: float) -> None:
-        self.data.qfrc_applied[self._dof] = self.ripple(float(self.data.qpos[self._q]))
+        return periodic_torque(p.ripple_amplitude, p.ripple_periods, p.ripple_phase, theta)
 
     def periodic_torques(self):
-        """The ripple, written by the friction callback at every step (the same formula as :meth:`ripple`)."""
+        """The ripple, a periodic torque: written into ``qfrc_applied`` at every step (``Plant.step``)."""
         if not hasattr(self, "_q"):
             self._post_compile()
         p = self.params

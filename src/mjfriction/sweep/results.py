@@ -70,21 +70,28 @@ def _decode(cols: list[str], cells: list[str]) -> dict:
     return {c: (t if c in TEXT_COLUMNS else parse_cell(t)) for c, t in zip(cols, cells)}
 
 
+def _lines(data: bytes) -> list[list[str]]:
+    """The complete lines of a results.csv's bytes as cells (a line cut by a kill is not a row)."""
+    data = data[: data.rfind(b"\n") + 1]
+    try:
+        return list(csv.reader(io.StringIO(data.decode("utf-8"), newline="")))
+    except (UnicodeDecodeError, csv.Error):
+        return []
+
+
+def _rows_of(lines: list[list[str]], cols: list[str], path: Path) -> list[dict]:
+    if not lines or lines[0] != cols:
+        raise ConfigError("--out", "an output folder of this sweep (its results.csv has other columns; "
+                          "use another --out or remove it)", file=str(path))
+    return [_decode(cols, r) for r in lines[1:] if r]
+
+
 def recorded_rows(path: Path, cols: list[str]) -> list[dict]:
     """The whole rows of an existing ``results.csv`` (none if it is absent), read without changing it."""
     path = Path(path)
     if not path.exists():
         return []
-    data = path.read_bytes()
-    data = data[: data.rfind(b"\n") + 1]  # a line cut by a kill is not a row
-    try:
-        rows = list(csv.reader(io.StringIO(data.decode("utf-8"), newline="")))
-    except (UnicodeDecodeError, csv.Error):
-        rows = []
-    if not rows or rows[0] != cols:
-        raise ConfigError("--out", "an output folder of this sweep (its results.csv has other columns; "
-                          "use another --out or remove it)", file=str(path))
-    return [_decode(cols, r) for r in rows[1:] if r]
+    return _rows_of(_lines(path.read_bytes()), cols, path)
 
 
 class ResultsFile:
@@ -106,10 +113,9 @@ class ResultsFile:
     def _recover(self) -> None:
         data = self.path.read_bytes()
         if data and not data.endswith(b"\n"):  # a line cut by a kill: drop it (that run is redone)
-            data = data[: data.rfind(b"\n") + 1]
             with open(self.path, "r+b") as f:
-                f.truncate(len(data))
-        self.rows = recorded_rows(self.path, self.cols)
+                f.truncate(data.rfind(b"\n") + 1)
+        self.rows = _rows_of(_lines(data), self.cols, self.path)
 
     def append(self, row: dict) -> None:
         self._w.writerow([_cell(row.get(c)) for c in self.cols])
@@ -123,8 +129,7 @@ class ResultsFile:
 
 def read_results(path: str | Path) -> list[dict]:
     """Rows of a results.csv (cells decoded with :func:`parse_cell`), sorted by run index."""
-    with open(path, newline="", encoding="utf-8") as f:
-        rows = list(csv.reader(f))
+    rows = _lines(Path(path).read_bytes())
     head = rows[0]
     out = [_decode(head, r) for r in rows[1:] if len(r) == len(head)]
     return sorted(out, key=lambda r: r["index"])

@@ -81,8 +81,9 @@ class NativeDCMotor(DCMotor):
         a.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
         a.ctrlrange = [-p.voltage_limit, p.voltage_limit]
 
-    def prescribe(self, t: float) -> None:
-        """Nothing to impose: the ripple is the actuator's ``cogging``."""
+    def periodic_torques(self):
+        """None: the ripple is the actuator's ``cogging``."""
+        return []
 
     def true_state(self) -> dict[str, float]:
         d = self.data
