@@ -6,15 +6,19 @@ Rows (wagon, 20 s simulated at 1 ms; motor the same):
 * MuJoCo's own ``frictionloss`` (reference: its soft constraint creeps while it should stick);
 * the plant with the injected friction, Python callbacks (``run.injection = "python"``);
 * the plant with the compiled callback (``mjfriction.native``), one ``mj_step(m, d, n)`` per period;
-* the full ``p1_observer`` scenario (loop, sensors, observer) in memory, and with all its files;
+* the whole ``p1_observer`` run (build, loop, sensors, observer, files) at 20 s and at its own 100 s: in
+  memory, then adding run.mcap, run.rrd and plot.png one by one (each stage's cost is the difference);
 * a SciPy LSODA solution of the same wagon with friction regularised as ``F = tanh(v/eps)*Tustin`` (reference:
   it creeps too, and is slower);
 
 plus the start-up cost of the compiled path: Numba compiling every kernel into an empty cache (one-off, in
-a fresh process) and loading them from the cache (every later process).
+a fresh process) and loading them from the cache (every later process); the start of a P4 run (its PID
+tuning, gains cache off) in two processes at once, as in a 2-worker sweep; and with ``--sweep`` the wall time
+of the P4 Table 1 sweep before (Python callbacks, no gains cache) and after.
 
 "Creep" is how far the wagon moves in the first 0.5 s, while the spring pull (1 N preload) is far below
-the 8 N static level: 0 for a true stick. Run ``python benchmarks/bench_speed.py`` (prints Markdown tables).
+the 8 N static level: 0 for a true stick. Run ``python benchmarks/bench_speed.py [--sweep]`` (prints
+Markdown tables).
 """
 
 from __future__ import annotations
@@ -84,12 +88,22 @@ def _plant(cls, params, laws, native: bool, period: int = 10) -> tuple[float, fl
         return whole, SIM / (time.perf_counter() - t0), creep
 
 
-def _scenario(write: bool) -> float:
-    with tempfile.TemporaryDirectory() as out:
-        t0 = time.perf_counter()
-        run_scenario(ROOT / "scenarios" / "p1_observer.toml", [f"run.duration={SIM}"], write=write,
-                     out_dir=out if write else None, progress=False)
-        return SIM / (time.perf_counter() - t0)
+SCENARIO_STAGES = (("in memory", [], False),
+                   ("+ run.mcap", ["outputs.rerun=false", "outputs.plots=false"], True),
+                   ("+ run.rrd", ["outputs.plots=false"], True),
+                   ("+ plot.png: every file", [], True))
+
+
+def _scenario(duration: float, extra=(), write: bool = True) -> float:
+    """Simulated s per wall s of the whole ``p1_observer`` run (build, loop, files), best of two."""
+    best = 0.0
+    for _ in range(2):
+        with tempfile.TemporaryDirectory() as out:
+            t0 = time.perf_counter()
+            run_scenario(ROOT / "scenarios" / "p1_observer.toml", [f"run.duration={duration}", *extra], write=write,
+                         out_dir=out if write else None, progress=False)
+            best = max(best, duration / (time.perf_counter() - t0))
+    return best
 
 
 def _lsoda(eps: float = 1e-4) -> tuple[float, float]:
@@ -124,6 +138,38 @@ def _startup() -> tuple[float, float]:
     return cold, warm
 
 
+_BUILD = """
+import time; t = time.perf_counter()
+from mjfriction import run_scenario
+run_scenario({path!r}, ["run.duration=0.02"], write=False)
+print(time.perf_counter() - t)
+"""
+
+
+def _p4_build(workers: int = 2) -> list[float]:
+    """Wall time of a P4 run's start (plant, PID tuning, observer; 1 control period) in ``workers`` processes
+    started together, the gains cache off: what each worker of a sweep pays before its first run."""
+    env = {**os.environ, "MJFRICTION_CACHE_DIR": "off"}
+    code = _BUILD.format(path=str(ROOT / "scenarios" / "p4_pid.toml"))
+    procs = [subprocess.Popen([sys.executable, "-c", code], env=env, stdout=subprocess.PIPE, text=True)
+             for _ in range(workers)]
+    return [float(p.communicate()[0]) for p in procs]
+
+
+def _sweep(before: bool) -> float:
+    """Wall time of ``mjfriction sweep scenarios/p4_table1.toml --workers 2`` (40 runs, 5.9e3 s simulated).
+    Before: the Python callbacks and no gains cache (what the code did before issue 13); after: the compiled
+    path with an empty gains cache (the cache fills during the sweep)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        env = {**os.environ, "MJFRICTION_CACHE_DIR": "off" if before else str(Path(tmp) / "cache")}
+        cmd = [sys.executable, "-m", "mjfriction", "sweep", str(ROOT / "scenarios" / "p4_table1.toml"), "--workers",
+               "2", "--out", str(Path(tmp) / "out"), "--no-progress"] + (["--set", "run.injection=python"] if before
+                                                                         else [])
+        t0 = time.perf_counter()
+        subprocess.run(cmd, env=env, check=True, capture_output=True)
+        return time.perf_counter() - t0
+
+
 def main():
     from mjfriction.native.callback import callback
 
@@ -132,8 +178,7 @@ def main():
     fl, fl_creep = _frictionloss()
     py, py_per, py_creep = _plant(Wagon, WagonParams(preload=PRELOAD), {"wagon_slide": Tustin()}, native=False)
     nat, nat_per, nat_creep = _plant(Wagon, WagonParams(preload=PRELOAD), {"wagon_slide": Tustin()}, native=True)
-    mem = _scenario(False)
-    files = _scenario(True)
+    stages = {d: [(name, _scenario(d, extra, write)) for name, extra, write in SCENARIO_STAGES] for d in (SIM, 100.0)}
     ls, ls_creep = _lsoda()
     mb = _bare("dcmotor", "rotor_friction")
     mpy, mpy_per, _ = _plant(DCMotor, DCMotorParams(), {"rotor_hinge": LuGre()}, native=False, period=20)
@@ -147,8 +192,6 @@ def main():
                         ("injected Tustin, Python callbacks", py, py_creep),
                         ("injected Tustin, compiled callback", nat, nat_creep),
                         ("  the same, plant.step once per 10 ms control period", nat_per, None),
-                        ("p1_observer scenario, in memory", mem, None),
-                        ("p1_observer scenario, with run.mcap, run.rrd, plot, summary", files, None),
                         ("SciPy LSODA, tanh-regularised Tustin (reference)", ls, ls_creep)]:
         print(f"| {name} | {v:,.0f} | {v / wb:.3f} | {'' if cr is None else f'{cr:.2e}'} |")
     print("\n| DC motor (LuGre, P4) | simulated s / wall s | ratio to bare |")
@@ -157,8 +200,20 @@ def main():
                     ("injected LuGre + ripple, compiled callback", mnat),
                     ("  the same, plant.step once per 20 ms control period (P4)", mnat_per)]:
         print(f"| {name} | {v:,.0f} | {v / mb:.3f} |")
+    print("\n| p1_observer scenario (whole run: build, loop, files) | simulated s / wall s | ratio to bare |")
+    print("|---|---|---|")
+    for d, rows in stages.items():
+        for name, v in rows:
+            print(f"| {d:g} s simulated, {name} | {v:,.0f} | {v / wb:.3f} |")
     print(f"\ncompiled path start-up: {cold:.1f} s compiling into an empty Numba cache (once), "
           f"{warm:.2f} s loading it (every later process)")
+    builds = _p4_build()
+    print("P4 run start (PID tuning, gains cache off) in 2 processes at once: "
+          + ", ".join(f"{b:.1f} s" for b in builds))
+    if "--sweep" in sys.argv:
+        before, after = _sweep(True), _sweep(False)
+        print(f"P4 Table 1 sweep (40 runs, 2 workers): {before:.0f} s before (Python callbacks, no gains cache), "
+              f"{after:.0f} s after (compiled, gains cache empty at the start): {before / after:.2f}x")
 
 
 if __name__ == "__main__":

@@ -60,23 +60,65 @@ def test_divergence_stops_with_message_and_keeps_log(tmp_path, scenario_path, ca
     assert d.metadata["run"]["status"] == "diverged" and len(d["/state/true"]["t"]) >= 1
 
 
-def test_record_stopped_mid_sample_keeps_whole_samples(scenario_path):
-    """A signal can stop a run between two groups of one sample: the record is trimmed, metrics still work."""
-    from mjfriction.analysis.metrics import summarize
-    from mjfriction.runner import run_scenario
-    from mjfriction.sinks.recorder import GROUPS, Recorder
+def test_recorder_columns_grow_and_blocks_cover_the_record(scenario_path, monkeypatch):
+    """The record does not depend on the preallocated capacity (grown from 1 sample by doubling), and the
+    blocks handed to a sink are ``batch`` rows each (the last one shorter), in order, and together the whole
+    record. Mutations caught: a growth that drops or repeats rows; a block boundary off by one; a last
+    partial block never handed over (what a stopped run would lose from its MCAP)."""
+    import mjfriction.runner as runner
+    from mjfriction.sinks.recorder import Recorder
 
-    res = run_scenario(scenario_path("p1_observer"), ["run.duration=1.0"], write=False)
-    assert {len(res.data.signals[g]["t"]) for g in res.data.signals} == {101}
-    rec = Recorder.__new__(Recorder)  # an in-memory record with one group one sample ahead
-    rec.units = res.data.units
-    rec._names = {g: list(u) for g, u in res.data.units.items()}
-    rec._rows = {g: [list(r) for r in zip(*(res.data.signals[g][n] for n in rec._names[g]))] for g in rec._names}
-    first = next(g for g in GROUPS if g in rec._rows)
-    rec._rows[first].append(list(rec._rows[first][-1]))
-    d = rec.data()
-    assert {len(d.signals[g]["t"]) for g in d.signals} == {101}
-    assert summarize(d)[0]["samples"] == 101
+    ref = run_scenario(scenario_path("p1_observer"), ["run.duration=1.0"], write=False).data
+    blocks = []
+
+    class Sink:
+        def open(self, units, columns):
+            self.columns = columns
+
+        def write_block(self, rows):
+            blocks.append(rows.copy())
+
+        def close(self):
+            blocks.append("closed")
+
+    def small(*a, capacity, batch, **k):
+        return Recorder(*a[:4], [Sink()], capacity=1, batch=7)
+    monkeypatch.setattr(runner, "Recorder", small)
+    got = run_scenario(scenario_path("p1_observer"), ["run.duration=1.0"], write=False).data
+    assert set(got.signals) == set(ref.signals)
+    for g, sig in ref.signals.items():
+        assert list(got.signals[g]) == list(sig)
+        for n, v in sig.items():
+            np.testing.assert_array_equal(got.signals[g][n], v)
+    assert blocks[-1] == "closed" and [len(b) for b in blocks[:-1]] == [7] * 14 + [3]  # 101 samples
+    rows = np.concatenate(blocks[:-1])
+    np.testing.assert_array_equal(rows[:, 0], ref["/state/true"]["t"])
+
+
+def test_mcap_payloads_are_json_of_named_numbers_and_null(tmp_path):
+    """A finite row's payload is exactly what ``json.dumps`` writes (the template path, names with a quote,
+    a percent sign and a non-ASCII character included); NaN and infinities are written as null and read back
+    as NaN. Mutations caught: a template that formats differently from json (``%s``, ``%.17g``), a name not
+    escaped, a NaN written as the bare token NaN (not JSON)."""
+    from mjfriction.sinks.mcap_sink import McapSink
+
+    names = ["t", 'a"b', "50%", "µ"]
+    rows = np.array([[0.0, 0.1, -0.0, 1e-300], [0.01, np.nan, np.inf, 2.0 / 3.0], [0.02, 1e308, -np.inf, 5.0]])
+    sink = McapSink(tmp_path / "x.mcap", {}, flush_every=2)
+    sink.open({"/g": {n: "m" for n in names}}, {"/g": [0, 1, 2, 3]})
+    sink.write_block(rows[:2])
+    sink.write_block(rows[2:])
+    sink.close()
+    from mcap.reader import make_reader
+
+    with open(tmp_path / "x.mcap", "rb") as f:
+        payloads = [m.data.decode() for _, _, m in make_reader(f).iter_messages()]
+    assert payloads[0] == json.dumps(dict(zip(names, rows[0].tolist())))
+    assert payloads[1] == json.dumps({"t": 0.01, 'a"b': None, "50%": None, "µ": 2.0 / 3.0})
+    assert payloads[2] == json.dumps({"t": 0.02, 'a"b': 1e308, "50%": None, "µ": 5.0})
+    back = read_mcap(tmp_path / "x.mcap")["/g"]
+    np.testing.assert_array_equal(np.column_stack([back[n] for n in names]),
+                                  np.where(np.isfinite(rows), rows, np.nan))
 
 
 def _mcap_is_whole(path):
@@ -93,7 +135,7 @@ def _mcap_is_whole(path):
 
 @pytest.mark.parametrize("stage", ["writer", "post-processing"])
 def test_signal_inside_the_writer_or_after_the_loop_keeps_a_whole_log(tmp_path, scenario_path, monkeypatch, stage):
-    """SIGINT (and a second one at once) raised from inside McapSink.write, or from the Rerun writer after the
+    """SIGINT (and a second one at once) raised from inside McapSink.write_block, or from the Rerun writer after the
     loop: the run stops at a period boundary (or completes), and the MCAP has its footer, the summary and the
     other files are written. Mutation caught: a signal handled as an exception thrown into the writer (was:
     "I/O operation on closed file", no footer, no summary)."""
@@ -104,22 +146,21 @@ def test_signal_inside_the_writer_or_after_the_loop_keeps_a_whole_log(tmp_path, 
 
     calls = {"n": 0}
     if stage == "writer":
-        orig = mcap_sink.McapSink.write
+        orig = mcap_sink.McapSink.write_block
 
-        def write(self, topic, names, row):
+        def write_block(self, rows):
             calls["n"] += 1
-            if calls["n"] in (300, 301):  # two signals in a row, the second while the first is handled
+            if calls["n"] in (2, 3):  # two signals in a row, the second while the first is handled
                 os.kill(os.getpid(), sig.SIGINT)
-            return orig(self, topic, names, row)
-        monkeypatch.setattr(mcap_sink.McapSink, "write", write)
+            return orig(self, rows)
+        monkeypatch.setattr(mcap_sink.McapSink, "write_block", write_block)
     else:
         orig_rr = rerun_sink.write_rerun
 
         def write_rerun(*a, **k):
             os.kill(os.getpid(), sig.SIGINT)
             return orig_rr(*a, **k)
-        import mjfriction.runner as runner
-        monkeypatch.setattr(runner, "write_rerun", write_rerun)
+        monkeypatch.setattr(rerun_sink, "write_rerun", write_rerun)
     res = run_scenario(scenario_path("p1_pid"), ["run.duration=5.0"], out_dir=tmp_path)
     assert res.stopped_by == "SIGINT"
     n = _mcap_is_whole(res.files["mcap"])

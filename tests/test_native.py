@@ -251,6 +251,21 @@ def test_tuned_gains_are_cached_on_disk_and_reported(tmp_path, monkeypatch, scen
     assert len(list((tmp_path / "cache" / "p4_benchmark_gains").glob("*.json"))) == 1
 
 
+def test_compiled_step_response_is_the_interpreted_one_bit_for_bit():
+    """The P4 tuner's design-model step response runs compiled by Numba; its interpreted twin (the same
+    source, ``py_func``) gives the same doubles for random gains, with and without quantisation, delay and
+    saturation. Mutation caught: a rounding that differs (floor(x + 0.5) for Python's half-to-even round),
+    a stuck test on |drive| < (not <=) c2*fk."""
+    from mjfriction.papers.p4.tuning import _step_response
+
+    rng = np.random.default_rng(4)
+    for i in range(60):
+        args = (rng.uniform(10, 2000), rng.uniform(1, 100), rng.uniform(0, 5000), 1.875, 125.0, 12.5,
+                [10.0, 0.5][i % 2], 0.0813, [0.0, 0.02][i % 2], [0.02, 0.01][i % 2], [0.00154, 0.0, 1e-3][i % 3],
+                [0.012, 0.0, 0.1][i % 3], 0.25, 1.5, 1e-3, [0.0, 0.5, 1.0][i % 3])
+        np.testing.assert_array_equal(_step_response(*args), _step_response.py_func(*args))
+
+
 def test_stale_kernel_cache_is_dropped_when_a_source_changes(tmp_path):
     """Numba would keep a caller's cached code after an edit of a callee's file; the package's digest
     check empties the cache then. Mutation caught: a digest of one file only, or no check at all."""

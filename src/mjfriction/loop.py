@@ -123,6 +123,8 @@ def run_loop(plant, controller, observer, sensors, reference, settings: LoopSett
     d = plant.data
     u_prev = {k: 0.0 for k in controller.command_units}
     est = None
+    qpos, qvel, act, warned = d.qpos, d.qvel, d.act, d.warning.number  # live views, made once
+    total = np.add.reduce
     for k in range(settings.n_control):
         t = k * T
         true = plant.true_state()
@@ -142,10 +144,11 @@ def run_loop(plant, controller, observer, sensors, reference, settings: LoopSett
             plant.set_command(u)
         if n_sub > n_delay:
             plant.step(n_sub - n_delay)
-        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all() and np.isfinite(d.act).all()):
+        # a sum is finite unless a value is NaN or infinite (or the sum overflows, |values| ~ 1e308: diverged too)
+        if not math.isfinite(total(qpos) + total(qvel) + total(act)):
             raise DivergenceError(plant.time, "non-finite plant state")
         for w in _BAD_STATE:  # MuJoCo resets a non-finite state itself and only warns
-            if d.warning[w].number:
+            if warned[w]:
                 raise DivergenceError(plant.time, f"MuJoCo warning {mujoco.mjtWarning(w).name} (state reset by MuJoCo)")
         u_prev = u
         if progress is not None:

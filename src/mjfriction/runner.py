@@ -11,6 +11,7 @@ The Python API of the package::
 from __future__ import annotations
 
 import contextlib
+import functools
 import json
 import time
 from dataclasses import dataclass, field
@@ -20,7 +21,6 @@ from pathlib import Path
 import numpy as np
 
 from .analysis.metrics import rounded, summarize
-from .analysis.plots import plot_run, plot_study
 from .controllers import build_controller
 from .errors import DivergenceError
 from .loop import run_loop
@@ -31,7 +31,6 @@ from .scenario import Scenario, load_scenario, variant
 from .sensors import Sensors
 from .sinks.mcap_sink import McapSink
 from .sinks.recorder import Recorder, RunData
-from .sinks.rerun_sink import write_rerun
 from .stopping import StopFlag
 
 __all__ = ["RunResult", "run_scenario", "run_study", "versions", "RUN_FILES"]
@@ -63,7 +62,12 @@ class RunResult:
 
 
 def versions() -> dict[str, str]:
-    """Versions of the package and of the libraries a run depends on."""
+    """Versions of the package and of the libraries a run depends on (read once per process)."""
+    return dict(_versions())
+
+
+@functools.lru_cache(maxsize=1)
+def _versions() -> dict[str, str]:
     out = {}
     for dist in ("mjfriction", "mujoco", "numpy", "scipy", "mcap", "rerun-sdk", "control", "dm-control"):
         try:
@@ -148,7 +152,8 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str 
             if sc.outputs.mcap:
                 files["mcap"] = out / "run.mcap"
                 sinks.append(McapSink(files["mcap"], meta, flush_every=sc.outputs.flush_every))
-        rec = Recorder(plant, sensors, controller, observer, sinks)
+        rec = Recorder(plant, sensors, controller, observer, sinks,
+                       capacity=sc.run.n_control // sc.run.log_every + 1, batch=sc.outputs.flush_every)
         bar = None
         if progress:
             from tqdm import tqdm
@@ -188,10 +193,12 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str 
         if write:
             files["summary"] = out / "summary.json"
             files["summary"].write_text(json.dumps(summary, indent=2) + "\n")
-            if sc.outputs.rerun:
+            if sc.outputs.rerun:  # rerun and matplotlib are imported where they are used (1.4 s of start-up)
+                from .sinks import rerun_sink
                 files["rerun"] = out / "run.rrd"
-                write_rerun(data, files["rerun"], application_id="mjfriction")
+                rerun_sink.write_rerun(data, files["rerun"], application_id="mjfriction")
             if sc.outputs.plots and len(data.signals.get("/state/true", {}).get("t", [])):
+                from .analysis.plots import plot_run
                 files["plot"] = plot_run(data, out / "plot.png", sc.info.figure or sc.info.name, plant.contract)
         return RunResult(scenario=sc, out_dir=out if write else None, data=data, summary=summary,
                          status=status, message=message, files=files, stopped_by=stop.signal_name)
@@ -220,6 +227,7 @@ def run_study(scenario: str | Path | Scenario, overrides=(), *, out_dir: str | P
             if results[-1].stopped_by or results[-1].status == "interrupted":  # the first signal stops the study
                 return results
         if write and sc.outputs.plots:
+            from .analysis.plots import plot_study
             labels = [(sc.study.label or (sc.study.key + " = {}")).replace("{}", f"{v:g}") for v in sc.study.values]
             plot_study([r.data for r in results], labels, out / "study.png", sc.info.figure or sc.info.name,
                        sc.contract)

@@ -10,6 +10,7 @@ same measurements bit for bit.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -69,7 +70,10 @@ class Sensors:
             if p.noise_std > 0.0:
                 y = y + p.noise_std * float(self.rng.standard_normal())
             if p.quantization > 0.0:
-                y = p.quantization * float(np.round(y / p.quantization))
+                # numpy.round's result (half to even, -0.0 kept) by Python's round, exact below 2**52
+                k = y / p.quantization
+                y = p.quantization * ((float(round(k)) or math.copysign(0.0, k)) if -4.5e15 < k < 4.5e15
+                                      else float(np.round(k)))
             now[name] = y
         prev = self._previous if self._previous is not None else now
         self._previous = now

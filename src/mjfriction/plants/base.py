@@ -224,7 +224,7 @@ class Plant:
 
     def body_positions(self) -> np.ndarray:
         """World positions (n_bodies, 3) of ``bodies`` (m), for 3-D replay."""
-        return self.data.xpos[self._body_ids].copy()
+        return self.data.xpos[self._body_ids]  # indexing by a list copies
 
     def warnings(self) -> dict[str, int]:
         """MuJoCo warnings raised so far (name -> count), only the non-zero ones."""

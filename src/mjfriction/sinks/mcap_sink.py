@@ -6,12 +6,18 @@
 * MCAP metadata records: ``scenario`` (resolved TOML and source file),
   ``versions`` (package versions), ``run`` (status and message, written at
   the end).
-* Every ``flush_every`` samples (``outputs.flush_every``) the open chunk is
-  closed and written through to the operating system, at a sample boundary
-  (a sample is one row of every channel): a writer killed outright (``kill
-  -9``, power aside) loses at most the last ``flush_every`` samples, and what
-  survives is whole samples. A run stopped by SIGINT/SIGTERM finishes the
-  file (summary section included) before exiting.
+* The recorder hands the sink its samples in blocks of ``flush_every``
+  (``outputs.flush_every``); each block is serialised (sample by sample, one
+  message per channel, as a per-sample writer would), and the chunk is closed
+  and written through to the operating system at its end, a sample boundary:
+  a writer killed outright (``kill -9``, power aside) loses at most the last
+  ``flush_every`` samples, and what survives is whole samples. A run stopped
+  by SIGINT/SIGTERM finishes the file (summary section included) before
+  exiting.
+* A row whose values are all finite is formatted by a template made once per
+  channel (the text ``json.dumps`` writes, ``float.__repr__`` of each value);
+  a row with a NaN or an infinity goes through ``json.dumps`` with those
+  values as ``null``.
 
 :func:`read_mcap` reads a run back (falling back to streaming the complete
 chunks of a truncated file).
@@ -20,6 +26,7 @@ chunks of a truncated file).
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -37,42 +44,51 @@ class McapSink:
     """Live MCAP writer (see the module docstring)."""
 
     def __init__(self, path: str | Path, metadata: dict[str, dict[str, str]], *, flush_every: int = 100,
-                 chunk_size: int = 1 << 22):
+                 chunk_size: int = 1 << 26):
         if flush_every < 1:
             raise ValueError("flush_every must be at least one sample")
         self.path = Path(path)
         self._f = open(self.path, "wb")
-        # chunk_size only bounds a chunk of very wide samples; chunks normally end at a flush (a sample boundary)
+        # chunk_size (64 MiB) only bounds a chunk of very wide blocks; chunks end at a block's end (a sample boundary)
         self._w = Writer(self._f, chunk_size=chunk_size, compression=CompressionType.ZSTD)
         self._w.start(profile="", library="mjfriction")
         self._metadata = metadata
-        self._channels: dict[str, int] = {}
-        self._n = 0
+        self._plan: list[tuple[int, list[int], list[str], str]] = []
         self.flush_every = flush_every
         self._closed = False
 
-    def open(self, units: dict[str, dict[str, str]]) -> None:
+    def open(self, units: dict[str, dict[str, str]], columns: dict[str, list[int]]) -> None:
+        """Register one channel per group; ``columns[topic]`` are its columns in the recorder's rows."""
         for name, data in self._metadata.items():
             self._w.add_metadata(name, data)
         for topic, u in units.items():
             schema = {"type": "object", "title": topic,
                       "properties": {n: {"type": "number", "description": f"unit: {unit}"} for n, unit in u.items()}}
             sid = self._w.register_schema(name=topic, encoding="jsonschema", data=json.dumps(schema).encode())
-            self._channels[topic] = self._w.register_channel(
+            cid = self._w.register_channel(
                 topic=topic, message_encoding="json", schema_id=sid,
                 metadata={"units": json.dumps(u, ensure_ascii=False)})
+            names = list(u)
+            template = "{" + ", ".join(json.dumps(n).replace("%", "%%") + ": %r" for n in names) + "}"
+            self._plan.append((cid, columns[topic], names, template))
         self._f.flush()
 
-    def write(self, topic: str, names: list[str], row: list[float]) -> None:
-        ns = int(round(row[0] * 1e9))
-        payload = json.dumps({n: (v if np.isfinite(v) else None) for n, v in zip(names, row)}).encode()
-        self._w.add_message(self._channels[topic], log_time=ns, data=payload, publish_time=ns)
-
-    def end_sample(self) -> None:
-        """One sample (a row of every channel) is complete; every ``flush_every`` of them reach the file."""
-        self._n += 1
-        if self._n % self.flush_every == 0:
-            self._w.flush()  # closes the chunk, writes it and its message indexes, flushes the stream
+    def write_block(self, rows: np.ndarray) -> None:
+        """Write samples ``rows`` (recorder rows, column 0 the time) and close the chunk at their end."""
+        ns = np.rint(rows[:, 0] * 1e9).astype(np.int64).tolist()
+        per_channel = []
+        for cid, cols, names, template in self._plan:
+            block = rows[:, cols]
+            finite = np.isfinite(block).all(axis=1).tolist()
+            payloads = [(template % tuple(v) if ok else
+                         json.dumps({n: (x if math.isfinite(x) else None) for n, x in zip(names, v)})).encode()
+                        for v, ok in zip(block.tolist(), finite)]
+            per_channel.append((cid, payloads))
+        add = self._w.add_message
+        for i, t in enumerate(ns):  # sample by sample, every channel: the order a per-sample writer gives
+            for cid, payloads in per_channel:
+                add(cid, log_time=t, data=payloads[i], publish_time=t)
+        self._w.flush()  # closes the chunk, writes it and its message indexes, flushes the stream
 
     def add_metadata(self, name: str, data: dict[str, str]) -> None:
         self._w.add_metadata(name, data)

@@ -1,4 +1,4 @@
-"""In-memory record of a run, grouped like the MCAP channels, forwarded to live sinks.
+"""In-memory record of a run, grouped like the MCAP channels, handed to the file sinks in blocks.
 
 Groups (MCAP topic -> content):
 
@@ -13,11 +13,20 @@ Groups (MCAP topic -> content):
 ``/friction/mode``     stick (1) / slip (0) mode of static laws
 ``/pose``              world positions of the plant's bodies (3-D replay)
 ====================== ==================================================
+
+A sample is one row of a preallocated 2-D array (column 0 the time, then each
+group's signals in a fixed column range), written in one assignment: a run
+stopped at any moment holds whole samples only. Every ``batch`` samples (and
+at :meth:`Recorder.close`) the rows since the previous hand-over go to each
+sink's ``write_block`` (the MCAP writer serialises them and closes its chunk
+there). The array grows by doubling when a run logs more than its capacity.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
+from operator import itemgetter
 
 import numpy as np
 
@@ -49,10 +58,34 @@ class RunData:
         return self.signals[topic]
 
 
-class Recorder:
-    """Collects samples of every group and forwards each to the live sinks."""
+def _getter(names: list[str]):
+    """``mapping -> tuple`` of the values of ``names`` (NaN for a missing one)."""
+    if not names:
+        return lambda src: ()
+    fast = itemgetter(*names) if len(names) > 1 else (lambda src, k=names[0]: (src[k],))
 
-    def __init__(self, plant, sensors, controller, observer, sinks=()):
+    def get(src):
+        try:
+            return fast(src)
+        except KeyError:
+            return tuple(src.get(n, math.nan) for n in names)
+    return get
+
+
+class Recorder:
+    """Collects samples of every group into columns and hands them to the sinks in blocks.
+
+    Parameters
+    ----------
+    capacity
+        Samples the array holds before it grows (the loop passes the run's sample count).
+    batch
+        Samples per block handed to the sinks (``outputs.flush_every``).
+    """
+
+    def __init__(self, plant, sensors, controller, observer, sinks=(), *, capacity: int = 1024, batch: int = 100):
+        if batch < 1:
+            raise ValueError("batch must be at least one sample")
         fr = plant.friction_units()
         signal_units = plant.contract.signal_units
         units = {
@@ -67,37 +100,55 @@ class Recorder:
             "/pose": {f"{b}.{ax}": "m" for b in plant.bodies for ax in "xyz"},
         }
         self.units = {g: {"t": "s", **u} for g, u in units.items() if u}
-        self._rows: dict[str, list[list[float]]] = {g: [] for g in self.units}
         self._names = {g: list(u) for g, u in self.units.items()}
+        # column 0 is the time of every group; each group's other signals follow in GROUPS order
+        self.columns: dict[str, list[int]] = {}
+        self._getters = []
+        col = 1
+        for g in GROUPS:
+            names = list(units[g])
+            if g in self.units:
+                self.columns[g] = [0, *range(col, col + len(names))]
+                col += len(names)
+            self._getters.append(_getter(names) if g in self.units else (lambda src: ()))
+        self._n_pose = len(units["/pose"])
+        self._buf = np.empty((max(1, int(capacity)), col))
+        self._n = 0
+        self._handed = 0
+        self.batch = int(batch)
         self.sinks = list(sinks)
         for s in self.sinks:
-            s.open(self.units)
+            s.open(self.units, self.columns)
 
     def sample(self, t, plant, true, y, r, u, est) -> None:
         fr = plant.friction_signals()
-        pose = plant.body_positions().reshape(-1)
-        values = {"/state/true": true, "/state/measured": y, "/reference": r, "/command": u,
-                  "/friction/true": fr["force"], "/friction/estimate": est or {},
-                  "/friction/state": fr["state"], "/friction/mode": fr["mode"],
-                  "/pose": dict(zip(self._names.get("/pose", ["t"])[1:], pose))}
-        for g, names in self._names.items():
-            src = values[g]
-            row = [t] + [float(src.get(n, np.nan)) for n in names[1:]]
-            self._rows[g].append(row)
+        g = self._getters
+        row = (t, *g[0](true), *g[1](y), *g[2](r), *g[3](u), *g[4](fr["force"]), *g[5](est or {}),
+               *g[6](fr["state"]), *g[7](fr["mode"]), *(plant.body_positions().reshape(-1) if self._n_pose else ()))
+        if self._n == len(self._buf):
+            self._buf = np.concatenate([self._buf, np.empty_like(self._buf)])
+        self._buf[self._n] = row  # one assignment: a sample is whole or absent
+        self._n += 1
+        if self._n - self._handed >= self.batch:
+            self._hand_over()
+
+    def _hand_over(self) -> None:
+        if self._n > self._handed:
+            block = self._buf[self._handed:self._n]
+            self._handed = self._n
             for s in self.sinks:
-                s.write(g, names, row)
-        for s in self.sinks:
-            s.end_sample()
+                s.write_block(block)
 
     def close(self) -> None:
-        for s in self.sinks:
-            s.close()
+        """Hand the last rows over and close the sinks."""
+        try:
+            self._hand_over()
+        finally:
+            for s in self.sinks:
+                s.close()
 
     def data(self, metadata=None) -> RunData:
-        """The record; a run stopped in the middle of a sample keeps only its whole samples."""
-        sig = {}
-        n = min((len(r) for r in self._rows.values()), default=0)
-        for g, rows in self._rows.items():
-            arr = np.asarray(rows[:n], dtype=float).reshape(-1, len(self._names[g]))
-            sig[g] = {n: arr[:, i].copy() for i, n in enumerate(self._names[g])}
+        """The record: one array per signal (copies, the record's own array stays private)."""
+        rows = self._buf[:self._n]
+        sig = {g: {n: rows[:, c].copy() for n, c in zip(self._names[g], cols)} for g, cols in self.columns.items()}
         return RunData(signals=sig, units=self.units, metadata=dict(metadata or {}))

@@ -30,6 +30,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 from scipy.optimize import differential_evolution, minimize
 from scipy.signal import cont2discrete
 
@@ -95,8 +96,17 @@ def step_response(kp: float, kd: float, ki: float, *, c1: float, c2: float, c3: 
     """Angle (rad) at every control instant of the design-model step response (see the module docstring).
 
     ``delay``: computation delay as a fraction of the period (the previous
-    command acts for the first ``round(delay*period/dt)`` sub-steps).
+    command acts for the first ``round(delay*period/dt)`` sub-steps). Runs compiled by Numba
+    (:func:`_step_response`, cached on disk; its ``py_func`` is the same code interpreted, tested bit
+    for bit against it): the optimiser calls it about 4 000 times, 10 of the 12 s a tuning took.
     """
+    return _step_response(float(kp), float(kd), float(ki), float(c1), float(c2), float(c3), float(u_max),
+                          float(fk), float(viscous), float(period), float(q_pos), float(q_vel), float(amplitude),
+                          float(duration), float(dt), float(delay))
+
+
+@njit(cache=True)
+def _step_response(kp, kd, ki, c1, c2, c3, u_max, fk, viscous, period, q_pos, q_vel, amplitude, duration, dt, delay):
     n_sub = max(1, int(round(period / dt)))
     h = period / n_sub
     n = int(round(duration / period))
@@ -154,7 +164,7 @@ def tune_benchmark(*, c1: float, c2: float, c3: float, u_max: float, fk: float, 
     computation delay (fraction of the period). The disk cache
     (:mod:`mjfriction.cache`) is keyed by these, this file's source and the
     NumPy and SciPy versions; a miss prints one line on stderr while it tunes
-    (about 5 s here) with BLAS limited to one thread, since the matrices are
+    (about 2 s here: the step response is compiled) with BLAS limited to one thread, since the matrices are
     2x2 to 3x3 and threaded OpenBLAS under a busy second core turned each
     ``cont2discrete`` from 38 µs into up to 2.3 ms.
     """
