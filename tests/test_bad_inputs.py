@@ -28,6 +28,12 @@ RUN_SET = [
     (['scenario.name="../../x"'], "scenario.name"),  # was: output folder outside runs/
     (['scenario.name="/tmp/abs"'], "scenario.name"),
     (["controller.type=computed_torque"], "controller.type"),  # was: KeyError 'c2' traceback
+    (["disturbance.body=nobody", "disturbance.impulse=1.0"], "disturbance.body"),  # no such body
+    (["disturbance.body=wagon", "disturbance.duration=0.015"], "disturbance.duration"),  # not a multiple of T
+    (["disturbance.body=wagon", "disturbance.direction=[0.0, 0.0, 0.0]"], "disturbance.direction"),
+    (["limits.nothing=1.0"], "limits.nothing"),  # not a signal of the plant
+    (["limits.x=-1.0"], "limits.x"),  # not a positive bound
+    (['limits.x="far"'], "limits.x"),
 ]
 
 

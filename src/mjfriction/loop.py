@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from .disturbance import check_limits
 from .errors import ConfigError, DivergenceError
 from .params import param
 
@@ -106,17 +107,20 @@ def whole_multiple(value: float, base: float, key: str, base_name: str) -> int:
 
 
 def run_loop(plant, controller, observer, sensors, reference, settings: LoopSettings, recorder,
-             progress=None, stop=None) -> None:
+             progress=None, stop=None, disturbance=None, limits=None) -> None:
     """Run the sampled-data loop (see the module docstring).
 
     ``stop`` (a :class:`~mjfriction.stopping.StopFlag`) ends the loop after the
-    period in which it is set, without the final sample.
+    period in which it is set, without the final sample. ``disturbance`` (a
+    :class:`~mjfriction.disturbance.Disturbance`) is set or cleared at the start
+    of every period; ``limits`` (signal -> bound) stop the run as diverged when a
+    true signal leaves its bound.
 
     Raises
     ------
     DivergenceError
-        When the plant's state or the command becomes non-finite; what was
-        logged until then stays in ``recorder``.
+        When the plant's state or the command becomes non-finite, or a signal
+        leaves its limit; what was logged until then stays in ``recorder``.
     """
     n_sub, log_every, n_delay = settings.substeps, settings.log_every, settings.delay_steps
     T = settings.control_period
@@ -125,9 +129,14 @@ def run_loop(plant, controller, observer, sensors, reference, settings: LoopSett
     est = None
     qpos, qvel, act, warned = d.qpos, d.qvel, d.act, d.warning.number  # live views, made once
     total = np.add.reduce
+    units = plant.contract.signal_units
     for k in range(settings.n_control):
         t = k * T
         true = plant.true_state()
+        if limits:
+            check_limits(t, true, limits, units)
+        if disturbance is not None:
+            disturbance.apply(k)
         y = sensors.measure(true)
         r = reference(t)
         est = observer.update(t, y, r, u_prev) if observer is not None else None

@@ -22,6 +22,7 @@ import numpy as np
 
 from .analysis.metrics import rounded, summarize
 from .controllers import build_controller
+from .disturbance import Disturbance
 from .errors import DivergenceError
 from .loop import run_loop
 from .observers import build_observer
@@ -169,7 +170,9 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str 
         status, message = "ok", ""
         t0 = time.perf_counter()
         try:
-            run_loop(plant, controller, observer, sensors, sc.reference, sc.run, rec, prog, stop)
+            disturbance = Disturbance(sc.disturbance, plant, T) if sc.disturbance is not None else None
+            run_loop(plant, controller, observer, sensors, sc.reference, sc.run, rec, prog, stop, disturbance,
+                     sc.limits)
             if stop:
                 status, message = "interrupted", f"run interrupted by {stop.signal_name} at t = {plant.time:.6g} s"
         except DivergenceError as e:

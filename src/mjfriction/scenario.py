@@ -15,6 +15,10 @@ A scenario names a model and configures every part of a run::
     [sensors.<signal>]  quantization, noise_std, delay
     [outputs]    mcap, rerun, plots
     [analysis]   tail, stick_tol, steady_tol (windows of the summary metrics)
+    [disturbance] body, start, duration, impulse, direction (optional: an
+                 impulsive force on one body)
+    [limits]     <signal> = bound (optional: the run stops as diverged when a
+                 true signal's magnitude passes its bound)
     [study]      key = "plant.damping", values = [1.0, 2.0, 3.0]  (optional:
                  one run per value, overlaid in one plot)
 
@@ -40,6 +44,7 @@ from typing import Any
 
 from .analysis_settings import AnalysisSettings
 from .controllers import CONTROLLERS
+from .disturbance import Disturbance, DisturbanceParams, build_limits
 from .errors import ConfigError
 from .friction import FrictionLaw, friction_table, make_friction
 from .loop import LoopSettings
@@ -53,7 +58,7 @@ from .sensors import SensorParams
 __all__ = ["ScenarioInfo", "Outputs", "Scenario", "load_scenario", "validate_raw", "apply_override", "parse_overrides", "flatten", "SECTIONS"]
 
 SECTIONS = ("scenario", "run", "plant", "friction", "reference", "controller", "observer", "sensors", "outputs",
-            "analysis", "study")
+            "analysis", "disturbance", "limits", "study")
 
 
 @dataclass(frozen=True)
@@ -101,7 +106,8 @@ class Study:
         if not self.key or not self.values:
             raise ConfigError(f"{prefix}.key", "a key and a non-empty array of values")
         if self.key.split(".")[0] in ("study", "scenario", "outputs"):
-            raise ConfigError(f"{prefix}.key", "a key of run, plant, friction, reference, controller, observer, sensors or analysis",
+            raise ConfigError(f"{prefix}.key", "a key of run, plant, friction, reference, controller, observer, sensors, "
+                              "analysis, disturbance or limits",
                               got=self.key, has_got=True)
 
 
@@ -123,6 +129,8 @@ class Scenario:
     outputs: Outputs
     analysis: AnalysisSettings = field(default_factory=AnalysisSettings)
     study: Study | None = None
+    disturbance: DisturbanceParams | None = None
+    limits: dict[str, float] = field(default_factory=dict)
     raw: dict = field(repr=False, default_factory=dict)
     plant_class: type | None = field(repr=False, default=None)
     model_file: str | None = None  # the MJCF file of a model run by MjcfPlant
@@ -139,6 +147,11 @@ class Scenario:
                "observer": {"type": self.observer_type, **(as_dict(self.observer) if self.observer else {})},
                "sensors": {k: as_dict(v) for k, v in self.sensors.items()},
                "outputs": as_dict(self.outputs), "analysis": as_dict(self.analysis)}
+        if self.disturbance is not None:
+            out["disturbance"] = {k: (list(v) if isinstance(v, tuple) else v) for k, v in
+                                  as_dict(self.disturbance).items()}
+        if self.limits:
+            out["limits"] = dict(self.limits)
         return out
 
     def resolved_json(self) -> str:
@@ -296,16 +309,24 @@ def _validate(raw: dict, path: str) -> Scenario:
     outputs = build(Outputs, _table(raw, "outputs"), "outputs")
     analysis = build(AnalysisSettings, _table(raw, "analysis"), "analysis")
     study = build(Study, _table(raw, "study"), "study") if "study" in raw else None
+    disturbance = build(DisturbanceParams, _table(raw, "disturbance"), "disturbance") if "disturbance" in raw else None
+    limits = build_limits(_table(raw, "limits"), available)
     sc = Scenario(path=path, info=info, run=run, plant=plant, friction=friction, reference=reference,
                   controller_type=ctype, controller=controller, observer_type=otype, observer=observer,
-                  sensors=sensors, outputs=outputs, analysis=analysis, study=study, raw=raw,
+                  sensors=sensors, outputs=outputs, analysis=analysis, study=study, disturbance=disturbance,
+                  limits=limits, raw=raw,
                   plant_class=plant_cls, model_file=model_file, contract=contract,
                   friction_resolved=resolved_friction)
     if study is not None:
         for v in study.values:  # every variant must validate too
             variant(sc, v)
     else:  # the model must compile with these parameters (MuJoCo's own checks: masses, inertias, ...)
-        sc.build_plant().close()
+        plant = sc.build_plant()
+        try:
+            if disturbance is not None:  # the body must exist, the window fall on control periods
+                Disturbance(disturbance, plant, run.control_period)
+        finally:
+            plant.close()
     return sc
 
 

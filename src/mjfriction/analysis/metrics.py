@@ -16,6 +16,7 @@ import numpy as np
 
 from ..analysis_settings import AnalysisSettings
 from .intervals import stick_intervals
+from .limit_cycle import cycle
 
 __all__ = ["AnalysisSettings", "METRICS", "PER_COORDINATE", "REGIMES", "Windows", "windows", "summarize", "regime",
            "metric_base", "rounded"]
@@ -44,6 +45,12 @@ METRICS: dict[str, tuple[str, str]] = {
     "final_error": ("coordinate unit", "q_d - q at the end"),
     "rms_error_window": ("coordinate unit", "RMS tracking error over [rms_start, rms_start + rms_length] (P4 Table 1)"),
     "rms_velocity_window": ("coordinate unit/s", "RMS velocity over the same window (P4 Fig. 5b abscissa)"),
+    "cycle_amplitude_tail": ("coordinate unit", "half the peak-to-peak position over the tail window (a limit "
+                             "cycle's amplitude; analysis.limit_cycle)"),
+    "cycle_period_tail": ("s", "period of the dominant oscillation of the position over the tail window (highest "
+                          "periodogram peak; analysis.limit_cycle)"),
+    "control_energy": ("command unit^2·s", "integral of the command squared over the run (P2's control energy), "
+                       "per command, the command held between logged samples (exact when log_period = T)"),
     "friction_ptp_tail": ("joint force unit (N, N·m)", "peak-to-peak true friction over the tail window"),
     "friction_estimate_rms_error_tail": ("joint force unit (N, N·m)", "RMS of the observer's F_hat - the true "
                                          "friction at the first tracked coordinate's joint, over the tail window"),
@@ -55,7 +62,8 @@ joint. Paper-specific metrics are registered by the paper packages (:mod:`mjfric
 
 PER_COORDINATE = ("stick_intervals_over_1s", "longest_stick_s", "stick_intervals_in_tail", "max_abs_velocity",
                   "stick_fraction_tail", "velocity_mean_tail", "velocity_ptp_tail", "regime", "rms_error",
-                  "max_abs_error_tail", "final_error", "rms_error_window", "rms_velocity_window")
+                  "max_abs_error_tail", "final_error", "rms_error_window", "rms_velocity_window",
+                  "cycle_amplitude_tail", "cycle_period_tail")
 """Metrics computed for every tracked coordinate."""
 
 
@@ -145,6 +153,10 @@ def summarize(data, settings: AnalysisSettings | None = None, coordinates=(), *,
             put("velocity_mean_tail", float(np.mean(v[w])))
             put("velocity_ptp_tail", float(np.ptp(v[w])))
             put("regime", regime(v[w], s))
+        if c.position in st:
+            amp, period = cycle(t[w], st[c.position][w])
+            put("cycle_amplitude_tail", amp)
+            put("cycle_period_tail", period)
         key = c.keys[0]
         if ref is not None and key in ref and c.position in st:
             e = ref[key] - st[c.position]
@@ -155,7 +167,12 @@ def summarize(data, settings: AnalysisSettings | None = None, coordinates=(), *,
                 put("rms_error_window", float(np.sqrt(np.mean(e[win.rms] ** 2))))
                 put("rms_velocity_window", float(np.sqrt(np.mean(st[c.velocity][win.rms] ** 2)))
                     if c.velocity in st else None)
-    # every group has the same sample times (Recorder.data trims a stopped run to whole samples)
+    # every group has the same sample times (the recorder keeps whole samples only)
+    cmd = data.signals.get("/command")
+    commands = [n for n in cmd if n != "t"] if cmd is not None else []
+    for n in commands:  # the command is held between samples: a left Riemann sum at the logging period
+        energy = float(np.sum(cmd[n][:-1] ** 2 * np.diff(cmd["t"]))) if len(cmd["t"]) > 1 else 0.0
+        out[f"control_energy.{n}" if len(commands) > 1 else "control_energy"] = energy
     fr = data.signals.get("/friction/true")
     names = [n for n in fr if n != "t"] if fr is not None else []
     for n in names:

@@ -5,13 +5,15 @@ from __future__ import annotations
 from .base import Controller, OpenLoop
 from .computed_torque import ComputedTorque, ComputedTorqueParams
 from .joint_pd import JointPD, JointPDParams
+from .state_feedback import StateFeedback, StateFeedbackParams
 from .wagon_pid import WagonPID, WagonPIDParams
 
 __all__ = ["Controller", "OpenLoop", "WagonPID", "WagonPIDParams", "ComputedTorque", "ComputedTorqueParams", "JointPD", "JointPDParams",
-           "CONTROLLERS", "build_controller"]
+           "StateFeedback", "StateFeedbackParams", "CONTROLLERS", "build_controller"]
 
 CONTROLLERS = {"none": (OpenLoop, None), "wagon_pid": (WagonPID, WagonPIDParams),
-               "computed_torque": (ComputedTorque, ComputedTorqueParams), "joint_pd": (JointPD, JointPDParams)}
+               "computed_torque": (ComputedTorque, ComputedTorqueParams), "joint_pd": (JointPD, JointPDParams),
+               "state_feedback": (StateFeedback, StateFeedbackParams)}
 """``type`` -> (controller class, parameter dataclass)."""
 
 

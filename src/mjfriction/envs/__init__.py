@@ -1,5 +1,6 @@
 """dm_control environments over the testbeds (same plants, same friction code)."""
 
+from .pendulum_env import PendulumBalance, PendulumPhysics, load_pendulum
 from .wagon_env import WagonPhysics, WagonTracking, load_wagon
 
-__all__ = ["WagonPhysics", "WagonTracking", "load_wagon"]
+__all__ = ["WagonPhysics", "WagonTracking", "load_wagon", "PendulumPhysics", "PendulumBalance", "load_pendulum"]

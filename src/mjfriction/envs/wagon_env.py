@@ -33,6 +33,7 @@ from dm_control.suite import base
 from ..friction import FrictionLaw, Tustin
 from ..plants import Wagon, WagonParams
 from ..references import Ramp
+from .episode import start_episode
 
 __all__ = ["WagonPhysics", "WagonTracking", "load_wagon"]
 
@@ -73,13 +74,7 @@ class WagonTracking(base.Task):
         super().__init__(random=random)
 
     def initialize_episode(self, physics: WagonPhysics) -> None:
-        p = physics.plant
-        qpos, qvel = p.initial_state()
-        with physics.reset_context():
-            physics.data.qpos[:] = qpos
-            physics.data.qvel[:] = qvel
-            for b in p._bindings:
-                physics.data.act[b.act_adr:b.act_adr + b.law.n_state] = b.law.initial_state()
+        start_episode(physics)
         super().initialize_episode(physics)
 
     def action_spec(self, physics: WagonPhysics):

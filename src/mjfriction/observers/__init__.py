@@ -6,14 +6,15 @@ from .base import Observer
 from .craig import Craig, CraigParams
 from .friedland_park import FriedlandPark, FriedlandParkParams
 from .gilbert_winston import GilbertWinston, GilbertWinstonParams
+from .md_dahl import MdDahl, MdDahlParams
 from .walrath import Walrath, WalrathParams
 
 __all__ = ["Observer", "FriedlandPark", "FriedlandParkParams", "GilbertWinston", "GilbertWinstonParams", "Craig",
-           "CraigParams", "Walrath", "WalrathParams", "OBSERVERS", "build_observer"]
+           "CraigParams", "Walrath", "WalrathParams", "MdDahl", "MdDahlParams", "OBSERVERS", "build_observer"]
 
 OBSERVERS = {"none": (None, None), "friedland_park": (FriedlandPark, FriedlandParkParams),
              "aec1": (GilbertWinston, GilbertWinstonParams), "aec2": (Craig, CraigParams),
-             "aec3": (Walrath, WalrathParams)}
+             "aec3": (Walrath, WalrathParams), "md_dahl": (MdDahl, MdDahlParams)}
 """``type`` -> (observer class, parameter dataclass)."""
 
 

@@ -8,13 +8,14 @@ from .base import Plant
 from .contract import Command, Contract, Coordinate, Joint, SignalSpec, check_pairing
 from .dcmotor import DCMotor, DCMotorConstants, DCMotorParams
 from .mjcf import MjcfConstants, MjcfParams, MjcfPlant
+from .pendulum import Pendulum, PendulumConstants, PendulumParams
 from .wagon import Wagon, WagonConstants, WagonParams
 
 __all__ = ["Plant", "Contract", "Joint", "Command", "SignalSpec", "Coordinate", "check_pairing", "Wagon",
            "WagonParams", "WagonConstants", "DCMotor", "DCMotorParams", "DCMotorConstants", "MjcfPlant",
-           "MjcfParams", "MjcfConstants", "PLANTS", "resolve_model"]
+           "MjcfParams", "MjcfConstants", "Pendulum", "PendulumParams", "PendulumConstants", "PLANTS", "resolve_model"]
 
-PLANTS: dict[str, type[Plant]] = {"wagon": Wagon, "dcmotor": DCMotor}
+PLANTS: dict[str, type[Plant]] = {"wagon": Wagon, "dcmotor": DCMotor, "pendulum": Pendulum}
 """Plant classes by model name (the scenario's ``model`` key); other models run on :class:`MjcfPlant`."""
 
 

@@ -3,7 +3,8 @@
 Every logged scalar becomes an entity ``<topic>/<signal>`` on the timeline
 ``sim_time``, its series named ``<signal> [<unit>]`` with the unit the log
 carries (each coordinate in its own unit); the plant's bodies are boxes under ``world/<body>`` whose
-translations come from the ``/pose`` group.  The same function serves the
+translations come from the ``/pose`` group, joined in the plant's order by ``world/links`` (line strips:
+a pendulum's links, the wagon's string).  The same function serves the
 end of a run and ``mjfriction replay`` (which reads the MCAP alone).
 """
 
@@ -24,11 +25,19 @@ def _send(rec: rr.RecordingStream, run: RunData) -> None:
         t = sig["t"]
         times = [rr.TimeColumn("sim_time", duration=t)]
         if topic == "/pose":
-            bodies = sorted({n.split(".")[0] for n in sig if n != "t"})
+            bodies = list(dict.fromkeys(n.rsplit(".", 1)[0] for n in sig if n != "t"))  # the plant's order
+            path = []
             for b in bodies:
                 xyz = np.stack([sig[f"{b}.{ax}"] for ax in "xyz"], axis=1)
-                rec.log(f"world/{b}", rr.Boxes3D(half_sizes=[[0.1, 0.1, 0.1]]), static=True)
+                path.append(xyz)
+                rec.log(f"world/{b}", rr.Boxes3D(half_sizes=[[0.03, 0.03, 0.03]]), static=True)
                 rr.send_columns(f"world/{b}", indexes=times, columns=rr.Transform3D.columns(translation=xyz),
+                                recording=rec)
+            if len(path) > 1:  # the bodies joined in the plant's order: a kinematic chain's links
+                strips = np.stack(path, axis=1)  # (samples, bodies, 3)
+                rec.log("world/links", rr.LineStrips3D.from_fields(radii=0.008), static=True)
+                rr.send_columns("world/links", indexes=times,
+                                columns=rr.LineStrips3D.columns(strips=list(strips)).partition(lengths=[1] * len(t)),
                                 recording=rec)
             continue
         units = run.units.get(topic, {})

@@ -70,7 +70,8 @@ AUTO_LOG_LIMIT = 20
 """``logs = "auto"`` writes every run's logs up to this many runs, none above."""
 
 _SECTIONS = ("sweep", "set", "axis", "plot")
-_SWEEPABLE = ("run", "plant", "friction", "reference", "controller", "observer", "sensors", "analysis")
+_SWEEPABLE = ("run", "plant", "friction", "reference", "controller", "observer", "sensors", "analysis", "disturbance",
+              "limits")
 
 
 @dataclass(frozen=True)

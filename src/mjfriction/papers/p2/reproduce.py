@@ -1,0 +1,221 @@
+"""Every P2 reproduction in one call: tables beside the printed numbers and the figures, regenerated.
+
+``mjfriction p2-report [--quick] [--out DIR]`` (:mod:`.cli`) runs :func:`reproduce`:
+
+* ``identification.md/.csv``, ``eigenvalues.csv``: the fit and the compiled model's linearisation
+  beside P2's printed A, B and eigenvalues (:mod:`.identification`);
+* ``gains.md/.csv``: the printed K beside dlqr of the model, dlqr with the input-unit factor, and the
+  spectral radius of each loop (:mod:`.design`);
+* ``regulation.md/.csv``: from P2's x(0), without and with the MD compensator, with the 12-bit
+  sensors and with ideal ones: limit-cycle amplitude and period of each coordinate, the largest
+  steady-state error and the control energy, with the ratios P2 claims (error halved, energy / 4);
+* ``printed_k.md``: the printed K as printed (diverges), with the amplifier limit (saturates), and
+  with the input-unit factor (stable);
+* figures titled with the figures they stand for: ``fig2.png`` (no compensation), ``fig4.png`` (cart
+  velocity and estimated friction), ``fig5.png`` (with compensation), ``fig6_7.png`` (an impulse on
+  the upper link without and with compensation).
+
+The disturbance tolerance (the largest impulse survived) is a sweep:
+``mjfriction sweep scenarios/p2_tolerance.toml``.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ...paths import scenarios_dir
+
+__all__ = ["reproduce", "regulation_metrics", "CLAIMS"]
+
+CLAIMS = {"error_ratio": 2.0, "energy_ratio": 4.0}
+"""P2 section V: 'a factor of two improvement ... in maximum steady-state errors', 'the control energy has
+four times reduction' (no compensation / compensation)."""
+
+IDEAL = [f"sensors.{s}.quantization=0.0" for s in ("x", "th1", "phi")]
+COORDS = ("x", "th1", "th2")
+
+
+def _run(name: str, overrides=()):
+    from ...runner import run_scenario
+
+    return run_scenario(scenarios_dir() / f"{name}.toml", list(overrides), write=False)
+
+
+def regulation_metrics(res) -> dict[str, float]:
+    """Cycle amplitude/period and largest tail error of each coordinate, the control energy (from the summary)."""
+    s = res.summary
+    out = {"status": res.status}
+    for c in COORDS:
+        out[f"amplitude_{c}"] = s.get(f"cycle_amplitude_tail.{c}", math.nan)
+        out[f"period_{c}"] = s.get(f"cycle_period_tail.{c}", math.nan)
+        out[f"max_error_{c}"] = s.get(f"max_abs_error_tail.{c}", math.nan)
+    out["control_energy"] = s.get("control_energy", math.nan)
+    return out
+
+
+def _write_table(out: Path, stem: str, header: list[str], rows: list[list], title: str, notes: str) -> None:
+    with open(out / f"{stem}.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        w.writerows(rows)
+
+    def fmt(c):
+        if isinstance(c, float):
+            return "-" if math.isnan(c) else f"{c:.4g}"
+        return str(c)
+    md = [f"# {title}", "", notes, "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    md += ["| " + " | ".join(fmt(c) for c in r) + " |" for r in rows]
+    (out / f"{stem}.md").write_text("\n".join(md) + "\n")
+
+
+def _traces(runs: list[tuple[str, object]], path: Path, title: str, signals=("x", "th1", "th2")) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    units = {"x": "m", "th1": "rad", "th2": "rad"}
+    fig, ax = plt.subplots(len(signals) + 1, 1, figsize=(8, 1.9 * (len(signals) + 1) + 0.6), sharex=True)
+    for label, res in runs:
+        st, u = res.data["/state/true"], res.data["/command"]
+        for a, n in zip(ax, signals):
+            a.plot(st["t"], st[n], lw=0.9, label=label)
+            a.set_ylabel(f"{n} ({units[n]})")
+        ax[-1].plot(u["t"], u["u"], lw=0.6, label=label)
+    ax[-1].set_ylabel("u (V)")
+    ax[-1].set_xlabel("time (s)")
+    for a in ax:
+        a.grid(True, alpha=0.3)
+    ax[0].legend(fontsize=8, loc="upper right")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _fig4(res, path: Path, title: str) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    st, est, fr = res.data["/state/true"], res.data["/friction/estimate"], res.data["/friction/true"]
+    fig, ax = plt.subplots(2, 1, figsize=(8, 4.6), sharex=True)
+    ax[0].plot(st["t"], st["v"], lw=0.8, label="true cart velocity v")
+    ax[0].plot(est["t"], est["v_hat"], lw=0.8, label="estimate v_hat (prefiltered differences)")
+    ax[0].set_ylabel("cart velocity (m/s)")
+    ax[1].plot(fr["t"], fr["cart_slide"], lw=0.8, label="true cart friction")
+    ax[1].plot(est["t"], est["F_hat"], lw=0.8, label="compensator F_hat (MD model, eq. 9)")
+    ax[1].set_ylabel("friction (N)")
+    ax[1].set_xlabel("time (s)")
+    for a in ax:
+        a.grid(True, alpha=0.3)
+        a.legend(fontsize=8, loc="upper right")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str, Path]:
+    """Run P2's reproductions into ``out`` (see the module docstring); ``quick``: 10 s runs instead of 20 s."""
+    from ...plants import Pendulum, PendulumParams
+    from . import identification
+    from .design import report as design_report
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    files: dict[str, Path] = {}
+    duration = ["run.duration=10.0", "analysis.tail=5.0"] if quick else []
+
+    progress("P2: identification (fit, compiled model's linearisation)")
+    identification.main(["--out", str(out)])
+    files["identification"] = out / "identification.md"
+    A, B = Pendulum(PendulumParams(), {}).linearization()
+
+    progress("P2: LQR gains beside the printed K")
+    g = design_report(A, B)
+    names = ("x", "th1", "th2", "x_d", "th1_d", "th2_d")
+    rows = [["P2 printed (eq. 5)", *g["K_printed"], g["radius_printed_K_on_model"]],
+            ["dlqr(Q, R), compiled model", *g["K_dlqr_model"], g["radius_dlqr_on_model"]],
+            ["dlqr(Q, R), printed A, B", *g["K_dlqr_printed_model"], math.nan],
+            [f"dlqr(Q, R), B x gamma = {g['gamma']:.4f}", *g["K_dlqr_gamma"], math.nan],
+            [f"printed K x gamma = {g['gamma']:.4f}", *(g["gamma"] * g["K_printed"]),
+             g["radius_printed_K_scaled_on_model"]]]
+    _write_table(out, "gains", ["gain", *[f"K_{n}" for n in names], "spectral radius (T = 8 ms, model)"], rows,
+                 "P2 eq. (5): the printed LQR gain beside the compiled model's",
+                 f"The printed K on the printed A, B: spectral radius {g['radius_printed_K_on_printed_model']:.4f} "
+                 f"(unstable). The input-unit factor gamma = {g['gamma']:.4f} fits dlqr(A, gamma B) to the printed K "
+                 f"(largest entry error {100 * g['K_gamma_max_rel_error']:.0f} %, at K_x_d); the printed K times gamma "
+                 "is stable on the model.")
+    files["gains"] = out / "gains.md"
+
+    progress("P2: regulation without and with the MD compensator (12-bit and ideal sensors)")
+    reg, table = {}, []
+    for sensors, extra in (("12-bit", []), ("ideal", IDEAL)):
+        for name, label in (("p2_lqr", "none"), ("p2_md", "MD")):
+            res = _run(name, [*duration, *extra])
+            reg[(sensors, label)] = (res, regulation_metrics(res))
+        a, b = reg[(sensors, "none")][1], reg[(sensors, "MD")][1]
+        for label, m in (("none", a), ("MD", b)):
+            table.append([sensors, label, m["status"], *[m[f"amplitude_{c}"] for c in COORDS],
+                          *[m[f"period_{c}"] for c in COORDS], *[m[f"max_error_{c}"] for c in COORDS],
+                          m["control_energy"]])
+        table.append([sensors, "none / MD", "", *[a[f"amplitude_{c}"] / b[f"amplitude_{c}"] for c in COORDS],
+                      math.nan, math.nan, math.nan, *[a[f"max_error_{c}"] / b[f"max_error_{c}"] for c in COORDS],
+                      a["control_energy"] / b["control_energy"]])
+    table.append(["P2 claim", "none / MD", "", math.nan, math.nan, math.nan, math.nan, math.nan, math.nan,
+                  CLAIMS["error_ratio"], CLAIMS["error_ratio"], CLAIMS["error_ratio"], CLAIMS["energy_ratio"]])
+    _write_table(out, "regulation",
+                 ["sensors", "compensation", "status", *[f"cycle amplitude {c}" for c in COORDS],
+                  *[f"cycle period {c} (s)" for c in COORDS], *[f"max steady error {c}" for c in COORDS],
+                  "control energy (V^2 s)"], table,
+                 "P2 Figs. 2 and 5: regulation from x(0) = [0.15 0 0 0 0 0], without and with the MD compensator",
+                 "Over the last half of each run (m for x, rad for th1, th2). P2 claims the compensator halves the "
+                 "maximum steady-state error and cuts the control energy four times (last row).")
+    files["regulation"] = out / "regulation.md"
+    res_lqr, res_md = reg[("12-bit", "none")][0], reg[("12-bit", "MD")][0]
+    files["fig2"] = _traces([("no compensation", res_lqr)], out / "fig2.png",
+                            "P2 Fig. 2: closed-loop behaviour with Coulomb and viscous friction (no compensation)")
+    files["fig4"] = _fig4(res_md, out / "fig4.png", "P2 Fig. 4: cart velocity and estimated friction, T = 8 ms")
+    files["fig5"] = _traces([("MD compensation", res_md)], out / "fig5.png",
+                            "P2 Fig. 5: regulation with friction compensation based on the MD model, T = 8 ms")
+
+    progress("P2: the printed K (as printed, with the amplifier limit, with the input-unit factor)")
+    pk = _run("p2_printed_k", duration)
+    pk_sat = _run("p2_printed_k", [*duration, "plant.u_max=10.0"])
+    pk_scaled = _run("p2_printed_k_scaled", duration)
+    u = pk_sat.data["/command"]["u"]
+    sat = float(np.mean(np.abs(u) >= 10.0 - 1e-9))
+    pk_note = (pk.message or "-").replace("|", "\\|")  # a table cell
+    lines = ["# P2 eq. (5): the printed K on the identified pendulum", "",
+             "| case | status | note |", "|---|---|---|",
+             f"| printed K, no amplifier limit | {pk.status} | {pk_note} |",
+             f"| printed K, +-10 V amplifier | {pk_sat.status} | command saturated {100 * sat:.0f} % of the time "
+             f"(a bounded bang-bang oscillation) |",
+             f"| printed K x gamma = {g['gamma']:.4f} | {pk_scaled.status} | largest steady error "
+             f"x {pk_scaled.summary.get('max_abs_error_tail.x', math.nan):.3g} m, th2 "
+             f"{pk_scaled.summary.get('max_abs_error_tail.th2', math.nan):.3g} rad |"]
+    (out / "printed_k.md").write_text("\n".join(lines) + "\n")
+    files["printed_k"] = out / "printed_k.md"
+
+    progress("P2: an upper-link impulse without and with compensation")
+    d0 = _run("p2_disturbance", ["observer.type=none"])
+    d1 = _run("p2_disturbance")
+    files["fig6_7"] = _traces([("no compensation (Fig. 6)", d0), ("MD compensation (Fig. 7)", d1)],
+                              out / "fig6_7.png", "P2 Figs. 6-7: response to an upper-link impulse of 0.03 N·s at "
+                              "t = 4 s, without and with friction compensation")
+    summary = {"regulation": {f"{s}/{c}": m for (s, c), (_r, m) in reg.items()},
+               "gamma": g["gamma"], "printed_k": {"unlimited": pk.status, "saturated_fraction": sat,
+                                                  "scaled": pk_scaled.status},
+               "disturbance_0.03": {"none": d0.status, "md_dahl": d1.status}}
+    (out / "p2_report.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
+    files["json"] = out / "p2_report.json"
+    return files
