@@ -169,13 +169,13 @@ def test_md_compensation_reduces_the_limit_cycle(scenario_path):
 
 
 @pytest.mark.xfail(strict=True, reason="P2: the MD compensator halves the maximum steady-state error and cuts the "
-                   "control energy four times; measured (12-bit sensors) x 0.25x (worse), th1 1.20x, th2 1.30x, "
-                   "energy 1.10x; (ideal sensors) 1.63x, 1.34x, 1.57x, 1.11x (README, 'P2')")
-@pytest.mark.parametrize("sensors", ["12-bit", "ideal"])
+                   "control energy four times; measured (none/MD, x th1 th2 energy): 12-bit + noise 0.27 0.99 0.60 "
+                   "1.50; 12-bit 0.25 1.20 1.30 1.10; ideal 1.63 1.34 1.57 1.11 (README, 'P2')")
+@pytest.mark.parametrize("sensors", ["12-bit + noise", "12-bit, no noise", "ideal"])
 def test_paper_claim_error_halves_and_energy_quarters(scenario_path, sensors):
-    from mjfriction.papers.p2.reproduce import CLAIMS, IDEAL, regulation_metrics
+    from mjfriction.papers.p2.reproduce import CLAIMS, SENSORS, regulation_metrics
 
-    extra = IDEAL if sensors == "ideal" else []
+    extra = dict(SENSORS)[sensors]
     a = regulation_metrics(run_scenario(scenario_path("p2_lqr"), extra, write=False))
     b = regulation_metrics(run_scenario(scenario_path("p2_md"), extra, write=False))
     assert all(a[f"max_error_{c}"] / b[f"max_error_{c}"] >= 0.9 * CLAIMS["error_ratio"] for c in ("x", "th1", "th2"))
@@ -225,7 +225,7 @@ def test_impulse_changes_the_momentum_by_exactly_its_size():
 
 def test_disturbance_tolerance_sweep_short_form(tmp_path, scenario_path):
     """The tolerance sweep's short form: 3 impulses x 2 compensations; both loops survive 0.02 N·s and lose
-    0.1 N·s (the full sweep: largest survived 0.03 N·s without, 0.035 N·s with compensation). The report
+    0.1 N·s (the full sweep: largest survived 0.03 N·s without, 0.0325 N·s with compensation). The report
     writes its table and plot. Mutation caught: the impulse not applied (everything survives)."""
     import shutil
     import tomllib

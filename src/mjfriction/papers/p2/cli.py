@@ -17,7 +17,7 @@ def configure(p) -> None:
 
 @registry.command("p2-report", help="P2 pendulum: identification, gains, regulation, figures",
                   description="Fit the pendulum to P2's printed A, B; compare the LQR gains with the printed K; "
-                  "run the regulation without and with the MD compensator (12-bit and ideal sensors) and the "
+                  "run the regulation without and with the MD compensator (12-bit + noise, 12-bit, ideal sensors) and the "
                   "printed-K cases; write the tables (CSV + Markdown beside P2's numbers) and Figs. 2, 4, 5, 6-7.",
                   configure=configure)
 def run(args) -> int:

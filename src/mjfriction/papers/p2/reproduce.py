@@ -6,9 +6,10 @@
   beside P2's printed A, B and eigenvalues (:mod:`.identification`);
 * ``gains.md/.csv``: the printed K beside dlqr of the model, dlqr with the input-unit factor, and the
   spectral radius of each loop (:mod:`.design`);
-* ``regulation.md/.csv``: from P2's x(0), without and with the MD compensator, with the 12-bit
-  sensors and with ideal ones: limit-cycle amplitude and period of each coordinate, the largest
-  steady-state error and the control energy, with the ratios P2 claims (error halved, energy / 4);
+* ``regulation.md/.csv``: from P2's x(0), without and with the MD compensator, with the scenarios'
+  12-bit noisy sensors, without their noise and with ideal sensors: limit-cycle amplitude and period
+  of each coordinate, the largest steady-state error and the control energy, with the ratios P2
+  claims (error halved, energy / 4);
 * ``printed_k.md``: the printed K as printed (diverges), with the amplifier limit (saturates), and
   with the input-unit factor (stable);
 * figures titled with the figures they stand for: ``fig2.png`` (no compensation), ``fig4.png`` (cart
@@ -36,7 +37,11 @@ CLAIMS = {"error_ratio": 2.0, "energy_ratio": 4.0}
 """P2 section V: 'a factor of two improvement ... in maximum steady-state errors', 'the control energy has
 four times reduction' (no compensation / compensation)."""
 
-IDEAL = [f"sensors.{s}.quantization=0.0" for s in ("x", "th1", "phi")]
+NOISELESS = [f"sensors.{s}.noise_std=0.0" for s in ("x", "th1", "phi")]
+IDEAL = NOISELESS + [f"sensors.{s}.quantization=0.0" for s in ("x", "th1", "phi")]
+SENSORS = (("12-bit + noise", []), ("12-bit, no noise", NOISELESS), ("ideal", IDEAL))
+"""The sensor settings of the regulation table: the scenarios' own (12-bit, 0.25 LSB noise), without the
+noise, and ideal (P2's simulation model)."""
 COORDS = ("x", "th1", "th2")
 
 
@@ -157,9 +162,9 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
                  "is stable on the model.")
     files["gains"] = out / "gains.md"
 
-    progress("P2: regulation without and with the MD compensator (12-bit and ideal sensors)")
+    progress("P2: regulation without and with the MD compensator (12-bit + noise, 12-bit, ideal sensors)")
     reg, table = {}, []
-    for sensors, extra in (("12-bit", []), ("ideal", IDEAL)):
+    for sensors, extra in SENSORS:
         for name, label in (("p2_lqr", "none"), ("p2_md", "MD")):
             res = _run(name, [*duration, *extra])
             reg[(sensors, label)] = (res, regulation_metrics(res))
@@ -181,7 +186,7 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
                  "Over the last half of each run (m for x, rad for th1, th2). P2 claims the compensator halves the "
                  "maximum steady-state error and cuts the control energy four times (last row).")
     files["regulation"] = out / "regulation.md"
-    res_lqr, res_md = reg[("12-bit", "none")][0], reg[("12-bit", "MD")][0]
+    res_lqr, res_md = reg[("12-bit + noise", "none")][0], reg[("12-bit + noise", "MD")][0]
     files["fig2"] = _traces([("no compensation", res_lqr)], out / "fig2.png",
                             "P2 Fig. 2: closed-loop behaviour with Coulomb and viscous friction (no compensation)")
     files["fig4"] = _fig4(res_md, out / "fig4.png", "P2 Fig. 4: cart velocity and estimated friction, T = 8 ms")
