@@ -1,6 +1,6 @@
 """Speed of the friction path, as ratios to bare MuJoCo measured in the same run.
 
-Rows (wagon, 20 s simulated at 1 ms; motor the same):
+Rows (wagon, 20 s simulated at 1 ms; motor the same; each stepping row the best of 5 runs):
 
 * bare MuJoCo: the friction actuator removed, no callbacks, ``mj_step(m, d, n)``;
 * MuJoCo's own ``frictionloss`` (reference: its soft constraint creeps while it should stick);
@@ -43,6 +43,19 @@ PRELOAD = 1.0  # N: the string's pull at t = 0, far below the 8 N static level
 ROOT = Path(__file__).resolve().parents[1]
 
 
+REPEAT = 5  # every stepping row is the best of this many runs (timeit's rule: the others were disturbed)
+
+
+def _best(run) -> float:
+    """Simulated s per wall s of ``run()`` (which simulates SIM seconds), best of REPEAT."""
+    best = 0.0
+    for _ in range(REPEAT):
+        t0 = time.perf_counter()
+        run()
+        best = max(best, SIM / (time.perf_counter() - t0))
+    return best
+
+
 def _bare(name: str, actuator: str) -> float:
     spec = mujoco.MjSpec.from_file(str(model_xml(name)))
     spec.delete(spec.actuator(actuator))
@@ -50,9 +63,11 @@ def _bare(name: str, actuator: str) -> float:
     d = mujoco.MjData(m)
     mujoco.mj_resetCallbacks()
     n = int(SIM / m.opt.timestep)
-    t0 = time.perf_counter()
-    mujoco.mj_step(m, d, n)
-    return SIM / (time.perf_counter() - t0)
+
+    def run():
+        mujoco.mj_resetData(m, d)
+        mujoco.mj_step(m, d, n)
+    return _best(run)
 
 
 def _frictionloss() -> tuple[float, float]:
@@ -61,14 +76,20 @@ def _frictionloss() -> tuple[float, float]:
     spec.joint("wagon_slide").frictionloss = Tustin().alpha0
     m = spec.compile()
     d = mujoco.MjData(m)
-    d.qpos[0], d.qvel[0] = PRELOAD / WagonParams().stiffness, WagonParams().drive_velocity  # driver; wagon at 0
     mujoco.mj_resetCallbacks()
+
+    def start():
+        mujoco.mj_resetData(m, d)
+        d.qpos[0], d.qvel[0] = PRELOAD / WagonParams().stiffness, WagonParams().drive_velocity  # driver; wagon at 0
+    start()
     mujoco.mj_step(m, d, 500)
     creep = abs(float(d.qpos[1]))
     n = int(SIM / m.opt.timestep)
-    t0 = time.perf_counter()
-    mujoco.mj_step(m, d, n)
-    return SIM / (time.perf_counter() - t0), creep
+
+    def run():
+        start()
+        mujoco.mj_step(m, d, n)
+    return _best(run), creep
 
 
 def _plant(cls, params, laws, native: bool, period: int = 10) -> tuple[float, float, float]:
@@ -76,16 +97,17 @@ def _plant(cls, params, laws, native: bool, period: int = 10) -> tuple[float, fl
     with cls(params, laws, native=native) as p:
         p.step(500)
         creep = abs(float(p.true_state()["x"]))  # the wagon starts at x = 0
-        p.reset()
         n = int(SIM / p.dt)
-        t0 = time.perf_counter()
-        mujoco.mj_step(p.model, p.data, n)
-        whole = SIM / (time.perf_counter() - t0)
-        p.reset()
-        t0 = time.perf_counter()
-        for _ in range(n // period):  # one call per control period, as the loop does
-            p.step(period)
-        return whole, SIM / (time.perf_counter() - t0), creep
+
+        def whole():
+            p.reset()
+            mujoco.mj_step(p.model, p.data, n)
+
+        def per_period():  # one call per control period, as the loop does
+            p.reset()
+            for _ in range(n // period):
+                p.step(period)
+        return _best(whole), _best(per_period), creep
 
 
 SCENARIO_STAGES = (("in memory", [], False),
