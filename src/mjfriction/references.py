@@ -21,7 +21,7 @@ from typing import ClassVar
 from .errors import ConfigError
 from .params import build, param
 
-__all__ = ["Reference", "References", "Ramp", "Hold", "Sine", "Step", "make_reference", "make_references",
+__all__ = ["Reference", "References", "Ramp", "Hold", "Sine", "Step", "Move", "make_reference", "make_references",
            "REFERENCES"]
 
 
@@ -87,7 +87,32 @@ class Step(Reference):
         return self.offset + (self.amplitude if t >= self.time else 0.0), 0.0, 0.0
 
 
-REFERENCES = {c.name: c for c in (Ramp, Hold, Sine, Step)}
+@dataclass(frozen=True)
+class Move(Reference):
+    """A smooth point-to-point move from ``start`` to ``target`` in ``duration`` from ``time``: the quintic
+    ``s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5`` (zero velocity and acceleration at both ends; Biagiotti &
+    Melchiorri, *Trajectory Planning for Automatic Machines and Robots*, 2008, section 2.1.5), standing in
+    for the third-order set-point profile of P3 section 4.3 ("ref-3")."""
+
+    name: ClassVar[str] = "move"
+    start: float = param(0.0, unit="m or rad", source="P3 section 4.3 (0 rad)", doc="position before the move")
+    target: float = param(1.0, unit="m or rad", source="P3 section 4.3 (1 rad)", doc="position after the move")
+    time: float = param(0.5, unit="s", source="scenario", doc="when the move starts", min=0.0)
+    duration: float = param(1.0, unit="s", source="assumed: P3 gives no duration", doc="how long the move takes",
+                            min=0.0, exclusive_min=True)
+
+    def __call__(self, t):
+        tau = min(max((t - self.time) / self.duration, 0.0), 1.0)
+        h, T = self.target - self.start, self.duration
+        if tau <= 0.0 or tau >= 1.0:
+            return self.start + h * (tau >= 1.0), 0.0, 0.0
+        s = tau ** 3 * (10.0 - 15.0 * tau + 6.0 * tau * tau)
+        ds = 30.0 * tau ** 2 * (1.0 - tau) ** 2
+        dds = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau)
+        return self.start + h * s, h * ds / T, h * dds / (T * T)
+
+
+REFERENCES = {c.name: c for c in (Ramp, Hold, Sine, Step, Move)}
 
 
 def make_reference(table, prefix: str = "reference") -> Reference:

@@ -8,7 +8,7 @@ A scenario names a model and configures every part of a run::
     [friction]   law = "<name>" and the law's parameters: the true friction of
                  every frictional joint; [friction.<joint>] tables give a joint
                  its own law or parameters (law = "none": no friction)
-    [reference]  type = "ramp" | "hold" | "sine" | "step" and its parameters,
+    [reference]  type = "ramp" | "hold" | "sine" | "step" | "move" and its parameters,
                  for every tracked coordinate; or [reference.<coordinate>]
     [controller] type = "none" | "wagon_pid" | ... and its gains
     [observer]   type = "none" | "friedland_park" | ... and its gains
@@ -298,6 +298,9 @@ def _validate(raw: dict, path: str) -> Scenario:
             check = getattr(cls, "check_contract", None)
             if check is not None:
                 check(params, contract, section)
+    if getattr(controller, "velocities", None) == "observer" and otype == "none":
+        raise ConfigError("controller.velocities", "an [observer] that estimates the velocities (type = "
+                          "'reduced_order' or 'full_order') when velocities = 'observer'", got="observer", has_got=True)
     available = contract.signal_units
     sensors = {}
     for name, sub in _table(raw, "sensors").items():

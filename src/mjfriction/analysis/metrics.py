@@ -51,6 +51,10 @@ METRICS: dict[str, tuple[str, str]] = {
                           "periodogram peak; analysis.limit_cycle)"),
     "control_energy": ("command unit^2·s", "integral of the command squared over the run (P2's control energy), "
                        "per command, the command held between logged samples (exact when log_period = T)"),
+    "command_rms_tail": ("command unit", "RMS of the command over the tail window (at rest: the chattering's "
+                         "size, P3 Fig. 4.3), per command"),
+    "friction_estimate_sign_changes_per_s_tail": ("1/s", "sign changes per second of the observer's F_hat over the "
+                                                  "tail window (a compensation chattering at rest, P3 Fig. 4.3)"),
     "friction_ptp_tail": ("joint force unit (N, N·m)", "peak-to-peak true friction over the tail window"),
     "friction_estimate_rms_error_tail": ("joint force unit (N, N·m)", "RMS of the observer's F_hat - the true "
                                          "friction at the first tracked coordinate's joint, over the tail window"),
@@ -171,14 +175,23 @@ def summarize(data, settings: AnalysisSettings | None = None, coordinates=(), *,
     cmd = data.signals.get("/command")
     commands = [n for n in cmd if n != "t"] if cmd is not None else []
     for n in commands:  # the command is held between samples: a left Riemann sum at the logging period
-        energy = float(np.sum(cmd[n][:-1] ** 2 * np.diff(cmd["t"]))) if len(cmd["t"]) > 1 else 0.0
+        with np.errstate(over="ignore", invalid="ignore"):  # a diverged run's command may square to inf
+            energy = float(np.sum(cmd[n][:-1] ** 2 * np.diff(cmd["t"]))) if len(cmd["t"]) > 1 else 0.0
+            rms = float(np.sqrt(np.mean(cmd[n][w] ** 2)))
         out[f"control_energy.{n}" if len(commands) > 1 else "control_energy"] = energy
+        out[f"command_rms_tail.{n}" if len(commands) > 1 else "command_rms_tail"] = rms
     fr = data.signals.get("/friction/true")
     names = [n for n in fr if n != "t"] if fr is not None else []
     for n in names:
         out[f"friction_ptp_tail.{n}" if len(names) > 1 else "friction_ptp_tail"] = float(np.ptp(fr[n][w]))
     est = data.signals.get("/friction/estimate")
     joint = friction_joint or (coordinates[0].joint if coordinates else (names[0] if names else None))
+    if est is not None and "F_hat" in est:
+        sg = np.sign(est["F_hat"][w])
+        sg = sg[sg != 0]
+        span = float(t[w][-1] - t[w][0]) if w.sum() > 1 else 0.0
+        out["friction_estimate_sign_changes_per_s_tail"] = (float(np.count_nonzero(np.diff(sg))) / span
+                                                            if span > 0 else 0.0)
     if est is not None and "F_hat" in est and joint in names:
         err = est["F_hat"] - fr[joint]
         out["friction_estimate_rms_error_tail"] = float(np.sqrt(np.nanmean(err[w] ** 2)))

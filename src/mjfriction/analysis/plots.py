@@ -10,7 +10,18 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-__all__ = ["plot_run", "plot_study"]
+__all__ = ["plot_run", "plot_study", "save_figure"]
+
+
+def save_figure(fig, path, title: str | None = None, fontsize: int = 10) -> Path:
+    """Title ``fig`` (the figure it stands for), lay it out, write it to ``path`` (PNG, 110 dpi) and close it."""
+    if title:
+        fig.suptitle(title, fontsize=fontsize)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
 
 
 def _by_unit(names: list[str], units: dict[str, str]) -> dict[str, list[str]]:

@@ -5,10 +5,14 @@ For a plant that declares its continuous linearisation (``A``, ``B`` at the oper
 (:class:`~mjfriction.plants.PendulumConstants` is one):
 
 * the state is rebuilt from the measurements: positions by ``position_map``, velocities by direct
-  differences of prefiltered positions (:mod:`mjfriction.differencing`; no observer, as P2 III.D);
+  differences of prefiltered positions (``velocities = "differences"``, :mod:`mjfriction.differencing`;
+  no observer, as P2 III.D) or taken from the observer's estimate (``velocities = "observer"``: its
+  ``<velocity>_hat`` entries, e.g. P3's reduced-order observer);
 * ``K`` is the discrete LQR gain (``gains = "lqr"``): ``(A, B)`` discretised with a zero-order hold
   at the control period and ``K = dlqr(Ad, Bd, Q, R)`` by python-control (the steady-state
-  solution of P2 eq. 4); or a gain given in the scenario (``gains = "given"``, ``k``);
+  solution of P2 eq. 4); or pole placement of the continuous ``(A, B)`` (``gains = "place"``,
+  ``poles``; python-control ``place``, or Ackermann's ``acker`` where a pole repeats, as P3's four
+  poles at -10 do); or a gain given in the scenario (``gains = "given"``, ``k``);
 * ``input_scale`` multiplies the feedback: a gain computed for a command in other units (P2's
   printed K, see :mod:`mjfriction.papers.p2.design`) is applied as ``u = input_scale*(-K x)``;
 * with an observer, its friction estimate ``F_hat`` (a force) is added as a command through the
@@ -29,7 +33,7 @@ from ..errors import ConfigError
 from ..params import param
 from .base import Controller
 
-__all__ = ["StateFeedbackParams", "StateFeedback", "discrete_lqr", "zoh"]
+__all__ = ["StateFeedbackParams", "StateFeedback", "discrete_lqr", "place_poles", "zoh"]
 
 _P2 = "P2 eq. (5)"
 
@@ -38,8 +42,15 @@ _P2 = "P2 eq. (5)"
 class StateFeedbackParams:
     """Design of the state feedback (defaults: P2's, for the pendulum's 6-state model)."""
 
-    gains: str = param("lqr", unit="", choices=("lqr", "given"), source="testbed",
-                       doc="'lqr': dlqr of the plant's own linearisation; 'given': the gain k")
+    gains: str = param("lqr", unit="", choices=("lqr", "place", "given"), source="testbed",
+                       doc="'lqr': dlqr of the plant's own linearisation; 'place': its poles at 'poles'; "
+                       "'given': the gain k")
+    poles: tuple[float, ...] = param((-10.0, -10.0, -10.0, -10.0), unit="1/s",
+                                     source="P3 section 2.1 (all four poles at -10)",
+                                     doc="continuous closed-loop poles when gains = 'place' (real)")
+    velocities: str = param("differences", unit="", choices=("differences", "observer"),
+                            source="P2 III.D (differences); P3 chapter 3 (observer)",
+                            doc="velocities by differences of prefiltered positions, or the observer's estimate")
     q: tuple[float, ...] = param((25.0, 100.0, 1000.0, 0.0, 110.0, 0.0), unit="per state unit^2", min=0.0,
                                  source=f"{_P2}: Q = diag[25 100 1000 0 110 0] (as far as the OCR shows)",
                                  doc="diagonal of the state weight Q")
@@ -57,6 +68,9 @@ class StateFeedbackParams:
     def validate(self, prefix: str) -> None:
         if self.gains == "given" and not self.k:
             raise ConfigError(f"{prefix}.k", "one gain per state when gains = 'given'")
+        if self.gains == "place" and not all(p < 0 for p in self.poles):
+            raise ConfigError(f"{prefix}.poles", "stable real poles (negative numbers)", got=list(self.poles),
+                              has_got=True)
 
 
 def zoh(A: np.ndarray, B: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
@@ -67,6 +81,19 @@ def zoh(A: np.ndarray, B: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]
     with threadpool_limits(1):  # 6x6 matrices: threaded BLAS only costs (README, 'Tuned gains are kept')
         sysd = control.c2d(control.ss(A, np.reshape(B, (len(A), -1)), np.eye(len(A)), 0.0), T, method="zoh")
     return np.asarray(sysd.A), np.asarray(sysd.B)
+
+
+def place_poles(A, B, poles) -> np.ndarray:
+    """``K`` (1 x n) with ``eig(A - B K) = poles`` (python-control ``place``; ``acker`` for repeated poles)."""
+    import control
+    from threadpoolctl import threadpool_limits
+
+    poles = np.asarray(poles, float)
+    with threadpool_limits(1):
+        B2 = np.reshape(np.asarray(B, float), (len(A), -1))
+        K = (control.place(A, B2, poles) if len(set(poles.tolist())) == len(poles)
+             else control.acker(A, B2, poles))
+    return np.asarray(K, float).reshape(-1)
 
 
 def discrete_lqr(A, B, T: float, q, r: float) -> np.ndarray:
@@ -95,6 +122,9 @@ class StateFeedback(Controller):
         if len(params.q) != n and params.gains == "lqr":
             raise ConfigError("controller.q", f"{n} weights, one per state ({', '.join(self.state)})",
                               got=list(params.q), has_got=True)
+        if params.gains == "place" and len(params.poles) != n:
+            raise ConfigError("controller.poles", f"{n} poles, one per state ({', '.join(self.state)})",
+                              got=list(params.poles), has_got=True)
         if params.gains == "given" and len(params.k) != n:
             raise ConfigError("controller.k", f"{n} gains, one per state ({', '.join(self.state)})",
                               got=list(params.k), has_got=True)
@@ -109,12 +139,14 @@ class StateFeedback(Controller):
         self.P = np.asarray(c.position_map, float)
         self.A, self.B = np.asarray(c.A, float), np.asarray(c.B, float)
         self.gain, self.u_max = float(c.input_gain), float(c.u_max)
-        self.K = (discrete_lqr(self.A, self.B, period, params.q, params.r) if params.gains == "lqr"
-                  else np.asarray(params.k, float))
+        self.K = {"lqr": lambda: discrete_lqr(self.A, self.B, period, params.q, params.r),
+                  "place": lambda: place_poles(self.A, self.B, params.poles),
+                  "given": lambda: np.asarray(params.k, float)}[params.gains]()
         Ad, Bd = zoh(self.A, self.B, period)
         self.rho = float(np.max(np.abs(np.linalg.eigvals(Ad - params.input_scale * np.outer(Bd, self.K)))))
         self.diff = PrefilteredDifference(len(self.positions), period, params.prefilter_hz)
         self._keys = [f"{s}_d" for s in self.state]
+        self._hat = [f"{s}_hat" for s in self.state[len(self.positions):]]  # the observer's velocity keys
         self.reset()
 
     def report(self) -> dict[str, float | str]:
@@ -126,14 +158,20 @@ class StateFeedback(Controller):
     def reset(self) -> None:
         self.diff.reset()
 
-    def estimate_state(self, y) -> np.ndarray:
-        """The state rebuilt from the measured positions (map, prefilter, differences)."""
+    def estimate_state(self, y, estimate=None) -> np.ndarray:
+        """The state rebuilt from the measured positions (map, then prefiltered differences or the
+        observer's velocity estimates)."""
         meas = self.P @ np.array([y[p] for p in self.positions])
+        if self.params.velocities == "observer":
+            if estimate is None or any(k not in estimate for k in self._hat):
+                raise ValueError(f"controller.velocities = 'observer' needs an observer estimating "
+                                 f"{', '.join(self._hat)}")
+            return np.concatenate([meas, [estimate[k] for k in self._hat]])
         _yf, v = self.diff.update(meas)
         return np.concatenate([meas, v])
 
     def step(self, t, y, r, estimate):
-        x = self.estimate_state(y)
+        x = self.estimate_state(y, estimate)
         xd = np.array([r.get(k, 0.0) for k in self._keys])
         u = -self.params.input_scale * float(self.K @ (x - xd))
         if estimate is not None and "F_hat" in estimate:

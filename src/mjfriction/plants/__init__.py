@@ -9,13 +9,15 @@ from .contract import Command, Contract, Coordinate, Joint, SignalSpec, check_pa
 from .dcmotor import DCMotor, DCMotorConstants, DCMotorParams
 from .mjcf import MjcfConstants, MjcfParams, MjcfPlant
 from .pendulum import Pendulum, PendulumConstants, PendulumParams
+from .rotor import Rotor, RotorConstants, RotorParams
 from .wagon import Wagon, WagonConstants, WagonParams
 
 __all__ = ["Plant", "Contract", "Joint", "Command", "SignalSpec", "Coordinate", "check_pairing", "Wagon",
            "WagonParams", "WagonConstants", "DCMotor", "DCMotorParams", "DCMotorConstants", "MjcfPlant",
-           "MjcfParams", "MjcfConstants", "Pendulum", "PendulumParams", "PendulumConstants", "PLANTS", "resolve_model"]
+           "MjcfParams", "MjcfConstants", "Pendulum", "PendulumParams", "PendulumConstants", "Rotor", "RotorParams", "RotorConstants", "PLANTS",
+           "resolve_model"]
 
-PLANTS: dict[str, type[Plant]] = {"wagon": Wagon, "dcmotor": DCMotor, "pendulum": Pendulum}
+PLANTS: dict[str, type[Plant]] = {"wagon": Wagon, "dcmotor": DCMotor, "pendulum": Pendulum, "rotor": Rotor}
 """Plant classes by model name (the scenario's ``model`` key); other models run on :class:`MjcfPlant`."""
 
 

@@ -45,10 +45,10 @@ import mujoco
 import numpy as np
 
 from ..errors import ConfigError
-from ..injection import dispatcher
 from ..params import param
 from .base import Plant
 from .contract import Command, Coordinate, Joint, SignalSpec, constant
+from .linearize import linearize
 
 __all__ = ["PendulumParams", "PendulumConstants", "Pendulum", "STATE"]
 
@@ -219,12 +219,16 @@ class Pendulum(Plant):
     def linearization(self, eps: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
         """Continuous ``(A, B)`` at the upright, in P2's state (:data:`STATE`) and the command ``u`` (V).
 
-        Central finite differences (step ``eps``) of ``qacc`` from ``mj_forward`` on a copy of the
-        compiled model without its friction actuators (P2 section III.B: "the Coulomb frictional terms
-        are not linearizable, they are neglected"); the joints' damping (the viscous terms) is in.
-        MuJoCo's coordinates (cart, th1, phi) are mapped to P2's (cart, th1, th2 = th1 + phi).
+        :func:`~.linearize.linearize`: central finite differences (step ``eps``) of ``qacc`` from
+        ``mj_forward`` on a copy of the compiled model without its friction actuators (P2 section III.B:
+        "the Coulomb frictional terms are not linearizable, they are neglected"); the joints' damping (the
+        viscous terms) is in. MuJoCo's coordinates (cart, th1, phi) are mapped to P2's (cart, th1,
+        th2 = th1 + phi).
         """
-        return _linearize(self)
+        p: PendulumParams = self.params
+        # the cart's position does not enter the dynamics away from the stops: linearised at x0
+        return linearize(self, ("cart_slide", "hinge1", "hinge2"), "cart_motor", q0=(p.x0, 0.0, 0.0),
+                         T=((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 1.0, 1.0)), eps=eps)
 
     def constants(self) -> PendulumConstants:
         """:class:`PendulumConstants` from the compiled model."""
@@ -237,38 +241,3 @@ class Pendulum(Plant):
             position_map=((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 1.0, 1.0)),
             input_gain=float(m.actuator_gear[aid, 0]), u_max=float(m.actuator_ctrlrange[aid, 1]),
             mass_total=float(sum(m.body_mass[b] for b in bodies)))
-
-
-def _linearize(plant: Pendulum, eps: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
-    spec = plant.load_spec()
-    plant.edit_spec(spec)
-    for actuator in plant.friction_joints.values():
-        spec.delete(spec.actuator(actuator))
-    with dispatcher.compiling():
-        m = spec.compile()
-    d = mujoco.MjData(m)
-    ids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j) for j in ("cart_slide", "hinge1", "hinge2")]
-    q_adr, v_adr = [int(m.jnt_qposadr[i]) for i in ids], [int(m.jnt_dofadr[i]) for i in ids]
-    motor = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, "cart_motor")
-    # P2's coordinates (x, th1, th2) from MuJoCo's (x, th1, phi): T maps MuJoCo's to P2's
-    T = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 1.0, 1.0]])
-    Ti = np.linalg.inv(T)
-    p = plant.params
-    x_op = np.zeros(3)
-    x_op[0] = p.x0  # the cart's position does not enter the dynamics away from the stops
-
-    def qacc(q, qd, u):
-        mujoco.mj_resetData(m, d)
-        d.qpos[q_adr], d.qvel[v_adr], d.ctrl[motor] = q, qd, u
-        mujoco.mj_forward(m, d)
-        return d.qacc[v_adr].copy()
-
-    A = np.zeros((6, 6))
-    A[:3, 3:] = np.eye(3)
-    for j in range(3):
-        dq = Ti[:, j] * eps  # a step of P2's coordinate j, in MuJoCo's coordinates
-        A[3:, j] = T @ (qacc(x_op + dq, np.zeros(3), 0.0) - qacc(x_op - dq, np.zeros(3), 0.0)) / (2 * eps)
-        A[3:, 3 + j] = T @ (qacc(x_op, dq, 0.0) - qacc(x_op, -dq, 0.0)) / (2 * eps)
-    B = np.zeros(6)
-    B[3:] = T @ (qacc(x_op, np.zeros(3), eps) - qacc(x_op, np.zeros(3), -eps)) / (2 * eps)
-    return A, B

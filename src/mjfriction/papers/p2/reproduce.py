@@ -79,10 +79,9 @@ def _write_table(out: Path, stem: str, header: list[str], rows: list[list], titl
 
 
 def _traces(runs: list[tuple[str, object]], path: Path, title: str, signals=("x", "th1", "th2")) -> Path:
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from ...analysis.plots import save_figure
 
     units = {"x": "m", "th1": "rad", "th2": "rad"}
     fig, ax = plt.subplots(len(signals) + 1, 1, figsize=(8, 1.9 * (len(signals) + 1) + 0.6), sharex=True)
@@ -97,18 +96,13 @@ def _traces(runs: list[tuple[str, object]], path: Path, title: str, signals=("x"
     for a in ax:
         a.grid(True, alpha=0.3)
     ax[0].legend(fontsize=8, loc="upper right")
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, title)
 
 
 def _fig4(res, path: Path, title: str) -> Path:
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from ...analysis.plots import save_figure
 
     st, est, fr = res.data["/state/true"], res.data["/friction/estimate"], res.data["/friction/true"]
     fig, ax = plt.subplots(2, 1, figsize=(8, 4.6), sharex=True)
@@ -122,11 +116,7 @@ def _fig4(res, path: Path, title: str) -> Path:
     for a in ax:
         a.grid(True, alpha=0.3)
         a.legend(fontsize=8, loc="upper right")
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, title)
 
 
 def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str, Path]:

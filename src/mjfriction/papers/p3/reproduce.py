@@ -1,0 +1,229 @@
+"""Every P3 reproduction in one call (``mjfriction p3-report [--out DIR]``).
+
+* ``transfer_function.md``: eq. (1.2)'s coefficients from the parameters beside those of the compiled
+  model's linearisation (python-control ``ss2tf``);
+* ``frf.md/.csv``, ``frf.png``: the simulated random-input FRF (:mod:`.frf`) beside the model, with the
+  largest magnitude and phase differences over 0.5-20 Hz;
+* ``gains.md``: pole placement (all poles at -10) on the chosen plant beside P3's printed K and the
+  closed-loop poles the printed K gives on it;
+* ``spr.md``, ``spr_region.png``: the (L1, L2) region where the observer's error dynamics are SPR, and
+  the simulated error at points on both sides of its boundary (:mod:`.observer_region`);
+* ``positioning.md``, ``fig4_2.png``: the positioning task to 0 rad without and with compensation;
+* ``chattering.md/.csv``, ``fig4_3.png``: the smooth move with quantised, noisy encoders: sign changes of
+  the compensation per second and the RMS of the control at rest, for the reduced-order observer (P3),
+  the full-order observer alone and with the compensation band (the fix).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ...paths import scenarios_dir
+
+__all__ = ["reproduce", "K_PRINTED", "SPR_POINTS", "chattering_metrics"]
+
+K_PRINTED = np.array([-27.2857, 27.2857, 0.0070, -0.0077])
+"""P3 section 2.1 (OCR; its first two entries cancel)."""
+
+SPR_POINTS = ((100.0, 100.0), (-2.5, 0.0), (-3.5, 0.0), (-2.833, 2.0), (-3.833, 2.0))
+"""Observer gains (L1, L2) simulated: the shipped ones, and pairs 0.5 1/s inside and outside the boundary."""
+
+
+def _run(name: str, overrides=()):
+    from ...runner import run_scenario
+
+    return run_scenario(scenarios_dir() / f"{name}.toml", list(overrides), write=False)
+
+
+def _md_table(header, rows) -> list[str]:
+    def fmt(c):
+        return ("-" if math.isnan(c) else f"{c:.4g}") if isinstance(c, float) else str(c)
+    return ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)] + [
+        "| " + " | ".join(fmt(c) for c in r) + " |" for r in rows]
+
+
+def chattering_metrics(res) -> dict[str, float]:
+    """At rest (the tail window): sign changes of F_hat per second, RMS and standard deviation of u, error of q1."""
+    u = res.data["/command"]
+    w = u["t"] >= u["t"][-1] - res.scenario.analysis.tail
+    return {"sign_changes_per_s": res.summary["friction_estimate_sign_changes_per_s_tail"],
+            "u_rms": res.summary["command_rms_tail"], "u_std": float(np.std(u["u"][w])),
+            "error_q1": res.summary["max_abs_error_tail.q1"], "error_q2": res.summary["max_abs_error_tail.q2"]}
+
+
+def _plot_runs(runs, path, title, est=True):
+    import matplotlib.pyplot as plt
+
+    from ...analysis.plots import save_figure
+
+    rows = 4 if est else 3
+    fig, ax = plt.subplots(rows, 1, figsize=(8, 2.0 * rows + 0.6), sharex=True)
+    for label, res in runs:
+        st, u = res.data["/state/true"], res.data["/command"]
+        ax[0].plot(st["t"], st["q1"], lw=1.0, label=f"q1, {label}")
+        ax[1].plot(st["t"], st["q2"], lw=1.0, label=f"q2, {label}")
+        ax[2].plot(u["t"], u["u"], lw=0.6, label=label)
+        if est and "/friction/estimate" in res.data.signals:
+            e = res.data["/friction/estimate"]
+            ax[3].plot(e["t"], e["F_hat"], lw=0.6, label=label)
+    ref = runs[0][1].data.signals.get("/reference")
+    if ref is not None:
+        ax[0].plot(ref["t"], ref["q1_d"], "k--", lw=0.8, label="reference")
+    for a, lab in zip(ax, ("q1 (rad)", "q2 (rad)", "u (V)", "F_hat (N·m)")):
+        a.set_ylabel(lab)
+        a.grid(True, alpha=0.3)
+        a.legend(fontsize=7, loc="best")
+    ax[-1].set_xlabel("time (s)")
+    return save_figure(fig, path, title)
+
+
+def _plot_frf(frf, Hm, path):
+    import matplotlib.pyplot as plt
+
+    from ...analysis.plots import save_figure
+
+    sel = frf.f > 0
+    fig, ax = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+    ax[0].semilogx(frf.f[sel], 20 * np.log10(np.abs(frf.H[sel])), lw=0.8, label="simulated FRF (random input)")
+    ax[0].semilogx(frf.f[sel], 20 * np.log10(np.abs(Hm[sel])), "k--", lw=1.0, label="eq. (1.2), compiled model")
+    ax[1].semilogx(frf.f[sel], np.degrees(np.unwrap(np.angle(frf.H[sel]))), lw=0.8)
+    ax[1].semilogx(frf.f[sel], np.degrees(np.unwrap(np.angle(Hm[sel]))), "k--", lw=1.0)
+    ax[0].set_ylabel("|H| (dB rad/V)")
+    ax[1].set_ylabel("phase (deg)")
+    ax[1].set_xlabel("frequency (Hz)")
+    ax[0].legend(fontsize=8)
+    for a in ax:
+        a.grid(True, which="both", alpha=0.3)
+        a.set_xlim(0.1, 100)
+    return save_figure(fig, path, "P3 Figs. 1.3-1.4: FRF measurement and fitted H(s), u -> q1")
+
+
+def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str, Path]:
+    """Run P3's reproductions into ``out`` (module docstring); ``quick``: a 120 s FRF instead of 240 s."""
+    import control
+
+    from ...controllers.state_feedback import place_poles
+    from ...plants import Rotor, RotorParams
+    from ...plants.rotor import transfer_function
+    from . import frf as frf_mod
+    from .observer_region import error_matrix, error_run, plot_region
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    files: dict[str, Path] = {}
+    params = RotorParams()
+    with Rotor(params, {}) as p:
+        A, B = p.linearization()
+
+    progress("P3: eq. (1.2) from the compiled model")
+    num, den = transfer_function(params)
+    tf = control.ss2tf(control.ss(A, B.reshape(-1, 1), np.array([[1.0, 0, 0, 0]]), 0.0))
+    mn, md = np.asarray(tf.num[0][0], float), np.asarray(tf.den[0][0], float)
+    mn = np.concatenate([np.zeros(len(md) - len(mn)), mn]) / md[0]
+    md = md / md[0]
+    en, ed = np.concatenate([np.zeros(len(den) - len(num)), num]) / den[0], den / den[0]
+    rows = [[f"s^{4 - i}", en[i], mn[i], ed[i], md[i]] for i in range(5)]
+    (out / "transfer_function.md").write_text("\n".join(
+        ["# P3 eq. (1.2): u -> q1, monic denominator", ""] +
+        _md_table(["power", "numerator, eq. (1.2)", "numerator, model", "denominator, eq. (1.2)",
+                   "denominator, model"], rows)) + "\n")
+    files["transfer_function"] = out / "transfer_function.md"
+
+    progress("P3: the random-input FRF experiment")
+    frf = frf_mod.measure(duration=120.0 if quick else 240.0, nperseg=(1 << 14) if quick else (1 << 15))
+    cmp = frf_mod.compare(frf)
+    Hm = frf_mod.model_response(np.where(frf.f > 0, frf.f, 1e-3))
+    with open(out / "frf.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["f_hz", "measured_abs", "measured_deg", "model_abs", "model_deg", "coherence"])
+        for i in range(1, len(frf.f)):
+            w.writerow([frf.f[i], abs(frf.H[i]), np.degrees(np.angle(frf.H[i])), abs(Hm[i]),
+                        np.degrees(np.angle(Hm[i])), frf.coherence[i]])
+    (out / "frf.md").write_text(
+        "# P3 section 1.2: simulated FRF against the model\n\n"
+        f"Over {cmp['band_hz'][0]}-{cmp['band_hz'][1]} Hz ({cmp['points']} points): largest magnitude difference "
+        f"{cmp['max_abs_db']:.3f} dB, largest phase difference {cmp['max_abs_deg']:.2f} degrees, lowest coherence "
+        f"{cmp['min_coherence']:.3f}.\n")
+    files["frf"] = _plot_frf(frf, Hm, out / "frf.png")
+
+    progress("P3: pole placement beside the printed K")
+    K = place_poles(A, B, [-10.0] * 4)
+    eig_printed = np.linalg.eigvals(A - np.outer(B, K_PRINTED))
+    (out / "gains.md").write_text("\n".join(
+        ["# P3 section 2.1: state feedback, all poles at -10", ""] +
+        _md_table(["gain", "K1 (V/rad)", "K2 (V/rad)", "K3 (V·s/rad)", "K4 (V·s/rad)"],
+                  [["P3 printed (OCR)", *K_PRINTED], ["pole placement, chosen plant", *K]]) +
+        ["", "Closed-loop poles of the printed K on the chosen plant: "
+         + ", ".join(f"{z.real:.3g}{z.imag:+.3g}j" for z in eig_printed)
+         + f". Pole placement gives K1 + K2 = {K[0] + K[1]:.4g} V/rad: the static stiffness "
+         f"{params.Km * (K[0] + K[1]):.3g} N·m/rad = 10^4 J1 J2/k1 against the free rotor, so K1 ~ -K2 is what "
+         "four poles at -10 give a lightly coupled pair; the printed entries cancel exactly (0 static stiffness), "
+         "which pole placement cannot give on any plant with k1 > 0."]) + "\n")
+    files["gains"] = out / "gains.md"
+
+    progress("P3: the SPR region and the simulated error dynamics")
+    rows, points = [], []
+    for L1, L2 in SPR_POINTS:
+        from ...analysis.spr import spr_2x2
+
+        inside = spr_2x2(*error_matrix(A, L1, L2).ravel())
+        _t, e_lin = error_run(L1, L2, duration=8.0, fc=0.0)
+        _t, e_nl = error_run(L1, L2, duration=8.0, w0=(60.0, -30.0))
+        rows.append([L1, L2, "inside" if inside else "outside", e_lin[-1] / e_lin[0], e_nl[-1] / e_nl[0]])
+        points.append((L1, L2, f"({L1:g}, {L2:g})", inside))
+    (out / "spr.md").write_text("\n".join(
+        ["# P3 chapter 3: observer gains and the error dynamics", "",
+         "The linear part of the error dynamics is SPR iff -(a + d) > 0 and ad - bc > 0 (a = A22[0,0] - L1, "
+         "d = A22[1,1] - L2). Simulated: |e(8 s)|/|e(0)| with the rotor started at (2, -1) rad/s and no friction "
+         "(the linear part alone), and started at (60, -30) rad/s with the Coulomb friction and its compensation "
+         "on the estimate (the passive feedback).", ""] +
+        _md_table(["L1 (1/s)", "L2 (1/s)", "SPR", "error ratio, linear", "error ratio, with friction"], rows)) + "\n")
+    files["spr_region"] = Path(plot_region(A, out / "spr_region.png",
+                                           "P3 Fig. 3.3: observer gains for which the error dynamics' linear part "
+                                           "is SPR (shaded)", points))
+    files["spr"] = out / "spr.md"
+
+    progress("P3: the positioning task without and with compensation")
+    r0, r1 = _run("p3_position", ["observer.fc=0.0"]), _run("p3_position")
+    e0, e1 = r0.summary["max_abs_error_tail.q1"], r1.summary["max_abs_error_tail.q1"]
+    (out / "positioning.md").write_text("\n".join(
+        ["# P3 Fig. 4.2: positioning task to 0 rad from 0.5 rad (ideal encoders)", ""] +
+        _md_table(["compensation", "steady error q1 (rad)", "steady error q2 (rad)"],
+                  [["none", e0, r0.summary["max_abs_error_tail.q2"]],
+                   ["Coulomb, on the observer's velocity", e1, r1.summary["max_abs_error_tail.q2"]]]) +
+        ["", f"Reduction factor (q1): {e0 / e1:.3g}."]) + "\n")
+    files["positioning"] = out / "positioning.md"
+    files["fig4_2"] = _plot_runs([("no compensation", r0), ("compensation", r1)], out / "fig4_2.png",
+                                 "P3 Fig. 4.2: simulation results; positioning task to 0 radians")
+
+    progress("P3: the smooth move with quantised, noisy encoders (chattering) and the fix")
+    cases = [("reduced-order observer (P3)", _run("p3_move")),
+             ("full-order observer", _run("p3_move_full", ["observer.band=0.0"])),
+             ("full-order observer + 0.02 rad/s band (the fix)", _run("p3_move_full"))]
+    chat = [(label, chattering_metrics(res)) for label, res in cases]
+    hdr = ["observer", "sign changes of F_hat per s", "RMS u (V)", "std u (V)", "steady error q1 (rad)",
+           "steady error q2 (rad)"]
+    table = [[label, m["sign_changes_per_s"], m["u_rms"], m["u_std"], m["error_q1"], m["error_q2"]] for label, m in chat]
+    with open(out / "chattering.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(hdr)
+        w.writerows(table)
+    (out / "chattering.md").write_text("\n".join(
+        ["# P3 Fig. 4.3: chattering at rest after a smooth 0 -> 1 rad move", "",
+         "Encoders of 8000 counts per revolution with 0.5 count of noise; at rest = the last 2 s.", ""] +
+        _md_table(hdr, table)) + "\n")
+    files["chattering"] = out / "chattering.md"
+    files["fig4_3"] = _plot_runs([(label.split(" (")[0], res) for label, res in cases[::2]], out / "fig4_3.png",
+                                 "P3 Fig. 4.3: practical results, smooth move 0 -> 1 rad (with the fix)")
+    summary = {"frf": cmp, "K": K.tolist(), "K_printed_poles": [str(z) for z in eig_printed],
+               "spr": [dict(zip(["L1", "L2", "spr", "linear", "friction"], r)) for r in rows],
+               "positioning": {"none": e0, "compensated": e1, "factor": e0 / e1},
+               "chattering": dict(chat)}
+    (out / "p3_report.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
+    files["json"] = out / "p3_report.json"
+    return files
