@@ -5,15 +5,16 @@ from __future__ import annotations
 from .base import Controller, OpenLoop
 from .computed_torque import ComputedTorque, ComputedTorqueParams
 from .joint_pd import JointPD, JointPDParams
+from .servo import KarnoppServo, ServoParams
 from .state_feedback import StateFeedback, StateFeedbackParams
 from .wagon_pid import WagonPID, WagonPIDParams
 
 __all__ = ["Controller", "OpenLoop", "WagonPID", "WagonPIDParams", "ComputedTorque", "ComputedTorqueParams", "JointPD", "JointPDParams",
-           "StateFeedback", "StateFeedbackParams", "CONTROLLERS", "build_controller"]
+           "StateFeedback", "StateFeedbackParams", "KarnoppServo", "ServoParams", "CONTROLLERS", "build_controller"]
 
 CONTROLLERS = {"none": (OpenLoop, None), "wagon_pid": (WagonPID, WagonPIDParams),
                "computed_torque": (ComputedTorque, ComputedTorqueParams), "joint_pd": (JointPD, JointPDParams),
-               "state_feedback": (StateFeedback, StateFeedbackParams)}
+               "state_feedback": (StateFeedback, StateFeedbackParams), "servo": (KarnoppServo, ServoParams)}
 """``type`` -> (controller class, parameter dataclass)."""
 
 

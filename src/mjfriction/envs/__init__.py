@@ -2,7 +2,8 @@
 
 from .pendulum_env import PendulumBalance, PendulumPhysics, load_pendulum
 from .rotor_env import RotorPhysics, RotorPositioning, load_rotor
+from .servo_env import ServoPhysics, ServoStep, load_servo
 from .wagon_env import WagonPhysics, WagonTracking, load_wagon
 
 __all__ = ["WagonPhysics", "WagonTracking", "load_wagon", "PendulumPhysics", "PendulumBalance", "load_pendulum",
-           "RotorPhysics", "RotorPositioning", "load_rotor"]
+           "RotorPhysics", "RotorPositioning", "load_rotor", "ServoPhysics", "ServoStep", "load_servo"]

@@ -6,18 +6,21 @@ from .base import Observer
 from .craig import Craig, CraigParams
 from .friedland_park import FriedlandPark, FriedlandParkParams
 from .gilbert_winston import GilbertWinston, GilbertWinstonParams
+from .karnopp_compensator import KarnoppCompensator, KarnoppCompensatorParams
 from .md_dahl import MdDahl, MdDahlParams
 from .state_observers import FullOrder, FullOrderParams, ReducedOrder, ReducedOrderParams
 from .walrath import Walrath, WalrathParams
 
 __all__ = ["Observer", "FriedlandPark", "FriedlandParkParams", "GilbertWinston", "GilbertWinstonParams", "Craig",
-           "CraigParams", "Walrath", "WalrathParams", "MdDahl", "MdDahlParams", "ReducedOrder", "ReducedOrderParams", "FullOrder", "FullOrderParams", "OBSERVERS",
+           "CraigParams", "Walrath", "WalrathParams", "MdDahl", "MdDahlParams", "ReducedOrder", "ReducedOrderParams", "FullOrder", "FullOrderParams", "KarnoppCompensator",
+           "KarnoppCompensatorParams", "OBSERVERS",
            "build_observer"]
 
 OBSERVERS = {"none": (None, None), "friedland_park": (FriedlandPark, FriedlandParkParams),
              "aec1": (GilbertWinston, GilbertWinstonParams), "aec2": (Craig, CraigParams),
              "aec3": (Walrath, WalrathParams), "md_dahl": (MdDahl, MdDahlParams),
-             "reduced_order": (ReducedOrder, ReducedOrderParams), "full_order": (FullOrder, FullOrderParams)}
+             "reduced_order": (ReducedOrder, ReducedOrderParams), "full_order": (FullOrder, FullOrderParams),
+             "karnopp_compensator": (KarnoppCompensator, KarnoppCompensatorParams)}
 """``type`` -> (observer class, parameter dataclass)."""
 
 

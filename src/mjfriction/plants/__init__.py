@@ -10,14 +10,17 @@ from .dcmotor import DCMotor, DCMotorConstants, DCMotorParams
 from .mjcf import MjcfConstants, MjcfParams, MjcfPlant
 from .pendulum import Pendulum, PendulumConstants, PendulumParams
 from .rotor import Rotor, RotorConstants, RotorParams
+from .servo import Servo, ServoConstants, ServoParams
 from .wagon import Wagon, WagonConstants, WagonParams
 
 __all__ = ["Plant", "Contract", "Joint", "Command", "SignalSpec", "Coordinate", "check_pairing", "Wagon",
            "WagonParams", "WagonConstants", "DCMotor", "DCMotorParams", "DCMotorConstants", "MjcfPlant",
-           "MjcfParams", "MjcfConstants", "Pendulum", "PendulumParams", "PendulumConstants", "Rotor", "RotorParams", "RotorConstants", "PLANTS",
+           "MjcfParams", "MjcfConstants", "Pendulum", "PendulumParams", "PendulumConstants", "Rotor", "RotorParams", "RotorConstants", "Servo", "ServoParams",
+           "ServoConstants", "PLANTS",
            "resolve_model"]
 
-PLANTS: dict[str, type[Plant]] = {"wagon": Wagon, "dcmotor": DCMotor, "pendulum": Pendulum, "rotor": Rotor}
+PLANTS: dict[str, type[Plant]] = {"wagon": Wagon, "dcmotor": DCMotor, "pendulum": Pendulum, "rotor": Rotor,
+                                  "servo": Servo}
 """Plant classes by model name (the scenario's ``model`` key); other models run on :class:`MjcfPlant`."""
 
 

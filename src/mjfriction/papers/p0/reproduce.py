@@ -1,0 +1,125 @@
+"""P0's reproductions in one call (``mjfriction p0-report [--quick] [--out DIR]``).
+
+* ``design1.md/.csv``, ``fig4.png``: design 1's step response with exact, over- and under-compensation at
+  g = 1 and at the retuned gains (:mod:`.retune`), beside P0's 0.66 and 1.3;
+* ``design2.md/.csv``, ``figs6_8.png``: design 2 with k = 150 (exact compensation) and the compensator at
+  the maximum expected friction with k = 180, 250, 750 (true friction 30 % lower) and k = 1500 (2 x 30 %):
+  the oscillation left at the set-point (position and velocity amplitudes) beside P0's a ~ 0.022 and 0.04.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ...paths import scenarios_dir
+
+__all__ = ["reproduce", "DESIGN2_CASES"]
+
+OVER30 = ["observer.fc=8.0", "observer.fs=33.3"]
+DESIGN2_CASES = (("k = 150, exact", ["controller.k=150.0"], None),
+                 ("k = 180, 30 % over", ["controller.k=180.0", *OVER30], None),
+                 ("k = 250, 30 % over", ["controller.k=250.0", *OVER30], None),
+                 ("k = 750, 30 % over", ["controller.k=750.0", *OVER30], 0.022),
+                 ("k = 1500, 2 x 30 % over", ["controller.k=1500.0", *OVER30, "friction.fc=4.0", "friction.fs=16.7"],
+                  0.04))
+"""(label, overrides of scenarios/p0_design2.toml, P0's limit-cycle amplitude a where it gives one)."""
+
+
+def _md(header, rows):
+    def fmt(c):
+        return ("-" if c is None or (isinstance(c, float) and math.isnan(c)) else f"{c:.4g}") \
+            if (c is None or isinstance(c, float)) else str(c)
+    return ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)] + [
+        "| " + " | ".join(fmt(c) for c in r) + " |" for r in rows]
+
+
+def _write(out: Path, stem: str, title: str, notes: str, header, rows) -> Path:
+    with open(out / f"{stem}.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        w.writerows(rows)
+    (out / f"{stem}.md").write_text("\n".join([f"# {title}", "", notes, ""] + _md(header, rows)) + "\n")
+    return out / f"{stem}.md"
+
+
+def _plot(runs, path, title):
+    import matplotlib.pyplot as plt
+
+    from ...analysis.plots import save_figure
+
+    fig, ax = plt.subplots(2, 1, figsize=(8, 5.4), sharex=True)
+    ref = runs[0][1].data["/reference"]
+    ax[0].plot(ref["t"], ref["x_d"], "k:", lw=0.8, label="reference")
+    for label, res in runs:
+        st = res.data["/state/true"]
+        ax[0].plot(st["t"], st["x"], lw=1.0, label=label)
+        ax[1].plot(st["t"], st["v"], lw=0.8, label=label)
+    ax[0].set_ylabel("y (m)")
+    ax[1].set_ylabel("y_dot (m/s)")
+    ax[1].set_xlabel("time (s)")
+    for a in ax:
+        a.grid(True, alpha=0.3)
+    ax[0].legend(fontsize=7, loc="lower right")
+    return save_figure(fig, path, title)
+
+
+def _tail_amplitudes(res) -> tuple[float, float]:
+    st = res.data["/state/true"]
+    w = st["t"] >= st["t"][-1] - res.scenario.analysis.tail
+    return 0.5 * float(np.ptp(st["x"][w])), 0.5 * float(np.ptp(st["v"][w]))
+
+
+def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str, Path]:
+    """Run P0's reproductions into ``out`` (module docstring)."""
+    from ...runner import run_scenario
+    from .retune import CASES, response, search
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    files: dict[str, Path] = {}
+    progress("P0: design 1, exact / over / under compensation; searching the retuned gains")
+    step = 0.05 if quick else 0.01
+    lo = (0.55, 0.8, 1.15, 1.45) if quick else (0.30, 1.0, 1.0, 2.0)  # quick: a window around P0's answers
+    g_over, _ = search("over", np.round(np.arange(lo[0], lo[1] + 1e-9, step), 2))
+    g_under, _ = search("under", np.round(np.arange(lo[2], lo[3] + 1e-9, step), 2))
+    rows, plots = [], []
+    for case, g, paper in (("exact", 1.0, None), ("over", 1.0, None), ("over", g_over, 0.66), ("under", 1.0, None),
+                           ("under", g_under, 1.3)):
+        r = response(case, g)
+        rows.append([case, g, paper, r["amplitude"], r["final_error"], "yes" if r["restored"] else "no"])
+        plots.append((f"{case}, g = {g:g}", r["result"]))
+    files["design1"] = _write(out, "design1", "P0 Fig. 4: design 1, exact, over- and under-compensation",
+                              f"True friction over: (4, 16.7) N, under: (8, 33.3) N, the compensator at (6, 25) N; "
+                              f"a 2 m step. Restored: oscillation amplitude < 1 mm and |final error| < 1 % of the step "
+                              f"(papers/p0/retune.py); the retuned g searched on a {step:g} grid over "
+                              f"[{lo[0]:g}, {lo[1]:g}] and [{lo[2]:g}, {lo[3]:g}].",
+                              ["case", "g", "P0's g", "oscillation amplitude (m)", "final error (m)", "restored"], rows)
+    files["fig4"] = _plot(plots, out / "fig4.png", "P0 Fig. 4: first design, desired/exact (g = 1), over- and "
+                                                   "under-compensation, and the retuned gains")
+
+    progress("P0: design 2 with k = 150, 180, 250, 750, 1500")
+    rows2, runs2 = [], []
+    for label, ov, paper_a in DESIGN2_CASES:
+        res = run_scenario(scenarios_dir() / "p0_design2.toml", ov, write=False)
+        ax, av = _tail_amplitudes(res)
+        rows2.append([label, ax, av, res.summary["final_error"], res.summary["cycle_period_tail"], paper_a])
+        runs2.append((label, res))
+    files["design2"] = _write(out, "design2", "P0 Figs. 6-8: design 2, oscillation at the set-point against k",
+                              "Over the last 3 s of a 10 s run after a 2 m step. P0's 'a' is the limit cycle's "
+                              "amplitude; the text does not say of which signal (the describing function's input is "
+                              "the applied force, its output the velocity).",
+                              ["case", "position amplitude (m)", "velocity amplitude (m/s)", "final error (m)",
+                               "dominant period (s)", "P0's a"], rows2)
+    files["figs6_8"] = _plot(runs2, out / "figs6_8.png", "P0 Figs. 6-8: second design, k = 150 (exact) and "
+                                                         "k = 180 ... 1500 with over-compensation")
+    summary = {"g_over": g_over, "g_under": g_under, "paper": {"g_over": 0.66, "g_under": 1.3},
+               "design2": [dict(zip(["case", "x_amp", "v_amp", "final_error", "period", "paper_a"], r)) for r in rows2],
+               "cases": list(CASES)}
+    (out / "p0_report.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
+    files["json"] = out / "p0_report.json"
+    return files

@@ -1,0 +1,113 @@
+"""P0 (the Karnopp servo): the compensator's cases, the retuned gains, design 2, the describing-function tool."""
+
+import math
+
+import numpy as np
+import pytest
+
+from mjfriction import run_scenario
+from mjfriction.analysis.describing_function import relay, relay_hysteresis, saturation, static_df
+
+
+def test_compensator_cases_exact_over_under(scenario_path):
+    """Design 1 at g = 1 (P0 Fig. 4): exact compensation follows H(s) (final error < 1 mm, no oscillation);
+    over-compensation (true friction 30 % below the compensator's) oscillates (measured 0.35 m); under (30 %
+    above) stops with a steady-state error (measured 0.035 m). Mutation caught: the stick-phase compensation on
+    the sign of the total force (the mass then locks at its overshoot: 0.16 m), the compensator's levels
+    swapped."""
+    from mjfriction.papers.p0.retune import response
+
+    exact, over, under = response("exact", 1.0), response("over", 1.0), response("under", 1.0)
+    assert exact["restored"] and abs(exact["final_error"]) < 1e-3
+    assert over["amplitude"] > 0.1
+    assert under["amplitude"] < 1e-3 and abs(under["final_error"]) > 0.02
+
+
+def test_retuned_gains_restore_the_response_near_p0s(scenario_path):
+    """The gain P0's rule picks (papers/p0/retune.py, 0.01 grid around the answers): 0.67 against
+    over-compensation (P0: 0.66) and 1.27 against under-compensation (P0: 1.3), both within 10 %, and at
+    them the oscillation (< 1 mm) and the steady error (< 1 % of the step) are gone."""
+    from mjfriction.papers.p0.retune import search
+
+    g_over, rows = search("over", np.round(np.arange(0.62, 0.721, 0.01), 2))
+    assert g_over == pytest.approx(0.66, rel=0.10) and not rows[-1]["restored"]
+    g_under, rows = search("under", np.round(np.arange(1.22, 1.341, 0.01), 2))
+    assert g_under == pytest.approx(1.3, rel=0.10) and not rows[0]["restored"]
+
+
+def test_design2_follows_h_and_a_larger_k_stops_the_drift(scenario_path):
+    """Design 2 (prefilter + derivative action, g = 1): with exact compensation and k = 150 it follows H(s);
+    with the compensator 30 % high, the net push drifts the mass at 2 N/(k/wn^2) (k = 180: 0.044 m/s, beyond
+    the stick band) while k = 750 holds it in a small stick-slip cycle at the set-point (P0 Figs. 6-7).
+    Mutation caught: b not 1/wn^2 (a DC gain off 1), the prefilter started on the reference (no motion)."""
+    def tail(ov):
+        r = run_scenario(scenario_path("p0_design2"), ov, write=False)
+        st = r.data["/state/true"]
+        w = st["t"] >= 7.0
+        return r, float(np.mean(st["v"][w]))
+
+    exact, _ = tail([])
+    assert abs(exact.summary["final_error"]) < 2e-3
+    over = ["observer.fc=8.0", "observer.fs=33.3"]
+    _r180, v180 = tail(["controller.k=180.0", *over])
+    assert v180 == pytest.approx(2.0 / (180.0 / 4.0), rel=0.05)
+    r750, v750 = tail(["controller.k=750.0", *over])
+    assert abs(v750) < 0.005 and abs(r750.summary["final_error"]) < 0.03
+
+
+def test_describing_functions_against_closed_forms_and_python_control():
+    """The numerical harmonic balance against the closed forms: ideal relay 4M/(pi a), relay with hysteresis,
+    unit saturation; and against python-control's describing_function for the same nonlinearities (1e-3).
+    Mutation caught: the sine and cosine coefficients swapped (the hysteresis' lag sign), a factor 2/P lost."""
+    import control
+
+    assert static_df(lambda x: 2.0 * math.copysign(1.0, x) if x else 0.0, 1.5) == pytest.approx(relay(2.0, 1.5),
+                                                                                              rel=1e-3)
+
+    class Hysteresis:
+        def __init__(self):
+            self.y = -1.0
+
+        def __call__(self, x):
+            if x > 0.3:
+                self.y = 1.0
+            elif x < -0.3:
+                self.y = -1.0
+            return 2.0 * self.y
+    n = static_df(Hysteresis(), 1.0)
+    assert abs(n - relay_hysteresis(2.0, 0.3, 1.0)) < 5e-3 and n.imag < 0
+    py = complex(np.asarray(control.describing_function(control.relay_hysteresis_nonlinearity(2.0, 0.3), [1.0]))[0])
+    assert abs(py - relay_hysteresis(2.0, 0.3, 1.0)) < 1e-3
+    for a in (0.6, 1.0, 3.0):
+        s = static_df(lambda x: max(-0.5, min(0.5, x)), a)
+        assert s.real == pytest.approx(saturation(0.5, a), rel=1e-4) and abs(s.imag) < 1e-9
+        py = complex(np.asarray(control.describing_function(control.saturation_nonlinearity(0.5), [a]))[0])
+        assert py.real == pytest.approx(saturation(0.5, a), rel=1e-3)
+
+
+def test_p0_report_quick_writes_its_tables_and_figures(tmp_path):
+    from mjfriction.cli import main
+
+    assert main(["p0-report", "--quick", "--out", str(tmp_path)]) == 0
+    for f in ("design1.md", "design1.csv", "fig4.png", "design2.md", "design2.csv", "figs6_8.png", "p0_report.json"):
+        assert (tmp_path / f).stat().st_size > 0, f
+
+
+def test_dm_control_servo_environment_sticks_and_breaks_away():
+    """P0's servo as a dm_control environment (same plant, same Karnopp friction): 20 N (below Fs = 25 N)
+    leaves the mass stuck; 30 N breaks it away."""
+    from mjfriction.envs import load_servo
+
+    env = load_servo(time_limit=0.5)
+    try:
+        ts = env.reset()
+        assert set(ts.observation) == {"position", "velocity", "error"}
+        while not ts.last():
+            ts = env.step(np.array([20.0]))
+        assert abs(ts.observation["position"][0]) < 1e-9
+        ts = env.reset()
+        while not ts.last():
+            ts = env.step(np.array([30.0]))
+        assert ts.observation["position"][0] > 0.1
+    finally:
+        env.physics.plant.close()
