@@ -111,3 +111,34 @@ def test_dm_control_servo_environment_sticks_and_breaks_away():
         assert ts.observation["position"][0] > 0.1
     finally:
         env.physics.plant.close()
+
+
+def test_block_describing_function_of_a_bare_mass_is_one_over_jwm():
+    """The simulated block's harmonic balance (papers/p0/df.py) without friction or compensation is the mass's
+    1/(j w m) (1e-3). Mutation caught: the first harmonic over a window that is not whole periods."""
+    from mjfriction.papers.p0.df import block_df
+
+    N = block_df(5.0, 2.0, (0.0, 0.0), (0.0, 0.0), 0.0)
+    assert abs(N - 1 / (1j * 2.0 * 2.0)) < 1e-3
+
+
+def test_design1_cycle_satisfies_harmonic_balance_with_its_own_harmonics(scenario_path):
+    """Over-compensated design 1 (g = 1) settles into a limit cycle (measured 0.35 m, 3.51 s); its force and
+    velocity first harmonics satisfy G(jw) N = -1 to 1 % (G = 2 zeta m wn + m wn^2/(jw)), as any cycle of a
+    linear part around the block must; the sinusoidal-input DF of the block at that amplitude does not (README,
+    P0: the loop's force is offset and far from sinusoidal)."""
+    from mjfriction.analysis.describing_function import first_harmonic
+    from mjfriction.analysis.limit_cycle import cycle
+    from mjfriction.papers.p0.df import G_design1
+
+    r = run_scenario(scenario_path("p0_design1"), ["friction.fc=4.0", "friction.fs=16.7", "run.duration=40.0"],
+                     write=False)
+    st, u = r.data["/state/true"], r.data["/command"]["F"]
+    f = u - r.data["/friction/estimate"]["F_hat"]
+    t = st["t"]
+    amp, period = cycle(t[t >= 15], st["x"][t >= 15])
+    assert 0.3 < amp < 0.4 and 3.3 < period < 3.7
+    w = 2 * math.pi / period
+    sel = t >= t[-1] - 3 * period
+    N = first_harmonic(t[sel], st["v"][sel], w, 1.0) / first_harmonic(t[sel], f[sel], w, 1.0)
+    assert abs(G_design1(w) * N + 1) < 0.01
