@@ -141,3 +141,62 @@ def test_design1_cycle_satisfies_harmonic_balance_with_its_own_harmonics(scenari
     sel = t >= t[-1] - 3 * period
     N = first_harmonic(t[sel], st["v"][sel], w, 1.0) / first_harmonic(t[sel], f[sel], w, 1.0)
     assert abs(G_design1(w) * N + 1) < 0.01
+
+
+@pytest.fixture(scope="module")
+def design1_cycles():
+    from mjfriction.analysis.limit_cycle import cycle
+
+    out = {}
+    for g in (1.0, 0.9, 0.8):
+        r = run_scenario(__import__("pathlib").Path(__file__).resolve().parents[1] / "scenarios" / "p0_design1.toml",
+                         ["friction.fc=4.0", "friction.fs=16.7", f"observer.g={g}", "run.duration=40.0"],
+                         write=False)
+        st = r.data["/state/true"]
+        w = st["t"] >= 15.0
+        out[g] = cycle(st["t"][w], st["x"][w])
+    return out
+
+
+def test_describing_function_predicts_design1_amplitudes_and_the_retuned_gain(design1_cycles):
+    """The velocity-form DF (papers/p0/df.py) predicts the over-compensated design-1 cycles' position amplitudes
+    within 20 % (measured -8 %: 0.318/0.347, 0.223/0.242, 0.127/0.138 m) and no cycle below g = 0.688 (Fc/Fc_hat
+    = 0.667 plus the stick band; the search found 0.67, P0 0.66). Mutation caught: the compensator's level not
+    scaled by g, the DF of the sign taken as 2/(pi A) instead of 4/(pi A) (amplitudes halved), the smaller
+    (unstable) crossing taken for the cycle."""
+    from mjfriction.papers.p0.df import predict_design1
+
+    for g, (amp, _period) in design1_cycles.items():
+        pred = predict_design1(4.0, 6.0, g)
+        assert pred is not None and abs(pred["x_amplitude"] / amp - 1) < 0.20, (g, pred, amp)
+    assert predict_design1(4.0, 6.0, 0.68) is None and predict_design1(4.0, 6.0, 0.70) is not None
+    assert predict_design1(8.0, 6.0, 1.0) is None  # under-compensation: no cycle, a steady-state error
+
+
+@pytest.mark.xfail(strict=True, reason="the DF predicts w = wn = 2 rad/s for every over-compensated design-1 cycle; "
+                   "simulated 1.79, 1.81, 1.87 rad/s (g = 1, 0.9, 0.8): 11.8 %, 10.7 % and 7.1 % off, two of three "
+                   "beyond 10 %")
+def test_describing_function_frequency_within_ten_percent(design1_cycles):
+    from mjfriction.papers.p0.df import predict_design1
+
+    for g, (_amp, period) in design1_cycles.items():
+        w_sim = 2 * math.pi / period
+        assert abs(predict_design1(4.0, 6.0, g)["w"] / w_sim - 1) < 0.10, g
+
+
+def test_describing_function_predicts_design2_drift(scenario_path):
+    """Design 2's real G: the DF predicts no cycle (w = 0) but a drift at (g Fc_hat - Fc)/(k/wn^2) outside the
+    band: 0.0444 m/s at k = 180, 0.032 at k = 250, matched by the simulation within 5 %; at k = 750 the predicted
+    drift falls inside the band (none predicted; simulated < 0.002 m/s)."""
+    from mjfriction.papers.p0.df import predict_design2
+
+    for k in (180.0, 250.0, 750.0):
+        r = run_scenario(scenario_path("p0_design2"), [f"controller.k={k}", "observer.fc=8.0", "observer.fs=33.3"],
+                         write=False)
+        st = r.data["/state/true"]
+        sim = float(np.mean(st["v"][st["t"] >= 7.0]))
+        pred = predict_design2(6.0, 8.0, 1.0, k)["drift"]
+        if pred:
+            assert sim == pytest.approx(pred, rel=0.05)
+        else:
+            assert abs(sim) < 0.002

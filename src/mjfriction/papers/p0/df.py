@@ -1,5 +1,20 @@
 """P0 section 3: the describing function of the Karnopp block with its compensator, and the limit cycles it predicts.
 
+**The velocity form (what predicts).** In slip the true friction and the compensation are functions of the
+velocity alone: ``phi(v) = (Fc - g Fc_hat) sgn(v)`` outside the stick band, 0 inside (where the mass sticks
+only for the instants the velocity crosses zero in a sliding cycle). With the mass and the linear part
+``G`` closed around it, ``m v' = -G v - phi(v)``, a limit cycle ``v = A sin(wt)`` needs
+``N_phi(A) = -(j w m + G(jw))`` (:func:`N_velocity`: the harmonic balance of the static ``phi``). For design 1
+(``G = 2 zeta m wn + m wn^2/s``) the imaginary part gives ``w = wn`` and the real part
+``N_phi(A) = -2 zeta m wn``: a cycle exists only while ``Fc < g Fc_hat`` (over-compensation) and then,
+the band aside, ``4 (g Fc_hat - Fc)/(pi A) = 2 zeta m wn``, ``A = 2 (g Fc_hat - Fc)/(pi zeta m wn)``; the
+gain that removes it is ``g = Fc/Fc_hat``, a little more with the band (0.688 for P0's numbers:
+:func:`predict_design1`). For design 2 (``G = k/wn^2``) the imaginary part forces
+``w = 0``: no cycle, a drift at ``v* = (g Fc_hat - Fc)/(k/wn^2)`` where that lies outside the band
+(:func:`predict_design2`).
+
+**The block form (P0's).**
+
 The nonlinear block (P0: input the applied force, output the velocity) is the mass with its Karnopp friction
 and the compensator: its input is the controller's force ``u(t) = a sin(wt)``, the mass gets
 ``Fe = u + g F_comp(v, u)`` (P0 eq. 3), its output is the velocity ``v``. ``N(a, w)`` is the first harmonic
@@ -20,7 +35,8 @@ import numpy as np
 
 from ...analysis.describing_function import first_harmonic
 
-__all__ = ["block_df", "G_design1", "predict"]
+__all__ = ["block_df", "G_design1", "predict", "velocity_nonlinearity", "N_velocity", "predict_design1",
+           "predict_design2"]
 
 
 def block_df(a: float, w: float, friction: tuple[float, float], compensator: tuple[float, float], g: float,
@@ -70,3 +86,73 @@ def predict(friction, compensator, g: float, guess=(10.0, 1.8), G=G_design1) -> 
     N = block_df(a, w, friction, compensator, g)
     return {"a": a, "w": w, "period": 2 * math.pi / w, "x_amplitude": a * abs(N) / w,
             "residual": float(np.hypot(*eq(z))), "converged": ok == 1}
+
+
+def velocity_nonlinearity(fc: float, fc_hat: float, g: float, dv: float):
+    """``phi(v)``: the true Coulomb level minus the compensation's, outside the stick band (module docstring)."""
+    d = fc - g * fc_hat
+
+    def phi(v: float) -> float:
+        return d * (1.0 if v > 0 else -1.0) if abs(v) >= dv else 0.0
+    return phi
+
+
+def N_velocity(A: float, fc: float, fc_hat: float, g: float, dv: float) -> float:
+    """The describing function of :func:`velocity_nonlinearity` at the velocity amplitude ``A`` (real: static, odd)."""
+    from ...analysis.describing_function import static_df
+
+    return static_df(velocity_nonlinearity(fc, fc_hat, g, dv), A).real
+
+
+def predict_design1(fc: float, fc_hat: float, g: float, dv: float = 0.02, m: float = 2.0, wn: float = 2.0,
+                    zeta: float = 0.5) -> dict | None:
+    """Design 1's predicted limit cycle (``w = wn``, ``N_phi(A) = -2 zeta m wn``), or ``None`` if there is none."""
+    from scipy.optimize import brentq
+
+    target = -2 * zeta * m * wn
+    f = lambda A: N_velocity(A, fc, fc_hat, g, dv) - target  # noqa: E731
+    # the band makes N_phi vanish at A = dv: two crossings, the smaller an unstable cycle, the larger (where
+    # N_phi - target turns positive as A grows) the stable one, which the simulation settles into
+    grid = np.logspace(np.log10(1.01 * dv), 2.0, 300)
+    vals = np.array([f(A) for A in grid])
+    up = np.nonzero((vals[:-1] < 0) & (vals[1:] >= 0))[0]
+    if not len(up):  # N_phi never reaches the target: no cycle (e.g. under-compensation, N_phi > 0)
+        return None
+    i = int(up[-1])
+    A = brentq(f, grid[i], grid[i + 1], xtol=1e-10)
+    return {"v_amplitude": A, "w": wn, "period": 2 * math.pi / wn, "x_amplitude": A / wn}
+
+
+def predict_design2(fc: float, fc_hat: float, g: float, k: float, dv: float = 0.02, wn: float = 2.0) -> dict:
+    """Design 2: no cycle (``w = 0``); the drift velocity ``v*`` where ``phi(v*) + (k/wn^2) v* = 0`` lies outside
+    the band, else none (the mass ends in the band, where no harmonic balance of a sliding cycle applies)."""
+    v = -(fc - g * fc_hat) / (k / wn ** 2)
+    return {"drift": v if abs(v) >= dv else 0.0, "w": 0.0}
+
+
+def plot_nyquist(path, cases, title: str, m: float = 2.0, wn: float = 2.0, zeta: float = 0.5, dv: float = 0.02):
+    """P0's Nyquist diagram in the velocity form: ``L(jw) = 1/(j w m + G(jw))`` of design 1 and ``-1/N_phi(A)``
+    for each ``(label, fc, fc_hat, g)`` of ``cases``; an intersection is a predicted limit cycle."""
+    import matplotlib.pyplot as plt
+
+    from ...analysis.plots import save_figure
+
+    w = np.logspace(-1.5, 1.5, 600)
+    L = 1.0 / (1j * w * m + G_design1(w, m, wn, zeta))
+    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    ax.plot(L.real, L.imag, "k-", lw=1.2, label="L(jw) = 1/(jwm + G(jw)), design 1")
+    A = np.logspace(np.log10(1.05 * dv), 1, 120)
+    for label, fc, fc_hat, g in cases:
+        N = np.array([N_velocity(a, fc, fc_hat, g, dv) for a in A])
+        ok = N != 0
+        ax.plot(-1.0 / N[ok], np.zeros(ok.sum()), lw=3, alpha=0.6, label=f"-1/N(A): {label}")
+        pred = predict_design1(fc, fc_hat, g, dv, m, wn, zeta)
+        if pred is not None:
+            ax.plot([-1.0 / N_velocity(pred["v_amplitude"], fc, fc_hat, g, dv)], [0.0], "ro", ms=6)
+    ax.axhline(0, color="0.7", lw=0.6)
+    ax.set_xlim(-0.1, 0.4)
+    ax.set_xlabel("Re")
+    ax.set_ylabel("Im")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7, loc="lower right")
+    return save_figure(fig, path, title)

@@ -2,6 +2,8 @@
 
 * ``design1.md/.csv``, ``fig4.png``: design 1's step response with exact, over- and under-compensation at
   g = 1 and at the retuned gains (:mod:`.retune`), beside P0's 0.66 and 1.3;
+* ``describing_function.md/.csv``, ``nyquist.png``: the limit cycles the describing function predicts
+  (:mod:`.df`) against the simulated ones;
 * ``design2.md/.csv``, ``figs6_8.png``: design 2 with k = 150 (exact compensation) and the compensator at
   the maximum expected friction with k = 180, 250, 750 (true friction 30 % lower) and k = 1500 (2 x 30 %):
   the oscillation left at the set-point (position and velocity amplitudes) beside P0's a ~ 0.022 and 0.04.
@@ -117,6 +119,38 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
                                "dominant period (s)", "P0's a"], rows2)
     files["figs6_8"] = _plot(runs2, out / "figs6_8.png", "P0 Figs. 6-8: second design, k = 150 (exact) and "
                                                          "k = 180 ... 1500 with over-compensation")
+    progress("P0: describing-function predictions against the simulated limit cycles")
+    from .df import plot_nyquist, predict_design1, predict_design2
+
+    rows3 = []
+    for g in (1.0, 0.9, 0.8, 0.7):
+        pred = predict_design1(4.0, 6.0, g)
+        res = run_scenario(scenarios_dir() / "p0_design1.toml", ["friction.fc=4.0", "friction.fs=16.7",
+                                                                 f"observer.g={g}", "run.duration=40.0",
+                                                                 "analysis.tail=25.0"], write=False)
+        sim_x, sim_v = _tail_amplitudes(res)
+        sim_T = res.summary["cycle_period_tail"] if sim_x > 1e-3 else math.nan
+        rows3.append([f"design 1, over, g = {g:g}", pred["x_amplitude"] if pred else 0.0, sim_x,
+                      pred["period"] if pred else math.nan, sim_T])
+    for label, ov, _a in DESIGN2_CASES[1:]:
+        k = float(ov[0].split("=")[1])
+        fc = 4.0 if "friction.fc=4.0" in ov else 6.0
+        pred = predict_design2(fc, 8.0, 1.0, k)
+        res = run_scenario(scenarios_dir() / "p0_design2.toml", ov, write=False)
+        st = res.data["/state/true"]
+        drift = float(np.mean(st["v"][st["t"] >= 7.0]))
+        rows3.append([f"design 2, {label}: drift (m/s)", pred["drift"], drift, math.inf, math.nan])
+    files["df"] = _write(out, "describing_function", "P0 section 3: describing-function predictions against the "
+                         "simulated response",
+                         "Design 1 (compensator at 6 N Coulomb, true 4 N): predicted (velocity form, papers/p0/df.py) "
+                         "and simulated limit cycle, position amplitude (m) and period (s); the DF predicts no cycle "
+                         "below g = 0.688 (Fc/Fc_hat = 0.667 plus the stick band). Design 2 (G = k/wn^2, real): the DF predicts no cycle (w = 0) "
+                         "but a drift at (g Fc_hat - Fc)/(k/wn^2) while that lies outside the stick band; simulated: "
+                         "the mean velocity over 7-10 s.",
+                         ["case", "predicted", "simulated", "predicted period (s)", "simulated period (s)"], rows3)
+    files["nyquist"] = plot_nyquist(out / "nyquist.png", [("g = 1", 4.0, 6.0, 1.0), ("g = 0.8", 4.0, 6.0, 0.8),
+                                                          ("g = 0.66", 4.0, 6.0, 0.66)],
+                                    "P0 section 3: Nyquist diagram of design 1 and -1/N (over-compensation)")
     summary = {"g_over": g_over, "g_under": g_under, "paper": {"g_over": 0.66, "g_under": 1.3},
                "design2": [dict(zip(["case", "x_amp", "v_amp", "final_error", "period", "paper_a"], r)) for r in rows2],
                "cases": list(CASES)}
