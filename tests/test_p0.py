@@ -200,3 +200,47 @@ def test_describing_function_predicts_design2_drift(scenario_path):
             assert sim == pytest.approx(pred, rel=0.05)
         else:
             assert abs(sim) < 0.002
+
+
+def test_limit_cycle_map_sweep_short_form(tmp_path, scenario_path):
+    """The map sweep's short form (2 friction levels x 2 gains, 30 s runs): the report classifies every point and
+    the DF and the simulation agree on each (the full 40-point map agrees on 40 of 40). Mutation caught: the
+    report reading the compensator's level as the true one (every point 'neither')."""
+    rows = _short_sweep(tmp_path, scenario_path, "p0_map", "p0_design1", "map.csv",
+                        [("values = [[4.0, 16.7], [5.0, 20.8], [6.0, 25.0], [7.0, 29.2], [8.0, 33.3]]",
+                          "values = [[4.0, 16.7], [8.0, 33.3]]"),
+                         ("values = [0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2]", "values = [0.6, 1.0]")])
+    verdicts = {(float(r["true Fc (N)"]), float(r["g"])): r["limit cycle"] for r in rows}
+    assert verdicts == {(4.0, 0.6): "neither", (4.0, 1.0): "both", (8.0, 0.6): "neither", (8.0, 1.0): "neither"}
+    assert (tmp_path / "out" / "map.png").exists()
+
+
+def test_design2_map_over_k_short_form(tmp_path, scenario_path):
+    """Design 2's map over k and the over-compensation, short form: exact compensation rests as predicted, 30 %
+    over-compensation drifts as predicted at k = 150 and chatters (the sampled loop's, no DF cycle) at k = 750."""
+    rows = _short_sweep(tmp_path, scenario_path, "p0_map_k", "p0_design2", "map_k.csv",
+                        [("values = [[6.0, 25.0], [6.9, 28.75], [8.0, 33.3], [9.6, 40.0]]",
+                          "values = [[6.0, 25.0], [8.0, 33.3]]"),
+                         ("values = [150.0, 180.0, 250.0, 750.0, 1500.0]", "values = [150.0, 750.0]")])
+    v = {(float(r["k"]), round(float(r["over-compensation (%)"]))): r["verdict"] for r in rows}
+    assert v[(150.0, 0)] == v[(750.0, 0)] == "at rest, as predicted"
+    assert v[(150.0, 33)] == "drift, as predicted" and v[(750.0, 33)].startswith("chatter")
+
+
+def _short_sweep(tmp_path, scenario_path, sweep: str, base: str, table: str, replacements) -> list[dict]:
+    """Run a shipped sweep with its axes cut down (``replacements`` of the file's text); its report's rows."""
+    import csv
+    import shutil
+
+    from mjfriction.cli import main
+
+    raw = scenario_path(sweep).read_text()
+    for old, new in replacements:
+        assert old in raw
+        raw = raw.replace(old, new)
+    shutil.copy(scenario_path(base), tmp_path / f"{base}.toml")
+    (tmp_path / "sweep.toml").write_text(raw)
+    assert main(["sweep", str(tmp_path / "sweep.toml"), "--out", str(tmp_path / "out"), "--workers", "2",
+                 "--no-progress"]) == 0
+    with open(tmp_path / "out" / table) as f:
+        return list(csv.DictReader(f))

@@ -35,7 +35,7 @@ def test_generic_layers_name_no_paper():
 def test_papers_register_their_reports_metrics_and_commands():
     from mjfriction.papers.p4.reports import REPORTS
 
-    assert set(registry.reports()) == set(REPORTS) | {"p2_tolerance"}
+    assert set(registry.reports()) == set(REPORTS) | {"p2_tolerance", "p0_map", "p0_map_k"}
     metrics = registry.all_metrics()
     assert {"spring_force_ptp_tail", "mu_hat_final", "fk_hat_final", "fk_fit_window", "omega_mean_window"} <= set(metrics)
-    assert {"crosscheck", "p2-report"} <= set(registry.commands())
+    assert {"crosscheck", "p0-report", "p2-report", "p3-report"} <= set(registry.commands())
