@@ -244,3 +244,17 @@ def _short_sweep(tmp_path, scenario_path, sweep: str, base: str, table: str, rep
                  "--no-progress"]) == 0
     with open(tmp_path / "out" / table) as f:
         return list(csv.DictReader(f))
+
+
+def test_design2_high_k_chatter_is_the_sampled_loops(scenario_path):
+    """Design 2 at k = 750 with 30 % over-compensation: the velocity's peak-to-peak at the set-point shrinks with
+    the control period (measured 0.0176 m/s at 1 kHz, 0.0065 at 4 kHz, 0.0047 at 10 kHz) towards the rest the
+    describing function predicts: the chatter is the sampled loop's, not a continuous limit cycle."""
+    def ptp(T):
+        r = run_scenario(scenario_path("p0_design2"), ["controller.k=750.0", "observer.fc=8.0", "observer.fs=33.3",
+                                                       f"run.control_period={T}", f"run.physics_dt={T}",
+                                                       f"run.log_period={T}"], write=False)
+        st = r.data["/state/true"]
+        return float(np.ptp(st["v"][st["t"] >= 7.0]))
+    fast, slow = ptp(2.5e-4), ptp(1e-3)
+    assert slow > 0.01 and fast < 0.5 * slow
