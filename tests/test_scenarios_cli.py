@@ -82,13 +82,13 @@ def test_cli_exit_codes_and_nothing_written_on_bad_input(tmp_path, scenario_path
     assert "plant.mass" in capsys.readouterr().err
     assert main(["run", str(tmp_path / "missing.toml")]) == 2
     assert main(["list"]) == 0
-    assert "p1_observer.toml" in capsys.readouterr().out
+    assert "  p1_observer " in capsys.readouterr().out
     assert main(["run", str(scenario_path("p1_pid")), "--set", "run.duration=2.0", "--out", str(out), "--no-progress"]) == 0
     assert {p.name for p in out.iterdir()} >= {"run.mcap", "run.rrd", "summary.json", "plot.png"}
 
 
 def test_help_on_every_command():
-    for cmd in ([], ["run"], ["list"], ["replay"], ["schema"]):
+    for cmd in ([], ["run"], ["init"], ["list"], ["replay"], ["schema"]):
         r = subprocess.run([sys.executable, "-m", "mjfriction.cli", *cmd, "--help"], capture_output=True, text=True)
         assert r.returncode == 0 and "usage" in r.stdout
 
@@ -107,3 +107,26 @@ def test_readme_contracts_are_generated_from_code():
     m = re.search(r"<!-- contracts:start -->\n(.*?)<!-- contracts:end -->", readme, re.S)
     assert m, "README lacks the generated contracts section"
     assert m.group(1) == contracts_text(), "README contracts are stale: paste mjfriction.schema_doc.contracts_text()"
+
+
+def test_names_not_paths_run_init_and_list(tmp_path, monkeypatch, capsys):
+    """A shipped scenario or sweep runs by its name from any folder; `init` copies one out (a sweep with its base
+    scenario) and never overwrites; `list` separates scenarios and sweeps and groups them by paper. Mutation
+    caught: a name resolved against the current folder only (was: "expected an existing scenario file")."""
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", "p1_pid", "--set", "run.duration=0.2", "--out", str(tmp_path / "o"), "--no-progress"]) == 0
+    assert (tmp_path / "o" / "run.mcap").exists()
+    assert main(["init", "p1_pid", str(tmp_path / "mine.toml")]) == 0
+    assert "[scenario]" in (tmp_path / "mine.toml").read_text()
+    capsys.readouterr()
+    assert main(["init", "p1_pid", str(tmp_path / "mine.toml")]) == 2 and "DEST" in capsys.readouterr().err
+    (tmp_path / "sw").mkdir()
+    assert main(["init", "p2_tolerance", str(tmp_path / "sw")]) == 0
+    assert {p.name for p in (tmp_path / "sw").iterdir()} == {"p2_tolerance.toml", "p2_disturbance.toml"}
+    assert main(["init", "no_such_thing"]) == 2
+    capsys.readouterr()
+    assert main(["list"]) == 0
+    out = capsys.readouterr().out
+    scen, sweeps = out.split("Sweeps")
+    assert "  p2_lqr " in scen and "  p2_tolerance " in sweeps and "  p2_tolerance " not in scen
+    assert " P0\n" in scen and " no paper\n" in scen and scen.index(" P0\n") < scen.index(" P4\n")

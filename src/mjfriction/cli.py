@@ -1,4 +1,4 @@
-"""Command-line interface: ``mjfriction run | sweep | list | replay | schema`` and the papers' subcommands.
+"""Command-line interface: ``mjfriction run | sweep | init | list | replay | schema`` and the papers' subcommands.
 
 The paper packages add their own (``crosscheck`` of P4) through :mod:`mjfriction.papers.registry`.
 
@@ -30,7 +30,10 @@ def _cmd_run(args) -> int:
 
     from .paths import check_output_dir
 
-    scenarios = [load_scenario(p, args.set) for p in args.scenario]  # validate all before writing anything
+    from .paths import resolve_file
+
+    # a file, or the name of a shipped scenario (`mjfriction run p1_pid` from any folder); validate all first
+    scenarios = [load_scenario(resolve_file(p), args.set) for p in args.scenario]
     outs = [Path(args.out) / sc.info.name if args.out and len(scenarios) > 1 else (Path(args.out) if args.out else None)
             for sc in scenarios]
     for sc, out in zip(scenarios, outs):
@@ -57,7 +60,9 @@ def _cmd_run(args) -> int:
 def _cmd_sweep(args) -> int:
     from .sweep import load_sweep, run_sweep
 
-    sw = load_sweep(args.sweep, args.set)
+    from .paths import resolve_file
+
+    sw = load_sweep(resolve_file(args.sweep), args.set)
     res = run_sweep(sw, executor=args.executor, workers=args.workers, address=args.address, out_dir=args.out,
                     progress=not args.no_progress)
     counts: dict[str, int] = {}
@@ -78,22 +83,71 @@ def _cmd_sweep(args) -> int:
     return 0
 
 
+def _paper_of(name: str) -> str:
+    """The paper a shipped file belongs to, by its name's prefix (``p2_lqr`` -> ``P2``)."""
+    head = name.split("_", 1)[0]
+    return head.upper() if len(head) == 2 and head[0] == "p" and head[1].isdigit() else "no paper"
+
+
 def _cmd_list(args) -> int:
     from .paths import scenarios_dir
 
     folder = Path(args.dir) if args.dir else scenarios_dir()
     if not folder.is_dir():
         raise ConfigError("--dir", "an existing folder of scenario and sweep files", got=str(folder), has_got=True)
+    print("Scenarios (mjfriction run NAME):", flush=True)  # before the files are read: a reader sees it at once
+    groups: dict[str, dict[str, list[str]]] = {"Scenarios": {}, "Sweeps": {}}
     for p in sorted(folder.glob("*.toml")):
+        kind = "Scenarios"
         try:
             raw = tomllib.loads(p.read_text(encoding="utf-8"))
+            kind = "Sweeps" if "sweep" in raw and "scenario" not in raw else "Scenarios"
             table = raw.get("scenario") or raw.get("sweep") or {}
             desc = str(table.get("description", "")) if isinstance(table, dict) else ""
         except tomllib.TOMLDecodeError as e:
             desc = f"(invalid TOML: {e})"
         except (UnicodeDecodeError, OSError) as e:
             desc = f"(unreadable: {'not a UTF-8 text file' if isinstance(e, UnicodeDecodeError) else e.strerror})"
-        print(f"{p.name:34s} {desc}")
+        groups[kind].setdefault(_paper_of(p.stem), []).append(f"  {p.stem:30s} {desc}")
+    for kind, papers in groups.items():
+        if kind == "Sweeps":
+            print("Sweeps (mjfriction sweep NAME):")
+        if not papers:
+            print("  (none)")
+        for paper in sorted(papers, key=lambda k: (k == "no paper", k)):
+            print(f" {paper}")
+            for line in papers[paper]:
+                print(line)
+    return 0
+
+
+def _cmd_init(args) -> int:
+    import shutil
+
+    from .paths import shipped
+
+    src = shipped(args.name)
+    if src is None:
+        raise ConfigError("NAME", "the name of a shipped scenario or sweep (mjfriction list)", got=args.name,
+                          has_got=True)
+    dest = Path(args.dest) if args.dest else Path(src.name)
+    if dest.is_dir():
+        dest = dest / src.name
+    if dest.exists():
+        raise ConfigError("DEST", "a file that does not exist yet (init never overwrites)", got=str(dest),
+                          has_got=True)
+    if not dest.parent.is_dir():
+        raise ConfigError("DEST", "a path in an existing folder", got=str(dest), has_got=True)
+    copies = [(src, dest)]
+    raw = tomllib.loads(src.read_text(encoding="utf-8"))
+    base = (raw.get("sweep") or {}).get("scenario") if "scenario" not in raw else None
+    if base:  # a sweep names its base scenario relative to itself: copy it beside, unless one is there
+        b = src.parent / base
+        if b.is_file() and not (dest.parent / base).exists():
+            copies.append((b, dest.parent / base))
+    for a, b in copies:
+        shutil.copyfile(a, b)
+        print(f"wrote {b} (from {a.name})")
     return 0
 
 
@@ -136,7 +190,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run one or more scenarios", description="Run scenarios; write run.mcap, "
                        "run.rrd, summary.json and plot.png into the output folder.")
-    r.add_argument("scenario", nargs="+", help="scenario TOML file(s)")
+    r.add_argument("scenario", nargs="+", help="scenario TOML file(s), or names of shipped ones (mjfriction list)")
     r.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
                    help="override a scenario value (TOML literal), validated like the file; repeatable")
     r.add_argument("--out", help="output folder (default runs/<scenario name>)")
@@ -146,7 +200,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "point of its axes and seed; results.csv (one row per run, appended as runs finish), "
                         "results.parquet, summary.csv/.md and plots in the output folder. Rerunning the same "
                         "command resumes.")
-    sw.add_argument("sweep", help="sweep TOML file")
+    sw.add_argument("sweep", help="sweep TOML file, or the name of a shipped one (mjfriction list)")
     sw.add_argument("--executor", choices=("local", "ray"), default="local",
                     help="local worker processes (default) or Ray (pip install 'mjfriction[ray]')")
     sw.add_argument("--address", help="Ray cluster address (default: start a local Ray instance)")
@@ -162,7 +216,15 @@ def build_parser() -> argparse.ArgumentParser:
         sp = sub.add_parser(cmd.name, help=cmd.help, description=cmd.description)
         cmd.configure(sp)
         sp.set_defaults(func=cmd.run)
-    ls = sub.add_parser("list", help="list the shipped scenarios", description="List scenarios with their one-line description.")
+    it = sub.add_parser("init", help="copy a shipped scenario or sweep out to edit",
+                        description="Copy the shipped scenario or sweep NAME to DEST (a file, or a folder to put "
+                        "NAME.toml in; default ./NAME.toml); a sweep's base scenario comes along. Never overwrites.")
+    it.add_argument("name", metavar="NAME", help="a shipped scenario or sweep (mjfriction list)")
+    it.add_argument("dest", metavar="DEST", nargs="?", help="where to write it (default ./NAME.toml)")
+    it.set_defaults(func=_cmd_init)
+    ls = sub.add_parser("list", help="list the shipped scenarios and sweeps",
+                        description="List the scenarios and the sweeps, grouped by paper, with their one-line "
+                        "descriptions; run one by its name.")
     ls.add_argument("--dir", help="folder to list (default: the shipped scenarios)")
     ls.set_defaults(func=_cmd_list)
     rp = sub.add_parser("replay", help="open a recorded run in Rerun", description="Replay a run from its MCAP "

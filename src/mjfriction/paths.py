@@ -10,7 +10,8 @@ from pathlib import Path
 
 from .errors import ConfigError
 
-__all__ = ["models_dir", "scenarios_dir", "model_xml", "check_name", "check_output_dir", "output_lock", "LOCK_NAME"]
+__all__ = ["models_dir", "scenarios_dir", "model_xml", "check_name", "check_output_dir", "output_lock", "LOCK_NAME",
+           "shipped", "resolve_file"]
 
 LOCK_NAME = ".mjfriction.lock"
 """The lock file of an output folder (held with ``flock`` while a run or sweep writes the folder)."""
@@ -92,3 +93,20 @@ def scenarios_dir() -> Path:
 def model_xml(name: str) -> Path:
     """Path of the MJCF of model ``name`` (``models/<name>/<name>.xml``)."""
     return models_dir() / name / f"{name}.xml"
+
+
+def shipped(name: str) -> Path | None:
+    """The shipped scenario or sweep file called ``name`` (``p1_pid`` or ``p1_pid.toml``), or ``None``."""
+    if not name or "/" in name or "\\" in name or name in (".", ".."):
+        return None
+    p = scenarios_dir() / (name if name.endswith(".toml") else f"{name}.toml")
+    return p if p.is_file() else None
+
+
+def resolve_file(arg: str | Path) -> Path:
+    """A scenario or sweep argument: an existing file as given, else the shipped file of that name (from any
+    folder, an installed wheel included), else the path as given (its loader then names it as missing)."""
+    p = Path(arg)
+    if p.is_file():
+        return p
+    return shipped(str(arg)) or p

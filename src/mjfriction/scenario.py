@@ -231,7 +231,8 @@ def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ())
     """
     path = Path(path)
     if not path.is_file():
-        raise ConfigError("", "an existing scenario file", file=str(path))
+        raise ConfigError("", "an existing scenario file, or the name of a shipped one (mjfriction list)",
+                          file=str(path))
     try:
         raw = tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as e:
