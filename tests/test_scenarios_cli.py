@@ -130,3 +130,11 @@ def test_names_not_paths_run_init_and_list(tmp_path, monkeypatch, capsys):
     scen, sweeps = out.split("Sweeps")
     assert "  p2_lqr " in scen and "  p2_tolerance " in sweeps and "  p2_tolerance " not in scen
     assert " P0\n" in scen and " no paper\n" in scen and scen.index(" P0\n") < scen.index(" P4\n")
+
+
+def test_version():
+    """`mjfriction --version` prints the package's version (that of its metadata) and exits 0."""
+    from importlib.metadata import version
+
+    r = subprocess.run([sys.executable, "-m", "mjfriction", "--version"], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0 and r.stdout.strip() == f"mjfriction {version('mjfriction')}"

@@ -187,6 +187,9 @@ def _cmd_schema(args) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="mjfriction", description="MuJoCo friction testbed: run scenarios and sweeps, list and replay them.")
+    from . import __version__
+
+    p.add_argument("--version", action="version", version=f"mjfriction {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run one or more scenarios", description="Run scenarios; write run.mcap, "
                        "run.rrd, summary.json and plot.png into the output folder.")
