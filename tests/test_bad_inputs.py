@@ -37,6 +37,20 @@ RUN_SET = [
 ]
 
 
+def test_given_gains_without_gains(tmp_path, capsys):
+    """P4's controller with gains = 'given' and no gains: refused, naming the key (was: ran with every gain 0)."""
+    out = tmp_path / "out"
+    _check(capsys, main(["run", str(ROOT / "scenarios" / "p4_pid.toml"), "--set", "controller.gains=given", "--out",
+                         str(out), "--no-progress"]), "controller.kp")
+    assert not out.exists()
+
+
+def test_crosscheck_shorter_than_its_window(tmp_path, capsys):
+    """crosscheck --duration inside the RMS window's start: refused, naming --duration (was: nan printed)."""
+    _check(capsys, main(["crosscheck", "--duration", "3", "--out", str(tmp_path / "cc")]), "--duration")
+    assert not (tmp_path / "cc").exists()
+
+
 def _check(capsys, code, key, expected_code=2):
     """Exit code, one line, no traceback, the key named (or, for ``key`` None, a whole-file error)."""
     err = capsys.readouterr().err

@@ -64,7 +64,7 @@ def test_crosscheck_agrees_and_converges_first_order(tmp_path):
 
 def test_crosscheck_cli_writes_report_and_rejects_other_models(tmp_path, capsys):
     out = tmp_path / "cc"
-    assert main(["crosscheck", "--duration", "1", "--out", str(out)]) == 0
+    assert main(["crosscheck", "--duration", "1", "--set", "analysis.rms_start=0.0", "--out", str(out)]) == 0
     assert {"crosscheck.csv", "crosscheck.md", "crosscheck.png"} <= {p.name for p in out.iterdir()}
     assert main(["crosscheck", "scenarios/p1_stickslip_pull.toml", "--out", str(tmp_path / "no")]) == 2
     assert "scenario.model" in capsys.readouterr().err

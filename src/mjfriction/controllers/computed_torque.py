@@ -68,6 +68,12 @@ class ComputedTorqueParams:
                                    source="assumed: 1.2 x kinetic (P4 measured only the kinetic level)",
                                    doc="static friction the dither amplitude refers to")
 
+    def validate(self, prefix: str) -> None:
+        if self.gains == "given" and not (self.kp > 0 and self.kd > 0):
+            raise ConfigError(f"{prefix}.kp", "positive kp and kd when gains = 'given' (the defaults are 0: the "
+                              "loop would run open)", got=self.kp, has_got=True, also=(f"{prefix}.kd",
+                                                                                       f"{prefix}.gains"))
+
 
 class ComputedTorque(Controller):
     """See the module docstring."""

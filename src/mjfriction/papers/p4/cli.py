@@ -32,6 +32,10 @@ def run(args) -> int:
     sc = load_scenario(args.scenario or scenarios_dir() / "p4_pid.toml", args.set)
     if args.duration is not None and not args.duration > 0:
         raise ConfigError("--duration", "a positive number of seconds", got=args.duration, has_got=True)
+    if args.duration is not None and args.duration <= sc.analysis.rms_start:  # was: RMS errors of nan, silently
+        raise ConfigError("--duration", f"more than analysis.rms_start = {sc.analysis.rms_start:g} s (the RMS "
+                          "window of the tracking errors starts there; --set analysis.rms_start=0 to move it)",
+                          got=args.duration, has_got=True)
     checks = crosscheck(sc, duration=args.duration)
     out = Path(args.out) if args.out else Path("runs") / f"{sc.info.name}_crosscheck"
     files = write_crosscheck(checks, out)
