@@ -21,7 +21,7 @@ import pkgutil
 from collections.abc import Callable
 from dataclasses import dataclass
 
-__all__ = ["metrics", "report", "command", "load", "paper_metrics", "all_metrics", "reports", "commands",
+__all__ = ["metrics", "report", "command", "report_command", "load", "paper_metrics", "all_metrics", "reports", "commands",
            "Subcommand"]
 
 _METRICS: dict[str, tuple[str, str]] = {}
@@ -68,6 +68,25 @@ def command(name: str, help: str, description: str, configure: Callable) -> Call
         _COMMANDS[name] = Subcommand(name, help, description, configure, fn)
         return fn
     return wrap
+
+
+def report_command(name: str, help: str, description: str, module: str, quick_help: str) -> None:
+    """Register ``mjfriction <name> [--quick] [--out DIR]``: ``reproduce(out, quick, progress)`` of ``module``
+    (a paper's reproduction module, imported when the command runs), default folder ``runs/<name>``."""
+    import sys
+    from pathlib import Path
+
+    def configure(p) -> None:
+        p.add_argument("--out", help=f"output folder (default runs/{name.replace('-', '_')})")
+        p.add_argument("--quick", action="store_true", help=quick_help)
+
+    def run(args) -> int:
+        reproduce = importlib.import_module(module).reproduce
+        out = Path(args.out) if args.out else Path("runs") / name.replace("-", "_")
+        files = reproduce(out, quick=args.quick, progress=lambda m: print(m, file=sys.stderr, flush=True))
+        print("wrote " + ", ".join(str(p) for p in files.values()))
+        return 0
+    command(name, help, description, configure)(run)
 
 
 def load() -> None:
