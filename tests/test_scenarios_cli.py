@@ -129,7 +129,7 @@ def test_names_not_paths_run_init_and_list(tmp_path, monkeypatch, capsys):
     out = capsys.readouterr().out
     scen, sweeps = out.split("Sweeps")
     assert "  p2_lqr " in scen and "  p2_tolerance " in sweeps and "  p2_tolerance " not in scen
-    assert " P0\n" in scen and " no paper\n" in scen and scen.index(" P0\n") < scen.index(" P4\n")
+    assert " P0\n" in scen and " other\n" in scen and scen.index(" P0\n") < scen.index(" P4\n") < scen.index(" other\n")
 
 
 def test_version():

@@ -1,6 +1,6 @@
 """Command-line interface: ``mjfriction run | sweep | init | list | replay | schema`` and the papers' subcommands.
 
-The paper packages add their own (``crosscheck`` of P4) through :mod:`mjfriction.papers.registry`.
+The paper packages add their own subcommands through :mod:`mjfriction.papers.registry`.
 
 Exit status: 0 on success, 2 on bad input (the message names the file, the
 key and what was expected), 1 on a failed run (diverged or interrupted; its
@@ -83,10 +83,11 @@ def _cmd_sweep(args) -> int:
     return 0
 
 
-def _paper_of(name: str) -> str:
-    """The paper a shipped file belongs to, by its name's prefix (``p2_lqr`` -> ``P2``)."""
+def _group_of(name: str) -> str:
+    """The group of a shipped file: its name's prefix before the first ``_`` when that is a letter and digits
+    (the shipped files' convention, one prefix per source), upper-cased; ``other`` for the rest."""
     head = name.split("_", 1)[0]
-    return head.upper() if len(head) == 2 and head[0] == "p" and head[1].isdigit() else "no paper"
+    return head.upper() if "_" in name and len(head) > 1 and head[0].isalpha() and head[1:].isdigit() else "other"
 
 
 def _cmd_list(args) -> int:
@@ -108,13 +109,13 @@ def _cmd_list(args) -> int:
             desc = f"(invalid TOML: {e})"
         except (UnicodeDecodeError, OSError) as e:
             desc = f"(unreadable: {'not a UTF-8 text file' if isinstance(e, UnicodeDecodeError) else e.strerror})"
-        groups[kind].setdefault(_paper_of(p.stem), []).append(f"  {p.stem:30s} {desc}")
+        groups[kind].setdefault(_group_of(p.stem), []).append(f"  {p.stem:30s} {desc}")
     for kind, papers in groups.items():
         if kind == "Sweeps":
             print("Sweeps (mjfriction sweep NAME):")
         if not papers:
             print("  (none)")
-        for paper in sorted(papers, key=lambda k: (k == "no paper", k)):
+        for paper in sorted(papers, key=lambda k: (k == "other", k)):
             print(f" {paper}")
             for line in papers[paper]:
                 print(line)
@@ -215,7 +216,7 @@ def build_parser() -> argparse.ArgumentParser:
     sw.set_defaults(func=_cmd_sweep,
                     preload=("mjfriction.sweep", "mjfriction.runner", "mjfriction.native.callback"))
     from .papers import registry
-    for cmd in registry.commands().values():  # the paper packages' subcommands (e.g. P4's crosscheck)
+    for cmd in registry.commands().values():  # the paper packages' subcommands
         sp = sub.add_parser(cmd.name, help=cmd.help, description=cmd.description)
         cmd.configure(sp)
         sp.set_defaults(func=cmd.run)

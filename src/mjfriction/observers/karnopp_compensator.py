@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..friction.base import sgn
 from ..params import param
 from .base import Observer
 
@@ -22,9 +23,6 @@ __all__ = ["KarnoppCompensatorParams", "KarnoppCompensator"]
 
 _SRC = "P0 eq. (3)"
 
-
-def _sgn(v: float) -> float:
-    return 1.0 if v > 0.0 else -1.0 if v < 0.0 else 0.0
 
 
 @dataclass(frozen=True)
@@ -57,7 +55,7 @@ class KarnoppCompensator(Observer):
     def update(self, t, y, r, u_prev):
         v = y["v"]
         p = self.p
-        f = p.fc * _sgn(v) if abs(v) > p.dv else p.fs * _sgn(self._fe)
+        f = p.fc * sgn(v) if abs(v) > p.dv else p.fs * sgn(self._fe)
         self._f = p.g * f
         return {"F_hat": self._f}
 

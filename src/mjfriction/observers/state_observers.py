@@ -36,6 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConfigError
+from ..friction.base import sgn
 from ..params import param
 from .base import Observer
 
@@ -43,9 +44,6 @@ __all__ = ["ReducedOrderParams", "ReducedOrder", "FullOrderParams", "FullOrder"]
 
 _P3 = "P3 chapter 3"
 
-
-def _sgn(v: float) -> float:
-    return 1.0 if v > 0.0 else -1.0 if v < 0.0 else 0.0
 
 
 class _VelocityObserver(Observer):
@@ -75,7 +73,7 @@ class _VelocityObserver(Observer):
     def _out(self, vhat: np.ndarray) -> dict[str, float]:
         v, band = float(vhat[self.k]), self.p.band
         # P3 section 2.2: Coulomb compensation on the estimate; with a band, linear inside it (a boundary layer)
-        f = self.p.fc * (_sgn(v) if abs(v) >= band else v / band)
+        f = self.p.fc * (sgn(v) if abs(v) >= band else v / band)
         self._f = f
         return {**{f"{v}_hat": float(x) for v, x in zip(self.velocities, vhat)}, "F_hat": f}
 

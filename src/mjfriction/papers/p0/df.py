@@ -22,9 +22,10 @@ of the simulated steady ``v`` over ``a`` (:func:`mjfriction.analysis.describing_
 simulated on the same MuJoCo plant and compensator class as the closed loop, at the same 1 kHz.
 
 Design 1's linear part (force from velocity, the reference constant) is ``G(s) = 2 zeta m wn + m wn^2/s``
-(P0 eq. 5 with ``A1 = m wn^2``, ``A2 = (2 zeta/wn) s + 1``); a limit cycle solves ``1 + G(jw) N(a, w) = 0``
-(P0 eq. 6), found here by SciPy's ``fsolve`` in ``(log a, w)``. The predicted position amplitude is
-``|v_1|/w = a |N|/w``.
+(P0 eq. 5 with ``A1 = m wn^2``, ``A2 = (2 zeta/wn) s + 1``); a limit cycle would solve
+``1 + G(jw) N(a, w) = 0`` (P0 eq. 6). In this form it does not predict: an over-compensated block driven
+alone has no restoring force and drifts, so its steady first harmonic is undefined (README, P0); the
+closed loop's own harmonics do balance (tested).
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ import numpy as np
 
 from ...analysis.describing_function import first_harmonic
 
-__all__ = ["block_df", "G_design1", "predict", "velocity_nonlinearity", "N_velocity", "predict_design1",
+__all__ = ["block_df", "G_design1", "velocity_nonlinearity", "N_velocity", "predict_design1",
            "predict_design2"]
 
 
@@ -69,23 +70,6 @@ def block_df(a: float, w: float, friction: tuple[float, float], compensator: tup
 def G_design1(w: float, m: float = 2.0, wn: float = 2.0, zeta: float = 0.5) -> complex:
     """Design 1's linear part, force from velocity: ``2 zeta m wn + m wn^2/(j w)``."""
     return 2 * zeta * m * wn + m * wn * wn / (1j * w)
-
-
-def predict(friction, compensator, g: float, guess=(10.0, 1.8), G=G_design1) -> dict:
-    """The limit cycle ``1 + G(jw) N(a, w) = 0`` near ``guess`` = (force amplitude a, w): a, w, the predicted
-    position amplitude, and the residual."""
-    from scipy.optimize import fsolve
-
-    def eq(z):
-        a, w = math.exp(z[0]), z[1]
-        r = 1.0 + G(w) * block_df(a, w, friction, compensator, g)
-        return [r.real, r.imag]
-
-    z, info, ok, _msg = fsolve(eq, [math.log(guess[0]), guess[1]], full_output=True, epsfcn=1e-4)
-    a, w = math.exp(z[0]), z[1]
-    N = block_df(a, w, friction, compensator, g)
-    return {"a": a, "w": w, "period": 2 * math.pi / w, "x_amplitude": a * abs(N) / w,
-            "residual": float(np.hypot(*eq(z))), "converged": ok == 1}
 
 
 def velocity_nonlinearity(fc: float, fc_hat: float, g: float, dv: float):
