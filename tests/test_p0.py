@@ -175,13 +175,36 @@ def test_describing_function_predicts_design1_amplitudes_and_the_retuned_gain(de
 
 @pytest.mark.xfail(strict=True, reason="the DF predicts w = wn = 2 rad/s for every over-compensated design-1 cycle; "
                    "simulated 1.79, 1.81, 1.87 rad/s (g = 1, 0.9, 0.8): 11.8 %, 10.7 % and 7.1 % off, two of three "
-                   "beyond 10 %")
+                   "beyond 10 % (the first-harmonic approximation: the exact relay method below is within 7 %)")
 def test_describing_function_frequency_within_ten_percent(design1_cycles):
     from mjfriction.papers.p0.df import predict_design1
 
     for g, (_amp, period) in design1_cycles.items():
         w_sim = 2 * math.pi / period
         assert abs(predict_design1(4.0, 6.0, g)["w"] / w_sim - 1) < 0.10, g
+
+
+def test_exact_relay_method_predicts_design1_cycles_within_ten_percent(design1_cycles, scenario_path):
+    """Tsypkin's exact switching condition on the same velocity-form loop (papers/p0/df.py
+    predict_design1_exact, the band left out) predicts w = 1.732 rad/s and position amplitudes 0.3474, 0.2432,
+    0.1390 m; simulated 1.785/1.808/1.863 rad/s (3.0, 4.2, 7.0 % off: within the issue's 10 %, which the DF's
+    wn = 2 is not) and 0.347/0.242/0.138 m (within 2 %, measured 0.2-1.0 %). What is left is the stick band:
+    with dv = 0.002 m/s in the plant and the compensator the simulated cycle is at 1.737 rad/s, within 1 %
+    (measured 0.3 %). Mutation caught: the first harmonic only (w = wn, 11-12 % off), the relay level not
+    scaled by g (one amplitude for all three), the band's effect misattributed (the dv = 0.002 run off)."""
+    from mjfriction.analysis.limit_cycle import cycle
+    from mjfriction.papers.p0.df import predict_design1_exact
+
+    for g, (amp, period) in design1_cycles.items():
+        pred = predict_design1_exact(4.0, 6.0, g)
+        assert abs(pred["w"] / (2 * math.pi / period) - 1) < 0.10, (g, pred["w"], period)
+        assert abs(pred["x_amplitude"] / amp - 1) < 0.02, (g, pred["x_amplitude"], amp)
+    assert predict_design1_exact(4.0, 6.0, 0.6) is None and predict_design1_exact(6.0, 6.0, 1.0) is None
+    r = run_scenario(scenario_path("p0_design1"), ["friction.fc=4.0", "friction.fs=16.7", "friction.dv=0.002",
+                                                   "observer.dv=0.002", "run.duration=40.0"], write=False)
+    st = r.data["/state/true"]
+    _amp, period = cycle(st["t"][st["t"] >= 15], st["x"][st["t"] >= 15])
+    assert abs(predict_design1_exact(4.0, 6.0, 1.0)["w"] / (2 * math.pi / period) - 1) < 0.01, period
 
 
 def test_describing_function_predicts_design2_drift(scenario_path):

@@ -37,7 +37,7 @@ import numpy as np
 from ...analysis.describing_function import first_harmonic
 
 __all__ = ["block_df", "G_design1", "velocity_nonlinearity", "N_velocity", "predict_design1",
-           "predict_design2"]
+           "predict_design1_exact", "predict_design2"]
 
 
 def block_df(a: float, w: float, friction: tuple[float, float], compensator: tuple[float, float], g: float,
@@ -105,6 +105,30 @@ def predict_design1(fc: float, fc_hat: float, g: float, dv: float = 0.02, m: flo
     i = int(up[-1])
     A = brentq(f, grid[i], grid[i + 1], xtol=1e-10)
     return {"v_amplitude": A, "w": wn, "period": 2 * math.pi / wn, "x_amplitude": A / wn}
+
+
+def predict_design1_exact(fc: float, fc_hat: float, g: float, m: float = 2.0, wn: float = 2.0,
+                          zeta: float = 0.5) -> dict | None:
+    """Design 1's cycle by Tsypkin's exact method (:mod:`mjfriction.analysis.relay_loop`), the band left out.
+
+    The velocity form ``m v' = -G v - phi(v)`` with ``phi = -(g Fc_hat - Fc) sgn(v)`` is a relay loop: a relay of
+    level ``M = g Fc_hat - Fc`` on ``e = v`` and ``W(s) = -s/(m s^2 + 2 zeta m wn s + m wn^2)`` from the relay's
+    output to ``y = -v``. The describing function keeps the square wave's first harmonic only and puts the
+    cycle at ``w = wn``; the exact switching condition keeps them all (for P0's numbers ``w = 1.732`` rad/s,
+    ``sqrt(3)`` to 5 digits). ``None`` when ``M <= 0`` (no cycle: under- or exact compensation)."""
+    from ...analysis.relay_loop import relay_cycle, relay_output
+
+    M = g * fc_hat - fc
+    if M <= 0:
+        return None
+    c, K = 2 * zeta * m * wn, m * wn * wn
+    W = lambda s: -s / (m * s * s + c * s + K)  # noqa: E731
+    cyc = relay_cycle(W, M, (0.05 * wn, 20.0 * wn))
+    if cyc is None:
+        return None
+    x = relay_output(lambda s: W(s) / s, M, cyc["w"], cyc["t"], n=2000)  # -x: the velocity's integral
+    return {"v_amplitude": cyc["amplitude"], "w": cyc["w"], "period": cyc["period"],
+            "x_amplitude": 0.5 * float(np.ptp(x))}
 
 
 def predict_design2(fc: float, fc_hat: float, g: float, k: float, dv: float = 0.02, wn: float = 2.0) -> dict:

@@ -120,18 +120,19 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
     files["figs6_8"] = _plot(runs2, out / "figs6_8.png", "P0 Figs. 6-8: second design, k = 150 (exact) and "
                                                          "k = 180 ... 1500 with over-compensation")
     progress("P0: describing-function predictions against the simulated limit cycles")
-    from .df import plot_nyquist, predict_design1, predict_design2
+    from .df import plot_nyquist, predict_design1, predict_design1_exact, predict_design2
 
     rows3 = []
     for g in (1.0, 0.9, 0.8, 0.7):
-        pred = predict_design1(4.0, 6.0, g)
+        pred, exact = predict_design1(4.0, 6.0, g), predict_design1_exact(4.0, 6.0, g)
         res = run_scenario(scenarios_dir() / "p0_design1.toml", ["friction.fc=4.0", "friction.fs=16.7",
                                                                  f"observer.g={g}", "run.duration=40.0",
                                                                  "analysis.tail=25.0"], write=False)
         sim_x, sim_v = _tail_amplitudes(res)
         sim_T = res.summary["cycle_period_tail"] if sim_x > 1e-3 else math.nan
-        rows3.append([f"design 1, over, g = {g:g}", pred["x_amplitude"] if pred else 0.0, sim_x,
-                      pred["period"] if pred else math.nan, sim_T])
+        rows3.append([f"design 1, over, g = {g:g}", pred["x_amplitude"] if pred else 0.0,
+                      exact["x_amplitude"] if exact else 0.0, sim_x, pred["period"] if pred else math.nan,
+                      exact["period"] if exact else math.nan, sim_T])
     for label, ov, _a in DESIGN2_CASES[1:]:
         k = float(ov[0].split("=")[1])
         fc = 4.0 if "friction.fc=4.0" in ov else 6.0
@@ -139,15 +140,19 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
         res = run_scenario(scenarios_dir() / "p0_design2.toml", ov, write=False)
         st = res.data["/state/true"]
         drift = float(np.mean(st["v"][st["t"] >= 7.0]))
-        rows3.append([f"design 2, {label}: drift (m/s)", pred["drift"], drift, math.inf, math.nan])
+        rows3.append([f"design 2, {label}: drift (m/s)", pred["drift"], math.nan, drift, math.inf, math.nan,
+                      math.nan])
     files["df"] = _write(out, "describing_function", "P0 section 3: describing-function predictions against the "
                          "simulated response",
                          "Design 1 (compensator at 6 N Coulomb, true 4 N): predicted (velocity form, papers/p0/df.py) "
                          "and simulated limit cycle, position amplitude (m) and period (s); the DF predicts no cycle "
-                         "below g = 0.688 (Fc/Fc_hat = 0.667 plus the stick band). Design 2 (G = k/wn^2, real): the DF predicts no cycle (w = 0) "
+                         "below g = 0.688 (Fc/Fc_hat = 0.667 plus the stick band). 'exact': Tsypkin's switching "
+                         "condition on the same relay loop (all harmonics, the band left out: "
+                         "analysis/relay_loop.py). Design 2 (G = k/wn^2, real): the DF predicts no cycle (w = 0) "
                          "but a drift at (g Fc_hat - Fc)/(k/wn^2) while that lies outside the stick band; simulated: "
                          "the mean velocity over 7-10 s.",
-                         ["case", "predicted", "simulated", "predicted period (s)", "simulated period (s)"], rows3)
+                         ["case", "DF", "exact relay", "simulated", "DF period (s)", "exact relay period (s)",
+                          "simulated period (s)"], rows3)
     files["nyquist"] = plot_nyquist(out / "nyquist.png", [("g = 1", 4.0, 6.0, 1.0), ("g = 0.8", 4.0, 6.0, 0.8),
                                                           ("g = 0.66", 4.0, 6.0, 0.66)],
                                     "P0 section 3: Nyquist diagram of design 1 and -1/N (over-compensation)")
