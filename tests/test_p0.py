@@ -122,6 +122,29 @@ def test_block_describing_function_of_a_bare_mass_is_one_over_jwm():
     assert abs(N - 1 / (1j * 2.0 * 2.0)) < 1e-3
 
 
+def test_block_describing_function_against_the_appendix_closed_form():
+    """P0 appendix eqs. (16)-(18) (papers/p0/df.py block_df_closed_form: break-away, slip on eq. 17, stick
+    from y = 0) against the simulated block's harmonic balance with a thin band (dv = 2e-4 m/s), where the
+    block has a stick-slip cycle: no compensation (6/8 N, a = 9 N), Coulomb under- and static
+    under-compensation (true 6/25 N, compensator 2/20 N and 0/16.7 N, g = 1), all at w = 0.5 rad/s: within
+    1.5 % (measured 1.03, 0.36, 0.65 %; 11.2, 3.6, 6.8 % at P0's dv = 0.02, which the closed form leaves out).
+    Where the block never breaks away N = 0; where it drifts (over-compensation, or the force exceeding the
+    break-away level when it stops) there is no cycle (None). Mutation caught: the half-wave factor (2 w/pi)
+    halved, the break-away at Fs instead of Fs - g Fs_hat (t1 wrong: 62 % off), eq. (17)'s friction term
+    with the wrong sign (the mass never stops: None)."""
+    from mjfriction.papers.p0.df import block_df, block_df_closed_form
+
+    for a, friction, comp in [(9.0, (6.0, 8.0), (0.0, 0.0)), (7.0, (6.0, 25.0), (2.0, 20.0)),
+                              (10.0, (6.0, 25.0), (0.0, 16.7))]:
+        g = 1.0 if comp[0] or comp[1] else 0.0
+        closed = block_df_closed_form(a, 0.5, friction, comp, g)
+        sim = block_df(a, 0.5, friction, comp, g, dv=2e-4)
+        assert closed is not None and abs(closed - sim) / abs(sim) < 0.015, (a, friction, comp, closed, sim)
+    assert block_df_closed_form(20.0, 1.0, (6.0, 25.0), (0.0, 0.0), 0.0) == 0j  # 20 N never breaks 25 N
+    assert block_df_closed_form(30.0, 1.0, (6.0, 25.0), (4.0, 16.7), 1.0) is None  # slides through
+    assert block_df_closed_form(9.0, 0.5, (4.0, 16.7), (6.0, 25.0), 1.0) is None  # over-compensated: drifts
+
+
 def test_design1_cycle_satisfies_harmonic_balance_with_its_own_harmonics(scenario_path):
     """Over-compensated design 1 (g = 1) settles into a limit cycle (measured 0.35 m, 3.51 s); its force and
     velocity first harmonics satisfy G(jw) N = -1 to 1 % (G = 2 zeta m wn + m wn^2/(jw)), as any cycle of a

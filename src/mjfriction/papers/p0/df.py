@@ -36,22 +36,23 @@ import numpy as np
 
 from ...analysis.describing_function import first_harmonic
 
-__all__ = ["block_df", "G_design1", "velocity_nonlinearity", "N_velocity", "predict_design1",
+__all__ = ["block_df", "block_df_closed_form", "G_design1", "velocity_nonlinearity", "N_velocity", "predict_design1",
            "predict_design1_exact", "predict_design2"]
 
 
 def block_df(a: float, w: float, friction: tuple[float, float], compensator: tuple[float, float], g: float,
-             periods: int = 3, settle: int = 2, T: float = 1e-3) -> complex:
-    """``N(a, w)`` of the block (module docstring): true friction ``(Fc, Fs)``, compensator levels ``(Fc, Fs)``."""
+             periods: int = 3, settle: int = 2, T: float = 1e-3, dv: float = 0.02) -> complex:
+    """``N(a, w)`` of the block (module docstring): true friction ``(Fc, Fs)``, compensator levels ``(Fc, Fs)``,
+    the stick band ``dv`` (m/s) of both."""
     from ...friction import Karnopp
     from ...observers.karnopp_compensator import KarnoppCompensator, KarnoppCompensatorParams
     from ...plants import Servo, ServoParams
 
-    comp = KarnoppCompensator(KarnoppCompensatorParams(fc=compensator[0], fs=compensator[1], g=g), None, T)
+    comp = KarnoppCompensator(KarnoppCompensatorParams(fc=compensator[0], fs=compensator[1], g=g, dv=dv), None, T)
     P = 2 * math.pi / w
     n = int(round((settle + periods) * P / T))
     keep = int(round(settle * P / T))
-    with Servo(ServoParams(), {"mass_slide": Karnopp(fc=friction[0], fs=friction[1])}) as p:
+    with Servo(ServoParams(), {"mass_slide": Karnopp(fc=friction[0], fs=friction[1], dv=dv)}) as p:
         n_sub = int(round(T / p.dt))
         t = np.arange(n) * T
         v = np.empty(n)
@@ -65,6 +66,48 @@ def block_df(a: float, w: float, friction: tuple[float, float], compensator: tup
             p.step(n_sub)
     sel = slice(keep, keep + int(round(periods * P / T)) + 1)
     return first_harmonic(t[sel], v[sel], w, a)
+
+
+def block_df_closed_form(a: float, w: float, friction: tuple[float, float], compensator: tuple[float, float],
+                         g: float, m: float = 2.0) -> complex | None:
+    """``N(a, w)`` of the block in closed form, P0 appendix eqs. (16)-(18), in the limit of a thin stick band.
+
+    With ``Fs~ = Fs - g Fs_hat`` and ``Fc~ = g Fc_hat - Fc`` the mass breaks away at ``a sin(w t1) = Fs~``
+    (``t1 = 0`` when the compensator's static level reaches the true one, P0's eq. (13) case; then the mass
+    breaks away again as soon as it stops while the force is positive, and has no stick-slip cycle), slides with
+    ``m y' = a sin(wt) + Fc~ sgn(y)`` (eq. 16), i.e. ``y(t) = a/(m w) (cos w t1 - cos w t) + Fc~/m (t - t1)``
+    (eq. 17, from ``y(t1) = 0``), and sticks from the first ``t2 > t1`` with ``y(t2) = 0`` until the next
+    half period's break-away. The output has half-wave symmetry, so ``N = (2 w/(pi a)) int_{t1}^{t2} y(t)
+    (sin wt + j cos wt) dt`` (eq. 18; the first harmonic of :func:`first_harmonic`, by quadrature of eq. 17).
+    P0 starts at ``y(t1) = dv``; here the band is thin (the simulated block tends to this as ``dv -> 0``,
+    tested). ``0`` if the force never breaks the mass away; ``None`` where the block has no such stick-slip
+    cycle (it does not stop within the half period, or breaks away again at once): it drifts, and its
+    first harmonic is not defined (module docstring)."""
+    from scipy.integrate import quad
+    from scipy.optimize import brentq
+
+    (fc, fs), (fc_hat, fs_hat) = friction, compensator
+    fs_net, fc_net = fs - g * fs_hat, g * fc_hat - fc
+    if a <= fs_net:
+        return 0j
+    wt1 = math.asin(fs_net / a) if fs_net > 0 else 0.0
+    t1, half = wt1 / w, math.pi / w
+
+    def y(t: float) -> float:  # eq. (17)
+        return a / (m * w) * (math.cos(wt1) - math.cos(w * t)) + fc_net / m * (t - t1)
+
+    ts = np.linspace(t1, t1 + half, 4001)[1:]
+    ys = np.array([y(t) for t in ts])
+    stop = np.nonzero(ys <= 0.0)[0]
+    if not len(stop) or stop[0] == 0:
+        return None
+    t2 = brentq(y, ts[stop[0] - 1], ts[stop[0]], xtol=1e-14)
+    # it stays stuck until t1 + half only if the force on [t2, half] stays below the break-away level
+    if a * (1.0 if w * t2 < math.pi / 2 else max(math.sin(w * t2), 0.0)) > fs_net:
+        return None
+    b1 = quad(lambda t: y(t) * math.sin(w * t), t1, t2, limit=200, epsabs=1e-13)[0]
+    a1 = quad(lambda t: y(t) * math.cos(w * t), t1, t2, limit=200, epsabs=1e-13)[0]
+    return 2 * w / (math.pi * a) * complex(b1, a1)
 
 
 def G_design1(w: float, m: float = 2.0, wn: float = 2.0, zeta: float = 0.5) -> complex:
