@@ -168,7 +168,8 @@ def test_signal_inside_the_writer_or_after_the_loop_keeps_a_whole_log(tmp_path, 
     if stage == "writer":
         assert res.status == "interrupted" and "SIGINT" in res.message and n < 9 * 501
     else:
-        assert res.status == "ok" and n == len(res.data.signals) * 501
+        channels = len(res.data.signals) + ("/pose" in res.data.signals)  # and /tf, the poses as frame transforms
+        assert res.status == "ok" and n == channels * 501
 
 
 def test_random_signals_never_corrupt_the_log(tmp_path, scenario_path):

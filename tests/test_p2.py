@@ -264,7 +264,7 @@ def test_rerun_recording_draws_the_cart_and_links_in_3d(tmp_path, scenario_path)
     out = subprocess.run([exe, "rrd", "print", str(res.files["rerun"])], capture_output=True, text=True, timeout=120)
     lines = out.stdout.splitlines()
     for entity in ("/world/cart", "/world/link1", "/world/link2", "/world/link2_tip"):
-        assert any(f"- {entity} - data columns: [Transform3D:translation]" in ln for ln in lines), entity
+        assert any(f"- {entity} - data columns: [Transform3D:quaternion Transform3D:translation]" in ln for ln in lines), entity
     assert any("with 51 rows" in ln and "/world/links" in ln and "LineStrips3D:strips" in ln for ln in lines)
 
 

@@ -174,8 +174,60 @@ def _cmd_replay(args) -> int:
             raise ConfigError("--save", "a new .rrd file in an existing, writable folder", got=args.save, has_got=True)
         write_rerun(data, args.save)
         print(f"wrote {args.save}")
+    elif args.serve_web:
+        return _serve_web(data, args.web_port)
+    elif args.connect is not None:
+        url = args.connect or "rerun+http://127.0.0.1:9876/proxy"
+        _check_listening(url)
+        write_rerun(data, connect=url)
+        print(f"sent {path} to the Rerun viewer at {url}")
     else:
+        if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+            raise ConfigError("replay", "a display for the Rerun viewer; on a headless machine use --save FILE.rrd, "
+                              "--serve-web (a web viewer on this machine) or --connect URL (a viewer elsewhere)",
+                              file=str(path))
+        import shutil
+
+        if shutil.which("rerun", path=f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}") is None:
+            raise ConfigError("replay", "the rerun viewer executable (installed with rerun-sdk); or use --save",
+                              file=str(path))
         write_rerun(data, spawn=True)
+    return 0
+
+
+def _check_listening(url: str) -> None:
+    """A one-line error, not a gRPC timeout, when nothing listens at ``url``."""
+    import socket
+    from urllib.parse import urlparse
+
+    u = urlparse(url.replace("rerun+http", "http", 1).replace("rerun+https", "https", 1))
+    if not u.hostname:
+        raise ConfigError("--connect", "a viewer address such as rerun+http://127.0.0.1:9876/proxy", got=url,
+                          has_got=True)
+    try:
+        socket.create_connection((u.hostname, u.port or 9876), timeout=2.0).close()
+    except OSError as e:
+        raise ConfigError("--connect", f"a running Rerun viewer (start one with `rerun`; {e.strerror or e})",
+                          got=url, has_got=True) from None
+
+
+def _serve_web(data, port: int) -> int:
+    """Serve the run to a web viewer until Ctrl-C or SIGTERM (exit 0)."""
+    import signal
+    import threading
+
+    from .sinks.rerun_sink import write_rerun
+
+    done = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: done.set())
+    try:
+        write_rerun(data, serve_web=True, web_port=port)
+    except Exception as e:  # noqa: BLE001 - a port in use, a missing web viewer build: one line
+        raise ConfigError("--serve-web", f"a free port for the web viewer ({type(e).__name__}: {e})",
+                          got=str(port), has_got=True) from None
+    print(f"serving the run at http://127.0.0.1:{port} (Ctrl-C to stop)", flush=True)
+    done.wait()
     return 0
 
 
@@ -232,9 +284,16 @@ def build_parser() -> argparse.ArgumentParser:
     ls.add_argument("--dir", help="folder to list (default: the shipped scenarios)")
     ls.set_defaults(func=_cmd_list)
     rp = sub.add_parser("replay", help="open a recorded run in Rerun", description="Replay a run from its MCAP "
-                        "alone: open the Rerun viewer, or write a .rrd with --save.")
+                        "alone: open the Rerun viewer, write a .rrd (--save), serve a web viewer (--serve-web) or "
+                        "send it to a running viewer (--connect).")
     rp.add_argument("run", help="run folder or .mcap file")
-    rp.add_argument("--save", help="write this .rrd instead of opening the viewer")
+    way = rp.add_mutually_exclusive_group()
+    way.add_argument("--save", help="write this .rrd instead of opening the viewer")
+    way.add_argument("--serve-web", action="store_true",
+                     help="serve a web viewer on this machine (headless ones too) until Ctrl-C")
+    way.add_argument("--connect", nargs="?", const="", metavar="URL",
+                     help="send the run to a viewer already running (default rerun+http://127.0.0.1:9876/proxy)")
+    rp.add_argument("--web-port", type=int, default=9090, help="port of --serve-web's viewer (default 9090)")
     rp.set_defaults(func=_cmd_replay)
     sc = sub.add_parser("schema", help="print the scenario schema (Markdown)", description="Print the scenario schema.")
     sc.set_defaults(func=_cmd_schema)

@@ -78,22 +78,27 @@ def _versions() -> dict[str, str]:
     return out
 
 
-def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str | Path | None = None,
-                 write: bool = True, progress: bool = False, handle_signals: bool = True,
+def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # noqa: A002 - the API's name
+                 out: str | Path | None = None, out_dir: str | Path | None = None,
+                 write: bool | None = None, progress: bool = False, handle_signals: bool = True,
                  plant=None) -> RunResult:
     """Run a scenario.
 
     Parameters
     ----------
     scenario
-        Path of a TOML scenario, or a loaded :class:`~mjfriction.scenario.Scenario`.
+        Name of a shipped scenario (``"p1_pid"``, see ``mjfriction list``), path of a TOML scenario, or a
+        loaded :class:`~mjfriction.scenario.Scenario`.
     overrides
         ``key.path=value`` strings (as ``mjfriction run --set``).
-    out_dir
-        Output folder (default ``runs/<scenario name>``).
+    set
+        ``{"key.path": value}`` overrides with Python values (``{"plant.mass": 2.0}``), after ``overrides``.
+    out, out_dir
+        Output folder (the same; ``out`` is the short name). Files are written only when one is given or
+        ``write=True`` (then to ``runs/<scenario name>`` by default); otherwise everything stays in memory.
     write
         Write the output files (MCAP, Rerun, summary, plots, as the scenario's
-        ``[outputs]`` say); ``False`` keeps everything in memory.
+        ``[outputs]`` say); default: whether an output folder is given.
     progress
         Show a progress bar on stderr.
     handle_signals
@@ -118,7 +123,17 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str 
     ConfigError
         For bad input (nothing is written then).
     """
-    sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario, overrides)
+    if out is not None and out_dir is not None and Path(out) != Path(out_dir):
+        raise TypeError("run_scenario: give the output folder as out or as out_dir, not both")
+    out_dir = out if out is not None else out_dir
+    if write is None:
+        write = out_dir is not None
+    if isinstance(scenario, Scenario):
+        if overrides or set:
+            raise TypeError("run_scenario: overrides apply to a scenario file or name, not to a loaded Scenario")
+        sc = scenario
+    else:
+        sc = load_scenario(scenario, overrides, set)
     out = Path(out_dir) if out_dir is not None else Path("runs") / sc.info.name
     if write:
         check_output_dir(out)
@@ -152,7 +167,8 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str 
                 (out / stale).unlink(missing_ok=True)
             if sc.outputs.mcap:
                 files["mcap"] = out / "run.mcap"
-                sinks.append(McapSink(files["mcap"], meta, flush_every=sc.outputs.flush_every))
+                sinks.append(McapSink(files["mcap"], meta, flush_every=sc.outputs.flush_every,
+                                      attachments=_attachments(sc, plant)))
         rec = Recorder(plant, sensors, controller, observer, sinks,
                        capacity=sc.run.n_control // sc.run.log_every + 1, batch=sc.outputs.flush_every)
         bar = None
@@ -210,9 +226,23 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, out_dir: str 
         lock.close()
 
 
+def _attachments(sc: Scenario, plant) -> list[tuple[str, str, bytes]]:
+    """The MCAP's attachments: the MJCF as compiled, the scenario file as given and as resolved."""
+    out = []
+    xml = getattr(plant, "mjcf_xml", None)
+    if xml is not None:
+        out.append(("model.xml", "application/xml", xml().encode()))
+    src = Path(sc.path)
+    if src.is_file():
+        out.append(("scenario.toml", "application/toml", src.read_bytes()))
+    out.append(("scenario.resolved.json", "application/json", sc.resolved_json().encode()))
+    return out
+
+
 def run_study(scenario: str | Path | Scenario, overrides=(), *, out_dir: str | Path | None = None,
               write: bool = True, progress: bool = False) -> list[RunResult]:
-    """Run every variant of a scenario's ``[study]`` (one sub-folder each) and overlay them."""
+    """Run every variant of a scenario's ``[study]`` (one sub-folder each) and overlay them; the CLI's ``run``
+    (it writes by default, to ``runs/<scenario name>``)."""
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario, overrides)
     if sc.study is None:
         return [run_scenario(sc, out_dir=out_dir, write=write, progress=progress)]

@@ -40,6 +40,7 @@ import json
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
+from collections.abc import Mapping
 from typing import Any
 
 from .analysis_settings import AnalysisSettings
@@ -195,6 +196,20 @@ def parse_overrides(items: list[str] | tuple[str, ...]) -> list[tuple[str, Any]]
     return out
 
 
+def _python_overrides(items: Mapping[str, Any]) -> list[tuple[str, Any]]:
+    """``set={...}`` of the Python API as ``(key, value)`` pairs (numpy scalars and tuples made TOML-like)."""
+    out = []
+    for key, value in items.items():
+        if not isinstance(key, str) or not key or any(not p for p in key.split(".")):
+            raise ConfigError(str(key), "a dotted key path such as plant.mass", file="--set")
+        if hasattr(value, "item") and not isinstance(value, (str, bytes)):  # numpy scalar or 0-d array
+            value = value.item() if getattr(value, "ndim", 0) == 0 else value.tolist()
+        if isinstance(value, tuple):
+            value = list(value)
+        out.append((key, value))
+    return out
+
+
 def apply_override(raw: dict, key: str, value: Any) -> None:
     """Set dotted ``key`` of a raw scenario dict to ``value`` (creating tables)."""
     parts = key.split(".")
@@ -214,22 +229,28 @@ def _table(raw: dict, name: str) -> dict:
     return t
 
 
-def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Scenario:
+def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = (),
+                  set: Mapping[str, Any] | None = None) -> Scenario:  # noqa: A002 - the API's name
     """Load, override and validate a scenario file.
 
     Parameters
     ----------
     path
-        The TOML file.
+        The TOML file, or the name of a shipped scenario (``mjfriction list``).
     overrides
         ``key.path=value`` strings applied on top of the file (``--set``).
+    set
+        ``{"key.path": value}`` with Python values (numbers, bools, strings, lists), applied after
+        ``overrides``; errors name them as ``--set`` too.
 
     Raises
     ------
     ConfigError
         Naming the file (or ``--set``), the key and what was expected.
     """
-    path = Path(path)
+    from .paths import resolve_file
+
+    path = resolve_file(path)
     if not path.is_file():
         raise ConfigError("", "an existing scenario file, or the name of a shipped one (mjfriction list)",
                           file=str(path))
@@ -240,7 +261,7 @@ def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ())
     except UnicodeDecodeError:
         raise ConfigError("", "a UTF-8 text file", file=str(path)) from None
     raw = copy.deepcopy(raw)
-    pairs = parse_overrides(overrides)
+    pairs = parse_overrides(overrides) + _python_overrides(set or {})
     for key, value in pairs:
         apply_override(raw, key, value)
     overridden = {k for k, _ in pairs}
@@ -271,6 +292,9 @@ def validate_raw(raw: dict, path: str) -> Scenario:
 
 
 def _validate(raw: dict, path: str) -> Scenario:
+    from .plugins import load_entry_points
+
+    load_entry_points()  # installed plugins' laws, controllers and observers (once per process)
     if "sweep" in raw and "scenario" not in raw:
         raise ConfigError("sweep", "a scenario file (this is a sweep file: run it with `mjfriction sweep`)")
     for k in raw:

@@ -73,6 +73,7 @@ class Plant:
             except ValueError as e:  # MuJoCo refuses the edited model (e.g. a mass of 1e-300 kg)
                 msg = str(e).strip().splitlines()[0] if str(e).strip() else "compile error"
                 raise ConfigError("plant", f"parameters MuJoCo can compile ({msg})") from None
+        self._spec = spec
         self.data = mujoco.MjData(self.model)
         self._bindings = [FrictionBinding(actuator=self._friction_actuators[j], joint=j, law=law)
                           for j, law in self.friction.items()]
@@ -225,6 +226,17 @@ class Plant:
     def body_positions(self) -> np.ndarray:
         """World positions (n_bodies, 3) of ``bodies`` (m), for 3-D replay."""
         return self.data.xpos[self._body_ids]  # indexing by a list copies
+
+    def mjcf_xml(self) -> str:
+        """The MJCF of the model as compiled (the shipped file with the scenario's edits and the friction
+        actuators added), for the MCAP's attachment."""
+        return self._spec.to_xml()
+
+    def body_poses(self) -> np.ndarray:
+        """World poses (n_bodies, 7) of ``bodies``: position (m) and orientation quaternion ``(w, x, y, z)``
+        (MuJoCo's ``xquat``), for 3-D replay and the MCAP's frame transforms."""
+        ids = self._body_ids
+        return np.concatenate([self.data.xpos[ids], self.data.xquat[ids]], axis=1)
 
     def warnings(self) -> dict[str, int]:
         """MuJoCo warnings raised so far (name -> count), only the non-zero ones."""

@@ -11,7 +11,7 @@ Groups (MCAP topic -> content):
 ``/friction/estimate`` observer estimate (if an observer runs)
 ``/friction/state``    internal friction states (Dahl/LuGre ``z``, ...)
 ``/friction/mode``     stick (1) / slip (0) mode of static laws
-``/pose``              world positions of the plant's bodies (3-D replay)
+``/pose``              world poses of the bodies (position, quaternion)
 ====================== ==================================================
 
 A sample is one row of a preallocated 2-D array (column 0 the time, then each
@@ -30,7 +30,7 @@ from operator import itemgetter
 
 import numpy as np
 
-__all__ = ["Recorder", "RunData", "GROUPS"]
+__all__ = ["Recorder", "RunData", "GROUPS", "POSE_FIELDS"]
 
 GROUPS = ("/state/true", "/state/measured", "/reference", "/command", "/friction/true",
           "/friction/estimate", "/friction/state", "/friction/mode", "/pose")
@@ -56,6 +56,10 @@ class RunData:
 
     def __getitem__(self, topic: str) -> dict[str, np.ndarray]:
         return self.signals[topic]
+
+
+POSE_FIELDS = ("x", "y", "z", "qw", "qx", "qy", "qz")
+"""Each body's fields in ``/pose``: world position (m) and orientation quaternion (MuJoCo's ``w, x, y, z``)."""
 
 
 def _getter(names: list[str]):
@@ -97,7 +101,7 @@ class Recorder:
             "/friction/estimate": dict(observer.estimate_units) if observer is not None else {},
             "/friction/state": fr["state"],
             "/friction/mode": fr["mode"],
-            "/pose": {f"{b}.{ax}": "m" for b in plant.bodies for ax in "xyz"},
+            "/pose": {f"{b}.{ax}": ("m" if ax in "xyz" else "1") for b in plant.bodies for ax in POSE_FIELDS},
         }
         self.units = {g: {"t": "s", **u} for g, u in units.items() if u}
         self._names = {g: list(u) for g, u in self.units.items()}
@@ -124,7 +128,7 @@ class Recorder:
         fr = plant.friction_signals()
         g = self._getters
         row = (t, *g[0](true), *g[1](y), *g[2](r), *g[3](u), *g[4](fr["force"]), *g[5](est or {}),
-               *g[6](fr["state"]), *g[7](fr["mode"]), *(plant.body_positions().reshape(-1) if self._n_pose else ()))
+               *g[6](fr["state"]), *g[7](fr["mode"]), *(plant.body_poses().reshape(-1) if self._n_pose else ()))
         if self._n == len(self._buf):
             self._buf = np.concatenate([self._buf, np.empty_like(self._buf)])
         self._buf[self._n] = row  # one assignment: a sample is whole or absent

@@ -1,26 +1,77 @@
 """Rerun recording of a run, written with the columnar API (``send_columns``).
 
-Every logged scalar becomes an entity ``<topic>/<signal>`` on the timeline
-``sim_time``, its series named ``<signal> [<unit>]`` with the unit the log
-carries (each coordinate in its own unit); the plant's bodies are boxes under ``world/<body>`` whose
-translations come from the ``/pose`` group, joined in the plant's order by ``world/links`` (line strips:
-a pendulum's links, the wagon's string).  The same function serves the
-end of a run and ``mjfriction replay`` (which reads the MCAP alone).
+* Every logged scalar is an entity ``<topic>/<signal>`` on the timeline ``sim_time``; its series is named
+  ``<signal> <source> [<unit>]`` (``x true [m]``, ``x measured [m]``, ``x_d reference [m]``).
+* The plant's bodies are boxes under ``world/<body>`` posed by the ``/pose`` group (translation and the
+  quaternion, so a motor's rotor turns), joined in the plant's order by ``world/links`` (line strips: a
+  pendulum's links, the wagon's string).
+* A blueprint lays it out: the 3-D view, one plot per coordinate overlaying its reference, true and
+  measured value, one of friction true against estimated, one of the commands.
+* The scenario (name, source file, resolved settings) and the versions are recording properties.
+
+The same function serves the end of a run and ``mjfriction replay`` (which reads the MCAP alone).
 """
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
 import rerun as rr
+import rerun.blueprint as rrb
 
 from .recorder import RunData
 
-__all__ = ["write_rerun"]
+__all__ = ["write_rerun", "blueprint", "plot_layout"]
+
+_SOURCE = {"/state/true": "true", "/state/measured": "measured", "/reference": "reference",
+           "/command": "command", "/friction/true": "true", "/friction/estimate": "estimate"}
+
+
+def _entity(topic: str, name: str) -> str:
+    return f"{topic.strip('/')}/{name}"
+
+
+def plot_layout(run: RunData) -> list[tuple[str, list[str]]]:
+    """The blueprint's time-series plots for the signals ``run`` holds: ``(name, entity paths)`` of one plot
+    per coordinate (its reference, true and measured value), friction true vs estimated, the commands."""
+    sig = run.signals
+    plots = []
+    for c in [n for n in sig.get("/state/true", {}) if n != "t"]:
+        contents = [_entity("/state/true", c)]
+        if c in sig.get("/state/measured", {}):
+            contents.append(_entity("/state/measured", c))
+        if f"{c}_d" in sig.get("/reference", {}):
+            contents.insert(0, _entity("/reference", f"{c}_d"))
+        plots.append((c, contents))
+    fr = [_entity(t, n) for t in ("/friction/true", "/friction/estimate") for n in sig.get(t, {}) if n != "t"]
+    if fr:
+        plots.append(("friction: true vs estimated", fr))
+    if "/command" in sig:
+        plots.append(("command", [_entity("/command", n) for n in sig["/command"] if n != "t"]))
+    return plots
+
+
+def blueprint(run: RunData) -> rrb.Blueprint:
+    """The layout (module docstring): the 3-D view beside a grid of :func:`plot_layout`'s plots."""
+    plots = [rrb.TimeSeriesView(name=name, origin="/", contents=contents) for name, contents in plot_layout(run)]
+    views = [rrb.Grid(*plots)] if plots else []
+    if "/pose" in run.signals:
+        views.insert(0, rrb.Spatial3DView(name="plant", origin="/world"))
+    return rrb.Blueprint(rrb.Horizontal(*views, column_shares=[1, 2] if len(views) == 2 else None),
+                         collapse_panels=True)
 
 
 def _send(rec: rr.RecordingStream, run: RunData) -> None:
+    sc = run.metadata.get("scenario", {})
+    if sc:
+        name = json.loads(sc.get("resolved_json", "{}")).get("scenario", {}).get("name", "")
+        rec.send_property("scenario", rr.AnyValues(name=name, file=sc.get("file", ""),
+                                                   resolved_json=sc.get("resolved_json", "")))
+    if run.metadata.get("versions"):
+        rec.send_property("versions", rr.AnyValues(**{k.replace("-", "_"): v
+                                                      for k, v in run.metadata["versions"].items()}))
     for topic, sig in run.signals.items():
         t = sig["t"]
         times = [rr.TimeColumn("sim_time", duration=t)]
@@ -31,8 +82,12 @@ def _send(rec: rr.RecordingStream, run: RunData) -> None:
                 xyz = np.stack([sig[f"{b}.{ax}"] for ax in "xyz"], axis=1)
                 path.append(xyz)
                 rec.log(f"world/{b}", rr.Boxes3D(half_sizes=[[0.03, 0.03, 0.03]]), static=True)
-                rr.send_columns(f"world/{b}", indexes=times, columns=rr.Transform3D.columns(translation=xyz),
-                                recording=rec)
+                if all(f"{b}.q{a}" in sig for a in "wxyz"):  # MuJoCo's (w, x, y, z) to Rerun's (x, y, z, w)
+                    q = np.stack([sig[f"{b}.q{a}"] for a in "xyzw"], axis=1)
+                    cols = rr.Transform3D.columns(translation=xyz, quaternion=q)
+                else:  # an MCAP written before the poses carried orientations
+                    cols = rr.Transform3D.columns(translation=xyz)
+                rr.send_columns(f"world/{b}", indexes=times, columns=cols, recording=rec)
             if len(path) > 1:  # the bodies joined in the plant's order: a kinematic chain's links
                 strips = np.stack(path, axis=1)  # (samples, bodies, 3)
                 rec.log("world/links", rr.LineStrips3D.from_fields(radii=0.008), static=True)
@@ -41,24 +96,37 @@ def _send(rec: rr.RecordingStream, run: RunData) -> None:
                                 recording=rec)
             continue
         units = run.units.get(topic, {})
+        source = _SOURCE.get(topic, topic.strip("/").replace("/", " "))
         for name, values in sig.items():
             if name == "t":
                 continue
-            path = f"{topic.strip('/')}/{name}"
             unit = units.get(name, "")
-            # the legend carries the signal's unit (rad for a hinge, N·m for its friction, V for a motor input)
-            rec.log(path, rr.SeriesLines(names=f"{name} [{unit}]" if unit else name), static=True)
-            rr.send_columns(path, indexes=times, columns=rr.Scalars.columns(scalars=values), recording=rec)
+            # the legend names the source and the unit (rad for a hinge, N·m for its friction, V for a motor)
+            label = f"{name} {source}" + (f" [{unit}]" if unit else "")
+            rec.log(_entity(topic, name), rr.SeriesLines(names=label), static=True)
+            rr.send_columns(_entity(topic, name), indexes=times, columns=rr.Scalars.columns(scalars=values),
+                            recording=rec)
 
 
-def write_rerun(run: RunData, path: str | Path | None = None, *, spawn: bool = False,
-                application_id: str = "mjfriction") -> None:
-    """Write ``run`` to the ``.rrd`` file ``path``, or show it in a spawned viewer."""
+def write_rerun(run: RunData, path: str | Path | None = None, *, spawn: bool = False, serve_web: bool = False,
+                web_port: int = 9090, connect: str | None = None,
+                application_id: str = "mjfriction") -> rr.RecordingStream:
+    """Write ``run`` to the ``.rrd`` file ``path``, or show it: in a spawned viewer (``spawn``), through a web
+    viewer this process serves (``serve_web``: the caller keeps the process alive), or in a viewer already
+    running at the gRPC address ``connect`` (``rerun+http://host:9876/proxy``)."""
     rec = rr.RecordingStream(application_id)
+    bp = blueprint(run)
     if spawn:
-        rr.spawn(recording=rec)
+        rr.spawn(recording=rec, default_blueprint=bp)
+    elif serve_web:
+        uri = rec.serve_grpc(default_blueprint=bp)
+        rr.serve_web_viewer(web_port=web_port, connect_to=uri, open_browser=False)
+    elif connect is not None:
+        rec.connect_grpc(connect, default_blueprint=bp)
     else:
-        rec.save(str(path))
+        rec.save(str(path), default_blueprint=bp)
     _send(rec, run)
     rec.flush()
-    rec.disconnect()
+    if not serve_web:
+        rec.disconnect()
+    return rec
