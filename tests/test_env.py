@@ -1,6 +1,7 @@
 """The wagon as a dm_control environment shares the plant and friction of the runner."""
 
 import numpy as np
+import pytest
 
 from mjfriction.envs import load_wagon
 
@@ -23,3 +24,57 @@ def test_dm_control_environment_steps_and_sticks():
         assert ts.observation["position"][0] > 0.01
     finally:
         env.physics.plant.close()
+
+
+# -- every testbed as a dm_control environment built from a scenario (envs/scenario_env.py) -----------------
+import unittest  # noqa: E402
+
+from dm_env import test_utils  # noqa: E402
+
+TESTBEDS = {"wagon": "p1_pid", "motor": "p4_pid", "pendulum": "p2_md", "rotor": "p3_position",
+            "servo": "p0_design1", "arm2": "arm2_lugre_pd"}
+
+
+def _mixin_case(scenario: str):
+    class Case(test_utils.EnvironmentTestMixin, unittest.TestCase):
+        def make_object_under_test(self):
+            from mjfriction.envs import from_scenario
+
+            env = from_scenario(scenario, time_limit=0.05)
+            self.addCleanup(env.close)
+            return env
+    Case.__name__ = f"EnvironmentTest_{scenario}"
+    return Case
+
+
+for _name, _sc in TESTBEDS.items():
+    globals()[f"TestDmEnv_{_name}"] = _mixin_case(_sc)
+
+
+def test_scenario_env_holds_the_normalised_action_and_measures_through_the_sensors():
+    """The motor (±10 V amplifier): action 0.5 holds 5 V (the control range spans [-1, 1]); the observation's
+    measured position is the scenario's encoder reading (quantised to its resolution, not the true angle);
+    the error is reference minus measured; the reward is exp(-(e/0.01)^2). Mutation caught: the action not
+    scaled by the control range, the true state observed instead of the sensors'."""
+    from mjfriction.envs import from_scenario
+    from mjfriction.scenario import load_scenario
+
+    sc = load_scenario("p4_pid")
+    env = from_scenario("p4_pid", time_limit=0.2)
+    try:
+        ts = env.reset()
+        names = env.task.observation_names(env.physics)
+        for _ in range(5):
+            ts = env.step(np.array([0.5]))
+        aid = env.physics.plant._ctrl_ids["u"]
+        assert env.physics.data.ctrl[aid] == pytest.approx(5.0)
+        i = names["measured"].index("x")
+        q = sc.sensors["x"].quantization
+        assert q > 0 and ts.observation["measured"][i] == pytest.approx(round(ts.observation["measured"][i] / q) * q)
+        true_x = env.physics.plant.true_state()["x"]
+        assert ts.observation["measured"][i] != true_x
+        e = ts.observation["error"][0]
+        assert e == pytest.approx(ts.observation["reference"][names["reference"].index("x_d")] - ts.observation["measured"][i])
+        assert ts.reward == pytest.approx(np.exp(-(e / 0.01) ** 2))
+    finally:
+        env.close()

@@ -1,17 +1,20 @@
 """mjfriction: a MuJoCo testbed for friction modelling and friction compensation.
 
-Python API::
+Python API (docs/api.md)::
 
-    from mjfriction import run_scenario, load_scenario
-    res = run_scenario("scenarios/p1_observer.toml", overrides=["plant.damping=2"], write=False)
-    x = res.signal("/state/true", "x"); res.summary
+    from mjfriction import run_scenario, read_run
+    res = run_scenario("p1_observer", set={"plant.damping": 2.0})   # in memory; out="runs/x" writes files
+    x = res.signal("/state/true", "x"); res.summary; res.to_dataframe(); res.plot()
+    data = read_run("runs/x")                                         # a recorded run back as arrays
 """
 
 __version__ = "0.1.0"
 
 from .errors import ConfigError, DivergenceError  # noqa: E402
 
-_LAZY = {"run_scenario": "runner", "RunResult": "runner", "load_scenario": "scenario", "Scenario": "scenario"}
+_LAZY = {"run_scenario": "runner", "RunResult": "runner", "read_run": "runner", "load_scenario": "scenario",
+         "Scenario": "scenario", "scenarios_dir": "paths", "register_law": "plugins",
+         "register_controller": "plugins", "register_observer": "plugins"}
 
 
 def __getattr__(name: str):
@@ -22,4 +25,5 @@ def __getattr__(name: str):
         return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
-__all__ = ["run_scenario", "load_scenario", "RunResult", "Scenario", "ConfigError", "DivergenceError", "__version__"]
+__all__ = ["run_scenario", "read_run", "load_scenario", "RunResult", "Scenario", "scenarios_dir", "register_law",
+           "register_controller", "register_observer", "ConfigError", "DivergenceError", "__version__"]

@@ -34,7 +34,7 @@ from .sinks.mcap_sink import McapSink
 from .sinks.recorder import Recorder, RunData
 from .stopping import StopFlag
 
-__all__ = ["RunResult", "run_scenario", "run_study", "versions", "RUN_FILES"]
+__all__ = ["RunResult", "run_scenario", "run_study", "read_run", "versions", "RUN_FILES"]
 
 RUN_FILES = ("run.mcap", "run.rrd", "summary.json", "plot.png")
 """The files a run writes into its folder (a reused folder is emptied of them first)."""
@@ -60,6 +60,31 @@ class RunResult:
     def signal(self, topic: str, name: str) -> np.ndarray:
         """Logged signal ``name`` of group ``topic`` (e.g. ``"/state/true", "x"``)."""
         return self.data.signals[topic][name]
+
+    def to_dataframe(self, topic: str | None = None):
+        """The logged signals as a ``pandas.DataFrame`` (:meth:`~mjfriction.sinks.recorder.RunData.to_dataframe`)."""
+        return self.data.to_dataframe(topic)
+
+    def plot(self, path: str | Path | None = None):
+        """The run's standard plot: a ``matplotlib.figure.Figure`` (no pyplot, no backend touched), or the PNG
+        written to ``path``."""
+        from .analysis.plots import plot_run
+
+        return plot_run(self.data, path, self.scenario.info.figure or self.scenario.info.name, self.scenario.contract)
+
+
+def read_run(path: str | Path) -> RunData:
+    """A recorded run back as arrays: a run folder (its ``run.mcap``) or an ``.mcap`` file (a truncated one
+    too: what was complete). ``data.signals[topic][name]``, ``data.units``, ``data.metadata`` (the resolved
+    scenario, versions, status); ``data.to_dataframe()``."""
+    from .sinks.mcap_sink import read_mcap
+
+    p = Path(path)
+    if p.is_dir():
+        p = p / "run.mcap"
+    if not p.is_file():
+        raise FileNotFoundError(f"{path}: expected a run folder holding run.mcap, or an .mcap file")
+    return read_mcap(p)
 
 
 def versions() -> dict[str, str]:

@@ -4,23 +4,28 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+__all__ = ["plot_run", "plot_study", "save_figure", "subplots"]
 
-__all__ = ["plot_run", "plot_study", "save_figure"]
+
+def subplots(nrows: int = 1, ncols: int = 1, *, figsize=None, **kw):
+    """``(Figure, axes)`` like ``pyplot.subplots``, without pyplot: the figure belongs to no backend and no
+    global state (a notebook's backend is left as it is; nothing needs closing). ``kw`` go to
+    ``Figure.subplots`` (``sharex``, ``squeeze``, ...)."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots(nrows, ncols, **kw)
 
 
 def save_figure(fig, path, title: str | None = None, fontsize: int = 10) -> Path:
-    """Title ``fig`` (the figure it stands for), lay it out, write it to ``path`` (PNG, 110 dpi) and close it."""
+    """Title ``fig`` (the figure it stands for), lay it out and write it to ``path`` (PNG, 110 dpi)."""
     if title:
         fig.suptitle(title, fontsize=fontsize)
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
 
 
@@ -31,13 +36,15 @@ def _by_unit(names: list[str], units: dict[str, str]) -> dict[str, list[str]]:
     return out
 
 
-def plot_run(data, path: str | Path, title: str = "", contract=None) -> Path:
+def plot_run(data, path: str | Path | None = None, title: str = "", contract=None):
     """Position and velocity of every tracked coordinate (with the reference), friction and commands.
 
-    ``contract`` (the plant's :class:`~mjfriction.plants.contract.Contract`)
-    gives the coordinates, their signals and units; every axis is labelled
-    with the unit the log carries.
+    ``contract`` (the plant's :class:`~mjfriction.plants.contract.Contract`, default: the scenario's, read
+    from the run's metadata) gives the coordinates, their signals and units; every axis is labelled with
+    the unit the log carries. Returns the ``matplotlib.figure.Figure`` (``path=None``) or the PNG written.
     """
+    if contract is None:
+        contract = _contract_of(data)
     st = data["/state/true"]
     su = data.units.get("/state/true", {})
     t = st["t"]
@@ -48,7 +55,7 @@ def plot_run(data, path: str | Path, title: str = "", contract=None) -> Path:
     cmd = data.signals.get("/command", {})
     cmd_units = _by_unit([n for n in cmd if n != "t"], data.units.get("/command", {}))
     rows = 2 * len(coords) + len(fr_units) + len(cmd_units)
-    fig, ax = plt.subplots(max(rows, 1), 1, figsize=(9, 2.5 * max(rows, 1) + 0.5), sharex=True, squeeze=False)
+    fig, ax = subplots(max(rows, 1), 1, figsize=(9, 2.5 * max(rows, 1) + 0.5), sharex=True, squeeze=False)
     ax = ax[:, 0]
     k = 0
     for c in coords:
@@ -84,16 +91,37 @@ def plot_run(data, path: str | Path, title: str = "", contract=None) -> Path:
             a.legend(loc="best", fontsize=8)
     fig.suptitle(title or "mjfriction run")
     fig.tight_layout()
+    if path is None:
+        return fig
     path = Path(path)
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
+
+
+def _contract_of(data):
+    """The plant contract of a run, from the resolved scenario in its metadata (None if it has none)."""
+    import json
+
+    resolved = data.metadata.get("scenario", {}).get("resolved_json")
+    if not resolved:
+        return None
+    try:
+        from ..scenario import validate_raw
+
+        return validate_raw(_toml_ready(json.loads(resolved)), "run metadata").contract
+    except Exception:  # noqa: BLE001 - an older or foreign log: plot without the coordinates
+        return None
+
+
+def _toml_ready(d: dict) -> dict:
+    """The resolved scenario without the keys a scenario file does not take (``null`` values)."""
+    return {k: (_toml_ready(v) if isinstance(v, dict) else v) for k, v in d.items() if v is not None}
 
 
 def plot_study(datas, labels, path: str | Path, title: str = "", contract=None) -> Path:
     """Tracked positions of several runs against the common reference (e.g. P1 Fig. 7 right)."""
     coords = contract.coordinates if contract is not None else ()
-    fig, axes = plt.subplots(max(len(coords), 1), 1, figsize=(9, 4 * max(len(coords), 1) + 1), squeeze=False)
+    fig, axes = subplots(max(len(coords), 1), 1, figsize=(9, 4 * max(len(coords), 1) + 1), squeeze=False)
     ref = datas[0].signals.get("/reference")
     units = datas[0].units.get("/state/true", {})
     for ax, c in zip(axes[:, 0], coords):
@@ -109,5 +137,4 @@ def plot_study(datas, labels, path: str | Path, title: str = "", contract=None) 
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path

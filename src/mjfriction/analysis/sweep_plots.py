@@ -7,8 +7,7 @@ from pathlib import Path
 
 import matplotlib
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from .plots import subplots
 import numpy as np  # noqa: E402
 
 from .metrics import METRICS, REGIMES, metric_base  # noqa: E402
@@ -45,7 +44,7 @@ def plot_line(rows: list[dict], x: str, metric: str, path: Path, title: str, *, 
     With ``group``, one curve per value of that axis.
     """
     ok = [r for r in rows if r["status"] == "ok" and _num(r.get(metric))]
-    fig, ax = plt.subplots(figsize=(7, 4.2))
+    fig, ax = subplots(figsize=(7, 4.2))
     groups = sorted({r.get(group) for r in ok}, key=_sort_key) if group else [None]
     for gv in groups:
         rs = [r for r in ok if not group or r.get(group) == gv]
@@ -70,7 +69,6 @@ def plot_line(rows: list[dict], x: str, metric: str, path: Path, title: str, *, 
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
     return path
 
 
@@ -113,10 +111,10 @@ def plot_map(rows: list[dict], x: str, y: str, metric: str, path: Path, title: s
                     top = max(set(regs), key=regs.count)
                     if top in _REGIME_MARK:
                         marks.setdefault(top, []).append((xv, yv))
-    fig, ax = plt.subplots(figsize=(7, 5))
+    fig, ax = subplots(figsize=(7, 5))
     ax.set_facecolor("0.85")
     if categorical:
-        cmap = matplotlib.colors.ListedColormap(plt.get_cmap("tab10").colors[: len(REGIMES)])
+        cmap = matplotlib.colors.ListedColormap(matplotlib.colormaps["tab10"].colors[: len(REGIMES)])
         mesh = ax.pcolormesh(_edges(xs, log_x), _edges(ys, log_y), Z, cmap=cmap, vmin=-0.5, vmax=len(REGIMES) - 0.5)
         cb = fig.colorbar(mesh, ax=ax, ticks=range(len(REGIMES)))
         cb.ax.set_yticklabels(REGIMES)
@@ -137,5 +135,4 @@ def plot_map(rows: list[dict], x: str, y: str, metric: str, path: Path, title: s
     ax.set_title(title + ("\n(grey: no successful run)" if np.isnan(Z).any() else ""), fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
     return path

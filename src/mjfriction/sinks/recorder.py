@@ -57,6 +57,28 @@ class RunData:
     def __getitem__(self, topic: str) -> dict[str, np.ndarray]:
         return self.signals[topic]
 
+    def to_dataframe(self, topic: str | None = None):
+        """The signals as a ``pandas.DataFrame`` indexed by the time ``t`` (s): one topic's columns, or (``None``)
+        every topic's, with ``(topic, signal)`` column pairs (``df["/state/true", "x"]``). Units are in
+        ``df.attrs["units"]``. Needs pandas (``pip install 'mjfriction[dataframe]'``)."""
+        try:
+            import pandas as pd
+        except ImportError:
+            raise ImportError("RunData.to_dataframe needs pandas: pip install 'mjfriction[dataframe]'") from None
+        topics = [topic] if topic is not None else list(self.signals)
+        for tp in topics:
+            if tp not in self.signals:
+                raise KeyError(f"no topic {tp!r} in this run (it has {', '.join(self.signals)})")
+        frames = {tp: pd.DataFrame({n: v for n, v in self.signals[tp].items() if n != "t"},
+                                   index=pd.Index(self.signals[tp]["t"], name="t")) for tp in topics}
+        if topic is not None:
+            df = frames[topic]
+            df.attrs["units"] = {n: u for n, u in self.units.get(topic, {}).items() if n != "t"}
+            return df
+        df = pd.concat(frames, axis=1, names=["topic", "signal"])
+        df.attrs["units"] = {(tp, n): u for tp in topics for n, u in self.units.get(tp, {}).items() if n != "t"}
+        return df
+
 
 POSE_FIELDS = ("x", "y", "z", "qw", "qx", "qy", "qz")
 """Each body's fields in ``/pose``: world position (m) and orientation quaternion (MuJoCo's ``w, x, y, z``)."""

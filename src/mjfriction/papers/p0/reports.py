@@ -16,7 +16,7 @@ DRIFT = 0.01
 
 def p0_map(rows: list[dict], sweep, out: Path) -> dict[str, Path]:
     """map.csv/.md (predicted and simulated amplitude per point, disagreements marked) and map.png."""
-    import matplotlib.pyplot as plt
+    from ...analysis.plots import subplots
 
     from ...analysis.plots import save_figure
     from .df import predict_design1
@@ -52,7 +52,7 @@ def p0_map(rows: list[dict], sweep, out: Path) -> dict[str, Path]:
     md += ["| " + " | ".join(("**" + c + "**") if (i == 5 and c not in ("both", "neither")) else fmt(c)
                              for i, c in enumerate(r)) + " |" for r in table]
     md_path.write_text("\n".join(md) + "\n")
-    fig, ax = plt.subplots(figsize=(6.6, 4.4))
+    fig, ax = subplots(figsize=(6.6, 4.4))
     styles = {"both": ("o", "tab:red"), "neither": ("s", "tab:green"), "DF only": ("^", "k"),
               "simulation only": ("v", "tab:purple")}
     for verdict, (marker, color) in styles.items():

@@ -50,11 +50,11 @@ def _write(out: Path, stem: str, title: str, notes: str, header, rows) -> Path:
 
 
 def _plot(runs, path, title):
-    import matplotlib.pyplot as plt
+    from ...analysis.plots import subplots
 
     from ...analysis.plots import save_figure
 
-    fig, ax = plt.subplots(2, 1, figsize=(8, 5.4), sharex=True)
+    fig, ax = subplots(2, 1, figsize=(8, 5.4), sharex=True)
     ref = runs[0][1].data["/reference"]
     ax[0].plot(ref["t"], ref["x_d"], "k:", lw=0.8, label="reference")
     for label, res in runs:

@@ -33,8 +33,7 @@ def p2_tolerance(rows: list[dict], sweep, out: Path) -> dict[str, Path]:
     """tolerance.csv/.md (beside P2's claim) and tolerance.png (survival against the impulse)."""
     import matplotlib
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ...analysis.plots import subplots
 
     tol = tolerance(rows)
     header = ["compensation", "largest impulse survived, all below survived (N·s)", "largest survived (N·s)",
@@ -58,7 +57,7 @@ def p2_tolerance(rows: list[dict], sweep, out: Path) -> dict[str, Path]:
     md += ["", f"Measured: with compensation / without = {b / a:.3g}" if a > 0 else "",
            "(claim holds: not worse)" if a > 0 and b >= a else "(claim does not hold here)" if a > 0 else ""]
     md_path.write_text("\n".join(md) + "\n")
-    fig, ax = plt.subplots(figsize=(7, 3.2))
+    fig, ax = subplots(figsize=(7, 3.2))
     for i, (k, v) in enumerate(tol.items()):
         j = np.array([x for x, _ in v["runs"]])
         ok = np.array([float(s) for _, s in v["runs"]])
@@ -72,5 +71,4 @@ def p2_tolerance(rows: list[dict], sweep, out: Path) -> dict[str, Path]:
     fig.tight_layout()
     png = out / "tolerance.png"
     fig.savefig(png, dpi=110)
-    plt.close(fig)
     return {"tolerance_csv": csv_path, "tolerance_md": md_path, "tolerance_png": png}

@@ -79,12 +79,12 @@ def _write_table(out: Path, stem: str, header: list[str], rows: list[list], titl
 
 
 def _traces(runs: list[tuple[str, object]], path: Path, title: str, signals=("x", "th1", "th2")) -> Path:
-    import matplotlib.pyplot as plt
+    from ...analysis.plots import subplots
 
     from ...analysis.plots import save_figure
 
     units = {"x": "m", "th1": "rad", "th2": "rad"}
-    fig, ax = plt.subplots(len(signals) + 1, 1, figsize=(8, 1.9 * (len(signals) + 1) + 0.6), sharex=True)
+    fig, ax = subplots(len(signals) + 1, 1, figsize=(8, 1.9 * (len(signals) + 1) + 0.6), sharex=True)
     for label, res in runs:
         st, u = res.data["/state/true"], res.data["/command"]
         for a, n in zip(ax, signals):
@@ -100,12 +100,12 @@ def _traces(runs: list[tuple[str, object]], path: Path, title: str, signals=("x"
 
 
 def _fig4(res, path: Path, title: str) -> Path:
-    import matplotlib.pyplot as plt
+    from ...analysis.plots import subplots
 
     from ...analysis.plots import save_figure
 
     st, est, fr = res.data["/state/true"], res.data["/friction/estimate"], res.data["/friction/true"]
-    fig, ax = plt.subplots(2, 1, figsize=(8, 4.6), sharex=True)
+    fig, ax = subplots(2, 1, figsize=(8, 4.6), sharex=True)
     ax[0].plot(st["t"], st["v"], lw=0.8, label="true cart velocity v")
     ax[0].plot(est["t"], est["v_hat"], lw=0.8, label="estimate v_hat (prefiltered differences)")
     ax[0].set_ylabel("cart velocity (m/s)")

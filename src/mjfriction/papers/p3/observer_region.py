@@ -89,13 +89,12 @@ def plot_region(A, path, title: str, points=()) -> str:
     """The SPR region in the (L1, L2) plane (shaded), its boundary, and ``points`` ``(L1, L2, label, inside)``."""
     import matplotlib
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ...analysis.plots import subplots
 
     L1 = np.linspace(-10.0, 10.0, 241)
     L2 = np.linspace(-6.0, 10.0, 193)
     ok = region(A, L1, L2)
-    fig, ax = plt.subplots(figsize=(6.2, 4.6))
+    fig, ax = subplots(figsize=(6.2, 4.6))
     ax.contourf(L1, L2, ok.astype(float), levels=[0.5, 1.5], colors=["#9ecae1"])
     ax.contour(L1, L2, ok.astype(float), levels=[0.5], colors="k", linewidths=1.0)
     shown = [pt for pt in points if L1[0] <= pt[0] <= L1[-1] and L2[0] <= pt[1] <= L2[-1]]
@@ -114,5 +113,4 @@ def plot_region(A, path, title: str, points=()) -> str:
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return str(path)

@@ -57,12 +57,12 @@ def chattering_metrics(res) -> dict[str, float]:
 
 
 def _plot_runs(runs, path, title, est=True):
-    import matplotlib.pyplot as plt
+    from ...analysis.plots import subplots
 
     from ...analysis.plots import save_figure
 
     rows = 4 if est else 3
-    fig, ax = plt.subplots(rows, 1, figsize=(8, 2.0 * rows + 0.6), sharex=True)
+    fig, ax = subplots(rows, 1, figsize=(8, 2.0 * rows + 0.6), sharex=True)
     for label, res in runs:
         st, u = res.data["/state/true"], res.data["/command"]
         ax[0].plot(st["t"], st["q1"], lw=1.0, label=f"q1, {label}")
@@ -83,12 +83,12 @@ def _plot_runs(runs, path, title, est=True):
 
 
 def _plot_frf(frf, Hm, path):
-    import matplotlib.pyplot as plt
+    from ...analysis.plots import subplots
 
     from ...analysis.plots import save_figure
 
     sel = frf.f > 0
-    fig, ax = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+    fig, ax = subplots(2, 1, figsize=(7, 5), sharex=True)
     ax[0].semilogx(frf.f[sel], 20 * np.log10(np.abs(frf.H[sel])), lw=0.8, label="simulated FRF (random input)")
     ax[0].semilogx(frf.f[sel], 20 * np.log10(np.abs(Hm[sel])), "k--", lw=1.0, label="eq. (1.2), compiled model")
     ax[1].semilogx(frf.f[sel], np.degrees(np.unwrap(np.angle(frf.H[sel]))), lw=0.8)

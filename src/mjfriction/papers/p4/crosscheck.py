@@ -26,8 +26,7 @@ from pathlib import Path
 
 import matplotlib
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from ...analysis.plots import subplots
 import numpy as np  # noqa: E402
 
 from ...errors import ConfigError  # noqa: E402
@@ -149,7 +148,7 @@ def write_crosscheck(checks: list[CrossCheck], out: Path) -> dict[str, Path]:
         md.append("| " + " | ".join(("-" if math.isnan(v) else format(v, ".3g")) if isinstance(v, float) else str(v)
                                     for v in r.values()) + " |")
     (out / "crosscheck.md").write_text("\n".join(md) + "\n")
-    fig, axes = plt.subplots(3, len(checks), figsize=(4.2 * len(checks), 7.5), sharex="col", squeeze=False)
+    fig, axes = subplots(3, len(checks), figsize=(4.2 * len(checks), 7.5), sharex="col", squeeze=False)
     for j, c in enumerate(checks):
         t = c.ours["t"]
         axes[0, j].plot(t, c.ours["x"], label="ours (user actuator)")
@@ -166,5 +165,4 @@ def write_crosscheck(checks: list[CrossCheck], out: Path) -> dict[str, Path]:
     fig.suptitle("P4 motor: our LuGre plant vs MuJoCo dcmotor + lugre")
     fig.tight_layout()
     fig.savefig(out / "crosscheck.png", dpi=110)
-    plt.close(fig)
     return {"csv": out / "crosscheck.csv", "md": out / "crosscheck.md", "png": out / "crosscheck.png"}

@@ -13,8 +13,7 @@ from pathlib import Path
 
 import matplotlib
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from ...analysis.plots import subplots
 import numpy as np  # noqa: E402
 
 from ...paths import models_dir  # noqa: E402
@@ -98,7 +97,7 @@ def p4_table1(rows: list[dict], sweep, out: Path) -> dict[str, Path]:
                             "P4 Table 3: % RMS error reduction from PID, 50 vs 100 Hz (simulated beside the paper)",
                             "Each rate against the PID benchmark run at the same rate; the PID gains are those "
                             "optimised for 50 Hz at both rates (the sample rate is the only change)."))
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=False)
+    fig, axes = subplots(1, 2, figsize=(11, 4.2), sharey=False)
     width = 0.16
     for ax, source in zip(axes, ("sim", "P4")):
         for i, name in enumerate(P4_ORDER):
@@ -113,7 +112,6 @@ def p4_table1(rows: list[dict], sweep, out: Path) -> dict[str, Path]:
     fig.suptitle("P4 Table 1: RMS position error by controller and frequency, 50 Hz", fontsize=11)
     fig.tight_layout()
     fig.savefig(out / "table1.png", dpi=120)
-    plt.close(fig)
     files["table1_png"] = out / "table1.png"
     traces = _figs7_9(ok, out)
     if traces is not None:
@@ -145,7 +143,7 @@ def _estimates(ok: list[dict], out: Path) -> dict[str, Path]:
                    f"Mean over the RMS window. Coulomb fit: least squares of the true friction to c·sgn(v) over "
                    f"the same window (the best a Coulomb regressor can reach). True Fc = {P4_FK} N·m; P4's AEC II "
                    f"converged to {P4_FK_HAT:.4g} N·m (0.83 lbf·in, +15 %).")
-    fig, ax = plt.subplots(figsize=(7.5, 4.2))
+    fig, ax = subplots(figsize=(7.5, 4.2))
     ax.axhspan(0.8 * P4_FK, 1.2 * P4_FK, color="0.9", label="Fc ± 20 %")
     ax.axhline(P4_FK, color="k", lw=1, label="true Fc (0.72 lbf·in)")
     ax.axhline(P4_FK_HAT, color="k", lw=1, ls=":", label="P4's AEC II estimate (0.83 lbf·in)")
@@ -166,7 +164,6 @@ def _estimates(ok: list[dict], out: Path) -> dict[str, Path]:
                  "against the true friction", fontsize=9)
     fig.tight_layout()
     fig.savefig(out / "estimates.png", dpi=120)
-    plt.close(fig)
     files["estimates_png"] = out / "estimates.png"
     return files
 
@@ -194,7 +191,7 @@ def _figs7_9(ok: list[dict], out: Path, f: float = 0.5) -> Path | None:
 
     tp, ep = trace(logged["PID"])
     names = [n for n in ("AEC I", "AEC II", "AEC III") if n in logged]
-    fig, axes = plt.subplots(len(names), 1, figsize=(8, 2.6 * len(names)), sharex=True, squeeze=False)
+    fig, axes = subplots(len(names), 1, figsize=(8, 2.6 * len(names)), sharex=True, squeeze=False)
     for ax, name, fig_no in zip(axes[:, 0], names, (7, 8, 9)):
         ta, ea = trace(logged[name])
         ax.plot(tp, ep, "-", color="k", lw=1.2, label="PID benchmark")
@@ -208,7 +205,6 @@ def _figs7_9(ok: list[dict], out: Path, f: float = 0.5) -> Path | None:
     fig.tight_layout()
     path = out / "figs7_9.png"
     fig.savefig(path, dpi=120)
-    plt.close(fig)
     return path
 
 
@@ -243,7 +239,7 @@ def p4_fig5(rows: list[dict], sweep, out: Path) -> dict[str, Path]:
     f0 = sweep.base.reference.by_coordinate[0].frequency  # a single-frequency sweep (Fig. 5a alone) sets it in [set], not as an axis
     ok = [{"reference.frequency": f0, **r} for r in rows if r["status"] == "ok"]
     freqs = sorted({r["reference.frequency"] for r in ok})
-    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
+    fig, (a, b) = subplots(1, 2, figsize=(11, 4.2))
     pts = []
     for f in freqs:
         rs = sorted((r for r in ok if r["reference.frequency"] == f), key=lambda r: r["observer.omega"])
@@ -285,7 +281,6 @@ def p4_fig5(rows: list[dict], sweep, out: Path) -> dict[str, Path]:
     b.grid(True, alpha=0.3)
     fig.tight_layout()
     fig.savefig(out / "fig5.png", dpi=120)
-    plt.close(fig)
     files = _write(out, "fig5", ["f (Hz)", "RMS velocity (rad/s)", "omega_opt (1/s)", "RMS error at omega_opt (rad)"],
                    [list(p) for p in pts], "P4 Fig. 5b: optimal omega against RMS velocity",
                    (f"Fitted line: omega_opt = {slope:.4g} * thd_rms + {intercept:.4g} (R² = {r2:.4f}); "

@@ -1,0 +1,150 @@
+"""Any scenario as a dm_control environment: its plant, friction, sensors and reference, at its control period.
+
+:func:`from_scenario` builds a ``control.Environment`` over the scenario's plant (the same compiled model
+and friction callbacks as the scenario runner, stepping the environment's own MjData):
+
+* **action**: one entry per plant command, normalised to [-1, 1] (``BoundedArray``): ``-1..1`` spans the
+  actuator's control range where the model limits it (the motor's ±10 V, the pendulum's amplifier), else
+  ``±action_scale[name]`` (default 1 in the command's unit); held over one control period (zero-order hold,
+  the scenario's ``run.control_period``; the physics steps at ``run.physics_dt`` in between);
+* **observation**: ``measured`` (the scenario's sensors: quantised and noisy, seeded by ``run.seed``),
+  ``reference`` (the reference at that time) and ``error`` (reference minus measured position of each
+  tracked coordinate), float64 arrays in the order of ``observation_names``;
+* **reward**: ``mean(exp(-(error/reward_scale)^2))`` over the tracked coordinates, in [0, 1];
+* **episode**: the scenario's initial state, ``run.duration`` long unless ``time_limit`` says otherwise;
+  a run past the scenario's ``[limits]`` ends it with discount 0.
+"""
+
+from __future__ import annotations
+
+import collections
+import math
+
+import numpy as np
+from dm_control import mujoco as dm_mujoco
+from dm_control.rl import control
+from dm_control.suite import base
+from dm_env import specs
+
+from ..sensors import Sensors
+from .episode import start_episode
+
+__all__ = ["ScenarioPhysics", "ScenarioTask", "from_scenario"]
+
+
+class ScenarioPhysics(dm_mujoco.Physics):
+    """dm_control Physics whose MjData is the plant's: the plant's methods (commands, signals) act on it."""
+
+    plant = None
+
+    @classmethod
+    def from_plant(cls, plant) -> "ScenarioPhysics":
+        physics = cls.from_model(dm_mujoco.wrapper.MjModel(plant.model))
+        physics.plant = plant
+        plant.use_data(physics.data._data)
+        plant.data = physics.data._data
+        return physics
+
+
+class ScenarioTask(base.Task):
+    """See the module docstring."""
+
+    def __init__(self, scenario, action_scale=None, reward_scale: float = 0.01, random=None):
+        self.sc = scenario
+        self.reward_scale = float(reward_scale)
+        self._action_scale = dict(action_scale or {})
+        self._sensors = None
+        super().__init__(random=random)
+
+    # -- specs ---------------------------------------------------------------------------------------------
+    def _commands(self, physics) -> list[str]:
+        return list(physics.plant.contract.command_units)
+
+    def _scales(self, physics) -> np.ndarray:
+        p = physics.plant
+        out = []
+        for name in self._commands(physics):
+            aid = p._ctrl_ids[name]
+            lo, hi = p.model.actuator_ctrlrange[aid]
+            limited = bool(p.model.actuator_ctrllimited[aid]) and hi > lo
+            out.append(0.5 * (hi - lo) if limited else float(self._action_scale.get(name, 1.0)))
+        return np.array(out)
+
+    def action_spec(self, physics):
+        names = self._commands(physics)
+        return specs.BoundedArray(shape=(len(names),), dtype=np.float64, minimum=-np.ones(len(names)),
+                                  maximum=np.ones(len(names)), name="\t".join(names))
+
+    def observation_names(self, physics) -> dict[str, list[str]]:
+        """The names of each observation array's entries."""
+        p = physics.plant
+        return {"measured": list(self._sensor_params(physics)), "reference": list(p.contract.reference_units),
+                "error": [c.name for c in p.contract.coordinates]}
+
+    def _sensor_params(self, physics):
+        return {n: self.sc.sensors.get(n) or Sensors.default() for n in physics.plant.contract.signal_units}
+
+    # -- episode -------------------------------------------------------------------------------------------
+    def initialize_episode(self, physics) -> None:
+        start_episode(physics)
+        self._sensors = Sensors(self._sensor_params(physics), np.random.default_rng(self.sc.run.seed))
+        self._sensors.reset()
+        physics.plant.prescribe(physics.data.time)
+        super().initialize_episode(physics)
+
+    def before_step(self, action, physics) -> None:
+        a = np.clip(np.asarray(action, dtype=float).reshape(-1), -1.0, 1.0)
+        physics.plant.set_command(dict(zip(self._commands(physics), (a * self._scales(physics)).tolist())))
+        physics.plant.prescribe(physics.data.time)
+
+    def after_step(self, physics) -> None:
+        physics.plant.prescribe(physics.data.time)
+
+    def _observe(self, physics):
+        p = physics.plant
+        y = self._sensors.measure(p.true_state())
+        r = self.sc.reference(physics.data.time)
+        e = [r.get(c.keys[0], 0.0) - y[c.position] for c in p.contract.coordinates]
+        return y, r, np.array(e, dtype=float)
+
+    def get_observation(self, physics):
+        y, r, e = self._observe(physics)
+        names = self.observation_names(physics)
+        obs = collections.OrderedDict()
+        obs["measured"] = np.array([y[n] for n in names["measured"]], dtype=float)
+        obs["reference"] = np.array([r.get(n, 0.0) for n in names["reference"]], dtype=float)
+        obs["error"] = e
+        return obs
+
+    def get_reward(self, physics) -> float:
+        e = self._observe(physics)[2] if self._sensors is not None else np.zeros(0)
+        return float(np.mean(np.exp(-(e / self.reward_scale) ** 2))) if len(e) else 0.0
+
+    def get_termination(self, physics):
+        st = physics.plant.true_state()
+        for key, bound in self.sc.limits.items():
+            v = st.get(key)
+            if v is not None and (not math.isfinite(v) or abs(v) > bound):
+                return 0.0
+        return None
+
+
+def from_scenario(scenario, set=None, *, time_limit: float | None = None, action_scale=None,  # noqa: A002
+                  reward_scale: float = 0.01) -> control.Environment:
+    """A dm_control environment over ``scenario`` (a shipped name, a path or a loaded Scenario; ``set``
+    overrides as in :func:`mjfriction.run_scenario`). Close it with ``env.close()`` (releases the plant)."""
+    from ..scenario import Scenario, load_scenario
+
+    sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario, (), set)
+    plant = sc.build_plant()
+    physics = ScenarioPhysics.from_plant(plant)
+    task = ScenarioTask(sc, action_scale=action_scale, reward_scale=reward_scale)
+    env = control.Environment(physics, task, time_limit=sc.run.duration if time_limit is None else time_limit,
+                              control_timestep=sc.run.control_period)
+    orig_close = env.close
+
+    def close():
+        orig_close()
+        plant.close()
+    env.close = close
+    return env
