@@ -93,20 +93,20 @@ def test_help_on_every_command():
         assert r.returncode == 0 and "usage" in r.stdout
 
 
-def test_readme_schema_is_generated_from_code():
-    readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    m = re.search(r"<!-- schema:start -->\n(.*?)<!-- schema:end -->", readme, re.S)
-    assert m, "README lacks the generated schema section"
-    assert m.group(1) == schema_text(), "README schema is stale: run `mjfriction schema` and paste it"
+def test_docs_schema_is_generated_from_code():
+    page = (ROOT / "docs" / "schema.md").read_text(encoding="utf-8")
+    m = re.search(r"<!-- schema:start -->\n(.*?)<!-- schema:end -->", page, re.S)
+    assert m, "docs/schema.md lacks the generated schema section"
+    assert m.group(1) == schema_text(), "docs/schema.md is stale: run `mjfriction schema` and paste it"
 
 
-def test_readme_contracts_are_generated_from_code():
+def test_docs_contracts_are_generated_from_code():
     from mjfriction.schema_doc import contracts_text
 
-    readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    m = re.search(r"<!-- contracts:start -->\n(.*?)<!-- contracts:end -->", readme, re.S)
-    assert m, "README lacks the generated contracts section"
-    assert m.group(1) == contracts_text(), "README contracts are stale: paste mjfriction.schema_doc.contracts_text()"
+    page = (ROOT / "docs" / "plants.md").read_text(encoding="utf-8")
+    m = re.search(r"<!-- contracts:start -->\n(.*?)<!-- contracts:end -->", page, re.S)
+    assert m, "docs/plants.md lacks the generated contracts section"
+    assert m.group(1) == contracts_text(), "docs/plants.md is stale: paste mjfriction.schema_doc.contracts_text()"
 
 
 def test_names_not_paths_run_init_and_list(tmp_path, monkeypatch, capsys):

@@ -231,6 +231,17 @@ def _serve_web(data, port: int) -> int:
     return 0
 
 
+def _cmd_report(args) -> int:
+    from .report import build_report
+
+    out = Path(args.out) if args.out else Path("runs") / "report"
+    if out.exists() and not out.is_dir():
+        raise ConfigError("--out", "a folder for the report", got=str(out), has_got=True)
+    files = build_report(out, quick=args.quick, force=args.force, only=args.only or None)
+    print(f"wrote {files['html']} and {files['md']}")
+    return 0
+
+
 def _cmd_schema(args) -> int:
     from .schema_doc import schema_text
 
@@ -295,6 +306,17 @@ def build_parser() -> argparse.ArgumentParser:
                      help="send the run to a viewer already running (default rerun+http://127.0.0.1:9876/proxy)")
     rp.add_argument("--web-port", type=int, default=9090, help="port of --serve-web's viewer (default 9090)")
     rp.set_defaults(func=_cmd_replay)
+    rep = sub.add_parser("report", help="rerun every paper's reproductions into one HTML + Markdown page",
+                         description="Rerun every paper's reproductions (with --quick their short forms, minutes) "
+                         "and write one static page, index.html and report.md: each table beside the printed "
+                         "numbers, each figure with its caption, every shape criterion passed or failed, the "
+                         "versions and the wall time. A reproduction already done in the same mode is kept "
+                         "(resume); --force reruns it.")
+    rep.add_argument("--quick", action="store_true", help="the short regression forms (minutes)")
+    rep.add_argument("--out", help="output folder (default runs/report)")
+    rep.add_argument("--force", action="store_true", help="rerun the reproductions already done")
+    rep.add_argument("--only", action="append", metavar="NAME", help="only this reproduction (repeatable)")
+    rep.set_defaults(func=_cmd_report)
     sc = sub.add_parser("schema", help="print the scenario schema (Markdown)", description="Print the scenario schema.")
     sc.set_defaults(func=_cmd_schema)
     return p

@@ -25,7 +25,7 @@ def save_figure(fig, path, title: str | None = None, fontsize: int = 10) -> Path
         fig.suptitle(title, fontsize=fontsize)
     fig.tight_layout()
     path = Path(path)
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110, metadata={"Title": title} if title else None)  # the report's caption
     return path
 
 

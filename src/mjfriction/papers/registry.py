@@ -22,12 +22,13 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 __all__ = ["metrics", "report", "command", "report_command", "load", "paper_metrics", "all_metrics", "reports", "commands",
-           "Subcommand"]
+           "reproductions", "Subcommand"]
 
 _METRICS: dict[str, tuple[str, str]] = {}
 _METRIC_FNS: list[Callable] = []
 _REPORTS: dict[str, Callable] = {}
 _COMMANDS: dict[str, "Subcommand"] = {}
+_REPRODUCTIONS: dict[str, tuple[str, str]] = {}
 _loaded = False
 
 
@@ -87,6 +88,7 @@ def report_command(name: str, help: str, description: str, module: str, quick_he
         print("wrote " + ", ".join(str(p) for p in files.values()))
         return 0
     command(name, help, description, configure)(run)
+    _REPRODUCTIONS[name] = (help, module)
 
 
 def load() -> None:
@@ -130,3 +132,9 @@ def reports() -> dict[str, Callable]:
 def commands() -> dict[str, Subcommand]:
     load()
     return dict(_COMMANDS)
+
+
+def reproductions() -> dict[str, tuple[str, str]]:
+    """``name -> (title, module)`` of every registered reproduction (``mjfriction report`` runs them all)."""
+    load()
+    return dict(sorted(_REPRODUCTIONS.items()))

@@ -156,6 +156,20 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
     files["nyquist"] = plot_nyquist(out / "nyquist.png", [("g = 1", 4.0, 6.0, 1.0), ("g = 0.8", 4.0, 6.0, 0.8),
                                                           ("g = 0.66", 4.0, 6.0, 0.66)],
                                     "P0 section 3: Nyquist diagram of design 1 and -1/N (over-compensation)")
+    from ...report import write_checks
+
+    d1 = [r for r in rows3 if r[0].startswith("design 1") and r[3] > 0.05]  # the cycles large enough to measure
+    files["checks"] = write_checks(out, [
+        ("retuned g removing the oscillation (P0: 0.66)", g_over, "within 10 % of 0.66", abs(g_over / 0.66 - 1) < 0.10),
+        ("retuned g removing the steady-state error (P0: 1.3)", g_under, "within 10 % of 1.3",
+         abs(g_under / 1.3 - 1) < 0.10),
+        ("DF amplitude of the design-1 cycles, worst", max(abs(r[1] / r[3] - 1) for r in d1), "< 0.20",
+         max(abs(r[1] / r[3] - 1) for r in d1) < 0.20),
+        ("DF frequency of the design-1 cycles, worst", max(abs(r[4] / r[6] - 1) for r in d1), "< 0.10",
+         max(abs(r[4] / r[6] - 1) for r in d1) < 0.10),
+        ("exact relay (Tsypkin) frequency of the design-1 cycles, worst", max(abs(r[5] / r[6] - 1) for r in d1),
+         "< 0.10", max(abs(r[5] / r[6] - 1) for r in d1) < 0.10),
+    ])
     summary = {"g_over": g_over, "g_under": g_under, "paper": {"g_over": 0.66, "g_under": 1.3},
                "design2": [dict(zip(["case", "x_amp", "v_amp", "final_error", "period", "paper_a"], r)) for r in rows2],
                "cases": list(CASES)}

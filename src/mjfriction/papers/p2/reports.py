@@ -31,7 +31,6 @@ def tolerance(rows: list[dict]) -> dict[str, dict]:
 
 def p2_tolerance(rows: list[dict], sweep, out: Path) -> dict[str, Path]:
     """tolerance.csv/.md (beside P2's claim) and tolerance.png (survival against the impulse)."""
-    import matplotlib
 
     from ...analysis.plots import subplots
 

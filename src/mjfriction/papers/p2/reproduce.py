@@ -207,6 +207,19 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
     files["fig6_7"] = _traces([("no compensation (Fig. 6)", d0), ("MD compensation (Fig. 7)", d1)],
                               out / "fig6_7.png", "P2 Figs. 6-7: response to an upper-link impulse of 0.03 N·s at "
                               "t = 4 s, without and with friction compensation")
+    from ...report import write_checks
+
+    a, b = reg[("12-bit + noise", "none")][1], reg[("12-bit + noise", "MD")][1]
+    err = min(a[f"max_error_{c}"] / b[f"max_error_{c}"] for c in COORDS)
+    files["checks"] = write_checks(out, [
+        ("printed K on its own model (P2 eq. 5): spectral radius", g["radius_printed_K_on_model"], "< 1 (stable)",
+         g["radius_printed_K_on_model"] < 1.0),
+        ("dlqr of the model: spectral radius", g["radius_dlqr_on_model"], "< 1", g["radius_dlqr_on_model"] < 1.0),
+        ("MD compensation: max steady error ratio none/MD, worst coordinate", err,
+         f">= {CLAIMS['error_ratio']:g} (P2's claim)", err >= CLAIMS["error_ratio"]),
+        ("MD compensation: control energy ratio none/MD", a["control_energy"] / b["control_energy"],
+         f">= {CLAIMS['energy_ratio']:g} (P2's claim)", a["control_energy"] / b["control_energy"] >= CLAIMS["energy_ratio"]),
+    ])
     summary = {"regulation": {f"{s}/{c}": m for (s, c), (_r, m) in reg.items()},
                "gamma": g["gamma"], "printed_k": {"unlimited": pk.status, "saturated_fraction": sat,
                                                   "scaled": pk_scaled.status},

@@ -87,7 +87,6 @@ def error_run(L1: float, L2: float, duration: float = 8.0, fc: float = 0.01, w0=
 
 def plot_region(A, path, title: str, points=()) -> str:
     """The SPR region in the (L1, L2) plane (shaded), its boundary, and ``points`` ``(L1, L2, label, inside)``."""
-    import matplotlib
 
     from ...analysis.plots import subplots
 

@@ -220,6 +220,17 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
     files["chattering"] = out / "chattering.md"
     files["fig4_3"] = _plot_runs([(label.split(" (")[0], res) for label, res in cases[::2]], out / "fig4_3.png",
                                  "P3 Fig. 4.3: practical results, smooth move 0 -> 1 rad (with the fix)")
+    from ...report import write_checks
+
+    fix = dict(chat)["full-order observer + 0.02 rad/s band (the fix)"]
+    red = dict(chat)["reduced-order observer (P3)"]
+    files["checks"] = write_checks(out, [
+        ("simulated FRF against eq. (1.2), magnitude", cmp["max_abs_db"], "< 1 dB", cmp["max_abs_db"] < 1.0),
+        ("simulated FRF against eq. (1.2), phase", cmp["max_abs_deg"], "< 5 deg", cmp["max_abs_deg"] < 5.0),
+        ("positioning error, no compensation / compensation", e0 / e1, ">= 5", e0 / e1 >= 5.0),
+        ("chattering at rest: the fix lowers the u RMS", fix["u_rms"] / red["u_rms"], "< 1",
+         fix["u_rms"] < red["u_rms"]),
+    ])
     summary = {"frf": cmp, "K": K.tolist(), "K_printed_poles": [str(z) for z in eig_printed],
                "spr": [dict(zip(["L1", "L2", "spr", "linear", "friction"], r)) for r in rows],
                "positioning": {"none": e0, "compensated": e1, "factor": e0 / e1},

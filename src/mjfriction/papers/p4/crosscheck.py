@@ -24,7 +24,6 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-import matplotlib
 
 from ...analysis.plots import subplots
 import numpy as np  # noqa: E402

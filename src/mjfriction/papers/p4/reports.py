@@ -11,7 +11,6 @@ import csv
 import math
 from pathlib import Path
 
-import matplotlib
 
 from ...analysis.plots import subplots
 import numpy as np  # noqa: E402

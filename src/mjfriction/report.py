@@ -1,0 +1,169 @@
+"""One report of every paper's reproductions: ``mjfriction report [--quick] [--out DIR] [--force]``.
+
+Every reproduction registered with :func:`mjfriction.papers.registry.report_command` is run into
+``<out>/<name>/`` (its ``reproduce(out, quick, progress)``), then one static page is written:
+``<out>/index.html`` and ``<out>/report.md``. For each reproduction, the page gives:
+
+* its tables (the ``.md`` files it wrote, which put our numbers beside the printed ones), as HTML tables;
+* its figures, each with its caption (the title the plot carries, stored in the PNG's ``Title`` text);
+* its shape criteria, passed or failed (``checks.json``, written with :func:`write_checks`);
+* its wall time.
+
+The page also gives the versions of the libraries and the total wall time. Resume: a reproduction whose
+folder holds a ``done.json`` from the same mode is not rerun (``--force`` reruns everything), so a long full
+report that was interrupted picks up where it stopped. Progress goes to stderr.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import re
+import sys
+import time
+from pathlib import Path
+
+__all__ = ["write_checks", "build_report", "render"]
+
+
+def write_checks(out: Path, checks: list[tuple[str, object, str, bool]]) -> Path:
+    """A reproduction's shape criteria as ``checks.json``: ``(criterion, measured, target, passed)`` rows."""
+    path = Path(out) / "checks.json"
+    rows = [{"criterion": c, "measured": m if isinstance(m, (int, float, str)) else str(m), "target": t,
+             "passed": bool(p)} for c, m, t, p in checks]
+    path.write_text(json.dumps(rows, indent=2, default=float) + "\n")
+    return path
+
+
+def _png_title(path: Path) -> str:
+    """The ``Title`` text chunk of a PNG (what :func:`mjfriction.analysis.plots.save_figure` stores), or ''."""
+    try:
+        from PIL import Image
+
+        with Image.open(path) as im:
+            return str(im.info.get("Title", ""))
+    except Exception:  # noqa: BLE001 - a caption is a nicety: an unreadable one falls back to the file name
+        return ""
+
+
+def _md_to_html(md: str) -> str:
+    """The Markdown the reproductions write (headings, paragraphs, pipe tables) as HTML."""
+    out, table = [], []
+
+    def flush_table():
+        if not table:
+            return
+        rows = [[c.strip().replace("\x00", "|") for c in r.replace("\\|", "\x00").strip().strip("|").split("|")]
+                for r in table if not re.match(r"^\|[-| :]+\|$", r.strip())]
+        head, body = rows[0], rows[1:]
+        out.append("<table><thead><tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in head) + "</tr></thead><tbody>"
+                   + "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in body)
+                   + "</tbody></table>")
+        table.clear()
+    for line in md.splitlines():
+        if line.strip().startswith("|"):
+            table.append(line)
+            continue
+        flush_table()
+        if line.startswith("#"):
+            level = min(len(line) - len(line.lstrip("#")) + 2, 6)
+            out.append(f"<h{level}>{html.escape(line.lstrip('#').strip())}</h{level}>")
+        elif line.strip():
+            out.append(f"<p>{html.escape(line.strip())}</p>")
+    flush_table()
+    return "\n".join(out)
+
+
+def build_report(out: str | Path, quick: bool = False, force: bool = False, only: list[str] | None = None,
+                 progress=None) -> dict[str, Path]:
+    """Run the reproductions (resuming) and write the page; returns ``{"html": ..., "md": ...}``."""
+    import importlib
+
+    from .papers import registry
+    from .runner import versions
+
+    progress = progress or (lambda m: print(m, file=sys.stderr, flush=True))
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    repros = registry.reproductions()
+    if only:
+        unknown = [n for n in only if n not in repros]
+        if unknown:
+            from .errors import ConfigError
+            raise ConfigError("--only", "one of " + ", ".join(repros), got=unknown[0], has_got=True)
+        repros = {n: repros[n] for n in only}
+    mode = "quick" if quick else "full"
+    t_all = time.perf_counter()
+    sections = []
+    for i, (name, (title, module)) in enumerate(repros.items(), 1):
+        sub = out / name
+        done = sub / "done.json"
+        if not force and done.is_file() and json.loads(done.read_text()).get("mode") == mode:
+            progress(f"[{i}/{len(repros)}] {name}: done before, kept (--force reruns it)")
+        else:
+            progress(f"[{i}/{len(repros)}] {name}: {title} ({mode})")
+            sub.mkdir(parents=True, exist_ok=True)
+            done.unlink(missing_ok=True)
+            t0 = time.perf_counter()
+            files = importlib.import_module(module).reproduce(sub, quick=quick, progress=progress)
+            done.write_text(json.dumps({"mode": mode, "wall_time_s": round(time.perf_counter() - t0, 1),
+                                        "files": {k: Path(v).name for k, v in files.items()}}) + "\n")
+        sections.append((name, title, sub, json.loads(done.read_text())))
+    wall = time.perf_counter() - t_all
+    return render(out, sections, versions(), mode, wall)
+
+
+def render(out: Path, sections, vers: dict, mode: str, wall: float) -> dict[str, Path]:
+    """Write ``index.html`` and ``report.md`` from the reproductions' folders."""
+    body, md = [], [f"# mjfriction: the papers reproduced ({mode})", ""]
+    toc = []
+    n_pass = n_fail = 0
+    for name, title, sub, done in sections:
+        toc.append(f'<li><a href="#{name}">{html.escape(title)}</a></li>')
+        body.append(f'<section id="{name}"><h2>{html.escape(title)}</h2>'
+                    f'<p class="meta">{html.escape(name)}: {done.get("wall_time_s", 0):.1f} s, {done["mode"]} mode</p>')
+        md += [f"## {title}", "", f"{name}: {done.get('wall_time_s', 0):.1f} s, {done['mode']} mode", ""]
+        checks_file = sub / "checks.json"
+        if checks_file.is_file():
+            checks = json.loads(checks_file.read_text())
+            n_pass += sum(c["passed"] for c in checks)
+            n_fail += sum(not c["passed"] for c in checks)
+            body.append("<h3>Shape criteria</h3><table class=\"checks\"><thead><tr><th>criterion</th><th>measured</th>"
+                        "<th>target</th><th>result</th></tr></thead><tbody>" + "".join(
+                            f'<tr class="{"pass" if c["passed"] else "fail"}"><td>{html.escape(c["criterion"])}</td>'
+                            f'<td>{html.escape(_fmt(c["measured"]))}</td><td>{html.escape(str(c["target"]))}</td>'
+                            f'<td>{"pass" if c["passed"] else "FAIL"}</td></tr>' for c in checks) + "</tbody></table>")
+            md += ["| criterion | measured | target | result |", "|---|---|---|---|"]
+            md += [f"| {c['criterion']} | {_fmt(c['measured'])} | {c['target']} | {'pass' if c['passed'] else 'FAIL'} |"
+                   for c in checks] + [""]
+        for f in sorted(sub.glob("*.md")):
+            text = f.read_text(encoding="utf-8")
+            body.append(f'<div class="table">{_md_to_html(text)}<p class="files"><a href="{name}/{f.name}">{f.name}</a>'
+                        + (f' · <a href="{name}/{f.stem}.csv">{f.stem}.csv</a>' if (sub / f"{f.stem}.csv").is_file() else "")
+                        + "</p></div>")
+            md += [re.sub(r"^# ", "### ", text, flags=re.M).strip(), ""]
+        for png in sorted(sub.glob("*.png")):
+            cap = _png_title(png) or png.stem.replace("_", " ")
+            body.append(f'<figure><img src="{name}/{png.name}" alt="{html.escape(cap)}"><figcaption>'
+                        f'{html.escape(cap)}</figcaption></figure>')
+            md += [f"![{cap}]({name}/{png.name})", "", f"*{cap}*", ""]
+        body.append("</section>")
+    ver = ", ".join(f"{k} {v}" for k, v in vers.items())
+    summary = (f"{len(sections)} reproductions, {n_pass} shape criteria passed, {n_fail} failed; "
+               f"{wall:.0f} s of wall time here ({mode} mode). Versions: {ver}.")
+    page = ("<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>mjfriction report</title><style>"
+            "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}"
+            "table{border-collapse:collapse;margin:.5em 0;font-size:.9em}td,th{border:1px solid #bbb;padding:2px 6px}"
+            "tr.pass td:last-child{color:#060}tr.fail td:last-child{color:#b00;font-weight:bold}"
+            "figure{margin:1em 0}img{max-width:100%}figcaption{font-style:italic}.meta,.files{color:#666}"
+            "</style></head><body>"
+            f"<h1>mjfriction: the papers reproduced</h1><p id=\"summary\">{html.escape(summary)}</p>"
+            f"<ul id=\"toc\">{''.join(toc)}</ul>{''.join(body)}</body></html>\n")
+    (out / "index.html").write_text(page, encoding="utf-8")
+    md[1:1] = ["", summary]
+    (out / "report.md").write_text("\n".join(md) + "\n", encoding="utf-8")
+    return {"html": out / "index.html", "md": out / "report.md"}
+
+
+def _fmt(v) -> str:
+    return f"{v:.4g}" if isinstance(v, float) else str(v)

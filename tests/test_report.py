@@ -1,0 +1,87 @@
+"""``mjfriction report``: one static page of the reproductions, checked in a real headless browser (the
+system's Chromium, driven by selenium through the system's chromedriver; .ci/run installs both)."""
+
+import functools
+import http.server
+import json
+import shutil
+import threading
+import urllib.request
+
+import pytest
+
+from mjfriction.cli import main
+
+CHROMIUM, CHROMEDRIVER = shutil.which("chromium"), shutil.which("chromedriver")
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("report")
+    assert main(["report", "--quick", "--only", "p2-report", "--out", str(out)]) == 0
+    return out
+
+
+def test_report_page_holds_tables_figures_checks_and_resumes(report, capsys):
+    """index.html and report.md: P2's tables beside the printed numbers, its figures with their captions (the
+    PNG's Title), its shape criteria with P2's two claims failing as measured, the versions; a second call
+    keeps the done reproduction (resume). Mutation caught: captions from file names, done.json ignored."""
+    html = (report / "index.html").read_text()
+    md = (report / "report.md").read_text()
+    assert "P2 printed" in html and "<figcaption>P2 Fig. 2:" in html and "mujoco 4.0.1" in html
+    assert html.count("<img ") == 4 and "FAIL" in html and "pass" in html
+    checks = json.loads((report / "p2-report" / "checks.json").read_text())
+    assert {c["criterion"].split(":")[0]: c["passed"] for c in checks}["dlqr of the model"] is True
+    assert "![P2 Fig. 5:" in md and "| criterion | measured | target | result |" in md
+    capsys.readouterr()
+    assert main(["report", "--quick", "--only", "p2-report", "--out", str(report)]) == 0
+    assert "done before, kept" in capsys.readouterr().err
+
+
+def test_report_refuses_bad_input(tmp_path, capsys):
+    assert main(["report", "--only", "p9-report", "--out", str(tmp_path / "r")]) == 2
+    assert "--only" in capsys.readouterr().err and not (tmp_path / "r" / "index.html").exists()
+    (tmp_path / "file").write_text("x")
+    assert main(["report", "--quick", "--out", str(tmp_path / "file")]) == 2
+    assert "--out" in capsys.readouterr().err
+
+
+def test_report_loads_in_headless_chromium_every_figure_and_link(report):
+    """Served over HTTP on localhost and opened in Chromium: every <img> has decoded (naturalWidth > 0),
+    every relative link answers 200 and every #anchor exists on the page."""
+    assert CHROMIUM and CHROMEDRIVER, ("the report test needs Debian's chromium and chromium-driver "
+                                       "(apt-get install chromium chromium-driver; .ci/run installs them)")
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+    from selenium.webdriver.common.by import By
+
+    handler = functools.partial(http.server.SimpleHTTPRequestHandler, directory=str(report))
+    handler.log_message = lambda *a, **k: None
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    base = f"http://127.0.0.1:{server.server_address[1]}/"
+    opts = webdriver.ChromeOptions()
+    opts.binary_location = CHROMIUM
+    for flag in ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                 "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                 "--disable-dev-shm-usage"):
+        opts.add_argument(flag)
+    driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=opts)
+    try:
+        driver.get(base + "index.html")
+        imgs = driver.find_elements(By.TAG_NAME, "img")
+        assert len(imgs) == 4
+        for img in imgs:
+            ok = driver.execute_script("return arguments[0].complete && arguments[0].naturalWidth > 0;", img)
+            assert ok, img.get_attribute("src")
+        links = [a.get_attribute("href") for a in driver.find_elements(By.TAG_NAME, "a")]
+        assert len(links) >= 6
+        for href in links:
+            if "#" in href:
+                assert driver.find_elements(By.ID, href.split("#", 1)[1]), href
+            else:
+                with urllib.request.urlopen(href, timeout=10) as r:
+                    assert r.status == 200, href
+    finally:
+        driver.quit()
+        server.shutdown()
