@@ -170,7 +170,7 @@ def test_md_compensation_reduces_the_limit_cycle(scenario_path):
 
 @pytest.mark.xfail(strict=True, reason="P2: the MD compensator halves the maximum steady-state error and cuts the "
                    "control energy four times; measured (none/MD, x th1 th2 energy): 12-bit + noise 0.27 0.99 0.60 "
-                   "1.50; 12-bit 0.25 1.20 1.30 1.10; ideal 1.63 1.34 1.57 1.11 (README, 'P2')")
+                   "1.50; 12-bit 0.25 1.20 1.30 1.10; ideal 1.63 1.34 1.57 1.11 (docs/p2-pendulum.md)")
 @pytest.mark.parametrize("sensors", ["12-bit + noise", "12-bit, no noise", "ideal"])
 def test_paper_claim_error_halves_and_energy_quarters(scenario_path, sensors):
     from mjfriction.papers.p2.reproduce import CLAIMS, SENSORS, regulation_metrics

@@ -265,7 +265,7 @@ def test_aec2_estimate_converges_to_the_best_coulomb_fit(table1_short):
 
 @pytest.mark.xfail(strict=True, reason="P4: the AEC II kinetic estimate is within 20 % of the true kinetic friction; "
                    "on the calibrated soft-pre-sliding plant (sigma0 = 2.5) we measure -23 to -28 % against "
-                   "Fc = 0.0813 N·m (README, 'Why the estimate misses Fc')")
+                   "Fc = 0.0813 N·m (docs/p4-motor.md, 'Why the estimate misses Fc')")
 def test_aec2_estimate_within_20_percent_of_true_fc(table1_short):
     """P4 section 4: AEC II's estimate of the kinetic level is close to the true one (P4: 0.094 N·m against
     0.0813, 15 % high). The true value is the plant's own Fc (an independent reference)."""
@@ -292,7 +292,7 @@ def test_aec2_estimate_near_true_kinetic_friction_with_stiff_bristles(f, rate):
     """Within 20 % of the true 0.0813 N·m when the plant friction is close to the Coulomb law
     the regressor (model a) assumes: LuGre with stiff bristles (sigma0 = 50 N·m/rad; pre-sliding
     1.6 mrad). On the calibrated plant (sigma0 = 2.5, 33 mrad) the best Coulomb fit itself is
-    24-29 % lower (test above; README, "The DC motor testbed"). At 0.1 Hz and 50 Hz the fit
+    24-29 % lower (test above; docs/p4-motor.md). At 0.1 Hz and 50 Hz the fit
     (and the estimate) is 19 % low even with stiff bristles: the error oscillation of the
     50 Hz loop flips the velocity sign near the slow reversals."""
     from mjfriction.runner import run_scenario

@@ -85,3 +85,15 @@ def test_report_loads_in_headless_chromium_every_figure_and_link(report):
     finally:
         driver.quit()
         server.shutdown()
+
+
+def test_p1_and_p4_reproductions_pass_their_shape_criteria(tmp_path):
+    """P1 (stairs without compensation, none with the observer, the error in the tail under 1 mm, mu_hat to
+    4 N within 0.1 %, the first slip within 0.1 % of eq. 10's t2) and P4 (the PID benchmark; the native
+    dcmotor twin within one encoder count closed loop, 0.1 % open loop) all pass in the report's quick form."""
+    from mjfriction.report import build_report
+
+    build_report(tmp_path, quick=True, only=["p1-report", "p4-report"], progress=lambda m: None)
+    for name, n in (("p1-report", 5), ("p4-report", 5)):
+        checks = json.loads((tmp_path / name / "checks.json").read_text())
+        assert len(checks) == n and all(c["passed"] for c in checks), (name, [c for c in checks if not c["passed"]])

@@ -255,7 +255,7 @@ def test_cli_sweep_errors_write_nothing(tmp_path, monkeypatch, capsys):
 def test_stickslip_map_corners_regression(scenario_path):
     """Short form of the shipped map: its slow, soft corner sticks and slips, its fast corner slides steadily.
 
-    The reference amplitude 5.197 N is this testbed's own full-map value (README), a regression check;
+    The reference amplitude 5.197 N is this testbed's own full-map value (docs/sweeps.md), a regression check;
     the steady corner is beyond the linear-stability bound c + F'(v) = 0 (0.122 m/s) as it must be.
     """
     base = scenario_path("p1_stickslip_pull")

@@ -10,7 +10,7 @@ lives in the actuator's activation ``data.act`` and MuJoCo integrates it.
 MuJoCo's ``mjcb_act_*`` callbacks are global to the process and shared by all
 threads, so one :class:`Dispatcher` per process serves every registered model
 (looked up by the model's address).  Facts of mujoco 4.0.1 this design rests
-on (measured, see the README):
+on (measured, see docs/injection.md):
 
 * in ``mj_fwdActuation`` the dynamics callback of an actuator runs *before*
   the forces, and the bias callback of an actuator sees the forces of the

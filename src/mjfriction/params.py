@@ -8,8 +8,8 @@ reference, run settings) is a frozen dataclass whose fields are declared with
 * :func:`build` turns a TOML table into the dataclass, rejecting unknown keys,
   wrong types and out-of-range values with a :class:`~mjfriction.errors.ConfigError`
   that names the key and what was expected;
-* :func:`schema_markdown` renders the README's schema tables from the same
-  declarations (a test keeps README and code in step).
+* :func:`schema_markdown` renders docs/schema.md's tables from the same
+  declarations (a test keeps the page and the code in step).
 """
 
 from __future__ import annotations
@@ -203,7 +203,7 @@ def describe(cls: type) -> list[dict[str, Any]]:
 
 
 def schema_markdown(cls: type, title: str) -> str:
-    """A Markdown table documenting ``cls`` (used for the README's schema section)."""
+    """A Markdown table documenting ``cls`` (used for docs/schema.md)."""
     lines = [f"**{title}**", "", "| key | type | default | unit | range | meaning | source |",
              "|---|---|---|---|---|---|---|"]
     for r in describe(cls):

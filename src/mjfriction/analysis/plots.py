@@ -94,7 +94,7 @@ def plot_run(data, path: str | Path | None = None, title: str = "", contract=Non
     if path is None:
         return fig
     path = Path(path)
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110, metadata={"Title": title or "mjfriction run"})
     return path
 
 

@@ -56,7 +56,7 @@ class StateFeedbackParams:
                                  doc="diagonal of the state weight Q")
     r: float = param(0.1, unit="1/V^2", source=f"{_P2}: R = 0.1", doc="input weight R", min=0.0, exclusive_min=True)
     k: tuple[float, ...] = param((9.43, -368.10, 497.21, 13.82, -5.99, 57.96), unit="V per state unit",
-                                 source=f"{_P2} (printed K; unstable on the printed model, see the README)",
+                                 source=f"{_P2} (printed K; unstable on the printed model, see docs/p2-pendulum.md)",
                                  doc="the gain when gains = 'given'")
     input_scale: float = param(1.0, unit="-", source="testbed (1: the gain is in the plant's command units)",
                                doc="factor from the gain's command unit to the plant's: u = input_scale*(-K x)")
@@ -78,7 +78,7 @@ def zoh(A: np.ndarray, B: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]
     import control
     from threadpoolctl import threadpool_limits
 
-    with threadpool_limits(1):  # 6x6 matrices: threaded BLAS only costs (README, 'Tuned gains are kept')
+    with threadpool_limits(1):  # 6x6 matrices: threaded BLAS only costs (docs/benchmarks.md, 'Tuned gains are kept')
         sysd = control.c2d(control.ss(A, np.reshape(B, (len(A), -1)), np.eye(len(A)), 0.0), T, method="zoh")
     return np.asarray(sysd.A), np.asarray(sysd.B)
 

@@ -49,7 +49,7 @@ __all__ = ["CraigParams", "Craig", "regressor"]
 
 @dataclass(frozen=True)
 class CraigParams:
-    """Adaptation of AEC II (gains chosen in the README, "The DC motor testbed")."""
+    """Adaptation of AEC II (gains chosen in docs/p4-motor.md)."""
 
     model: str = param("a", unit="", source="P4 eqs. (8)-(11); Table 1 uses model (a)", choices=("a", "b", "c", "d"),
                        doc="friction regressor")

@@ -17,7 +17,7 @@ error ``e_f = LPF(ė + lam*e)`` (first-order filter of time constant
     da_i/dt = gamma * phi_i * e_f,   phi = ((s+1)/2, (s-1)/2).
 
 P4 reports the best results only after 400 s; the gain is set to make the
-adaptation that slow (README), which is what distinguishes AEC I from AEC II.
+adaptation that slow (docs/p4-motor.md), which is what distinguishes AEC I from AEC II.
 """
 
 from __future__ import annotations

@@ -35,7 +35,7 @@ class WalrathParams:
                          source="P4 Fig. 5a (omega_opt = 3.5 1/s at f = 0.25 Hz)", doc="omega when fixed")
     slope: float = param(14.38, unit="1/rad", min=0.0,
                          source="fit of this testbed's Fig. 5b (scenarios/p4_fig5.toml with sigma0 = 2.5 and the "
-                                "10 ms computation delay, R² 0.995; README); 3.95 1/s at P4's 0.3 rad/s (P4: 3.5)",
+                                "10 ms computation delay, R² 0.995; docs/p4-motor.md); 3.95 1/s at P4's 0.3 rad/s (P4: 3.5)",
                          doc="d omega / d thd_rms")
     intercept: float = param(-0.362, unit="1/s", source="as slope", doc="omega at zero RMS velocity")
     omega_min: float = param(0.1, unit="1/s", min=0.0, exclusive_min=True, source="assumed: keeps tau finite",

@@ -47,3 +47,11 @@ def run(args) -> int:
                  if c.rms_error else ""))
     print(f"wrote {files['md']}, {files['csv']}, {files['png']}")
     return 0
+
+
+registry.report_command(
+    "p4-report", help="P4: the PID benchmark and the cross-check against MuJoCo's native dcmotor",
+    description="Run P4's PID benchmark (0.5 Hz, 50 Hz) and the cross-check of the plant against MuJoCo's "
+    "native dcmotor + lugre twin; write the figures, crosscheck.md and the shape criteria. P4's tables are "
+    "its sweeps (mjfriction sweep p4_table1, ...).",
+    module="mjfriction.papers.p4.reproduce", quick_help="the cross-check over 6 s instead of 28 s")

@@ -1,0 +1,48 @@
+"""P4's one-call reproduction for ``mjfriction report`` (``mjfriction p4-report [--quick] [--out DIR]``).
+
+* The PID benchmark at 0.5 Hz, 50 Hz (``p4_pid``, P4 Fig. 7's PID trace) with its RMS tracking error;
+* the cross-check of the plant against MuJoCo's native ``dcmotor`` + ``lugre`` twin (``crosscheck``: the
+  PID's closed-loop voltage, a break-away triangle and the voltage without friction replayed on both).
+
+``quick``: the cross-check over 6 s (the test's form) instead of the scenario's 28 s. The tables of P4
+(Tables 1-3, Figs. 5, 7-9) are its sweeps: ``mjfriction sweep p4_table1`` and its siblings (docs/p4-motor.md).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ...paths import scenarios_dir
+from ...runner import run_scenario
+
+__all__ = ["reproduce"]
+
+
+def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str, Path]:
+    from ...analysis.plots import plot_run
+    from ...report import write_checks
+    from .crosscheck import crosscheck, write_crosscheck
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    files: dict[str, Path] = {}
+    progress("P4: the PID benchmark, 0.5 Hz at 50 Hz")
+    res = run_scenario(scenarios_dir() / "p4_pid.toml")
+    files["pid"] = plot_run(res.data, out / "p4_pid.png", "P4 Fig. 7: PID benchmark, 0.5 Hz sine at 50 Hz",
+                            res.scenario.contract)
+    progress("P4: the plant against MuJoCo's native dcmotor + lugre")
+    over = ["analysis.rms_start=2.0", "analysis.rms_length=4.0"] if quick else []
+    checks = crosscheck(scenarios_dir() / "p4_pid.toml", over, duration=6.0 if quick else None)
+    files.update({f"crosscheck_{k}": v for k, v in write_crosscheck(checks, out).items() if k != "csv"})
+    st = {c.case: c.stats() for c in checks}
+    cl = st["closed_loop_pid"]
+    files["checks"] = write_checks(out, [
+        ("PID benchmark runs to the end", res.status, "ok", res.ok),
+        ("cross-check, closed loop: largest angle difference (rad)", cl["max_abs_dx_rad"],
+         "< 1 encoder count (0.00154 rad)", cl["max_abs_dx_rad"] < 0.00154),
+        ("cross-check, closed loop: RMS tracking error native / ours", cl["rms_error_native_rad"] / cl["rms_error_ours_rad"],
+         "within 2 %", abs(cl["rms_error_native_rad"] / cl["rms_error_ours_rad"] - 1) < 0.02),
+        *[(f"cross-check, {case}: largest angle difference / range", st[case]["max_abs_dx_rel"], "< 1e-3",
+           st[case]["max_abs_dx_rel"] < 1e-3) for case in ("triangle", "no_friction")],
+    ])
+    return files
