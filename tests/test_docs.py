@@ -83,3 +83,66 @@ def test_readme_minimal_scenario_runs(tmp_path):
     res = run_scenario(tmp_path / "my_servo.toml")
     x, t = res.signal("/state/true", "x"), res.signal("/state/true", "t")
     assert res.ok and np.ptp(x[t >= 7.0]) / 2 > 0.1
+
+
+def test_plugins_load_from_entry_points(tmp_path):
+    """A package's entry points (an installed distribution's entry_points.txt in the groups mjfriction.laws,
+    mjfriction.controllers, mjfriction.observers) register its classes the first time a scenario is
+    validated, in a fresh process; a scenario then names them. Mutation caught: the groups never read."""
+    import subprocess
+    import sys
+
+    pkg = tmp_path / "myplug"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text('''
+from dataclasses import dataclass
+from typing import ClassVar
+from mjfriction.friction.base import StaticFrictionLaw
+from mjfriction.observers.base import Observer
+from mjfriction.params import param
+
+
+@dataclass(frozen=True)
+class Flat(StaticFrictionLaw):
+    name: ClassVar[str] = "flat_plugin"
+    level: float = param(2.0, unit="N", source="assumed: a test plugin", doc="level", min=0.0)
+
+    def slip_force(self, v, s):
+        return self.level * s
+
+    def breakaway(self, s):
+        return self.level
+
+
+@dataclass(frozen=True)
+class ZeroParams:
+    pass
+
+
+class Zero(Observer):
+    Params = ZeroParams
+    estimate_units = {"F_hat": "N"}
+
+    def __init__(self, params, constants, period):
+        pass
+
+    def update(self, t, y, r, u_prev):
+        return {"F_hat": 0.0}
+''')
+    dist = tmp_path / "myplug-1.0.dist-info"
+    dist.mkdir()
+    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: myplug\nVersion: 1.0\n")
+    (dist / "entry_points.txt").write_text("[mjfriction.laws]\nflat_plugin = myplug:Flat\n\n"
+                                          "[mjfriction.observers]\nzero_plugin = myplug:Zero\n")
+    code = ("from mjfriction import run_scenario\n"
+            "r = run_scenario('p0_design1', set={'friction': {'law': 'flat_plugin', 'level': 3.0},"
+            " 'observer': {'type': 'zero_plugin'}, 'run.duration': 2.0})\n"
+            "import numpy as np\n"
+            "f = r.signal('/friction/true', 'mass_slide'); v = r.signal('/state/true', 'v')\n"
+            "m = abs(v) > 1e-3\n"
+            "assert m.any() and np.allclose(f[m], 3.0 * np.sign(v[m]))\n"
+            "assert (r.signal('/friction/estimate', 'F_hat') == 0).all()\n"
+            "print('ok')\n")
+    r = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=300,
+                       env={**__import__("os").environ, "PYTHONPATH": str(tmp_path)})
+    assert r.returncode == 0 and r.stdout.strip().endswith("ok"), r.stderr[-3000:]

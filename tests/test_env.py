@@ -78,3 +78,24 @@ def test_scenario_env_holds_the_normalised_action_and_measures_through_the_senso
         assert ts.reward == pytest.approx(np.exp(-(e / 0.01) ** 2))
     finally:
         env.close()
+
+
+def test_gymnasium_wrapper_passes_gymnasiums_env_checker():
+    """envs/gym.py over the servo scenario: Gymnasium's own env_checker (spaces, reset/step API, seeding
+    determinism) passes; an episode ends truncated at its time limit."""
+    from gymnasium.utils.env_checker import check_env
+
+    from mjfriction.envs.gym import gym_env
+
+    env = gym_env("p0_design1", time_limit=0.05)
+    try:
+        check_env(env, skip_render_check=True)
+        obs, _ = env.reset(seed=3)
+        assert env.observation_space.contains(obs)
+        done = False
+        while not done:
+            obs, r, term, trunc, _ = env.step(env.action_space.sample())
+            done = term or trunc
+        assert trunc and not term and 0.0 <= r <= 1.0
+    finally:
+        env.close()

@@ -145,3 +145,16 @@ def test_replay_on_a_headless_machine_errors_in_one_line_or_serves_the_web_viewe
     finally:
         if proc.poll() is None:
             proc.kill()
+
+
+def test_replay_refuses_a_bad_port_or_file(tmp_path, capsys):
+    """--web-port outside 1-65535 and --save into a missing folder exit 2 naming the option; a folder
+    without run.mcap exits 2 naming RUN."""
+    res = run_scenario("p1_pid", set={"run.duration": 0.1, "outputs.rerun": False, "outputs.plots": False},
+                       out=tmp_path / "run")
+    assert main(["replay", str(res.out_dir), "--serve-web", "--web-port", "99999"]) == 2
+    assert "--web-port" in capsys.readouterr().err
+    assert main(["replay", str(res.out_dir), "--save", str(tmp_path / "no" / "x.rrd")]) == 2
+    assert "--save" in capsys.readouterr().err
+    assert main(["replay", str(tmp_path)]) == 2
+    assert "RUN" in capsys.readouterr().err

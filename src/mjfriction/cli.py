@@ -175,6 +175,8 @@ def _cmd_replay(args) -> int:
         write_rerun(data, args.save)
         print(f"wrote {args.save}")
     elif args.serve_web:
+        if not 1 <= args.web_port <= 65535:
+            raise ConfigError("--web-port", "a TCP port from 1 to 65535", got=str(args.web_port), has_got=True)
         return _serve_web(data, args.web_port)
     elif args.connect is not None:
         url = args.connect or "rerun+http://127.0.0.1:9876/proxy"

@@ -23,7 +23,36 @@ import sys
 import time
 from pathlib import Path
 
-__all__ = ["write_checks", "build_report", "render"]
+__all__ = ["write_checks", "build_report", "render", "docs_section", "update_docs", "MARKER"]
+
+MARKER = re.compile(r"(<!-- report:(?P<src>[\w.-]+/[\w.-]+\.md) -->\n)(?P<body>.*?)(<!-- /report -->)", re.S)
+"""A docs page's section quoting a reproduction's table: ``<!-- report:p2-report/gains.md -->`` ...
+``<!-- /report -->``; :func:`update_docs` rewrites it from a report folder, the tests compare it."""
+
+
+def docs_section(md_text: str) -> str:
+    """What a docs page quotes of a reproduction's ``.md``: its title in bold, then the rest as written."""
+    lines = md_text.strip("\n").split("\n")
+    if lines and lines[0].startswith("# "):
+        lines[0] = f"**{lines[0][2:].strip()}**"
+    return "\n".join(lines) + "\n"
+
+
+def update_docs(report_dir: str | Path, docs_dir: str | Path) -> list[Path]:
+    """Rewrite every marked section of ``docs_dir/*.md`` from ``report_dir`` (sections whose source the
+    report lacks are left as they are); returns the pages changed."""
+    report_dir, changed = Path(report_dir), []
+    for page in sorted(Path(docs_dir).glob("*.md")):
+        text = page.read_text(encoding="utf-8")
+
+        def sub(m):
+            src = report_dir / m.group("src")
+            return m.group(1) + docs_section(src.read_text(encoding="utf-8")) + m.group(4) if src.is_file() else m.group(0)
+        new = MARKER.sub(sub, text)
+        if new != text:
+            page.write_text(new, encoding="utf-8")
+            changed.append(page)
+    return changed
 
 
 def write_checks(out: Path, checks: list[tuple[str, object, str, bool]]) -> Path:

@@ -102,6 +102,8 @@ class ScenarioTask(base.Task):
 
     def _observe(self, physics):
         p = physics.plant
+        if self._sensors is None:  # an observation asked before the first episode (a spec): the sensors' state
+            self._sensors = Sensors(self._sensor_params(physics), np.random.default_rng(self.sc.run.seed))
         y = self._sensors.measure(p.true_state())
         r = self.sc.reference(physics.data.time)
         e = [r.get(c.keys[0], 0.0) - y[c.position] for c in p.contract.coordinates]
@@ -117,7 +119,7 @@ class ScenarioTask(base.Task):
         return obs
 
     def get_reward(self, physics) -> float:
-        e = self._observe(physics)[2] if self._sensors is not None else np.zeros(0)
+        e = self._observe(physics)[2]
         return float(np.mean(np.exp(-(e / self.reward_scale) ** 2))) if len(e) else 0.0
 
     def get_termination(self, physics):
