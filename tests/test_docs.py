@@ -146,3 +146,41 @@ class Zero(Observer):
     r = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=300,
                        env={**__import__("os").environ, "PYTHONPATH": str(tmp_path)})
     assert r.returncode == 0 and r.stdout.strip().endswith("ok"), r.stderr[-3000:]
+
+
+def _cells_match(a: str, b: str) -> bool:
+    """Two table cells agree: the same text, or numbers equal to 1e-6 relative (1e-9 absolute: round-off
+    such as a 7e-13 that another BLAS makes 0)."""
+    if a == b:
+        return True
+    try:
+        x, y = float(a), float(b)
+    except ValueError:
+        return False
+    return abs(x - y) <= max(1e-9, 1e-6 * max(abs(x), abs(y)))
+
+
+def test_docs_tables_quoting_the_reproductions_are_current(tmp_path):
+    """Every ``<!-- report:NAME/FILE.md -->`` section of the docs pages for P1-P4 equals, cell by cell, what
+    the reproduction writes now in its full form (about 35 s; P0's full form takes 3 minutes and its
+    sections are refreshed by ``mjfriction report --update-docs``, not here). Mutation caught: a reproduced
+    number changed without the docs (any cell), a marked table losing a row."""
+    from mjfriction.report import MARKER, build_report, docs_section
+
+    names = ["p1-report", "p2-report", "p3-report", "p4-report"]
+    build_report(tmp_path, quick=False, only=names, progress=lambda m: None)
+    seen = set()
+    for page in DOCS.glob("*.md"):
+        for m in MARKER.finditer(page.read_text(encoding="utf-8")):
+            name = m.group("src").split("/")[0]
+            if name not in names:
+                continue
+            seen.add(m.group("src"))
+            fresh = docs_section((tmp_path / m.group("src")).read_text(encoding="utf-8")).strip().splitlines()
+            quoted = m.group("body").strip().splitlines()
+            assert len(fresh) == len(quoted), (page.name, m.group("src"))
+            for lf, lq in zip(fresh, quoted):
+                cf, cq = lf.strip("|").split("|"), lq.strip("|").split("|")
+                assert len(cf) == len(cq) and all(_cells_match(x.strip(), y.strip()) for x, y in zip(cf, cq)), \
+                    (page.name, m.group("src"), lq, lf)
+    assert {s.split("/")[0] for s in seen} == set(names)

@@ -41,6 +41,8 @@ def test_report_page_holds_tables_figures_checks_and_resumes(report, capsys):
 def test_report_refuses_bad_input(tmp_path, capsys):
     assert main(["report", "--only", "p9-report", "--out", str(tmp_path / "r")]) == 2
     assert "--only" in capsys.readouterr().err and not (tmp_path / "r" / "index.html").exists()
+    assert main(["report", "--quick", "--update-docs", "--out", str(tmp_path / "r")]) == 2
+    assert "--update-docs" in capsys.readouterr().err and not (tmp_path / "r" / "index.html").exists()
     (tmp_path / "file").write_text("x")
     assert main(["report", "--quick", "--out", str(tmp_path / "file")]) == 2
     assert "--out" in capsys.readouterr().err

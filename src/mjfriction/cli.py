@@ -239,8 +239,21 @@ def _cmd_report(args) -> int:
     out = Path(args.out) if args.out else Path("runs") / "report"
     if out.exists() and not out.is_dir():
         raise ConfigError("--out", "a folder for the report", got=str(out), has_got=True)
+    if args.update_docs:
+        from .paths import repo_docs_dir
+
+        docs = repo_docs_dir()
+        if docs is None:
+            raise ConfigError("--update-docs", "a checkout of mjfriction (its docs/ folder beside src/)")
+        if args.quick:
+            raise ConfigError("--update-docs", "the full report (the docs quote the full forms), without --quick")
     files = build_report(out, quick=args.quick, force=args.force, only=args.only or None)
     print(f"wrote {files['html']} and {files['md']}")
+    if args.update_docs:
+        from .report import update_docs
+
+        changed = update_docs(out, docs)
+        print("updated " + (", ".join(str(p) for p in changed) if changed else "nothing (the docs were current)"))
     return 0
 
 
@@ -318,6 +331,8 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--out", help="output folder (default runs/report)")
     rep.add_argument("--force", action="store_true", help="rerun the reproductions already done")
     rep.add_argument("--only", action="append", metavar="NAME", help="only this reproduction (repeatable)")
+    rep.add_argument("--update-docs", action="store_true",
+                     help="then rewrite the tables the docs pages quote (<!-- report:... --> sections) from it")
     rep.set_defaults(func=_cmd_report)
     sc = sub.add_parser("schema", help="print the scenario schema (Markdown)", description="Print the scenario schema.")
     sc.set_defaults(func=_cmd_schema)

@@ -11,7 +11,7 @@ from pathlib import Path
 from .errors import ConfigError
 
 __all__ = ["models_dir", "scenarios_dir", "model_xml", "check_name", "check_output_dir", "output_lock", "LOCK_NAME",
-           "shipped", "resolve_file"]
+           "shipped", "resolve_file", "repo_docs_dir"]
 
 LOCK_NAME = ".mjfriction.lock"
 """The lock file of an output folder (held with ``flock`` while a run or sweep writes the folder)."""
@@ -25,6 +25,12 @@ def _data(name: str) -> Path:
     if checkout.is_dir():
         return checkout
     return _PKG / "_data" / name
+
+
+def repo_docs_dir() -> Path | None:
+    """The checkout's ``docs/`` (``None`` in an installed wheel, which has no docs to update)."""
+    d = _PKG.parent.parent / "docs"
+    return d if d.is_dir() and (_PKG.parent.parent / "pyproject.toml").is_file() else None
 
 
 def check_name(name: str, key: str) -> None:

@@ -31,11 +31,18 @@ MARKER = re.compile(r"(<!-- report:(?P<src>[\w.-]+/[\w.-]+\.md) -->\n)(?P<body>.
 
 
 def docs_section(md_text: str) -> str:
-    """What a docs page quotes of a reproduction's ``.md``: its title in bold, then the rest as written."""
-    lines = md_text.strip("\n").split("\n")
-    if lines and lines[0].startswith("# "):
-        lines[0] = f"**{lines[0][2:].strip()}**"
-    return "\n".join(lines) + "\n"
+    """What a docs page quotes of a reproduction's ``.md``: its tables (every block of ``|`` lines), as
+    written, separated by a blank line."""
+    blocks, cur = [], []
+    for line in md_text.splitlines():
+        if line.startswith("|"):
+            cur.append(line)
+        elif cur:
+            blocks.append("\n".join(cur))
+            cur = []
+    if cur:
+        blocks.append("\n".join(cur))
+    return "\n\n".join(blocks) + "\n"
 
 
 def update_docs(report_dir: str | Path, docs_dir: str | Path) -> list[Path]:

@@ -58,14 +58,15 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
                          "mu_hat_final": res.summary.get("mu_hat_final", float("nan"))}
         files[name] = plot_run(res.data, out / f"{name}.png", fig, res.scenario.contract)
         rows.append([name, *results[name].values()])
-    hdr = ["scenario", "stick intervals > 1 s", "after 20 s", "max |error| in the tail (m)", "mu_hat final (N)"]
+    hdr = ["scenario", "stick intervals > 1 s", "after 20 s", "max abs error in the tail (m)", "mu_hat final (N)"]
     rows.append(["P1's claim", "stairs without the observer", "none with it", "small with it", "4 (the true mu)"])
     with open(out / "p1.csv", "w", newline="") as f:
         csv.writer(f).writerows([hdr, *rows])
     md = ["# P1 Figs. 5-7: stick-slip without compensation, none with the observer", "",
           "P1's 100 s runs; stick = velocity zero for over 1 s.", "",
           "| " + " | ".join(hdr) + " |", "|" + "---|" * len(hdr)]
-    md += ["| " + " | ".join(f"{c:.4g}" if isinstance(c, float) else str(c) for c in r) + " |" for r in rows]
+    md += ["| " + " | ".join(("-" if c != c else f"{c:.4g}") if isinstance(c, float) else str(c) for c in r) + " |"
+           for r in rows]
     (out / "p1.md").write_text("\n".join(md) + "\n")
     files["table"] = out / "p1.md"
     pid, obs = results["p1_pid"], results["p1_observer"]
