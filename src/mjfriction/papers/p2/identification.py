@@ -200,7 +200,8 @@ def main(argv=None) -> int:
     ref = printed()
     lumped, res = fit(ref)
     phys = physical(lumped)
-    A, B = Pendulum(PendulumParams(**phys), {}).linearization()
+    with Pendulum(PendulumParams(**phys), {}) as p:  # closed: a plant left open keeps its callbacks installed
+        A, B = p.linearization()
     rows = comparison(A, B, ref)
     lines = ["| lumped parameter | value |", "|---|---|"] + [f"| {k} | {v:.10g} |" for k, v in lumped.items()]
     lines += ["", f"fit: largest relative error {100 * np.abs(res).max():.3f} % (18 nonzero printed entries)", "",

@@ -133,7 +133,8 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
     progress("P2: identification (fit, compiled model's linearisation)")
     identification.main(["--out", str(out)])
     files["identification"] = out / "identification.md"
-    A, B = Pendulum(PendulumParams(), {}).linearization()
+    with Pendulum(PendulumParams(), {}) as p:  # closed: a plant left open keeps its callbacks installed
+        A, B = p.linearization()
 
     progress("P2: LQR gains beside the printed K")
     g = design_report(A, B)
