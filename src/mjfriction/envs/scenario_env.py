@@ -13,6 +13,10 @@ and friction callbacks as the scenario runner, stepping the environment's own Mj
 * **reward**: ``mean(exp(-(error/reward_scale)^2))`` over the tracked coordinates, in [0, 1];
 * **episode**: the scenario's initial state, ``run.duration`` long unless ``time_limit`` says otherwise;
   a run past the scenario's ``[limits]`` ends it with discount 0.
+
+The scenario's controller and observer are not run (the agent is the controller), and its
+``[disturbance]`` impulse is not applied; its ``run.input_delay`` is not modelled either (the action acts
+at once).
 """
 
 from __future__ import annotations
