@@ -32,7 +32,7 @@ def _cmd_run(args) -> int:
 
     from .paths import resolve_file
 
-    # a file, or the name of a shipped scenario (`mjfriction run p1_pid` from any folder); validate all first
+    # a file, or the name of a shipped scenario (`mjfriction run NAME` from any folder); validate all first
     scenarios = [load_scenario(resolve_file(p), args.set) for p in args.scenario]
     outs = [Path(args.out) / sc.info.name if args.out and len(scenarios) > 1 else (Path(args.out) if args.out else None)
             for sc in scenarios]

@@ -112,7 +112,7 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # 
     Parameters
     ----------
     scenario
-        Name of a shipped scenario (``"p1_pid"``, see ``mjfriction list``), path of a TOML scenario, or a
+        Name of a shipped scenario (see ``mjfriction list``), path of a TOML scenario, or a
         loaded :class:`~mjfriction.scenario.Scenario`.
     overrides
         ``key.path=value`` strings (as ``mjfriction run --set``).
@@ -133,8 +133,8 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # 
         signals to their executor.
     plant
         Run on this plant instead of building the scenario's (it must take
-        the same commands and expose the same signals, e.g. the native
-        ``dcmotor`` twin of :mod:`mjfriction.plants.dcmotor_native`); it is
+        the same commands and expose the same signals, e.g. a twin of the
+        plant built on another MuJoCo actuator); it is
         reset first and closed at the end.
 
     Returns
