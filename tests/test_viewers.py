@@ -53,7 +53,8 @@ def test_mcap_has_no_dotted_fields_frame_transforms_and_attachments(tmp_path):
                 frames.append(msg)
             if ch.topic == "/friction/mode":
                 assert set(msg) == {"t", "wagon_slide"} and set(msg["wagon_slide"]) == {"mode"}
-        attachments = {a.name: a for a in make_reader(f).iter_attachments()} if f.seek(0) == 0 else {}
+        f.seek(0)
+        attachments = {a.name: a for a in make_reader(f).iter_attachments()}
     pose = res.data.signals["/pose"]
     assert len(frames) == len(pose["t"])
     k = len(frames) // 2

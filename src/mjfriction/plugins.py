@@ -43,8 +43,10 @@ _lock = threading.Lock()
 def _check_name(name: Any, registry: dict, what: str, obj: Any) -> str:
     if not isinstance(name, str) or not name.isidentifier():
         raise ValueError(f"a {what} needs a name that is a Python identifier (got {name!r} for {obj!r})")
-    if name in registry and registry[name] is not obj and (not isinstance(registry[name], tuple)
-                                                           or registry[name][0] is not obj):
+    taken = registry.get(name)
+    if isinstance(taken, tuple):  # controllers and observers: (class, parameters)
+        taken = taken[0]
+    if name in registry and taken is not obj:  # registering the same class again is harmless
         raise ValueError(f"the {what} name {name!r} is taken (by {registry[name]!r}); choose another")
     return name
 

@@ -1,8 +1,23 @@
-"""What every environment over a plant does at the start of an episode."""
+"""What every environment over a plant shares: its Physics, and the start of an episode."""
 
 from __future__ import annotations
 
-__all__ = ["start_episode"]
+from dm_control import mujoco as dm_mujoco
+
+__all__ = ["PlantPhysics", "start_episode"]
+
+
+class PlantPhysics(dm_mujoco.Physics):
+    """dm_control Physics over a plant's compiled model; the plant's friction serves dm_control's MjData."""
+
+    plant = None
+
+    @classmethod
+    def from_plant(cls, plant):
+        physics = cls.from_model(dm_mujoco.wrapper.MjModel(plant.model))
+        physics.plant = plant
+        plant.use_data(physics.data._data)  # the compiled friction callback finds the model by this MjData
+        return physics
 
 
 def start_episode(physics) -> None:

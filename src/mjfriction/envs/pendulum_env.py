@@ -25,31 +25,23 @@ from __future__ import annotations
 import collections
 
 import numpy as np
-from dm_control import mujoco as dm_mujoco
 from dm_control.rl import control
 from dm_control.suite import base
 from dm_env import specs
 
 from ..friction import Classical, FrictionLaw
 from ..plants import Pendulum, PendulumParams
-from .episode import start_episode
+from .episode import PlantPhysics, start_episode
 
 __all__ = ["PendulumPhysics", "PendulumBalance", "load_pendulum", "FALLEN"]
 
 FALLEN = 0.5  # rad from the upright (as the P2 scenarios' [limits])
 
 
-class PendulumPhysics(dm_mujoco.Physics):
+class PendulumPhysics(PlantPhysics):
     """dm_control Physics of a :class:`~mjfriction.plants.Pendulum` plant."""
 
     plant: Pendulum | None = None
-
-    @classmethod
-    def from_plant(cls, plant: Pendulum) -> "PendulumPhysics":
-        physics = cls.from_model(dm_mujoco.wrapper.MjModel(plant.model))
-        physics.plant = plant
-        plant.use_data(physics.data._data)
-        return physics
 
     def state_vector(self) -> np.ndarray:
         """P2's state ``[x, th1, th2, v, w1, w2]``."""

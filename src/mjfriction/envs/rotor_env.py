@@ -13,29 +13,21 @@ from __future__ import annotations
 import collections
 
 import numpy as np
-from dm_control import mujoco as dm_mujoco
 from dm_control.rl import control
 from dm_control.suite import base
 from dm_env import specs
 
 from ..friction import Classical, FrictionLaw
 from ..plants import Rotor, RotorParams
-from .episode import start_episode
+from .episode import PlantPhysics, start_episode
 
 __all__ = ["RotorPhysics", "RotorPositioning", "load_rotor"]
 
 
-class RotorPhysics(dm_mujoco.Physics):
+class RotorPhysics(PlantPhysics):
     """dm_control Physics of a :class:`~mjfriction.plants.Rotor` plant."""
 
     plant: Rotor | None = None
-
-    @classmethod
-    def from_plant(cls, plant: Rotor) -> "RotorPhysics":
-        physics = cls.from_model(dm_mujoco.wrapper.MjModel(plant.model))
-        physics.plant = plant
-        plant.use_data(physics.data._data)
-        return physics
 
 
 class RotorPositioning(base.Task):

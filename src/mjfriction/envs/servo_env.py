@@ -13,29 +13,21 @@ from __future__ import annotations
 import collections
 
 import numpy as np
-from dm_control import mujoco as dm_mujoco
 from dm_control.rl import control
 from dm_control.suite import base
 from dm_env import specs
 
 from ..friction import FrictionLaw, Karnopp
 from ..plants import Servo, ServoParams
-from .episode import start_episode
+from .episode import PlantPhysics, start_episode
 
 __all__ = ["ServoPhysics", "ServoStep", "load_servo"]
 
 
-class ServoPhysics(dm_mujoco.Physics):
+class ServoPhysics(PlantPhysics):
     """dm_control Physics of a :class:`~mjfriction.plants.Servo` plant."""
 
     plant: Servo | None = None
-
-    @classmethod
-    def from_plant(cls, plant: Servo) -> "ServoPhysics":
-        physics = cls.from_model(dm_mujoco.wrapper.MjModel(plant.model))
-        physics.plant = plant
-        plant.use_data(physics.data._data)
-        return physics
 
 
 class ServoStep(base.Task):

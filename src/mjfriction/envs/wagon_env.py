@@ -25,7 +25,6 @@ from __future__ import annotations
 import collections
 
 import numpy as np
-from dm_control import mujoco as dm_mujoco
 from dm_control.rl import control
 from dm_env import specs
 from dm_control.suite import base
@@ -33,22 +32,15 @@ from dm_control.suite import base
 from ..friction import FrictionLaw, Tustin
 from ..plants import Wagon, WagonParams
 from ..references import Ramp
-from .episode import start_episode
+from .episode import PlantPhysics, start_episode
 
 __all__ = ["WagonPhysics", "WagonTracking", "load_wagon"]
 
 
-class WagonPhysics(dm_mujoco.Physics):
+class WagonPhysics(PlantPhysics):
     """dm_control Physics of a :class:`~mjfriction.plants.Wagon` plant."""
 
     plant: Wagon | None = None
-
-    @classmethod
-    def from_plant(cls, plant: Wagon) -> "WagonPhysics":
-        physics = cls.from_model(dm_mujoco.wrapper.MjModel(plant.model))
-        physics.plant = plant
-        plant.use_data(physics.data._data)  # the compiled friction callback serves dm_control's MjData
-        return physics
 
     def _prescribe(self) -> None:
         x1, v1 = self.plant.driver(float(self.data.time))

@@ -66,9 +66,10 @@ FRAME_TRANSFORMS_SCHEMA = {
 """Foxglove's ``foxglove.FrameTransforms`` JSON schema (foxglove-sdk ``schemas/jsonschema/FrameTransforms.json``)."""
 
 
-def _nested(names: list[str]) -> tuple[list[int], str, dict]:
-    """Order of ``names`` with each ``a.b`` nested under ``a``, the JSON template of a row in that order
-    (``%r`` per value) and the JSON schema's properties."""
+def _nested(units: dict[str, str]) -> tuple[list[int], str, dict]:
+    """For a group's signals (name -> unit): their order with each ``a.b`` nested under ``a``, the JSON
+    template of a row in that order (``%r`` per value) and the JSON schema's properties."""
+    names = list(units)
     groups: dict[str, list[tuple[int, str]]] = {}
     for i, n in enumerate(names):
         head, _, tail = n.partition(".")
@@ -79,12 +80,13 @@ def _nested(names: list[str]) -> tuple[list[int], str, dict]:
         if len(members) == 1 and not members[0][1]:
             order.append(members[0][0])
             parts.append(f"{key}: %r")
-            props[head] = {"type": "number"}
+            props[head] = {"type": "number", "description": f"unit: {units[head]}"}
         else:
             order.extend(i for i, _ in members)
             inner = ", ".join(json.dumps(t).replace("%", "%%") + ": %r" for _, t in members)
             parts.append(f"{key}: {{{inner}}}")
-            props[head] = {"type": "object", "properties": {t: {"type": "number"} for _, t in members}}
+            props[head] = {"type": "object", "properties": {
+                t: {"type": "number", "description": f"unit: {units[f'{head}.{t}']}"} for _, t in members}}
     return order, "{" + ", ".join(parts) + "}", props
 
 
@@ -127,13 +129,7 @@ class McapSink:
             self._w.add_attachment(create_time=0, log_time=0, name=name, media_type=media_type, data=data)
         for topic, u in units.items():
             names = list(u)
-            order, template, props = _nested(names)
-            for n, prop in props.items():
-                if "properties" in prop:
-                    for k in prop["properties"]:
-                        prop["properties"][k]["description"] = f"unit: {u[f'{n}.{k}']}"
-                else:
-                    prop["description"] = f"unit: {u[n]}"
+            order, template, props = _nested(u)
             schema = {"type": "object", "title": topic, "properties": props}
             sid = self._w.register_schema(name=topic, encoding="jsonschema", data=json.dumps(schema).encode())
             cid = self._w.register_channel(

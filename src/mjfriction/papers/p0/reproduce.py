@@ -11,7 +11,6 @@
 
 from __future__ import annotations
 
-import csv
 import json
 import math
 from pathlib import Path
@@ -19,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ...paths import scenarios_dir
+from ...tables import write_table
 
 __all__ = ["reproduce", "DESIGN2_CASES"]
 
@@ -32,21 +32,8 @@ DESIGN2_CASES = (("k = 150, exact", ["controller.k=150.0"], None),
 """(label, overrides of scenarios/p0_design2.toml, P0's limit-cycle amplitude a where it gives one)."""
 
 
-def _md(header, rows):
-    def fmt(c):
-        return ("-" if c is None or (isinstance(c, float) and math.isnan(c)) else f"{c:.4g}") \
-            if (c is None or isinstance(c, float)) else str(c)
-    return ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)] + [
-        "| " + " | ".join(fmt(c) for c in r) + " |" for r in rows]
-
-
 def _write(out: Path, stem: str, title: str, notes: str, header, rows) -> Path:
-    with open(out / f"{stem}.csv", "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(header)
-        w.writerows(rows)
-    (out / f"{stem}.md").write_text("\n".join([f"# {title}", "", notes, ""] + _md(header, rows)) + "\n")
-    return out / f"{stem}.md"
+    return write_table(out, stem, header, rows, title, notes)
 
 
 def _plot(runs, path, title):
@@ -159,16 +146,17 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
     from ...report import write_checks
 
     d1 = [r for r in rows3 if r[0].startswith("design 1") and r[3] > 0.05]  # the cycles large enough to measure
+
+    def worst(pred: int, sim: int) -> float:  # largest relative error of column pred against column sim
+        return max(abs(r[pred] / r[sim] - 1) for r in d1)
+    amp, f_df, f_exact = worst(1, 3), worst(4, 6), worst(5, 6)  # periods: the frequency ratio inverted
     files["checks"] = write_checks(out, [
         ("retuned g removing the oscillation (P0: 0.66)", g_over, "within 10 % of 0.66", abs(g_over / 0.66 - 1) < 0.10),
         ("retuned g removing the steady-state error (P0: 1.3)", g_under, "within 10 % of 1.3",
          abs(g_under / 1.3 - 1) < 0.10),
-        ("DF amplitude of the design-1 cycles, worst", max(abs(r[1] / r[3] - 1) for r in d1), "< 0.20",
-         max(abs(r[1] / r[3] - 1) for r in d1) < 0.20),
-        ("DF frequency of the design-1 cycles, worst", max(abs(r[4] / r[6] - 1) for r in d1), "< 0.10",
-         max(abs(r[4] / r[6] - 1) for r in d1) < 0.10),
-        ("exact relay (Tsypkin) frequency of the design-1 cycles, worst", max(abs(r[5] / r[6] - 1) for r in d1),
-         "< 0.10", max(abs(r[5] / r[6] - 1) for r in d1) < 0.10),
+        ("DF amplitude of the design-1 cycles, worst", amp, "< 0.20", amp < 0.20),
+        ("DF frequency of the design-1 cycles, worst", f_df, "< 0.10", f_df < 0.10),
+        ("exact relay (Tsypkin) frequency of the design-1 cycles, worst", f_exact, "< 0.10", f_exact < 0.10),
     ])
     summary = {"g_over": g_over, "g_under": g_under, "paper": {"g_over": 0.66, "g_under": 1.3},
                "design2": [dict(zip(["case", "x_amp", "v_amp", "final_error", "period", "paper_a"], r)) for r in rows2],

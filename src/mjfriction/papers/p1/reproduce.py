@@ -12,7 +12,6 @@ the two figures, ``checks.json`` and ``p1_report.json``.
 
 from __future__ import annotations
 
-import csv
 import json
 from pathlib import Path
 
@@ -21,6 +20,7 @@ import numpy as np
 from ...analysis.intervals import stick_intervals
 from ...paths import scenarios_dir
 from ...runner import run_scenario
+from ...tables import write_table
 
 __all__ = ["reproduce"]
 
@@ -60,15 +60,9 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
         rows.append([name, *results[name].values()])
     hdr = ["scenario", "stick intervals > 1 s", "after 20 s", "max abs error in the tail (m)", "mu_hat final (N)"]
     rows.append(["P1's claim", "stairs without the observer", "none with it", "small with it", "4 (the true mu)"])
-    with open(out / "p1.csv", "w", newline="") as f:
-        csv.writer(f).writerows([hdr, *rows])
-    md = ["# P1 Figs. 5-7: stick-slip without compensation, none with the observer", "",
-          "P1's 100 s runs; stick = velocity zero for over 1 s.", "",
-          "| " + " | ".join(hdr) + " |", "|" + "---|" * len(hdr)]
-    md += ["| " + " | ".join(("-" if c != c else f"{c:.4g}") if isinstance(c, float) else str(c) for c in r) + " |"
-           for r in rows]
-    (out / "p1.md").write_text("\n".join(md) + "\n")
-    files["table"] = out / "p1.md"
+    files["table"] = write_table(out, "p1", hdr, rows,
+                                 "P1 Figs. 5-7: stick-slip without compensation, none with the observer",
+                                 "P1's 100 s runs; stick = velocity zero for over 1 s.")
     pid, obs = results["p1_pid"], results["p1_observer"]
     checks = [("Fig. 5: stick-slip stairs without compensation (dead zones > 1 s)", pid["stick_intervals_over_1s"],
                ">= 3", pid["stick_intervals_over_1s"] >= 3),

@@ -22,7 +22,6 @@ The disturbance tolerance (the largest impulse survived) is a sweep:
 
 from __future__ import annotations
 
-import csv
 import json
 import math
 from pathlib import Path
@@ -30,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from ...paths import scenarios_dir
+from ...tables import write_table
 
 __all__ = ["reproduce", "regulation_metrics", "CLAIMS"]
 
@@ -61,21 +61,6 @@ def regulation_metrics(res) -> dict[str, float]:
         out[f"max_error_{c}"] = s.get(f"max_abs_error_tail.{c}", math.nan)
     out["control_energy"] = s.get("control_energy", math.nan)
     return out
-
-
-def _write_table(out: Path, stem: str, header: list[str], rows: list[list], title: str, notes: str) -> None:
-    with open(out / f"{stem}.csv", "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(header)
-        w.writerows(rows)
-
-    def fmt(c):
-        if isinstance(c, float):
-            return "-" if math.isnan(c) else f"{c:.4g}"
-        return str(c)
-    md = [f"# {title}", "", notes, "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    md += ["| " + " | ".join(fmt(c) for c in r) + " |" for r in rows]
-    (out / f"{stem}.md").write_text("\n".join(md) + "\n")
 
 
 def _traces(runs: list[tuple[str, object]], path: Path, title: str, signals=("x", "th1", "th2")) -> Path:
@@ -145,7 +130,7 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
             [f"dlqr(Q, R), B x gamma = {g['gamma']:.4f}", *g["K_dlqr_gamma"], math.nan],
             [f"printed K x gamma = {g['gamma']:.4f}", *(g["gamma"] * g["K_printed"]),
              g["radius_printed_K_scaled_on_model"]]]
-    _write_table(out, "gains", ["gain", *[f"K_{n}" for n in names], "spectral radius (T = 8 ms, model)"], rows,
+    write_table(out, "gains", ["gain", *[f"K_{n}" for n in names], "spectral radius (T = 8 ms, model)"], rows,
                  "P2 eq. (5): the printed LQR gain beside the compiled model's",
                  f"The printed K on the printed A, B: spectral radius {g['radius_printed_K_on_printed_model']:.4f} "
                  f"(unstable). The input-unit factor gamma = {g['gamma']:.4f} fits dlqr(A, gamma B) to the printed K "
@@ -169,7 +154,7 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
                       a["control_energy"] / b["control_energy"]])
     table.append(["P2 claim", "none / MD", "", math.nan, math.nan, math.nan, math.nan, math.nan, math.nan,
                   CLAIMS["error_ratio"], CLAIMS["error_ratio"], CLAIMS["error_ratio"], CLAIMS["energy_ratio"]])
-    _write_table(out, "regulation",
+    write_table(out, "regulation",
                  ["sensors", "compensation", "status", *[f"cycle amplitude {c}" for c in COORDS],
                   *[f"cycle period {c} (s)" for c in COORDS], *[f"max steady error {c}" for c in COORDS],
                   "control energy (V^2 s)"], table,

@@ -18,12 +18,12 @@ from __future__ import annotations
 
 import csv
 import json
-import math
 from pathlib import Path
 
 import numpy as np
 
 from ...paths import scenarios_dir
+from ...tables import markdown_table, write_table
 
 __all__ = ["reproduce", "K_PRINTED", "SPR_POINTS", "chattering_metrics"]
 
@@ -38,13 +38,6 @@ def _run(name: str, overrides=()):
     from ...runner import run_scenario
 
     return run_scenario(scenarios_dir() / f"{name}.toml", list(overrides), write=False)
-
-
-def _md_table(header, rows) -> list[str]:
-    def fmt(c):
-        return ("-" if math.isnan(c) else f"{c:.4g}") if isinstance(c, float) else str(c)
-    return ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)] + [
-        "| " + " | ".join(fmt(c) for c in r) + " |" for r in rows]
 
 
 def chattering_metrics(res) -> dict[str, float]:
@@ -130,7 +123,7 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
     rows = [[f"s^{4 - i}", en[i], mn[i], ed[i], md[i]] for i in range(5)]
     (out / "transfer_function.md").write_text("\n".join(
         ["# P3 eq. (1.2): u -> q1, monic denominator", ""] +
-        _md_table(["power", "numerator, eq. (1.2)", "numerator, model", "denominator, eq. (1.2)",
+        markdown_table(["power", "numerator, eq. (1.2)", "numerator, model", "denominator, eq. (1.2)",
                    "denominator, model"], rows)) + "\n")
     files["transfer_function"] = out / "transfer_function.md"
 
@@ -156,7 +149,7 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
     eig_printed = np.linalg.eigvals(A - np.outer(B, K_PRINTED))
     (out / "gains.md").write_text("\n".join(
         ["# P3 section 2.1: state feedback, all poles at -10", ""] +
-        _md_table(["gain", "K1 (V/rad)", "K2 (V/rad)", "K3 (V·s/rad)", "K4 (V·s/rad)"],
+        markdown_table(["gain", "K1 (V/rad)", "K2 (V/rad)", "K3 (V·s/rad)", "K4 (V·s/rad)"],
                   [["P3 printed (OCR)", *K_PRINTED], ["pole placement, chosen plant", *K]]) +
         ["", "Closed-loop poles of the printed K on the chosen plant: "
          + ", ".join(f"{z.real:.3g}{z.imag:+.3g}j" for z in eig_printed)
@@ -182,7 +175,7 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
          "d = A22[1,1] - L2). Simulated: |e(8 s)|/|e(0)| with the rotor started at (2, -1) rad/s and no friction "
          "(the linear part alone), and started at (60, -30) rad/s with the Coulomb friction and its compensation "
          "on the estimate (the passive feedback).", ""] +
-        _md_table(["L1 (1/s)", "L2 (1/s)", "SPR", "error ratio, linear", "error ratio, with friction"], rows)) + "\n")
+        markdown_table(["L1 (1/s)", "L2 (1/s)", "SPR", "error ratio, linear", "error ratio, with friction"], rows)) + "\n")
     files["spr_region"] = Path(plot_region(A, out / "spr_region.png",
                                            "P3 Fig. 3.3: observer gains for which the error dynamics' linear part "
                                            "is SPR (shaded)", points))
@@ -193,7 +186,7 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
     e0, e1 = r0.summary["max_abs_error_tail.q1"], r1.summary["max_abs_error_tail.q1"]
     (out / "positioning.md").write_text("\n".join(
         ["# P3 Fig. 4.2: positioning task to 0 rad from 0.5 rad (ideal encoders)", ""] +
-        _md_table(["compensation", "steady error q1 (rad)", "steady error q2 (rad)"],
+        markdown_table(["compensation", "steady error q1 (rad)", "steady error q2 (rad)"],
                   [["none", e0, r0.summary["max_abs_error_tail.q2"]],
                    ["Coulomb, on the observer's velocity", e1, r1.summary["max_abs_error_tail.q2"]]]) +
         ["", f"Reduction factor (q1): {e0 / e1:.3g}."]) + "\n")
@@ -209,15 +202,10 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
     hdr = ["observer", "sign changes of F_hat per s", "RMS u (V)", "std u (V)", "steady error q1 (rad)",
            "steady error q2 (rad)"]
     table = [[label, m["sign_changes_per_s"], m["u_rms"], m["u_std"], m["error_q1"], m["error_q2"]] for label, m in chat]
-    with open(out / "chattering.csv", "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(hdr)
-        w.writerows(table)
-    (out / "chattering.md").write_text("\n".join(
-        ["# P3 Fig. 4.3: chattering at rest after a smooth 0 -> 1 rad move", "",
-         "Encoders of 8000 counts per revolution with 0.5 count of noise; at rest = the last 2 s.", ""] +
-        _md_table(hdr, table)) + "\n")
-    files["chattering"] = out / "chattering.md"
+    files["chattering"] = write_table(out, "chattering", hdr, table,
+                                      "P3 Fig. 4.3: chattering at rest after a smooth 0 -> 1 rad move",
+                                      "Encoders of 8000 counts per revolution with 0.5 count of noise; at rest = the "
+                                      "last 2 s.")
     files["fig4_3"] = _plot_runs([(label.split(" (")[0], res) for label, res in cases[::2]], out / "fig4_3.png",
                                  "P3 Fig. 4.3: practical results, smooth move 0 -> 1 rad (with the fix)")
     from ...report import write_checks

@@ -11,11 +11,11 @@ import csv
 import math
 from pathlib import Path
 
+import numpy as np
 
 from ...analysis.plots import subplots
-import numpy as np  # noqa: E402
-
-from ...paths import models_dir  # noqa: E402
+from ...paths import models_dir
+from ...tables import write_table
 
 __all__ = ["REPORTS", "p4_variant", "p4_table1", "p4_table2", "p4_fig5"]
 
@@ -44,17 +44,8 @@ def _fmt(v: float, spec: str) -> str:
 
 
 def _write(out: Path, stem: str, header: list[str], rows: list[list], title: str, notes: str) -> dict[str, Path]:
-    csv_path, md_path = out / f"{stem}.csv", out / f"{stem}.md"
-    with open(csv_path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(header)
-        w.writerows([["" if (isinstance(c, float) and math.isnan(c)) else (repr(c) if isinstance(c, float) else c)
-                      for c in r] for r in rows])
-    md = [f"# {title}", "", notes, "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    for r in rows:
-        md.append("| " + " | ".join(_fmt(c, ".4g") if isinstance(c, float) else str(c) for c in r) + " |")
-    md_path.write_text("\n".join(md) + "\n")
-    return {stem + "_csv": csv_path, stem + "_md": md_path}
+    md = write_table(out, stem, header, rows, title, notes, nan="")  # a missing value: an empty CSV cell
+    return {stem + "_csv": out / f"{stem}.csv", stem + "_md": md}
 
 
 def p4_table1(rows: list[dict], sweep, out: Path) -> dict[str, Path]:
