@@ -99,3 +99,19 @@ def test_gymnasium_wrapper_passes_gymnasiums_env_checker():
         assert trunc and not term and 0.0 <= r <= 1.0
     finally:
         env.close()
+
+
+def test_scenario_env_reward_and_observation_share_one_noisy_reading():
+    """With noisy encoders (p3_move: 0.5 count of noise), the reward is computed from the very error the
+    observation reports: the sensors are read once per control period. Mutation caught: each of reward and
+    observation reading the sensors itself (two noise draws per step, the reward off the observed error)."""
+    from mjfriction.envs import from_scenario
+
+    env = from_scenario("p3_move", time_limit=0.05, reward_scale=1e-3)
+    try:
+        env.reset()
+        for _ in range(40):
+            ts = env.step(np.zeros(env.action_spec().shape))
+            assert ts.reward == pytest.approx(float(np.mean(np.exp(-(ts.observation["error"] / 1e-3) ** 2))))
+    finally:
+        env.close()

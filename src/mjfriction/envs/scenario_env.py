@@ -11,6 +11,8 @@ and friction callbacks as the scenario runner, stepping the environment's own Mj
   ``reference`` (the reference at that time) and ``error`` (reference minus measured position of each
   tracked coordinate), float64 arrays in the order of ``observation_names``;
 * **reward**: ``mean(exp(-(error/reward_scale)^2))`` over the tracked coordinates, in [0, 1];
+  ``reward_scale`` is in the coordinates' own unit (m or rad; default 0.01, assumed: no paper sets a
+  reward, 1 cm or 10 mrad is the error these testbeds' compensators are judged against);
 * **episode**: the scenario's initial state, ``run.duration`` long unless ``time_limit`` says otherwise;
   a run past the scenario's ``[limits]`` ends it with discount 0.
 
@@ -25,27 +27,22 @@ import collections
 import math
 
 import numpy as np
-from dm_control import mujoco as dm_mujoco
 from dm_control.rl import control
 from dm_control.suite import base
 from dm_env import specs
 
 from ..sensors import Sensors
-from .episode import start_episode
+from .episode import PlantPhysics, start_episode
 
 __all__ = ["ScenarioPhysics", "ScenarioTask", "from_scenario"]
 
 
-class ScenarioPhysics(dm_mujoco.Physics):
+class ScenarioPhysics(PlantPhysics):
     """dm_control Physics whose MjData is the plant's: the plant's methods (commands, signals) act on it."""
-
-    plant = None
 
     @classmethod
     def from_plant(cls, plant) -> "ScenarioPhysics":
-        physics = cls.from_model(dm_mujoco.wrapper.MjModel(plant.model))
-        physics.plant = plant
-        plant.use_data(physics.data._data)
+        physics = super().from_plant(plant)
         plant.data = physics.data._data
         return physics
 
@@ -58,32 +55,39 @@ class ScenarioTask(base.Task):
         self.reward_scale = float(reward_scale)
         self._action_scale = dict(action_scale or {})
         self._sensors = None
+        self._cmd = None  # (command names, scales): worked out once
+        self._names = None  # observation names: worked out once
+        self._last = None  # (measured, reference, error) of the current control period
         super().__init__(random=random)
 
     # -- specs ---------------------------------------------------------------------------------------------
-    def _commands(self, physics) -> list[str]:
-        return list(physics.plant.contract.command_units)
-
-    def _scales(self, physics) -> np.ndarray:
-        p = physics.plant
-        out = []
-        for name in self._commands(physics):
-            aid = p._ctrl_ids[name]
-            lo, hi = p.model.actuator_ctrlrange[aid]
-            limited = bool(p.model.actuator_ctrllimited[aid]) and hi > lo
-            out.append(0.5 * (hi - lo) if limited else float(self._action_scale.get(name, 1.0)))
-        return np.array(out)
+    def _commands(self, physics) -> tuple[list[str], np.ndarray]:
+        """The plant's commands and the scale of each (the half control range, or ``action_scale``), worked
+        out once: ``before_step`` runs every control period."""
+        if self._cmd is None:
+            p = physics.plant
+            names, scales = list(p.contract.command_units), []
+            for name in names:
+                aid = p._ctrl_ids[name]
+                lo, hi = p.model.actuator_ctrlrange[aid]
+                limited = bool(p.model.actuator_ctrllimited[aid]) and hi > lo
+                scales.append(0.5 * (hi - lo) if limited else float(self._action_scale.get(name, 1.0)))
+            self._cmd = (names, np.array(scales))
+        return self._cmd
 
     def action_spec(self, physics):
-        names = self._commands(physics)
+        names = self._commands(physics)[0]
         return specs.BoundedArray(shape=(len(names),), dtype=np.float64, minimum=-np.ones(len(names)),
                                   maximum=np.ones(len(names)), name="\t".join(names))
 
     def observation_names(self, physics) -> dict[str, list[str]]:
         """The names of each observation array's entries."""
-        p = physics.plant
-        return {"measured": list(self._sensor_params(physics)), "reference": list(p.contract.reference_units),
-                "error": [c.name for c in p.contract.coordinates]}
+        if self._names is None:
+            p = physics.plant
+            self._names = {"measured": list(self._sensor_params(physics)),
+                           "reference": list(p.contract.reference_units),
+                           "error": [c.name for c in p.contract.coordinates]}
+        return self._names
 
     def _sensor_params(self, physics):
         return {n: self.sc.sensors.get(n) or Sensors.default() for n in physics.plant.contract.signal_units}
@@ -95,26 +99,35 @@ class ScenarioTask(base.Task):
         self._sensors.reset()
         physics.plant.prescribe(physics.data.time)
         super().initialize_episode(physics)
+        self._measure(physics)
 
     def before_step(self, action, physics) -> None:
         a = np.clip(np.asarray(action, dtype=float).reshape(-1), -1.0, 1.0)
-        physics.plant.set_command(dict(zip(self._commands(physics), (a * self._scales(physics)).tolist())))
+        names, scales = self._commands(physics)
+        physics.plant.set_command(dict(zip(names, (a * scales).tolist())))
         physics.plant.prescribe(physics.data.time)
 
     def after_step(self, physics) -> None:
         physics.plant.prescribe(physics.data.time)
+        self._measure(physics)
 
-    def _observe(self, physics):
-        p = physics.plant
-        if self._sensors is None:  # an observation asked before the first episode (a spec): the sensors' state
+    def _measure(self, physics) -> None:
+        """Read the sensors once per control period (reward and observation see the same noisy sample)."""
+        if self._sensors is None:  # asked before the first episode (for a spec): the sensors' initial state
             self._sensors = Sensors(self._sensor_params(physics), np.random.default_rng(self.sc.run.seed))
+        p = physics.plant
         y = self._sensors.measure(p.true_state())
         r = self.sc.reference(physics.data.time)
-        e = [r.get(c.keys[0], 0.0) - y[c.position] for c in p.contract.coordinates]
-        return y, r, np.array(e, dtype=float)
+        e = np.array([r.get(c.keys[0], 0.0) - y[c.position] for c in p.contract.coordinates], dtype=float)
+        self._last = (y, r, e)
+
+    def _observed(self, physics):
+        if self._last is None:
+            self._measure(physics)
+        return self._last
 
     def get_observation(self, physics):
-        y, r, e = self._observe(physics)
+        y, r, e = self._observed(physics)
         names = self.observation_names(physics)
         obs = collections.OrderedDict()
         obs["measured"] = np.array([y[n] for n in names["measured"]], dtype=float)
@@ -123,7 +136,7 @@ class ScenarioTask(base.Task):
         return obs
 
     def get_reward(self, physics) -> float:
-        e = self._observe(physics)[2]
+        e = self._observed(physics)[2]
         return float(np.mean(np.exp(-(e / self.reward_scale) ** 2))) if len(e) else 0.0
 
     def get_termination(self, physics):
