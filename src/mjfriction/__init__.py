@@ -3,7 +3,7 @@
 Python API (docs/api.md)::
 
     from mjfriction import run_scenario, read_run
-    res = run_scenario("p1_observer", set={"plant.damping": 2.0})   # in memory; out="runs/x" writes files
+    res = run_scenario("<name>", set={"plant.mass": 2.0})   # a shipped name or a path; out="runs/x" writes files
     x = res.signal("/state/true", "x"); res.summary; res.to_dataframe(); res.plot()
     data = read_run("runs/x")                                         # a recorded run back as arrays
 """

@@ -102,7 +102,7 @@ def model_xml(name: str) -> Path:
 
 
 def shipped(name: str) -> Path | None:
-    """The shipped scenario or sweep file called ``name`` (``p1_pid`` or ``p1_pid.toml``), or ``None``."""
+    """The shipped scenario or sweep file called ``name`` (``<name>`` or ``<name>.toml``), or ``None``."""
     if not name or "/" in name or "\\" in name or name in (".", ".."):
         return None
     p = scenarios_dir() / (name if name.endswith(".toml") else f"{name}.toml")

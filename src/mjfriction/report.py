@@ -26,7 +26,7 @@ from pathlib import Path
 __all__ = ["write_checks", "build_report", "render", "docs_section", "update_docs", "MARKER"]
 
 MARKER = re.compile(r"(<!-- report:(?P<src>[\w.-]+/[\w.-]+\.md) -->\n)(?P<body>.*?)(<!-- /report -->)", re.S)
-"""A docs page's section quoting a reproduction's table: ``<!-- report:p2-report/gains.md -->`` ...
+"""A docs page's section quoting a reproduction's table: ``<!-- report:<reproduction>/<table>.md -->`` ...
 ``<!-- /report -->``; :func:`update_docs` rewrites it from a report folder, the tests compare it."""
 
 
