@@ -184,3 +184,26 @@ def test_docs_tables_quoting_the_reproductions_are_current(tmp_path):
                 assert len(cf) == len(cq) and all(_cells_match(x.strip(), y.strip()) for x, y in zip(cf, cq)), \
                     (page.name, m.group("src"), lq, lf)
     assert {s.split("/")[0] for s in seen} == set(names)
+
+
+def test_installed_packages_are_the_pinned_ones_the_numbers_were_measured_with():
+    """constraints.txt pins every package the README's set-up installs (tools/setup.sh and .ci/run install
+    from it); the docs' numbers were measured with those versions, so the installed ones must be them.
+    Mutation caught: a set-up that installs without the constraints (a fresh install resolves mujoco 4.1.0
+    over 4.0.1, and numbers move), a pin that names a package that is not installed."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    pins = [ln.split("==") for ln in (ROOT / "constraints.txt").read_text().splitlines()
+            if ln.strip() and not ln.startswith("#")]
+    assert {n.lower() for n, _ in pins} >= {"mujoco", "numpy", "scipy", "numba", "llvmlite", "control"}
+    wrong = []
+    for name, want in pins:
+        try:
+            got = version(name)
+        except PackageNotFoundError:
+            got = None
+        if got != want:
+            wrong.append((name, want, got))
+    assert not wrong, f"installed != constraints.txt (run bash tools/setup.sh --test): {wrong}"
+    for script in (ROOT / "tools" / "setup.sh", ROOT / ".ci" / "run"):
+        assert "constraints.txt" in script.read_text() or "tools/setup.sh" in script.read_text(), script

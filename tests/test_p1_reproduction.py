@@ -19,6 +19,29 @@ def test_fig5_without_observer_stairs(scenario_path):
     assert np.ptp(x) > 3.0  # ...and it still climbs the ramp
 
 
+@pytest.mark.xfail(strict=True, reason="P1 Fig. 5's ~5 s dead zones do not follow from P1's printed alpha2 = 12 "
+                   "N·s/m under any reading tried (docs/p1-wagon.md, 'Dead zones'): measured median 26.8 s")
+def test_fig5_dead_zones_about_5_s_with_the_printed_law(scenario_path):
+    """P1: dead zones of about 5 s ("between 30 s and 35 s"); we accept a median of 3-10 s after the first.
+    Fails with the printed law: the slides reach 1.5 m/s, where friction has fallen to zero, and jump 1.4 m."""
+    from mjfriction.papers.p1.reproduce import stairs
+
+    st = stairs(run_scenario(scenario_path("p1_pid"), write=False))
+    assert 3.0 <= st["median_dead_zone_s"] <= 10.0, st
+
+
+def test_fig5_variant_reading_gives_dead_zones_of_fig5(scenario_path):
+    """The documented variant (alpha2 = 2 N·s/m, mu = 6 N; not printed) gives Fig. 5's stairs: a median dead
+    zone of 3-10 s (measured 8.6 s), one starting within 30-35 s (31.7 s), jumps under 1 m (0.57 m). Mutation
+    caught: the variant file drifting back to the printed alpha2 (26.8 s), the clamp at zero removed."""
+    from mjfriction.papers.p1.reproduce import stairs
+
+    st = stairs(run_scenario(scenario_path("p1_pid_weak"), write=False))
+    assert 3.0 <= st["median_dead_zone_s"] <= 10.0, st
+    assert 30.0 <= st["first_after_30s"] <= 35.0, st
+    assert st["largest_jump_m"] < 1.0, st
+
+
 def test_fig6_with_observer_no_stick_and_converges(scenario_path):
     r = run_scenario(scenario_path("p1_observer"), write=False)
     t, v = r.signal("/state/true", "t"), r.signal("/state/true", "v")

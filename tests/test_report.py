@@ -1,5 +1,5 @@
 """``mjfriction report``: one static page of the reproductions, checked in a real headless browser (the
-system's Chromium, driven by selenium through the system's chromedriver; .ci/run installs both)."""
+system's Chromium, driven by selenium through the system's chromedriver; tools/setup.sh --test installs both)."""
 
 import functools
 import http.server
@@ -28,7 +28,9 @@ def test_report_page_holds_tables_figures_checks_and_resumes(report, capsys):
     keeps the done reproduction (resume). Mutation caught: captions from file names, done.json ignored."""
     html = (report / "index.html").read_text()
     md = (report / "report.md").read_text()
-    assert "P2 printed" in html and "<figcaption>P2 Fig. 2:" in html and "mujoco 4.0.1" in html
+    import mujoco
+
+    assert "P2 printed" in html and "<figcaption>P2 Fig. 2:" in html and f"mujoco {mujoco.__version__}" in html
     assert html.count("<img ") == 4 and "FAIL" in html and "pass" in html
     checks = json.loads((report / "p2-report" / "checks.json").read_text())
     assert {c["criterion"].split(":")[0]: c["passed"] for c in checks}["dlqr of the model"] is True
@@ -52,7 +54,7 @@ def test_report_loads_in_headless_chromium_every_figure_and_link(report):
     """Served over HTTP on localhost and opened in Chromium: every <img> has decoded (naturalWidth > 0),
     every relative link answers 200 and every #anchor exists on the page."""
     assert CHROMIUM and CHROMEDRIVER, ("the report test needs Debian's chromium and chromium-driver "
-                                       "(apt-get install chromium chromium-driver; .ci/run installs them)")
+                                       "(bash tools/setup.sh --test installs them)")
     from selenium import webdriver
     from selenium.webdriver.chrome.service import Service
     from selenium.webdriver.common.by import By
@@ -96,6 +98,10 @@ def test_p1_and_p4_reproductions_pass_their_shape_criteria(tmp_path):
     from mjfriction.report import build_report
 
     build_report(tmp_path, quick=True, only=["p1-report", "p4-report"], progress=lambda m: None)
-    for name, n in (("p1-report", 5), ("p4-report", 5)):
+    # P1's one failing criterion is Fig. 5's dead-zone length under the printed law (a strict xfail in
+    # test_p1_reproduction.py): it must be reported failed, with its number, not dropped.
+    known = {"p1-report": {"Fig. 5: median dead zone after the first, P1's printed law (s; P1 about 5)"}}
+    for name, n in (("p1-report", 6), ("p4-report", 5)):
         checks = json.loads((tmp_path / name / "checks.json").read_text())
-        assert len(checks) == n and all(c["passed"] for c in checks), (name, [c for c in checks if not c["passed"]])
+        assert len(checks) == n, name
+        assert {c["criterion"] for c in checks if not c["passed"]} == known.get(name, set()), (name, checks)

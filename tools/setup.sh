@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Set-up of a fresh machine, from the repository root: a virtual environment in .venv with the project and
+# its extras at the pinned versions of constraints.txt (the numbers in docs/ were measured with them).
+#   bash tools/setup.sh          the package (mjfriction run ...)
+#   bash tools/setup.sh --test   also the test extras and the system packages the tests drive: Debian's
+#                                chromium and chromium-driver, for the report's browser test (needs root
+#                                or sudo; skipped when both are on the PATH already)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+extras="."
+if [ "${1:-}" = "--test" ]; then
+  extras=".[test,ray]"
+  if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; then
+    SUDO=""; [ "$(id -u)" = 0 ] || SUDO="sudo"
+    $SUDO apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq chromium chromium-driver >/dev/null
+  fi
+fi
+[ -x .venv/bin/python ] || python3 -m venv .venv
+.venv/bin/pip install -q --upgrade pip
+.venv/bin/pip install -q -c constraints.txt -e "$extras"
