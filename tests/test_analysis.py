@@ -25,6 +25,42 @@ def test_cycle_of_a_constant_or_short_record_has_no_period():
     assert math.isnan(cycle(t[:4], np.arange(4.0))[1])
 
 
+@pytest.mark.parametrize("period", [0.7, 1.2, 2.17, 3.48, 3.58, 6.0])
+def test_a_period_longer_than_half_the_window_is_null_with_the_reason_never_half_the_window(period):
+    """Sines of known period in a 3 s window (P0's design-2 tail): periods up to 1.5 s are found within
+    2 %, longer ones (P0's cycles of 2.17, 3.48, 3.58 s came back as 1.5005 s) are nan with the reason, for
+    any phase. Mutation caught: the band's edge returned as a period (span / 2), the check of the power
+    below the band dropped."""
+    from mjfriction.analysis.limit_cycle import cycle_period
+
+    t = np.arange(0.0, 3.0, 0.001)
+    for phase in (0.0, 0.9, 2.0):
+        got, why = cycle_period(t, np.sin(2 * np.pi * t / period + phase) + 1e-4 * t)
+        if period <= 1.2:
+            assert why == "" and abs(got / period - 1) < 0.02, (phase, got)
+        else:
+            assert math.isnan(got) and "longer than half the window" in why, (phase, got, why)
+
+
+def test_summary_period_is_null_with_the_reason_and_regime_at_rest_is_not_stick_slip():
+    """summarize: an unresolved period is null in summary.json with cycle_period_tail_unresolved beside it;
+    a joint creeping at 1e-8 m/s (p3_position's rotor: velocity ptp 2.3e-8) is 'at rest', not 'stick-slip'
+    (it touches the 1e-9 stick tolerance now and then). Mutation caught: rest_tol ignored, the reason
+    dropped."""
+    from mjfriction.analysis.metrics import AnalysisSettings, regime
+
+    s = AnalysisSettings()
+    v = 1e-8 * np.sin(np.arange(0.0, 10.0, 0.01))
+    assert regime(v, s) == "at rest"
+    stick_slip = np.where(np.arange(1000) % 200 < 100, 0.0, 0.05)
+    assert regime(stick_slip, s) == "stick-slip"
+    from mjfriction import run_scenario
+
+    summary = run_scenario("p3_position", write=False).summary
+    assert summary["regime.q1"] == "at rest"
+    assert summary["cycle_period_tail.q1"] is None and "half the window" in summary["cycle_period_tail_unresolved.q1"]
+
+
 def test_control_energy_is_the_integral_of_the_held_command_squared():
     """summarize's control_energy: a command held at 2 V for 1 s then 0 gives 4 V²·s (left Riemann sum of
     the zero-order hold)."""

@@ -160,6 +160,26 @@ def _cells_match(a: str, b: str) -> bool:
     return abs(x - y) <= max(1e-9, 1e-6 * max(abs(x), abs(y)))
 
 
+SEED_MEAN, SEED_STD = re.compile(r"\(mean of (\d+) seeds\)"), re.compile(r"\(std over (\d+) seeds\)")
+
+
+def _seed_cells_match(fresh: str, quoted: str, std: str | None, n: int) -> bool:
+    """A cell of a row reported over ``n`` seeds (a loop that amplifies round-off: another machine draws
+    another sample of the same distribution). A mean agrees within 1.5 quoted standard deviations: the
+    difference of two means of n = 10 independent runs has a standard deviation of std*sqrt(2/n) = 0.45 std,
+    so 1.5 std is 3.4 of those. A standard deviation (``std`` None) agrees within a factor 2 (the sample std
+    of n = 10 scatters by 1/sqrt(2(n-1)) = 24 %: a factor 2 is about 3 of those)."""
+    if _cells_match(fresh, quoted):
+        return True
+    try:
+        x, y = float(fresh), float(quoted)
+    except ValueError:
+        return False
+    if std is None:
+        return 0.5 * y <= x <= 2.0 * y
+    return abs(x - y) <= 1.5 * float(std)
+
+
 def test_docs_tables_quoting_the_reproductions_are_current(tmp_path):
     """Every ``<!-- report:NAME/FILE.md -->`` section of the docs pages for P1-P4 equals, cell by cell, what
     the reproduction writes now in its full form (about 35 s; P0's full form takes 3 minutes and its
@@ -179,10 +199,20 @@ def test_docs_tables_quoting_the_reproductions_are_current(tmp_path):
             fresh = docs_section((tmp_path / m.group("src")).read_text(encoding="utf-8")).strip().splitlines()
             quoted = m.group("body").strip().splitlines()
             assert len(fresh) == len(quoted), (page.name, m.group("src"))
-            for lf, lq in zip(fresh, quoted):
-                cf, cq = lf.strip("|").split("|"), lq.strip("|").split("|")
-                assert len(cf) == len(cq) and all(_cells_match(x.strip(), y.strip()) for x, y in zip(cf, cq)), \
-                    (page.name, m.group("src"), lq, lf)
+            rows_q = [ln.strip("|").split("|") for ln in quoted]
+            for i, (lf, lq) in enumerate(zip(fresh, quoted)):
+                cf, cq = lf.strip("|").split("|"), rows_q[i]
+                assert len(cf) == len(cq), (page.name, m.group("src"), lq, lf)
+                mean, sd = SEED_MEAN.search(cq[0]), SEED_STD.search(cq[0])
+                if mean:  # its std row follows it (same compensation)
+                    std_row = next(r for r in rows_q[i + 1:] if SEED_STD.search(r[0]) and r[1] == cq[1])
+                    ok = all(_seed_cells_match(x.strip(), y.strip(), z.strip(), int(mean.group(1)))
+                             for x, y, z in zip(cf, cq, std_row))
+                elif sd:
+                    ok = all(_seed_cells_match(x.strip(), y.strip(), None, int(sd.group(1))) for x, y in zip(cf, cq))
+                else:
+                    ok = all(_cells_match(x.strip(), y.strip()) for x, y in zip(cf, cq))
+                assert ok, (page.name, m.group("src"), lq, lf)
     assert {s.split("/")[0] for s in seen} == set(names)
 
 

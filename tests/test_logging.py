@@ -224,3 +224,21 @@ def test_kill_9_loses_at_most_one_flush_interval(tmp_path, scenario_path, killed
     for g, sig in d.signals.items():
         for name, v in sig.items():
             np.testing.assert_array_equal(v, full.signals[g][name][:n])
+
+
+@pytest.mark.parametrize("name", ["p1_observer", "p3_move"])
+def test_the_final_sample_logs_the_command_computed_at_t_duration(name):
+    """Every logged sample at time t holds the command computed from the measurement at t, the last one at
+    t = duration too: a run of D seconds ends with the sample a run of D + T has at D (the same noise draw,
+    observer update and command). Mutation caught: the final sample holding the previous period's command
+    (it did: its /command was u(D - T))."""
+    from mjfriction import run_scenario
+
+    short = run_scenario(name, set={"run.duration": 2.0}, write=False)
+    T = short.scenario.run.control_period
+    long = run_scenario(name, set={"run.duration": 2.0 + T}, write=False)
+    for group, cols in short.data.signals.items():
+        k = len(cols["t"]) - 1
+        assert cols["t"][k] == pytest.approx(2.0)
+        for key, col in cols.items():
+            assert col[k] == long.data.signals[group][key][k] or (col[k] != col[k]), (group, key)

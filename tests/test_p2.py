@@ -144,7 +144,7 @@ def test_md_recursion_diverges_above_the_derived_threshold():
 def test_designed_lqr_is_stable_on_the_nonlinear_plant_and_friction_makes_a_limit_cycle(scenario_path):
     """From P2's x(0) = [0.15 0 0 0 0 0], dlqr of the model keeps the nonlinear, frictional pendulum up for
     20 s; without compensation, with ideal sensors, the friction leaves a limit cycle (P2 Fig. 2): measured
-    amplitudes 0.0176 m, 0.0218 rad, 0.0152 rad and a common period of 1.10 s. Mutation caught: the hinge
+    amplitudes 0.0199 m, 0.0220 rad, 0.0152 rad and a common period of 1.10 s (cart break-away 3.25 N). Mutation caught: the hinge
     friction left out (the angles then settle: amplitude < 1e-3 rad)."""
     from mjfriction.papers.p2.reproduce import IDEAL, regulation_metrics
 
@@ -156,8 +156,8 @@ def test_designed_lqr_is_stable_on_the_nonlinear_plant_and_friction_makes_a_limi
 
 
 def test_md_compensation_reduces_the_limit_cycle(scenario_path):
-    """With ideal sensors the MD compensator shrinks every coordinate's limit cycle (measured 1.65x, 1.34x,
-    1.60x) and the control energy a little (1.11x). Mutation caught: F_hat added with the wrong sign or
+    """With ideal sensors the MD compensator shrinks every coordinate's limit cycle (measured 2.03x, 1.39x,
+    1.66x with the cart's break-away at 3.25 N) and the control energy a little (1.10x). Mutation caught: F_hat added with the wrong sign or
     without the input gain (in volts as newtons): the cycle grows."""
     from mjfriction.papers.p2.reproduce import IDEAL, regulation_metrics
 
@@ -169,17 +169,39 @@ def test_md_compensation_reduces_the_limit_cycle(scenario_path):
 
 
 @pytest.mark.xfail(strict=True, reason="P2: the MD compensator halves the maximum steady-state error and cuts the "
-                   "control energy four times; measured (none/MD, x th1 th2 energy): 12-bit + noise 0.27 0.99 0.60 "
-                   "1.50; 12-bit 0.25 1.20 1.30 1.10; ideal 1.63 1.34 1.57 1.11 (docs/p2-pendulum.md)")
+                   "control energy four times; measured (none/MD, x th1 th2 energy; cart break-away 3.25 N): 12-bit "
+                   "+ noise, mean of 10 seeds 0.36 1.07 0.97 1.21 (std 0.15 0.16 0.19 0.14); 12-bit 0.58 1.30 1.15 "
+                   "1.30; ideal 2.17 1.40 1.65 1.10 (docs/p2-pendulum.md)")
 @pytest.mark.parametrize("sensors", ["12-bit + noise", "12-bit, no noise", "ideal"])
 def test_paper_claim_error_halves_and_energy_quarters(scenario_path, sensors):
-    from mjfriction.papers.p2.reproduce import CLAIMS, SENSORS, regulation_metrics
+    """P2's two claims, judged with 10 % slack on each coordinate; with the noisy sensors on the mean over the
+    report's 10 seeds (one seed is an anecdote: the ratios' spread over seeds is 0.14-0.19)."""
+    from mjfriction.papers.p2.reproduce import CLAIMS, SEEDS, SENSORS, ratio_metrics, regulation_metrics, seed_stats
 
     extra = dict(SENSORS)[sensors]
-    a = regulation_metrics(run_scenario(scenario_path("p2_lqr"), extra, write=False))
-    b = regulation_metrics(run_scenario(scenario_path("p2_md"), extra, write=False))
-    assert all(a[f"max_error_{c}"] / b[f"max_error_{c}"] >= 0.9 * CLAIMS["error_ratio"] for c in ("x", "th1", "th2"))
-    assert a["control_energy"] / b["control_energy"] >= 0.9 * CLAIMS["energy_ratio"]
+    seeds = SEEDS if sensors == "12-bit + noise" else (0,)
+    ratios = [ratio_metrics(regulation_metrics(run_scenario(scenario_path("p2_lqr"), [*extra, f"run.seed={k}"],
+                                                            write=False)),
+                            regulation_metrics(run_scenario(scenario_path("p2_md"), [*extra, f"run.seed={k}"],
+                                                            write=False)))
+              for k in seeds]
+    mean, _std = seed_stats(ratios)
+    assert all(mean[f"max_error_{c}"] >= 0.9 * CLAIMS["error_ratio"] for c in ("x", "th1", "th2")), mean
+    assert mean["control_energy"] >= 0.9 * CLAIMS["energy_ratio"], mean
+
+
+def test_noisy_regulation_ratios_are_stable_over_seeds(scenario_path):
+    """The noisy rows' spread is what the docs' tolerance rests on: over seeds 0-4 the energy ratio none/MD
+    stays within 0.9-1.6 and the compensator never halves the cart's error (mean of 10 seeds 0.36). Mutation
+    caught: the seed not reaching the sensors' noise (every seed the same run: std 0)."""
+    from mjfriction.papers.p2.reproduce import ratio_metrics, regulation_metrics, seed_stats
+
+    ratios = [ratio_metrics(regulation_metrics(run_scenario(scenario_path("p2_lqr"), [f"run.seed={k}"], write=False)),
+                            regulation_metrics(run_scenario(scenario_path("p2_md"), [f"run.seed={k}"], write=False)))
+              for k in range(5)]
+    mean, std = seed_stats(ratios)
+    assert all(0.9 < r["control_energy"] < 1.6 for r in ratios), ratios
+    assert mean["max_error_x"] < 1.0 and std["control_energy"] > 0.0
 
 
 def test_printed_k_diverges_with_a_clear_status_and_keeps_its_log(tmp_path, scenario_path):

@@ -138,3 +138,13 @@ def test_version():
 
     r = subprocess.run([sys.executable, "-m", "mjfriction", "--version"], capture_output=True, text=True, timeout=60)
     assert r.returncode == 0 and r.stdout.strip() == f"mjfriction {version('mjfriction')}"
+
+
+def test_run_line_says_what_its_times_count(tmp_path, capsys):
+    """The final line names the simulation loop's time and the whole command's ("10 s simulated in 2.97 s"
+    was printed for a command of 12.9 s). Mutation caught: the loop's time printed as the command's."""
+    assert main(["run", "p1_pid", "--set", "run.duration=1.0", "--set", "outputs.rerun=false", "--no-progress",
+                 "--out", str(tmp_path / "r")]) == 0
+    line = capsys.readouterr().out.strip().splitlines()[-1]
+    m = re.search(r"1 s simulated in ([0-9.e+-]+) s of simulation loop \(([0-9.e+-]+) s in all", line)
+    assert m and float(m.group(1)) <= float(m.group(2)), line

@@ -396,7 +396,7 @@ def test_random_signals_never_corrupt_a_sweep(tmp_path):
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "mjfriction", "sweep", str(p), "--workers", "2", "--out", str(out), "--no-progress"]
     rng = np.random.default_rng(3)
-    stopped = 0
+    stopped = mid = 0
     for i in range(5):
         proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                 start_new_session=True)
@@ -415,10 +415,14 @@ def test_random_signals_never_corrupt_a_sweep(tmp_path):
         if (out / "results.csv").exists():
             assert (out / "results.csv").read_bytes().endswith(b"\n")
         if proc.returncode == 1 and (out / "results.csv").exists():
-            assert len(read_results(out / "results.csv")) < 8  # it stopped, not ran on to the end
+            # it stopped, not ran on to the end -- unless the signal came after the last run (post-processing:
+            # a legitimate stop with every row recorded), which a fast machine reaches within the random wait
+            rows = len(read_results(out / "results.csv"))
+            assert rows <= 8
+            mid += rows < 8
         time.sleep(0.5)
         assert not [w for w in tree if os.path.exists(f"/proc/{w}") and "Z" not in _state(w)], "orphans"
-    assert stopped >= 2  # the random moments did stop sweeps in the middle
+    assert stopped >= 2 and mid >= 1  # the random moments did stop sweeps, at least one in the middle
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     rows = read_results(out / "results.csv")

@@ -25,6 +25,11 @@ class AnalysisSettings:
                              doc="start of the window of rms_error_window")
     rms_length: float = param(0.0, unit="s", min=0.0, source="P4 section 4 (16 s, 800 samples); 0: to the end",
                               doc="length of the window of rms_error_window")
+    rest_tol: float = param(1e-6, unit="m/s or rad/s",
+                            source="assumed: a thousandth of the slowest velocity the shipped scenarios command "
+                            "(P4's 1e-3 rad/s peak at 0.1 Hz is 0.16 rad/s; P1's ramp 0.05 m/s)",
+                            doc="velocity peak-to-peak (and |mean|) over the tail at or below which a joint that "
+                            "does not stick exactly counts as at rest, not stick-slip", min=0.0)
     steady_tol: float = param(0.01, unit="-", source="assumed: 1 % ripple separates sliding from a limit cycle",
                               doc="velocity peak-to-peak / |mean velocity| below which sliding counts as steady",
                               min=0.0, exclusive_min=True)

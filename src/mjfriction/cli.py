@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import time
 import tomllib
 from pathlib import Path
 
@@ -40,12 +41,16 @@ def _cmd_run(args) -> int:
         check_output_dir(out if out is not None else Path("runs") / sc.info.name)
     failed = 0
     for sc, out in zip(scenarios, outs):
+        started = time.perf_counter()
         results = run_study(sc, out_dir=out, progress=not args.no_progress)
+        total = time.perf_counter() - started
         for r in results:
             where = r.files.get("mcap") or r.out_dir
-            if r.ok:
+            if r.ok:  # wall_time_s counts the simulation loop; the rest is building the model and the files
                 print(f"{r.scenario.info.name}: ok, {r.summary['simulated_s']:.6g} s simulated in "
-                      f"{r.summary['wall_time_s']:.3g} s; logs in {r.out_dir}")
+                      f"{r.summary['wall_time_s']:.3g} s of simulation loop ({total:.3g} s in all, with the "
+                      f"set-up and the files{' of the whole study' if len(results) > 1 else ''}); "
+                      f"logs in {r.out_dir}")
             else:
                 failed += 1
                 print(f"{r.scenario.info.name}: {r.status}: {r.message}; log kept in {where}", file=sys.stderr)

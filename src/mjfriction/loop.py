@@ -164,7 +164,10 @@ def run_loop(plant, controller, observer, sensors, reference, settings: LoopSett
             progress(k + 1)
         if stop:  # a signal arrived: end between two periods, with every logged sample whole
             return
-    if settings.n_control % log_every == 0:  # the final sample, at t = duration (command held, last estimate)
-        t = settings.n_control * T
+    if settings.n_control % log_every == 0:  # the final sample, at t = duration: what the controller and the
+        t = settings.n_control * T          # observer make of it, as at every other sample (nothing acts after it)
         true = plant.true_state()
-        recorder.sample(t, plant, true, sensors.measure(true), reference(t), u_prev, est)
+        y, r = sensors.measure(true), reference(t)
+        est = observer.update(t, y, r, u_prev) if observer is not None else None
+        u = controller.step(t, y, r, est)
+        recorder.sample(t, plant, true, y, r, u, est)

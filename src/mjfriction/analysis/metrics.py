@@ -16,7 +16,7 @@ import numpy as np
 
 from ..analysis_settings import AnalysisSettings
 from .intervals import stick_intervals
-from .limit_cycle import cycle
+from .limit_cycle import cycle_period
 
 __all__ = ["AnalysisSettings", "METRICS", "PER_COORDINATE", "REGIMES", "Windows", "windows", "summarize", "regime",
            "metric_base", "rounded"]
@@ -48,7 +48,8 @@ METRICS: dict[str, tuple[str, str]] = {
     "cycle_amplitude_tail": ("coordinate unit", "half the peak-to-peak position over the tail window (a limit "
                              "cycle's amplitude; analysis.limit_cycle)"),
     "cycle_period_tail": ("s", "period of the dominant oscillation of the position over the tail window (highest "
-                          "periodogram peak; analysis.limit_cycle)"),
+                          "periodogram peak; analysis.limit_cycle); null where the window cannot resolve it"),
+    "cycle_period_tail_unresolved": ("-", "why cycle_period_tail is null (present only then)"),
     "control_energy": ("command unit^2·s", "integral of the command squared over the run (P2's control energy), "
                        "per command, the command held between logged samples (exact when log_period = T)"),
     "command_rms_tail": ("command unit", "RMS of the command over the tail window (at rest: the chattering's "
@@ -67,7 +68,7 @@ joint. Paper-specific metrics are registered by the paper packages (:mod:`mjfric
 PER_COORDINATE = ("stick_intervals_over_1s", "longest_stick_s", "stick_intervals_in_tail", "max_abs_velocity",
                   "stick_fraction_tail", "velocity_mean_tail", "velocity_ptp_tail", "regime", "rms_error",
                   "max_abs_error_tail", "final_error", "rms_error_window", "rms_velocity_window",
-                  "cycle_amplitude_tail", "cycle_period_tail")
+                  "cycle_amplitude_tail", "cycle_period_tail", "cycle_period_tail_unresolved")
 """Metrics computed for every tracked coordinate."""
 
 
@@ -89,7 +90,9 @@ def regime(v: np.ndarray, settings: AnalysisSettings) -> str:
     """Motion regime of a velocity record (the tail window of a run).
 
     ``stuck``: stuck throughout (a stick-slip period longer than the window,
-    or no breakaway); ``stick-slip``: both stuck and slipping; otherwise
+    or no breakaway); ``at rest``: not stuck exactly, but the velocity's peak-to-peak and mean within
+    ``rest_tol`` (a joint held by a smooth law or the controller, creeping at round-off); ``stick-slip``:
+    both stuck and slipping; otherwise
     ``steady sliding`` when the peak-to-peak velocity is within
     ``steady_tol`` of the mean speed, ``oscillating`` (a limit cycle without
     sticking) when not, ``at rest`` if the mean speed is zero.
@@ -98,11 +101,11 @@ def regime(v: np.ndarray, settings: AnalysisSettings) -> str:
     still = np.abs(v) <= settings.stick_tol
     if still.all():
         return "stuck"
+    mean = abs(float(np.mean(v)))
+    if mean == 0.0 or (float(np.ptp(v)) <= settings.rest_tol and mean <= settings.rest_tol):
+        return "at rest"
     if still.any():
         return "stick-slip"
-    mean = abs(float(np.mean(v)))
-    if mean == 0.0:
-        return "at rest"
     return "steady sliding" if float(np.ptp(v)) <= settings.steady_tol * mean else "oscillating"
 
 
@@ -158,9 +161,12 @@ def summarize(data, settings: AnalysisSettings | None = None, coordinates=(), *,
             put("velocity_ptp_tail", float(np.ptp(v[w])))
             put("regime", regime(v[w], s))
         if c.position in st:
-            amp, period = cycle(t[w], st[c.position][w])
-            put("cycle_amplitude_tail", amp)
-            put("cycle_period_tail", period)
+            y = st[c.position][w]
+            period, why = cycle_period(t[w], y)
+            put("cycle_amplitude_tail", 0.5 * float(np.ptp(y)))
+            put("cycle_period_tail", None if why else period)
+            if why:
+                put("cycle_period_tail_unresolved", why)
         key = c.keys[0]
         if ref is not None and key in ref and c.position in st:
             e = ref[key] - st[c.position]

@@ -96,6 +96,17 @@ def place_poles(A, B, poles) -> np.ndarray:
     return np.asarray(K, float).reshape(-1)
 
 
+def portable(K: np.ndarray, digits: int = 9) -> np.ndarray:
+    """A designed gain rounded to ``digits`` significant digits, so that it is the same double on any machine.
+
+    The design (MuJoCo's finite-difference linearisation, LAPACK's Riccati and pole-placement solvers) differs
+    between CPUs and BLAS kernels in the last bits; a loop that chatters under quantisation and noise amplifies
+    that into different logs (docs/p2-pendulum.md, 'On any machine'). Nine digits are far below any design
+    tolerance and far above round-off (1e-16 relative).
+    """
+    return np.array([float(f"{k:.{digits}g}") for k in np.asarray(K, float).reshape(-1)])
+
+
 def discrete_lqr(A, B, T: float, q, r: float) -> np.ndarray:
     """``K`` (1 x n) of the discrete LQR (P2 eq. 4) for the ZOH discretisation of ``(A, B)`` at ``T``."""
     import control
@@ -139,8 +150,8 @@ class StateFeedback(Controller):
         self.P = np.asarray(c.position_map, float)
         self.A, self.B = np.asarray(c.A, float), np.asarray(c.B, float)
         self.gain, self.u_max = float(c.input_gain), float(c.u_max)
-        self.K = {"lqr": lambda: discrete_lqr(self.A, self.B, period, params.q, params.r),
-                  "place": lambda: place_poles(self.A, self.B, params.poles),
+        self.K = {"lqr": lambda: portable(discrete_lqr(self.A, self.B, period, params.q, params.r)),
+                  "place": lambda: portable(place_poles(self.A, self.B, params.poles)),
                   "given": lambda: np.asarray(params.k, float)}[params.gains]()
         Ad, Bd = zoh(self.A, self.B, period)
         self.rho = float(np.max(np.abs(np.linalg.eigvals(Ad - params.input_scale * np.outer(Bd, self.K)))))

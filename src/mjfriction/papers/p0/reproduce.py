@@ -32,6 +32,12 @@ DESIGN2_CASES = (("k = 150, exact", ["controller.k=150.0"], None),
 """(label, overrides of scenarios/p0_design2.toml, P0's limit-cycle amplitude a where it gives one)."""
 
 
+
+def _period(res) -> float:
+    """The run's ``cycle_period_tail`` (s), ``nan`` where the tail window cannot resolve it (summary null)."""
+    p = res.summary.get("cycle_period_tail")
+    return math.nan if p is None else float(p)
+
 def _write(out: Path, stem: str, title: str, notes: str, header, rows) -> Path:
     return write_table(out, stem, header, rows, title, notes)
 
@@ -96,14 +102,15 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
     for label, ov, paper_a in DESIGN2_CASES:
         res = run_scenario(scenarios_dir() / "p0_design2.toml", ov, write=False)
         ax, av = _tail_amplitudes(res)
-        rows2.append([label, ax, av, res.summary["final_error"], res.summary["cycle_period_tail"], paper_a])
+        rows2.append([label, ax, av, res.summary["final_error"],
+                      _period(res), paper_a])
         runs2.append((label, res))
     files["design2"] = _write(out, "design2", "P0 Figs. 6-8: design 2, oscillation at the set-point against k",
                               "Over the last 3 s of a 10 s run after a 2 m step. P0's 'a' is the limit cycle's "
                               "amplitude; the text does not say of which signal (the describing function's input is "
                               "the applied force, its output the velocity).",
                               ["case", "position amplitude (m)", "velocity amplitude (m/s)", "final error (m)",
-                               "dominant period (s)", "P0's a"], rows2)
+                               "dominant period (s; - where the 3 s window cannot resolve it)", "P0's a"], rows2)
     files["figs6_8"] = _plot(runs2, out / "figs6_8.png", "P0 Figs. 6-8: second design, k = 150 (exact) and "
                                                          "k = 180 ... 1500 with over-compensation")
     progress("P0: describing-function predictions against the simulated limit cycles")
@@ -116,7 +123,7 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
                                                                  f"observer.g={g}", "run.duration=40.0",
                                                                  "analysis.tail=25.0"], write=False)
         sim_x, sim_v = _tail_amplitudes(res)
-        sim_T = res.summary["cycle_period_tail"] if sim_x > 1e-3 else math.nan
+        sim_T = _period(res) if sim_x > 1e-3 else math.nan
         rows3.append([f"design 1, over, g = {g:g}", pred["x_amplitude"] if pred else 0.0,
                       exact["x_amplitude"] if exact else 0.0, sim_x, pred["period"] if pred else math.nan,
                       exact["period"] if exact else math.nan, sim_T])

@@ -7,9 +7,9 @@
 * ``gains.md/.csv``: the printed K beside dlqr of the model, dlqr with the input-unit factor, and the
   spectral radius of each loop (:mod:`.design`);
 * ``regulation.md/.csv``: from P2's x(0), without and with the MD compensator, with the scenarios'
-  12-bit noisy sensors, without their noise and with ideal sensors: limit-cycle amplitude and period
-  of each coordinate, the largest steady-state error and the control energy, with the ratios P2
-  claims (error halved, energy / 4);
+  12-bit noisy sensors (mean and spread over :data:`SEEDS`), without their noise and with ideal
+  sensors: limit-cycle amplitude and period of each coordinate, the largest steady-state error and the
+  control energy, with the ratios P2 claims (error halved, energy / 4);
 * ``printed_k.md``: the printed K as printed (diverges), with the amplifier limit (saturates), and
   with the input-unit factor (stable);
 * figures titled with the figures they stand for: ``fig2.png`` (no compensation), ``fig4.png`` (cart
@@ -31,7 +31,7 @@ import numpy as np
 from ...paths import scenarios_dir
 from ...tables import write_table
 
-__all__ = ["reproduce", "regulation_metrics", "CLAIMS"]
+__all__ = ["reproduce", "regulation_metrics", "ratio_metrics", "seed_stats", "CLAIMS", "SEEDS"]
 
 CLAIMS = {"error_ratio": 2.0, "energy_ratio": 4.0}
 """P2 section V: 'a factor of two improvement ... in maximum steady-state errors', 'the control energy has
@@ -39,10 +39,14 @@ four times reduction' (no compensation / compensation)."""
 
 NOISELESS = [f"sensors.{s}.noise_std=0.0" for s in ("x", "th1", "phi")]
 IDEAL = NOISELESS + [f"sensors.{s}.quantization=0.0" for s in ("x", "th1", "phi")]
-SENSORS = (("12-bit + noise", []), ("12-bit, no noise", NOISELESS), ("ideal", IDEAL))
+NOISY = "12-bit + noise"
+SENSORS = ((NOISY, []), ("12-bit, no noise", NOISELESS), ("ideal", IDEAL))
 """The sensor settings of the regulation table: the scenarios' own (12-bit, 0.25 LSB noise), without the
 noise, and ideal (P2's simulation model)."""
 COORDS = ("x", "th1", "th2")
+SEEDS = tuple(range(10))
+"""The noise seeds of the noisy-sensor rows: the loop chatters under quantisation and noise, so one seed is an
+anecdote (and round-off of another machine is a different anecdote); the table gives mean and spread."""
 
 
 def _run(name: str, overrides=()):
@@ -57,10 +61,30 @@ def regulation_metrics(res) -> dict[str, float]:
     out = {"status": res.status}
     for c in COORDS:
         out[f"amplitude_{c}"] = s.get(f"cycle_amplitude_tail.{c}", math.nan)
-        out[f"period_{c}"] = s.get(f"cycle_period_tail.{c}", math.nan)
+        period = s.get(f"cycle_period_tail.{c}")  # null where the tail window cannot resolve it
+        out[f"period_{c}"] = math.nan if period is None else period
         out[f"max_error_{c}"] = s.get(f"max_abs_error_tail.{c}", math.nan)
     out["control_energy"] = s.get("control_energy", math.nan)
     return out
+
+
+def ratio_metrics(a: dict, b: dict) -> dict:
+    """``a / b`` of two runs' :func:`regulation_metrics` (no compensation over compensation; periods nan)."""
+    out = {"status": ""}
+    for c in COORDS:
+        out[f"amplitude_{c}"] = a[f"amplitude_{c}"] / b[f"amplitude_{c}"]
+        out[f"period_{c}"] = math.nan
+        out[f"max_error_{c}"] = a[f"max_error_{c}"] / b[f"max_error_{c}"]
+    out["control_energy"] = a["control_energy"] / b["control_energy"]
+    return out
+
+
+def seed_stats(ms: list[dict]) -> tuple[dict, dict]:
+    """Mean and sample standard deviation, key by key, of several runs' metrics (nan where any is nan)."""
+    keys = [k for k in ms[0] if k != "status"]
+    arr = {k: np.array([m[k] for m in ms], float) for k in keys}
+    return ({k: float(np.mean(v)) for k, v in arr.items()},
+            {k: float(np.std(v, ddof=1)) if len(v) > 1 else math.nan for k, v in arr.items()})
 
 
 def _traces(runs: list[tuple[str, object]], path: Path, title: str, signals=("x", "th1", "th2")) -> Path:
@@ -138,20 +162,39 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
                  "is stable on the model.")
     files["gains"] = out / "gains.md"
 
-    progress("P2: regulation without and with the MD compensator (12-bit + noise, 12-bit, ideal sensors)")
-    reg, table = {}, []
+    progress(f"P2: regulation without and with the MD compensator (12-bit + noise over {len(SEEDS)} seeds, "
+             "12-bit, ideal sensors)")
+    reg, table, spread = {}, [], {}
+
+    def row(sensors, label, status, m):
+        return [sensors, label, status, *[m[f"amplitude_{c}"] for c in COORDS], *[m[f"period_{c}"] for c in COORDS],
+                *[m[f"max_error_{c}"] for c in COORDS], m["control_energy"]]
+
     for sensors, extra in SENSORS:
-        for name, label in (("p2_lqr", "none"), ("p2_md", "MD")):
-            res = _run(name, [*duration, *extra])
-            reg[(sensors, label)] = (res, regulation_metrics(res))
-        a, b = reg[(sensors, "none")][1], reg[(sensors, "MD")][1]
-        for label, m in (("none", a), ("MD", b)):
-            table.append([sensors, label, m["status"], *[m[f"amplitude_{c}"] for c in COORDS],
-                          *[m[f"period_{c}"] for c in COORDS], *[m[f"max_error_{c}"] for c in COORDS],
-                          m["control_energy"]])
-        table.append([sensors, "none / MD", "", *[a[f"amplitude_{c}"] / b[f"amplitude_{c}"] for c in COORDS],
-                      math.nan, math.nan, math.nan, *[a[f"max_error_{c}"] / b[f"max_error_{c}"] for c in COORDS],
-                      a["control_energy"] / b["control_energy"]])
+        seeds = SEEDS if sensors == NOISY else (None,)
+        per = {"none": [], "MD": []}
+        for seed in seeds:
+            for name, label in (("p2_lqr", "none"), ("p2_md", "MD")):
+                res = _run(name, [*duration, *extra, *([f"run.seed={seed}"] if seed is not None else [])])
+                per[label].append((res, regulation_metrics(res)))
+        ratios = [ratio_metrics(a, b) for (_, a), (_, b) in zip(per["none"], per["MD"])]
+        if seed is None:
+            for label in ("none", "MD"):
+                reg[(sensors, label)] = per[label][0]
+                table.append(row(sensors, label, per[label][0][1]["status"], per[label][0][1]))
+            table.append(row(sensors, "none / MD", "", ratios[0]))
+            continue
+        tag = f"{sensors} (mean of {len(seeds)} seeds)"
+        for label in ("none", "MD"):
+            reg[(sensors, label)] = per[label][0]  # seed 0's run: the figures
+            mean, std = seed_stats([m for _, m in per[label]])
+            status = "ok" if all(m["status"] == "ok" for _, m in per[label]) else "some diverged"
+            table.append(row(tag, label, status, mean))
+            table.append(row(f"{sensors} (std over {len(seeds)} seeds)", label, "", std))
+        mean, std = seed_stats(ratios)
+        spread = {"mean": mean, "std": std, "per_seed": ratios}
+        table.append(row(tag, "none / MD", "", mean))
+        table.append(row(f"{sensors} (std over {len(seeds)} seeds)", "none / MD", "", std))
     table.append(["P2 claim", "none / MD", "", math.nan, math.nan, math.nan, math.nan, math.nan, math.nan,
                   CLAIMS["error_ratio"], CLAIMS["error_ratio"], CLAIMS["error_ratio"], CLAIMS["energy_ratio"]])
     write_table(out, "regulation",
@@ -159,8 +202,10 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
                   *[f"cycle period {c} (s)" for c in COORDS], *[f"max steady error {c}" for c in COORDS],
                   "control energy (V^2 s)"], table,
                  "P2 Figs. 2 and 5: regulation from x(0) = [0.15 0 0 0 0 0], without and with the MD compensator",
-                 "Over the last half of each run (m for x, rad for th1, th2). P2 claims the compensator halves the "
-                 "maximum steady-state error and cuts the control energy four times (last row).")
+                 "Over the last half of each run (m for x, rad for th1, th2; a period the half cannot resolve is -). "
+                 f"With the noisy sensors one seed is an anecdote: mean and standard deviation over seeds "
+                 f"{SEEDS[0]}-{SEEDS[-1]} (the ratios are per seed, then averaged). P2 claims the compensator halves "
+                 "the maximum steady-state error and cuts the control energy four times (last row).")
     files["regulation"] = out / "regulation.md"
     res_lqr, res_md = reg[("12-bit + noise", "none")][0], reg[("12-bit + noise", "MD")][0]
     files["fig2"] = _traces([("no compensation", res_lqr)], out / "fig2.png",
@@ -195,18 +240,18 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
                               "t = 4 s, without and with friction compensation")
     from ...report import write_checks
 
-    a, b = reg[("12-bit + noise", "none")][1], reg[("12-bit + noise", "MD")][1]
-    err = min(a[f"max_error_{c}"] / b[f"max_error_{c}"] for c in COORDS)
+    err = min(spread["mean"][f"max_error_{c}"] for c in COORDS)
+    energy = spread["mean"]["control_energy"]
     files["checks"] = write_checks(out, [
         ("printed K on its own model (P2 eq. 5): spectral radius", g["radius_printed_K_on_model"], "< 1 (stable)",
          g["radius_printed_K_on_model"] < 1.0),
         ("dlqr of the model: spectral radius", g["radius_dlqr_on_model"], "< 1", g["radius_dlqr_on_model"] < 1.0),
-        ("MD compensation: max steady error ratio none/MD, worst coordinate", err,
+        (f"MD compensation: max steady error ratio none/MD, worst coordinate, mean of {len(SEEDS)} seeds", err,
          f">= {CLAIMS['error_ratio']:g} (P2's claim)", err >= CLAIMS["error_ratio"]),
-        ("MD compensation: control energy ratio none/MD", a["control_energy"] / b["control_energy"],
-         f">= {CLAIMS['energy_ratio']:g} (P2's claim)", a["control_energy"] / b["control_energy"] >= CLAIMS["energy_ratio"]),
+        (f"MD compensation: control energy ratio none/MD, mean of {len(SEEDS)} seeds", energy,
+         f">= {CLAIMS['energy_ratio']:g} (P2's claim)", energy >= CLAIMS["energy_ratio"]),
     ])
-    summary = {"regulation": {f"{s}/{c}": m for (s, c), (_r, m) in reg.items()},
+    summary = {"regulation": {f"{s}/{c}": m for (s, c), (_r, m) in reg.items()}, "noisy_ratios": spread,
                "gamma": g["gamma"], "printed_k": {"unlimited": pk.status, "saturated_fraction": sat,
                                                   "scaled": pk_scaled.status},
                "disturbance_0.03": {"none": d0.status, "md_dahl": d1.status}}
