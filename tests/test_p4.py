@@ -33,10 +33,11 @@ def test_plant_matches_eq5_closed_form():
 
 
 def test_ripple_is_position_dependent_torque():
-    p = DCMotor(DCMotorParams(initial_position=0.3), {"rotor_hinge": Classical()})
+    p = DCMotor(DCMotorParams(initial_position=0.3, ripple_amplitude=0.008, ripple_periods=4.0, ripple_phase=0.5),
+                {"rotor_hinge": Classical()})
     try:
         assert p.true_state()["x"] == pytest.approx(0.3)
-        assert p.true_state()["ripple"] == pytest.approx(0.008 * math.sin(4 * 0.3))
+        assert p.true_state()["ripple"] == pytest.approx(0.008 * math.sin(4 * 0.3 + 0.5))
     finally:
         p.close()
 
@@ -182,35 +183,47 @@ def test_every_estimator_beats_pid_at_every_frequency(table1_short):
             assert _rms(table1_short, name, f, rate) < _rms(table1_short, "PID", f, rate), (name, f, rate)
 
 
+@pytest.mark.xfail(strict=True, reason="P4: AEC III beats AEC II at every frequency at 50 Hz; on the calibrated plant "
+                   "AEC III reduces the error 63/47/23/5 % against AEC II's 55/43/31/35 % (1, 0.5, 0.25, 0.1 Hz): "
+                   "below 0.5 Hz the fitted ripple, which no friction predictor removes, is most of the PID's "
+                   "error (the best fixed-omega AEC III gains 4 % at 0.1 Hz, Fig. 5 sweep; docs/p4-motor.md)")
 def test_aec3_at_least_as_good_as_aec2_at_50hz(table1_short):
     for f in ALL_F:
         assert _rms(table1_short, "AEC III", f) <= _rms(table1_short, "AEC II", f), f
 
 
 def test_dither_gain_is_small(table1_short):
-    """P4: dither "does not significantly improve" on PID (4, 13, 25 % at 0.5, 0.25, 0.1 Hz).
-
-    Below 30 % everywhere, below AEC II and AEC III at every frequency, under 5 % at 1 and 0.5 Hz.
-    """
+    """P4: dither "does not significantly improve" on PID (4, 13, 25 % at 0.5, 0.25, 0.1 Hz): below 30 %
+    everywhere and below AEC II at every frequency (measured 5, 13, 23, 13 % against AEC II's 55, 43, 31,
+    35 %). Mutation caught: a dither of the static level's size (amplitude ratio 22) that swamps the loop."""
     for f in ALL_F:
         g = _gain(table1_short, "Dither", f)
         assert g < 0.3, (f, g)
-        assert g < _gain(table1_short, "AEC III", f), f
         assert g < _gain(table1_short, "AEC II", f), f
+
+
+@pytest.mark.xfail(strict=True, reason="P4: dither gains 4 % at 0.5 Hz and less than every AEC; on the calibrated "
+                   "plant 13 % at 0.5 Hz, and 13 % at 0.1 Hz against AEC III's 5 % (docs/p4-motor.md)")
+def test_dither_below_every_aec_and_under_5_percent_at_half_a_hertz(table1_short):
+    for f in ALL_F:
+        assert _gain(table1_short, "Dither", f) < _gain(table1_short, "AEC III", f), f
     assert max(_gain(table1_short, "Dither", f) for f in (1.0, 0.5)) < 0.05  # P4: 4 % at 0.5 Hz
 
 
+@pytest.mark.xfail(strict=True, reason="P4 Table 3: AEC II gains from 100 Hz at every frequency (39/19/4/8 points); "
+                   "on the calibrated plant, whose fitted computation delay is 0 ms, it does not: 55 -> 51, 43 -> 43, "
+                   "31 -> 28, 35 -> 33 % (the 10 ms delay of the earlier hand calibration made the 50 Hz loop "
+                   "sample-rate limited, but fits the PID benchmark 6x worse: docs/p4-motor.md, 'Calibration')")
 def test_aec2_improves_from_50_to_100hz(table1_short):
-    """Regression form: AEC II gains something from 100 Hz at every frequency (more than 1 point; 4 on
-    average). This is not P4's claim, which the test below asserts; it guards the shape we reach
-    (mutation caught: Table 3 retuning the gains at 100 Hz, or the delay set in seconds, not periods)."""
+    """The weak form of P4 Table 3's claim: AEC II gains something from 100 Hz at every frequency (more than
+    1 point; 4 on average)."""
     for f in ALL_F:
         assert _gain(table1_short, "AEC II", f, 100) > _gain(table1_short, "AEC II", f, 50) + 0.01, f
     assert np.mean([_gain(table1_short, "AEC II", f, 100) - _gain(table1_short, "AEC II", f, 50) for f in ALL_F]) > 0.04
 
 
-@pytest.mark.xfail(strict=True, reason="P4 Table 3 gains 39/19/4/8 points from 100 Hz; we measure +11/+5/+2/+10 "
-                   "(short form), so the 10-point claim fails at 0.5 and 0.25 Hz")
+@pytest.mark.xfail(strict=True, reason="P4 Table 3 gains 39/19/4/8 points from 100 Hz; we measure -5/0/-3/-2 "
+                   "(short form; no computation delay in the calibrated loop), so the 10-point claim fails")
 def test_aec2_gains_ten_points_from_100hz_as_p4(table1_short):
     """P4 Table 3 (25 -> 64, 41 -> 60 % at 1 and 0.5 Hz): at least 10 points more at 100 Hz at 1, 0.5, 0.25 Hz."""
     for f in (1.0, 0.5, 0.25):
@@ -250,25 +263,34 @@ def test_aec2_filtered_error_is_positive_real_with_the_benchmark_gains():
     assert re_h(3.0, 0.0).min() < 0
 
 
-def test_aec2_estimate_converges_to_the_best_coulomb_fit(table1_short):
-    """AEC II's window-mean estimate equals, within 5 %, the least-squares Coulomb level of
-    the true friction along the same run (fk_fit_window), at both rates and all frequencies.
+@pytest.mark.parametrize("rate", [50, 100])
+def test_aec2_estimate_converges_to_the_best_coulomb_fit(rate):
+    """Without the ripple (the one disturbance the regressors do not model), AEC II's window-mean estimate
+    equals, within 5 %, the least-squares Coulomb level of the true friction along the same run
+    (fk_fit_window), at all four frequencies.
 
     The fit comes from the same run, so this checks the adaptation law, not the plant: mutation caught,
     Craig's filtered error without the integral term (psi_integral = 0), whose estimate fell to 0.045 and
-    0.012 N·m at 0.25 and 0.1 Hz against fits of ~0.06 N·m. P4's claim against the true Fc is below."""
+    0.012 N·m at 0.25 and 0.1 Hz against fits of ~0.06 N·m. With the calibrated ripple (0.073 N·m at
+    60/rev) the estimate absorbs part of it and sits 6-18 % above the fit (estimates.md)."""
+    from mjfriction.runner import run_scenario
+
+    root = Path(__file__).resolve().parents[1]
     for f in ALL_F:
-        for rate in (50, 100):
-            row = table1_short[("AEC II", f, rate)]
-            assert row["fk_hat_mean_window"] == pytest.approx(row["fk_fit_window"], rel=0.05), (f, rate)
+        s = run_scenario(root / "scenarios" / "p4_pid.toml",
+                         ["observer.type=aec2", f"reference.frequency={f}", "plant.ripple_amplitude=0.0",
+                          f"run.control_period={1 / rate}", "controller.tuning_period=0.02"],
+                         write=False, handle_signals=False).summary
+        assert s["fk_hat_mean_window"] == pytest.approx(s["fk_fit_window"], rel=0.05), (f, rate, s["fk_hat_mean_window"],
+                                                                                        s["fk_fit_window"])
 
 
-@pytest.mark.xfail(strict=True, reason="P4: the AEC II kinetic estimate is within 20 % of the true kinetic friction; "
-                   "on the calibrated soft-pre-sliding plant (sigma0 = 2.5) we measure -23 to -28 % against "
-                   "Fc = 0.0813 N·m (docs/p4-motor.md, 'Why the estimate misses Fc')")
 def test_aec2_estimate_within_20_percent_of_true_fc(table1_short):
     """P4 section 4: AEC II's estimate of the kinetic level is close to the true one (P4: 0.094 N·m against
-    0.0813, 15 % high). The true value is the plant's own Fc (an independent reference)."""
+    0.0813, 15 % high). The true value is the plant's own Fc (an independent reference). Measured -11 to
+    -18 % at 1-0.25 Hz; before the ripple was calibrated -23 to -28 % (a strict expected failure then): the
+    soft pre-sliding puts the best Coulomb fit 24-29 % below Fc, and the ripple the estimator absorbs now
+    lifts it 6-18 % above that fit (docs/p4-motor.md, 'Why the estimate misses Fc')."""
     for f in (1.0, 0.5, 0.25):
         for rate in (50, 100):
             assert table1_short[("AEC II", f, rate)]["fk_hat_mean_window"] == pytest.approx(0.0813, rel=0.2), (f, rate)
@@ -282,9 +304,10 @@ def test_estimates_report_sets_the_estimate_beside_fit_and_fc(table1_short):
         rows = [r for r in csv.DictReader(f) if r["controller"] == "AEC II"]
     assert len(rows) == 8
     for r in rows:
-        assert abs(float(r["estimate vs fit (%)"])) < 5, r
+        fit = table1_short[("AEC II", float(r["f (Hz)"]), int(r["rate (Hz)"]))]["fk_fit_window"]
         fk = table1_short[("AEC II", float(r["f (Hz)"]), int(r["rate (Hz)"]))]["fk_hat_mean_window"]
         assert float(r["estimate vs Fc (%)"]) == pytest.approx((fk / 0.0813 - 1) * 100, abs=1e-6)
+        assert float(r["estimate vs fit (%)"]) == pytest.approx((fk / fit - 1) * 100, abs=1e-6)
 
 
 @pytest.mark.parametrize("f,rate", [(1.0, 50), (0.5, 50), (0.25, 50), (0.1, 100)])

@@ -334,6 +334,23 @@ def _state(pid: int) -> str:
         return "gone"
 
 
+def _catches_sigterm(pid: int, timeout: float = 120.0) -> bool:
+    """Wait (polling /proc, up to ``timeout`` s) until process ``pid`` has a SIGTERM handler installed
+    (``SigCgt`` in /proc/PID/status): before it, Python's start-up, a signal kills it with no chance to
+    clean up, whatever the program does. False if it ended or the wait timed out."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            status = open(f"/proc/{pid}/status").read()
+        except OSError:
+            return False
+        line = next((ln for ln in status.splitlines() if ln.startswith("SigCgt:")), "SigCgt: 0")
+        if int(line.split()[1], 16) & (1 << (signal.SIGTERM - 1)):
+            return True
+        time.sleep(0.01)
+    return False
+
+
 def _descendants(pid: int) -> dict[int, str]:
     """Every living descendant of ``pid`` (from /proc), with its command name."""
     children: dict[int, list[int]] = {}
@@ -400,16 +417,23 @@ def test_random_signals_never_corrupt_a_sweep(tmp_path):
     for i in range(5):
         proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                 start_new_session=True)
-        time.sleep(float(rng.uniform(0.5, 4.0)))
+        # the random moment counts from the command's own handler being in place (an event, not a time: on a
+        # busy machine Python's start-up alone can outlast a fixed wait, and a signal then kills it bare)
+        assert _catches_sigterm(proc.pid), "the sweep command never installed its SIGTERM handler"
+        time.sleep(float(rng.uniform(0.0, 3.5)))
         tree = _descendants(proc.pid)
         if i % 2 == 0:
             os.killpg(proc.pid, signal.SIGINT)
         else:
             proc.send_signal(signal.SIGTERM)
-        _, err = proc.communicate(timeout=120)
+        out_text, err = proc.communicate(timeout=120)
         assert "Traceback" not in err, err
-        assert proc.returncode in (0, 1), err
-        if proc.returncode == 1:
+        finished = "8 of 8 runs recorded" in out_text
+        # a SIGTERM that lands after the command returned (the interpreter's exit) ends it by the default
+        # action, -15: allowed only when the sweep had finished and said so
+        assert proc.returncode in (0, 1) or (proc.returncode == -signal.SIGTERM and finished), \
+            (proc.returncode, out_text, err)
+        if proc.returncode == 1 and not finished:
             stopped += 1
             assert f"interrupted by {'SIGINT' if i % 2 == 0 else 'SIGTERM'}" in err, err
         if (out / "results.csv").exists():

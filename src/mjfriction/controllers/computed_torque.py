@@ -103,7 +103,9 @@ class ComputedTorque(Controller):
                                               period=params.tuning_period or period,
                                               q_pos=res.get("x", 0.0), q_vel=res.get("v", 0.0),
                                               overshoot_weight=params.overshoot_weight, max_radius=params.max_radius,
-                                              delay=input_delay)
+                                              # the delay in seconds is the loop's; the tuner takes it as a
+                                              # fraction of the period the gains are optimised for
+                                              delay=input_delay * period / (params.tuning_period or period))
             self.kp, self.kd, self.ki = self.design.kp, self.design.kd, self.design.ki
         else:
             self.design = None

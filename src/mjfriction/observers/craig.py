@@ -56,19 +56,19 @@ class CraigParams:
     gamma: float = param(5.0, unit="N·m/rad", min=0.0,
                          source="chosen (README): of 1, 2, 3, 5, 7, 10 the one with the best worst-case "
                                 "reduction over the four P4 frequencies at 50 Hz (11, 23, 28, 33, 0, -16 % "
-                                "with psi_integral 49.5, all at 0.1 Hz); above it a ~9 Hz oscillation of the "
-                                "delayed 50 Hz loop grows",
+                                "with psi_integral 49.5, all at 0.1 Hz, on the plant before the ripple and delay were "
+                                "calibrated); above it a ~9 Hz oscillation of the then delayed 50 Hz loop grew",
                          doc="adaptation gain of the Coulomb-like terms")
     gamma_viscous: float = param(0.0, unit="N·m·s/rad^2", min=0.0,
                                  source="chosen (README): 0, the viscous part is the nominal c1 of the computed torque; "
                                         "adapted too (0.5), it trades against the kinetic term: at 1 Hz and 50 Hz "
                                         "the kinetic estimate runs to 0.18 N·m and AEC II gains 0 % over PID",
                                  doc="adaptation gain of the velocity-weighted terms")
-    psi: float = param(14.66, unit="1/s", min=0.0,
+    psi: float = param(18.13, unit="1/s", min=0.0,
                        source="chosen (README): kp/kd of the P4 50 Hz benchmark gains, so e1 = (PID feedback)/kd "
                               "and the map from friction mismatch to e1 is positive real up to ~10 Hz",
                        doc="proportional weight of the filtered error e1 = ė + psi*e + psi_integral*int(e)")
-    psi_integral: float = param(49.53, unit="1/s^2", min=0.0,
+    psi_integral: float = param(66.68, unit="1/s^2", min=0.0,
                                 source="chosen (README): ki/kd of the P4 50 Hz benchmark gains (see psi); "
                                        "0 (Craig's e1 = ė + psi*e) leaves a negative real part below 0.4 Hz "
                                        "with the integral action, which biased the estimate low",

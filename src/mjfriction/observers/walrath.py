@@ -33,11 +33,12 @@ class WalrathParams:
                             choices=("fixed", "scheduled"), doc="fixed omega, or omega from the RMS velocity")
     omega: float = param(3.5, unit="1/s", min=0.0, exclusive_min=True,
                          source="P4 Fig. 5a (omega_opt = 3.5 1/s at f = 0.25 Hz)", doc="omega when fixed")
-    slope: float = param(14.38, unit="1/rad", min=0.0,
-                         source="fit of this testbed's Fig. 5b (scenarios/p4_fig5.toml with sigma0 = 2.5 and the "
-                                "10 ms computation delay, R² 0.995; docs/p4-motor.md); 3.95 1/s at P4's 0.3 rad/s (P4: 3.5)",
+    slope: float = param(10.12, unit="1/rad", min=0.0,
+                         source="fit of this testbed's Fig. 5b (mjfriction sweep p4_fig5 on the calibrated plant of "
+                                "scenarios/p4_pid.toml: sigma0 = 2.5, the fitted ripple, no delay; R² 0.963; "
+                                "docs/p4-motor.md); 3.35 1/s at P4's 0.3 rad/s (P4: 3.5)",
                          doc="d omega / d thd_rms")
-    intercept: float = param(-0.362, unit="1/s", source="as slope", doc="omega at zero RMS velocity")
+    intercept: float = param(0.314, unit="1/s", source="as slope", doc="omega at zero RMS velocity")
     omega_min: float = param(0.1, unit="1/s", min=0.0, exclusive_min=True, source="assumed: keeps tau finite",
                              doc="lower limit of the scheduled omega")
     window: float = param(4.0, unit="s", min=0.0, exclusive_min=True,

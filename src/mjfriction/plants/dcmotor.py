@@ -68,12 +68,16 @@ class DCMotorParams:
     voltage_limit: float = param(10.0, unit="V", min=0.0, exclusive_min=True,
                                  source="assumed: +-10 V amplifier input, peak torque 1 N·m = 12 x kinetic friction",
                                  doc="input saturation |u| <= u_max")
-    ripple_amplitude: float = param(0.008, unit="N·m", min=0.0,
-                                    source="assumed: 10 % of kinetic friction; P4 reports ripple but not its size",
+    ripple_amplitude: float = param(0.0732, unit="N·m", min=0.0,
+                                    source="calibrated (mjfriction p4-calibrate, docs/p4-motor.md): fitted with N_r, "
+                                           "phi_r and the delay to P4 Table 1's PID column and Table 2's spread; "
+                                           "P4 names the ripple but does not size it",
                                     doc="torque ripple amplitude A_r")
-    ripple_periods: float = param(4.0, unit="1/rev", min=0.0,
-                                  source="assumed: 4 ripple periods per revolution", doc="ripple periods per revolution N_r")
-    ripple_phase: float = param(0.0, unit="rad", source="assumed", doc="ripple phase phi_r")
+    ripple_periods: float = param(60.0, unit="1/rev", min=0.0,
+                                  source="calibrated, as ripple_amplitude (whole numbers 1-72 searched)",
+                                  doc="ripple periods per revolution N_r")
+    ripple_phase: float = param(2.322, unit="rad", source="calibrated, as ripple_amplitude",
+                                doc="ripple phase phi_r")
     initial_position: float = param(0.0, unit="rad", source="P4 Tables 1, 2 (0 rad; 15 others in Table 2)",
                                     doc="rotor angle at t = 0")
 

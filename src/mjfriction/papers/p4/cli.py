@@ -55,3 +55,34 @@ registry.report_command(
     "native dcmotor + lugre twin; write the figures, crosscheck.md and the shape criteria. P4's tables are "
     "its sweeps (mjfriction sweep p4_table1, ...).",
     module="mjfriction.papers.p4.reproduce", quick_help="the cross-check over 6 s instead of 28 s")
+
+
+def configure_calibrate(p) -> None:
+    p.add_argument("--out", help="output folder (default runs/p4_calibration)")
+    p.add_argument("--budget", type=int, default=104,
+                   help="candidates to evaluate, rounded up to whole generations of 8 (default 104; 19 runs each)")
+    p.add_argument("--workers", type=int, default=2, help="parallel candidates (default 2)")
+    p.add_argument("--seed", type=int, default=1, help="CMA-ES seed (default 1: the shipped calibration)")
+
+
+@registry.command("p4-calibrate", help="P4: fit the torque ripple and the delay to the PID benchmark",
+                  description="CMA-ES over the ripple's amplitude, periods and phase and the computation delay, "
+                  "against P4 Table 1's PID column and Table 2's mean and spread (docs/p4-motor.md, "
+                  "'Calibration'); write calibration.json/.md/.csv and history.csv.",
+                  configure=configure_calibrate)
+def run_calibrate(args) -> int:
+    import sys
+
+    from .calibration import calibrate
+
+    for key in ("budget", "workers"):
+        if getattr(args, key) < 1:
+            raise ConfigError(f"--{key}", "a positive whole number", got=getattr(args, key), has_got=True)
+    out = Path(args.out) if args.out else Path("runs") / "p4_calibration"
+    if out.exists() and not out.is_dir():
+        raise ConfigError("--out", "a folder", got=str(out), has_got=True)
+    best = calibrate(out, budget=args.budget, workers=args.workers, seed=args.seed,
+                     progress=lambda m: print(m, file=sys.stderr, flush=True))
+    print(f"best cost {best['cost']:.4f}; wrote {out / 'calibration.md'}, {out / 'calibration.json'}, "
+          f"{out / 'history.csv'}")
+    return 0

@@ -7,7 +7,7 @@ and its twin on MuJoCo's native ``dcmotor`` actuator
 * ``closed_loop_pid``: the scenario's closed loop (same reference, same PID
   benchmark, same sensors and noise seed) run on each plant;
 * ``triangle``: open loop, a slow triangle of +-1.5 x the breakaway voltage
-  ``Fs/K`` (4 s period), which sticks, breaks away and reverses;
+  ``Fs/K`` (4 s period), which sticks, breaks away and reverses, the ripple off (see the code);
 * ``no_friction``: open loop, the PID's closed-loop voltage replayed with
   friction and ripple off, which isolates the motor and back-EMF mapping.
 
@@ -122,12 +122,15 @@ def crosscheck(scenario="scenarios/p4_pid.toml", overrides=(), *, duration: floa
     T, h = sc.run.control_period, sc.run.physics_dt
     substeps = sc.run.substeps
     p = sc.plant
-    # Triangle: +-1.5 x the breakaway voltage Fs/K, period 4 s.
+    # Triangle: +-1.5 x the breakaway voltage Fs/K, period 4 s, without the ripple: with the calibrated ripple
+    # (0.073 N·m at 60/rev, 0.9 x the kinetic level) the open loop sticks and slips against the ripple, and
+    # those events amplify the plants' O(h) gaps (0.09 % at 1 ms, 0.14 % at 0.5 ms: not first order); the
+    # ripple's mapping is checked term by term (tests) and in the closed loop.
     tt = np.arange(len(u)) * T
     amp = 1.5 * law.fs / p.motor_constant
     tri = amp * (2 / math.pi) * np.arcsin(np.sin(2 * math.pi * tt / 4.0))
     bare = dataclasses.replace(p, ripple_amplitude=0.0)
-    return [closed, _open_loop("triangle", p, law, tri, substeps, h),
+    return [closed, _open_loop("triangle", bare, law, tri, substeps, h),
             _open_loop("no_friction", bare, None, u, substeps, h)]
 
 

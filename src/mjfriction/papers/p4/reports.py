@@ -87,6 +87,7 @@ def p4_table1(rows: list[dict], sweep, out: Path) -> dict[str, Path]:
                             "P4 Table 3: % RMS error reduction from PID, 50 vs 100 Hz (simulated beside the paper)",
                             "Each rate against the PID benchmark run at the same rate; the PID gains are those "
                             "optimised for 50 Hz at both rates (the sample rate is the only change)."))
+    files.update(_score(sim, paper, freqs, out))
     fig, axes = subplots(1, 2, figsize=(11, 4.2), sharey=False)
     width = 0.16
     for ax, source in zip(axes, ("sim", "P4")):
@@ -108,6 +109,43 @@ def p4_table1(rows: list[dict], sweep, out: Path) -> dict[str, Path]:
         files["figs7_9_png"] = traces
     files.update(_estimates(ok, out))
     return files
+
+
+PID_TOLERANCE = 0.30
+"""A PID cell of Table 1 is reproduced within 30 % of P4's RMS error (issue 23's goal)."""
+POINTS_TOLERANCE = 15.0
+"""An improvement over PID that P4 prints is reproduced within 15 percentage points (issue 23's goal)."""
+
+
+def _score(sim: dict, paper: dict, freqs: list[float], out: Path) -> dict[str, Path]:
+    """Every cell P4 prints in Tables 1 and 3 against ours: PID errors within :data:`PID_TOLERANCE`,
+    improvements within :data:`POINTS_TOLERANCE` points; cells P4 leaves empty are not scored."""
+    p3 = {float(r["frequency_hz"]): r for r in _paper("leonard_table3.csv")}
+    rows = []
+    for f in freqs:
+        pid = sim.get(("PID", f, 0.02), math.nan)
+        p4_pid = _num(paper.get(("PID", f), {}).get("rms_error_rad", ""))
+        d = 100 * (pid / p4_pid - 1)
+        rows.append(["Table 1", "PID", f, 50, pid, p4_pid, f"{d:+.0f} %", "within 30 %",
+                     "yes" if abs(d) <= 100 * PID_TOLERANCE else "no"])
+        for name in P4_ORDER[1:]:
+            for T, hz, printed in ((0.02, 50, _num(paper.get((name, f), {}).get("reduction_pct", ""))),
+                                   (0.01, 100, _num(p3.get(f, {}).get(
+                                       f"{'aec2' if name == 'AEC II' else 'aec3'}_100hz_pct", ""))
+                                    if name in ("AEC II", "AEC III") else math.nan)):
+                if math.isnan(printed) or (name, f, T) not in sim:
+                    continue
+                ours = 100 * (1 - sim[(name, f, T)] / sim.get(("PID", f, T), math.nan))
+                rows.append(["Table 1" if T == 0.02 else "Table 3", name, f, hz, ours, printed,
+                             f"{ours - printed:+.0f} points", "within 15 points",
+                             "yes" if abs(ours - printed) <= POINTS_TOLERANCE else "no"])
+    hit = sum(r[-1] == "yes" for r in rows)
+    return _write(out, "score", ["table", "controller", "f (Hz)", "rate (Hz)", "sim", "P4", "difference", "target",
+                                 "within"], rows,
+                  "P4 Tables 1 and 3: every printed cell against the simulation",
+                  f"{hit} of {len(rows)} cells within their target. PID: RMS error (rad); the others: % reduction "
+                  "from PID at the same frequency and rate. Cells P4 leaves empty (dither at 1 Hz, AEC I at 0.1 Hz) "
+                  "are reported in table1.md, not scored.")
 
 
 P4_FK = 0.0813        # N·m, P4 section 4: kinetic friction 0.72 lbf·in (constant-velocity tests)
