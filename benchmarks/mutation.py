@@ -23,8 +23,10 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+# test_native.py holds every compiled kernel to its Python law bit for bit: the runs step the kernels, so a
+# slip in a Python law (the readable reference) is caught there, or by nothing that runs a scenario.
 TESTS = ["tests/test_laws.py", "tests/test_injection.py", "tests/test_coupled_stick.py", "tests/test_arm2.py",
-         "tests/test_wagon_closed_form.py", "tests/test_p4_native.py"]
+         "tests/test_wagon_closed_form.py", "tests/test_p4_native.py", "tests/test_native.py"]
 
 # (file, exact text, replacement, what the slip is)
 MUTANTS = [
@@ -49,7 +51,7 @@ MUTANTS = [
      "sol = rhs / np.array([W[i][i] for i in stuck])", "stick (coupled): diagonal of M^-1 only"),
     ("friction/stick.py", "if worst < 0 or ratio > worst_ratio:", "if worst < 0 or ratio < worst_ratio:",
      "stick (coupled): releases the least violating joint first"),
-    ("friction/stick.py", "            others += row[l] * fl\n", "            others += 0.0 * row[l] * fl\n",
+    ("friction/stick.py", "            others += row[k] * fl\n", "            others += 0.0 * row[k] * fl\n",
      "stick (coupled): the other joints' friction left out"),
     ("injection.py", "tau = v.passive + v.applied - v.bias", "tau = v.passive + v.applied + v.bias",
      "injection: bias force of the wrong sign"),
@@ -69,7 +71,8 @@ def run(mutants) -> list[tuple[str, bool, float]]:
         tree = Path(tmp) / "tree"
         shutil.copytree(ROOT, tree, ignore=shutil.ignore_patterns(".git", ".venv", "runs", "__pycache__", "docs"))
         pkg = tree / "src" / "mjfriction"
-        cmd = [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", *TESTS]
+        # the fast tier only (pytest -m "not slow"): the everyday command must kill every mutant
+        cmd = [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", "-m", "not slow", *TESTS]
         env = {"PYTHONPATH": str(tree / "src"), "PATH": "/usr/bin:/bin", "HOME": tmp}
         base = subprocess.run(cmd, cwd=tree, capture_output=True, text=True, env=env)
         if base.returncode != 0:  # the tests must pass on the unmutated copy, or a "kill" means nothing

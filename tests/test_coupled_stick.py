@@ -69,7 +69,7 @@ def _release_times(plant, rate, t_end):
     """Ramp the push P = rate*t; the first time each joint moves (|v| > 1e-9)."""
     out = {}
     n = int(round(t_end / H))
-    for i in range(n):
+    for _ in range(n):
         plant.set_command({"push": rate * plant.time})
         plant.step(1)
         s = plant.true_state()

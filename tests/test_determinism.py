@@ -14,6 +14,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
+pytestmark = pytest.mark.slow  # the whole module (see pyproject's markers)
+
 HERE = Path(__file__).resolve().parent
 
 

@@ -85,6 +85,7 @@ def test_readme_minimal_scenario_runs(tmp_path):
     assert res.ok and np.ptp(x[t >= 7.0]) / 2 > 0.1
 
 
+@pytest.mark.slow
 def test_plugins_load_from_entry_points(tmp_path):
     """A package's entry points (an installed distribution's entry_points.txt in the groups mjfriction.laws,
     mjfriction.controllers, mjfriction.observers) register its classes the first time a scenario is
@@ -180,6 +181,7 @@ def _seed_cells_match(fresh: str, quoted: str, std: str | None, n: int) -> bool:
     return abs(x - y) <= 1.5 * float(std)
 
 
+@pytest.mark.slow
 def test_docs_tables_quoting_the_reproductions_are_current(tmp_path):
     """Every ``<!-- report:NAME/FILE.md -->`` section of the docs pages for P1-P4 equals, cell by cell, what
     the reproduction writes now in its full form (about 35 s; P0's full form takes 3 minutes and its

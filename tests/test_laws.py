@@ -7,8 +7,21 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from mjfriction.errors import ConfigError
-from mjfriction.friction import (LAWS, STICK, SLIP, Classical, Dahl, Karnopp, LuGre, ModifiedDahl, StickContext,
-                                 Stribeck, Tustin, Walrath, make_law)
+from mjfriction.friction import (
+    LAWS,
+    SLIP,
+    STICK,
+    Classical,
+    Dahl,
+    Karnopp,
+    LuGre,
+    ModifiedDahl,
+    StickContext,
+    Stribeck,
+    Tustin,
+    Walrath,
+    make_law,
+)
 
 
 def test_classical_asymmetric_curve_and_limits():

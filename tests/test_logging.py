@@ -34,6 +34,7 @@ def test_replay_from_mcap_alone(tmp_path, scenario_path):
     assert (tmp_path / "replay.rrd").stat().st_size > 1000
 
 
+@pytest.mark.slow
 def test_sigterm_leaves_readable_mcap(tmp_path, scenario_path):
     out = tmp_path / "run"
     p = subprocess.Popen([sys.executable, "-m", "mjfriction.cli", "run", str(scenario_path("p1_observer")),
@@ -133,6 +134,7 @@ def _mcap_is_whole(path):
     return n
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("stage", ["writer", "post-processing"])
 def test_signal_inside_the_writer_or_after_the_loop_keeps_a_whole_log(tmp_path, scenario_path, monkeypatch, stage):
     """SIGINT (and a second one at once) raised from inside McapSink.write_block, or from the Rerun writer after the
@@ -172,6 +174,7 @@ def test_signal_inside_the_writer_or_after_the_loop_keeps_a_whole_log(tmp_path, 
         assert res.status == "ok" and n == channels * 501
 
 
+@pytest.mark.slow
 def test_random_signals_never_corrupt_the_log(tmp_path, scenario_path):
     """SIGINT or SIGTERM at random moments of a CLI run (start-up, loop, files): every run folder left
     behind holds a whole MCAP (footer included), and no traceback is printed."""
@@ -205,6 +208,7 @@ run_scenario(sys.argv[1], ["run.duration=20.0", "outputs.flush_every=" + sys.arg
 """
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("killed_after, flush_every", [(537, 50), (1, 50), (120, 1)])
 def test_kill_9_loses_at_most_one_flush_interval(tmp_path, scenario_path, killed_after, flush_every):
     """kill -9 right after sample ``killed_after``: the MCAP (no footer) reads back as whole samples, every

@@ -4,9 +4,9 @@ import mujoco
 import numpy as np
 import pytest
 
+from mjfriction import run_scenario
 from mjfriction.friction import Classical
 from mjfriction.paths import models_dir
-from mjfriction import run_scenario
 from mjfriction.plants import PLANTS, MjcfPlant, resolve_model
 
 MODELS = sorted(p.name for p in models_dir().iterdir() if p.is_dir())

@@ -19,8 +19,7 @@ numba = pytest.importorskip("numba")
 import mujoco  # noqa: E402
 
 from mjfriction import run_scenario  # noqa: E402
-from mjfriction.friction import (Classical, Dahl, Karnopp, LuGre, ModifiedDahl, Stribeck, Tustin,  # noqa: E402
-                                 Walrath)
+from mjfriction.friction import Classical, Dahl, Karnopp, LuGre, ModifiedDahl, Stribeck, Tustin, Walrath  # noqa: E402
 from mjfriction.friction.stick import solve_stick  # noqa: E402
 from mjfriction.native import laws as K  # noqa: E402
 from mjfriction.native.stick import solve, solve_one  # noqa: E402
@@ -149,8 +148,10 @@ def test_memory_helpers_read_and_write_mjdata_and_call_mujoco():
         address(np.zeros((3, 3))[:, 0])
 
 
+# p2_lqr: three coupled frictional joints under gravity, so the stick solve's bias force (Coriolis, gravity)
+# is not zero (mutation caught: the Python injection's bias of the wrong sign, which no other run here sees)
 RUNS = [("p1_observer", []), ("p1_stickslip_pull", []), ("p4_pid", []), ("arm2_lugre_pd", []),
-        ("p1_closed_form", []), ("p1_stickslip_open", [])]
+        ("p1_closed_form", []), ("p1_stickslip_open", []), ("p2_lqr", [])]
 
 
 @pytest.mark.parametrize("name,extra", RUNS, ids=[f"{n}{'-' + e[0] if e else ''}" for n, e in RUNS])
@@ -234,7 +235,7 @@ def test_tuned_gains_are_cached_on_disk_and_reported(tmp_path, monkeypatch, scen
         return {"kp": x * 0.1, "kd": 3.0}
 
     for x in (1.0, 1.0, 2.0):
-        value, path, hit = cached_json("demo", {"x": x}, lambda: compute(x), sources=(__file__,),
+        value, path, hit = cached_json("demo", {"x": x}, lambda x=x: compute(x), sources=(__file__,),
                                        versions={"numpy": np.__version__})
         assert value == {"kp": x * 0.1, "kd": 3.0} and path.exists()
     assert calls == [1.0, 2.0]  # the second call of x = 1 was a hit

@@ -23,6 +23,7 @@ def test_compensator_cases_exact_over_under(scenario_path):
     assert under["amplitude"] < 1e-3 and abs(under["final_error"]) > 0.02
 
 
+@pytest.mark.slow
 def test_retuned_gains_restore_the_response_near_p0s(scenario_path):
     """The gain P0's rule picks (papers/p0/retune.py, 0.01 grid around the answers): 0.67 against
     over-compensation (P0: 0.66) and 1.27 against under-compensation (P0: 1.3), both within 10 %, and at
@@ -85,6 +86,7 @@ def test_describing_functions_against_closed_forms_and_python_control():
         assert py.real == pytest.approx(saturation(0.5, a), rel=1e-3)
 
 
+@pytest.mark.slow
 def test_p0_report_quick_writes_its_tables_and_figures(tmp_path):
     from mjfriction.cli import main
 
@@ -181,6 +183,7 @@ def design1_cycles():
     return out
 
 
+@pytest.mark.slow
 def test_describing_function_predicts_design1_amplitudes_and_the_retuned_gain(design1_cycles):
     """The velocity-form DF (papers/p0/df.py) predicts the over-compensated design-1 cycles' position amplitudes
     within 20 % (measured -8 %: 0.318/0.347, 0.223/0.242, 0.127/0.138 m) and no cycle below g = 0.688 (Fc/Fc_hat
@@ -199,6 +202,7 @@ def test_describing_function_predicts_design1_amplitudes_and_the_retuned_gain(de
 @pytest.mark.xfail(strict=True, reason="the DF predicts w = wn = 2 rad/s for every over-compensated design-1 cycle; "
                    "simulated 1.79, 1.81, 1.87 rad/s (g = 1, 0.9, 0.8): 11.8 %, 10.7 % and 7.1 % off, two of three "
                    "beyond 10 % (the first-harmonic approximation: the exact relay method below is within 7 %)")
+@pytest.mark.slow
 def test_describing_function_frequency_within_ten_percent(design1_cycles):
     from mjfriction.papers.p0.df import predict_design1
 
@@ -207,6 +211,7 @@ def test_describing_function_frequency_within_ten_percent(design1_cycles):
         assert abs(predict_design1(4.0, 6.0, g)["w"] / w_sim - 1) < 0.10, g
 
 
+@pytest.mark.slow
 def test_exact_relay_method_predicts_design1_cycles_within_ten_percent(design1_cycles, scenario_path):
     """Tsypkin's exact switching condition on the same velocity-form loop (papers/p0/df.py
     predict_design1_exact, the band left out) predicts w = 1.732 rad/s and position amplitudes 0.3474, 0.2432,
@@ -248,6 +253,7 @@ def test_describing_function_predicts_design2_drift(scenario_path):
             assert abs(sim) < 0.002
 
 
+@pytest.mark.slow
 def test_limit_cycle_map_sweep_short_form(tmp_path, scenario_path):
     """The map sweep's short form (2 friction levels x 2 gains, 30 s runs): the report classifies every point and
     the DF and the simulation agree on each (the full 40-point map agrees on 40 of 40). Mutation caught: the
@@ -261,6 +267,7 @@ def test_limit_cycle_map_sweep_short_form(tmp_path, scenario_path):
     assert (tmp_path / "out" / "map.png").exists()
 
 
+@pytest.mark.slow
 def test_design2_map_over_k_short_form(tmp_path, scenario_path):
     """Design 2's map over k and the over-compensation, short form: exact compensation rests as predicted, 30 %
     over-compensation drifts as predicted at k = 150 and chatters (the sampled loop's, no DF cycle) at k = 750."""
@@ -292,6 +299,7 @@ def _short_sweep(tmp_path, scenario_path, sweep: str, base: str, table: str, rep
         return list(csv.DictReader(f))
 
 
+@pytest.mark.slow
 def test_design2_high_k_chatter_is_the_sampled_loops(scenario_path):
     """Design 2 at k = 750 with 30 % over-compensation: the velocity's peak-to-peak at the set-point shrinks with
     the control period (measured 0.0176 m/s at 1 kHz, 0.0065 at 4 kHz, 0.0047 at 10 kHz) towards the rest the

@@ -7,6 +7,8 @@ from mjfriction import run_scenario
 from mjfriction.analysis.intervals import stick_intervals
 from mjfriction.papers.p1.routh import p1_routh
 
+pytestmark = pytest.mark.slow  # P1's reproductions (the Routh check below is one more of the module)
+
 
 def test_fig5_without_observer_stairs(scenario_path):
     r = run_scenario(scenario_path("p1_pid"), write=False)

@@ -172,6 +172,7 @@ def test_md_compensation_reduces_the_limit_cycle(scenario_path):
                    "control energy four times; measured (none/MD, x th1 th2 energy; cart break-away 3.25 N): 12-bit "
                    "+ noise, mean of 10 seeds 0.36 1.07 0.97 1.21 (std 0.15 0.16 0.19 0.14); 12-bit 0.58 1.30 1.15 "
                    "1.30; ideal 2.17 1.40 1.65 1.10 (docs/p2-pendulum.md)")
+@pytest.mark.slow
 @pytest.mark.parametrize("sensors", ["12-bit + noise", "12-bit, no noise", "ideal"])
 def test_paper_claim_error_halves_and_energy_quarters(scenario_path, sensors):
     """P2's two claims, judged with 10 % slack on each coordinate; with the noisy sensors on the mean over the
@@ -190,6 +191,7 @@ def test_paper_claim_error_halves_and_energy_quarters(scenario_path, sensors):
     assert mean["control_energy"] >= 0.9 * CLAIMS["energy_ratio"], mean
 
 
+@pytest.mark.slow
 def test_noisy_regulation_ratios_are_stable_over_seeds(scenario_path):
     """The noisy rows' spread is what the docs' tolerance rests on: over seeds 0-4 the energy ratio none/MD
     stays within 0.9-1.6 and the compensator never halves the cart's error (mean of 10 seeds 0.36). Mutation
@@ -204,6 +206,7 @@ def test_noisy_regulation_ratios_are_stable_over_seeds(scenario_path):
     assert mean["max_error_x"] < 1.0 and std["control_energy"] > 0.0
 
 
+@pytest.mark.slow
 def test_printed_k_diverges_with_a_clear_status_and_keeps_its_log(tmp_path, scenario_path):
     """The printed K as printed: the CLI reports 'diverged' naming the limit, exits 1, and the MCAP holds the
     samples up to the loss (about 0.22 s); scaled by gamma it stays up. Mutation caught: a limit checked on the
@@ -245,6 +248,7 @@ def test_impulse_changes_the_momentum_by_exactly_its_size():
         assert not d.xfrc_applied.any()  # cleared after the window
 
 
+@pytest.mark.slow
 def test_disturbance_tolerance_sweep_short_form(tmp_path, scenario_path):
     """The tolerance sweep's short form: 3 impulses x 2 compensations; both loops survive 0.02 N·s and lose
     0.1 N·s (the full sweep: largest survived 0.03 N·s without, 0.0325 N·s with compensation). The report
@@ -320,6 +324,7 @@ def test_dm_control_environment_balances_with_the_lqr_and_ends_when_fallen():
         env.physics.plant.close()
 
 
+@pytest.mark.slow
 def test_p2_report_quick_writes_every_table_and_figure(tmp_path):
     """`mjfriction p2-report --quick`: every table (Markdown beside P2's numbers, CSV) and figure is written and
     each figure is titled with the figure it stands for."""

@@ -100,6 +100,7 @@ def test_pole_placement_against_the_printed_gain(linearization):
     assert np.min(np.abs(eig)) < 1e-9 and np.max(eig.real) > 1.0
 
 
+@pytest.mark.slow
 def test_chattering_at_rest_and_the_fix_at_least_halves_it(scenario_path):
     """P3 Fig. 4.3: after the smooth move, with 8000-count encoders and 0.5 count of noise, the reduced-order
     observer's velocity estimate flips the compensation's sign (measured 418 per second); the fix (full-order
@@ -150,6 +151,7 @@ def test_dm_control_rotor_environment_positions_with_the_loop():
         env.physics.plant.close()
 
 
+@pytest.mark.slow
 def test_p3_report_quick_writes_every_table_and_figure(tmp_path):
     from mjfriction.cli import main
 

@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mjfriction.papers.p4.tuning import gains_from_poles, sampled_radius
 from mjfriction.friction import Classical
+from mjfriction.papers.p4.tuning import gains_from_poles, sampled_radius
 from mjfriction.plants import DCMotor, DCMotorParams
 
 PAPER = Path(__file__).resolve().parents[1] / "models" / "dcmotor" / "paper"  # copies of ../shared/reference
@@ -111,7 +111,7 @@ def test_sampled_radius_with_delay_matches_a_simulation_of_the_linear_loop():
         n_sub, h = 200, T / 200
         th, w, integ, u_old = 1.0, 0.0, 0.0, 0.0
         norms = []
-        for k in range(400):
+        for _ in range(400):
             u = -kp * th - kd * w + ki * integ + c1 * w
             integ += T * (-th)
             for i in range(n_sub):
@@ -177,6 +177,7 @@ def _gain(t, name, f, rate=50):
     return 1 - _rms(t, name, f, rate) / _rms(t, "PID", f, rate)
 
 
+@pytest.mark.slow
 def test_every_estimator_beats_pid_at_every_frequency(table1_short):
     for (name, f, rate) in table1_short:
         if name.startswith("AEC"):
@@ -187,11 +188,13 @@ def test_every_estimator_beats_pid_at_every_frequency(table1_short):
                    "AEC III reduces the error 63/47/23/5 % against AEC II's 55/43/31/35 % (1, 0.5, 0.25, 0.1 Hz): "
                    "below 0.5 Hz the fitted ripple, which no friction predictor removes, is most of the PID's "
                    "error (the best fixed-omega AEC III gains 4 % at 0.1 Hz, Fig. 5 sweep; docs/p4-motor.md)")
+@pytest.mark.slow
 def test_aec3_at_least_as_good_as_aec2_at_50hz(table1_short):
     for f in ALL_F:
         assert _rms(table1_short, "AEC III", f) <= _rms(table1_short, "AEC II", f), f
 
 
+@pytest.mark.slow
 def test_dither_gain_is_small(table1_short):
     """P4: dither "does not significantly improve" on PID (4, 13, 25 % at 0.5, 0.25, 0.1 Hz): below 30 %
     everywhere and below AEC II at every frequency (measured 5, 13, 23, 13 % against AEC II's 55, 43, 31,
@@ -204,6 +207,7 @@ def test_dither_gain_is_small(table1_short):
 
 @pytest.mark.xfail(strict=True, reason="P4: dither gains 4 % at 0.5 Hz and less than every AEC; on the calibrated "
                    "plant 13 % at 0.5 Hz, and 13 % at 0.1 Hz against AEC III's 5 % (docs/p4-motor.md)")
+@pytest.mark.slow
 def test_dither_below_every_aec_and_under_5_percent_at_half_a_hertz(table1_short):
     for f in ALL_F:
         assert _gain(table1_short, "Dither", f) < _gain(table1_short, "AEC III", f), f
@@ -214,6 +218,7 @@ def test_dither_below_every_aec_and_under_5_percent_at_half_a_hertz(table1_short
                    "on the calibrated plant, whose fitted computation delay is 0 ms, it does not: 55 -> 51, 43 -> 43, "
                    "31 -> 28, 35 -> 33 % (the 10 ms delay of the earlier hand calibration made the 50 Hz loop "
                    "sample-rate limited, but fits the PID benchmark 6x worse: docs/p4-motor.md, 'Calibration')")
+@pytest.mark.slow
 def test_aec2_improves_from_50_to_100hz(table1_short):
     """The weak form of P4 Table 3's claim: AEC II gains something from 100 Hz at every frequency (more than
     1 point; 4 on average)."""
@@ -224,6 +229,7 @@ def test_aec2_improves_from_50_to_100hz(table1_short):
 
 @pytest.mark.xfail(strict=True, reason="P4 Table 3 gains 39/19/4/8 points from 100 Hz; we measure -5/0/-3/-2 "
                    "(short form; no computation delay in the calibrated loop), so the 10-point claim fails")
+@pytest.mark.slow
 def test_aec2_gains_ten_points_from_100hz_as_p4(table1_short):
     """P4 Table 3 (25 -> 64, 41 -> 60 % at 1 and 0.5 Hz): at least 10 points more at 100 Hz at 1, 0.5, 0.25 Hz."""
     for f in (1.0, 0.5, 0.25):
@@ -285,6 +291,7 @@ def test_aec2_estimate_converges_to_the_best_coulomb_fit(rate):
                                                                                         s["fk_fit_window"])
 
 
+@pytest.mark.slow
 def test_aec2_estimate_within_20_percent_of_true_fc(table1_short):
     """P4 section 4: AEC II's estimate of the kinetic level is close to the true one (P4: 0.094 N·m against
     0.0813, 15 % high). The true value is the plant's own Fc (an independent reference). Measured -11 to
@@ -296,6 +303,7 @@ def test_aec2_estimate_within_20_percent_of_true_fc(table1_short):
             assert table1_short[("AEC II", f, rate)]["fk_hat_mean_window"] == pytest.approx(0.0813, rel=0.2), (f, rate)
 
 
+@pytest.mark.slow
 def test_estimates_report_sets_the_estimate_beside_fit_and_fc(table1_short):
     """The Table 1 report writes estimates.csv/.md/.png: AEC II's estimate vs its fit and vs Fc."""
     files = table1_short.files
@@ -328,6 +336,7 @@ def test_aec2_estimate_near_true_kinetic_friction_with_stiff_bristles(f, rate):
     assert abs(fk - 0.0813) / 0.0813 < 0.2, fk
 
 
+@pytest.mark.slow
 def test_pid_benchmark_near_table1(table1_short):
     """Calibration check: the simulated PID benchmark is within 40 % of Table 1's PID column (1-0.25 Hz)."""
     with open(PAPER / "leonard_table1.csv") as f:
@@ -337,6 +346,7 @@ def test_pid_benchmark_near_table1(table1_short):
         assert 0.7 < sim / paper[fr] < 1.4, (fr, sim, paper[fr])
 
 
+@pytest.mark.slow
 def test_fig5b_omega_opt_grows_linearly_with_rms_velocity(tmp_path):
     """Short Fig. 5: 8 fixed omegas x 3 frequencies, 40 s runs; positive slope, R² > 0.95, P4's point within 30 %."""
     from mjfriction.sweep import load_sweep, run_sweep

@@ -8,6 +8,8 @@ import pytest
 
 from mjfriction.papers.p4.calibration import TABLE1_PID, TABLE2_PID, calibrate, evaluate, targets
 
+pytestmark = pytest.mark.slow  # the whole module (see pyproject's markers)
+
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = ROOT / "models" / "dcmotor" / "calibration"
 

@@ -12,6 +12,8 @@ import pytest
 
 from mjfriction.cli import main
 
+pytestmark = pytest.mark.slow  # the whole module (see pyproject's markers)
+
 CHROMIUM, CHROMEDRIVER = shutil.which("chromium"), shutil.which("chromedriver")
 
 

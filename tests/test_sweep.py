@@ -119,6 +119,7 @@ def test_bad_sweep_files_name_file_and_key(tmp_path, edit, key):
     assert e.value.key == key and e.value.file == str(p), str(e.value)
 
 
+@pytest.mark.slow
 def test_local_sweep_records_failures_and_goes_on(tmp_path):
     # -1 is out of range (invalid); 1e8 N/m makes the 1 ms explicit step unstable (diverged).
     sw = load_sweep(small(tmp_path, stiffness="[3.0, -1.0, 1e8]", extra='logs = "none"'))
@@ -144,6 +145,7 @@ def test_local_sweep_records_failures_and_goes_on(tmp_path):
     assert res.rows[0]["log_dir"] == "" and not (tmp_path / "out" / "runs").exists()
 
 
+@pytest.mark.slow
 def test_outputs_parquet_summary_plots(tmp_path):
     sw = load_sweep(small(tmp_path, extra="seeds = [0, 1]\nlog_runs = [0]\nlogs = \"none\""))
     res = run_sweep(sw, workers=1, out_dir=tmp_path / "out", progress=False)
@@ -165,6 +167,7 @@ def test_outputs_parquet_summary_plots(tmp_path):
     assert "| plant.stiffness | plant.drive_velocity | runs | ok |" in md
 
 
+@pytest.mark.slow
 def test_resume_neither_loses_nor_redoes(tmp_path):
     sw = load_sweep(small(tmp_path, extra='logs = "none"'))
     out = tmp_path / "out"
@@ -199,6 +202,7 @@ def test_cut_line_is_dropped_on_recovery(tmp_path):
     assert (tmp_path / "r.csv").read_text().endswith("\n")
 
 
+@pytest.mark.slow
 def test_sigterm_then_same_command_resumes(tmp_path):
     """Kill the CLI after some runs with SIGTERM; the same command finishes the rest."""
     p = small(tmp_path, stiffness="[3.0, 5.0, 10.0, 30.0]", extra='logs = "none"', duration=20.0)
@@ -227,6 +231,7 @@ def test_sigterm_then_same_command_resumes(tmp_path):
         assert strip([r]) == strip([next(x for x in rows if x["run_id"] == r["run_id"])])
 
 
+@pytest.mark.slow
 def test_ray_matches_local_bit_for_bit(tmp_path):
     pytest.importorskip("ray")
     p = small(tmp_path, stiffness="[3.0, -1.0, 30.0]", extra='logs = "none"')
@@ -276,6 +281,7 @@ def crash_on_index_1(task):
     return _run_local(task)
 
 
+@pytest.mark.slow
 def test_worker_crash_is_recorded_and_the_rest_runs(tmp_path):
     from mjfriction.sweep.executors import LocalExecutor
 
@@ -299,6 +305,7 @@ def test_results_cells_round_trip_exactly():
         assert back == v and type(back) is type(v), (v, back)
 
 
+@pytest.mark.slow
 def test_workers_die_with_a_killed_driver(tmp_path):
     """kill -9 of the sweep driver: its worker processes end within seconds (no orphans holding its stdout).
 
@@ -372,6 +379,7 @@ def _descendants(pid: int) -> dict[int, str]:
     return out
 
 
+@pytest.mark.slow
 def test_ray_workers_and_raylet_die_with_a_killed_driver(tmp_path):
     """kill -9 of a driver that started its own Ray instance: the Ray task workers, the raylet and the GCS
     end within 30 s (Ray fate-shares them with the driver). Ray's two per-node agents (dashboard and
@@ -402,6 +410,7 @@ def test_ray_workers_and_raylet_die_with_a_killed_driver(tmp_path):
     assert not alive, f"Ray processes {[watched[a] for a in alive]} outlived their driver"
 
 
+@pytest.mark.slow
 def test_random_signals_never_corrupt_a_sweep(tmp_path):
     """SIGINT to the whole process group (as Ctrl-C in a terminal) or SIGTERM to the driver, at random
     moments (start-up, runs, post-processing), five times into one folder, then the same command once more:

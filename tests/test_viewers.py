@@ -13,11 +13,14 @@ import urllib.request
 from pathlib import Path
 
 import numpy as np
+import pytest
 from mcap.reader import make_reader
 
 from mjfriction.cli import main
 from mjfriction.runner import run_scenario
 from mjfriction.sinks.mcap_sink import read_mcap
+
+pytestmark = pytest.mark.slow  # the whole module (see pyproject's markers)
 
 
 def _keys(obj, prefix=""):

@@ -7,8 +7,8 @@ one physics step, so the cases keep t1 above 1 s (1 ms is then <= 0.1 %).
 import numpy as np
 import pytest
 
-from mjfriction.papers.p1.closed_form import closed_form
 from mjfriction.friction import Classical
+from mjfriction.papers.p1.closed_form import closed_form
 from mjfriction.plants import Wagon, WagonParams
 
 CASES = [  # (m kg, k N/m, v1 m/s, alpha0 N, Fd N)

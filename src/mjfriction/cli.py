@@ -26,12 +26,9 @@ def _err(msg: str) -> None:
 
 
 def _cmd_run(args) -> int:
+    from .paths import check_output_dir, resolve_file
     from .runner import run_study
     from .scenario import load_scenario
-
-    from .paths import check_output_dir
-
-    from .paths import resolve_file
 
     # a file, or the name of a shipped scenario (`mjfriction run NAME` from any folder); validate all first
     scenarios = [load_scenario(resolve_file(p), args.set) for p in args.scenario]
@@ -63,9 +60,8 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_sweep(args) -> int:
-    from .sweep import load_sweep, run_sweep
-
     from .paths import resolve_file
+    from .sweep import load_sweep, run_sweep
 
     sw = load_sweep(resolve_file(args.sweep), args.set)
     res = run_sweep(sw, executor=args.executor, workers=args.workers, address=args.address, out_dir=args.out,

@@ -34,7 +34,7 @@ class ConfigError(ValueError):
     def __reduce__(self):  # picklable across worker processes (the default would call __init__ with the text only)
         return (_config_error, (self.key, self.expected, self.file, self.got, self.has_got, self.also))
 
-    def with_file(self, file: str) -> "ConfigError":
+    def with_file(self, file: str) -> ConfigError:
         """The same error, attributed to ``file`` (if it has no file yet)."""
         if self.file is None:
             return ConfigError(self.key, self.expected, file=file, got=self.got, has_got=self.has_got, also=self.also)

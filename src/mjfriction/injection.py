@@ -94,7 +94,7 @@ class _Entry:
     forces: list[float] = field(default_factory=list)
     slot: dict[int, int] = field(default_factory=dict)  # actuator id -> index in bindings
     h: float = 0.0
-    views: "_Views | None" = None
+    views: _Views | None = None
     laws: tuple = ()  # the bindings' laws, in the same order
     native: object = None  # native.callback.Context of (model, data) when the compiled path serves it
     periodic: tuple = ()  # (dof, qposadr, amplitude, periods, phase): position-periodic torques written each step

@@ -41,7 +41,7 @@ class Sensors:
 
     @classmethod
     def from_table(cls, table: Mapping, available: Mapping[str, str], rng: np.random.Generator,
-                   prefix: str = "sensors") -> "Sensors":
+                   prefix: str = "sensors") -> Sensors:
         """Build from the ``[sensors.<signal>]`` tables; ``available`` maps signal -> unit."""
         params = {}
         for name, sub in (table or {}).items():

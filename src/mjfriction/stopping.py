@@ -61,7 +61,7 @@ class StopFlag:
         if self.signal_name is None:
             self.signal_name = signal.Signals(signum).name
 
-    def __enter__(self) -> "StopFlag":
+    def __enter__(self) -> StopFlag:
         if self.enabled:
             for s in (signal.SIGINT, signal.SIGTERM):
                 self._old[s] = signal.signal(s, self._handler)

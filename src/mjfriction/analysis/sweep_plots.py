@@ -6,11 +6,10 @@ import math
 from pathlib import Path
 
 import matplotlib
-
-from .plots import subplots
 import numpy as np  # noqa: E402
 
 from .metrics import METRICS, REGIMES, metric_base  # noqa: E402
+from .plots import subplots
 
 __all__ = ["plot_line", "plot_map"]
 

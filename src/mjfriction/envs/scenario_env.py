@@ -41,7 +41,7 @@ class ScenarioPhysics(PlantPhysics):
     """dm_control Physics whose MjData is the plant's: the plant's methods (commands, signals) act on it."""
 
     @classmethod
-    def from_plant(cls, plant) -> "ScenarioPhysics":
+    def from_plant(cls, plant) -> ScenarioPhysics:
         physics = super().from_plant(plant)
         plant.data = physics.data._data
         return physics

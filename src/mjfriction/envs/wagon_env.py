@@ -26,8 +26,8 @@ import collections
 
 import numpy as np
 from dm_control.rl import control
-from dm_env import specs
 from dm_control.suite import base
+from dm_env import specs
 
 from ..friction import FrictionLaw, Tustin
 from ..plants import Wagon, WagonParams

@@ -157,9 +157,9 @@ def _coupled(j: int, W: list[list[float]], f: list[float]) -> float:
     """``(W f)_j``, summed in index order (for one joint: exactly ``W_jj f_j``)."""
     acc = 0.0
     row = W[j]
-    for l, fl in enumerate(f):
-        if fl != 0.0 or l == j:
-            acc += row[l] * fl
+    for k, fl in enumerate(f):
+        if fl != 0.0 or k == j:
+            acc += row[k] * fl
     return acc
 
 
@@ -167,9 +167,9 @@ def _a_eff(i: int, a: list[float], W: list[list[float]], f: list[float]) -> floa
     """Acceleration of joint ``i`` from everything but its own friction, the others' forces included."""
     others = 0.0
     row = W[i]
-    for l, fl in enumerate(f):
-        if l != i and fl != 0.0:
-            others += row[l] * fl
+    for k, fl in enumerate(f):
+        if k != i and fl != 0.0:
+            others += row[k] * fl
     return a[i] - others if others != 0.0 else a[i]
 
 

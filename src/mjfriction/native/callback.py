@@ -19,8 +19,17 @@ import numpy as np
 from numba import cfunc, njit, types
 
 from .laws import NPARAM
-from .memory import (address, as_pointer, f64_array, i32_array, i64_array, mj_applyFT, mj_solveM, pointer_as_int,
-                     symbol_address)
+from .memory import (
+    address,
+    as_pointer,
+    f64_array,
+    i32_array,
+    i64_array,
+    mj_applyFT,
+    mj_solveM,
+    pointer_as_int,
+    symbol_address,
+)
 from .stick import solve
 
 __all__ = ["Context", "TABLE", "callback"]

@@ -11,8 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .laws import (ROLE_FREE, ROLE_HELD, ROLE_SLIDING, breakaway_force, held_state, hold_limit, role, sgn, slide,
-                   step)
+from .laws import ROLE_FREE, ROLE_HELD, ROLE_SLIDING, breakaway_force, held_state, hold_limit, role, sgn, slide, step
 
 __all__ = ["solve", "solve_one"]
 
@@ -41,18 +40,18 @@ def solve_one(code, p, v, state, a, w, h):
 @njit(cache=True)
 def _a_eff(i, a, W, f):
     others = 0.0
-    for l in range(f.size):
-        if l != i and f[l] != 0.0:
-            others += W[i, l] * f[l]
+    for k in range(f.size):
+        if k != i and f[k] != 0.0:
+            others += W[i, k] * f[k]
     return a[i] - others if others != 0.0 else a[i]
 
 
 @njit(cache=True)
 def _coupled(j, W, f):
     acc = 0.0
-    for l in range(f.size):
-        if f[l] != 0.0 or l == j:
-            acc += W[j, l] * f[l]
+    for k in range(f.size):
+        if f[k] != 0.0 or k == j:
+            acc += W[j, k] * f[k]
     return acc
 
 

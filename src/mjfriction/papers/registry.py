@@ -27,7 +27,7 @@ __all__ = ["metrics", "report", "command", "report_command", "load", "paper_metr
 _METRICS: dict[str, tuple[str, str]] = {}
 _METRIC_FNS: list[Callable] = []
 _REPORTS: dict[str, Callable] = {}
-_COMMANDS: dict[str, "Subcommand"] = {}
+_COMMANDS: dict[str, Subcommand] = {}
 _REPRODUCTIONS: dict[str, tuple[str, str]] = {}
 _loaded = False
 

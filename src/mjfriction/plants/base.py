@@ -75,6 +75,7 @@ class Plant:
                 raise ConfigError("plant", f"parameters MuJoCo can compile ({msg})") from None
         self._spec = spec
         self.data = mujoco.MjData(self.model)
+        self.post_compile()
         self._bindings = [FrictionBinding(actuator=self._friction_actuators[j], joint=j, law=law)
                           for j, law in self.friction.items()]
         self._periodic = tuple(self.periodic_torques())
@@ -84,6 +85,11 @@ class Plant:
         self._ctrl_ids = {c.name: self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, c.actuator) for c in self.contract.commands}
         self._body_ids = [self._id(mujoco.mjtObj.mjOBJ_BODY, b) for b in self.bodies]
         self.reset()
+
+    def post_compile(self) -> None:
+        """Hook: called once, right after the model is compiled and its data made, before anything reads
+        them (the friction binding, :meth:`periodic_torques`, :meth:`initial_state`): the place to look up
+        the addresses a plant keeps (joint ``qpos``/``dof`` indices, keyframes). Default: nothing."""
 
     def use_data(self, data: mujoco.MjData) -> None:
         """Step this plant's model with another MjData (e.g. dm_control's): the compiled friction callback

@@ -121,14 +121,12 @@ class DCMotor(Plant):
         a.gear = [p.motor_constant, 0, 0, 0, 0, 0]
         a.ctrlrange = [-p.voltage_limit, p.voltage_limit]
 
-    def _post_compile(self) -> None:
+    def post_compile(self) -> None:
         j = self._id(mujoco.mjtObj.mjOBJ_JOINT, "rotor_hinge")
         self._q = int(self.model.jnt_qposadr[j])
         self._dof = int(self.model.jnt_dofadr[j])
 
     def initial_state(self):
-        if not hasattr(self, "_q"):
-            self._post_compile()
         qpos = np.zeros(self.model.nq)
         qpos[self._q] = self.params.initial_position
         return qpos, np.zeros(self.model.nv)
@@ -140,8 +138,6 @@ class DCMotor(Plant):
 
     def periodic_torques(self):
         """The ripple, a periodic torque: written into ``qfrc_applied`` at every step (``Plant.step``)."""
-        if not hasattr(self, "_q"):
-            self._post_compile()
         p = self.params
         if p.ripple_amplitude == 0.0:
             return []

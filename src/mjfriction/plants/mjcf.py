@@ -175,7 +175,7 @@ class MjcfPlant(Plant):
             out[joint] = name
         return out
 
-    def _post_compile(self) -> None:
+    def post_compile(self) -> None:
         m = self.model
         J = mujoco.mjtObj.mjOBJ_JOINT
         self._joints = [(j.name, int(m.jnt_qposadr[self._id(J, j.name)]), int(m.jnt_dofadr[self._id(J, j.name)]))
@@ -184,8 +184,6 @@ class MjcfPlant(Plant):
         self._key = self._id(mujoco.mjtObj.mjOBJ_KEY, key) if key else -1
 
     def initial_state(self):
-        if not hasattr(self, "_joints"):
-            self._post_compile()
         m = self.model
         if self._key >= 0:
             return m.key_qpos[self._key].copy(), m.key_qvel[self._key].copy()

@@ -180,15 +180,13 @@ class Pendulum(Plant):
         spec.geom("stop_right").pos = [face, 0.0, 0.0]
         spec.geom("rail").size = [face, 0.01, 0.005]
 
-    def _post_compile(self) -> None:
+    def post_compile(self) -> None:
         m = self.model
         ids = [self._id(mujoco.mjtObj.mjOBJ_JOINT, j) for j in ("cart_slide", "hinge1", "hinge2")]
         self._q = [int(m.jnt_qposadr[i]) for i in ids]
         self._d = [int(m.jnt_dofadr[i]) for i in ids]
 
     def initial_state(self):
-        if not hasattr(self, "_q"):
-            self._post_compile()
         p: PendulumParams = self.params
         qpos, qvel = np.zeros(self.model.nq), np.zeros(self.model.nv)
         qpos[self._q] = [p.x0, p.th1_0, p.th2_0 - p.th1_0]

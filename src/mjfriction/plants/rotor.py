@@ -110,15 +110,13 @@ class Rotor(Plant):
         motor.gear = [p.Km, 0, 0, 0, 0, 0]
         motor.ctrlrange = [-p.u_max, p.u_max]
 
-    def _post_compile(self) -> None:
+    def post_compile(self) -> None:
         m = self.model
         ids = [self._id(mujoco.mjtObj.mjOBJ_JOINT, j) for j in ("motor_hinge", "load_hinge")]
         self._q = [int(m.jnt_qposadr[i]) for i in ids]
         self._d = [int(m.jnt_dofadr[i]) for i in ids]
 
     def initial_state(self):
-        if not hasattr(self, "_q"):
-            self._post_compile()
         qpos, qvel = np.zeros(self.model.nq), np.zeros(self.model.nv)
         qpos[self._q] = [self.params.q1_0, self.params.q2_0]
         return qpos, qvel

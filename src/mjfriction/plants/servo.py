@@ -55,11 +55,12 @@ class Servo(Plant):
     def edit_spec(self, spec: mujoco.MjSpec) -> None:
         spec.body("mass").mass = self.params.mass
 
+    def post_compile(self) -> None:
+        j = self._id(mujoco.mjtObj.mjOBJ_JOINT, "mass_slide")
+        self._q, self._d = int(self.model.jnt_qposadr[j]), int(self.model.jnt_dofadr[j])
+
     def initial_state(self):
         m = self.model
-        if not hasattr(self, "_q"):
-            j = self._id(mujoco.mjtObj.mjOBJ_JOINT, "mass_slide")
-            self._q, self._d = int(m.jnt_qposadr[j]), int(m.jnt_dofadr[j])
         qpos, qvel = np.zeros(m.nq), np.zeros(m.nv)
         qpos[self._q] = self.params.x0
         return qpos, qvel

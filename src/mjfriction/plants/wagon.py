@@ -89,7 +89,7 @@ class Wagon(Plant):
         key.qpos = [p.preload / p.stiffness, 0.0]
         key.qvel = [p.drive_velocity, 0.0]
 
-    def _post_compile(self) -> None:
+    def post_compile(self) -> None:
         m = self.model
         self._qx = int(m.jnt_qposadr[self._id(mujoco.mjtObj.mjOBJ_JOINT, "wagon_slide")])
         self._qx1 = int(m.jnt_qposadr[self._id(mujoco.mjtObj.mjOBJ_JOINT, "driver_slide")])
@@ -99,8 +99,6 @@ class Wagon(Plant):
         self._v1 = float(m.key_qvel[self._id(mujoco.mjtObj.mjOBJ_KEY, "home"), self._vx1])
 
     def initial_state(self):
-        if not hasattr(self, "_qx"):
-            self._post_compile()
         k = self._id(mujoco.mjtObj.mjOBJ_KEY, "home")
         return self.model.key_qpos[k].copy(), self.model.key_qvel[k].copy()
 

@@ -40,8 +40,8 @@ from pathlib import Path
 
 import numpy as np
 from mcap.reader import make_reader
-from mcap.stream_reader import StreamReader
 from mcap.records import Channel, Message, Metadata, Schema
+from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, Writer
 
 from .recorder import RunData
@@ -224,7 +224,7 @@ def read_mcap(path: str | Path) -> RunData:
                 rows.setdefault(channel.topic, []).append(_flat(json.loads(message.data)))
             for md in reader.iter_metadata():
                 metadata[md.name] = dict(md.metadata)
-    except Exception:  # truncated file: stream the complete records
+    except Exception:  # noqa: BLE001 - a truncated file fails in the reader in many ways: stream its whole records
         rows, units, metadata = {}, {}, {}
         channels: dict[int, Channel] = {}
         with open(path, "rb") as f:
@@ -240,8 +240,8 @@ def read_mcap(path: str | Path) -> RunData:
                         metadata[rec.name] = dict(rec.metadata)
                     elif isinstance(rec, Schema):
                         pass
-            except Exception:
-                pass  # the incomplete tail
+            except Exception:  # noqa: BLE001 - the incomplete tail, whatever the reader makes of it
+                pass
     signals = {}
     for topic, msgs in rows.items():
         if not all(isinstance(m, dict) for m in msgs):

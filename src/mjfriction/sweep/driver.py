@@ -21,9 +21,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..analysis.sweep_plots import plot_line, plot_map
+from ..errors import ConfigError
 from ..papers import registry
 from ..paths import check_output_dir, output_lock
-from ..errors import ConfigError
 from ..stopping import StopFlag
 from .executors import check_executor_args, make_executor
 from .results import ResultsFile, columns, recorded_rows, write_parquet, write_summary

@@ -59,9 +59,9 @@ import numpy as np
 
 from ..analysis.metrics import metric_base
 from ..errors import ConfigError
-from ..paths import check_name
 from ..papers import registry
 from ..params import build, param
+from ..paths import check_name
 from ..scenario import Scenario, apply_override, flatten, load_scenario, validate_raw
 
 __all__ = ["SweepInfo", "Axis", "PlotSpec", "Sweep", "Task", "load_sweep", "AUTO_LOG_LIMIT"]

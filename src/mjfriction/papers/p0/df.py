@@ -184,9 +184,7 @@ def predict_design2(fc: float, fc_hat: float, g: float, k: float, dv: float = 0.
 def plot_nyquist(path, cases, title: str, m: float = 2.0, wn: float = 2.0, zeta: float = 0.5, dv: float = 0.02):
     """P0's Nyquist diagram in the velocity form: ``L(jw) = 1/(j w m + G(jw))`` of design 1 and ``-1/N_phi(A)``
     for each ``(label, fc, fc_hat, g)`` of ``cases``; an intersection is a predicted limit cycle."""
-    from ...analysis.plots import subplots
-
-    from ...analysis.plots import save_figure
+    from ...analysis.plots import save_figure, subplots
 
     w = np.logspace(-1.5, 1.5, 600)
     L = 1.0 / (1j * w * m + G_design1(w, m, wn, zeta))

@@ -16,9 +16,7 @@ DRIFT = 0.01
 
 def p0_map(rows: list[dict], sweep, out: Path) -> dict[str, Path]:
     """map.csv/.md (predicted and simulated amplitude per point, disagreements marked) and map.png."""
-    from ...analysis.plots import subplots
-
-    from ...analysis.plots import save_figure
+    from ...analysis.plots import save_figure, subplots
     from .df import predict_design1
 
     fc_hat = 6.0  # the compensator's Coulomb level in scenarios/p0_design1.toml

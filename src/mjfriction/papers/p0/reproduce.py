@@ -43,9 +43,7 @@ def _write(out: Path, stem: str, title: str, notes: str, header, rows) -> Path:
 
 
 def _plot(runs, path, title):
-    from ...analysis.plots import subplots
-
-    from ...analysis.plots import save_figure
+    from ...analysis.plots import save_figure, subplots
 
     fig, ax = subplots(2, 1, figsize=(8, 5.4), sharex=True)
     ref = runs[0][1].data["/reference"]

@@ -88,9 +88,7 @@ def seed_stats(ms: list[dict]) -> tuple[dict, dict]:
 
 
 def _traces(runs: list[tuple[str, object]], path: Path, title: str, signals=("x", "th1", "th2")) -> Path:
-    from ...analysis.plots import subplots
-
-    from ...analysis.plots import save_figure
+    from ...analysis.plots import save_figure, subplots
 
     units = {"x": "m", "th1": "rad", "th2": "rad"}
     fig, ax = subplots(len(signals) + 1, 1, figsize=(8, 1.9 * (len(signals) + 1) + 0.6), sharex=True)
@@ -109,9 +107,7 @@ def _traces(runs: list[tuple[str, object]], path: Path, title: str, signals=("x"
 
 
 def _fig4(res, path: Path, title: str) -> Path:
-    from ...analysis.plots import subplots
-
-    from ...analysis.plots import save_figure
+    from ...analysis.plots import save_figure, subplots
 
     st, est, fr = res.data["/state/true"], res.data["/friction/estimate"], res.data["/friction/true"]
     fig, ax = subplots(2, 1, figsize=(8, 4.6), sharex=True)

@@ -50,9 +50,7 @@ def chattering_metrics(res) -> dict[str, float]:
 
 
 def _plot_runs(runs, path, title, est=True):
-    from ...analysis.plots import subplots
-
-    from ...analysis.plots import save_figure
+    from ...analysis.plots import save_figure, subplots
 
     rows = 4 if est else 3
     fig, ax = subplots(rows, 1, figsize=(8, 2.0 * rows + 0.6), sharex=True)
@@ -76,9 +74,7 @@ def _plot_runs(runs, path, title, est=True):
 
 
 def _plot_frf(frf, Hm, path):
-    from ...analysis.plots import subplots
-
-    from ...analysis.plots import save_figure
+    from ...analysis.plots import save_figure, subplots
 
     sel = frf.f > 0
     fig, ax = subplots(2, 1, figsize=(7, 5), sharex=True)

@@ -24,10 +24,9 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-
-from ...analysis.plots import subplots
 import numpy as np  # noqa: E402
 
+from ...analysis.plots import subplots
 from ...errors import ConfigError  # noqa: E402
 from ...friction import Classical, LuGre  # noqa: E402
 from ...plants.dcmotor import DCMotor  # noqa: E402
