@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from mjfriction.controllers.pid_tuning import gains_from_poles, sampled_radius
 from mjfriction.friction import Classical
-from mjfriction.papers.p4.tuning import gains_from_poles, sampled_radius
 from mjfriction.plants import DCMotor, DCMotorParams
 
 PAPER = Path(__file__).resolve().parents[1] / "models" / "dcmotor" / "paper"  # copies of ../shared/reference

@@ -8,7 +8,7 @@ the registry's lazy report names drifting from the reports module.
 import ast
 from pathlib import Path
 
-from mjfriction.papers import registry
+from mjfriction import registry
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "mjfriction"
 GENERIC = [p for p in SRC.rglob("*.py") if "papers" not in p.relative_to(SRC).parts]

@@ -1,6 +1,6 @@
 """Command-line interface: ``mjfriction run | sweep | init | list | replay | schema`` and the papers' subcommands.
 
-The paper packages add their own subcommands through :mod:`mjfriction.papers.registry`.
+The paper packages add their own subcommands through :mod:`mjfriction.registry`.
 
 Exit status: 0 on success, 2 on bad input (the message names the file, the
 key and what was expected), 1 on a failed run (diverged or interrupted; its
@@ -294,7 +294,7 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--no-progress", action="store_true", help="no progress bar")
     sw.set_defaults(func=_cmd_sweep,
                     preload=("mjfriction.sweep", "mjfriction.runner", "mjfriction.native.callback"))
-    from .papers import registry
+    from . import registry
     for cmd in registry.commands().values():  # the paper packages' subcommands
         sp = sub.add_parser(cmd.name, help=cmd.help, description=cmd.description)
         cmd.configure(sp)

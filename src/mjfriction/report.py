@@ -1,6 +1,6 @@
 """One report of every paper's reproductions: ``mjfriction report [--quick] [--out DIR] [--force]``.
 
-Every reproduction registered with :func:`mjfriction.papers.registry.report_command` is run into
+Every reproduction registered with :func:`mjfriction.registry.report_command` is run into
 ``<out>/<name>/`` (its ``reproduce(out, quick, progress)``), then one static page is written:
 ``<out>/index.html`` and ``<out>/report.md``. For each reproduction, the page gives:
 
@@ -115,7 +115,7 @@ def build_report(out: str | Path, quick: bool = False, force: bool = False, only
     """Run the reproductions (resuming) and write the page; returns ``{"html": ..., "md": ...}``."""
     import importlib
 
-    from .papers import registry
+    from . import registry
     from .runner import versions
 
     progress = progress or (lambda m: print(m, file=sys.stderr, flush=True))

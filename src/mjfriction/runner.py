@@ -20,13 +20,13 @@ from pathlib import Path
 
 import numpy as np
 
+from . import registry
 from .analysis.metrics import rounded, summarize
 from .controllers import build_controller
 from .disturbance import Disturbance
 from .errors import DivergenceError
 from .loop import run_loop
 from .observers import build_observer
-from .papers import registry
 from .paths import check_output_dir, output_lock
 from .scenario import Scenario, load_scenario, variant
 from .sensors import Sensors

@@ -63,7 +63,7 @@ METRICS: dict[str, tuple[str, str]] = {
 """The generic metrics: name -> (unit, meaning). Per-coordinate metrics (velocity, stick and tracking
 ones) carry the coordinate's unit and are named ``<metric>`` when the plant tracks one coordinate,
 ``<metric>.<coordinate>`` when it tracks several; ``friction_ptp_tail`` likewise per frictional
-joint. Paper-specific metrics are registered by the paper packages (:mod:`mjfriction.papers.registry`)."""
+joint. Paper-specific metrics are registered by the paper packages (:mod:`mjfriction.registry`)."""
 
 PER_COORDINATE = ("stick_intervals_over_1s", "longest_stick_s", "stick_intervals_in_tail", "max_abs_velocity",
                   "stick_fraction_tail", "velocity_mean_tail", "velocity_ptp_tail", "regime", "rms_error",

@@ -10,8 +10,7 @@ Leonard & Krishnaprasad (P4) section 4, on the motor of eq. (5)
 ``Tf_hat``, taken from the observer's ``F_hat`` when one runs: AEC I, II, III).
 P4 calls this "PID control for convenience". The gains are optimised on a
 0.25 rad step for the plant's nominal constants and the actual sample period
-by the tuner P4's package registers in :data:`GAIN_TUNERS`
-(:mod:`mjfriction.papers.p4.tuning`) unless given. The integral is clamped while the input
+by the step design of :mod:`.pid_tuning` unless given. The integral is clamped while the input
 saturates (anti-windup; the same rule is used in the tuning model).
 
 Dither (P4 section 4): a square wave at ``dither_frequency`` (25 Hz, the
@@ -28,9 +27,7 @@ from ..errors import ConfigError
 from ..params import param
 from .base import Controller
 
-__all__ = ["ComputedTorqueParams", "ComputedTorque", "GAIN_TUNERS"]
-
-GAIN_TUNERS: dict = {}
+__all__ = ["ComputedTorqueParams", "ComputedTorque"]
 """``gains = "tuned"``: the function that optimises kp, kd, ki (keyword arguments c1, c2, c3, u_max,
 fk, viscous, period, q_pos, q_vel, overshoot_weight, max_radius, delay; returns an object with
 kp, kd, ki), registered under ``"step"`` by :mod:`mjfriction.papers.p4`."""
@@ -95,10 +92,9 @@ class ComputedTorque(Controller):
                               "of the control period", got=params.dither_frequency, has_got=True)
         res = resolutions or {}
         if params.gains == "tuned":
-            if "step" not in GAIN_TUNERS:
-                from ..papers import registry  # the tuner is P4's: load the paper packages
-                registry.load()
-            self.design = GAIN_TUNERS["step"](c1=constants.c1, c2=constants.c2, c3=constants.c3,
+            from .pid_tuning import tune_benchmark  # Numba and SciPy: imported when a design is asked for
+
+            self.design = tune_benchmark(c1=constants.c1, c2=constants.c2, c3=constants.c3,
                                               u_max=constants.u_max, fk=params.design_fk, viscous=0.0,
                                               period=params.tuning_period or period,
                                               q_pos=res.get("x", 0.0), q_vel=res.get("v", 0.0),

@@ -20,9 +20,9 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .. import registry
 from ..analysis.sweep_plots import plot_line, plot_map
 from ..errors import ConfigError
-from ..papers import registry
 from ..paths import check_output_dir, output_lock
 from ..stopping import StopFlag
 from .executors import check_executor_args, make_executor

@@ -57,9 +57,9 @@ from typing import Any
 
 import numpy as np
 
+from .. import registry
 from ..analysis.metrics import metric_base
 from ..errors import ConfigError
-from ..papers import registry
 from ..params import build, param
 from ..paths import check_name
 from ..scenario import Scenario, apply_override, flatten, load_scenario, validate_raw

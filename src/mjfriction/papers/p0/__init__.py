@@ -9,7 +9,7 @@ compensation error.
 
 from __future__ import annotations
 
-from .. import registry
+from ... import registry
 from . import cli as _cli  # noqa: F401  (registers the p0-report subcommand)
 
 

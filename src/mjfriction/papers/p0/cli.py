@@ -3,7 +3,7 @@
 
 from __future__ import annotations
 
-from .. import registry
+from ... import registry
 
 registry.report_command(
     "p0-report", help="P0 servo: exact/over/under compensation, retuned g, design 2's k, describing function",

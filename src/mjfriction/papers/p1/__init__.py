@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import registry
+from ... import registry
 from . import cli as _cli  # noqa: F401  (registers the p1-report subcommand)
 
 __all__ = ["p1_metrics"]

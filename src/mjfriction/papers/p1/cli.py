@@ -1,6 +1,6 @@
 """``mjfriction p1-report``: P1's reproductions in one call (registered subcommand)."""
 
-from .. import registry
+from ... import registry
 
 registry.report_command(
     "p1-report", help="P1: stick-slip without compensation, none with the friction observer",

@@ -9,7 +9,7 @@ reproduction and writes its tables and figures.
 
 from __future__ import annotations
 
-from .. import registry
+from ... import registry
 from . import cli as _cli  # noqa: F401  (registers the p2-report subcommand)
 
 

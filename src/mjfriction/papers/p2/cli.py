@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .. import registry
+from ... import registry
 
 registry.report_command(
     "p2-report", help='P2 pendulum: identification, gains, regulation, figures',

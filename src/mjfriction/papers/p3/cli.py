@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .. import registry
+from ... import registry
 
 registry.report_command(
     "p3-report", help='P3 rotor: transfer function vs FRF, SPR region, compensation, chattering',

@@ -1,29 +1,24 @@
-"""P4, Leonard & Krishnaprasad: reports, paper-only metrics, the benchmark's tuning, the native cross-check.
+"""P4, Leonard & Krishnaprasad: reports, paper-only metrics, the calibration, the native cross-check.
 
-Registered here (:mod:`mjfriction.papers.registry`): the sweep reports of :mod:`.reports` (Tables 1-3,
-Figs. 5, 7-9), the adaptive-estimate metrics below, the step tuner of the computed-torque benchmark
-(:mod:`.tuning`) and the ``mjfriction crosscheck`` subcommand (:mod:`.crosscheck`, on the native
-``dcmotor`` twin of :mod:`.dcmotor_native`).
+Registered here (:mod:`mjfriction.registry`): the sweep reports of :mod:`.reports` (Tables 1-3,
+Figs. 5, 7-9), the adaptive-estimate metrics below, and the ``mjfriction crosscheck`` and
+``mjfriction p4-calibrate`` subcommands (:mod:`.crosscheck`, on the native ``dcmotor`` twin of
+:mod:`.dcmotor_native`; :mod:`.calibration`). The benchmark's step design is generic control design:
+:mod:`mjfriction.controllers.pid_tuning`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ...controllers.computed_torque import GAIN_TUNERS
-from .. import registry
+from ... import registry
 from . import cli as _cli  # noqa: F401  (registers the crosscheck subcommand)
 
 __all__ = ["p4_metrics"]
 
 
-# scipy (the tuner) and matplotlib (the reports) are imported when first used, not when the paper
-# packages are loaded: every run loads them for their metrics.
-def _tune_benchmark(**kwargs):
-    from .tuning import tune_benchmark
-    return tune_benchmark(**kwargs)
-
-
+# matplotlib (the reports) is imported when first used, not when the paper packages are loaded: every run
+# loads them for their metrics.
 def _report(name: str):
     def run(rows, sweep, out):
         from .reports import REPORTS
@@ -32,7 +27,6 @@ def _report(name: str):
     return run
 
 
-GAIN_TUNERS["step"] = _tune_benchmark
 for _name in ("p4_table1", "p4_table2", "p4_fig5"):
     registry.report(_name)(_report(_name))
 

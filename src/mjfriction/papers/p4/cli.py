@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ... import registry
 from ...errors import ConfigError
-from .. import registry
 
 __all__ = ["configure", "run"]
 

@@ -1,9 +1,11 @@
-"""What the paper packages add to the generic layers: metrics, sweep reports and CLI subcommands.
+"""The registry of what plugins add to the generic layers: metrics, sweep reports and CLI subcommands.
 
-Each paper lives in its own package beside this module (``mjfriction.papers.<paper>``)
-and registers its parts here when imported; :func:`load` imports every such
-package, found by listing this folder, so the runner, the sweeps and the CLI
-use paper code through this registry without naming a paper.
+A plugin is a package named in the entry-point group ``mjfriction.plugins`` (this project's own
+``pyproject.toml`` names the five paper packages, ``mjfriction.papers.p0`` ... ``p4``; a lab's package
+names itself the same way). It registers its parts here when imported; :func:`load` imports every
+plugin once, by its entry point, so the runner, the sweeps and the CLI use paper code through this
+registry without naming a paper (``tests/test_layering.py`` holds that no module outside
+``mjfriction.papers`` imports it).
 
 * :func:`metrics` registers a function ``fn(data, settings, windows) -> dict``
   and the names, units and meanings of the metrics it returns (they join the
@@ -17,7 +19,6 @@ use paper code through this registry without naming a paper.
 from __future__ import annotations
 
 import importlib
-import pkgutil
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -91,16 +92,20 @@ def report_command(name: str, help: str, description: str, module: str, quick_he
     _REPRODUCTIONS[name] = (help, module)
 
 
+PLUGIN_GROUP = "mjfriction.plugins"
+"""The entry-point group of plugin packages (imported by :func:`load`)."""
+
+
 def load() -> None:
-    """Import every paper package beside this module (once)."""
+    """Import every plugin package named in the entry-point group :data:`PLUGIN_GROUP` (once)."""
     global _loaded
     if _loaded:
         return
     _loaded = True
-    from .. import papers
-    for mod in sorted(pkgutil.iter_modules(papers.__path__), key=lambda m: m.name):
-        if mod.ispkg:
-            importlib.import_module(f"{papers.__name__}.{mod.name}")
+    from importlib.metadata import entry_points
+
+    for ep in sorted(entry_points(group=PLUGIN_GROUP), key=lambda e: e.name):
+        importlib.import_module(ep.value.split(":")[0])
 
 
 def paper_metrics(data, settings, windows) -> dict:
@@ -119,7 +124,7 @@ def paper_metrics(data, settings, windows) -> dict:
 
 def all_metrics() -> dict[str, tuple[str, str]]:
     """The generic metrics and the papers' (name -> (unit, meaning))."""
-    from ..analysis.metrics import METRICS
+    from .analysis.metrics import METRICS
     load()
     return {**METRICS, **_METRICS}
 

@@ -1,4 +1,8 @@
-"""Gains of P4's benchmark "PID" (computed torque with integration), optimised on a 0.25 rad step.
+"""Discrete PID design on a step: the gains of a computed torque with integration (PID + acceleration
+feed-forward), optimised for rise time and overshoot on the sampled, delayed, saturated loop.
+
+Generic control design (any plant of the form ``thdd + c1 thd = -c2 Tf + c3 u``); its first user is P4's
+benchmark "PID", whose design P4 section 4 describes (the numbers below are P4's):
 
 P4 section 4 optimised the benchmark's gains on the motor model (eq. 5, with
 symmetric kinetic plus viscous friction), for a 0.25 rad step, with two
@@ -173,7 +177,7 @@ def tune_benchmark(*, c1: float, c2: float, c3: float, u_max: float, fk: float, 
     import scipy
     from threadpoolctl import threadpool_limits
 
-    from ...cache import cached_json
+    from ..cache import cached_json
 
     args = dict(c1=c1, c2=c2, c3=c3, u_max=u_max, fk=fk, viscous=viscous, period=period, q_pos=q_pos, q_vel=q_vel,
                 overshoot_weight=overshoot_weight, max_radius=max_radius, amplitude=amplitude, delay=delay)
