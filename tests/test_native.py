@@ -37,6 +37,28 @@ LAWS = [
 ]
 
 
+def test_every_registered_law_is_held_to_its_compiled_kernel_or_runs_on_the_python_path():
+    """The registry's conformance test for laws: every registered law with a compiled kernel is among the
+    laws compared bit for bit below; one without (a user's) is refused by the kernels' packer, so the
+    injection takes the Python path for it (test_a_law_without_kernel_falls_back_to_python_for_every_model).
+    Mutation caught: a shipped law registered without a kernel test, a kernel code given to a law it does
+    not transcribe."""
+    from mjfriction import registry
+
+    covered = {type(x) for x in LAWS}
+    for name, cls in registry.LAWS.items():
+        if cls in K.CODES:
+            assert cls in covered, f"law {name!r} has a kernel but no bit-for-bit test"
+            assert K.pack(cls())[0] == K.CODES[cls][0]
+        else:
+            try:
+                law = cls()
+            except TypeError:  # a user's law without defaults: nothing to pack
+                continue
+            with pytest.raises(TypeError):
+                K.pack(law)
+
+
 def _cases(law, rng, n=300):
     for _ in range(n):
         v = float(rng.choice([0.0, 1e-6, -1e-6, 1e-4, -1e-4, 1e-2, -1e-2, 0.3, -2.0])) * float(rng.uniform(0.5, 1.5))

@@ -1,4 +1,12 @@
-"""The registry of what plugins add to the generic layers: metrics, sweep reports and CLI subcommands.
+"""The one registry: friction laws, plants, controllers, observers, metrics, sweep reports, CLI subcommands.
+
+Shipped parts and users' parts enter the same way, by decorator: :func:`register_law`,
+:func:`register_plant`, :func:`register_controller`, :func:`register_observer` (a law's module decorates its
+class, as a user's script does; :mod:`mjfriction.plugins` is the user-facing name of the same functions),
+:func:`metrics`, :func:`report`, :func:`command` and :func:`report_command`. A name already taken is
+refused. Installed packages add parts through entry points: the groups ``mjfriction.laws``,
+``mjfriction.controllers``, ``mjfriction.observers`` (one class each, :func:`load_entry_points`) and
+``mjfriction.plugins`` (a package that registers whatever it has when imported, :func:`load`).
 
 A plugin is a package named in the entry-point group ``mjfriction.plugins`` (this project's own
 ``pyproject.toml`` names the five paper packages, ``mjfriction.papers.p0`` ... ``p4``; a lab's package
@@ -18,11 +26,16 @@ registry without naming a paper (``tests/test_layering.py`` holds that no module
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
+import threading
 from collections.abc import Callable
 from dataclasses import dataclass
+from importlib import metadata
+from typing import Any
 
-__all__ = ["metrics", "report", "command", "report_command", "load", "paper_metrics", "all_metrics", "reports", "commands",
+__all__ = ["LAWS", "PLANTS", "CONTROLLERS", "OBSERVERS", "register_law", "register_plant", "register_controller",
+           "register_observer", "load_entry_points", "GROUPS", "metrics", "report", "command", "report_command", "load", "paper_metrics", "all_metrics", "reports", "commands",
            "reproductions", "Subcommand"]
 
 _METRICS: dict[str, tuple[str, str]] = {}
@@ -143,3 +156,102 @@ def reproductions() -> dict[str, tuple[str, str]]:
     """``name -> (title, module)`` of every registered reproduction (``mjfriction report`` runs them all)."""
     load()
     return dict(sorted(_REPRODUCTIONS.items()))
+
+
+# -- parts by name: laws, plants, controllers, observers (shipped and users' alike) --------------------------
+
+GROUPS = {"laws": "mjfriction.laws", "controllers": "mjfriction.controllers", "observers": "mjfriction.observers"}
+"""The entry-point groups."""
+
+_entry_points_loaded = False
+_lock = threading.Lock()
+
+LAWS: dict[str, type] = {}
+"""``law`` -> friction law class (:class:`~mjfriction.friction.base.FrictionLaw` dataclass)."""
+PLANTS: dict[str, type] = {}
+"""The scenario's ``model`` -> plant class; other models run on :class:`~mjfriction.plants.mjcf.MjcfPlant`."""
+CONTROLLERS: dict[str, tuple[type, type | None]] = {}
+"""``controller.type`` -> (controller class, parameter dataclass)."""
+OBSERVERS: dict[str, tuple[type | None, type | None]] = {"none": (None, None)}
+"""``observer.type`` -> (observer class, parameter dataclass); ``"none"``: no observer."""
+
+
+def _check_name(name: Any, registry: dict, what: str, obj: Any) -> str:
+    if not isinstance(name, str) or not name.isidentifier():
+        raise ValueError(f"a {what} needs a name that is a Python identifier (got {name!r} for {obj!r})")
+    taken = registry.get(name)
+    if isinstance(taken, tuple):  # controllers and observers: (class, parameters)
+        taken = taken[0]
+    if name in registry and taken is not obj:  # registering the same class again is harmless
+        raise ValueError(f"the {what} name {name!r} is taken (by {registry[name]!r}); choose another")
+    return name
+
+
+def register_law(cls: type) -> type:
+    """Register a :class:`~mjfriction.friction.base.FrictionLaw` subclass (a frozen dataclass whose fields are
+    its parameters, declared with :func:`mjfriction.params.param`) under its ``name``; returns the class."""
+    from .friction.base import FrictionLaw
+
+    if not (isinstance(cls, type) and issubclass(cls, FrictionLaw) and dataclasses.is_dataclass(cls)):
+        raise TypeError(f"register_law takes a FrictionLaw dataclass, got {cls!r}")
+    LAWS[_check_name(cls.name, LAWS, "friction law", cls)] = cls
+    return cls
+
+
+def _register_typed(registry: dict, what: str, name: str | None, params: type | None):
+    def deco(cls: type) -> type:
+        p = params if params is not None else getattr(cls, "Params", None)
+        if p is not None and not dataclasses.is_dataclass(p):
+            raise TypeError(f"the {what} {cls.__name__}'s parameters must be a dataclass, got {p!r}")
+        key = _check_name(name or getattr(cls, "name", None), registry, what, cls)
+        registry[key] = (cls, p)
+        return cls
+    return deco
+
+
+def register_controller(name: str | None = None, params: type | None = None):
+    """Decorator: register a :class:`~mjfriction.controllers.base.Controller` subclass as ``[controller] type =
+    name`` (default: the class's ``name``) with its parameter dataclass (default: the class's ``Params``).
+    It is constructed as ``cls(params, constants, period, resolutions, input_delay, contract=...)``."""
+    return _register_typed(CONTROLLERS, "controller", name, params)
+
+
+def register_observer(name: str | None = None, params: type | None = None):
+    """Decorator: register an :class:`~mjfriction.observers.base.Observer` subclass as ``[observer] type = name``;
+    it is constructed as ``cls(params, constants, period)``."""
+    return _register_typed(OBSERVERS, "observer", name, params)
+
+
+def register_plant(cls: type) -> type:
+    """Register a :class:`~mjfriction.plants.base.Plant` subclass under its ``model_name`` (the scenario's
+    ``model``); returns the class."""
+    from .plants.base import Plant
+
+    if not (isinstance(cls, type) and issubclass(cls, Plant)):
+        raise TypeError(f"register_plant takes a Plant subclass, got {cls!r}")
+    PLANTS[_check_name(cls.model_name, PLANTS, "plant", cls)] = cls
+    return cls
+
+
+def load_entry_points() -> None:
+    """Load the installed plugins' entry points once per process (a broken one raises, naming itself)."""
+    global _entry_points_loaded
+    if _entry_points_loaded:
+        return
+    with _lock:
+        if _entry_points_loaded:
+            return
+        _entry_points_loaded = True
+        for kind, group in GROUPS.items():
+            for ep in metadata.entry_points(group=group):
+                try:
+                    obj = ep.load()
+                except Exception as e:  # noqa: BLE001 - say which plugin failed, whatever it raised
+                    raise ImportError(f"mjfriction plugin {ep.name!r} ({group} = {ep.value!r}) failed to load: "
+                                      f"{type(e).__name__}: {e}") from e
+                if kind == "laws":
+                    register_law(obj)
+                elif kind == "controllers":
+                    register_controller(ep.name)(obj)
+                else:
+                    register_observer(ep.name)(obj)

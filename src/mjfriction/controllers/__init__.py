@@ -12,10 +12,8 @@ from .wagon_pid import WagonPID, WagonPIDParams
 __all__ = ["Controller", "OpenLoop", "WagonPID", "WagonPIDParams", "ComputedTorque", "ComputedTorqueParams", "JointPD", "JointPDParams",
            "StateFeedback", "StateFeedbackParams", "KarnoppServo", "ServoParams", "CONTROLLERS", "build_controller"]
 
-CONTROLLERS = {"none": (OpenLoop, None), "wagon_pid": (WagonPID, WagonPIDParams),
-               "computed_torque": (ComputedTorque, ComputedTorqueParams), "joint_pd": (JointPD, JointPDParams),
-               "state_feedback": (StateFeedback, StateFeedbackParams), "servo": (KarnoppServo, ServoParams)}
-"""``type`` -> (controller class, parameter dataclass)."""
+# CONTROLLERS is the registry's: every controller module above registers its class (@register_controller)
+from ..registry import CONTROLLERS  # noqa: E402
 
 
 def build_controller(kind: str, params, plant, period: float, resolutions: dict[str, float] | None = None,

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
+from ..registry import register_controller
+
 __all__ = ["Controller", "OpenLoop"]
 
 
@@ -37,6 +39,7 @@ class Controller:
         raise NotImplementedError
 
 
+@register_controller()
 class OpenLoop(Controller):
     """Zero command on every command of the plant: it runs on its kinematic inputs alone."""
 

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 from ..errors import ConfigError
 from ..params import param
+from ..registry import register_controller
 from .base import Controller
 
 __all__ = ["ComputedTorqueParams", "ComputedTorque"]
@@ -72,6 +73,7 @@ class ComputedTorqueParams:
                                                                                        f"{prefix}.gains"))
 
 
+@register_controller(params=ComputedTorqueParams)
 class ComputedTorque(Controller):
     """See the module docstring."""
 

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..params import param
+from ..registry import register_controller
 from .base import Controller
 
 __all__ = ["ServoParams", "KarnoppServo"]
@@ -47,6 +48,7 @@ class ServoParams:
                      doc="design 2's gain k (its derivative gain is k/wn^2)", min=0.0, exclusive_min=True)
 
 
+@register_controller(params=ServoParams)
 class KarnoppServo(Controller):
     """See the module docstring."""
 

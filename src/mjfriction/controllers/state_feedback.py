@@ -31,6 +31,7 @@ import numpy as np
 from ..differencing import PrefilteredDifference
 from ..errors import ConfigError
 from ..params import param
+from ..registry import register_controller
 from .base import Controller
 
 __all__ = ["StateFeedbackParams", "StateFeedback", "discrete_lqr", "place_poles", "zoh"]
@@ -118,6 +119,7 @@ def discrete_lqr(A, B, T: float, q, r: float) -> np.ndarray:
     return np.asarray(K).reshape(-1)
 
 
+@register_controller(params=StateFeedbackParams)
 class StateFeedback(Controller):
     """See the module docstring."""
 
@@ -147,6 +149,8 @@ class StateFeedback(Controller):
         self.command_units = contract.command_units
         self.positions = tuple(c.positions)
         self.needs_signals = self.positions
+        # it reads the reference of every state it regulates (0 where the reference has none)
+        self.needs_coordinates = tuple(c.name for c in contract.coordinates)
         self.P = np.asarray(c.position_map, float)
         self.A, self.B = np.asarray(c.A, float), np.asarray(c.B, float)
         self.gain, self.u_max = float(c.input_gain), float(c.u_max)

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..params import param
+from ..registry import register_controller
 from .base import Controller
 
 __all__ = ["WagonPIDParams", "WagonPID"]
@@ -21,6 +22,7 @@ class WagonPIDParams:
     compensate: bool = param(True, unit="", source="P1 eq. (20)", doc="add the observer's friction estimate F_hat (if an observer runs)")
 
 
+@register_controller(params=WagonPIDParams)
 class WagonPID(Controller):
     """``U = Kp*e + KD*e_dot + KI*int(e) + feedforward + F_hat`` (P1 eq. 20).
 

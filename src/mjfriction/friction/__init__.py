@@ -35,8 +35,8 @@ __all__ = ["FrictionLaw", "StaticFrictionLaw", "StickContext", "STICK", "SLIP", 
            "friction_table",
            "Classical", "Stribeck", "Karnopp", "Tustin", "Dahl", "Walrath", "ModifiedDahl", "LuGre"]
 
-LAWS: dict[str, type[FrictionLaw]] = {c.name: c for c in
-                                      (Classical, Stribeck, Karnopp, Tustin, Dahl, Walrath, ModifiedDahl, LuGre)}
+# LAWS is the registry's: every law module above registers its class (@register_law), as a user's does
+from ..registry import LAWS  # noqa: E402
 
 
 def make_law(table: Mapping[str, Any], prefix: str = "friction") -> FrictionLaw:

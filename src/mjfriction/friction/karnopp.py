@@ -10,6 +10,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..params import param
+from ..registry import register_law
 from .base import FREE, HELD, FrictionLaw, sgn
 
 __all__ = ["Karnopp"]
@@ -17,6 +18,7 @@ __all__ = ["Karnopp"]
 _SRC = "P0 (Karnopp model), section 2"
 
 
+@register_law
 @dataclass(frozen=True)
 class Karnopp(FrictionLaw):
     """Karnopp model with stick band ``dv`` (P0, section 2).

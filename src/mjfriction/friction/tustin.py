@@ -7,11 +7,13 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 from ..params import param
+from ..registry import register_law
 from .base import StaticFrictionLaw
 
 __all__ = ["Tustin"]
 
 
+@register_law
 @dataclass(frozen=True)
 class Tustin(StaticFrictionLaw):
     """``F = max(mu + (alpha0 - mu)*exp(-|v|/x_stri) - alpha2*|v|, 0)*sgn(v)`` (P1 eqs. 11, 15, 17-18).

@@ -9,11 +9,13 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..params import param
+from ..registry import register_law
 from .base import FrictionLaw, exp_relax, sgn
 
 __all__ = ["Walrath"]
 
 
+@register_law
 @dataclass(frozen=True)
 class Walrath(FrictionLaw):
     """``tau*dTf/dt + Tf = Tc*sgn(thd)`` (P4 eq. 12).

@@ -16,12 +16,8 @@ __all__ = ["Observer", "FriedlandPark", "FriedlandParkParams", "GilbertWinston",
            "KarnoppCompensatorParams", "OBSERVERS",
            "build_observer"]
 
-OBSERVERS = {"none": (None, None), "friedland_park": (FriedlandPark, FriedlandParkParams),
-             "aec1": (GilbertWinston, GilbertWinstonParams), "aec2": (Craig, CraigParams),
-             "aec3": (Walrath, WalrathParams), "md_dahl": (MdDahl, MdDahlParams),
-             "reduced_order": (ReducedOrder, ReducedOrderParams), "full_order": (FullOrder, FullOrderParams),
-             "karnopp_compensator": (KarnoppCompensator, KarnoppCompensatorParams)}
-"""``type`` -> (observer class, parameter dataclass)."""
+# OBSERVERS is the registry's: every observer module above registers its class (@register_observer)
+from ..registry import OBSERVERS  # noqa: E402
 
 
 def build_observer(kind: str, params, plant, period: float) -> Observer | None:

@@ -42,6 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..params import param
+from ..registry import register_observer
 from .base import Observer
 
 __all__ = ["CraigParams", "Craig", "regressor"]
@@ -96,6 +97,7 @@ _VELOCITY_TERMS = {"a": (True, False), "b": (True, True, False, False), "c": (Tr
                    "d": (True, False, False)}
 
 
+@register_observer(params=CraigParams)
 class Craig(Observer):
     """See the module docstring."""
 

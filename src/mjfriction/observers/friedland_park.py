@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 from ..friction import Tustin
 from ..params import param
+from ..registry import register_observer
 from .base import Observer
 
 __all__ = ["FriedlandParkParams", "FriedlandPark"]
@@ -27,6 +28,7 @@ class FriedlandParkParams:
                                 doc="direction of F_hat when the measured velocity is zero", choices=("reference", "none"))
 
 
+@register_observer(params=FriedlandParkParams)
 class FriedlandPark(Observer):
     """Estimate of the dynamic friction level ``mu`` of the Tustin law and of the force.
 

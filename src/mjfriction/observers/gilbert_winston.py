@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..params import param
+from ..registry import register_observer
 from .base import Observer
 
 __all__ = ["GilbertWinstonParams", "GilbertWinston"]
@@ -49,6 +50,7 @@ class GilbertWinstonParams:
                              source="P4 section 4: kinetic friction 0.72 lbf·in", doc="scale of the bound")
 
 
+@register_observer(params=GilbertWinstonParams)
 class GilbertWinston(Observer):
     """See the module docstring."""
 

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 from ..friction.base import sgn
 from ..params import param
+from ..registry import register_observer
 from .base import Observer
 
 __all__ = ["KarnoppCompensatorParams", "KarnoppCompensator"]
@@ -37,6 +38,7 @@ class KarnoppCompensatorParams:
                      min=0.0)
 
 
+@register_observer(params=KarnoppCompensatorParams)
 class KarnoppCompensator(Observer):
     """See the module docstring."""
 

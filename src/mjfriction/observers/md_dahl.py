@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from ..differencing import PrefilteredDifference
 from ..friction import ModifiedDahl
 from ..params import param
+from ..registry import register_observer
 from .base import Observer
 
 __all__ = ["MdDahlParams", "MdDahl", "divergence_velocity"]
@@ -58,6 +59,7 @@ def divergence_velocity(eps: float, period: float) -> float:
     return 2.0 * eps / period
 
 
+@register_observer(params=MdDahlParams)
 class MdDahl(Observer):
     """See the module docstring."""
 

@@ -38,6 +38,7 @@ import numpy as np
 from ..errors import ConfigError
 from ..friction.base import sgn
 from ..params import param
+from ..registry import register_observer
 from .base import Observer
 
 __all__ = ["ReducedOrderParams", "ReducedOrder", "FullOrderParams", "FullOrder"]
@@ -56,6 +57,7 @@ class _VelocityObserver(Observer):
         self.p, self.T = params, period
         self.A, self.B = np.asarray(c.A, float), np.asarray(c.B, float).reshape(-1)
         self.positions = tuple(c.positions)
+        self.needs_signals = self.positions  # the plant's measured positions (its constants name them)
         self.P = np.asarray(c.position_map, float)
         self.m = len(self.positions)
         self.velocities = tuple(c.state[self.m:])
@@ -98,6 +100,7 @@ class ReducedOrderParams:
                         doc="velocity band inside which the compensation is linear, fc*v/band (a boundary layer)")
 
 
+@register_observer(params=ReducedOrderParams)
 class ReducedOrder(_VelocityObserver):
     """See the module docstring."""
 
@@ -151,6 +154,7 @@ class FullOrderParams:
             raise ConfigError(f"{prefix}.poles", "distinct negative poles", got=list(self.poles), has_got=True)
 
 
+@register_observer(params=FullOrderParams)
 class FullOrder(_VelocityObserver):
     """See the module docstring."""
 

@@ -20,6 +20,7 @@ import math
 from dataclasses import dataclass
 
 from ..params import param
+from ..registry import register_observer
 from .base import Observer
 
 __all__ = ["WalrathParams", "Walrath"]
@@ -48,6 +49,7 @@ class WalrathParams:
                       doc="kinetic friction Tc of eq. (12)")
 
 
+@register_observer(params=WalrathParams)
 class Walrath(Observer):
     """See the module docstring."""
 

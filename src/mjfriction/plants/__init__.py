@@ -19,9 +19,8 @@ __all__ = ["Plant", "Contract", "Joint", "Command", "SignalSpec", "Coordinate", 
            "ServoConstants", "PLANTS",
            "resolve_model"]
 
-PLANTS: dict[str, type[Plant]] = {"wagon": Wagon, "dcmotor": DCMotor, "pendulum": Pendulum, "rotor": Rotor,
-                                  "servo": Servo}
-"""Plant classes by model name (the scenario's ``model`` key); other models run on :class:`MjcfPlant`."""
+# PLANTS is the registry's: every plant module above registers its class (@register_plant)
+from ..registry import PLANTS  # noqa: E402
 
 
 def resolve_model(model: str, scenario_path: str | Path | None) -> tuple[type[Plant], str | None]:

@@ -42,6 +42,7 @@ import numpy as np
 
 from ..injection import periodic_torque
 from ..params import param
+from ..registry import register_plant
 from .base import Plant
 from .contract import Command, Coordinate, Joint, SignalSpec, constant
 
@@ -95,6 +96,7 @@ class DCMotorConstants:
     u_max: float = constant("V", "control range of actuator motor")
 
 
+@register_plant
 class DCMotor(Plant):
     """Direct-drive DC motor (see the module docstring)."""
 

@@ -14,6 +14,7 @@ import mujoco
 import numpy as np
 
 from ..params import param
+from ..registry import register_plant
 from .base import Plant
 from .contract import Command, Coordinate, Joint, SignalSpec, constant
 
@@ -36,6 +37,7 @@ class ServoConstants:
     m: float = constant("kg", "body mass of mass")
 
 
+@register_plant
 class Servo(Plant):
     """The servo mass (see the module docstring)."""
 

@@ -31,6 +31,7 @@ import mujoco
 import numpy as np
 
 from ..params import param
+from ..registry import register_plant
 from .base import Plant
 from .contract import Command, Coordinate, Joint, SignalSpec, constant
 
@@ -60,6 +61,7 @@ class WagonConstants:
     v1: float = constant("m/s", "driver velocity (keyframe home)")
 
 
+@register_plant
 class Wagon(Plant):
     """Sliding wagon (see the module docstring)."""
 
