@@ -1,5 +1,7 @@
 """The layers: nothing outside ``mjfriction.papers`` imports it (the papers are plugins, reached through
-:mod:`mjfriction.registry` and the entry-point group ``mjfriction.plugins``)."""
+:mod:`mjfriction.registry` and the entry-point group ``mjfriction.plugins``), and no import circle, deferred
+imports inside functions included (they hid two: ``loop`` and ``disturbance``, ``friction.base`` and
+``friction.stick``)."""
 
 import ast
 from pathlib import Path
@@ -12,7 +14,7 @@ def _imports(path: Path, root: Path = PKG) -> list[str]:
     (module level or not)."""
     package = list(path.relative_to(root.parent).parts[:-1])
     out = []
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+    for node in _executed(ast.parse(path.read_text(encoding="utf-8"))):
         if isinstance(node, ast.Import):
             out += [a.name for a in node.names]
         elif isinstance(node, ast.ImportFrom):
@@ -21,6 +23,75 @@ def _imports(path: Path, root: Path = PKG) -> list[str]:
             out.append(mod)
             out += [f"{mod}.{a.name}" for a in node.names]  # from . import papers
     return out
+
+
+def _executed(tree: ast.AST):
+    """Every node of ``tree`` except those under ``if TYPE_CHECKING:`` (imports for annotations only)."""
+    stack = [tree]
+    while stack:
+        node = stack.pop()
+        yield node
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, ast.If) and getattr(child.test, "id", getattr(child.test, "attr", "")) == "TYPE_CHECKING":
+                stack.extend(child.orelse)
+                continue
+            stack.append(child)
+
+
+def _modules(root: Path = PKG) -> dict[str, Path]:
+    out = {}
+    for path in root.rglob("*.py"):
+        rel = path.relative_to(root.parent).with_suffix("")
+        out[".".join(rel.parts[:-1] if rel.name == "__init__" else rel.parts)] = path
+    return out
+
+
+def _circles(root: Path = PKG) -> list[list[str]]:
+    """The package's import circles (strongly connected groups of modules), module and function level."""
+    mods = _modules(root)
+    graph = {m: {t for t in _imports(p, root) if t in mods and t != m} for m, p in mods.items()}
+    index, low, stack, on, out = {}, {}, [], set(), []
+
+    def visit(v):  # Tarjan's algorithm
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in graph[v]:
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            group = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                group.append(w)
+                if w == v:
+                    break
+            if len(group) > 1:
+                out.append(sorted(group))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def test_no_import_circle():
+    """Mutation caught: a deferred import that closes a circle (the registry importing a part it registers,
+    ``disturbance`` importing ``loop`` for a helper)."""
+    assert _circles() == []
+
+
+def test_the_circle_finder_sees_a_deferred_import(tmp_path):
+    pkg = tmp_path / "mjfriction"
+    pkg.mkdir()
+    (pkg / "a.py").write_text("from . import b\n")
+    (pkg / "b.py").write_text("def f():\n    from .a import x\n")
+    (pkg / "c.py").write_text("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from .a import y\n")
+    assert _circles(pkg) == [["mjfriction.a", "mjfriction.b"]]
 
 
 def test_no_module_outside_papers_imports_papers():

@@ -19,7 +19,7 @@ import mujoco
 import numpy as np
 
 from .errors import ConfigError, DivergenceError
-from .params import param
+from .params import param, whole_multiple
 
 __all__ = ["DisturbanceParams", "Disturbance", "check_limits", "build_limits"]
 
@@ -48,8 +48,6 @@ class Disturbance:
     """A :class:`DisturbanceParams` bound to a compiled plant."""
 
     def __init__(self, params: DisturbanceParams, plant, period: float, prefix: str = "disturbance"):
-        from .loop import whole_multiple
-
         self.params = params
         bid = mujoco.mj_name2id(plant.model, mujoco.mjtObj.mjOBJ_BODY, params.body)
         if bid < 1:

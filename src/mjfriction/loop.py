@@ -27,7 +27,7 @@ import numpy as np
 
 from .disturbance import check_limits
 from .errors import ConfigError, DivergenceError
-from .params import param
+from .params import param, whole_multiple
 
 __all__ = ["LoopSettings", "run_loop", "whole_multiple"]
 
@@ -92,18 +92,6 @@ class LoopSettings:
     @property
     def n_control(self) -> int:
         return int(round(self.duration / self.control_period))
-
-
-def whole_multiple(value: float, base: float, key: str, base_name: str) -> int:
-    """``value/base`` as an integer, or a ConfigError if it is not one (to 1e-9 relative)."""
-    n = value / base
-    if not math.isfinite(n):
-        raise ConfigError(key, f"a whole multiple of {base_name} = {base:g} s (the ratio overflows)", got=value,
-                          has_got=True)
-    k = int(round(n))
-    if k < 1 or not math.isclose(n, k, rel_tol=1e-9, abs_tol=1e-9):
-        raise ConfigError(key, f"a whole multiple of {base_name} = {base:g} s", got=value, has_got=True)
-    return k
 
 
 def run_loop(plant, controller, observer, sensors, reference, settings: LoopSettings, recorder,

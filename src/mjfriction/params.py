@@ -23,7 +23,7 @@ from typing import Any
 
 from .errors import ConfigError
 
-__all__ = ["param", "build", "describe", "schema_markdown", "as_dict"]
+__all__ = ["param", "build", "describe", "schema_markdown", "as_dict", "whole_multiple"]
 
 
 def param(default: Any, *, unit: str = "-", source: str, doc: str, min: float | None = None,
@@ -211,3 +211,15 @@ def schema_markdown(cls: type, title: str) -> str:
         d = "" if d is None else (f"`{list(d)}`" if isinstance(d, tuple) else f"`{d}`")
         lines.append(f"| `{r['name']}` | {r['type']} | {d} | {r['unit']} | {r['range']} | {r['doc']} | {r['source']} |")
     return "\n".join(lines) + "\n"
+
+
+def whole_multiple(value: float, base: float, key: str, base_name: str) -> int:
+    """``value/base`` as an integer, or a ConfigError if it is not one (to 1e-9 relative)."""
+    n = value / base
+    if not math.isfinite(n):
+        raise ConfigError(key, f"a whole multiple of {base_name} = {base:g} s (the ratio overflows)", got=value,
+                          has_got=True)
+    k = int(round(n))
+    if k < 1 or not math.isclose(n, k, rel_tol=1e-9, abs_tol=1e-9):
+        raise ConfigError(key, f"a whole multiple of {base_name} = {base:g} s", got=value, has_got=True)
+    return k

@@ -187,12 +187,16 @@ def _check_name(name: Any, registry: dict, what: str, obj: Any) -> str:
     return name
 
 
+def _derives(cls: Any, module: str, name: str) -> bool:
+    """Whether ``cls`` is a class with ``module.name`` among its bases, told without importing that module
+    (the registry imports no part: the parts import it, so it cannot close an import circle)."""
+    return isinstance(cls, type) and any(b.__module__ == module and b.__name__ == name for b in cls.__mro__)
+
+
 def register_law(cls: type) -> type:
     """Register a :class:`~mjfriction.friction.base.FrictionLaw` subclass (a frozen dataclass whose fields are
     its parameters, declared with :func:`mjfriction.params.param`) under its ``name``; returns the class."""
-    from .friction.base import FrictionLaw
-
-    if not (isinstance(cls, type) and issubclass(cls, FrictionLaw) and dataclasses.is_dataclass(cls)):
+    if not (_derives(cls, "mjfriction.friction.base", "FrictionLaw") and dataclasses.is_dataclass(cls)):
         raise TypeError(f"register_law takes a FrictionLaw dataclass, got {cls!r}")
     LAWS[_check_name(cls.name, LAWS, "friction law", cls)] = cls
     return cls
@@ -225,9 +229,7 @@ def register_observer(name: str | None = None, params: type | None = None):
 def register_plant(cls: type) -> type:
     """Register a :class:`~mjfriction.plants.base.Plant` subclass under its ``model_name`` (the scenario's
     ``model``); returns the class."""
-    from .plants.base import Plant
-
-    if not (isinstance(cls, type) and issubclass(cls, Plant)):
+    if not _derives(cls, "mjfriction.plants.base", "Plant"):
         raise TypeError(f"register_plant takes a Plant subclass, got {cls!r}")
     PLANTS[_check_name(cls.model_name, PLANTS, "plant", cls)] = cls
     return cls

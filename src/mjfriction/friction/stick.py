@@ -43,10 +43,14 @@ bit for bit.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .base import FREE, HELD, SLIDING, FrictionLaw, StickContext, sgn
+from .modes import FREE, HELD, SLIDING, StickContext, sgn
+
+if TYPE_CHECKING:
+    from .base import FrictionLaw
 
 __all__ = ["solve_stick"]
 
