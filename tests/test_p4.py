@@ -251,13 +251,13 @@ def _benchmark_gains():
 
 
 def test_aec2_filtered_error_is_positive_real_with_the_benchmark_gains():
-    """The map from friction mismatch to Craig's e1 (observers/craig.py) is positive real
+    """The map from friction mismatch to AdaptiveRegressor's e1 (observers/adaptive_regressor.py) is positive real
     with the default filter (psi = kp/kd, psi_integral = ki/kd of the tuned 50 Hz gains);
-    Craig's own e1 = ė + psi*e is not once the loop integrates (Re < 0 at low frequency)."""
-    from mjfriction.observers import CraigParams
+    AdaptiveRegressor's own e1 = ė + psi*e is not once the loop integrates (Re < 0 at low frequency)."""
+    from mjfriction.observers import AdaptiveRegressorParams
 
     kp, kd, ki = _benchmark_gains()
-    p = CraigParams()
+    p = AdaptiveRegressorParams()
     assert p.psi == pytest.approx(kp / kd, rel=1e-3) and p.psi_integral == pytest.approx(ki / kd, rel=1e-3)
     s = 1j * np.logspace(-3, 4, 2000)
     den = s ** 3 + kd * s ** 2 + kp * s + ki
@@ -276,7 +276,7 @@ def test_aec2_estimate_converges_to_the_best_coulomb_fit(rate):
     (fk_fit_window), at all four frequencies.
 
     The fit comes from the same run, so this checks the adaptation law, not the plant: mutation caught,
-    Craig's filtered error without the integral term (psi_integral = 0), whose estimate fell to 0.045 and
+    AdaptiveRegressor's filtered error without the integral term (psi_integral = 0), whose estimate fell to 0.045 and
     0.012 N·m at 0.25 and 0.1 Hz against fits of ~0.06 N·m. With the calibrated ripple (0.073 N·m at
     60/rev) the estimate absorbs part of it and sits 6-18 % above the fit (estimates.md)."""
     from mjfriction.runner import run_scenario

@@ -5,12 +5,12 @@ from __future__ import annotations
 from .base import Controller, OpenLoop
 from .computed_torque import ComputedTorque, ComputedTorqueParams
 from .joint_pd import JointPD, JointPDParams
-from .servo import KarnoppServo, ServoParams
+from .servo import KarnoppServo, KarnoppServoParams
 from .state_feedback import StateFeedback, StateFeedbackParams
 from .wagon_pid import WagonPID, WagonPIDParams
 
 __all__ = ["Controller", "OpenLoop", "WagonPID", "WagonPIDParams", "ComputedTorque", "ComputedTorqueParams", "JointPD", "JointPDParams",
-           "StateFeedback", "StateFeedbackParams", "KarnoppServo", "ServoParams", "CONTROLLERS", "build_controller"]
+           "StateFeedback", "StateFeedbackParams", "KarnoppServo", "KarnoppServoParams", "CONTROLLERS", "build_controller"]
 
 # CONTROLLERS is the registry's: every controller module above registers its class (@register_controller)
 from ..registry import CONTROLLERS  # noqa: E402

@@ -29,13 +29,13 @@ from ..params import param
 from ..registry import register_controller
 from .base import Controller
 
-__all__ = ["ServoParams", "KarnoppServo"]
+__all__ = ["KarnoppServoParams", "KarnoppServo"]
 
 _P0 = "P0 section 4"
 
 
 @dataclass(frozen=True)
-class ServoParams:
+class KarnoppServoParams:
     """P0's servo design (defaults: design 1 with the desired H(s) of P0 section 4)."""
 
     design: str = param("pd", unit="", choices=("pd", "prefilter"), source="P0 sections 3.1 and 3.2",
@@ -48,7 +48,7 @@ class ServoParams:
                      doc="design 2's gain k (its derivative gain is k/wn^2)", min=0.0, exclusive_min=True)
 
 
-@register_controller(params=ServoParams)
+@register_controller(params=KarnoppServoParams)
 class KarnoppServo(Controller):
     """See the module docstring."""
 
@@ -59,7 +59,7 @@ class KarnoppServo(Controller):
     needs_coordinates = ("x",)
     command_units = {"F": "N"}
 
-    def __init__(self, params: ServoParams, constants, period: float, resolutions=None, input_delay: float = 0.0,
+    def __init__(self, params: KarnoppServoParams, constants, period: float, resolutions=None, input_delay: float = 0.0,
                  *, contract):
         import control
 

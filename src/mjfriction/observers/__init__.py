@@ -2,17 +2,17 @@
 
 from __future__ import annotations
 
+from .adaptive_regressor import AdaptiveRegressor, AdaptiveRegressorParams
 from .base import Observer
-from .craig import Craig, CraigParams
 from .friedland_park import FriedlandPark, FriedlandParkParams
-from .gilbert_winston import GilbertWinston, GilbertWinstonParams
 from .karnopp_compensator import KarnoppCompensator, KarnoppCompensatorParams
 from .md_dahl import MdDahl, MdDahlParams
+from .mrac_friction import MracFriction, MracFrictionParams
 from .state_observers import FullOrder, FullOrderParams, ReducedOrder, ReducedOrderParams
-from .walrath import Walrath, WalrathParams
+from .walrath_predictor import WalrathPredictor, WalrathPredictorParams
 
-__all__ = ["Observer", "FriedlandPark", "FriedlandParkParams", "GilbertWinston", "GilbertWinstonParams", "Craig",
-           "CraigParams", "Walrath", "WalrathParams", "MdDahl", "MdDahlParams", "ReducedOrder", "ReducedOrderParams", "FullOrder", "FullOrderParams", "KarnoppCompensator",
+__all__ = ["Observer", "FriedlandPark", "FriedlandParkParams", "MracFriction", "MracFrictionParams", "AdaptiveRegressor",
+           "AdaptiveRegressorParams", "WalrathPredictor", "WalrathPredictorParams", "MdDahl", "MdDahlParams", "ReducedOrder", "ReducedOrderParams", "FullOrder", "FullOrderParams", "KarnoppCompensator",
            "KarnoppCompensatorParams", "OBSERVERS",
            "build_observer"]
 

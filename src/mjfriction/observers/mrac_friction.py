@@ -30,11 +30,11 @@ from ..params import param
 from ..registry import register_observer
 from .base import Observer
 
-__all__ = ["GilbertWinstonParams", "GilbertWinston"]
+__all__ = ["MracFrictionParams", "MracFriction"]
 
 
 @dataclass(frozen=True)
-class GilbertWinstonParams:
+class MracFrictionParams:
     """Adaptation of AEC I."""
 
     gamma: float = param(0.05, unit="N·m/rad per s", min=0.0,
@@ -50,8 +50,8 @@ class GilbertWinstonParams:
                              source="P4 section 4: kinetic friction 0.72 lbf·in", doc="scale of the bound")
 
 
-@register_observer(params=GilbertWinstonParams)
-class GilbertWinston(Observer):
+@register_observer(params=MracFrictionParams)
+class MracFriction(Observer):
     """See the module docstring."""
 
     name = "aec1"
@@ -59,7 +59,7 @@ class GilbertWinston(Observer):
     needs_signals = ("x", "v")
     needs_coordinates = ("x",)
 
-    def __init__(self, params: GilbertWinstonParams, constants, period: float):
+    def __init__(self, params: MracFrictionParams, constants, period: float):
         self.p = params
         self.T = period
         self.decay = float(np.exp(-period / params.filter_tau))

@@ -23,11 +23,11 @@ from ..params import param
 from ..registry import register_observer
 from .base import Observer
 
-__all__ = ["WalrathParams", "Walrath"]
+__all__ = ["WalrathPredictorParams", "WalrathPredictor"]
 
 
 @dataclass(frozen=True)
-class WalrathParams:
+class WalrathPredictorParams:
     """Predictor of AEC III."""
 
     omega_mode: str = param("scheduled", unit="", source="P4 section 3 (Fig. 5a fixed, Fig. 5b scheduled)",
@@ -49,15 +49,15 @@ class WalrathParams:
                       doc="kinetic friction Tc of eq. (12)")
 
 
-@register_observer(params=WalrathParams)
-class Walrath(Observer):
+@register_observer(params=WalrathPredictorParams)
+class WalrathPredictor(Observer):
     """See the module docstring."""
 
     name = "aec3"
     estimate_units = {"F_hat": "N·m", "omega": "1/s", "v_rms": "rad/s"}
     needs_signals = ("v",)
 
-    def __init__(self, params: WalrathParams, constants, period: float):
+    def __init__(self, params: WalrathPredictorParams, constants, period: float):
         self.p = params
         self.T = period
         self.n_window = max(1, int(round(params.window / period)))
