@@ -246,7 +246,7 @@ def test_tuned_gains_are_cached_on_disk_and_reported(tmp_path, monkeypatch, scen
     Mutation caught: a cache key that leaves out an argument (the second design would be the first's)."""
     import json
 
-    from mjfriction.cache import cached_json
+    from mjfriction.design.cache import cached_json
     from mjfriction.sinks.mcap_sink import read_mcap
 
     monkeypatch.setenv("MJFRICTION_CACHE_DIR", str(tmp_path / "cache"))
@@ -264,7 +264,7 @@ def test_tuned_gains_are_cached_on_disk_and_reported(tmp_path, monkeypatch, scen
     monkeypatch.setenv("MJFRICTION_CACHE_DIR", "off")
     assert cached_json("demo", {"x": 1.0}, lambda: compute(1.0), sources=(__file__,), versions={})[2] is False
     monkeypatch.setenv("MJFRICTION_CACHE_DIR", str(tmp_path / "cache"))
-    from mjfriction.controllers.pid_tuning import tune_benchmark
+    from mjfriction.design.pid_tuning import tune_benchmark
 
     tune_benchmark.cache_clear()  # the process's own cache would answer before the disk's
     r = run_scenario(scenario_path("p4_pid"), ["run.duration=1.0"], out_dir=tmp_path / "run", progress=False)
@@ -279,7 +279,7 @@ def test_compiled_step_response_is_the_interpreted_one_bit_for_bit():
     source, ``py_func``) gives the same doubles for random gains, with and without quantisation, delay and
     saturation. Mutation caught: a rounding that differs (floor(x + 0.5) for Python's half-to-even round),
     a stuck test on |drive| < (not <=) c2*fk."""
-    from mjfriction.controllers.pid_tuning import _step_response
+    from mjfriction.design.pid_tuning import _step_response
 
     rng = np.random.default_rng(4)
     for i in range(60):

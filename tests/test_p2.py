@@ -97,7 +97,7 @@ def test_printed_k_is_unstable_and_the_input_factor_reconciles_it(linearization)
     model: K ~ [4.1 -171 226 4.8 -2.6 25], stable; the factor gamma for which dlqr(A, gamma B) is closest to
     the printed K is about 1/3 and makes the printed K stable. Mutation caught: dlqr on the continuous
     (A, B) or a forward-Euler discretisation instead of the zero-order hold (K 10-30 % off)."""
-    from mjfriction.controllers.state_feedback import discrete_lqr
+    from mjfriction.design.linear import discrete_lqr
 
     A, B = linearization
     assert spectral_radius(REF.A, REF.B, REF.K, REF.T) == pytest.approx(1.347, abs=2e-3)
@@ -298,7 +298,7 @@ def test_dm_control_environment_balances_with_the_lqr_and_ends_when_fallen():
     """The pendulum as a dm_control environment (same plant, same friction): dlqr of its linearisation holds it
     up for the whole episode from P2's x(0); without control, from a 0.05 rad tilt, it falls and the episode
     ends early with discount 0."""
-    from mjfriction.controllers.state_feedback import discrete_lqr
+    from mjfriction.design.linear import discrete_lqr
     from mjfriction.envs import load_pendulum
 
     env = load_pendulum(time_limit=3.0)

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mjfriction.controllers.pid_tuning import gains_from_poles, sampled_radius
+from mjfriction.design.pid_tuning import gains_from_poles, sampled_radius
 from mjfriction.friction import Classical
 from mjfriction.plants import DCMotor, DCMotorParams
 

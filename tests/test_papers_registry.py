@@ -28,8 +28,10 @@ def test_generic_layers_name_no_paper():
     offenders = {str(p.relative_to(SRC)): sorted(m for m in _imports(p) if ".p1" in m or ".p4" in m or "papers.p" in m)
                  for p in GENERIC}
     assert not {k: v for k, v in offenders.items() if v}
-    # and the two imports that ran against the layering are gone
-    assert not any(m == ".analysis" or m.startswith(".analysis.") for m in _imports(SRC / "scenario.py"))
+    # and the two imports that ran against the layering are gone: of analysis the scenario reads only its
+    # [analysis] settings (analysis/settings.py, which owns them), none of the tools
+    assert all(m in (".analysis.settings", ".analysis.settings.AnalysisSettings") for m in _imports(SRC / "scenario.py")
+               if m == ".analysis" or m.startswith(".analysis."))
 
 
 def test_papers_register_their_reports_metrics_and_commands():

@@ -43,7 +43,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .analysis_settings import AnalysisSettings
+from .analysis.settings import AnalysisSettings
 from .controllers import CONTROLLERS
 from .disturbance import Disturbance, DisturbanceParams, build_limits
 from .errors import ConfigError

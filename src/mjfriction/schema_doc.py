@@ -6,7 +6,7 @@ contracts" section is :func:`contracts_text`; a test keeps them equal.
 
 from __future__ import annotations
 
-from .analysis_settings import AnalysisSettings
+from .analysis.settings import AnalysisSettings
 from .controllers import CONTROLLERS
 from .friction import LAWS
 from .loop import LoopSettings

@@ -14,9 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..analysis_settings import AnalysisSettings
 from .intervals import stick_intervals
 from .limit_cycle import cycle_period
+from .settings import AnalysisSettings
 
 __all__ = ["AnalysisSettings", "METRICS", "PER_COORDINATE", "REGIMES", "Windows", "windows", "summarize", "regime",
            "metric_base", "rounded"]

@@ -10,7 +10,7 @@ Leonard & Krishnaprasad (P4) section 4, on the motor of eq. (5)
 ``Tf_hat``, taken from the observer's ``F_hat`` when one runs: AEC I, II, III).
 P4 calls this "PID control for convenience". The gains are optimised on a
 0.25 rad step for the plant's nominal constants and the actual sample period
-by the step design of :mod:`.pid_tuning` unless given. The integral is clamped while the input
+by the step design of :mod:`mjfriction.design.pid_tuning` unless given. The integral is clamped while the input
 saturates (anti-windup; the same rule is used in the tuning model).
 
 Dither (P4 section 4): a square wave at ``dither_frequency`` (25 Hz, the
@@ -94,7 +94,7 @@ class ComputedTorque(Controller):
                               "of the control period", got=params.dither_frequency, has_got=True)
         res = resolutions or {}
         if params.gains == "tuned":
-            from .pid_tuning import tune_benchmark  # Numba and SciPy: imported when a design is asked for
+            from ..design.pid_tuning import tune_benchmark  # Numba and SciPy: imported when a design is asked for
 
             self.design = tune_benchmark(c1=constants.c1, c2=constants.c2, c3=constants.c3,
                                               u_max=constants.u_max, fk=params.design_fk, viscous=0.0,

@@ -9,7 +9,7 @@ with ``f(v) = (alpha0 + alpha1*exp(-(v/v0)^2))*sgn(v)`` (the law
 :class:`~mjfriction.friction.ModifiedDahl`, ``discretisation = "paper"``, is the one formula of both
 the model and this compensator), ``T`` the control period and ``v(k)`` the cart velocity by a direct
 difference of the prefiltered measured position (no velocity sensor, P2 III.D;
-:mod:`mjfriction.differencing`).
+:mod:`mjfriction.design.differencing`).
 
 **The switch.** Eq. (9) is a first-order recursion with pole ``1 - T|v|/eps``; it diverges once
 ``|1 - T|v|/eps| > 1``, i.e. above ``v* = 2 eps/T`` (0.25 m/s at P2's ``eps = 1 mm``, ``T = 8 ms``;
@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..differencing import PrefilteredDifference
+from ..design.differencing import PrefilteredDifference
 from ..friction import ModifiedDahl
 from ..params import param
 from ..registry import register_observer

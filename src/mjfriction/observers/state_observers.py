@@ -107,7 +107,7 @@ class ReducedOrder(_VelocityObserver):
     name = "reduced_order"
 
     def __init__(self, params: ReducedOrderParams, constants, period: float):
-        from ..controllers.state_feedback import zoh
+        from ..design.linear import zoh
 
         super().__init__(params, constants, period)
         m = self.m
@@ -164,7 +164,7 @@ class FullOrder(_VelocityObserver):
         import control
         from threadpoolctl import threadpool_limits
 
-        from ..controllers.state_feedback import zoh
+        from ..design.linear import zoh
 
         super().__init__(params, constants, period)
         n = len(self.A)

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...controllers.state_feedback import discrete_lqr, zoh
+from ...design.linear import discrete_lqr, zoh
 from .identification import printed
 
 __all__ = ["spectral_radius", "input_factor", "report"]

@@ -96,7 +96,7 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
     """Run P3's reproductions into ``out`` (module docstring); ``quick``: a 120 s FRF instead of 240 s."""
     import control
 
-    from ...controllers.state_feedback import place_poles
+    from ...design.linear import place_poles
     from ...plants import Rotor, RotorParams
     from ...plants.rotor import transfer_function
     from . import frf as frf_mod

@@ -4,7 +4,7 @@ Registered here (:mod:`mjfriction.registry`): the sweep reports of :mod:`.report
 Figs. 5, 7-9), the adaptive-estimate metrics below, and the ``mjfriction crosscheck`` and
 ``mjfriction p4-calibrate`` subcommands (:mod:`.crosscheck`, on the native ``dcmotor`` twin of
 :mod:`.dcmotor_native`; :mod:`.calibration`). The benchmark's step design is generic control design:
-:mod:`mjfriction.controllers.pid_tuning`.
+:mod:`mjfriction.design.pid_tuning`.
 """
 
 from __future__ import annotations

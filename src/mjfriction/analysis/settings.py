@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .params import param
+from ..params import param
 
 __all__ = ["AnalysisSettings"]
 

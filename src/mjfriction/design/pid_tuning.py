@@ -166,7 +166,7 @@ def tune_benchmark(*, c1: float, c2: float, c3: float, u_max: float, fk: float, 
     Parameters are the design model (P4 eq. 5 constants, input limit, kinetic
     and viscous friction), the sample period, the sensor resolutions and the
     computation delay (fraction of the period). The disk cache
-    (:mod:`mjfriction.cache`) is keyed by these, this file's source and the
+    (:mod:`mjfriction.design.cache`) is keyed by these, this file's source and the
     NumPy and SciPy versions; a miss prints one line on stderr while it tunes
     (about 2 s here: the step response is compiled) with BLAS limited to one thread, since the matrices are
     2x2 to 3x3 and threaded OpenBLAS under a busy second core turned each
@@ -177,7 +177,7 @@ def tune_benchmark(*, c1: float, c2: float, c3: float, u_max: float, fk: float, 
     import scipy
     from threadpoolctl import threadpool_limits
 
-    from ..cache import cached_json
+    from .cache import cached_json
 
     args = dict(c1=c1, c2=c2, c3=c3, u_max=u_max, fk=fk, viscous=viscous, period=period, q_pos=q_pos, q_vel=q_vel,
                 overshoot_weight=overshoot_weight, max_radius=max_radius, amplitude=amplitude, delay=delay)
