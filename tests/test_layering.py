@@ -117,3 +117,29 @@ def test_the_checker_sees_relative_and_absolute_imports(tmp_path):
     for f, text in samples.items():
         f.write_text(text)
         assert any(m.startswith("mjfriction.papers") for m in _imports(f, pkg)), (f, _imports(f, pkg))
+
+
+def test_a_module_added_to_a_parts_package_registers_itself(tmp_path, monkeypatch):
+    """Adding a controller (or law, observer, plant) is adding its module: the package imports every module
+    it holds (registry.import_package_modules), so the module's decorator runs. Mutation caught: the
+    packages importing only the modules their __init__ names (a new part silently unknown)."""
+    import sys
+
+    from mjfriction import registry
+
+    pkg = tmp_path / "labparts"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("from mjfriction.registry import import_package_modules\n"
+                                     "import_package_modules(__name__, __path__)\n")
+    (pkg / "my_pd.py").write_text(
+        "from mjfriction.controllers.base import Controller\n"
+        "from mjfriction.registry import register_controller\n"
+        "@register_controller()\nclass LabPD(Controller):\n    name = 'lab_pd_for_the_layering_test'\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    try:
+        __import__("labparts")
+        assert registry.CONTROLLERS["lab_pd_for_the_layering_test"][0].__name__ == "LabPD"
+    finally:
+        registry.CONTROLLERS.pop("lab_pd_for_the_layering_test", None)
+        for m in [m for m in sys.modules if m == "labparts" or m.startswith("labparts.")]:
+            del sys.modules[m]

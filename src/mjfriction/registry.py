@@ -34,7 +34,7 @@ from dataclasses import dataclass
 from importlib import metadata
 from typing import Any
 
-__all__ = ["LAWS", "PLANTS", "CONTROLLERS", "OBSERVERS", "register_law", "register_plant", "register_controller",
+__all__ = ["LAWS", "PLANTS", "CONTROLLERS", "OBSERVERS", "import_package_modules", "register_law", "register_plant", "register_controller",
            "register_observer", "load_entry_points", "GROUPS", "metrics", "report", "command", "report_command", "load", "paper_metrics", "all_metrics", "reports", "commands",
            "reproductions", "Subcommand"]
 
@@ -191,6 +191,17 @@ def _derives(cls: Any, module: str, name: str) -> bool:
     """Whether ``cls`` is a class with ``module.name`` among its bases, told without importing that module
     (the registry imports no part: the parts import it, so it cannot close an import circle)."""
     return isinstance(cls, type) and any(b.__module__ == module and b.__name__ == name for b in cls.__mro__)
+
+
+def import_package_modules(package: str, path) -> None:
+    """Import every module of a package (its ``__name__`` and ``__path__``), so that each part a module
+    defines registers itself by its decorator: adding a law, plant, controller or observer is adding its
+    module, nothing else."""
+    import pkgutil
+
+    for mod in pkgutil.iter_modules(path):
+        if not mod.ispkg and not mod.name.startswith("_"):
+            importlib.import_module(f"{package}.{mod.name}")
 
 
 def register_law(cls: type) -> type:

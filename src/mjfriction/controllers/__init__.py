@@ -13,7 +13,9 @@ __all__ = ["Controller", "OpenLoop", "WagonPID", "WagonPIDParams", "ComputedTorq
            "StateFeedback", "StateFeedbackParams", "KarnoppServo", "KarnoppServoParams", "CONTROLLERS", "build_controller"]
 
 # CONTROLLERS is the registry's: every controller module above registers its class (@register_controller)
-from ..registry import CONTROLLERS  # noqa: E402
+from ..registry import CONTROLLERS, import_package_modules  # noqa: E402
+
+import_package_modules(__name__, __path__)  # a module added here registers itself: nothing to edit
 
 
 def build_controller(kind: str, params, plant, period: float, resolutions: dict[str, float] | None = None,

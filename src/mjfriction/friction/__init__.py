@@ -36,7 +36,9 @@ __all__ = ["FrictionLaw", "StaticFrictionLaw", "StickContext", "STICK", "SLIP", 
            "Classical", "Stribeck", "Karnopp", "Tustin", "Dahl", "Walrath", "ModifiedDahl", "LuGre"]
 
 # LAWS is the registry's: every law module above registers its class (@register_law), as a user's does
-from ..registry import LAWS  # noqa: E402
+from ..registry import LAWS, import_package_modules  # noqa: E402
+
+import_package_modules(__name__, __path__)  # a module added here registers itself: nothing to edit
 
 
 def make_law(table: Mapping[str, Any], prefix: str = "friction") -> FrictionLaw:

@@ -17,7 +17,9 @@ __all__ = ["Observer", "FriedlandPark", "FriedlandParkParams", "MracFriction", "
            "build_observer"]
 
 # OBSERVERS is the registry's: every observer module above registers its class (@register_observer)
-from ..registry import OBSERVERS  # noqa: E402
+from ..registry import OBSERVERS, import_package_modules  # noqa: E402
+
+import_package_modules(__name__, __path__)  # a module added here registers itself: nothing to edit
 
 
 def build_observer(kind: str, params, plant, period: float) -> Observer | None:

@@ -20,7 +20,9 @@ __all__ = ["Plant", "Contract", "Joint", "Command", "SignalSpec", "Coordinate", 
            "resolve_model"]
 
 # PLANTS is the registry's: every plant module above registers its class (@register_plant)
-from ..registry import PLANTS  # noqa: E402
+from ..registry import PLANTS, import_package_modules  # noqa: E402
+
+import_package_modules(__name__, __path__)  # a module added here registers itself: nothing to edit
 
 
 def resolve_model(model: str, scenario_path: str | Path | None) -> tuple[type[Plant], str | None]:
