@@ -25,8 +25,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 # test_native.py holds every compiled kernel to its Python law bit for bit: the runs step the kernels, so a
 # slip in a Python law (the readable reference) is caught there, or by nothing that runs a scenario.
-TESTS = ["tests/test_laws.py", "tests/test_injection.py", "tests/test_coupled_stick.py", "tests/test_arm2.py",
-         "tests/test_wagon_closed_form.py", "tests/test_p4_native.py", "tests/test_native.py"]
+TESTS = ["tests/unit/test_laws.py", "tests/plants/test_injection.py", "tests/plants/test_coupled_stick.py", "tests/plants/test_arm2.py",
+         "tests/plants/test_wagon_closed_form.py", "tests/papers/test_p4_native.py", "tests/plants/test_native.py"]
 
 # (file, exact text, replacement, what the slip is)
 MUTANTS = [

@@ -12,7 +12,7 @@ A plugin is a package named in the entry-point group ``mjfriction.plugins`` (thi
 ``pyproject.toml`` names the five paper packages, ``mjfriction.papers.p0`` ... ``p4``; a lab's package
 names itself the same way). It registers its parts here when imported; :func:`load` imports every
 plugin once, by its entry point, so the runner, the sweeps and the CLI use paper code through this
-registry without naming a paper (``tests/test_layering.py`` holds that no module outside
+registry without naming a paper (``tests/unit/test_layering.py`` holds that no module outside
 ``mjfriction.papers`` imports it).
 
 * :func:`metrics` registers a function ``fn(data, settings, windows) -> dict``

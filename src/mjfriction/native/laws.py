@@ -1,7 +1,7 @@
 """The friction laws compiled: one kernel per law, transcribed from :mod:`mjfriction.friction`.
 
 The Python laws stay the readable reference; each function here repeats its law's arithmetic in the
-same order (so the results are the same doubles), and ``tests/test_native.py`` compares every law,
+same order (so the results are the same doubles), and ``tests/plants/test_native.py`` compares every law,
 method by method, in stick, slip and the transitions, bit for bit. A law is a code and a parameter
 vector (:func:`pack`); its state is one number (every law here has ``n_state`` 0 or 1).
 

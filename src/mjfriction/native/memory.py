@@ -10,7 +10,7 @@ converts an integer to a pointer. What it relies on:
 * ``mj_solveM`` and ``mj_applyFT`` are the very library's the bindings loaded (``mujoco/libmujoco.so.*``),
   registered with LLVM by symbol name, with the C signatures of ``mujoco.h``.
 
-Tests: ``tests/test_native.py`` reads and writes MjData arrays through these helpers and compares
+Tests: ``tests/plants/test_native.py`` reads and writes MjData arrays through these helpers and compares
 ``mj_solveM``/``mj_applyFT`` called from compiled code with the bindings' own.
 """
 

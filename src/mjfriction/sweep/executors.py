@@ -110,6 +110,19 @@ class LocalExecutor(Executor):
         return ProcessPoolExecutor(self.workers, mp_context=mp.get_context("spawn"), initializer=_init_worker,
                                    initargs=(*self._initargs, os.getpid()))
 
+    def _submit(self, task: Task):
+        """``pool.submit``, with SIGINT blocked in this thread while it may spawn a worker: the worker inherits
+        the mask through exec, so a Ctrl-C to the process group during its start-up (before its initializer
+        ignores SIGINT) cannot print a KeyboardInterrupt traceback from inside the import; the driver gets the
+        signal when the mask is restored, none is lost."""
+        if threading.current_thread() is not threading.main_thread():
+            return self._pool.submit(self._fn, task)
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        try:
+            return self._pool.submit(self._fn, task)
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
     def _restart(self) -> None:
         self._kill()
         self._pool = self._new_pool()
@@ -123,7 +136,7 @@ class LocalExecutor(Executor):
                 return
             if suspects and not inflight:  # isolate: one suspect alone in a fresh pool
                 t = suspects.popleft()
-                f = self._pool.submit(self._fn, t)
+                f = self._submit(t)
                 while not wait([f], timeout=POLL_S).done:
                     if stop:
                         return
@@ -135,7 +148,7 @@ class LocalExecutor(Executor):
                 continue
             while pending and not suspects and len(inflight) < 2 * self.workers:
                 t = pending.popleft()
-                inflight[self._pool.submit(self._fn, t)] = t
+                inflight[self._submit(t)] = t
             done, _ = wait(inflight, timeout=POLL_S, return_when=FIRST_COMPLETED)
             broken = False
             for f in done:

@@ -6,7 +6,7 @@ actuator carries the motor, the back-EMF, the ripple (``cogging``) and the
 LuGre friction (``lugre``), all computed by MuJoCo itself.
 
 Mapping, checked term by term with ``mj_forward`` on mujoco 4.0.1 (see
-``tests/test_p4_native.py``): the quasi-static ``dcmotor`` applies
+``tests/papers/test_p4_native.py``): the quasi-static ``dcmotor`` applies
 
 .. math:: \\tau = \\frac{K_n}{R}(u - K_n\\dot\\theta) + A\\sin(N\\theta + \\phi) - (\\sigma_0 z + \\sigma_1 \\dot z),
           \\qquad \\dot z = \\dot\\theta - \\sigma_0 |\\dot\\theta| z / g(\\dot\\theta)

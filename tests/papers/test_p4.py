@@ -14,7 +14,7 @@ from mjfriction.design.pid_tuning import gains_from_poles, sampled_radius
 from mjfriction.friction import Classical
 from mjfriction.plants import DCMotor, DCMotorParams
 
-PAPER = Path(__file__).resolve().parents[1] / "models" / "dcmotor" / "paper"  # copies of ../shared/reference
+PAPER = Path(__file__).resolve().parents[2] / "models" / "dcmotor" / "paper"  # copies of ../shared/reference
 
 
 def test_plant_matches_eq5_closed_form():
@@ -145,7 +145,7 @@ def table1_short(tmp_path_factory):
     """
     from mjfriction.sweep import load_sweep, run_sweep
 
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     sw = load_sweep(root / "scenarios" / "p4_table1.toml")
 
     def wanted(o):
@@ -240,7 +240,7 @@ def _benchmark_gains():
     from mjfriction.controllers import build_controller
     from mjfriction.scenario import load_scenario
 
-    sc = load_scenario(Path(__file__).resolve().parents[1] / "scenarios" / "p4_pid.toml", [])
+    sc = load_scenario(Path(__file__).resolve().parents[2] / "scenarios" / "p4_pid.toml", [])
     plant = sc.build_plant()
     try:
         c = build_controller(sc.controller_type, sc.controller, plant, sc.run.control_period,
@@ -281,7 +281,7 @@ def test_aec2_estimate_converges_to_the_best_coulomb_fit(rate):
     60/rev) the estimate absorbs part of it and sits 6-18 % above the fit (estimates.md)."""
     from mjfriction.runner import run_scenario
 
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     for f in ALL_F:
         s = run_scenario(root / "scenarios" / "p4_pid.toml",
                          ["observer.type=aec2", f"reference.frequency={f}", "plant.ripple_amplitude=0.0",
@@ -328,7 +328,7 @@ def test_aec2_estimate_near_true_kinetic_friction_with_stiff_bristles(f, rate):
     50 Hz loop flips the velocity sign near the slow reversals."""
     from mjfriction.runner import run_scenario
 
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     r = run_scenario(root / "scenarios" / "p4_pid.toml", ["observer.type=aec2", "friction.sigma0=50",
                      f"reference.frequency={f}", f"run.control_period={1 / rate}",
                      "controller.tuning_period=0.02"], write=False, handle_signals=False)
@@ -351,7 +351,7 @@ def test_fig5b_omega_opt_grows_linearly_with_rms_velocity(tmp_path):
     """Short Fig. 5: 8 fixed omegas x 3 frequencies, 40 s runs; positive slope, R² > 0.95, P4's point within 30 %."""
     from mjfriction.sweep import load_sweep, run_sweep
 
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     sw = load_sweep(root / "scenarios" / "p4_fig5.toml",
                     ["run.duration=40.0", "analysis.rms_start=20.0", "analysis.rms_length=20.0"])
     omegas = sorted({dict(t.overrides)["observer.omega"] for t in sw.tasks})[1::2]
@@ -375,7 +375,7 @@ def test_paper_copies_match_their_checksums():
     names = ("leonard_table1.csv", "leonard_table2.csv", "leonard_table3.csv")
     sums = dict(reversed(line.split()) for line in (PAPER / "SHA256SUMS").read_text().splitlines())
     assert sorted(sums) == sorted(names)
-    shared = Path(__file__).resolve().parents[2] / "shared" / "reference"
+    shared = Path(__file__).resolve().parents[3] / "shared" / "reference"
     for name in names:
         assert hashlib.sha256((PAPER / name).read_bytes()).hexdigest() == sums[name], name
         if (shared / name).is_file():

@@ -9,7 +9,7 @@ import pytest
 
 pytestmark = pytest.mark.slow  # the whole module (see pyproject's markers)
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_wheel_runs_shipped_scenarios_by_name_from_anywhere(tmp_path):

@@ -12,7 +12,7 @@ import pytest
 
 from mjfriction.cli import main
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 P1 = str(ROOT / "scenarios" / "p1_pid.toml")
 MAP = str(ROOT / "scenarios" / "p1_stickslip_map.toml")
 

@@ -6,7 +6,7 @@ imports inside functions included (they hid two: ``loop`` and ``disturbance``, `
 import ast
 from pathlib import Path
 
-PKG = Path(__file__).resolve().parents[1] / "src" / "mjfriction"
+PKG = Path(__file__).resolve().parents[2] / "src" / "mjfriction"
 
 
 def _imports(path: Path, root: Path = PKG) -> list[str]:

@@ -174,7 +174,7 @@ def design1_cycles():
 
     out = {}
     for g in (1.0, 0.9, 0.8):
-        r = run_scenario(__import__("pathlib").Path(__file__).resolve().parents[1] / "scenarios" / "p0_design1.toml",
+        r = run_scenario(__import__("pathlib").Path(__file__).resolve().parents[2] / "scenarios" / "p0_design1.toml",
                          ["friction.fc=4.0", "friction.fs=16.7", f"observer.g={g}", "run.duration=40.0"],
                          write=False)
         st = r.data["/state/true"]

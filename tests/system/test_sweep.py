@@ -19,7 +19,7 @@ from mjfriction.scenario import apply_override, validate_raw
 from mjfriction.sweep import load_sweep, read_results, run_sweep
 from mjfriction.sweep.results import ResultsFile, columns
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 BASE = ROOT / "scenarios" / "p1_stickslip_pull.toml"
 
 # Short runs: 4 s simulated, metrics over the last 2 s.

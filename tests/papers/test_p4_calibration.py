@@ -10,7 +10,7 @@ from mjfriction.papers.p4.calibration import TABLE1_PID, TABLE2_PID, calibrate, 
 
 pytestmark = pytest.mark.slow  # the whole module (see pyproject's markers)
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SHIPPED = ROOT / "models" / "dcmotor" / "calibration"
 
 

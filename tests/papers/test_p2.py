@@ -34,7 +34,7 @@ def test_paper_copy_matches_its_checksum():
     digest, name = (paper / "SHA256SUMS").read_text().split()
     assert name == "fang_linearization.toml"
     assert hashlib.sha256((paper / name).read_bytes()).hexdigest() == digest
-    shared = Path(__file__).resolve().parents[2] / "shared" / "reference" / name
+    shared = Path(__file__).resolve().parents[3] / "shared" / "reference" / name
     if shared.is_file():
         assert hashlib.sha256(shared.read_bytes()).hexdigest() == digest
 

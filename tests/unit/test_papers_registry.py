@@ -10,7 +10,7 @@ from pathlib import Path
 
 from mjfriction import registry
 
-SRC = Path(__file__).resolve().parents[1] / "src" / "mjfriction"
+SRC = Path(__file__).resolve().parents[2] / "src" / "mjfriction"
 GENERIC = [p for p in SRC.rglob("*.py") if "papers" not in p.relative_to(SRC).parts]
 
 

@@ -14,7 +14,7 @@ from mjfriction.paths import scenarios_dir
 from mjfriction.scenario import load_scenario
 from mjfriction.schema_doc import schema_text
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _is_sweep(p: Path) -> bool:

@@ -1,7 +1,7 @@
 """The same scenario and seed give bit-identical logs and results in any process, with any worker count.
 
 Two fresh processes with different hash seeds and thread counts run every shipped scenario and must agree
-on every logged double and every summary value (tests/determinism_digest.py); one sweep run with 1 and with
+on every logged double and every summary value (tests/system/determinism_digest.py); one sweep run with 1 and with
 2 workers must write the same results. Mutation caught: anything that depends on the process (set or dict
 order under PYTHONHASHSEED, a random generator without the scenario's seed, a threaded reduction, a worker's
 own state leaking into its runs).
