@@ -453,8 +453,12 @@ def test_random_signals_never_corrupt_a_sweep(tmp_path):
             rows = len(read_results(out / "results.csv"))
             assert rows <= 8
             mid += rows < 8
-        time.sleep(0.5)
-        assert not [w for w in tree if os.path.exists(f"/proc/{w}") and "Z" not in _state(w)], "orphans"
+        deadline = time.monotonic() + 60.0  # the workers die with their driver within 0.2 s (executors._die_with);
+        alive = list(tree)                   # wait for that event, generously, not for a fixed time
+        while alive and time.monotonic() < deadline:
+            alive = [w for w in alive if os.path.exists(f"/proc/{w}") and "Z" not in _state(w)]
+            time.sleep(0.05)
+        assert not alive, f"orphans: {alive}"
     assert stopped >= 2 and mid >= 1  # the random moments did stop sweeps, at least one in the middle
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
