@@ -251,9 +251,9 @@ def _benchmark_gains():
 
 
 def test_aec2_filtered_error_is_positive_real_with_the_benchmark_gains():
-    """The map from friction mismatch to AdaptiveRegressor's e1 (observers/adaptive_regressor.py) is positive real
+    """The map from friction mismatch to Craig's e1 (observers/adaptive_regressor.py) is positive real
     with the default filter (psi = kp/kd, psi_integral = ki/kd of the tuned 50 Hz gains);
-    AdaptiveRegressor's own e1 = ė + psi*e is not once the loop integrates (Re < 0 at low frequency)."""
+    Craig's own e1 = ė + psi*e is not once the loop integrates (Re < 0 at low frequency)."""
     from mjfriction.observers import AdaptiveRegressorParams
 
     kp, kd, ki = _benchmark_gains()
@@ -276,7 +276,7 @@ def test_aec2_estimate_converges_to_the_best_coulomb_fit(rate):
     (fk_fit_window), at all four frequencies.
 
     The fit comes from the same run, so this checks the adaptation law, not the plant: mutation caught,
-    AdaptiveRegressor's filtered error without the integral term (psi_integral = 0), whose estimate fell to 0.045 and
+    Craig's filtered error without the integral term (psi_integral = 0), whose estimate fell to 0.045 and
     0.012 N·m at 0.25 and 0.1 Hz against fits of ~0.06 N·m. With the calibrated ripple (0.073 N·m at
     60/rev) the estimate absorbs part of it and sits 6-18 % above the fit (estimates.md)."""
     from mjfriction.runner import run_scenario

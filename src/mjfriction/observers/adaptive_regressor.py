@@ -1,13 +1,13 @@
-"""AEC II: AdaptiveRegressor's adaptive computed torque with friction regressors (P4 section 3, eqs. 7-11).
+"""AEC II: Craig's adaptive computed torque with friction regressors (P4 section 3, eqs. 7-11).
 
 The controller (:mod:`..controllers.computed_torque`) adds ``(c2/c3)*F_hat``;
 with ``F_hat = phi(thd)^T p_hat`` the error obeys
 
     ë + kd*ė + kp*e + ki*int(e) = c2*(Tf - phi^T p_hat)
 
-and AdaptiveRegressor's law adapts along the regressor with a filtered error
-(P4 after AdaptiveRegressor 1988): ``dp_hat/dt = gamma * phi * e1``, integrated at the
-control period. AdaptiveRegressor's computed torque has no integral and filters
+and Craig's law adapts along the regressor with a filtered error
+(P4 after Craig 1988): ``dp_hat/dt = gamma * phi * e1``, integrated at the
+control period. Craig's computed torque has no integral and filters
 ``e1 = ė + psi*e``; P4 adds integration to the loop, and its KYP-lemma proof
 needs the map from the friction mismatch ``c2*(Tf - F_hat)`` to ``e1`` to be
 strictly positive real. With the integral ``H(s) = (s^2 + psi*s) / (s^3 + kd s^2
@@ -71,7 +71,7 @@ class AdaptiveRegressorParams:
                        doc="proportional weight of the filtered error e1 = ė + psi*e + psi_integral*int(e)")
     psi_integral: float = param(66.68, unit="1/s^2", min=0.0,
                                 source="chosen (README): ki/kd of the P4 50 Hz benchmark gains (see psi); "
-                                       "0 (AdaptiveRegressor's e1 = ė + psi*e) leaves a negative real part below 0.4 Hz "
+                                       "0 (Craig's e1 = ė + psi*e) leaves a negative real part below 0.4 Hz "
                                        "with the integral action, which biased the estimate low",
                                 doc="integral weight of the filtered error")
     bound: float = param(3.0, unit="-", min=0.0, exclusive_min=True,
