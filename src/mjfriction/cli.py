@@ -26,16 +26,15 @@ def _err(msg: str) -> None:
 
 
 def _cmd_run(args) -> int:
-    from .paths import check_output_dir, resolve_file
+    from .paths import OutputFolder
     from .runner import run_study
     from .scenario import load_scenario
 
-    # a file, or the name of a shipped scenario (`mjfriction run NAME` from any folder); validate all first
-    scenarios = [load_scenario(resolve_file(p), args.set) for p in args.scenario]
-    outs = [Path(args.out) / sc.info.name if args.out and len(scenarios) > 1 else (Path(args.out) if args.out else None)
-            for sc in scenarios]
-    for sc, out in zip(scenarios, outs):
-        check_output_dir(out if out is not None else Path("runs") / sc.info.name)
+    # a file, or the name of a shipped scenario (`mjfriction run NAME` from any folder); validate all, and
+    # check all their folders, before the first run
+    scenarios = [load_scenario(p, args.set) for p in args.scenario]
+    outs = [OutputFolder.of(Path(args.out) / sc.info.name if args.out and len(scenarios) > 1
+                            else Path(args.out) if args.out else Path("runs") / sc.info.name) for sc in scenarios]
     failed = 0
     for sc, out in zip(scenarios, outs):
         started = time.perf_counter()

@@ -6,11 +6,13 @@ import contextlib
 import fcntl
 import os
 import re
+from dataclasses import dataclass
 from pathlib import Path
 
 from .errors import ConfigError
 
-__all__ = ["models_dir", "scenarios_dir", "model_xml", "check_name", "check_output_dir", "output_lock", "LOCK_NAME",
+__all__ = ["models_dir", "scenarios_dir", "model_xml", "check_name", "check_output_dir", "output_lock", "OutputFolder",
+           "LOCK_NAME",
            "shipped", "resolve_file", "repo_docs_dir"]
 
 LOCK_NAME = ".mjfriction.lock"
@@ -53,6 +55,28 @@ def check_output_dir(path: str | Path, key: str = "--out") -> Path:
     if not os.access(probe, os.W_OK | os.X_OK):
         raise ConfigError(key, f"a folder this user can write ('{probe}' is not writable)", got=str(p), has_got=True)
     return p
+
+
+@dataclass(frozen=True)
+class OutputFolder:
+    """An output folder, checked once (:func:`check_output_dir`) where it enters: the CLI, or the runner for
+    a path given to the Python API. Passed on in place of the path, nobody checks it again."""
+
+    path: Path
+    key: str = "--out"
+
+    @classmethod
+    def of(cls, path: str | Path | OutputFolder, key: str = "--out") -> OutputFolder:
+        """``path`` as a checked folder (an :class:`OutputFolder` is returned as it is)."""
+        return path if isinstance(path, OutputFolder) else cls(check_output_dir(path, key), key)
+
+    def child(self, name: str) -> OutputFolder:
+        """The sub-folder ``name`` (a study's variant), checked (a file of that name is refused)."""
+        return OutputFolder.of(self.path / name, self.key)
+
+    def lock(self):
+        """:func:`output_lock` of this folder (it is created if it is not there)."""
+        return output_lock(self.path, self.key)
 
 
 @contextlib.contextmanager

@@ -27,7 +27,7 @@ from .disturbance import Disturbance
 from .errors import DivergenceError
 from .loop import run_loop
 from .observers import build_observer
-from .paths import check_output_dir, output_lock
+from .paths import OutputFolder
 from .scenario import Scenario, load_scenario, variant
 from .sensors import Sensors
 from .sinks.mcap_sink import McapSink
@@ -104,10 +104,10 @@ def _versions() -> dict[str, str]:
 
 
 def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # noqa: A002 - the API's name
-                 out: str | Path | None = None, out_dir: str | Path | None = None,
+                 out: str | Path | OutputFolder | None = None, out_dir: str | Path | OutputFolder | None = None,
                  write: bool | None = None, progress: bool = False, handle_signals: bool = True,
                  plant=None) -> RunResult:
-    """Run a scenario.
+    """Run a scenario: build its parts, simulate, write the files.
 
     Parameters
     ----------
@@ -148,107 +148,138 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # 
     ConfigError
         For bad input (nothing is written then).
     """
-    if out is not None and out_dir is not None and Path(out) != Path(out_dir):
+    if out is not None and out_dir is not None and Path(getattr(out, "path", out)) != Path(getattr(out_dir, "path", out_dir)):
         raise TypeError("run_scenario: give the output folder as out or as out_dir, not both")
-    out_dir = out if out is not None else out_dir
+    out = out if out is not None else out_dir
     if write is None:
-        write = out_dir is not None
+        write = out is not None
     if isinstance(scenario, Scenario):
         if overrides or set:
             raise TypeError("run_scenario: overrides apply to a scenario file or name, not to a loaded Scenario")
         sc = scenario
     else:
         sc = load_scenario(scenario, overrides, set)
-    out = Path(out_dir) if out_dir is not None else Path("runs") / sc.info.name
-    if write:
-        check_output_dir(out)
+    folder = OutputFolder.of(out if out is not None else Path("runs") / sc.info.name) if write else None
     if plant is None:
-        plant = sc.build_plant()
+        plant = sc.build_plant()  # the model the scenario's validation compiled
     else:
         plant.reset()
-    files: dict[str, Path] = {}
-    lock = contextlib.ExitStack()
-    # From here to the end, SIGINT/SIGTERM only set a flag: the loop stops at the next period boundary and
-    # the files are finished; a second signal is deferred (stopping.StopFlag).
-    stop = lock.enter_context(StopFlag(handle_signals))
-    try:
-        T = sc.run.control_period
-        available = plant.contract.signal_units
-        sensor_params = {n: sc.sensors.get(n) or Sensors.default() for n in available}
-        controller = build_controller(sc.controller_type, sc.controller, plant, T,
-                                      {n: sp.quantization for n, sp in sensor_params.items()},
-                                      sc.run.input_delay)
-        observer = build_observer(sc.observer_type, sc.observer, plant, T)
-        sensors = Sensors(sensor_params, np.random.default_rng(sc.run.seed))
+    with contextlib.ExitStack() as stack:
+        stack.callback(plant.close)
+        # From here to the end, SIGINT/SIGTERM only set a flag: the loop stops at the next period boundary and
+        # the files are finished; a second signal is deferred (stopping.StopFlag).
+        stop = stack.enter_context(StopFlag(handle_signals))
+        run = _build(sc, plant)
+        files: dict[str, Path] = {}
         sinks = []
-        meta = {"scenario": {"file": sc.path, "resolved_json": sc.resolved_json()},
-                "versions": versions()}
-        built = controller.report()
-        if built:  # e.g. gains the controller tuned itself
-            meta["controller"] = {k: repr(float(v)) if isinstance(v, float) else str(v) for k, v in built.items()}
-        if write:
-            lock.enter_context(output_lock(out))  # a second writer of this folder is refused (exit 2)
+        if folder is not None:
+            stack.enter_context(folder.lock())  # a second writer of this folder is refused (exit 2)
             for stale in RUN_FILES:  # a reused folder keeps nothing of the previous run
-                (out / stale).unlink(missing_ok=True)
+                (folder.path / stale).unlink(missing_ok=True)
             if sc.outputs.mcap:
-                files["mcap"] = out / "run.mcap"
-                sinks.append(McapSink(files["mcap"], meta, flush_every=sc.outputs.flush_every,
+                files["mcap"] = folder.path / "run.mcap"
+                sinks.append(McapSink(files["mcap"], flush_every=sc.outputs.flush_every,
                                       attachments=_attachments(sc, plant)))
-        rec = Recorder(plant, sensors, controller, observer, sinks,
+        rec = Recorder(plant, run.sensors, run.controller, run.observer, sinks, metadata=run.metadata,
                        capacity=sc.run.n_control // sc.run.log_every + 1, batch=sc.outputs.flush_every)
-        bar = None
-        if progress:
-            from tqdm import tqdm
-            bar = tqdm(total=sc.run.n_control, unit="step", desc=sc.info.name, mininterval=0.5, leave=False, disable=None)
-            step_every = max(1, sc.run.n_control // 200)
+        status, message, wall = _simulate(run, rec, stop, progress)
+        data = rec.data()
+        summary = _summarize(run, data, status, message, wall)
+        if folder is not None:
+            files.update(_write(sc, folder.path, data, summary, plant.contract))
+        return RunResult(scenario=sc, out_dir=folder.path if folder is not None else None, data=data,
+                         summary=summary, status=status, message=message, files=files,
+                         stopped_by=stop.signal_name)
 
-            def prog(k):
-                if k % step_every == 0 or k == sc.run.n_control:
-                    bar.n = k
-                    bar.refresh()
-        else:
-            prog = None
-        status, message = "ok", ""
-        t0 = time.perf_counter()
-        try:
-            disturbance = Disturbance(sc.disturbance, plant, T) if sc.disturbance is not None else None
-            run_loop(plant, controller, observer, sensors, sc.reference, sc.run, rec, prog, stop, disturbance,
-                     sc.limits)
-            if stop:
-                status, message = "interrupted", f"run interrupted by {stop.signal_name} at t = {plant.time:.6g} s"
-        except DivergenceError as e:
-            status, message = "diverged", str(e)
-        except KeyboardInterrupt:  # signals not handled here (handle_signals=False): the caller's choice
-            status, message = "interrupted", f"run interrupted by SIGINT at t = {plant.time:.6g} s"
-        finally:
-            wall = time.perf_counter() - t0
-            if bar is not None:
-                bar.close()
-            for s in sinks:
-                s.add_metadata("run", {"status": status, "message": message, "wall_time_s": f"{wall:.6f}"})
-            rec.close()
-        data = rec.data(meta)
-        metrics, windows = summarize(data, sc.analysis, plant.contract.coordinates)
-        summary = {"scenario": sc.info.name, "status": status, "message": message,
-                   "simulated_s": plant.time, "wall_time_s": round(wall, 4),
-                   "realtime_factor": round(plant.time / wall, 3) if wall > 0 else None,
-                   "mujoco_warnings": plant.warnings(), **({"controller": built} if built else {}), **metrics,
-                   **rounded(registry.paper_metrics(data, sc.analysis, windows))}
-        if write:
-            files["summary"] = out / "summary.json"
-            files["summary"].write_text(json.dumps(summary, indent=2) + "\n")
-            if sc.outputs.rerun:  # rerun and matplotlib are imported where they are used (1.4 s of start-up)
-                from .sinks import rerun_sink
-                files["rerun"] = out / "run.rrd"
-                rerun_sink.write_rerun(data, files["rerun"], application_id="mjfriction")
-            if sc.outputs.plots and len(data.signals.get("/state/true", {}).get("t", [])):
-                from .analysis.plots import plot_run
-                files["plot"] = plot_run(data, out / "plot.png", sc.info.figure or sc.info.name, plant.contract)
-        return RunResult(scenario=sc, out_dir=out if write else None, data=data, summary=summary,
-                         status=status, message=message, files=files, stopped_by=stop.signal_name)
+
+@dataclass
+class _Run:
+    """A scenario's parts, built for one run on a compiled plant."""
+
+    sc: Scenario
+    plant: object
+    controller: object
+    observer: object
+    sensors: Sensors
+    disturbance: Disturbance | None
+    built: dict  # what the controller designed itself (gains), for the summary
+    metadata: dict  # the MCAP's metadata records
+
+
+def _build(sc: Scenario, plant) -> _Run:
+    """Controller, observer, sensors and disturbance of ``sc`` on ``plant``, and the run's metadata."""
+    T = sc.run.control_period
+    sensor_params = {n: sc.sensors.get(n) or Sensors.default() for n in plant.contract.signal_units}
+    controller = build_controller(sc.controller_type, sc.controller, plant, T,
+                                  {n: sp.quantization for n, sp in sensor_params.items()}, sc.run.input_delay)
+    observer = build_observer(sc.observer_type, sc.observer, plant, T)
+    sensors = Sensors(sensor_params, np.random.default_rng(sc.run.seed))
+    metadata = {"scenario": {"file": sc.path, "resolved_json": sc.resolved_json()}, "versions": versions()}
+    built = controller.report()
+    if built:  # e.g. gains the controller tuned itself
+        metadata["controller"] = {k: repr(float(v)) if isinstance(v, float) else str(v) for k, v in built.items()}
+    disturbance = Disturbance(sc.disturbance, plant, T) if sc.disturbance is not None else None
+    return _Run(sc, plant, controller, observer, sensors, disturbance, built, metadata)
+
+
+def _simulate(run: _Run, rec: Recorder, stop: StopFlag, progress: bool) -> tuple[str, str, float]:
+    """Run the sampled-data loop into ``rec`` and finish it: ``(status, message, wall time of the loop in s)``."""
+    sc, plant = run.sc, run.plant
+    bar = prog = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=sc.run.n_control, unit="step", desc=sc.info.name, mininterval=0.5, leave=False, disable=None)
+        step_every = max(1, sc.run.n_control // 200)
+
+        def prog(k):
+            if k % step_every == 0 or k == sc.run.n_control:
+                bar.n = k
+                bar.refresh()
+    status, message = "ok", ""
+    t0 = time.perf_counter()
+    try:
+        run_loop(plant, run.controller, run.observer, run.sensors, sc.reference, sc.run, rec, prog, stop,
+                 run.disturbance, sc.limits)
+        if stop:
+            status, message = "interrupted", f"run interrupted by {stop.signal_name} at t = {plant.time:.6g} s"
+    except DivergenceError as e:
+        status, message = "diverged", str(e)
+    except KeyboardInterrupt:  # signals not handled here (handle_signals=False): the caller's choice
+        status, message = "interrupted", f"run interrupted by SIGINT at t = {plant.time:.6g} s"
+    except Exception as e:  # a defect: the log says so, and the error goes on up
+        status, message = "error", f"{type(e).__name__}: {e} at t = {plant.time:.6g} s"
+        raise
     finally:
-        plant.close()
-        lock.close()
+        wall = time.perf_counter() - t0
+        if bar is not None:
+            bar.close()
+        rec.finish(status, message, wall)
+    return status, message, wall
+
+
+def _summarize(run: _Run, data: RunData, status: str, message: str, wall: float) -> dict:
+    """The run's ``summary.json``: status, timing, MuJoCo's warnings, what the controller built, the metrics."""
+    sc, plant = run.sc, run.plant
+    metrics, windows = summarize(data, sc.analysis, plant.contract.coordinates)
+    return {"scenario": sc.info.name, "status": status, "message": message,
+            "simulated_s": plant.time, "wall_time_s": round(wall, 4),
+            "realtime_factor": round(plant.time / wall, 3) if wall > 0 else None,
+            "mujoco_warnings": plant.warnings(), **({"controller": run.built} if run.built else {}), **metrics,
+            **rounded(registry.paper_metrics(data, sc.analysis, windows))}
+
+
+def _write(sc: Scenario, out: Path, data: RunData, summary: dict, contract) -> dict[str, Path]:
+    """The files after the loop (the MCAP is written during it): summary, Rerun recording, plot."""
+    files = {"summary": out / "summary.json"}
+    files["summary"].write_text(json.dumps(summary, indent=2) + "\n")
+    if sc.outputs.rerun:  # rerun and matplotlib are imported where they are used (1.4 s of start-up)
+        from .sinks import rerun_sink
+        files["rerun"] = out / "run.rrd"
+        rerun_sink.write_rerun(data, files["rerun"], application_id="mjfriction")
+    if sc.outputs.plots and len(data.signals.get("/state/true", {}).get("t", [])):
+        from .analysis.plots import plot_run
+        files["plot"] = plot_run(data, out / "plot.png", sc.info.figure or sc.info.name, contract)
+    return files
 
 
 def _attachments(sc: Scenario, plant) -> list[tuple[str, str, bytes]]:
@@ -264,31 +295,31 @@ def _attachments(sc: Scenario, plant) -> list[tuple[str, str, bytes]]:
     return out
 
 
-def run_study(scenario: str | Path | Scenario, overrides=(), *, out_dir: str | Path | None = None,
+def run_study(scenario: str | Path | Scenario, overrides=(), *, out_dir: str | Path | OutputFolder | None = None,
               write: bool = True, progress: bool = False) -> list[RunResult]:
     """Run every variant of a scenario's ``[study]`` (one sub-folder each) and overlay them; the CLI's ``run``
     (it writes by default, to ``runs/<scenario name>``)."""
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario, overrides)
     if sc.study is None:
         return [run_scenario(sc, out_dir=out_dir, write=write, progress=progress)]
-    out = Path(out_dir) if out_dir is not None else Path("runs") / sc.info.name
+    folder = OutputFolder.of(out_dir if out_dir is not None else Path("runs") / sc.info.name) if write else None
     results = []
     with contextlib.ExitStack() as lock:
-        if write:
-            check_output_dir(out)
-            lock.enter_context(output_lock(out))
+        if folder is not None:
+            lock.enter_context(folder.lock())
             for stale in ("study.png", "study.json"):
-                (out / stale).unlink(missing_ok=True)
+                (folder.path / stale).unlink(missing_ok=True)
         for v in sc.study.values:
             sub = variant(sc, v)
-            results.append(run_scenario(sub, out_dir=out / f"{sc.study.key}={v:g}", write=write, progress=progress))
+            results.append(run_scenario(sub, out_dir=folder.child(f"{sc.study.key}={v:g}") if folder else None,
+                                        write=write, progress=progress))
             if results[-1].stopped_by or results[-1].status == "interrupted":  # the first signal stops the study
                 return results
-        if write and sc.outputs.plots:
+        if folder is not None and sc.outputs.plots:
             from .analysis.plots import plot_study
             labels = [(sc.study.label or (sc.study.key + " = {}")).replace("{}", f"{v:g}") for v in sc.study.values]
-            plot_study([r.data for r in results], labels, out / "study.png", sc.info.figure or sc.info.name,
+            plot_study([r.data for r in results], labels, folder.path / "study.png", sc.info.figure or sc.info.name,
                        sc.contract)
-            (out / "study.json").write_text(json.dumps({f"{sc.study.key}={v:g}": r.summary for v, r in
-                                                        zip(sc.study.values, results)}, indent=2) + "\n")
+            (folder.path / "study.json").write_text(json.dumps({f"{sc.study.key}={v:g}": r.summary for v, r in
+                                                                zip(sc.study.values, results)}, indent=2) + "\n")
     return results

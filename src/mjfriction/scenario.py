@@ -56,7 +56,7 @@ from .plants import Contract, check_pairing, resolve_model
 from .references import References, make_references
 from .sensors import SensorParams
 
-__all__ = ["ScenarioInfo", "Outputs", "Scenario", "load_scenario", "validate_raw", "apply_override", "parse_overrides", "flatten", "SECTIONS"]
+__all__ = ["ScenarioInfo", "Outputs", "Scenario", "load_scenario", "scenario_from", "read_toml", "validate_raw", "apply_override", "parse_overrides", "flatten", "SECTIONS"]
 
 SECTIONS = ("scenario", "run", "plant", "friction", "reference", "controller", "observer", "sensors", "outputs",
             "analysis", "disturbance", "limits", "study")
@@ -114,7 +114,7 @@ class Study:
 
 @dataclass(frozen=True)
 class Scenario:
-    """A validated scenario (every part built, nothing compiled yet)."""
+    """A validated scenario (every part built; its model compiled once, kept for the first :meth:`build_plant`)."""
 
     path: str
     info: ScenarioInfo
@@ -137,6 +137,12 @@ class Scenario:
     model_file: str | None = None  # the MJCF file of a model run by MjcfPlant
     contract: Contract | None = field(repr=False, default=None)
     friction_resolved: dict = field(repr=False, default_factory=dict)
+    # The plant validation compiled (closed), handed to the first build_plant(): a scenario's model is
+    # compiled once. Not part of the value: not compared, not pickled, not copied.
+    _compiled: list = field(repr=False, compare=False, default_factory=list)
+
+    def __getstate__(self):
+        return {**self.__dict__, "_compiled": []}
 
     def resolved(self) -> dict[str, Any]:
         """The scenario with every default filled in (as written to the MCAP metadata)."""
@@ -159,7 +165,12 @@ class Scenario:
         return json.dumps(self.resolved(), indent=2, ensure_ascii=False)
 
     def build_plant(self):
-        """The scenario's plant, compiled, with its friction injected (the caller closes it)."""
+        """The scenario's plant, compiled, with its friction injected (the caller closes it). The first call
+        returns the plant the scenario's validation compiled (reset); later ones compile a new one."""
+        if self._compiled:
+            plant = self._compiled.pop()
+            plant.open()
+            return plant
         return self.plant_class(self.plant, self.friction, physics_dt=self.run.physics_dt, model=self.model_file,
                                 native=self.run.injection == "native")
 
@@ -229,6 +240,18 @@ def _table(raw: dict, name: str) -> dict:
     return t
 
 
+def read_toml(path: Path, expected: str) -> dict:
+    """A TOML file's tables, or a ConfigError naming the file (missing, not TOML, not UTF-8)."""
+    if not path.is_file():
+        raise ConfigError("", expected, file=str(path))
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as e:
+        raise ConfigError("", f"valid TOML ({e})", file=str(path)) from None
+    except UnicodeDecodeError:
+        raise ConfigError("", "a UTF-8 text file", file=str(path)) from None
+
+
 def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = (),
                   set: Mapping[str, Any] | None = None) -> Scenario:  # noqa: A002 - the API's name
     """Load, override and validate a scenario file.
@@ -251,26 +274,30 @@ def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = (),
     from .paths import resolve_file
 
     path = resolve_file(path)
-    if not path.is_file():
-        raise ConfigError("", "an existing scenario file, or the name of a shipped one (mjfriction list)",
-                          file=str(path))
-    try:
-        raw = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as e:
-        raise ConfigError("", f"valid TOML ({e})", file=str(path)) from None
-    except UnicodeDecodeError:
-        raise ConfigError("", "a UTF-8 text file", file=str(path)) from None
-    raw = copy.deepcopy(raw)
+    raw = read_toml(path, "an existing scenario file, or the name of a shipped one (mjfriction list)")
     pairs = parse_overrides(overrides) + _python_overrides(set or {})
-    for key, value in pairs:
-        apply_override(raw, key, value)
-    overridden = {k for k, _ in pairs}
+    return scenario_from(raw, str(path), [(pairs, lambda e: e.with_file("--set"))])
+
+
+def scenario_from(raw: dict, path: str, layers=()) -> Scenario:
+    """Validate the parsed scenario file ``raw`` (``path`` names it) with layers of overrides applied in order.
+
+    ``layers`` are ``(pairs, relabel)``: ``pairs`` the ``(key, value)`` overrides of one source (``--set``, a
+    sweep's ``[set]`` table), ``relabel(error)`` the error to raise when one of them caused it (the last
+    layer that set the key is the one in effect); other errors name ``path``. ``raw`` is not modified.
+    """
+    raw = copy.deepcopy(raw)
     try:
-        return _validate(raw, str(path))
+        for pairs, _ in layers:
+            for key, value in pairs:
+                apply_override(raw, key, value)
+        return _validate(raw, path)
     except ConfigError as e:
-        hit = any(key == k or key.startswith(k + ".") or k.startswith(key + ".")
-                  for k in overridden for key in (e.key, *e.also))
-        raise e.with_file("--set" if hit else str(path)) from None
+        for pairs, relabel in reversed(layers):
+            if any(key == k or key.startswith(k + ".") or k.startswith(key + ".")
+                   for k, _ in pairs for key in (e.key, *e.also)):
+                raise relabel(e) from None
+        raise e.with_file(path) from None
 
 
 def _typed(raw: dict, section: str, registry: dict) -> tuple[str, Any]:
@@ -355,6 +382,7 @@ def _validate(raw: dict, path: str) -> Scenario:
                 Disturbance(disturbance, plant, run.control_period)
         finally:
             plant.close()
+        sc._compiled.append(plant)  # the run takes this one (build_plant) instead of compiling again
     return sc
 
 

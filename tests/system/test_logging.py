@@ -73,17 +73,18 @@ def test_recorder_columns_grow_and_blocks_cover_the_record(scenario_path, monkey
     blocks = []
 
     class Sink:
-        def open(self, units, columns):
+        def open(self, units, columns, metadata):
             self.columns = columns
+            blocks.append(sorted(metadata))
 
         def write_block(self, rows):
             blocks.append(rows.copy())
 
-        def close(self):
-            blocks.append("closed")
+        def finish(self, run):
+            blocks.append(("finished", run["status"]))
 
-    def small(*a, capacity, batch, **k):
-        return Recorder(*a[:4], [Sink()], capacity=1, batch=7)
+    def small(*a, capacity, batch, metadata, **k):
+        return Recorder(*a[:4], [Sink()], metadata=metadata, capacity=1, batch=7)
     monkeypatch.setattr(runner, "Recorder", small)
     got = run_scenario(scenario_path("p1_observer"), ["run.duration=1.0"], write=False).data
     assert set(got.signals) == set(ref.signals)
@@ -91,8 +92,11 @@ def test_recorder_columns_grow_and_blocks_cover_the_record(scenario_path, monkey
         assert list(got.signals[g]) == list(sig)
         for n, v in sig.items():
             np.testing.assert_array_equal(got.signals[g][n], v)
-    assert blocks[-1] == "closed" and [len(b) for b in blocks[:-1]] == [7] * 14 + [3]  # 101 samples
-    rows = np.concatenate(blocks[:-1])
+    # the recorder opens its sinks with the run's metadata and finishes them with the run's status
+    assert blocks[0] == ["scenario", "versions"] and blocks[-1] == ("finished", "ok")
+    assert [len(b) for b in blocks[1:-1]] == [7] * 14 + [3]  # 101 samples
+    assert got.metadata["run"]["status"] == "ok" and "wall_time_s" in got.metadata["run"]
+    rows = np.concatenate(blocks[1:-1])
     np.testing.assert_array_equal(rows[:, 0], ref["/state/true"]["t"])
 
 
@@ -105,11 +109,11 @@ def test_mcap_payloads_are_json_of_named_numbers_and_null(tmp_path):
 
     names = ["t", 'a"b', "50%", "µ"]
     rows = np.array([[0.0, 0.1, -0.0, 1e-300], [0.01, np.nan, np.inf, 2.0 / 3.0], [0.02, 1e308, -np.inf, 5.0]])
-    sink = McapSink(tmp_path / "x.mcap", {}, flush_every=2)
+    sink = McapSink(tmp_path / "x.mcap", flush_every=2)
     sink.open({"/g": {n: "m" for n in names}}, {"/g": [0, 1, 2, 3]})
     sink.write_block(rows[:2])
     sink.write_block(rows[2:])
-    sink.close()
+    sink.finish()
     from mcap.reader import make_reader
 
     with open(tmp_path / "x.mcap", "rb") as f:

@@ -79,11 +79,21 @@ class Plant:
         self._bindings = [FrictionBinding(actuator=self._friction_actuators[j], joint=j, law=law)
                           for j, law in self.friction.items()]
         self._periodic = tuple(self.periodic_torques())
-        dispatcher.register(self.model, self._bindings, self.data, native=native, periodic=self._periodic)
+        self._native = native
+        self._open = False
         # Python must impose the inputs before every step only where no friction callback realises them
         self._per_step = bool(self._periodic) and not self._bindings
         self._ctrl_ids = {c.name: self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, c.actuator) for c in self.contract.commands}
         self._body_ids = [self._id(mujoco.mjtObj.mjOBJ_BODY, b) for b in self.bodies]
+        self.open()
+
+    def open(self) -> None:
+        r"""Serve this plant's friction from now on (the constructor calls it) and reset it: a plant
+        :meth:`close`\ d and opened again runs as one just built, without compiling its model again (a
+        scenario's validation hands the plant it compiled to the run this way)."""
+        if not self._open:
+            dispatcher.register(self.model, self._bindings, self.data, native=self._native, periodic=self._periodic)
+            self._open = True
         self.reset()
 
     def post_compile(self) -> None:
@@ -256,8 +266,10 @@ class Plant:
         return out
 
     def close(self) -> None:
-        """Release the model from the friction dispatcher."""
-        dispatcher.unregister(self.model)
+        """Release the model from the friction dispatcher (:meth:`open` takes it back)."""
+        if self._open:
+            dispatcher.unregister(self.model)
+            self._open = False
 
     def __enter__(self):
         return self

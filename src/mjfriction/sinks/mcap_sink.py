@@ -105,8 +105,8 @@ def _nest_values(names: list[str], values) -> dict:
 class McapSink:
     """Live MCAP writer (see the module docstring)."""
 
-    def __init__(self, path: str | Path, metadata: dict[str, dict[str, str]], *, flush_every: int = 100,
-                 chunk_size: int = 1 << 26, attachments: list[tuple[str, str, bytes]] = ()):
+    def __init__(self, path: str | Path, *, flush_every: int = 100, chunk_size: int = 1 << 26,
+                 attachments: list[tuple[str, str, bytes]] = ()):
         if flush_every < 1:
             raise ValueError("flush_every must be at least one sample")
         self.path = Path(path)
@@ -114,16 +114,17 @@ class McapSink:
         # chunk_size (64 MiB) only bounds a chunk of very wide blocks; chunks end at a block's end (a sample boundary)
         self._w = Writer(self._f, chunk_size=chunk_size, compression=CompressionType.ZSTD)
         self._w.start(profile="", library="mjfriction")
-        self._metadata = metadata
         self._plan: list[tuple[int, list[int], list[str], str]] = []
         self.flush_every = flush_every
         self._attachments = list(attachments)
         self._frames: tuple | None = None
         self._closed = False
 
-    def open(self, units: dict[str, dict[str, str]], columns: dict[str, list[int]]) -> None:
-        """Register one channel per group; ``columns[topic]`` are its columns in the recorder's rows."""
-        for name, data in self._metadata.items():
+    def open(self, units: dict[str, dict[str, str]], columns: dict[str, list[int]],
+             metadata: dict[str, dict[str, str]] | None = None) -> None:
+        """Write the ``metadata`` records and the attachments, register one channel per group;
+        ``columns[topic]`` are its columns in the recorder's rows."""
+        for name, data in (metadata or {}).items():
             self._w.add_metadata(name, data)
         for name, media_type, data in self._attachments:
             self._w.add_attachment(create_time=0, log_time=0, name=name, media_type=media_type, data=data)
@@ -182,14 +183,16 @@ class McapSink:
                 add(cid, log_time=t, data=payloads[i], publish_time=t)
         self._w.flush()  # closes the chunk, writes it and its message indexes, flushes the stream
 
-    def add_metadata(self, name: str, data: dict[str, str]) -> None:
-        self._w.add_metadata(name, data)
-
-    def close(self) -> None:
+    def finish(self, run: dict[str, str] | None = None) -> None:
+        """Write the ``"run"`` record (status, message, wall time), the summary section and the footer."""
         if not self._closed:
             self._closed = True
-            self._w.finish()
-            self._f.close()
+            try:
+                if run is not None:
+                    self._w.add_metadata("run", run)
+                self._w.finish()
+            finally:
+                self._f.close()
 
 
 _DERIVED = ("/tf",)  # channels made from others (the poses as frame transforms): not read back

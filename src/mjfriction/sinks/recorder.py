@@ -17,9 +17,18 @@ Groups (MCAP topic -> content):
 A sample is one row of a preallocated 2-D array (column 0 the time, then each
 group's signals in a fixed column range), written in one assignment: a run
 stopped at any moment holds whole samples only. Every ``batch`` samples (and
-at :meth:`Recorder.close`) the rows since the previous hand-over go to each
+at :meth:`Recorder.finish`) the rows since the previous hand-over go to each
 sink's ``write_block`` (the MCAP writer serialises them and closes its chunk
 there). The array grows by doubling when a run logs more than its capacity.
+
+The recorder owns its sinks. A sink has three methods, called in this order:
+
+* ``open(units, columns, metadata)``: the groups' signals and units, each
+  group's columns in the rows, and the run's metadata records (the resolved
+  scenario, versions, what the controller built) -- once, before any sample;
+* ``write_block(rows)``: samples, whole rows (column 0 the time);
+* ``finish(run)``: the ``"run"`` record (status, message, wall time), then
+  close -- once, however the run ended (:meth:`Recorder.finish`).
 """
 
 from __future__ import annotations
@@ -103,13 +112,19 @@ class Recorder:
 
     Parameters
     ----------
+    sinks
+        Where the samples go (the module docstring's three methods); the recorder opens and finishes them.
+    metadata
+        The run's metadata records ``name -> {key: text}``: handed to every sink at ``open`` and kept in
+        :meth:`data` with the ``"run"`` record :meth:`finish` adds.
     capacity
         Samples the array holds before it grows (the loop passes the run's sample count).
     batch
         Samples per block handed to the sinks (``outputs.flush_every``).
     """
 
-    def __init__(self, plant, sensors, controller, observer, sinks=(), *, capacity: int = 1024, batch: int = 100):
+    def __init__(self, plant, sensors, controller, observer, sinks=(), *, metadata=None, capacity: int = 1024,
+                 batch: int = 100):
         if batch < 1:
             raise ValueError("batch must be at least one sample")
         fr = plant.friction_units()
@@ -142,9 +157,11 @@ class Recorder:
         self._n = 0
         self._handed = 0
         self.batch = int(batch)
+        self.metadata: dict[str, dict[str, str]] = dict(metadata or {})
         self.sinks = list(sinks)
+        self._finished = False
         for s in self.sinks:
-            s.open(self.units, self.columns)
+            s.open(self.units, self.columns, self.metadata)
 
     def sample(self, t, plant, true, y, r, u, est) -> None:
         fr = plant.friction_signals()
@@ -165,16 +182,31 @@ class Recorder:
             for s in self.sinks:
                 s.write_block(block)
 
-    def close(self) -> None:
-        """Hand the last rows over and close the sinks."""
+    def finish(self, status: str, message: str = "", wall_time_s: float | None = None) -> None:
+        """End the record (once): hand the last rows over, add the ``"run"`` record (``status`` "ok",
+        "diverged" or "interrupted", ``message``, the loop's wall time) and finish every sink, each one
+        even if another failed."""
+        if self._finished:
+            return
+        self._finished = True
+        run = {"status": status, "message": message}
+        if wall_time_s is not None:
+            run["wall_time_s"] = f"{wall_time_s:.6f}"
+        self.metadata["run"] = run
         try:
             self._hand_over()
         finally:
+            errors = []
             for s in self.sinks:
-                s.close()
+                try:
+                    s.finish(run)
+                except BaseException as e:  # noqa: BLE001 - every sink is finished; the first error is raised
+                    errors.append(e)
+            if errors:
+                raise errors[0]
 
-    def data(self, metadata=None) -> RunData:
-        """The record: one array per signal (copies, the record's own array stays private)."""
+    def data(self) -> RunData:
+        """The record: one array per signal (copies, the record's own array stays private) and the metadata."""
         rows = self._buf[:self._n]
         sig = {g: {n: rows[:, c].copy() for n, c in zip(self._names[g], cols)} for g, cols in self.columns.items()}
-        return RunData(signals=sig, units=self.units, metadata=dict(metadata or {}))
+        return RunData(signals=sig, units=self.units, metadata={k: dict(v) for k, v in self.metadata.items()})

@@ -44,13 +44,11 @@ knows what is done.
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 import hashlib
 import itertools
 import json
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -61,8 +59,8 @@ from .. import registry
 from ..analysis.metrics import metric_base
 from ..errors import ConfigError
 from ..params import build, param
-from ..paths import check_name
-from ..scenario import Scenario, apply_override, flatten, load_scenario, validate_raw
+from ..paths import check_name, resolve_file
+from ..scenario import Scenario, flatten, parse_overrides, read_toml, scenario_from
 
 __all__ = ["SweepInfo", "Axis", "PlotSpec", "Sweep", "Task", "load_sweep", "AUTO_LOG_LIMIT"]
 
@@ -284,7 +282,7 @@ def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) ->
     Parameters
     ----------
     path
-        The sweep TOML file.
+        The sweep TOML file, or the name of a shipped one (``mjfriction list``).
     overrides
         ``key.path=value`` strings applied to the base scenario (``--set``).
 
@@ -295,65 +293,16 @@ def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) ->
         merely out of range for one run are not errors here: that run is
         recorded as invalid and the sweep goes on.
     """
-    path = Path(path)
+    path = resolve_file(path)
     fname = str(path)
-    if not path.is_file():
-        raise ConfigError("", "an existing sweep file", file=fname)
+    raw = read_toml(path, "an existing sweep file, or the name of a shipped one (mjfriction list)")
     try:
-        raw = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as e:
-        raise ConfigError("", f"valid TOML ({e})", file=fname) from None
-    except UnicodeDecodeError:
-        raise ConfigError("", "a UTF-8 text file", file=fname) from None
-    try:
-        for k in raw:
-            if k not in _SECTIONS:
-                raise ConfigError(k, "one of the sections [sweep], [set], [[axis]], [[plot]]")
-        if not isinstance(raw.get("sweep"), dict):
-            raise ConfigError("sweep", "a [sweep] table naming the base scenario and the metrics")
-        info = build(SweepInfo, raw["sweep"], "sweep")
-        if not info.name:
-            info = SweepInfo(**{**info.__dict__, "name": path.stem})
-            check_name(info.name, "sweep.name (from the file's name)")
-        axes_raw = raw.get("axis", [])
-        if not isinstance(axes_raw, list) or not axes_raw or not all(isinstance(a, dict) for a in axes_raw):
-            raise ConfigError("axis", "one or more [[axis]] tables")
-        axes = tuple(build(Axis, a, f"axis[{i}]") for i, a in enumerate(axes_raw))
-        keys = [k for a in axes for k in a.names]
-        owner = [i for i, a in enumerate(axes) for _ in a.names]
-        for j, k in enumerate(keys):
-            if k in keys[:j]:
-                raise ConfigError(f"axis[{owner[j]}].key", "a key not swept by another axis", got=k, has_got=True)
-            if k == "run.seed":
-                raise ConfigError(f"axis[{owner[j]}].key", "a key other than run.seed (use sweep.seeds)", got=k,
-                                  has_got=True)
-        if any(a.random for a in axes) and info.samples < 1:
-            raise ConfigError("sweep.samples", "the number of draws (>= 1) for the random axes")
-        if info.samples and not any(a.random for a in axes):
-            raise ConfigError("sweep.samples", "0 when no axis has sample = \"...\"", got=info.samples, has_got=True)
-        set_tab = raw.get("set", {})
-        if not isinstance(set_tab, dict):
-            raise ConfigError("set", "a table of scenario keys and values")
-        plots_raw = raw.get("plot", [])
-        if not isinstance(plots_raw, list) or not all(isinstance(p, dict) for p in plots_raw):
-            raise ConfigError("plot", "[[plot]] tables")
-        plots = tuple(build(PlotSpec, p, f"plot[{i}]") for i, p in enumerate(plots_raw))
+        info, axes, plots, set_tab = _sections(raw, path)
     except ConfigError as e:
         raise e.with_file(fname) from None
-
-    scen_path = (path.parent / info.scenario)
-    base = load_scenario(scen_path, overrides)  # errors name the scenario file or --set
-    base_raw = copy.deepcopy(base.raw)
-    base_raw.pop("study", None)
+    base = _base_scenario(path.parent / info.scenario, overrides, set_tab, fname)
+    keys = [k for a in axes for k in a.names]
     try:
-        for key, value in flatten(set_tab):
-            if key.split(".")[0] not in _SWEEPABLE:
-                raise ConfigError(f"set.{key}", "a key of " + ", ".join(_SWEEPABLE))
-            apply_override(base_raw, key, value)
-        try:
-            base = validate_raw(base_raw, str(scen_path))
-        except ConfigError as e:
-            raise ConfigError(f"set.{e.key}", e.expected, got=e.got, has_got=e.has_got) from None
         for i, a in enumerate(axes):
             for k in a.names:
                 if not base.knows(k):
@@ -361,15 +310,73 @@ def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) ->
                                       got=k, has_got=True)
         for i, p in enumerate(plots):
             _check_plot(p, f"plot[{i}]", keys, info.metrics)
+        tasks = _tasks(info, axes, list(info.seeds) or [base.run.seed])
     except ConfigError as e:
         raise e.with_file(fname) from None
+    sw = Sweep(path=fname, info=info, base=base, base_raw=base.raw, axes=axes, plots=plots, tasks=tasks,
+               fingerprint="")  # the fingerprint hashes describe(), which needs the sweep
+    fp = hashlib.sha1(json.dumps(sw.describe(), sort_keys=True, default=str).encode()).hexdigest()[:16]
+    return dataclasses.replace(sw, fingerprint=fp)
 
-    seeds = list(info.seeds) or [base.run.seed]
+
+def _sections(raw: dict, path: Path) -> tuple[SweepInfo, tuple[Axis, ...], tuple[PlotSpec, ...], dict]:
+    """The sweep file's ``[sweep]``, ``[[axis]]``, ``[[plot]]`` and ``[set]`` tables, validated."""
+    for k in raw:
+        if k not in _SECTIONS:
+            raise ConfigError(k, "one of the sections [sweep], [set], [[axis]], [[plot]]")
+    if not isinstance(raw.get("sweep"), dict):
+        raise ConfigError("sweep", "a [sweep] table naming the base scenario and the metrics")
+    info = build(SweepInfo, raw["sweep"], "sweep")
+    if not info.name:
+        info = SweepInfo(**{**info.__dict__, "name": path.stem})
+        check_name(info.name, "sweep.name (from the file's name)")
+    axes_raw = raw.get("axis", [])
+    if not isinstance(axes_raw, list) or not axes_raw or not all(isinstance(a, dict) for a in axes_raw):
+        raise ConfigError("axis", "one or more [[axis]] tables")
+    axes = tuple(build(Axis, a, f"axis[{i}]") for i, a in enumerate(axes_raw))
+    keys = [k for a in axes for k in a.names]
+    owner = [i for i, a in enumerate(axes) for _ in a.names]
+    for j, k in enumerate(keys):
+        if k in keys[:j]:
+            raise ConfigError(f"axis[{owner[j]}].key", "a key not swept by another axis", got=k, has_got=True)
+        if k == "run.seed":
+            raise ConfigError(f"axis[{owner[j]}].key", "a key other than run.seed (use sweep.seeds)", got=k,
+                              has_got=True)
+    if any(a.random for a in axes) and info.samples < 1:
+        raise ConfigError("sweep.samples", "the number of draws (>= 1) for the random axes")
+    if info.samples and not any(a.random for a in axes):
+        raise ConfigError("sweep.samples", "0 when no axis has sample = \"...\"", got=info.samples, has_got=True)
+    set_tab = raw.get("set", {})
+    if not isinstance(set_tab, dict):
+        raise ConfigError("set", "a table of scenario keys and values")
+    for key, _ in flatten(set_tab):
+        if key.split(".")[0] not in _SWEEPABLE:
+            raise ConfigError(f"set.{key}", "a key of " + ", ".join(_SWEEPABLE))
+    plots_raw = raw.get("plot", [])
+    if not isinstance(plots_raw, list) or not all(isinstance(p, dict) for p in plots_raw):
+        raise ConfigError("plot", "[[plot]] tables")
+    plots = tuple(build(PlotSpec, p, f"plot[{i}]") for i, p in enumerate(plots_raw))
+    return info, axes, plots, set_tab
+
+
+def _base_scenario(scen_path: Path, overrides, set_tab: dict, fname: str) -> Scenario:
+    """The base scenario without its ``[study]``, ``--set`` then the sweep's ``[set]`` applied, validated (and
+    compiled) once; an error names the scenario file, ``--set`` or the sweep's ``set.<key>``."""
+    raw = read_toml(scen_path, "an existing scenario file (the sweep's sweep.scenario)")
+    raw.pop("study", None)
+    return scenario_from(raw, str(scen_path), [
+        (parse_overrides(overrides), lambda e: e.with_file("--set")),
+        (flatten(set_tab), lambda e: ConfigError(f"set.{e.key}", e.expected, got=e.got, has_got=e.has_got,
+                                                 file=fname))])
+
+
+def _tasks(info: SweepInfo, axes: tuple[Axis, ...], seeds: list[int]) -> tuple[Task, ...]:
+    """One task per grid point (or random draw) and seed, in a fixed order, each with its run id."""
     n_runs = math.prod(len(a.values) if a.values else a.num for a in axes if not a.random) \
         * max(info.samples, 1) * len(seeds)
     if n_runs > info.max_runs:
         raise ConfigError("sweep.max_runs", f"a sweep of at most sweep.max_runs = {info.max_runs} runs (this one has "
-                          f"{n_runs}; raise sweep.max_runs to run it)", got=n_runs, has_got=True, file=fname)
+                          f"{n_runs}; raise sweep.max_runs to run it)", got=n_runs, has_got=True)
     grid_axes = [a for a in axes if not a.random]
     rand_axes = [a for a in axes if a.random]
     rng = np.random.default_rng(info.sample_seed)
@@ -382,21 +389,18 @@ def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) ->
     n = len(points) * len(seeds)
     for i, r in enumerate(info.log_runs):
         if not 0 <= r < n:
-            raise ConfigError(f"sweep.log_runs[{i}]", f"a run index in 0..{n - 1}", got=r, has_got=True, file=fname)
+            raise ConfigError(f"sweep.log_runs[{i}]", f"a run index in 0..{n - 1}", got=r, has_got=True)
     log_all = info.logs == "all" or (info.logs == "auto" and n <= AUTO_LOG_LIMIT)
     tasks, seen = [], set()
     for p in points:
         for s in seeds:
             rid = run_id(p, s)
             if rid in seen:
-                raise ConfigError("axis", "distinct runs (two axis points coincide)", got=dict(p), has_got=True, file=fname)
+                raise ConfigError("axis", "distinct runs (two axis points coincide)", got=dict(p), has_got=True)
             seen.add(rid)
             idx = len(tasks)
             tasks.append(Task(index=idx, run_id=rid, overrides=p, seed=s, log=log_all or idx in info.log_runs))
-    sw = Sweep(path=fname, info=info, base=base, base_raw=base_raw, axes=axes, plots=plots, tasks=tuple(tasks),
-               fingerprint="")  # the fingerprint hashes describe(), which needs the sweep
-    fp = hashlib.sha1(json.dumps(sw.describe(), sort_keys=True, default=str).encode()).hexdigest()[:16]
-    return dataclasses.replace(sw, fingerprint=fp)
+    return tuple(tasks)
 
 
 def _check_plot(p: PlotSpec, prefix: str, keys: list[str], metrics: tuple[str, ...]) -> None:
