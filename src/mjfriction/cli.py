@@ -264,7 +264,9 @@ def _cmd_schema(args) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
+    """The parser. The plugins' subcommands are listed from their packages' command indexes (name, help,
+    description) without importing them; the one ``argv`` names is loaded and configured."""
     p = argparse.ArgumentParser(prog="mjfriction", description="MuJoCo friction testbed: run scenarios and sweeps, list and replay them.")
     from . import __version__
 
@@ -294,10 +296,15 @@ def build_parser() -> argparse.ArgumentParser:
     sw.set_defaults(func=_cmd_sweep,
                     preload=("mjfriction.sweep", "mjfriction.runner", "mjfriction.native.callback"))
     from . import registry
-    for cmd in registry.commands().values():  # the paper packages' subcommands
-        sp = sub.add_parser(cmd.name, help=cmd.help, description=cmd.description)
-        cmd.configure(sp)
-        sp.set_defaults(func=cmd.run)
+    argv = sys.argv[1:] if argv is None else argv
+    wanted = next((a for a in argv if not a.startswith("-")), None)  # the top level takes no option values
+    for name, (help_, description, plugin) in registry.command_index().items():  # the plugins' subcommands
+        sp = sub.add_parser(name, help=help_, description=description)
+        if name == wanted:  # the one that runs: its plugin is imported, its arguments added
+            registry.load_plugin(plugin)
+            cmd = registry.commands(load=False)[name]
+            cmd.configure(sp)
+            sp.set_defaults(func=cmd.run)
     it = sub.add_parser("init", help="copy a shipped scenario or sweep out to edit",
                         description="Copy the shipped scenario or sweep NAME to DEST (a file, or a folder to put "
                         "NAME.toml in; default ./NAME.toml); a sweep's base scenario comes along. Never overwrites.")
@@ -350,7 +357,7 @@ def main(argv: list[str] | None = None) -> int:
     # Afterwards SIGINT and SIGTERM raise until a run's or sweep's own stop flag takes over.
     try:
         with StopFlag() as startup:
-            parser = build_parser()
+            parser = build_parser(argv)
             args = parser.parse_args(argv)
             for module in getattr(args, "preload", ()):
                 try:

@@ -36,7 +36,7 @@ from typing import Any
 
 __all__ = ["LAWS", "PLANTS", "CONTROLLERS", "OBSERVERS", "import_package_modules", "register_law", "register_plant", "register_controller",
            "register_observer", "load_entry_points", "GROUPS", "metrics", "report", "command", "report_command", "load", "paper_metrics", "all_metrics", "reports", "commands",
-           "reproductions", "Subcommand"]
+           "reproductions", "Subcommand", "COMMAND_INDEX", "command_index", "command_index_text", "load_plugin"]
 
 _METRICS: dict[str, tuple[str, str]] = {}
 _METRIC_FNS: list[Callable] = []
@@ -55,6 +55,7 @@ class Subcommand:
     description: str
     configure: Callable  # (argparse.ArgumentParser) -> None
     run: Callable  # (argparse.Namespace) -> int
+    owner: str = ""  # the module that registered it (its plugin's)
 
 
 def metrics(table: dict[str, tuple[str, str]]):
@@ -77,12 +78,68 @@ def report(name: str):
     return wrap
 
 
-def command(name: str, help: str, description: str, configure: Callable) -> Callable:
-    """Decorator: register the run function of a CLI subcommand."""
+def command(name: str, help: str, description: str, configure: Callable, owner: str | None = None) -> Callable:
+    """Decorator: register the run function of a CLI subcommand (``owner``: the registering module, by default
+    the run function's)."""
     def wrap(fn):
-        _COMMANDS[name] = Subcommand(name, help, description, configure, fn)
+        _COMMANDS[name] = Subcommand(name, help, description, configure, fn, owner or fn.__module__)
         return fn
     return wrap
+
+
+COMMAND_INDEX = "commands.toml"
+"""The file in a plugin package listing its subcommands' names, help and description (generated from its
+registrations by :func:`command_index_text`; ``tests/unit/test_papers_registry.py`` holds it current), so
+that the CLI lists them without importing the plugin."""
+
+
+def _plugins() -> dict[str, str]:
+    from importlib.metadata import entry_points
+
+    return {ep.name: ep.value.split(":")[0] for ep in sorted(entry_points(group=PLUGIN_GROUP), key=lambda e: e.name)}
+
+
+def command_index() -> dict[str, tuple[str, str, str]]:
+    """``name -> (help, description, plugin)`` of every plugin's subcommands, without importing a plugin that
+    ships a :data:`COMMAND_INDEX` (its package is located, not run); a plugin without one is imported and its
+    registered subcommands listed."""
+    import importlib.util
+    import tomllib
+    from pathlib import Path
+
+    out: dict[str, tuple[str, str, str]] = {}
+    for plugin, module in _plugins().items():
+        spec = importlib.util.find_spec(module)  # imports the parent packages only
+        where = list(spec.submodule_search_locations or []) if spec is not None else []
+        index = next((Path(d) / COMMAND_INDEX for d in where if (Path(d) / COMMAND_INDEX).is_file()), None)
+        if index is None:
+            before = set(_COMMANDS)
+            load_plugin(plugin)
+            out.update({n: (c.help, c.description, plugin) for n, c in _COMMANDS.items() if n not in before})
+            continue
+        for name, entry in tomllib.loads(index.read_text(encoding="utf-8")).items():
+            out[name] = (entry["help"], entry["description"], plugin)
+    return out
+
+
+def load_plugin(plugin: str) -> None:
+    """Import the plugin package named ``plugin`` in :data:`PLUGIN_GROUP` (its parts register themselves)."""
+    importlib.import_module(_plugins()[plugin])
+
+
+def command_index_text(plugin: str) -> str:
+    """The :data:`COMMAND_INDEX` of ``plugin``: its registered subcommands, in TOML."""
+    import json
+
+    module = _plugins()[plugin]
+    load_plugin(plugin)
+    lines = [f"# The subcommands {module} registers, for `mjfriction --help` without importing it.",
+             "# Generated from the registrations: python -m mjfriction.registry (do not edit).", ""]
+    for name, c in sorted(_COMMANDS.items()):
+        if c.owner == module or c.owner.startswith(module + "."):
+            lines += [f"[{json.dumps(name)}]", f"help = {json.dumps(c.help, ensure_ascii=False)}",
+                      f"description = {json.dumps(c.description, ensure_ascii=False)}", ""]
+    return "\n".join(lines)
 
 
 def report_command(name: str, help: str, description: str, module: str, quick_help: str) -> None:
@@ -101,7 +158,7 @@ def report_command(name: str, help: str, description: str, module: str, quick_he
         files = reproduce(out, quick=args.quick, progress=lambda m: print(m, file=sys.stderr, flush=True))
         print("wrote " + ", ".join(str(p) for p in files.values()))
         return 0
-    command(name, help, description, configure)(run)
+    command(name, help, description, configure, owner=module)(run)
     _REPRODUCTIONS[name] = (help, module)
 
 
@@ -119,6 +176,19 @@ def load() -> None:
 
     for ep in sorted(entry_points(group=PLUGIN_GROUP), key=lambda e: e.name):
         importlib.import_module(ep.value.split(":")[0])
+
+
+def _write_command_indexes() -> None:
+    """Rewrite every plugin's :data:`COMMAND_INDEX` that has subcommands (``python -m mjfriction.registry``)."""
+    import importlib.util
+    from pathlib import Path
+
+    for plugin, module in _plugins().items():
+        text = command_index_text(plugin)
+        if "\n[" in text:
+            where = Path(importlib.util.find_spec(module).submodule_search_locations[0]) / COMMAND_INDEX
+            where.write_text(text, encoding="utf-8")
+            print(f"wrote {where}")
 
 
 def paper_metrics(data, settings, windows) -> dict:
@@ -147,8 +217,10 @@ def reports() -> dict[str, Callable]:
     return dict(_REPORTS)
 
 
-def commands() -> dict[str, Subcommand]:
-    load()
+def commands(load: bool = True) -> dict[str, Subcommand]:
+    """The registered subcommands (``load``: of every plugin; otherwise of those imported so far)."""
+    if load:
+        globals()["load"]()
     return dict(_COMMANDS)
 
 
@@ -268,3 +340,7 @@ def load_entry_points() -> None:
                     register_controller(ep.name)(obj)
                 else:
                     register_observer(ep.name)(obj)
+
+
+if __name__ == "__main__":  # run as a script this file is __main__, not the registry the plugins fill
+    importlib.import_module("mjfriction.registry")._write_command_indexes()

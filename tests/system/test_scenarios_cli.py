@@ -148,3 +148,35 @@ def test_run_line_says_what_its_times_count(tmp_path, capsys):
     line = capsys.readouterr().out.strip().splitlines()[-1]
     m = re.search(r"1 s simulated in ([0-9.e+-]+) s of simulation loop \(([0-9.e+-]+) s in all", line)
     assert m and float(m.group(1)) <= float(m.group(2)), line
+
+
+def test_a_run_compiles_its_model_once_and_checks_its_folder_once(tmp_path, monkeypatch):
+    """Loading and running a scenario (a sweep's base too) compiles the model once: the run takes the plant the
+    validation compiled; ``mjfriction run`` checks the output folder once, where it enters. Mutations caught:
+    build_plant compiling a new model beside the validation's; the runner checking a checked folder again; the
+    sweep validating its base twice."""
+    import mjfriction.paths as paths
+    import mjfriction.runner as runner
+    from mjfriction.plants.base import Plant
+    from mjfriction.sweep import load_sweep
+
+    built, checked = [], []
+    init, check = Plant.__init__, paths.check_output_dir
+
+    def counting_init(self, *a, **k):
+        built.append(type(self).__name__)
+        init(self, *a, **k)
+
+    def counting_check(path, key="--out"):
+        checked.append(str(path))
+        return check(path, key)
+    monkeypatch.setattr(Plant, "__init__", counting_init)
+    monkeypatch.setattr(paths, "check_output_dir", counting_check)
+    res = runner.run_scenario("p1_pid", set={"run.duration": 0.2})
+    assert res.ok and built == ["Wagon"]
+    built.clear()
+    assert main(["run", "p1_pid", "--set", "run.duration=0.2", "--out", str(tmp_path / "o"), "--no-progress"]) == 0
+    assert built == ["Wagon"] and checked == [str(tmp_path / "o")]
+    built.clear()
+    load_sweep("p1_stickslip_map")
+    assert built == ["Wagon"]

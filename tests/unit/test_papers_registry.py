@@ -41,3 +41,37 @@ def test_papers_register_their_reports_metrics_and_commands():
     metrics = registry.all_metrics()
     assert {"spring_force_ptp_tail", "mu_hat_final", "fk_hat_final", "fk_fit_window", "omega_mean_window"} <= set(metrics)
     assert {"crosscheck", "p0-report", "p2-report", "p3-report"} <= set(registry.commands())
+
+
+def test_command_indexes_are_current():
+    """Every plugin's commands.toml is what its registrations give (``python -m mjfriction.registry`` rewrites
+    them). Mutations caught: a subcommand added, renamed or reworded in code but not in the index the CLI lists."""
+    import importlib.util
+
+    for plugin, module in registry._plugins().items():
+        text = registry.command_index_text(plugin)
+        path = Path(importlib.util.find_spec(module).submodule_search_locations[0]) / registry.COMMAND_INDEX
+        if "\n[" in text:
+            assert path.is_file() and path.read_text(encoding="utf-8") == text, \
+                f"{path} is stale: python -m mjfriction.registry"
+    listed = registry.command_index()
+    assert set(listed) == set(registry.commands())
+    assert all(listed[n][:2] == (c.help, c.description) for n, c in registry.commands().items())
+
+
+def test_cli_lists_subcommands_without_importing_the_papers():
+    """Building the parser (``mjfriction list``, ``--help``) imports no paper package; running one of their
+    subcommands imports that paper only. Mutation caught: the parser importing every plugin to list its help."""
+    import subprocess
+    import sys
+
+    probe = ("import sys; from mjfriction.cli import build_parser; p = build_parser({argv!r}); "
+             "print(sorted(m for m in sys.modules if m.startswith('mjfriction.papers.')))")
+    for argv, expected in ((["list"], []), (["p1-report", "--help"], ["p1"])):
+        out = subprocess.run([sys.executable, "-c", probe.format(argv=argv)], capture_output=True, text=True,
+                             timeout=120, check=True).stdout
+        papers = sorted({m.split(".")[2] for m in eval(out)})  # noqa: S307 - our own printed list
+        assert papers == expected, (argv, out)
+    help_text = subprocess.run([sys.executable, "-m", "mjfriction", "--help"], capture_output=True, text=True,
+                               timeout=120, check=True).stdout
+    assert all(name in help_text for name in registry.command_index())
