@@ -5,7 +5,7 @@ Rows (wagon, 20 s simulated at 1 ms; motor the same; each stepping row the best 
 * bare MuJoCo: the friction actuator removed, no callbacks, ``mj_step(m, d, n)``;
 * MuJoCo's own ``frictionloss`` (reference: its soft constraint creeps while it should stick);
 * the plant with the injected friction, Python callbacks (``run.injection = "python"``);
-* the plant with the compiled callback (``mjfriction.native``), one ``mj_step(m, d, n)`` per period;
+* the plant with the compiled callback (``mjfriction.injection.native``), one ``mj_step(m, d, n)`` per period;
 * the whole ``p1_observer`` run (build, loop, sensors, observer, files) at 20 s and at its own 100 s: in
   memory, then adding run.mcap, run.rrd and plot.png one by one (each stage's cost is the difference);
 * a SciPy LSODA solution of the same wagon with friction regularised as ``F = tanh(v/eps)*Tustin`` (reference:
@@ -149,7 +149,7 @@ def _lsoda(eps: float = 1e-4) -> tuple[float, float]:
 
 
 def _startup() -> tuple[float, float]:
-    code = ("import time; t=time.perf_counter(); from mjfriction.native.callback import callback; callback(); "
+    code = ("import time; t=time.perf_counter(); from mjfriction.injection.native.callback import callback; callback(); "
             "print(time.perf_counter()-t)")
     with tempfile.TemporaryDirectory() as cache:
         env = {**os.environ, "NUMBA_CACHE_DIR": cache}
@@ -193,7 +193,7 @@ def _sweep(before: bool) -> float:
 
 
 def main():
-    from mjfriction.native.callback import callback
+    from mjfriction.injection.native.callback import callback
 
     callback()  # the kernels loaded (or compiled) before anything is timed
     wb = _bare("wagon", "wagon_friction")

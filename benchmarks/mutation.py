@@ -1,6 +1,6 @@
 """Mutation check of the friction laws and the injection: does the test suite notice a wrong formula?
 
-Each mutant changes one operator or constant of ``src/mjfriction/friction/`` or ``injection.py`` (a
+Each mutant changes one operator or constant of ``src/mjfriction/friction/`` or ``injection/dispatch.py`` (a
 copy of the tree in a temporary folder, never the checkout); the fast tests of the laws and the
 injection run on it, and the mutant is *killed* when at least one of them fails. The report is the
 fraction killed, and the survivors with their change (each survivor is a formula no test pins down).
@@ -53,11 +53,11 @@ MUTANTS = [
      "stick (coupled): releases the least violating joint first"),
     ("friction/stick.py", "            others += row[k] * fl\n", "            others += 0.0 * row[k] * fl\n",
      "stick (coupled): the other joints' friction left out"),
-    ("injection.py", "tau = v.passive + v.applied - v.bias", "tau = v.passive + v.applied + v.bias",
+    ("injection/dispatch.py", "tau = v.passive + v.applied - v.bias", "tau = v.passive + v.applied + v.bias",
      "injection: bias force of the wrong sign"),
-    ("injection.py", "            tau[d.moment_colind[adr:adr + nnz]] += d.actuator_moment[adr:adr + nnz] * v.force[a]\n",
+    ("injection/dispatch.py", "            tau[d.moment_colind[adr:adr + nnz]] += d.actuator_moment[adr:adr + nnz] * v.force[a]\n",
      "            pass\n", "injection: tendon drives left out"),
-    ("injection.py", "return -entry.forces[entry.slot[i]]", "return entry.forces[entry.slot[i]]",
+    ("injection/dispatch.py", "return -entry.forces[entry.slot[i]]", "return entry.forces[entry.slot[i]]",
      "injection: friction applied along the motion"),
     ("friction/dahl.py", "return f, (dahl_relax(f, v, h, self.sigma, self.fc, self.exponent),)",
      "return f, (dahl_relax(f, -v, h, self.sigma, self.fc, self.exponent),)", "Dahl: state driven by -v"),

@@ -14,7 +14,7 @@ import os as _os
 import sys as _sys
 
 if "numba" not in _sys.modules:
-    # The compiled friction kernels (mjfriction.native) for a generic CPU, not this host's: the same machine
+    # The compiled friction kernels (mjfriction.injection.native) for a generic CPU, not this host's: the same machine
     # code, so the same doubles, on any machine of the architecture (docs/injection.md, 'On any machine').
     # NUMBA_CPU_NAME set to an LLVM CPU name overrides it (this host's: python -c "import llvmlite.binding as b;
     # print(b.get_host_cpu_name())"); a process that imported Numba before mjfriction keeps its own setting.

@@ -279,7 +279,7 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
                    help="override a scenario value (TOML literal), validated like the file; repeatable")
     r.add_argument("--out", help="output folder (default runs/<scenario name>)")
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
-    r.set_defaults(func=_cmd_run, preload=("mjfriction.runner", "mjfriction.native.callback"))
+    r.set_defaults(func=_cmd_run, preload=("mjfriction.runner", "mjfriction.injection.native.callback"))
     sw = sub.add_parser("sweep", help="run a parameter sweep", description="Run (or resume) a sweep: one run per "
                         "point of its axes and seed; results.csv (one row per run, appended as runs finish), "
                         "results.parquet, summary.csv/.md and plots in the output folder. Rerunning the same "
@@ -294,7 +294,7 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
                     help="override a value of the base scenario; repeatable")
     sw.add_argument("--no-progress", action="store_true", help="no progress bar")
     sw.set_defaults(func=_cmd_sweep,
-                    preload=("mjfriction.sweep", "mjfriction.runner", "mjfriction.native.callback"))
+                    preload=("mjfriction.sweep", "mjfriction.runner", "mjfriction.injection.native.callback"))
     from . import registry
     argv = sys.argv[1:] if argv is None else argv
     wanted = next((a for a in argv if not a.startswith("-")), None)  # the top level takes no option values

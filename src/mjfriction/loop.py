@@ -54,7 +54,7 @@ class LoopSettings:
                              source="assumed: a limit on memory (~2 GB of in-memory log); raise it to log more",
                              doc="largest number of logged samples (duration/log_period) a run may keep")
     injection: str = param("native", unit="", choices=("native", "python"),
-                           source="testbed: the compiled callback (mjfriction.native) or the Python reference; "
+                           source="testbed: the compiled callback (mjfriction.injection.native) or the Python reference; "
                            "same results bit for bit, native is used where Numba is installed",
                            doc="friction callback: compiled or the Python reference")
 

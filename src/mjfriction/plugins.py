@@ -22,7 +22,7 @@ enter it too:
 
 A name already taken (a shipped one included) is refused, so a plugin cannot silently replace a law a
 reproduction depends on. A law of your own runs through the Python callbacks (the compiled path has kernels
-for the shipped laws only: :mod:`mjfriction.native.laws`).
+for the shipped laws only: :mod:`mjfriction.injection.native.laws`).
 """
 
 from .registry import GROUPS, load_entry_points, register_controller, register_law, register_observer, register_plant

@@ -77,7 +77,7 @@ def test_callbacks_reset_when_last_model_leaves():
     # (mutation caught: unregister that forgets mj_resetCallbacks, or a plant that leaks its registration).
     import ctypes
 
-    from mjfriction.native.memory import _lib
+    from mjfriction.injection.native.memory import _lib
 
     def installed():  # the C global itself: the compiled path writes it directly, not through the bindings
         return ctypes.c_void_p.in_dll(_lib, "mjcb_act_bias").value

@@ -1,4 +1,4 @@
-"""The compiled friction path (mjfriction.native) against the Python reference.
+"""The compiled friction path (mjfriction.injection.native) against the Python reference.
 
 * every law, kernel against Python, bit for bit, in stick, slip and the transitions (held, breakaway,
   caught, reversing, free laws with state); mutation caught: any change of a kernel's arithmetic
@@ -21,8 +21,8 @@ import mujoco  # noqa: E402
 from mjfriction import run_scenario  # noqa: E402
 from mjfriction.friction import Classical, Dahl, Karnopp, LuGre, ModifiedDahl, Stribeck, Tustin, Walrath  # noqa: E402
 from mjfriction.friction.stick import solve_stick  # noqa: E402
-from mjfriction.native import laws as K  # noqa: E402
-from mjfriction.native.stick import solve, solve_one  # noqa: E402
+from mjfriction.injection.native import laws as K  # noqa: E402
+from mjfriction.injection.native.stick import solve, solve_one  # noqa: E402
 
 H = 1e-3
 LAWS = [
@@ -133,7 +133,7 @@ def test_one_joint_general_flag_takes_the_general_search():
 def test_memory_helpers_read_and_write_mjdata_and_call_mujoco():
     from numba import njit
 
-    from mjfriction.native.memory import address, as_pointer, f64_array, mj_applyFT, mj_solveM
+    from mjfriction.injection.native.memory import address, as_pointer, f64_array, mj_applyFT, mj_solveM
 
     xml = """<mujoco><worldbody><body name="a"><joint name="j1" type="hinge" axis="0 1 0"/>
       <geom type="capsule" fromto="0 0 0 0.5 0 0" size="0.05" mass="2"/>
@@ -292,7 +292,7 @@ def test_compiled_step_response_is_the_interpreted_one_bit_for_bit():
 def test_stale_kernel_cache_is_dropped_when_a_source_changes(tmp_path):
     """Numba would keep a caller's cached code after an edit of a callee's file; the package's digest
     check empties the cache then. Mutation caught: a digest of one file only, or no check at all."""
-    from mjfriction.native import drop_stale_cache
+    from mjfriction.injection.native import drop_stale_cache
 
     (tmp_path / "a.py").write_text("x = 1\n")
     (tmp_path / "b.py").write_text("y = 1\n")

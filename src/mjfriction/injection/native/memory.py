@@ -1,6 +1,6 @@
 """The one unsafe module: raw addresses turned into arrays, and MuJoCo's C functions called from compiled code.
 
-Everything else of :mod:`mjfriction.native` works on arrays this module hands out; nothing outside it
+Everything else of :mod:`mjfriction.injection.native` works on arrays this module hands out; nothing outside it
 converts an integer to a pointer. What it relies on:
 
 * an ``mjModel``/``mjData`` pointer is the ``_address`` of the Python binding's object, and the numpy arrays

@@ -1,4 +1,4 @@
-"""Friction injection into MuJoCo through user actuator callbacks.
+"""The dispatcher of MuJoCo's user actuator callbacks: friction injection, the Python reference path.
 
 Each frictional joint carries an MJCF ``general`` actuator with
 ``gaintype="fixed" gainprm="0" biastype="user"`` (and ``dyntype="user"`` with
@@ -52,9 +52,9 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from .errors import ConfigError
-from .friction import FrictionLaw
-from .friction.stick import solve_stick
+from ..errors import ConfigError
+from ..friction import FrictionLaw
+from ..friction.stick import solve_stick
 
 __all__ = ["FrictionBinding", "Dispatcher", "dispatcher", "periodic_torque"]
 
@@ -342,9 +342,9 @@ def periodic_torque(amp: float, periods: float, phase: float, q: float) -> float
 
 def _native_context(entry: _Entry, data: mujoco.MjData):
     """The compiled callback's context of (model, data), or None where it cannot serve them."""
-    from . import native
+    from .native import available
 
-    if not native.available():
+    if not available():
         return None
     from .native.callback import Context
     from .native.laws import pack

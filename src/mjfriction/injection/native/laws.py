@@ -17,8 +17,8 @@ import math
 import numpy as np
 from numba import njit
 
-from ..friction import Classical, Dahl, Karnopp, LuGre, ModifiedDahl, Stribeck, Tustin, Walrath
-from ..friction.base import FREE, HELD, SLIDING
+from ...friction import Classical, Dahl, Karnopp, LuGre, ModifiedDahl, Stribeck, Tustin, Walrath
+from ...friction.base import FREE, HELD, SLIDING
 
 __all__ = ["pack", "CODES", "ROLE_FREE", "ROLE_HELD", "ROLE_SLIDING"]
 
