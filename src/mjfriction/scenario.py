@@ -138,8 +138,9 @@ class Scenario:
     contract: Contract | None = field(repr=False, default=None)
     friction_resolved: dict = field(repr=False, default_factory=dict)
     # The plant validation compiled (closed), handed to the first build_plant(): a scenario's model is
-    # compiled once. Not part of the value: not compared, not pickled, not copied.
-    _compiled: list = field(repr=False, compare=False, default_factory=list)
+    # compiled once. Not part of the value: not compared, not pickled, not copied (init=False: a
+    # dataclasses.replace() of the scenario, with other parameters, compiles its own).
+    _compiled: list = field(init=False, repr=False, compare=False, default_factory=list)
 
     def __getstate__(self):
         return {**self.__dict__, "_compiled": []}

@@ -180,3 +180,13 @@ def test_a_run_compiles_its_model_once_and_checks_its_folder_once(tmp_path, monk
     built.clear()
     load_sweep("p1_stickslip_map")
     assert built == ["Wagon"]
+    # a copy with other parameters compiles its own model (the kept plant is the original's only)
+    import dataclasses
+
+    sc = runner.load_scenario("p1_pid")
+    heavier = dataclasses.replace(sc, plant=dataclasses.replace(sc.plant, mass=2.0))
+    plant = heavier.build_plant()
+    try:
+        assert plant.params.mass == 2.0
+    finally:
+        plant.close()

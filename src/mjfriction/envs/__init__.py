@@ -1,10 +1,17 @@
-"""dm_control environments over the testbeds (same plants, same friction code)."""
+"""dm_control environments over the testbeds (same plants, same friction code): any scenario
+(:func:`from_scenario`) and the testbeds' own tasks derived from it (:mod:`.tasks`)."""
 
-from .pendulum_env import PendulumBalance, PendulumPhysics, load_pendulum
-from .rotor_env import RotorPhysics, RotorPositioning, load_rotor
 from .scenario_env import ScenarioPhysics, ScenarioTask, from_scenario
-from .servo_env import ServoPhysics, ServoStep, load_servo
-from .wagon_env import WagonPhysics, WagonTracking, load_wagon
+from .tasks import (
+    PendulumBalance,
+    RotorPositioning,
+    ServoStep,
+    WagonTracking,
+    load_pendulum,
+    load_rotor,
+    load_servo,
+    load_wagon,
+)
 
-__all__ = ["WagonPhysics", "WagonTracking", "load_wagon", "PendulumPhysics", "PendulumBalance", "load_pendulum",
-           "RotorPhysics", "RotorPositioning", "load_rotor", "ScenarioPhysics", "ScenarioTask", "from_scenario", "ServoPhysics", "ServoStep", "load_servo"]
+__all__ = ["ScenarioPhysics", "ScenarioTask", "from_scenario", "WagonTracking", "load_wagon", "PendulumBalance",
+           "load_pendulum", "RotorPositioning", "load_rotor", "ServoStep", "load_servo"]

@@ -5,8 +5,9 @@ and friction callbacks as the scenario runner, stepping the environment's own Mj
 
 * **action**: one entry per plant command, normalised to [-1, 1] (``BoundedArray``): ``-1..1`` spans the
   actuator's control range where the model limits it (the motor's ±10 V, the pendulum's amplifier), else
-  ``±action_scale[name]`` (default 1 in the command's unit); held over one control period (zero-order hold,
-  the scenario's ``run.control_period``; the physics steps at ``run.physics_dt`` in between);
+  ``±action_scale[name]`` (default 1 in the command's unit); with ``physical_actions=True`` the action is
+  the command itself, in its unit, bounded by the same range; held over one control period (zero-order
+  hold, the scenario's ``run.control_period``; the physics steps at ``run.physics_dt`` in between);
 * **observation**: ``measured`` (the scenario's sensors: quantised and noisy, seeded by ``run.seed``),
   ``reference`` (the reference at that time) and ``error`` (reference minus measured position of each
   tracked coordinate), float64 arrays in the order of ``observation_names``;
@@ -50,9 +51,11 @@ class ScenarioPhysics(PlantPhysics):
 class ScenarioTask(base.Task):
     """See the module docstring."""
 
-    def __init__(self, scenario, action_scale=None, reward_scale: float = 0.01, random=None):
+    def __init__(self, scenario, action_scale=None, reward_scale: float = 0.01, random=None,
+                 physical_actions: bool = False):
         self.sc = scenario
         self.reward_scale = float(reward_scale)
+        self.physical_actions = bool(physical_actions)
         self._action_scale = dict(action_scale or {})
         self._sensors = None
         self._cmd = None  # (command names, scales): worked out once
@@ -76,9 +79,10 @@ class ScenarioTask(base.Task):
         return self._cmd
 
     def action_spec(self, physics):
-        names = self._commands(physics)[0]
-        return specs.BoundedArray(shape=(len(names),), dtype=np.float64, minimum=-np.ones(len(names)),
-                                  maximum=np.ones(len(names)), name="\t".join(names))
+        names, scales = self._commands(physics)
+        bound = scales if self.physical_actions else np.ones(len(names))
+        return specs.BoundedArray(shape=(len(names),), dtype=np.float64, minimum=-bound, maximum=bound,
+                                  name="\t".join(names))
 
     def observation_names(self, physics) -> dict[str, list[str]]:
         """The names of each observation array's entries."""
@@ -102,9 +106,10 @@ class ScenarioTask(base.Task):
         self._measure(physics)
 
     def before_step(self, action, physics) -> None:
-        a = np.clip(np.asarray(action, dtype=float).reshape(-1), -1.0, 1.0)
         names, scales = self._commands(physics)
-        physics.plant.set_command(dict(zip(names, (a * scales).tolist())))
+        a = np.asarray(action, dtype=float).reshape(-1)
+        u = np.clip(a, -scales, scales) if self.physical_actions else np.clip(a, -1.0, 1.0) * scales
+        physics.plant.set_command(dict(zip(names, u.tolist())))
         physics.plant.prescribe(physics.data.time)
 
     def after_step(self, physics) -> None:
@@ -149,15 +154,19 @@ class ScenarioTask(base.Task):
 
 
 def from_scenario(scenario, set=None, *, time_limit: float | None = None, action_scale=None,  # noqa: A002
-                  reward_scale: float = 0.01) -> control.Environment:
+                  reward_scale: float = 0.01, physical_actions: bool = False, task: type = ScenarioTask,
+                  random=None) -> control.Environment:
     """A dm_control environment over ``scenario`` (a shipped name, a path or a loaded Scenario; ``set``
-    overrides as in :func:`mjfriction.run_scenario`). Close it with ``env.close()`` (releases the plant)."""
+    overrides as in :func:`mjfriction.run_scenario`). ``task``: a :class:`ScenarioTask` subclass with its
+    own observation or reward (the testbeds' tasks, :mod:`.tasks`). Close it with ``env.close()`` (releases
+    the plant)."""
     from ..scenario import Scenario, load_scenario
 
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario, (), set)
     plant = sc.build_plant()
     physics = ScenarioPhysics.from_plant(plant)
-    task = ScenarioTask(sc, action_scale=action_scale, reward_scale=reward_scale)
+    task = task(sc, action_scale=action_scale, reward_scale=reward_scale, random=random,
+                physical_actions=physical_actions)
     env = control.Environment(physics, task, time_limit=sc.run.duration if time_limit is None else time_limit,
                               control_timestep=sc.run.control_period)
     orig_close = env.close
