@@ -149,8 +149,10 @@ def _lsoda(eps: float = 1e-4) -> tuple[float, float]:
 
 
 def _startup() -> tuple[float, float]:
-    code = ("import time; t=time.perf_counter(); from mjfriction.injection.native.callback import callback; callback(); "
-            "print(time.perf_counter()-t)")
+    code = (
+        "import time; t=time.perf_counter(); from mjfriction.injection.native.callback import callback; callback(); "
+        "print(time.perf_counter()-t)"
+    )
     with tempfile.TemporaryDirectory() as cache:
         env = {**os.environ, "NUMBA_CACHE_DIR": cache}
         cold = float(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,

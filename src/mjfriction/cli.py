@@ -36,7 +36,7 @@ def _cmd_run(args) -> int:
     outs = [OutputFolder.of(Path(args.out) / sc.info.name if args.out and len(scenarios) > 1
                             else Path(args.out) if args.out else Path("runs") / sc.info.name) for sc in scenarios]
     failed = 0
-    for sc, out in zip(scenarios, outs):
+    for sc, out in zip(scenarios, outs, strict=True):
         started = time.perf_counter()
         results = run_study(sc, out_dir=out, progress=not args.no_progress)
         total = time.perf_counter() - started
@@ -267,7 +267,9 @@ def _cmd_schema(args) -> int:
 def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     """The parser. The plugins' subcommands are listed from their packages' command indexes (name, help,
     description) without importing them; the one ``argv`` names is loaded and configured."""
-    p = argparse.ArgumentParser(prog="mjfriction", description="MuJoCo friction testbed: run scenarios and sweeps, list and replay them.")
+    p = argparse.ArgumentParser(
+        prog="mjfriction", description="MuJoCo friction testbed: run scenarios and sweeps, list and replay them."
+    )
     from . import __version__
 
     p.add_argument("--version", action="version", version=f"mjfriction {__version__}")

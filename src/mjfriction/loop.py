@@ -39,11 +39,23 @@ _BAD_STATE = tuple(int(w) for w in (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjt
 class LoopSettings:
     """Timing of a run (the ``[run]`` table of a scenario)."""
 
-    duration: float = param(100.0, unit="s", source="P1 section IV (100 s)", doc="simulated time", min=0.0, exclusive_min=True)
-    physics_dt: float = param(1e-3, unit="s", source="P1 verification target (1 ms)", doc="physics step h", min=0.0, exclusive_min=True)
-    control_period: float = param(1e-2, unit="s", source="assumed: P1 states no sample rate; 100 Hz is 50x the closed loop's fastest pole",
-                                  doc="controller/observer period T (multiple of h)", min=0.0, exclusive_min=True)
-    log_period: float = param(1e-2, unit="s", source="scenario", doc="logging period (multiple of T)", min=0.0, exclusive_min=True)
+    duration: float = param(
+        100.0, unit="s", source="P1 section IV (100 s)", doc="simulated time", min=0.0, exclusive_min=True
+    )
+    physics_dt: float = param(
+        1e-3, unit="s", source="P1 verification target (1 ms)", doc="physics step h", min=0.0, exclusive_min=True
+    )
+    control_period: float = param(
+        1e-2,
+        unit="s",
+        source="assumed: P1 states no sample rate; 100 Hz is 50x the closed loop's fastest pole",
+        doc="controller/observer period T (multiple of h)",
+        min=0.0,
+        exclusive_min=True,
+    )
+    log_period: float = param(
+        1e-2, unit="s", source="scenario", doc="logging period (multiple of T)", min=0.0, exclusive_min=True
+    )
     seed: int = param(0, unit="", source="scenario", doc="seed of every noise source", min=0)
     input_delay: float = param(0.0, unit="control periods", min=0.0, max=1.0, source="scenario (0: none)",
                                doc="computation delay d: a command acts d*T after the sample it was computed from")
@@ -53,10 +65,14 @@ class LoopSettings:
     max_samples: int = param(2_000_000, unit="samples", min=1,
                              source="assumed: a limit on memory (~2 GB of in-memory log); raise it to log more",
                              doc="largest number of logged samples (duration/log_period) a run may keep")
-    injection: str = param("native", unit="", choices=("native", "python"),
-                           source="testbed: the compiled callback (mjfriction.injection.native) or the Python reference; "
-                           "same results bit for bit, native is used where Numba is installed",
-                           doc="friction callback: compiled or the Python reference")
+    injection: str = param(
+        "native",
+        unit="",
+        choices=("native", "python"),
+        source="testbed: the compiled callback (mjfriction.injection.native) or the Python reference; "
+        "same results bit for bit, native is used where Numba is installed",
+        doc="friction callback: compiled or the Python reference",
+    )
 
     def validate(self, prefix: str) -> None:
         steps = self.duration / self.physics_dt

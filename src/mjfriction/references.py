@@ -41,7 +41,9 @@ class Ramp(Reference):
 
     name: ClassVar[str] = "ramp"
     slope: float = param(0.05, unit="m/s", source="P1 section IV", doc="ramp velocity")
-    offset: float = param(0.0, unit="m", source="P1 section IV (starts at the wagon's rest position)", doc="value at t = 0")
+    offset: float = param(
+        0.0, unit="m", source="P1 section IV (starts at the wagon's rest position)", doc="value at t = 0"
+    )
 
     def __call__(self, t):
         return self.offset + self.slope * t, self.slope, 0.0
@@ -66,7 +68,9 @@ class Sine(Reference):
     amplitude: float = param(0.25, unit="m or rad", source="P4 eq. (28), section 4 (A = 0.25 rad)", doc="amplitude A")
     frequency: float = param(0.5, unit="Hz", source="P4 Table 1 (1, 0.5, 0.25, 0.1 Hz)", doc="frequency f", min=0.0,
                              exclusive_min=True)
-    offset: float = param(0.0, unit="m or rad", source="P4 section 4 (initial position, Table 2)", doc="centre of the motion")
+    offset: float = param(
+        0.0, unit="m or rad", source="P4 section 4 (initial position, Table 2)", doc="centre of the motion"
+    )
 
     def __call__(self, t):
         w = 2.0 * math.pi * self.frequency
@@ -133,7 +137,7 @@ class References:
 
     def __call__(self, t: float) -> dict[str, float]:
         out = {}
-        for c, ref in zip(self.coordinates, self.by_coordinate):
+        for c, ref in zip(self.coordinates, self.by_coordinate, strict=True):
             pos, vel, acc = ref(t)
             kq, kv, ka = c.keys
             out[kq], out[kv], out[ka] = pos, vel, acc
@@ -141,9 +145,11 @@ class References:
 
     def resolved(self) -> dict:
         """The scenario form, in the shape it was given, with every default filled in."""
-        tables = [{"type": r.name, **{f.name: getattr(r, f.name) for f in dataclasses.fields(r)}} for r in self.by_coordinate]
+        tables = [
+            {"type": r.name, **{f.name: getattr(r, f.name) for f in dataclasses.fields(r)}} for r in self.by_coordinate
+        ]
         if self.per_coordinate:
-            return {c.name: t for c, t in zip(self.coordinates, tables)}
+            return {c.name: t for c, t in zip(self.coordinates, tables, strict=True)}
         return tables[0] if tables else {"type": "hold", "value": 0.0}
 
 

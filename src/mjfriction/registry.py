@@ -34,9 +34,34 @@ from dataclasses import dataclass
 from importlib import metadata
 from typing import Any
 
-__all__ = ["LAWS", "PLANTS", "CONTROLLERS", "OBSERVERS", "import_package_modules", "register_law", "register_plant", "register_controller",
-           "register_observer", "load_entry_points", "GROUPS", "metrics", "report", "command", "report_command", "load", "paper_metrics", "all_metrics", "reports", "commands",
-           "reproductions", "Subcommand", "COMMAND_INDEX", "command_index", "command_index_text", "load_plugin"]
+__all__ = [
+    "LAWS",
+    "PLANTS",
+    "CONTROLLERS",
+    "OBSERVERS",
+    "import_package_modules",
+    "register_law",
+    "register_plant",
+    "register_controller",
+    "register_observer",
+    "load_entry_points",
+    "GROUPS",
+    "metrics",
+    "report",
+    "command",
+    "report_command",
+    "load",
+    "paper_metrics",
+    "all_metrics",
+    "reports",
+    "commands",
+    "reproductions",
+    "Subcommand",
+    "COMMAND_INDEX",
+    "command_index",
+    "command_index_text",
+    "load_plugin",
+]
 
 _METRICS: dict[str, tuple[str, str]] = {}
 _METRIC_FNS: list[Callable] = []

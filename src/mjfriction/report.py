@@ -54,7 +54,10 @@ def update_docs(report_dir: str | Path, docs_dir: str | Path) -> list[Path]:
 
         def sub(m):
             src = report_dir / m.group("src")
-            return m.group(1) + docs_section(src.read_text(encoding="utf-8")) + m.group(4) if src.is_file() else m.group(0)
+            return (
+                m.group(1) + docs_section(src.read_text(encoding="utf-8")) + m.group(4) if src.is_file() else m.group(0)
+            )
+
         new = MARKER.sub(sub, text)
         if new != text:
             page.write_text(new, encoding="utf-8")
@@ -174,9 +177,11 @@ def render(out: Path, sections, vers: dict, mode: str, wall: float) -> dict[str,
                    for c in checks] + [""]
         for f in sorted(sub.glob("*.md")):
             text = f.read_text(encoding="utf-8")
-            body.append(f'<div class="table">{_md_to_html(text)}<p class="files"><a href="{name}/{f.name}">{f.name}</a>'
-                        + (f' · <a href="{name}/{f.stem}.csv">{f.stem}.csv</a>' if (sub / f"{f.stem}.csv").is_file() else "")
-                        + "</p></div>")
+            body.append(
+                f'<div class="table">{_md_to_html(text)}<p class="files"><a href="{name}/{f.name}">{f.name}</a>'
+                + (f' · <a href="{name}/{f.stem}.csv">{f.stem}.csv</a>' if (sub / f"{f.stem}.csv").is_file() else "")
+                + "</p></div>"
+            )
             md += [re.sub(r"^# ", "### ", text, flags=re.M).strip(), ""]
         for png in sorted(sub.glob("*.png")):
             cap = _png_title(png) or png.stem.replace("_", " ")

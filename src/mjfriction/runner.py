@@ -148,7 +148,11 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # 
     ConfigError
         For bad input (nothing is written then).
     """
-    if out is not None and out_dir is not None and Path(getattr(out, "path", out)) != Path(getattr(out_dir, "path", out_dir)):
+    if (
+        out is not None
+        and out_dir is not None
+        and Path(getattr(out, "path", out)) != Path(getattr(out_dir, "path", out_dir))
+    ):
         raise TypeError("run_scenario: give the output folder as out or as out_dir, not both")
     out = out if out is not None else out_dir
     if write is None:
@@ -320,6 +324,11 @@ def run_study(scenario: str | Path | Scenario, overrides=(), *, out_dir: str | P
             labels = [(sc.study.label or (sc.study.key + " = {}")).replace("{}", f"{v:g}") for v in sc.study.values]
             plot_study([r.data for r in results], labels, folder.path / "study.png", sc.info.figure or sc.info.name,
                        sc.contract)
-            (folder.path / "study.json").write_text(json.dumps({f"{sc.study.key}={v:g}": r.summary for v, r in
-                                                                zip(sc.study.values, results)}, indent=2) + "\n")
+            (folder.path / "study.json").write_text(
+                json.dumps(
+                    {f"{sc.study.key}={v:g}": r.summary for v, r in zip(sc.study.values, results, strict=True)},
+                    indent=2,
+                )
+                + "\n"
+            )
     return results

@@ -56,7 +56,19 @@ from .plants import Contract, check_pairing, resolve_model
 from .references import References, make_references
 from .sensors import SensorParams
 
-__all__ = ["ScenarioInfo", "Outputs", "Scenario", "load_scenario", "scenario_from", "read_toml", "validate_raw", "apply_override", "parse_overrides", "flatten", "SECTIONS"]
+__all__ = [
+    "ScenarioInfo",
+    "Outputs",
+    "Scenario",
+    "load_scenario",
+    "scenario_from",
+    "read_toml",
+    "validate_raw",
+    "apply_override",
+    "parse_overrides",
+    "flatten",
+    "SECTIONS",
+]
 
 SECTIONS = ("scenario", "run", "plant", "friction", "reference", "controller", "observer", "sensors", "outputs",
             "analysis", "disturbance", "limits", "study")
@@ -100,16 +112,22 @@ class Study:
     """The optional ``[study]`` table: one run per value of one key."""
 
     key: str = param("", unit="", source="scenario", doc="dotted key varied by the study, e.g. plant.damping")
-    values: tuple[float, ...] = param((), unit="unit of the key", source="scenario", doc="values of the key, one run each")
+    values: tuple[float, ...] = param(
+        (), unit="unit of the key", source="scenario", doc="values of the key, one run each"
+    )
     label: str = param("", unit="", source="scenario", doc="legend label, '{}' is replaced by the value")
 
     def validate(self, prefix: str) -> None:
         if not self.key or not self.values:
             raise ConfigError(f"{prefix}.key", "a key and a non-empty array of values")
         if self.key.split(".")[0] in ("study", "scenario", "outputs"):
-            raise ConfigError(f"{prefix}.key", "a key of run, plant, friction, reference, controller, observer, sensors, "
-                              "analysis, disturbance or limits",
-                              got=self.key, has_got=True)
+            raise ConfigError(
+                f"{prefix}.key",
+                "a key of run, plant, friction, reference, controller, observer, sensors, "
+                "analysis, disturbance or limits",
+                got=self.key,
+                has_got=True,
+            )
 
 
 @dataclass(frozen=True)
@@ -309,7 +327,9 @@ def _typed(raw: dict, section: str, registry: dict) -> tuple[str, Any]:
         raise ConfigError(f"{section}.type", "one of " + ", ".join(repr(k) for k in registry), got=kind, has_got=True)
     if kind == "none":
         if len(tab) > 1:
-            raise ConfigError(f"{section}." + next(k for k in tab if k != "type"), f"no other key for {section} type 'none'")
+            raise ConfigError(
+                f"{section}." + next(k for k in tab if k != "type"), f"no other key for {section} type 'none'"
+            )
         return kind, None
     return kind, build(registry[kind][1], tab, section, ignore=("type",))
 
@@ -407,4 +427,6 @@ def variant(sc: Scenario, value: float) -> Scenario:
     try:
         return _validate(raw, sc.path)
     except ConfigError as e:
-        raise ConfigError("study.values", f"values valid for {sc.study.key} ({e.expected})", got=value, has_got=True) from None
+        raise ConfigError(
+            "study.values", f"values valid for {sc.study.key} ({e.expected})", got=value, has_got=True
+        ) from None

@@ -73,5 +73,7 @@ def contracts_text() -> str:
                 else ", ".join(cls.needs_coordinates) or "-"
             rows.append(f"| {section} | `{name}` | {', '.join(cls.needs_constants) or '-'} | "
                         f"{', '.join(cls.needs_signals) or '-'} | {', '.join(cls.needs_commands) or '-'} | {coords} |")
-    parts.append("**What controllers and observers need** (checked when a scenario is loaded)\n\n" + "\n".join(rows) + "\n")
+    parts.append(
+        "**What controllers and observers need** (checked when a scenario is loaded)\n\n" + "\n".join(rows) + "\n"
+    )
     return "\n".join(parts)

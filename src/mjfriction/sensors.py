@@ -27,7 +27,9 @@ class SensorParams:
     """One measured signal."""
 
     quantization: float = param(0.0, unit="signal unit", source="scenario", doc="resolution q (0: none)", min=0.0)
-    noise_std: float = param(0.0, unit="signal unit", source="scenario", doc="standard deviation of additive Gaussian noise", min=0.0)
+    noise_std: float = param(
+        0.0, unit="signal unit", source="scenario", doc="standard deviation of additive Gaussian noise", min=0.0
+    )
     delay: int = param(0, unit="samples", source="scenario", doc="transport delay in control samples", min=0, max=1)
 
 

@@ -150,7 +150,8 @@ def test_block_describing_function_against_the_appendix_closed_form():
 def test_design1_cycle_satisfies_harmonic_balance_with_its_own_harmonics(scenario_path):
     """Over-compensated design 1 (g = 1) settles into a limit cycle (measured 0.35 m, 3.51 s); its force and
     velocity first harmonics satisfy G(jw) N = -1 to 1 % (G = 2 zeta m wn + m wn^2/(jw)), as any cycle of a
-    linear part around the block must; the sinusoidal-input DF of the block at that amplitude does not (docs/p0-servo.md)."""
+    linear part around the block must; the sinusoidal-input DF of the block at that amplitude does not
+    (docs/p0-servo.md)."""
     from mjfriction.analysis.describing_function import first_harmonic
     from mjfriction.analysis.limit_cycle import cycle
     from mjfriction.papers.p0.df import G_design1

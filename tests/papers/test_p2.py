@@ -144,7 +144,8 @@ def test_md_recursion_diverges_above_the_derived_threshold():
 def test_designed_lqr_is_stable_on_the_nonlinear_plant_and_friction_makes_a_limit_cycle(scenario_path):
     """From P2's x(0) = [0.15 0 0 0 0 0], dlqr of the model keeps the nonlinear, frictional pendulum up for
     20 s; without compensation, with ideal sensors, the friction leaves a limit cycle (P2 Fig. 2): measured
-    amplitudes 0.0199 m, 0.0220 rad, 0.0152 rad and a common period of 1.10 s (cart break-away 3.25 N). Mutation caught: the hinge
+    amplitudes 0.0199 m, 0.0220 rad, 0.0152 rad and a common period of 1.10 s (cart break-away 3.25 N). Mutation
+    caught: the hinge
     friction left out (the angles then settle: amplitude < 1e-3 rad)."""
     from mjfriction.papers.p2.reproduce import IDEAL, regulation_metrics
 
@@ -157,7 +158,8 @@ def test_designed_lqr_is_stable_on_the_nonlinear_plant_and_friction_makes_a_limi
 
 def test_md_compensation_reduces_the_limit_cycle(scenario_path):
     """With ideal sensors the MD compensator shrinks every coordinate's limit cycle (measured 2.03x, 1.39x,
-    1.66x with the cart's break-away at 3.25 N) and the control energy a little (1.10x). Mutation caught: F_hat added with the wrong sign or
+    1.66x with the cart's break-away at 3.25 N) and the control energy a little (1.10x). Mutation caught: F_hat added
+    with the wrong sign or
     without the input gain (in volts as newtons): the cycle grows."""
     from mjfriction.papers.p2.reproduce import IDEAL, regulation_metrics
 
@@ -290,7 +292,9 @@ def test_rerun_recording_draws_the_cart_and_links_in_3d(tmp_path, scenario_path)
     out = subprocess.run([exe, "rrd", "print", str(res.files["rerun"])], capture_output=True, text=True, timeout=120)
     lines = out.stdout.splitlines()
     for entity in ("/world/cart", "/world/link1", "/world/link2", "/world/link2_tip"):
-        assert any(f"- {entity} - data columns: [Transform3D:quaternion Transform3D:translation]" in ln for ln in lines), entity
+        assert any(
+            f"- {entity} - data columns: [Transform3D:quaternion Transform3D:translation]" in ln for ln in lines
+        ), entity
     assert any("with 51 rows" in ln and "/world/links" in ln and "LineStrips3D:strips" in ln for ln in lines)
 
 

@@ -287,8 +287,12 @@ def test_aec2_estimate_converges_to_the_best_coulomb_fit(rate):
                          ["observer.type=aec2", f"reference.frequency={f}", "plant.ripple_amplitude=0.0",
                           f"run.control_period={1 / rate}", "controller.tuning_period=0.02"],
                          write=False, handle_signals=False).summary
-        assert s["fk_hat_mean_window"] == pytest.approx(s["fk_fit_window"], rel=0.05), (f, rate, s["fk_hat_mean_window"],
-                                                                                        s["fk_fit_window"])
+        assert s["fk_hat_mean_window"] == pytest.approx(s["fk_fit_window"], rel=0.05), (
+            f,
+            rate,
+            s["fk_hat_mean_window"],
+            s["fk_fit_window"],
+        )
 
 
 @pytest.mark.slow
@@ -340,7 +344,9 @@ def test_aec2_estimate_near_true_kinetic_friction_with_stiff_bristles(f, rate):
 def test_pid_benchmark_near_table1(table1_short):
     """Calibration check: the simulated PID benchmark is within 40 % of Table 1's PID column (1-0.25 Hz)."""
     with open(PAPER / "leonard_table1.csv") as f:
-        paper = {float(r["frequency_hz"]): float(r["rms_error_rad"]) for r in csv.DictReader(f) if r["controller"] == "PID"}
+        paper = {
+            float(r["frequency_hz"]): float(r["rms_error_rad"]) for r in csv.DictReader(f) if r["controller"] == "PID"
+        }
     for fr in (1.0, 0.5, 0.25):
         sim = _rms(table1_short, "PID", fr)
         assert 0.7 < sim / paper[fr] < 1.4, (fr, sim, paper[fr])

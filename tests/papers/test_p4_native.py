@@ -33,7 +33,9 @@ def test_native_mapping_equal_accelerations(theta, omega, z, u):
             mujoco.mj_forward(p.model, d)
             acc.append(float(d.qacc[0]))
         assert acc[1] == pytest.approx(acc[0], abs=1e-9)
-        assert dataclasses.astuple(native.constants()) == pytest.approx(dataclasses.astuple(ours.constants()), rel=1e-12)
+        assert dataclasses.astuple(native.constants()) == pytest.approx(
+            dataclasses.astuple(ours.constants()), rel=1e-12
+        )
     finally:
         ours.close()
         native.close()

@@ -75,8 +75,15 @@ def test_arm_logs_in_joint_units_and_metrics_per_coordinate(scenario_path, tmp_p
     res = run_scenario(scenario_path(ARM), ["run.duration=1.0"], out_dir=tmp_path)
     assert res.ok
     units = read_mcap(res.files["mcap"]).units
-    assert units["/reference"] == {"t": "s", "shoulder_d": "rad", "shoulder_vel_d": "rad/s", "shoulder_acc_d": "rad/s^2",
-                                   "elbow_d": "rad", "elbow_vel_d": "rad/s", "elbow_acc_d": "rad/s^2"}
+    assert units["/reference"] == {
+        "t": "s",
+        "shoulder_d": "rad",
+        "shoulder_vel_d": "rad/s",
+        "shoulder_acc_d": "rad/s^2",
+        "elbow_d": "rad",
+        "elbow_vel_d": "rad/s",
+        "elbow_acc_d": "rad/s^2",
+    }
     assert units["/friction/true"] == {"t": "s", "shoulder": "N·m", "elbow": "N·m"}
     assert units["/friction/state"] == {"t": "s", "shoulder.z": "rad", "elbow.z": "rad"}
     assert units["/command"] == {"t": "s", "shoulder_motor": "N·m", "elbow_motor": "N·m"}
@@ -120,9 +127,11 @@ def test_user_mjcf_file_by_path(tmp_path):
                    '<geom type="box" size="0.1 0.1 0.1" mass="2"/></body></worldbody>'
                    '<actuator><motor name="push" joint="s"/></actuator></mujoco>')
     sc_file = tmp_path / "sc.toml"
-    sc_file.write_text('[scenario]\nmodel = "m/slider.xml"\n[run]\nduration = 1.0\n'
-                       '[friction.s]\nlaw = "classical"\nfs_pos = 3.0\nfs_neg = 3.0\nfk_pos = 2.0\nfk_neg = 2.0\n'
-                       '[reference]\ntype = "step"\namplitude = 0.1\n[controller]\ntype = "joint_pd"\nkp = [100.0]\nkd = [20.0]\n')
+    sc_file.write_text(
+        '[scenario]\nmodel = "m/slider.xml"\n[run]\nduration = 1.0\n'
+        '[friction.s]\nlaw = "classical"\nfs_pos = 3.0\nfs_neg = 3.0\nfk_pos = 2.0\nfk_neg = 2.0\n'
+        '[reference]\ntype = "step"\namplitude = 0.1\n[controller]\ntype = "joint_pd"\nkp = [100.0]\nkd = [20.0]\n'
+    )
     res = run_scenario(sc_file, write=False)
     assert res.ok and res.data.units["/state/true"]["s"] == "m" and res.data.units["/friction/true"]["s"] == "N"
     assert res.summary["rms_error"] > 0 and "rms_error.s" not in res.summary  # one coordinate: plain names
@@ -131,8 +140,12 @@ def test_user_mjcf_file_by_path(tmp_path):
 
 def test_pd_gains_one_per_coordinate(tmp_path):
     f = tmp_path / "bad.toml"
-    f.write_text('[scenario]\nmodel="arm2"\n[friction]\nlaw="lugre"\n[controller]\ntype="joint_pd"\nkp=[1.0, 2.0, 3.0]\n')
-    with pytest.raises(ConfigError, match=r"key 'controller.kp': expected 1 or 2 gains \(one per tracked coordinate: shoulder, elbow\)"):
+    f.write_text(
+        '[scenario]\nmodel="arm2"\n[friction]\nlaw="lugre"\n[controller]\ntype="joint_pd"\nkp=[1.0, 2.0, 3.0]\n'
+    )
+    with pytest.raises(
+        ConfigError, match=r"key 'controller.kp': expected 1 or 2 gains \(one per tracked coordinate: shoulder, elbow\)"
+    ):
         load_scenario(f)
 
 
@@ -147,8 +160,10 @@ def test_sweep_addresses_friction_of_one_joint(tmp_path, scenario_path):
     assert sw.unit("friction.elbow.fc") == "N or N·m"
     from mjfriction.sweep.driver import _metric_units  # the sweep plots' labels: the coordinate's own unit
 
-    f.write_text(f'[sweep]\nscenario = "{scenario_path(ARM)}"\nmetrics = ["rms_error.elbow", "friction_ptp_tail.shoulder"]\n'
-                 '[[axis]]\nkey = "friction.elbow.fc"\nvalues = [0.1, 0.2]\n')
+    f.write_text(
+        f'[sweep]\nscenario = "{scenario_path(ARM)}"\nmetrics = ["rms_error.elbow", "friction_ptp_tail.shoulder"]\n'
+        '[[axis]]\nkey = "friction.elbow.fc"\nvalues = [0.1, 0.2]\n'
+    )
     units = _metric_units(load_sweep(f))
     assert units["rms_error.elbow"][0] == "rad" and units["friction_ptp_tail.shoulder"][0] == "N·m"
 

@@ -74,7 +74,9 @@ def test_scenario_env_holds_the_normalised_action_and_measures_through_the_senso
         true_x = env.physics.plant.true_state()["x"]
         assert ts.observation["measured"][i] != true_x
         e = ts.observation["error"][0]
-        assert e == pytest.approx(ts.observation["reference"][names["reference"].index("x_d")] - ts.observation["measured"][i])
+        assert e == pytest.approx(
+            ts.observation["reference"][names["reference"].index("x_d")] - ts.observation["measured"][i]
+        )
         assert ts.reward == pytest.approx(np.exp(-(e / 0.01) ** 2))
     finally:
         env.close()

@@ -32,7 +32,7 @@ def test_api_page_examples_run_in_order(tmp_path, monkeypatch):
             except Exception as e:
                 raise AssertionError(f"docs/api.md block {i + 1} failed: {type(e).__name__}: {e}\n{code}") from e
     finally:
-        for reg, old in zip((LAWS, CONTROLLERS, OBSERVERS), saved):
+        for reg, old in zip((LAWS, CONTROLLERS, OBSERVERS), saved, strict=True):
             reg.clear()
             reg.update(old)
     assert (tmp_path / "runs" / "pid_short" / "run.mcap").exists() and (tmp_path / "wagon.png").exists()
@@ -202,18 +202,21 @@ def test_docs_tables_quoting_the_reproductions_are_current(tmp_path):
             quoted = m.group("body").strip().splitlines()
             assert len(fresh) == len(quoted), (page.name, m.group("src"))
             rows_q = [ln.strip("|").split("|") for ln in quoted]
-            for i, (lf, lq) in enumerate(zip(fresh, quoted)):
+            for i, (lf, lq) in enumerate(zip(fresh, quoted, strict=True)):
                 cf, cq = lf.strip("|").split("|"), rows_q[i]
                 assert len(cf) == len(cq), (page.name, m.group("src"), lq, lf)
                 mean, sd = SEED_MEAN.search(cq[0]), SEED_STD.search(cq[0])
                 if mean:  # its std row follows it (same compensation)
                     std_row = next(r for r in rows_q[i + 1:] if SEED_STD.search(r[0]) and r[1] == cq[1])
                     ok = all(_seed_cells_match(x.strip(), y.strip(), z.strip(), int(mean.group(1)))
-                             for x, y, z in zip(cf, cq, std_row))
+                             for x, y, z in zip(cf, cq, std_row, strict=True))
                 elif sd:
-                    ok = all(_seed_cells_match(x.strip(), y.strip(), None, int(sd.group(1))) for x, y in zip(cf, cq))
+                    ok = all(
+                        _seed_cells_match(x.strip(), y.strip(), None, int(sd.group(1)))
+                        for x, y in zip(cf, cq, strict=True)
+                    )
                 else:
-                    ok = all(_cells_match(x.strip(), y.strip()) for x, y in zip(cf, cq))
+                    ok = all(_cells_match(x.strip(), y.strip()) for x, y in zip(cf, cq, strict=True))
                 assert ok, (page.name, m.group("src"), lq, lf)
     assert {s.split("/")[0] for s in seen} == set(names)
 

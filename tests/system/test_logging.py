@@ -118,7 +118,7 @@ def test_mcap_payloads_are_json_of_named_numbers_and_null(tmp_path):
 
     with open(tmp_path / "x.mcap", "rb") as f:
         payloads = [m.data.decode() for _, _, m in make_reader(f).iter_messages()]
-    assert payloads[0] == json.dumps(dict(zip(names, rows[0].tolist())))
+    assert payloads[0] == json.dumps(dict(zip(names, rows[0].tolist(), strict=True)))
     assert payloads[1] == json.dumps({"t": 0.01, 'a"b': None, "50%": None, "µ": 2.0 / 3.0})
     assert payloads[2] == json.dumps({"t": 0.02, 'a"b': 1e308, "50%": None, "µ": 5.0})
     back = read_mcap(tmp_path / "x.mcap")["/g"]

@@ -41,18 +41,31 @@ BAD = [  # (toml text, key named in the error, fragment of the expectation)
     ('[scenario]\nmodel="wagon"\n[friction]\nlaw="tustin"\nmuu=3\n', "friction.muu", "known keys"),
     ('[scenario]\nmodel="wagon"\n[friction]\nlaw="tustin"\n[plant]\nmass=-1\n', "plant.mass", "> 0"),
     ('[scenario]\nmodel="wagon"\n[friction]\nlaw="tustin"\n[plant]\nmass="heavy"\n', "plant.mass", "a number"),
-    ('[scenario]\nmodel="wagon"\n[friction]\nlaw="tustin"\n[run]\ncontrol_period=0.0015\n', "run.control_period", "whole multiple"),
+    (
+        '[scenario]\nmodel="wagon"\n[friction]\nlaw="tustin"\n[run]\ncontrol_period=0.0015\n',
+        "run.control_period",
+        "whole multiple",
+    ),
     ('[scenario]\nmodel="wagon"\n[friction]\nlaw="nope"\n', "friction.law", "one of"),
     ('[scenario]\nmodel="wagon"\n', "friction.law", "true friction law"),
     ('[scenario]\nmodel="tank"\n[friction]\nlaw="tustin"\n', "scenario.model", "registered plant"),
     ('[scenario]\nmodel="nothere.xml"\n[friction]\nlaw="tustin"\n', "scenario.model", "readable MJCF"),
     ('[scenario]\nmodel="./bad.toml"\n[friction]\nlaw="tustin"\n', "scenario.model", "readable MJCF file ("),
-    ('[scenario]\nmodel="wagon"\n[friction]\nlaw="tustin"\n[friction.hinge]\nlaw="none"\n', "friction.hinge",
-     "frictional joint of the plant: wagon_slide"),
-    ('[scenario]\nmodel="wagon"\n[friction]\nlaw="tustin"\n[controller]\ntype="computed_torque"\n', "controller.type",
-     "'computed_torque' needs the constants 'c1', 'c2', 'c3', 'u_max', which plant 'wagon' does not declare"),
-    ('[scenario]\nmodel="dcmotor"\n[friction]\nlaw="lugre"\n[observer]\ntype="friedland_park"\n', "observer.type",
-     "'friedland_park' needs the constants 'm', 'k', 'c', 'v1', which plant 'dcmotor' does not declare"),
+    (
+        '[scenario]\nmodel="wagon"\n[friction]\nlaw="tustin"\n[friction.hinge]\nlaw="none"\n',
+        "friction.hinge",
+        "frictional joint of the plant: wagon_slide",
+    ),
+    (
+        '[scenario]\nmodel="wagon"\n[friction]\nlaw="tustin"\n[controller]\ntype="computed_torque"\n',
+        "controller.type",
+        "'computed_torque' needs the constants 'c1', 'c2', 'c3', 'u_max', which plant 'wagon' does not declare",
+    ),
+    (
+        '[scenario]\nmodel="dcmotor"\n[friction]\nlaw="lugre"\n[observer]\ntype="friedland_park"\n',
+        "observer.type",
+        "'friedland_park' needs the constants 'm', 'k', 'c', 'v1', which plant 'dcmotor' does not declare",
+    ),
     ('[scenario]\nmodel="wagon"\n[friction]\nlaw="tustin"\n[sensors.z]\nnoise_std=1\n', "sensors.z", "measurable"),
     ('[scenario]\nmodel="wagon"\n[friction]\nlaw="tustin"\n[bogus]\n', "bogus", "sections"),
 ]
@@ -83,7 +96,10 @@ def test_cli_exit_codes_and_nothing_written_on_bad_input(tmp_path, scenario_path
     assert main(["run", str(tmp_path / "missing.toml")]) == 2
     assert main(["list"]) == 0
     assert "  p1_observer " in capsys.readouterr().out
-    assert main(["run", str(scenario_path("p1_pid")), "--set", "run.duration=2.0", "--out", str(out), "--no-progress"]) == 0
+    assert (
+        main(["run", str(scenario_path("p1_pid")), "--set", "run.duration=2.0", "--out", str(out), "--no-progress"])
+        == 0
+    )
     assert {p.name for p in out.iterdir()} >= {"run.mcap", "run.rrd", "summary.json", "plot.png"}
 
 

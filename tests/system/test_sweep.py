@@ -310,7 +310,9 @@ def test_workers_die_with_a_killed_driver(tmp_path):
     """kill -9 of the sweep driver: its worker processes end within seconds (no orphans holding its stdout).
 
     Mutation caught: the workers' parent watch left out (they would run their task and idle for good)."""
-    p = small(tmp_path, stiffness="[3.0, 5.0, 10.0, 30.0]", extra='logs = "none"', duration=400.0)  # runs of ~25 s: the workers are busy when the driver dies
+    p = small(
+        tmp_path, stiffness="[3.0, 5.0, 10.0, 30.0]", extra='logs = "none"', duration=400.0
+    )  # runs of ~25 s: the workers are busy when the driver dies
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "mjfriction", "sweep", str(p), "--workers", "2", "--out", str(out), "--no-progress"]
     log = open(tmp_path / "driver.err", "w")

@@ -115,7 +115,9 @@ def test_modified_dahl_exact_and_paper_forms():
     assert z == pytest.approx(law.f(0.05), rel=1e-9)  # steady state f(v), P2 eq. 8
     paper = ModifiedDahl(discretisation="paper")
     T, v, z0 = 1e-3, 0.5, 0.2  # T|v|/eps = 0.5: P2 eq. 9 verbatim
-    assert paper.step(v, (z0,), None, T)[1][0] == pytest.approx((1 - T * v / paper.eps) * z0 + T * v / paper.eps * paper.f(v))
+    assert paper.step(v, (z0,), None, T)[1][0] == pytest.approx(
+        (1 - T * v / paper.eps) * z0 + T * v / paper.eps * paper.f(v)
+    )
     assert paper.step(3.0, (z0,), None, T)[1][0] == pytest.approx(paper.alpha0)  # T|v|/eps = 3 > 1: switched
 
 

@@ -39,7 +39,9 @@ def test_papers_register_their_reports_metrics_and_commands():
 
     assert set(registry.reports()) == set(REPORTS) | {"p2_tolerance", "p0_map", "p0_map_k"}
     metrics = registry.all_metrics()
-    assert {"spring_force_ptp_tail", "mu_hat_final", "fk_hat_final", "fk_fit_window", "omega_mean_window"} <= set(metrics)
+    assert {"spring_force_ptp_tail", "mu_hat_final", "fk_hat_final", "fk_fit_window", "omega_mean_window"} <= set(
+        metrics
+    )
     assert {"crosscheck", "p0-report", "p2-report", "p3-report"} <= set(registry.commands())
 
 

@@ -7,7 +7,9 @@ import numpy as np
 __all__ = ["stick_intervals"]
 
 
-def stick_intervals(t: np.ndarray, v: np.ndarray, *, min_duration: float = 1.0, tol: float = 1e-9) -> list[tuple[float, float]]:
+def stick_intervals(
+    t: np.ndarray, v: np.ndarray, *, min_duration: float = 1.0, tol: float = 1e-9
+) -> list[tuple[float, float]]:
     """Intervals ``(start, end)`` (s) where ``|v| <= tol`` for at least ``min_duration``."""
     still = np.abs(np.asarray(v)) <= tol
     out = []

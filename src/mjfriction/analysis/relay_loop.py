@@ -58,7 +58,8 @@ def relay_cycle(W: TransferFunction, M: float, bracket: tuple[float, float], h: 
     right way at the switch (``dy/dt(0-) < 0``: ``e`` rises through ``+h``, Tsypkin's second condition) and
     does not reach the other threshold in between (``y < h`` on the half period) are cycles; the one of lowest
     frequency, the fundamental, is taken (a loop with delay also has higher modes at about 3, 5, ... times
-    its frequency: true periodic solutions, unstable, which a simulation does not settle into). Returns ``w`` (rad/s), ``period`` (s), the output's
+    its frequency: true periodic solutions, unstable, which a simulation does not settle into). Returns ``w``
+    (rad/s), ``period`` (s), the output's
     amplitude (half its peak-to-peak over one period, ``amplitude``) and the output itself (``t``, ``y``)."""
     from scipy.optimize import brentq
 

@@ -122,7 +122,7 @@ def plot_map(rows: list[dict], x: str, y: str, metric: str, path: Path, title: s
         fig.colorbar(mesh, ax=ax, label=_label(metric, metric_units))
         for reg, pts in marks.items():
             m, lab = _REGIME_MARK[reg]
-            ax.plot(*zip(*pts), m, mfc="none", mec="white", ms=8, mew=1.5, ls="none", label=lab)
+            ax.plot(*zip(*pts, strict=True), m, mfc="none", mec="white", ms=8, mew=1.5, ls="none", label=lab)
         if marks:
             ax.legend(fontsize=8, loc="upper left", framealpha=0.7)
     if log_x:

@@ -9,8 +9,22 @@ from .servo import KarnoppServo, KarnoppServoParams
 from .state_feedback import StateFeedback, StateFeedbackParams
 from .wagon_pid import WagonPID, WagonPIDParams
 
-__all__ = ["Controller", "OpenLoop", "WagonPID", "WagonPIDParams", "ComputedTorque", "ComputedTorqueParams", "JointPD", "JointPDParams",
-           "StateFeedback", "StateFeedbackParams", "KarnoppServo", "KarnoppServoParams", "CONTROLLERS", "build_controller"]
+__all__ = [
+    "Controller",
+    "OpenLoop",
+    "WagonPID",
+    "WagonPIDParams",
+    "ComputedTorque",
+    "ComputedTorqueParams",
+    "JointPD",
+    "JointPDParams",
+    "StateFeedback",
+    "StateFeedbackParams",
+    "KarnoppServo",
+    "KarnoppServoParams",
+    "CONTROLLERS",
+    "build_controller",
+]
 
 # CONTROLLERS is the registry's: every controller module above registers its class (@register_controller)
 from ..registry import CONTROLLERS, import_package_modules  # noqa: E402

@@ -123,7 +123,7 @@ class StateFeedback(Controller):
     def report(self) -> dict[str, float | str]:
         out = {"gains": self.params.gains, "input_scale": self.params.input_scale,
                "closed_loop_spectral_radius": self.rho}
-        out.update({f"K_{s}": float(k) for s, k in zip(self.state, self.K)})
+        out.update({f"K_{s}": float(k) for s, k in zip(self.state, self.K, strict=True)})
         return out
 
     def reset(self) -> None:

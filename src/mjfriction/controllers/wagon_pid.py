@@ -18,8 +18,12 @@ class WagonPIDParams:
     kp: float = param(5.0, unit="N/m", source="P1 section IV", doc="proportional gain Kp", min=0.0)
     kd: float = param(2.5, unit="N·s/m", source="P1 section IV", doc="derivative gain KD", min=0.0)
     ki: float = param(0.5, unit="N/(m·s)", source="P1 section IV (printed '.5N')", doc="integral gain KI", min=0.0)
-    feedforward: bool = param(True, unit="", source="P1 eq. (20)", doc="add the model terms m*rho_dd + c*rho_d + k*rho_d")
-    compensate: bool = param(True, unit="", source="P1 eq. (20)", doc="add the observer's friction estimate F_hat (if an observer runs)")
+    feedforward: bool = param(
+        True, unit="", source="P1 eq. (20)", doc="add the model terms m*rho_dd + c*rho_d + k*rho_d"
+    )
+    compensate: bool = param(
+        True, unit="", source="P1 eq. (20)", doc="add the observer's friction estimate F_hat (if an observer runs)"
+    )
 
 
 @register_controller(params=WagonPIDParams)

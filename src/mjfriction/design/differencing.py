@@ -40,7 +40,7 @@ class PrefilteredDifference:
         if self._y is None:
             self._y, self._yf = list(y), list(y)
             return list(y), [0.0] * self.n
-        yf = [self.b0 * yk + self.b1 * yp - self.a1 * fp for yk, yp, fp in zip(y, self._y, self._yf)]
-        v = [(f - fp) / self.T for f, fp in zip(yf, self._yf)]
+        yf = [self.b0 * yk + self.b1 * yp - self.a1 * fp for yk, yp, fp in zip(y, self._y, self._yf, strict=True)]
+        v = [(f - fp) / self.T for f, fp in zip(yf, self._yf, strict=True)]
         self._y, self._yf = y, yf
         return yf, v

@@ -109,7 +109,7 @@ class ScenarioTask(base.Task):
         names, scales = self._commands(physics)
         a = np.asarray(action, dtype=float).reshape(-1)
         u = np.clip(a, -scales, scales) if self.physical_actions else np.clip(a, -1.0, 1.0) * scales
-        physics.plant.set_command(dict(zip(names, u.tolist())))
+        physics.plant.set_command(dict(zip(names, u.tolist(), strict=True)))
         physics.plant.prescribe(physics.data.time)
 
     def after_step(self, physics) -> None:

@@ -45,7 +45,9 @@ def make_law(table: Mapping[str, Any], prefix: str = "friction") -> FrictionLaw:
     """Build a law from a table with a ``law`` key and the law's parameters."""
     name = table.get("law")
     if name not in LAWS:
-        raise ConfigError(f"{prefix}.law", "one of " + ", ".join(repr(n) for n in LAWS), got=name, has_got="law" in table)
+        raise ConfigError(
+            f"{prefix}.law", "one of " + ", ".join(repr(n) for n in LAWS), got=name, has_got="law" in table
+        )
     return build(LAWS[name], table, prefix, ignore=("law",))
 
 

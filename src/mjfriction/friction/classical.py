@@ -32,18 +32,26 @@ class Classical(StaticFrictionLaw):
     """
 
     name: ClassVar[str] = "classical"
-    fs_pos: float = param(1.0, unit="N or N·m", source=_SRC, doc="static (breakaway) level, positive direction", min=0.0)
+    fs_pos: float = param(
+        1.0, unit="N or N·m", source=_SRC, doc="static (breakaway) level, positive direction", min=0.0
+    )
     fs_neg: float = param(1.0, unit="N or N·m", source=_SRC, doc="static level magnitude, negative direction", min=0.0)
     fk_pos: float = param(0.5, unit="N or N·m", source=_SRC, doc="kinetic (Coulomb) level, positive direction", min=0.0)
     fk_neg: float = param(0.5, unit="N or N·m", source=_SRC, doc="kinetic level magnitude, negative direction", min=0.0)
-    viscous_pos: float = param(0.0, unit="N·s/m or N·m·s/rad", source=_SRC, doc="viscous coefficient (P4's mu), v > 0", min=0.0)
+    viscous_pos: float = param(
+        0.0, unit="N·s/m or N·m·s/rad", source=_SRC, doc="viscous coefficient (P4's mu), v > 0", min=0.0
+    )
     viscous_neg: float = param(0.0, unit="N·s/m or N·m·s/rad", source=_SRC, doc="viscous coefficient, v < 0", min=0.0)
 
     def validate(self, prefix: str) -> None:
         if self.fk_pos > self.fs_pos:
-            raise ConfigError(f"{prefix}.fk_pos", f"a kinetic level <= fs_pos = {self.fs_pos:g}", got=self.fk_pos, has_got=True)
+            raise ConfigError(
+                f"{prefix}.fk_pos", f"a kinetic level <= fs_pos = {self.fs_pos:g}", got=self.fk_pos, has_got=True
+            )
         if self.fk_neg > self.fs_neg:
-            raise ConfigError(f"{prefix}.fk_neg", f"a kinetic level <= fs_neg = {self.fs_neg:g}", got=self.fk_neg, has_got=True)
+            raise ConfigError(
+                f"{prefix}.fk_neg", f"a kinetic level <= fs_neg = {self.fs_neg:g}", got=self.fk_neg, has_got=True
+            )
 
     def slip_force(self, v, s):
         if s > 0:

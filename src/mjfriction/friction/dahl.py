@@ -62,9 +62,13 @@ class Dahl(FrictionLaw):
     n_state: ClassVar[int] = 1
     state_names: ClassVar[tuple[str, ...]] = ("F",)
     state_units: ClassVar[tuple[str, ...]] = ("N or N·m",)
-    sigma: float = param(1.0e4, unit="N/m or N·m/rad", source=_SRC, doc="rest stiffness sigma", min=0.0, exclusive_min=True)
+    sigma: float = param(
+        1.0e4, unit="N/m or N·m/rad", source=_SRC, doc="rest stiffness sigma", min=0.0, exclusive_min=True
+    )
     fc: float = param(1.0, unit="N or N·m", source=_SRC, doc="Coulomb level Fc", min=0.0, exclusive_min=True)
-    exponent: float = param(1.5, unit="-", source="P4 section 2 (i about 1.5)", doc="Dahl exponent i", min=0.0, exclusive_min=True)
+    exponent: float = param(
+        1.5, unit="-", source="P4 section 2 (i about 1.5)", doc="Dahl exponent i", min=0.0, exclusive_min=True
+    )
 
     def initial_state(self):
         return (0.0,)

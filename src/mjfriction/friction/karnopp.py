@@ -42,9 +42,15 @@ class Karnopp(FrictionLaw):
     name: ClassVar[str] = "karnopp"
     fc: float = param(6.0, unit="N or N·m", source=_SRC, doc="Coulomb level Fc", min=0.0)
     fs: float = param(25.0, unit="N or N·m", source=_SRC, doc="maximum static level Fs", min=0.0)
-    dv: float = param(0.02, unit="m/s or rad/s", source=_SRC, doc="half-width of the stick band", min=0.0, exclusive_min=True)
-    viscous: float = param(0.0, unit="N·s/m or N·m·s/rad", source="assumed: P0 has none; 0 disables", doc="viscous coefficient b", min=0.0)
-    deadbeat: bool = param(True, unit="", source="departure from P0, see Notes", doc="cancel the residual velocity in the band")
+    dv: float = param(
+        0.02, unit="m/s or rad/s", source=_SRC, doc="half-width of the stick band", min=0.0, exclusive_min=True
+    )
+    viscous: float = param(
+        0.0, unit="N·s/m or N·m·s/rad", source="assumed: P0 has none; 0 disables", doc="viscous coefficient b", min=0.0
+    )
+    deadbeat: bool = param(
+        True, unit="", source="departure from P0, see Notes", doc="cancel the residual velocity in the band"
+    )
 
     def validate(self, prefix: str) -> None:
         if self.fc > self.fs:

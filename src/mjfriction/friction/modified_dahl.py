@@ -38,14 +38,30 @@ class ModifiedDahl(FrictionLaw):
     n_state: ClassVar[int] = 1
     state_names: ClassVar[tuple[str, ...]] = ("z",)
     state_units: ClassVar[tuple[str, ...]] = ("N",)
-    alpha0: float = param(1.5, unit="N", source="P2 section 4 (60 % of the identified value)", doc="Coulomb level", min=0.0)
-    alpha1: float = param(1.5, unit="N", source="P2 section 4", doc="breakaway excess (static = alpha0 + alpha1)", min=0.0)
-    alpha2: float = param(0.0, unit="N·s/m", source="assumed: P2's value is not legible", doc="viscous coefficient", min=0.0)
-    eps: float = param(1e-3, unit="m", source="P2 section 4", doc="pre-sliding length epsilon", min=0.0, exclusive_min=True)
+    alpha0: float = param(
+        1.5, unit="N", source="P2 section 4 (60 % of the identified value)", doc="Coulomb level", min=0.0
+    )
+    alpha1: float = param(
+        1.5, unit="N", source="P2 section 4", doc="breakaway excess (static = alpha0 + alpha1)", min=0.0
+    )
+    alpha2: float = param(
+        0.0, unit="N·s/m", source="assumed: P2's value is not legible", doc="viscous coefficient", min=0.0
+    )
+    eps: float = param(
+        1e-3, unit="m", source="P2 section 4", doc="pre-sliding length epsilon", min=0.0, exclusive_min=True
+    )
     v0: float = param(0.04, unit="m/s", source="P2 section 4", doc="Stribeck velocity", min=0.0, exclusive_min=True)
-    discretisation: str = param("exact", unit="", source="P2 eq. (9) for 'paper'", doc="state update", choices=("exact", "paper"))
-    switch_ratio: float = param(1.0, unit="-", source="assumed: P2 names a threshold without value; 1 keeps eq. (9) monotone",
-                                doc="T|v|/eps above which 'paper' switches to the steady state", min=0.0, exclusive_min=True)
+    discretisation: str = param(
+        "exact", unit="", source="P2 eq. (9) for 'paper'", doc="state update", choices=("exact", "paper")
+    )
+    switch_ratio: float = param(
+        1.0,
+        unit="-",
+        source="assumed: P2 names a threshold without value; 1 keeps eq. (9) monotone",
+        doc="T|v|/eps above which 'paper' switches to the steady state",
+        min=0.0,
+        exclusive_min=True,
+    )
 
     def f(self, v: float) -> float:
         """Steady-state level ``f(v)`` of P2 eq. (8)."""

@@ -188,5 +188,5 @@ def _hold_forces(stuck: list[int], v, a: list[float], W: list[list[float]], f: l
         f[i] = 0.0
     rhs = np.array([v[i] / h + _a_eff(i, a, W, f) for i in stuck])
     sol = np.linalg.solve(np.array([[W[i][j] for j in stuck] for i in stuck]), rhs)
-    for i, x in zip(stuck, sol):
+    for i, x in zip(stuck, sol, strict=True):
         f[i] = float(x)

@@ -30,8 +30,12 @@ class Stribeck(StaticFrictionLaw):
     fs: float = param(1.0, unit="N or N·m", source=_SRC, doc="static (breakaway) level", min=0.0)
     fk: float = param(0.5, unit="N or N·m", source=_SRC, doc="kinetic (Coulomb) level", min=0.0)
     viscous: float = param(0.0, unit="N·s/m or N·m·s/rad", source=_SRC, doc="viscous coefficient (P4's mu)", min=0.0)
-    v_stribeck: float = param(0.01, unit="m/s or rad/s", source=_SRC, doc="Stribeck velocity Vstr", min=0.0, exclusive_min=True)
-    shape: float = param(2.0, unit="-", source="P4 eq. (4) (Gaussian)", doc="Stribeck exponent delta", min=0.0, exclusive_min=True)
+    v_stribeck: float = param(
+        0.01, unit="m/s or rad/s", source=_SRC, doc="Stribeck velocity Vstr", min=0.0, exclusive_min=True
+    )
+    shape: float = param(
+        2.0, unit="-", source="P4 eq. (4) (Gaussian)", doc="Stribeck exponent delta", min=0.0, exclusive_min=True
+    )
 
     def validate(self, prefix: str) -> None:
         if self.fk > self.fs:

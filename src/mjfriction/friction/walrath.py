@@ -35,9 +35,13 @@ class Walrath(FrictionLaw):
     n_state: ClassVar[int] = 1
     state_names: ClassVar[tuple[str, ...]] = ("Tf",)
     state_units: ClassVar[tuple[str, ...]] = ("N·m or N",)
-    tc: float = param(0.0813, unit="N·m or N", source="P4 section 5 (Fk = 0.72 lbf·in)", doc="Coulomb level Tc", min=0.0)
+    tc: float = param(
+        0.0813, unit="N·m or N", source="P4 section 5 (Fk = 0.72 lbf·in)", doc="Coulomb level Tc", min=0.0
+    )
     sigma: float = param(0.0, unit="N·m/rad or N/m", source="P4 eq. (13)", doc="rest stiffness (0: use omega)", min=0.0)
-    omega: float = param(3.5, unit="1/s", source="P4 Fig. 5b (omega_opt at 0.3 rad/s RMS)", doc="fixed 1/tau (0: use sigma)", min=0.0)
+    omega: float = param(
+        3.5, unit="1/s", source="P4 Fig. 5b (omega_opt at 0.3 rad/s RMS)", doc="fixed 1/tau (0: use sigma)", min=0.0
+    )
 
     def validate(self, prefix: str) -> None:
         if (self.sigma > 0.0) == (self.omega > 0.0):

@@ -215,7 +215,10 @@ class Dispatcher:
             if aid < 0 or jid < 0:
                 raise ConfigError("model", f"an actuator '{b.actuator}' on joint '{b.joint}'")
             where = f"actuator {b.actuator}"
-            if int(model.actuator_trntype[aid]) != int(mujoco.mjtTrn.mjTRN_JOINT) or int(model.actuator_trnid[aid, 0]) != jid:
+            if (
+                int(model.actuator_trntype[aid]) != int(mujoco.mjtTrn.mjTRN_JOINT)
+                or int(model.actuator_trnid[aid, 0]) != jid
+            ):
                 raise ConfigError(where, f"a joint transmission on joint '{b.joint}' (the friction is bound to it)")
             if int(model.jnt_type[jid]) not in (int(mujoco.mjtJoint.mjJNT_SLIDE), int(mujoco.mjtJoint.mjJNT_HINGE)):
                 raise ConfigError(where, f"a slide or hinge joint (joint '{b.joint}' is a "
@@ -251,12 +254,21 @@ class Dispatcher:
                 joint_gears.append(float(model.actuator_gear[aid, 0]))
             else:
                 other.append(aid)
-        entry = _Entry(model=model, bindings=bindings, first_id=first, joint_drives=np.array(joint_drives, int),
-                       joint_dofs=np.array(joint_dofs, int), joint_gears=np.array(joint_gears), other_drives=tuple(other),
-                       dofs=np.array([b.dof for b in bindings], int), forces=[0.0] * len(bindings),
-                       slot={b.actuator_id: k for k, b in enumerate(bindings)}, h=float(model.opt.timestep),
-                       laws=tuple(b.law for b in bindings),
-                       periodic=tuple((int(a), int(b), float(c), float(n), float(f)) for a, b, c, n, f in periodic))
+        entry = _Entry(
+            model=model,
+            bindings=bindings,
+            first_id=first,
+            joint_drives=np.array(joint_drives, int),
+            joint_dofs=np.array(joint_dofs, int),
+            joint_gears=np.array(joint_gears),
+            other_drives=tuple(other),
+            dofs=np.array([b.dof for b in bindings], int),
+            forces=[0.0] * len(bindings),
+            slot={b.actuator_id: k for k, b in enumerate(bindings)},
+            h=float(model.opt.timestep),
+            laws=tuple(b.law for b in bindings),
+            periodic=tuple((int(a), int(b), float(c), float(n), float(f)) for a, b, c, n, f in periodic),
+        )
         if native and data is not None:
             entry.native = _native_context(entry, data)
         with self._lock:
@@ -329,9 +341,9 @@ class Dispatcher:
         forces, new = solve_stick(entry.laws, v.qvel[entry.dofs].tolist(), states,
                                   sol[0], sol[1:], h)
         entry.forces = forces
-        for (i, j), st, nw in zip(v.states, states, new):
+        for (i, j), st, nw in zip(v.states, states, new, strict=True):
             if j > i:
-                v.act_dot[i:j] = [(x - y) / h for x, y in zip(nw, st)]
+                v.act_dot[i:j] = [(x - y) / h for x, y in zip(nw, st, strict=True)]
 
 
 def periodic_torque(amp: float, periods: float, phase: float, q: float) -> float:

@@ -11,10 +11,27 @@ from .mrac_friction import MracFriction, MracFrictionParams
 from .state_observers import FullOrder, FullOrderParams, ReducedOrder, ReducedOrderParams
 from .walrath_predictor import WalrathPredictor, WalrathPredictorParams
 
-__all__ = ["Observer", "FriedlandPark", "FriedlandParkParams", "MracFriction", "MracFrictionParams", "AdaptiveRegressor",
-           "AdaptiveRegressorParams", "WalrathPredictor", "WalrathPredictorParams", "MdDahl", "MdDahlParams", "ReducedOrder", "ReducedOrderParams", "FullOrder", "FullOrderParams", "KarnoppCompensator",
-           "KarnoppCompensatorParams", "OBSERVERS",
-           "build_observer"]
+__all__ = [
+    "Observer",
+    "FriedlandPark",
+    "FriedlandParkParams",
+    "MracFriction",
+    "MracFrictionParams",
+    "AdaptiveRegressor",
+    "AdaptiveRegressorParams",
+    "WalrathPredictor",
+    "WalrathPredictorParams",
+    "MdDahl",
+    "MdDahlParams",
+    "ReducedOrder",
+    "ReducedOrderParams",
+    "FullOrder",
+    "FullOrderParams",
+    "KarnoppCompensator",
+    "KarnoppCompensatorParams",
+    "OBSERVERS",
+    "build_observer",
+]
 
 # OBSERVERS is the registry's: every observer module above registers its class (@register_observer)
 from ..registry import OBSERVERS, import_package_modules  # noqa: E402

@@ -60,11 +60,15 @@ class AdaptiveRegressorParams:
                                 "with psi_integral 49.5, all at 0.1 Hz, on the plant before the ripple and delay were "
                                 "calibrated); above it a ~9 Hz oscillation of the then delayed 50 Hz loop grew",
                          doc="adaptation gain of the Coulomb-like terms")
-    gamma_viscous: float = param(0.0, unit="N·m·s/rad^2", min=0.0,
-                                 source="chosen (README): 0, the viscous part is the nominal c1 of the computed torque; "
-                                        "adapted too (0.5), it trades against the kinetic term: at 1 Hz and 50 Hz "
-                                        "the kinetic estimate runs to 0.18 N·m and AEC II gains 0 % over PID",
-                                 doc="adaptation gain of the velocity-weighted terms")
+    gamma_viscous: float = param(
+        0.0,
+        unit="N·m·s/rad^2",
+        min=0.0,
+        source="chosen (README): 0, the viscous part is the nominal c1 of the computed torque; "
+        "adapted too (0.5), it trades against the kinetic term: at 1 Hz and 50 Hz "
+        "the kinetic estimate runs to 0.18 N·m and AEC II gains 0 % over PID",
+        doc="adaptation gain of the velocity-weighted terms",
+    )
     psi: float = param(18.13, unit="1/s", min=0.0,
                        source="chosen (README): kp/kd of the P4 50 Hz benchmark gains, so e1 = (PID feedback)/kd "
                               "and the map from friction mismatch to e1 is positive real up to ~10 Hz",

@@ -77,7 +77,7 @@ class _VelocityObserver(Observer):
         # P3 section 2.2: Coulomb compensation on the estimate; with a band, linear inside it (a boundary layer)
         f = self.p.fc * (sgn(v) if abs(v) >= band else v / band)
         self._f = f
-        return {**{f"{v}_hat": float(x) for v, x in zip(self.velocities, vhat)}, "F_hat": f}
+        return {**{f"{v}_hat": float(x) for v, x in zip(self.velocities, vhat, strict=True)}, "F_hat": f}
 
     def applied(self, u) -> None:
         # the linear part of what the controller applied: the command minus the compensation asked for
@@ -140,9 +140,13 @@ class ReducedOrder(_VelocityObserver):
 class FullOrderParams:
     """Poles of the full-order observer (the fix of P3 section 4.3) and its compensation."""
 
-    poles: tuple[float, ...] = param((-20.0, -25.0, -30.0, -35.0), unit="1/s",
-                                     source="assumed: two to 3.5 times the controller's poles (-10), a fifth of the "
-                                     "reduced-order gains: a filtered velocity estimate", doc="continuous observer poles")
+    poles: tuple[float, ...] = param(
+        (-20.0, -25.0, -30.0, -35.0),
+        unit="1/s",
+        source="assumed: two to 3.5 times the controller's poles (-10), a fifth of the "
+        "reduced-order gains: a filtered velocity estimate",
+        doc="continuous observer poles",
+    )
     fc: float = param(0.01, unit="N·m", min=0.0, source="as observer.fc of reduced_order",
                       doc="Coulomb level of the compensation (0: none)")
     compensate: str = param("w1", unit="", source="P3 eq. (1.1)", doc="the velocity whose sign the compensation takes")

@@ -13,11 +13,35 @@ from .rotor import Rotor, RotorConstants, RotorParams
 from .servo import Servo, ServoConstants, ServoParams
 from .wagon import Wagon, WagonConstants, WagonParams
 
-__all__ = ["Plant", "Contract", "Joint", "Command", "SignalSpec", "Coordinate", "check_pairing", "Wagon",
-           "WagonParams", "WagonConstants", "DCMotor", "DCMotorParams", "DCMotorConstants", "MjcfPlant",
-           "MjcfParams", "MjcfConstants", "Pendulum", "PendulumParams", "PendulumConstants", "Rotor", "RotorParams", "RotorConstants", "Servo", "ServoParams",
-           "ServoConstants", "PLANTS",
-           "resolve_model"]
+__all__ = [
+    "Plant",
+    "Contract",
+    "Joint",
+    "Command",
+    "SignalSpec",
+    "Coordinate",
+    "check_pairing",
+    "Wagon",
+    "WagonParams",
+    "WagonConstants",
+    "DCMotor",
+    "DCMotorParams",
+    "DCMotorConstants",
+    "MjcfPlant",
+    "MjcfParams",
+    "MjcfConstants",
+    "Pendulum",
+    "PendulumParams",
+    "PendulumConstants",
+    "Rotor",
+    "RotorParams",
+    "RotorConstants",
+    "Servo",
+    "ServoParams",
+    "ServoConstants",
+    "PLANTS",
+    "resolve_model",
+]
 
 # PLANTS is the registry's: every plant module above registers its class (@register_plant)
 from ..registry import PLANTS, import_package_modules  # noqa: E402

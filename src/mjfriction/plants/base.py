@@ -50,8 +50,15 @@ class Plant:
     @classmethod
     def declare(cls, params: Any, model: str | None = None) -> Contract:
         """The plant's contract, without compiling anything (``model``: the scenario's model entry)."""
-        return Contract(model=cls.model_name, joints=cls.joints, commands=cls.commands, signals=cls.signals,
-                        coordinates=cls.coordinates, constants=cls.Constants, friction_joints=tuple(cls.friction_joints))
+        return Contract(
+            model=cls.model_name,
+            joints=cls.joints,
+            commands=cls.commands,
+            signals=cls.signals,
+            coordinates=cls.coordinates,
+            constants=cls.Constants,
+            friction_joints=tuple(cls.friction_joints),
+        )
 
     def __init__(self, params: Any, friction: dict[str, FrictionLaw | None], *, physics_dt: float | None = None,
                  model: str | None = None, native: bool = True):
@@ -235,7 +242,7 @@ class Plant:
         for b in self._bindings:
             joint = self.contract.joint(b.joint)
             out["force"][b.joint] = joint.force_unit
-            for nm, unit in zip(b.law.state_names, b.law.state_units):
+            for nm, unit in zip(b.law.state_names, b.law.state_units, strict=True):
                 (out["mode"] if nm == "mode" else out["state"])[f"{b.joint}.{nm}"] = _in_joint_units(unit, joint)
         return out
 

@@ -130,7 +130,7 @@ class Contract:
     @property
     def reference_units(self) -> dict[str, str]:
         """Unit of every reference key, coordinate by coordinate."""
-        return {k: u for c in self.coordinates for k, u in zip(c.keys, c.units)}
+        return {k: u for c in self.coordinates for k, u in zip(c.keys, c.units, strict=True)}
 
 
 def check_pairing(contract: Contract, user, section: str, kind: str) -> None:
@@ -153,10 +153,12 @@ def check_pairing(contract: Contract, user, section: str, kind: str) -> None:
     """
     who = f"{section} '{kind}'"
     plant = f"plant '{contract.model}'"
-    checks = (("constant", getattr(user, "needs_constants", ()), contract.constant_names),
-              ("signal", getattr(user, "needs_signals", ()), tuple(contract.signal_units)),
-              ("command", getattr(user, "needs_commands", ()), tuple(contract.command_units)),
-              ("tracked coordinate", getattr(user, "needs_coordinates", ()), tuple(c.name for c in contract.coordinates)))
+    checks = (
+        ("constant", getattr(user, "needs_constants", ()), contract.constant_names),
+        ("signal", getattr(user, "needs_signals", ()), tuple(contract.signal_units)),
+        ("command", getattr(user, "needs_commands", ()), tuple(contract.command_units)),
+        ("tracked coordinate", getattr(user, "needs_coordinates", ()), tuple(c.name for c in contract.coordinates)),
+    )
     for what, needed, declared in checks:
         missing = [n for n in needed if n not in declared]
         if missing:

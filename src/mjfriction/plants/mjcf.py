@@ -116,7 +116,9 @@ class MjcfPlant(Plant):
         for a in range(m.nu):
             name = _name(m, A, a)
             if not name:
-                raise ConfigError("scenario.model", f"a name on every actuator (actuator #{a} has none)", file=str(model))
+                raise ConfigError(
+                    "scenario.model", f"a name on every actuator (actuator #{a} has none)", file=str(model)
+                )
             gear = float(m.actuator_gear[a, 0])
             unit = "-"
             if int(m.actuator_trntype[a]) == int(mujoco.mjtTrn.mjTRN_JOINT):

@@ -8,7 +8,8 @@ viscous friction ``b_1``, ``b_2`` is the hinges' damping. P3 eq. (1.1):
 
 .. math::
 
-    J_1 \\ddot q_1 = K_m u + k_1 (q_2 - q_1) + b_1 (\\dot q_2 - \\dot q_1) - \\beta_1 \\dot q_1 - F_{fric}\\,\\mathrm{sgn}(\\dot q_1)
+    J_1 \\ddot q_1 = K_m u + k_1 (q_2 - q_1) + b_1 (\\dot q_2 - \\dot q_1)
+    - \\beta_1 \\dot q_1 - F_{fric}\\,\\mathrm{sgn}(\\dot q_1)
 
     J_2 \\ddot q_2 = -k_1 (q_2 - q_1) - b_1 (\\dot q_2 - \\dot q_1) - \\beta_2 \\dot q_2
 

@@ -43,7 +43,9 @@ class WagonParams:
     """Physical parameters of the wagon testbed (defaults: P1 section IV)."""
 
     mass: float = param(1.0, unit="kg", source="P1 section IV", doc="wagon mass m", min=0.0, exclusive_min=True)
-    stiffness: float = param(1.0, unit="N/m", source="P1 section IV", doc="string stiffness k", min=0.0, exclusive_min=True)
+    stiffness: float = param(
+        1.0, unit="N/m", source="P1 section IV", doc="string stiffness k", min=0.0, exclusive_min=True
+    )
     damping: float = param(1.0, unit="N·s/m", source="P1 section IV", doc="string dash-pot c", min=0.0)
     drive_velocity: float = param(0.05, unit="m/s", source="P1 section IV (ramp 0.05 m/s)", doc="driver velocity v1")
     preload: float = param(8.0, unit="N", source="P1 section II (x1(0) = alpha0/k at breakaway)",

@@ -92,7 +92,7 @@ def _nested(units: dict[str, str]) -> tuple[list[int], str, dict]:
 
 def _nest_values(names: list[str], values) -> dict:
     out: dict = {}
-    for n, x in zip(names, values):
+    for n, x in zip(names, values, strict=True):
         head, _, tail = n.partition(".")
         v = x if math.isfinite(x) else None
         if tail:
@@ -144,7 +144,7 @@ class McapSink:
     def _add_frames(self, names: list[str], cols: list[int]) -> None:
         """The ``/tf`` channel of ``foxglove.FrameTransforms`` from the ``/pose`` columns."""
         bodies = list(dict.fromkeys(n.split(".", 1)[0] for n in names if "." in n))
-        idx = {n: c for n, c in zip(names, cols)}
+        idx = {n: c for n, c in zip(names, cols, strict=True)}
         if not all(f"{b}.{f}" in idx for b in bodies for f in ("x", "y", "z", "qw", "qx", "qy", "qz")):
             return
         sid = self._w.register_schema(name="foxglove.FrameTransforms", encoding="jsonschema",
@@ -164,13 +164,13 @@ class McapSink:
             block = rows[:, cols]
             finite = np.isfinite(block).all(axis=1).tolist()
             payloads = [(template % tuple(v) if ok else json.dumps(_nest_values(names, v))).encode()
-                        for v, ok in zip(block.tolist(), finite)]
+                        for v, ok in zip(block.tolist(), finite, strict=True)]
             per_channel.append((cid, payloads))
         if self._frames is not None:
             cid, cols, nb, template = self._frames
             block = rows[:, cols]
             payloads = []
-            for t, v in zip(ns, block.tolist()):
+            for t, v in zip(ns, block.tolist(), strict=True):
                 sec, nsec = divmod(t, 1_000_000_000)
                 vals = []
                 for b in range(nb):
@@ -255,5 +255,7 @@ def read_mcap(path: str | Path) -> RunData:
                 v = m.get(n)
                 if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float))):
                     raise ValueError(f"{topic}.{n} holds {type(v).__name__} values, not numbers")
-        signals[topic] = {n: np.array([np.nan if m.get(n) is None else m.get(n) for m in msgs], dtype=float) for n in names}
+        signals[topic] = {
+            n: np.array([np.nan if m.get(n) is None else m.get(n) for m in msgs], dtype=float) for n in names
+        }
     return RunData(signals=signals, units=units, metadata=metadata)

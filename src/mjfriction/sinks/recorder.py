@@ -208,5 +208,8 @@ class Recorder:
     def data(self) -> RunData:
         """The record: one array per signal (copies, the record's own array stays private) and the metadata."""
         rows = self._buf[:self._n]
-        sig = {g: {n: rows[:, c].copy() for n, c in zip(self._names[g], cols)} for g, cols in self.columns.items()}
+        sig = {
+            g: {n: rows[:, c].copy() for n, c in zip(self._names[g], cols, strict=True)}
+            for g, cols in self.columns.items()
+        }
         return RunData(signals=sig, units=self.units, metadata={k: dict(v) for k, v in self.metadata.items()})

@@ -67,7 +67,7 @@ def parse_cell(text: str):
 
 
 def _decode(cols: list[str], cells: list[str]) -> dict:
-    return {c: (t if c in TEXT_COLUMNS else parse_cell(t)) for c, t in zip(cols, cells)}
+    return {c: (t if c in TEXT_COLUMNS else parse_cell(t)) for c, t in zip(cols, cells, strict=True)}
 
 
 def _lines(data: bytes) -> list[list[str]]:
@@ -172,7 +172,7 @@ def aggregate(rows: list[dict], sweep: Sweep) -> list[dict]:
     out = []
     for point, rs in groups.items():
         ok = [r for r in rs if r["status"] == "ok"]
-        agg = {**dict(zip(keys, point)), "runs": len(rs), "ok": len(ok)}
+        agg = {**dict(zip(keys, point, strict=True)), "runs": len(rs), "ok": len(ok)}
         for m in sweep.info.metrics:
             vals = [r.get(m) for r in ok if r.get(m) is not None]
             if vals and all(_is_num(v) for v in vals):

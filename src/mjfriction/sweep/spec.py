@@ -123,7 +123,9 @@ class Axis:
                                   doc="several keys varied together (zipped): values = [[v1, v2], ...]")
     values: tuple[int | float | str | bool | tuple[int | float | str | bool, ...], ...] = param(
         (), unit="unit of the key", source="sweep", doc="grid values (arrays of len(keys) with keys)")
-    range: tuple[float, ...] = param((), unit="unit of the key", source="sweep", doc="[start, stop] of a grid (inclusive)")
+    range: tuple[float, ...] = param(
+        (), unit="unit of the key", source="sweep", doc="[start, stop] of a grid (inclusive)"
+    )
     num: int = param(0, unit="", source="sweep", doc="points of a range", min=0)
     scale: str = param("linear", unit="", source="sweep", choices=("linear", "log"),
                        doc="spacing of a range (and of the plot axis)")
@@ -154,19 +156,27 @@ class Axis:
             raise ConfigError(f"{prefix}.values", "single values (arrays only with keys = [...])")
         forms = [bool(self.values), bool(self.range), bool(self.sample)]
         if sum(forms) != 1:
-            raise ConfigError(prefix, "exactly one of values = [...], range = [start, stop] (with num) or sample = \"...\"")
+            raise ConfigError(
+                prefix, 'exactly one of values = [...], range = [start, stop] (with num) or sample = "..."'
+            )
         if self.range:
             if len(self.range) != 2:
                 raise ConfigError(f"{prefix}.range", "[start, stop]", got=list(self.range), has_got=True)
             if self.num < 1:
-                raise ConfigError(f"{prefix}.num", "the number of points of the range (>= 1)", got=self.num, has_got=True)
+                raise ConfigError(
+                    f"{prefix}.num", "the number of points of the range (>= 1)", got=self.num, has_got=True
+                )
             if self.scale == "log" and min(self.range) <= 0:
-                raise ConfigError(f"{prefix}.range", "positive bounds for scale = \"log\"", got=list(self.range), has_got=True)
+                raise ConfigError(
+                    f"{prefix}.range", 'positive bounds for scale = "log"', got=list(self.range), has_got=True
+                )
         if self.sample in ("uniform", "loguniform"):
             if not (math.isfinite(self.low) and math.isfinite(self.high) and self.low < self.high):
                 raise ConfigError(f"{prefix}.low", f"low < high for sample = \"{self.sample}\"")
             if self.sample == "loguniform" and self.low <= 0:
-                raise ConfigError(f"{prefix}.low", "a positive bound for sample = \"loguniform\"", got=self.low, has_got=True)
+                raise ConfigError(
+                    f"{prefix}.low", 'a positive bound for sample = "loguniform"', got=self.low, has_got=True
+                )
         if self.sample == "normal" and not (math.isfinite(self.mean) and math.isfinite(self.std) and self.std > 0):
             raise ConfigError(f"{prefix}.std", "mean and std > 0 for sample = \"normal\"")
 
@@ -181,7 +191,7 @@ class Axis:
 
     def assign(self, value) -> tuple[tuple[str, Any], ...]:
         """``(key, value)`` pairs of one axis value."""
-        return tuple(zip(self.keys, value)) if self.keys else ((self.key, value),)
+        return tuple(zip(self.keys, value, strict=True)) if self.keys else ((self.key, value),)
 
     def grid(self) -> list:
         """The grid values (a grid axis)."""
@@ -383,7 +393,7 @@ def _tasks(info: SweepInfo, axes: tuple[Axis, ...], seeds: list[int]) -> tuple[T
     draws = [{a.key: a.draw(rng) for a in rand_axes} for _ in range(max(info.samples, 1 if not rand_axes else 0))]
     points = []
     for combo in itertools.product(*[a.grid() for a in grid_axes]):
-        g = {id(a): v for a, v in zip(grid_axes, combo)}
+        g = {id(a): v for a, v in zip(grid_axes, combo, strict=True)}
         for d in draws:
             points.append(tuple(kv for a in axes for kv in a.assign(g[id(a)] if id(a) in g else d[a.key])))
     n = len(points) * len(seeds)

@@ -88,7 +88,7 @@ class Context:
         c = np.zeros(CTX_LEN, np.int64)
         c[M], c[D], c[K], c[NV], c[FIRST] = model._address, data._address, k, nv, first_id
         c[NJD], c[NOD], c[NBODY], c[NU] = len(joint_drives), len(other_drives), model.nbody, nu
-        for slot_id, arr in zip(range(P_PASSIVE, P_MOMENT + 1), self.arrays):
+        for slot_id, arr in zip(range(P_PASSIVE, P_MOMENT + 1), self.arrays, strict=True):
             c[slot_id] = address(arr) if arr.size else 0
         c[P_INT], c[P_FLT], c[P_SCRATCH] = address(self.ints), address(self.floats), address(self.scratch)
         c[NPER], c[P_QPOS] = len(per), address(data.qpos)

@@ -163,9 +163,15 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
         ("DF frequency of the design-1 cycles, worst", f_df, "< 0.10", f_df < 0.10),
         ("exact relay (Tsypkin) frequency of the design-1 cycles, worst", f_exact, "< 0.10", f_exact < 0.10),
     ])
-    summary = {"g_over": g_over, "g_under": g_under, "paper": {"g_over": 0.66, "g_under": 1.3},
-               "design2": [dict(zip(["case", "x_amp", "v_amp", "final_error", "period", "paper_a"], r)) for r in rows2],
-               "cases": list(CASES)}
+    summary = {
+        "g_over": g_over,
+        "g_under": g_under,
+        "paper": {"g_over": 0.66, "g_under": 1.3},
+        "design2": [
+            dict(zip(["case", "x_amp", "v_amp", "final_error", "period", "paper_a"], r, strict=True)) for r in rows2
+        ],
+        "cases": list(CASES),
+    }
     (out / "p0_report.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
     files["json"] = out / "p0_report.json"
     return files

@@ -19,7 +19,8 @@ with the lumped parameters of eq. (1)
 ``A21 = F0^-1 G0``, ``A22 = -F0^-1 D``, ``B2 = F0^-1 b``.
 
 Every term scales with the lumped parameters together, so P2's A and B fix them up to one common
-factor: ``M0`` is chosen (2 kg, assumed: see :class:`~mjfriction.plants.PendulumParams`) and the other nine are fitted by least squares of the
+factor: ``M0`` is chosen (2 kg, assumed: see :class:`~mjfriction.plants.PendulumParams`) and the other nine are
+fitted by least squares of the
 relative errors of the 18 nonzero printed entries (:func:`fit`, SciPy ``least_squares`` on the
 logarithms, which keeps every parameter positive). The individual masses and lengths follow from
 two more choices (:func:`physical`): ``m1`` and a uniform rod for link 2.
@@ -113,7 +114,7 @@ def fit(ref: Printed | None = None, M0: float = 2.0) -> tuple[dict[str, float], 
     start = {k: v * M0 / start["M0"] for k, v in start.items()}
 
     def unpack(logs):
-        return {"M0": M0, **{k: math.exp(v) for k, v in zip(LUMPED[1:], logs)}}
+        return {"M0": M0, **{k: math.exp(v) for k, v in zip(LUMPED[1:], logs, strict=True)}}
 
     def residual(logs):
         return _entries(*lumped_linearization(unpack(logs)), mask) / target - 1.0
@@ -128,11 +129,11 @@ def _algebraic(ref: Printed) -> dict[str, float]:
     basis = np.eye(len(LUMPED))
     for r in range(3):
         for col in range(6):
-            rows.append([_equation(dict(zip(LUMPED, e)), ref, r, col) for e in basis])
-        rows.append([_equation(dict(zip(LUMPED, e)), ref, r, 6) for e in basis])
+            rows.append([_equation(dict(zip(LUMPED, e, strict=True)), ref, r, col) for e in basis])
+        rows.append([_equation(dict(zip(LUMPED, e, strict=True)), ref, r, 6) for e in basis])
     v = np.linalg.svd(np.asarray(rows))[2][-1]
     v = v / v[0]
-    return dict(zip(LUMPED, np.abs(v)))
+    return dict(zip(LUMPED, np.abs(v), strict=True))
 
 
 def _equation(p, ref, r, col):
@@ -211,7 +212,7 @@ def main(argv=None) -> int:
     lines += [f"| {r['entry']} | {r['printed']:.4f} | {r['model']:.5f} | {r['error_pct']:+.3f} |" for r in rows]
     eig_model, eig_ref = _sorted_eig(A), _sorted_eig(ref.A)
     lines += ["", "| eigenvalue | P2 printed | eig(printed A) | compiled model |", "|---|---|---|---|"]
-    for i, (pe, er, em) in enumerate(zip(np.sort(ref.eigenvalues), eig_ref, eig_model)):
+    for i, (pe, er, em) in enumerate(zip(np.sort(ref.eigenvalues), eig_ref, eig_model, strict=True)):
         lines.append(f"| {i + 1} | {pe:.4f} | {er.real:.4f} | {em.real:.4f} |")
     text = "\n".join(lines) + "\n"
     print(text, end="")
@@ -225,7 +226,7 @@ def main(argv=None) -> int:
         with open(args.out / "eigenvalues.csv", "w", newline="") as f:
             w = csv.writer(f)
             w.writerow(["printed", "eig_printed_A", "model"])
-            for pe, er, em in zip(np.sort(ref.eigenvalues), eig_ref, eig_model):
+            for pe, er, em in zip(np.sort(ref.eigenvalues), eig_ref, eig_model, strict=True):
                 w.writerow([pe, er.real, em.real])
     return 0
 

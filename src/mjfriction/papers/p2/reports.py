@@ -19,7 +19,9 @@ def tolerance(rows: list[dict]) -> dict[str, dict]:
     out = {}
     kinds = {r["observer.type"] for r in rows}
     for kind in [k for k in VARIANTS if k in kinds] + sorted(kinds - set(VARIANTS)):
-        runs = sorted((float(r["disturbance.impulse"]), r["status"] == "ok") for r in rows if r["observer.type"] == kind)
+        runs = sorted(
+            (float(r["disturbance.impulse"]), r["status"] == "ok") for r in rows if r["observer.type"] == kind
+        )
         lost = [j for j, ok in runs if not ok]
         first_lost = min(lost) if lost else math.inf
         kept = [j for j, ok in runs if ok and j < first_lost]

@@ -94,7 +94,7 @@ def _traces(runs: list[tuple[str, object]], path: Path, title: str, signals=("x"
     fig, ax = subplots(len(signals) + 1, 1, figsize=(8, 1.9 * (len(signals) + 1) + 0.6), sharex=True)
     for label, res in runs:
         st, u = res.data["/state/true"], res.data["/command"]
-        for a, n in zip(ax, signals):
+        for a, n in zip(ax, signals, strict=True):
             a.plot(st["t"], st[n], lw=0.9, label=label)
             a.set_ylabel(f"{n} ({units[n]})")
         ax[-1].plot(u["t"], u["u"], lw=0.6, label=label)
@@ -173,7 +173,7 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
             for name, label in (("p2_lqr", "none"), ("p2_md", "MD")):
                 res = _run(name, [*duration, *extra, *([f"run.seed={seed}"] if seed is not None else [])])
                 per[label].append((res, regulation_metrics(res)))
-        ratios = [ratio_metrics(a, b) for (_, a), (_, b) in zip(per["none"], per["MD"])]
+        ratios = [ratio_metrics(a, b) for (_, a), (_, b) in zip(per["none"], per["MD"], strict=True)]
         if seed is None:
             for label in ("none", "MD"):
                 reg[(sensors, label)] = per[label][0]

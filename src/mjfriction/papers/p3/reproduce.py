@@ -65,7 +65,7 @@ def _plot_runs(runs, path, title, est=True):
     ref = runs[0][1].data.signals.get("/reference")
     if ref is not None:
         ax[0].plot(ref["t"], ref["q1_d"], "k--", lw=0.8, label="reference")
-    for a, lab in zip(ax, ("q1 (rad)", "q2 (rad)", "u (V)", "F_hat (N·m)")):
+    for a, lab in zip(ax, ("q1 (rad)", "q2 (rad)", "u (V)", "F_hat (N·m)"), strict=True):
         a.set_ylabel(lab)
         a.grid(True, alpha=0.3)
         a.legend(fontsize=7, loc="best")
@@ -165,13 +165,21 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
         _t, e_nl = error_run(L1, L2, duration=8.0, w0=(60.0, -30.0))
         rows.append([L1, L2, "inside" if inside else "outside", e_lin[-1] / e_lin[0], e_nl[-1] / e_nl[0]])
         points.append((L1, L2, f"({L1:g}, {L2:g})", inside))
-    (out / "spr.md").write_text("\n".join(
-        ["# P3 chapter 3: observer gains and the error dynamics", "",
-         "The linear part of the error dynamics is SPR iff -(a + d) > 0 and ad - bc > 0 (a = A22[0,0] - L1, "
-         "d = A22[1,1] - L2). Simulated: |e(8 s)|/|e(0)| with the rotor started at (2, -1) rad/s and no friction "
-         "(the linear part alone), and started at (60, -30) rad/s with the Coulomb friction and its compensation "
-         "on the estimate (the passive feedback).", ""] +
-        markdown_table(["L1 (1/s)", "L2 (1/s)", "SPR", "error ratio, linear", "error ratio, with friction"], rows)) + "\n")
+    (out / "spr.md").write_text(
+        "\n".join(
+            [
+                "# P3 chapter 3: observer gains and the error dynamics",
+                "",
+                "The linear part of the error dynamics is SPR iff -(a + d) > 0 and ad - bc > 0 (a = A22[0,0] - L1, "
+                "d = A22[1,1] - L2). Simulated: |e(8 s)|/|e(0)| with the rotor started at (2, -1) rad/s and no "
+                "friction (the linear part alone), and started at (60, -30) rad/s with the Coulomb friction and "
+                "its compensation on the estimate (the passive feedback).",
+                "",
+            ]
+            + markdown_table(["L1 (1/s)", "L2 (1/s)", "SPR", "error ratio, linear", "error ratio, with friction"], rows)
+        )
+        + "\n"
+    )
     files["spr_region"] = Path(plot_region(A, out / "spr_region.png",
                                            "P3 Fig. 3.3: observer gains for which the error dynamics' linear part "
                                            "is SPR (shaded)", points))
@@ -197,7 +205,9 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
     chat = [(label, chattering_metrics(res)) for label, res in cases]
     hdr = ["observer", "sign changes of F_hat per s", "RMS u (V)", "std u (V)", "steady error q1 (rad)",
            "steady error q2 (rad)"]
-    table = [[label, m["sign_changes_per_s"], m["u_rms"], m["u_std"], m["error_q1"], m["error_q2"]] for label, m in chat]
+    table = [
+        [label, m["sign_changes_per_s"], m["u_rms"], m["u_std"], m["error_q1"], m["error_q2"]] for label, m in chat
+    ]
     files["chattering"] = write_table(out, "chattering", hdr, table,
                                       "P3 Fig. 4.3: chattering at rest after a smooth 0 -> 1 rad move",
                                       "Encoders of 8000 counts per revolution with 0.5 count of noise; at rest = the "
@@ -216,7 +226,7 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
          fix["u_rms"] < red["u_rms"]),
     ])
     summary = {"frf": cmp, "K": K.tolist(), "K_printed_poles": [str(z) for z in eig_printed],
-               "spr": [dict(zip(["L1", "L2", "spr", "linear", "friction"], r)) for r in rows],
+               "spr": [dict(zip(["L1", "L2", "spr", "linear", "friction"], r, strict=True)) for r in rows],
                "positioning": {"none": e0, "compensated": e1, "factor": e0 / e1},
                "chattering": dict(chat)}
     (out / "p3_report.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")

@@ -108,7 +108,7 @@ def calibrate(out: str | Path, *, budget: int = 104, workers: int = 2, seed: int
     x0 = start or {"ripple_amplitude": 0.05, "ripple_periods": 36.0, "ripple_phase": 1.5, "delay_ms": 5.0}
     order = ("ripple_amplitude", "ripple_phase", "ripple_periods", "delay_ms")
     scale = np.array([0.03, 1.5, 12.0, 2.0])  # the search's step in each unknown's unit
-    es = cma.CMAEvolutionStrategy([x0[k] / s for k, s in zip(order, scale)], 1.0,
+    es = cma.CMAEvolutionStrategy([x0[k] / s for k, s in zip(order, scale, strict=True)], 1.0,
                                   {"seed": seed, "verbose": -9, "maxfevals": budget, "popsize": popsize,
                                    "integer_variables": [2, 3],
                                    "bounds": [[BOUNDS["ripple_amplitude"][0] / scale[0], -1e9,

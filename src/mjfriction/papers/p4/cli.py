@@ -41,10 +41,15 @@ def run(args) -> int:
     files = write_crosscheck(checks, out)
     for c in checks:
         s = c.stats()
-        print(f"{s['case']:16s} max |dtheta| {s['max_abs_dx_rad']:.3g} rad ({100 * s['max_abs_dx_rel']:.2g} % of range), "
-              f"max |dTf| {s['max_abs_dTf_Nm']:.3g} N·m"
-              + (f"; RMS tracking error ours {s['rms_error_ours_rad']:.4g}, native {s['rms_error_native_rad']:.4g} rad"
-                 if c.rms_error else ""))
+        print(
+            f"{s['case']:16s} max |dtheta| {s['max_abs_dx_rad']:.3g} rad ({100 * s['max_abs_dx_rel']:.2g} % of range), "
+            f"max |dTf| {s['max_abs_dTf_Nm']:.3g} N·m"
+            + (
+                f"; RMS tracking error ours {s['rms_error_ours_rad']:.4g}, native {s['rms_error_native_rad']:.4g} rad"
+                if c.rms_error
+                else ""
+            )
+        )
     print(f"wrote {files['md']}, {files['csv']}, {files['png']}")
     return 0
 

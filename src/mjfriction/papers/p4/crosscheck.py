@@ -91,7 +91,9 @@ def _closed_loop(name: str, sc) -> CrossCheck:
     for plant in (None, NativeDCMotor(sc.plant, sc.friction, physics_dt=sc.run.physics_dt)):
         res = run_scenario(sc, write=False, handle_signals=False, plant=plant)
         if not res.ok:
-            raise RuntimeError(f"cross-check run {name} on {'native' if plant else 'our'} plant: {res.status}: {res.message}")
+            raise RuntimeError(
+                f"cross-check run {name} on {'native' if plant else 'our'} plant: {res.status}: {res.message}"
+            )
         out.append({"t": res.signal("/state/true", "t"), "x": res.signal("/state/true", "x"),
                     "v": res.signal("/state/true", "v"), "friction": res.signal("/friction/true", "rotor_hinge"),
                     "u": res.signal("/command", "u")})
@@ -141,7 +143,9 @@ def write_crosscheck(checks: list[CrossCheck], out: Path) -> dict[str, Path]:
     with open(out / "crosscheck.csv", "w", newline="") as f:
         w = csv.DictWriter(f, keys)
         w.writeheader()
-        w.writerows({k: ("" if math.isnan(v) else repr(v)) if isinstance(v, float) else v for k, v in r.items()} for r in rows)
+        w.writerows(
+            {k: ("" if math.isnan(v) else repr(v)) if isinstance(v, float) else v for k, v in r.items()} for r in rows
+        )
     md = ["# P4 plant vs MuJoCo's native dcmotor + lugre (same inputs)", "",
           "Differences are native minus ours; `_rel` divides by our trajectory's peak-to-peak range.", "",
           "| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]

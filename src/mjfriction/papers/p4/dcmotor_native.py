@@ -96,7 +96,9 @@ class NativeDCMotor(DCMotor):
         if self.law is not None:
             z, zdot = float(self.data.act[0]), float(self.data.act_dot[0])
             law = self.law
-            out["force"]["rotor_hinge"] = law.sigma0 * z + law.sigma1 * zdot + law.sigma2 * float(self.data.qvel[self._dof])
+            out["force"]["rotor_hinge"] = (
+                law.sigma0 * z + law.sigma1 * zdot + law.sigma2 * float(self.data.qvel[self._dof])
+            )
             out["state"]["rotor_hinge.z"] = z
         return out
 

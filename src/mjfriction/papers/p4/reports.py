@@ -54,7 +54,10 @@ def p4_table1(rows: list[dict], sweep, out: Path) -> dict[str, Path]:
     sim: dict[tuple[str, float, float], float] = {}
     for r in ok:
         sim[(p4_variant(r), r["reference.frequency"], r.get("run.control_period", 0.02))] = r["rms_error_window"]
-    paper = {(r["controller"].replace("AC III", "AEC III"), float(r["frequency_hz"])): r for r in _paper("leonard_table1.csv")}
+    paper = {
+        (r["controller"].replace("AC III", "AEC III"), float(r["frequency_hz"])): r
+        for r in _paper("leonard_table1.csv")
+    }
     freqs = sorted({k[1] for k in sim}, reverse=True)
     files: dict[str, Path] = {}
     t1 = []
@@ -90,10 +93,14 @@ def p4_table1(rows: list[dict], sweep, out: Path) -> dict[str, Path]:
     files.update(_score(sim, paper, freqs, out))
     fig, axes = subplots(1, 2, figsize=(11, 4.2), sharey=False)
     width = 0.16
-    for ax, source in zip(axes, ("sim", "P4")):
+    for ax, source in zip(axes, ("sim", "P4"), strict=True):
         for i, name in enumerate(P4_ORDER):
-            vals = [sim.get((name, f, 0.02), math.nan) if source == "sim" else _num(paper.get((name, f), {}).get("rms_error_rad", ""))
-                    for f in freqs]
+            vals = [
+                sim.get((name, f, 0.02), math.nan)
+                if source == "sim"
+                else _num(paper.get((name, f), {}).get("rms_error_rad", ""))
+                for f in freqs
+            ]
             ax.bar(np.arange(len(freqs)) + (i - 2) * width, vals, width, label=name)
         ax.set_xticks(range(len(freqs)), [f"{f:g} Hz" for f in freqs])
         ax.set_ylabel("RMS position error (rad)")
@@ -212,7 +219,9 @@ def _figs7_9(ok: list[dict], out: Path, f: float = 0.5) -> Path | None:
     def trace(r):
         d = read_mcap(Path(r["log_dir"]) / "run.mcap")
         t = np.asarray(d.signals["/state/true"]["t"])
-        e = np.abs(np.asarray(d.signals["/reference"]["x_d"]) - np.asarray(d.signals["/state/true"]["x"]))  # as rms_error_window
+        e = np.abs(
+            np.asarray(d.signals["/reference"]["x_d"]) - np.asarray(d.signals["/state/true"]["x"])
+        )  # as rms_error_window
         t0 = r.get("analysis.rms_start", 12.0)
         keep = (t >= t0 - 1e-9) & (t < t0 + 2.0 - 1e-9)
         return t[keep] - t0, e[keep]
@@ -220,7 +229,7 @@ def _figs7_9(ok: list[dict], out: Path, f: float = 0.5) -> Path | None:
     tp, ep = trace(logged["PID"])
     names = [n for n in ("AEC I", "AEC II", "AEC III") if n in logged]
     fig, axes = subplots(len(names), 1, figsize=(8, 2.6 * len(names)), sharex=True, squeeze=False)
-    for ax, name, fig_no in zip(axes[:, 0], names, (7, 8, 9)):
+    for ax, name, fig_no in zip(axes[:, 0], names, (7, 8, 9), strict=True):
         ta, ea = trace(logged[name])
         ax.plot(tp, ep, "-", color="k", lw=1.2, label="PID benchmark")
         ax.plot(ta, ea, "--", color="C3", lw=1.2, label=name)
@@ -239,7 +248,9 @@ def _figs7_9(ok: list[dict], out: Path, f: float = 0.5) -> Path | None:
 def p4_table2(rows: list[dict], sweep, out: Path) -> dict[str, Path]:
     """Table 2: 15 initial positions at 0.5 Hz (PID RMS, AEC II/III reductions), mean and std."""
     ok = [r for r in rows if r["status"] == "ok"]
-    by: dict[tuple[float, str], float] = {(r["plant.initial_position"], p4_variant(r)): r["rms_error_window"] for r in ok}
+    by: dict[tuple[float, str], float] = {
+        (r["plant.initial_position"], p4_variant(r)): r["rms_error_window"] for r in ok
+    }
     paper = {float(r["initial_position_rad"]): r for r in _paper("leonard_table2.csv")}
     table, cols = [], {"pid": [], "a2": [], "a3": []}
     for x0 in sorted({k[0] for k in by}):
@@ -263,8 +274,11 @@ def p4_table2(rows: list[dict], sweep, out: Path) -> dict[str, Path]:
 
 
 def p4_fig5(rows: list[dict], sweep, out: Path) -> dict[str, Path]:
-    """Fig. 5a (RMS error against a fixed omega, per frequency) and Fig. 5b (omega_opt against RMS velocity, fitted line)."""
-    f0 = sweep.base.reference.by_coordinate[0].frequency  # a single-frequency sweep (Fig. 5a alone) sets it in [set], not as an axis
+    """Fig. 5a (RMS error against a fixed omega, per frequency) and Fig. 5b (omega_opt against RMS velocity, fitted
+    line)."""
+    f0 = sweep.base.reference.by_coordinate[
+        0
+    ].frequency  # a single-frequency sweep (Fig. 5a alone) sets it in [set], not as an axis
     ok = [{"reference.frequency": f0, **r} for r in rows if r["status"] == "ok"]
     freqs = sorted({r["reference.frequency"] for r in ok})
     fig, (a, b) = subplots(1, 2, figsize=(11, 4.2))

@@ -36,13 +36,31 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
     files.update({f"crosscheck_{k}": v for k, v in write_crosscheck(checks, out).items() if k != "csv"})
     st = {c.case: c.stats() for c in checks}
     cl = st["closed_loop_pid"]
-    files["checks"] = write_checks(out, [
-        ("PID benchmark runs to the end", res.status, "ok", res.ok),
-        ("cross-check, closed loop: largest angle difference (rad)", cl["max_abs_dx_rad"],
-         "< 1 encoder count (0.00154 rad)", cl["max_abs_dx_rad"] < 0.00154),
-        ("cross-check, closed loop: RMS tracking error native / ours", cl["rms_error_native_rad"] / cl["rms_error_ours_rad"],
-         "within 2 %", abs(cl["rms_error_native_rad"] / cl["rms_error_ours_rad"] - 1) < 0.02),
-        *[(f"cross-check, {case}: largest angle difference / range", st[case]["max_abs_dx_rel"], "< 1e-3",
-           st[case]["max_abs_dx_rel"] < 1e-3) for case in ("triangle", "no_friction")],
-    ])
+    files["checks"] = write_checks(
+        out,
+        [
+            ("PID benchmark runs to the end", res.status, "ok", res.ok),
+            (
+                "cross-check, closed loop: largest angle difference (rad)",
+                cl["max_abs_dx_rad"],
+                "< 1 encoder count (0.00154 rad)",
+                cl["max_abs_dx_rad"] < 0.00154,
+            ),
+            (
+                "cross-check, closed loop: RMS tracking error native / ours",
+                cl["rms_error_native_rad"] / cl["rms_error_ours_rad"],
+                "within 2 %",
+                abs(cl["rms_error_native_rad"] / cl["rms_error_ours_rad"] - 1) < 0.02,
+            ),
+            *[
+                (
+                    f"cross-check, {case}: largest angle difference / range",
+                    st[case]["max_abs_dx_rel"],
+                    "< 1e-3",
+                    st[case]["max_abs_dx_rel"] < 1e-3,
+                )
+                for case in ("triangle", "no_friction")
+            ],
+        ],
+    )
     return files
