@@ -49,46 +49,26 @@ def _run(xml: str, law, push: float) -> tuple[float, float]:
 
 def cases():
     user = '<general name="friction" joint="x" gaintype="fixed" gainprm="0" biastype="user" {dyn}/>'
-    yield (
-        "mjfriction classical (true stick)",
-        BASE.format(h=H, opt="", joint="", act=user.format(dyn='dyntype="user" actdim="1"')),
-        Classical(fs_pos=FS, fs_neg=FS, fk_pos=FK, fk_neg=FK),
-    )
-    yield (
-        "mjfriction stribeck (true stick)",
-        BASE.format(h=H, opt="", joint="", act=user.format(dyn='dyntype="user" actdim="1"')),
-        Stribeck(fs=FS, fk=FK, v_stribeck=0.005),
-    )
-    yield (
-        "mjfriction tustin (true stick)",
-        BASE.format(h=H, opt="", joint="", act=user.format(dyn='dyntype="user" actdim="1"')),
-        Tustin(alpha0=FS, mu=FK),
-    )
-    yield (
-        "mjfriction karnopp, dv = 1 mm/s",
-        BASE.format(h=H, opt="", joint="", act=user.format(dyn="")),
-        Karnopp(fc=FK, fs=FS, dv=1e-3),
-    )
-    yield (
-        "mjfriction lugre (sigma0 1e5, exact z step)",
-        BASE.format(h=H, opt="", joint="", act=user.format(dyn='dyntype="user" actdim="1"')),
-        LuGre(sigma0=1e5, sigma1=316.0, sigma2=0.0, fc=FK, fs=FS, vs=0.005),
-    )
-    yield (
-        "MuJoCo frictionloss, default solreffriction",
-        BASE.format(h=H, opt="", joint=f'frictionloss="{FS}"', act=""),
-        None,
-    )
-    yield (
-        "MuJoCo frictionloss, solreffriction 0.002 1",
-        BASE.format(h=H, opt="", joint=f'frictionloss="{FS}" solreffriction="0.002 1"', act=""),
-        None,
-    )
-    yield (
-        "MuJoCo frictionloss + noslip_iterations=20",
-        BASE.format(h=H, opt='noslip_iterations="20"', joint=f'frictionloss="{FS}"', act=""),
-        None,
-    )
+    yield ("mjfriction classical (true stick)",
+           BASE.format(h=H, opt="", joint="", act=user.format(dyn='dyntype="user" actdim="1"')),
+           Classical(fs_pos=FS, fs_neg=FS, fk_pos=FK, fk_neg=FK))
+    yield ("mjfriction stribeck (true stick)",
+           BASE.format(h=H, opt="", joint="", act=user.format(dyn='dyntype="user" actdim="1"')),
+           Stribeck(fs=FS, fk=FK, v_stribeck=0.005))
+    yield ("mjfriction tustin (true stick)",
+           BASE.format(h=H, opt="", joint="", act=user.format(dyn='dyntype="user" actdim="1"')),
+           Tustin(alpha0=FS, mu=FK))
+    yield ("mjfriction karnopp, dv = 1 mm/s", BASE.format(h=H, opt="", joint="", act=user.format(dyn="")),
+           Karnopp(fc=FK, fs=FS, dv=1e-3))
+    yield ("mjfriction lugre (sigma0 1e5, exact z step)",
+           BASE.format(h=H, opt="", joint="", act=user.format(dyn='dyntype="user" actdim="1"')),
+           LuGre(sigma0=1e5, sigma1=316.0, sigma2=0.0, fc=FK, fs=FS, vs=0.005))
+    yield ("MuJoCo frictionloss, default solreffriction",
+           BASE.format(h=H, opt="", joint=f'frictionloss="{FS}"', act=""), None)
+    yield ("MuJoCo frictionloss, solreffriction 0.002 1",
+           BASE.format(h=H, opt="", joint=f'frictionloss="{FS}" solreffriction="0.002 1"', act=""), None)
+    yield ("MuJoCo frictionloss + noslip_iterations=20",
+           BASE.format(h=H, opt='noslip_iterations="20"', joint=f'frictionloss="{FS}"', act=""), None)
     yield (
         "MuJoCo dcmotor LuGre (sigma0 1e5)",
         BASE.format(

@@ -45,14 +45,10 @@ class LoopSettings:
     physics_dt: float = param(
         1e-3, unit="s", source="P1 verification target (1 ms)", doc="physics step h", min=0.0, exclusive_min=True
     )
-    control_period: float = param(
-        1e-2,
-        unit="s",
-        source="assumed: P1 states no sample rate; 100 Hz is 50x the closed loop's fastest pole",
-        doc="controller/observer period T (multiple of h)",
-        min=0.0,
-        exclusive_min=True,
-    )
+    control_period: float = param(1e-2, unit="s",
+                                  source="assumed: P1 states no sample rate; 100 Hz is 50x the closed loop's fastest "
+                                         "pole", doc="controller/observer period T (multiple of h)", min=0.0,
+                                  exclusive_min=True)
     log_period: float = param(
         1e-2, unit="s", source="scenario", doc="logging period (multiple of T)", min=0.0, exclusive_min=True
     )

@@ -325,10 +325,8 @@ def run_study(scenario: str | Path | Scenario, overrides=(), *, out_dir: str | P
             plot_study([r.data for r in results], labels, folder.path / "study.png", sc.info.figure or sc.info.name,
                        sc.contract)
             (folder.path / "study.json").write_text(
-                json.dumps(
-                    {f"{sc.study.key}={v:g}": r.summary for v, r in zip(sc.study.values, results, strict=True)},
-                    indent=2,
-                )
+                json.dumps({f"{sc.study.key}={v:g}": r.summary for v, r in zip(sc.study.values, results, strict=True)},
+                           indent=2)
                 + "\n"
             )
     return results

@@ -287,12 +287,9 @@ def test_aec2_estimate_converges_to_the_best_coulomb_fit(rate):
                          ["observer.type=aec2", f"reference.frequency={f}", "plant.ripple_amplitude=0.0",
                           f"run.control_period={1 / rate}", "controller.tuning_period=0.02"],
                          write=False, handle_signals=False).summary
-        assert s["fk_hat_mean_window"] == pytest.approx(s["fk_fit_window"], rel=0.05), (
-            f,
-            rate,
-            s["fk_hat_mean_window"],
-            s["fk_fit_window"],
-        )
+        assert s["fk_hat_mean_window"] == pytest.approx(s["fk_fit_window"], rel=0.05), (f, rate,
+                                                                                        s["fk_hat_mean_window"],
+                                                                                        s["fk_fit_window"])
 
 
 @pytest.mark.slow

@@ -19,13 +19,9 @@ class AnalysisSettings:
 
     tail: float = param(20.0, unit="s", source="assumed: long enough for a few stick-slip cycles of P1 (period 5-25 s)",
                         doc="final window of the steady-state metrics (*_tail)", min=0.0, exclusive_min=True)
-    stick_tol: float = param(
-        1e-9,
-        unit="m/s or rad/s",
-        source="assumed: injected static laws stick exactly (creep < 1e-12)",
-        doc="|v| at or below which the joint counts as stuck",
-        min=0.0,
-    )
+    stick_tol: float = param(1e-9, unit="m/s or rad/s",
+                             source="assumed: injected static laws stick exactly (creep < 1e-12)",
+                             doc="|v| at or below which the joint counts as stuck", min=0.0)
     rms_start: float = param(0.0, unit="s", min=0.0, source="P4 Table 1 ('time elapsed before error calculated')",
                              doc="start of the window of rms_error_window")
     rms_length: float = param(0.0, unit="s", min=0.0, source="P4 section 4 (16 s, 800 samples); 0: to the end",

@@ -40,23 +40,16 @@ _SRC = "P4 section 4"
 class ComputedTorqueParams:
     """Parameters of the P4 benchmark (and of dither, which P4 adds to the same controller)."""
 
-    gains: str = param(
-        "tuned",
-        unit="",
-        source=_SRC + " (gains optimised on a 0.25 rad step)",
-        choices=("tuned", "given"),
-        doc="tuned: optimise kp, kd, ki for this plant and period; given: use kp, kd, ki",
-    )
+    gains: str = param("tuned", unit="", source=_SRC + " (gains optimised on a 0.25 rad step)",
+                       choices=("tuned", "given"),
+                       doc="tuned: optimise kp, kd, ki for this plant and period; given: use kp, kd, ki")
     kp: float = param(0.0, unit="1/s^2", source="scenario (gains = given)", doc="proportional gain", min=0.0)
     kd: float = param(0.0, unit="1/s", source="scenario (gains = given)", doc="derivative gain", min=0.0)
     ki: float = param(0.0, unit="1/s^3", source="scenario (gains = given)", doc="integral gain", min=0.0)
-    tuning_period: float = param(
-        0.0,
-        unit="s",
-        min=0.0,
-        source="P4 Table 3: the sample rate is the only change (assumed: gains kept from 50 Hz)",
-        doc="tuning: sample period the gains are optimised for; 0 = the control period",
-    )
+    tuning_period: float = param(0.0, unit="s", min=0.0,
+                                 source="P4 Table 3: the sample rate is the only change (assumed: gains kept from 50 "
+                                        "Hz)",
+                                 doc="tuning: sample period the gains are optimised for; 0 = the control period")
     overshoot_weight: float = param(5.0, unit="s", min=0.0,
                                     source="assumed: 10 % overshoot costs as much as 0.5 s of rise time",
                                     doc="tuning: weight of the overshoot against the rise time")

@@ -30,13 +30,9 @@ __all__ = ["JointPDParams", "JointPD"]
 class JointPDParams:
     """Gains of the independent-joint PD(+I) law (one per tracked coordinate, or one for all)."""
 
-    kp: tuple[float, ...] = param(
-        (20.0,),
-        unit="command unit per coordinate unit (N·m/rad, N/m)",
-        min=0.0,
-        source="assumed: example gains for the shipped 2-link arm (docs/plants.md, 'Any MJCF model')",
-        doc="proportional gains",
-    )
+    kp: tuple[float, ...] = param((20.0,), unit="command unit per coordinate unit (N·m/rad, N/m)", min=0.0,
+                                  source="assumed: example gains for the shipped 2-link arm (docs/plants.md, 'Any MJCF "
+                                         "model')", doc="proportional gains")
     kd: tuple[float, ...] = param((2.0,), unit="command unit per coordinate unit/s", min=0.0,
                                   source="assumed: example gains for the shipped 2-link arm", doc="derivative gains")
     ki: tuple[float, ...] = param((0.0,), unit="command unit per coordinate unit·s", min=0.0,

@@ -44,14 +44,9 @@ class KarnoppServoParams:
                       min=0.0, exclusive_min=True)
     zeta: float = param(0.5, unit="-", source=f"{_P0} (inferred: the OCR keeps '5')", doc="damping ratio of H(s)",
                         min=0.0, exclusive_min=True)
-    k: float = param(
-        150.0,
-        unit="N·s/m·(rad/s)^2 (k b = k/wn^2 in N·s/m)",
-        source="P0 section 4 (k = 150 with exact compensation)",
-        doc="design 2's gain k (its derivative gain is k/wn^2)",
-        min=0.0,
-        exclusive_min=True,
-    )
+    k: float = param(150.0, unit="N·s/m·(rad/s)^2 (k b = k/wn^2 in N·s/m)",
+                     source="P0 section 4 (k = 150 with exact compensation)",
+                     doc="design 2's gain k (its derivative gain is k/wn^2)", min=0.0, exclusive_min=True)
 
 
 @register_controller(params=KarnoppServoParams)

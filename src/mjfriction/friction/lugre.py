@@ -40,39 +40,21 @@ class LuGre(FrictionLaw):
     n_state: ClassVar[int] = 1
     state_names: ClassVar[tuple[str, ...]] = ("z",)
     state_units: ClassVar[tuple[str, ...]] = ("m or rad",)
-    sigma0: float = param(
-        1e5,
-        unit="N/m or N·m/rad",
-        source=_SRC + " (value of their example)",
-        doc="bristle stiffness",
-        min=0.0,
-        exclusive_min=True,
-    )
+    sigma0: float = param(1e5, unit="N/m or N·m/rad", source=_SRC + " (value of their example)",
+                          doc="bristle stiffness", min=0.0, exclusive_min=True)
     sigma1: float = param(
         316.0, unit="N·s/m or N·m·s/rad", source=_SRC + " (sqrt(sigma0) for 1 kg)", doc="bristle damping", min=0.0
     )
     sigma2: float = param(
         0.4, unit="N·s/m or N·m·s/rad", source=_SRC + " (value of their example)", doc="viscous coefficient", min=0.0
     )
-    fc: float = param(
-        1.0,
-        unit="N or N·m",
-        source=_SRC + " (value of their example)",
-        doc="Coulomb level",
-        min=0.0,
-        exclusive_min=True,
-    )
+    fc: float = param(1.0, unit="N or N·m", source=_SRC + " (value of their example)", doc="Coulomb level", min=0.0,
+                      exclusive_min=True)
     fs: float = param(
         1.5, unit="N or N·m", source=_SRC + " (value of their example)", doc="static level", min=0.0, exclusive_min=True
     )
-    vs: float = param(
-        1e-3,
-        unit="m/s or rad/s",
-        source=_SRC + " (value of their example)",
-        doc="Stribeck velocity",
-        min=0.0,
-        exclusive_min=True,
-    )
+    vs: float = param(1e-3, unit="m/s or rad/s", source=_SRC + " (value of their example)", doc="Stribeck velocity",
+                      min=0.0, exclusive_min=True)
 
     def validate(self, prefix: str) -> None:
         if self.fc > self.fs:

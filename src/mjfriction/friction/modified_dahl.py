@@ -54,14 +54,10 @@ class ModifiedDahl(FrictionLaw):
     discretisation: str = param(
         "exact", unit="", source="P2 eq. (9) for 'paper'", doc="state update", choices=("exact", "paper")
     )
-    switch_ratio: float = param(
-        1.0,
-        unit="-",
-        source="assumed: P2 names a threshold without value; 1 keeps eq. (9) monotone",
-        doc="T|v|/eps above which 'paper' switches to the steady state",
-        min=0.0,
-        exclusive_min=True,
-    )
+    switch_ratio: float = param(1.0, unit="-",
+                                source="assumed: P2 names a threshold without value; 1 keeps eq. (9) monotone",
+                                doc="T|v|/eps above which 'paper' switches to the steady state", min=0.0,
+                                exclusive_min=True)
 
     def f(self, v: float) -> float:
         """Steady-state level ``f(v)`` of P2 eq. (8)."""

@@ -41,20 +41,11 @@ class Tustin(StaticFrictionLaw):
 
     name: ClassVar[str] = "tustin"
     alpha0: float = param(8.0, unit="N", source="P1 section IV", doc="static friction level", min=0.0)
-    mu: float = param(
-        4.0,
-        unit="N",
-        source="assumed: P1 gives no legible value; alpha0/2 keeps alpha0 > mu, the paper's stick-slip premise",
-        doc="dynamic (Coulomb) level, the observer's unknown",
-        min=0.0,
-    )
-    alpha2: float = param(
-        12.0,
-        unit="N·s/m",
-        source="P1 section IV, eqs. (11), (15)",
-        doc="slope of the velocity-weakening branch",
-        min=0.0,
-    )
+    mu: float = param(4.0, unit="N",
+                      source="assumed: P1 gives no legible value; alpha0/2 keeps alpha0 > mu, the paper's stick-slip "
+                             "premise", doc="dynamic (Coulomb) level, the observer's unknown", min=0.0)
+    alpha2: float = param(12.0, unit="N·s/m", source="P1 section IV, eqs. (11), (15)",
+                          doc="slope of the velocity-weakening branch", min=0.0)
     x_stri: float = param(
         5e-3, unit="m/s", source="P1 section IV", doc="Stribeck velocity", min=0.0, exclusive_min=True
     )

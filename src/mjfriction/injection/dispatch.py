@@ -254,21 +254,12 @@ class Dispatcher:
                 joint_gears.append(float(model.actuator_gear[aid, 0]))
             else:
                 other.append(aid)
-        entry = _Entry(
-            model=model,
-            bindings=bindings,
-            first_id=first,
-            joint_drives=np.array(joint_drives, int),
-            joint_dofs=np.array(joint_dofs, int),
-            joint_gears=np.array(joint_gears),
-            other_drives=tuple(other),
-            dofs=np.array([b.dof for b in bindings], int),
-            forces=[0.0] * len(bindings),
-            slot={b.actuator_id: k for k, b in enumerate(bindings)},
-            h=float(model.opt.timestep),
-            laws=tuple(b.law for b in bindings),
-            periodic=tuple((int(a), int(b), float(c), float(n), float(f)) for a, b, c, n, f in periodic),
-        )
+        entry = _Entry(model=model, bindings=bindings, first_id=first, joint_drives=np.array(joint_drives, int),
+                       joint_dofs=np.array(joint_dofs, int), joint_gears=np.array(joint_gears),
+                       other_drives=tuple(other), dofs=np.array([b.dof for b in bindings], int),
+                       forces=[0.0] * len(bindings), slot={b.actuator_id: k for k, b in enumerate(bindings)},
+                       h=float(model.opt.timestep), laws=tuple(b.law for b in bindings),
+                       periodic=tuple((int(a), int(b), float(c), float(n), float(f)) for a, b, c, n, f in periodic))
         if native and data is not None:
             entry.native = _native_context(entry, data)
         with self._lock:

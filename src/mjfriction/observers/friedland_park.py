@@ -16,21 +16,12 @@ __all__ = ["FriedlandParkParams", "FriedlandPark"]
 class FriedlandParkParams:
     """Gains and known friction parameters of the observer."""
 
-    gain: float = param(
-        20.0,
-        unit="N/(m/s)^p",
-        source="assumed: P1 gives no legible value; time constant m/(l*p*|v|) = 0.5 s at 0.05 m/s",
-        doc="observer gain l",
-        min=0.0,
-        exclusive_min=True,
-    )
-    power: float = param(
-        2.0,
-        unit="-",
-        source="assumed: P1 gives no legible value; p = 2 makes the gain vanish continuously at v = 0",
-        doc="exponent p of |v|^p",
-        min=1.0,
-    )
+    gain: float = param(20.0, unit="N/(m/s)^p",
+                        source="assumed: P1 gives no legible value; time constant m/(l*p*|v|) = 0.5 s at 0.05 m/s",
+                        doc="observer gain l", min=0.0, exclusive_min=True)
+    power: float = param(2.0, unit="-",
+                         source="assumed: P1 gives no legible value; p = 2 makes the gain vanish continuously at v = 0",
+                         doc="exponent p of |v|^p", min=1.0)
     mu0: float = param(
         0.0, unit="N", source="assumed: no prior knowledge of the dynamic level", doc="initial estimate of mu"
     )
@@ -39,13 +30,9 @@ class FriedlandParkParams:
     x_stri: float = param(
         5e-3, unit="m/s", source="P1 section IV", doc="known Stribeck velocity", min=0.0, exclusive_min=True
     )
-    rest_direction: str = param(
-        "reference",
-        unit="",
-        source="assumed: P1 is silent; as P0 eq. (3), see Notes",
-        doc="direction of F_hat when the measured velocity is zero",
-        choices=("reference", "none"),
-    )
+    rest_direction: str = param("reference", unit="", source="assumed: P1 is silent; as P0 eq. (3), see Notes",
+                                doc="direction of F_hat when the measured velocity is zero",
+                                choices=("reference", "none"))
 
 
 @register_observer(params=FriedlandParkParams)

@@ -50,15 +50,9 @@ class Plant:
     @classmethod
     def declare(cls, params: Any, model: str | None = None) -> Contract:
         """The plant's contract, without compiling anything (``model``: the scenario's model entry)."""
-        return Contract(
-            model=cls.model_name,
-            joints=cls.joints,
-            commands=cls.commands,
-            signals=cls.signals,
-            coordinates=cls.coordinates,
-            constants=cls.Constants,
-            friction_joints=tuple(cls.friction_joints),
-        )
+        return Contract(model=cls.model_name, joints=cls.joints, commands=cls.commands, signals=cls.signals,
+                        coordinates=cls.coordinates, constants=cls.Constants,
+                        friction_joints=tuple(cls.friction_joints))
 
     def __init__(self, params: Any, friction: dict[str, FrictionLaw | None], *, physics_dt: float | None = None,
                  model: str | None = None, native: bool = True):

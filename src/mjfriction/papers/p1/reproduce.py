@@ -29,21 +29,12 @@ __all__ = ["reproduce", "stairs", "READINGS"]
 # and the [friction] table that replaces p1_pid's. P1 section IV prints alpha0 = 8 N, alpha2 = 12 N·s/m,
 # x_stri = 5e-3 m/s; mu is not printed (assumed 4 N, or 6 N to show it does not matter).
 READINGS = (
-    (
-        "printed, weakening (shipped p1_pid)",
-        "eqs. (11), (15): F = max(mu + (alpha0-mu) exp(-abs(v)/x_stri) - alpha2 abs(v), 0)",
-        None,
-    ),
-    (
-        "printed, weakening, mu = 6 N",
-        "as above, mu = 6 N (assumed)",
-        {"law": "tustin", "alpha0": 8.0, "mu": 6.0, "alpha2": 12.0, "x_stri": 0.005},
-    ),
-    (
-        "printed, alpha2 viscous",
-        "Tustin 1947 + viscous: F = mu + (alpha0-mu) exp(-abs(v)/x_stri) + alpha2 abs(v)",
-        {"law": "stribeck", "fs": 8.0, "fk": 4.0, "viscous": 12.0, "v_stribeck": 0.005, "shape": 1.0},
-    ),
+    ("printed, weakening (shipped p1_pid)",
+     "eqs. (11), (15): F = max(mu + (alpha0-mu) exp(-abs(v)/x_stri) - alpha2 abs(v), 0)", None),
+    ("printed, weakening, mu = 6 N", "as above, mu = 6 N (assumed)",
+     {"law": "tustin", "alpha0": 8.0, "mu": 6.0, "alpha2": 12.0, "x_stri": 0.005}),
+    ("printed, alpha2 viscous", "Tustin 1947 + viscous: F = mu + (alpha0-mu) exp(-abs(v)/x_stri) + alpha2 abs(v)",
+     {"law": "stribeck", "fs": 8.0, "fk": 4.0, "viscous": 12.0, "v_stribeck": 0.005, "shape": 1.0}),
     ("variant p1_pid_weak (not printed)", "weakening with alpha2 = 2 N·s/m, mu = 6 N", "p1_pid_weak"),
 )
 

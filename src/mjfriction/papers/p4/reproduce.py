@@ -40,25 +40,14 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
         out,
         [
             ("PID benchmark runs to the end", res.status, "ok", res.ok),
-            (
-                "cross-check, closed loop: largest angle difference (rad)",
-                cl["max_abs_dx_rad"],
-                "< 1 encoder count (0.00154 rad)",
-                cl["max_abs_dx_rad"] < 0.00154,
-            ),
-            (
-                "cross-check, closed loop: RMS tracking error native / ours",
-                cl["rms_error_native_rad"] / cl["rms_error_ours_rad"],
-                "within 2 %",
-                abs(cl["rms_error_native_rad"] / cl["rms_error_ours_rad"] - 1) < 0.02,
-            ),
+            ("cross-check, closed loop: largest angle difference (rad)", cl["max_abs_dx_rad"],
+             "< 1 encoder count (0.00154 rad)", cl["max_abs_dx_rad"] < 0.00154),
+            ("cross-check, closed loop: RMS tracking error native / ours",
+             cl["rms_error_native_rad"] / cl["rms_error_ours_rad"], "within 2 %",
+             abs(cl["rms_error_native_rad"] / cl["rms_error_ours_rad"] - 1) < 0.02),
             *[
-                (
-                    f"cross-check, {case}: largest angle difference / range",
-                    st[case]["max_abs_dx_rel"],
-                    "< 1e-3",
-                    st[case]["max_abs_dx_rel"] < 1e-3,
-                )
+                (f"cross-check, {case}: largest angle difference / range", st[case]["max_abs_dx_rel"], "< 1e-3",
+                 st[case]["max_abs_dx_rel"] < 1e-3)
                 for case in ("triangle", "no_friction")
             ],
         ],
