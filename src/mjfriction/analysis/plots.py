@@ -124,7 +124,7 @@ def plot_study(datas, labels, path: str | Path, title: str = "", contract=None) 
     fig, axes = subplots(max(len(coords), 1), 1, figsize=(9, 4 * max(len(coords), 1) + 1), squeeze=False)
     ref = datas[0].signals.get("/reference")
     units = datas[0].units.get("/state/true", {})
-    for ax, c in zip(axes[:, 0], coords, strict=True):
+    for ax, c in zip(axes[: len(coords), 0], coords, strict=True):  # no coordinate: one empty panel
         if ref is not None and c.keys[0] in ref:
             ax.plot(ref["t"], ref[c.keys[0]], "k--", lw=1, label=f"desired {c.name}")
         for d, lab in zip(datas, labels, strict=True):

@@ -83,6 +83,10 @@ def _rows_of(lines: list[list[str]], cols: list[str], path: Path) -> list[dict]:
     if not lines or lines[0] != cols:
         raise ConfigError("--out", "an output folder of this sweep (its results.csv has other columns; "
                           "use another --out or remove it)", file=str(path))
+    for n, r in enumerate(lines[1:], start=2):
+        if r and len(r) != len(cols):
+            raise ConfigError("--out", f"an output folder of this sweep (line {n} of its results.csv has {len(r)} "
+                              f"cells, not {len(cols)}; use another --out or remove it)", file=str(path))
     return [_decode(cols, r) for r in lines[1:] if r]
 
 

@@ -94,7 +94,7 @@ def _traces(runs: list[tuple[str, object]], path: Path, title: str, signals=("x"
     fig, ax = subplots(len(signals) + 1, 1, figsize=(8, 1.9 * (len(signals) + 1) + 0.6), sharex=True)
     for label, res in runs:
         st, u = res.data["/state/true"], res.data["/command"]
-        for a, n in zip(ax, signals, strict=True):
+        for a, n in zip(ax[:-1], signals, strict=True):
             a.plot(st["t"], st[n], lw=0.9, label=label)
             a.set_ylabel(f"{n} ({units[n]})")
         ax[-1].plot(u["t"], u["u"], lw=0.6, label=label)

@@ -229,7 +229,8 @@ def _figs7_9(ok: list[dict], out: Path, f: float = 0.5) -> Path | None:
     tp, ep = trace(logged["PID"])
     names = [n for n in ("AEC I", "AEC II", "AEC III") if n in logged]
     fig, axes = subplots(len(names), 1, figsize=(8, 2.6 * len(names)), sharex=True, squeeze=False)
-    for ax, name, fig_no in zip(axes[:, 0], names, (7, 8, 9), strict=True):
+    for ax, name in zip(axes[:, 0], names, strict=True):
+        fig_no = {"AEC I": 7, "AEC II": 8, "AEC III": 9}[name]
         ta, ea = trace(logged[name])
         ax.plot(tp, ep, "-", color="k", lw=1.2, label="PID benchmark")
         ax.plot(ta, ea, "--", color="C3", lw=1.2, label=name)
