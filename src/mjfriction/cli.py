@@ -264,6 +264,12 @@ def _cmd_schema(args) -> int:
     return 0
 
 
+def _cmd_identify(args) -> int:
+    from .identification.cli import run
+
+    return run(args)
+
+
 def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     """The parser. The plugins' subcommands are listed from their packages' command indexes (name, help,
     description) without importing them; the one ``argv`` names is loaded and configured."""
@@ -343,6 +349,12 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     rep.add_argument("--update-docs", action="store_true",
                      help="then rewrite the tables the docs pages quote (<!-- report:... --> sections) from it")
     rep.set_defaults(func=_cmd_report)
+    idf = sub.add_parser("identify", help="identify friction from measured logs (fit, evaluate)",
+                         description="Friction identification from measured logs of the servo-pendulum bench "
+                         "(docs/identification.md): `identify fit` and `identify evaluate`.")
+    from .identification.cli import configure as configure_identify  # argparse only: light
+    configure_identify(idf)
+    idf.set_defaults(func=_cmd_identify, preload=("mjfriction.injection.native.callback",))
     sc = sub.add_parser("schema", help="print the scenario schema (Markdown)", description="Print the scenario schema.")
     sc.set_defaults(func=_cmd_schema)
     return p

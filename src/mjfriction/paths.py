@@ -13,7 +13,7 @@ from .errors import ConfigError
 
 __all__ = ["models_dir", "scenarios_dir", "model_xml", "check_name", "check_output_dir", "output_lock", "OutputFolder",
            "LOCK_NAME",
-           "shipped", "resolve_file", "repo_docs_dir"]
+           "shipped", "resolve_file", "repo_docs_dir", "repo_data_dir"]
 
 LOCK_NAME = ".mjfriction.lock"
 """The lock file of an output folder (held with ``flock`` while a run or sweep writes the folder)."""
@@ -32,6 +32,12 @@ def _data(name: str) -> Path:
 def repo_docs_dir() -> Path | None:
     """The checkout's ``docs/`` (``None`` in an installed wheel, which has no docs to update)."""
     d = _PKG.parent.parent / "docs"
+    return d if d.is_dir() and (_PKG.parent.parent / "pyproject.toml").is_file() else None
+
+
+def repo_data_dir() -> Path | None:
+    """The checkout's ``data/`` (measured logs kept with the repository, not in the wheel; ``None`` elsewhere)."""
+    d = _PKG.parent.parent / "data"
     return d if d.is_dir() and (_PKG.parent.parent / "pyproject.toml").is_file() else None
 
 

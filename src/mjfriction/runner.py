@@ -34,7 +34,11 @@ from .sinks.mcap_sink import McapSink
 from .sinks.recorder import Recorder, RunData
 from .stopping import StopFlag
 
-__all__ = ["RunResult", "run_scenario", "run_study", "read_run", "versions", "RUN_FILES"]
+__all__ = ["RunResult", "run_scenario", "run_study", "read_run", "versions", "RUN_FILES", "SUMMARY_SCHEMA_VERSION",
+           "plant_constants"]
+
+SUMMARY_SCHEMA_VERSION = 1
+"""Version of ``summary.json``'s layout (docs/logging.md lists its keys and units)."""
 
 RUN_FILES = ("run.mcap", "run.rrd", "summary.json", "plot.png")
 """The files a run writes into its folder (a reused folder is emptied of them first)."""
@@ -218,7 +222,8 @@ def _build(sc: Scenario, plant) -> _Run:
                                   {n: sp.quantization for n, sp in sensor_params.items()}, sc.run.input_delay)
     observer = build_observer(sc.observer_type, sc.observer, plant, T)
     sensors = Sensors(sensor_params, np.random.default_rng(sc.run.seed))
-    metadata = {"scenario": {"file": sc.path, "resolved_json": sc.resolved_json()}, "versions": versions()}
+    metadata = {"scenario": {"file": sc.path, "resolved_json": sc.resolved_json()}, "versions": versions(),
+                "plant": {"constants_json": json.dumps(plant_constants(plant))}}
     built = controller.report()
     if built:  # e.g. gains the controller tuned itself
         metadata["controller"] = {k: repr(float(v)) if isinstance(v, float) else str(v) for k, v in built.items()}
@@ -265,11 +270,24 @@ def _summarize(run: _Run, data: RunData, status: str, message: str, wall: float)
     """The run's ``summary.json``: status, timing, MuJoCo's warnings, what the controller built, the metrics."""
     sc, plant = run.sc, run.plant
     metrics, windows = summarize(data, sc.analysis, plant.contract.coordinates)
-    return {"scenario": sc.info.name, "status": status, "message": message,
+    resolved = sc.resolved()
+    return {"schema_version": SUMMARY_SCHEMA_VERSION, "scenario": sc.info.name, "status": status, "message": message,
             "simulated_s": plant.time, "wall_time_s": round(wall, 4),
             "realtime_factor": round(plant.time / wall, 3) if wall > 0 else None,
-            "mujoco_warnings": plant.warnings(), **({"controller": run.built} if run.built else {}), **metrics,
-            **rounded(registry.paper_metrics(data, sc.analysis, windows))}
+            "mujoco_warnings": plant.warnings(), **({"controller": run.built} if run.built else {}),
+            "plant": resolved["plant"], "friction": resolved["friction"], "plant_constants": plant_constants(plant),
+            **metrics, **rounded(registry.paper_metrics(data, sc.analysis, windows))}
+
+
+def plant_constants(plant) -> dict:
+    """The plant's constants read from its compiled model (its contract's ``Constants``), JSON-ready."""
+    import dataclasses
+
+    out = {}
+    for k, v in dataclasses.asdict(plant.constants()).items():
+        v = np.asarray(v).tolist() if not isinstance(v, (int, float, str, bool)) else v
+        out[k] = v
+    return out
 
 
 def _write(sc: Scenario, out: Path, data: RunData, summary: dict, contract) -> dict[str, Path]:

@@ -20,6 +20,7 @@ import mujoco  # noqa: E402
 
 from mjfriction import run_scenario  # noqa: E402
 from mjfriction.friction import Classical, Dahl, Karnopp, LuGre, ModifiedDahl, Stribeck, Tustin, Walrath  # noqa: E402
+from mjfriction.friction.extended import ExtendedFriction  # noqa: E402
 from mjfriction.friction.stick import solve_stick  # noqa: E402
 from mjfriction.injection.native import laws as K  # noqa: E402
 from mjfriction.injection.native.stick import solve, solve_one  # noqa: E402
@@ -34,6 +35,11 @@ LAWS = [
     Dahl(), Dahl(exponent=1.0), Dahl(exponent=0.5, sigma=3e3, fc=2.0),
     ModifiedDahl(), ModifiedDahl(discretisation="paper", eps=1e-5), ModifiedDahl(alpha2=0.3),
     Walrath(), Walrath(omega=0.0, sigma=2.0),
+    ExtendedFriction(), ExtendedFriction(friction_stribeck=0.08, load_friction_base=0.2, load_friction_stribeck=0.3,
+                                         dtheta_stribeck=0.15, alpha=1.7),
+    ExtendedFriction(friction_stribeck=0.08, load_friction_motor=0.29, load_friction_external=0.01,
+                     load_friction_motor_stribeck=0.3, load_friction_external_stribeck=0.02,
+                     load_friction_motor_quad=0.009, load_friction_external_quad=0.002, directional=True),
 ]
 
 
@@ -64,7 +70,7 @@ def _cases(law, rng, n=300):
         v = float(rng.choice([0.0, 1e-6, -1e-6, 1e-4, -1e-4, 1e-2, -1e-2, 0.3, -2.0])) * float(rng.uniform(0.5, 1.5))
         if law.n_state == 0:
             state = ()
-        elif isinstance(law, (Tustin, Classical, Stribeck)):
+        elif isinstance(law, (Tustin, Classical, Stribeck, ExtendedFriction)):
             state = (float(rng.choice([0.0, 1.0])),)
         else:
             scale = {"lugre": 5e-4, "dahl": 1.0, "modified_dahl": 3.0, "walrath": 0.1}[law.name]
@@ -86,8 +92,26 @@ def test_each_law_kernel_equals_the_python_law_bit_for_bit(law):
         assert s == (s_ref[0] if s_ref else 0.0), (law, v, state, a, w, s, s_ref)
         roles.add(law.role(v, state))
         assert K.ROLES[K.role(code, p, v, state[0] if state else 0.0)] == law.role(v, state)
-    if law.name in ("tustin", "classical", "stribeck"):
+    if law.name in ("tustin", "classical", "stribeck", "extended"):
         assert roles == {"held", "sliding"}  # both sides of every transition were visited
+
+
+@pytest.mark.parametrize("law", [x for x in LAWS if x.load_dependent])
+def test_load_dependent_kernel_equals_the_python_law_at_every_load(law):
+    """A load-dependent law (BAM's M3-M6 forms) at drive and external torques of both signs and either larger:
+    the kernel, reading the loads from its parameter row's load slots, gives the Python law's doubles.
+    Mutation caught: the loads swapped, a quadratic branch on the wrong comparison, a sign test of the wrong
+    torque."""
+    rng = np.random.default_rng(11)
+    code, p = K.pack(law)
+    for v, state, a, w in _cases(law, rng, n=400):
+        td, te = (float(x) for x in rng.normal(0.0, 0.6, size=2) * rng.choice([0.0, 1.0, 1.0], size=2))
+        p[K.LOAD_DRIVE], p[K.LOAD_EXT] = td, te
+        at = law.loaded(td, te)
+        (f_ref,), (s_ref,) = solve_stick([at], [v], [state], [a], [[w]], H)
+        f, s = solve_one(code, p, v, state[0], a, w, H)
+        assert (f, s) == (f_ref, s_ref[0]), (law, td, te, v, state, a, w)
+        assert K.hold_limit(code, p, 1.0) == at.hold_limit(1.0)
 
 
 def _coupled_case(rng, k):

@@ -93,7 +93,7 @@ def test_recorder_columns_grow_and_blocks_cover_the_record(scenario_path, monkey
         for n, v in sig.items():
             np.testing.assert_array_equal(got.signals[g][n], v)
     # the recorder opens its sinks with the run's metadata and finishes them with the run's status
-    assert blocks[0] == ["scenario", "versions"] and blocks[-1] == ("finished", "ok")
+    assert blocks[0] == ["plant", "scenario", "versions"] and blocks[-1] == ("finished", "ok")
     assert [len(b) for b in blocks[1:-1]] == [7] * 14 + [3]  # 101 samples
     assert got.metadata["run"]["status"] == "ok" and "wall_time_s" in got.metadata["run"]
     rows = np.concatenate(blocks[1:-1])
@@ -250,3 +250,16 @@ def test_the_final_sample_logs_the_command_computed_at_t_duration(name):
         assert cols["t"][k] == pytest.approx(2.0)
         for key, col in cols.items():
             assert col[k] == long.data.signals[group][key][k] or (col[k] != col[k]), (group, key)
+
+
+def test_summary_has_its_schema_version_the_plant_and_the_friction(tmp_path):
+    """summary.json (schema 1) and the MCAP's metadata carry the plant's parameters, its constants from the
+    compiled model and every law's parameters, so that a log can be identified alone. Mutation caught: the
+    constants of the default parameters instead of the run's, the friction table missing."""
+    res = run_scenario("p1_pid", set={"run.duration": 0.1, "plant.mass": 2.5}, out=tmp_path / "r")
+    s = json.loads((tmp_path / "r" / "summary.json").read_text())
+    assert s["schema_version"] == 1 and s["plant"]["mass"] == 2.5 and s["plant_constants"]["m"] == 2.5
+    assert s["friction"]["law"] == "tustin" and s["friction"]["alpha0"] == 8.0
+    back = read_mcap(tmp_path / "r" / "run.mcap")
+    constants = json.loads(back.metadata["plant"]["constants_json"])
+    assert constants == s["plant_constants"] == res.summary["plant_constants"]

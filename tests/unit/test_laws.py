@@ -138,7 +138,8 @@ def test_lugre_steady_state_presliding_and_exact_step():
 
 
 def test_registry_and_validation_errors():
-    assert set(LAWS) == {"classical", "stribeck", "karnopp", "tustin", "dahl", "walrath", "modified_dahl", "lugre"}
+    assert set(LAWS) == {"classical", "stribeck", "karnopp", "tustin", "dahl", "walrath", "modified_dahl", "lugre",
+                         "extended"}
     with pytest.raises(ConfigError, match="friction.fk"):
         make_law({"law": "stribeck", "fs": 1.0, "fk": 2.0})
     with pytest.raises(ConfigError, match="friction.law"):

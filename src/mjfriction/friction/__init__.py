@@ -11,6 +11,7 @@
 ``walrath``        :class:`~.walrath.Walrath`                  P4 eqs. (12)-(13)
 ``modified_dahl``  :class:`~.modified_dahl.ModifiedDahl`       P2 eqs. (7)-(9)
 ``lugre``          :class:`~.lugre.LuGre`                      Canudas de Wit 1995
+``extended``       :class:`~.extended.ExtendedFriction`        Duclusaud & Passault (BAM M1-M6)
 =================  ==========================================  ======================
 """
 
@@ -24,6 +25,7 @@ from ..params import as_dict, build
 from .base import SLIP, STICK, FrictionLaw, StaticFrictionLaw, StickContext
 from .classical import Classical
 from .dahl import Dahl
+from .extended import ExtendedFriction
 from .karnopp import Karnopp
 from .lugre import LuGre
 from .modified_dahl import ModifiedDahl
@@ -33,7 +35,8 @@ from .walrath import Walrath
 
 __all__ = ["FrictionLaw", "StaticFrictionLaw", "StickContext", "STICK", "SLIP", "LAWS", "make_law", "make_friction",
            "friction_table",
-           "Classical", "Stribeck", "Karnopp", "Tustin", "Dahl", "Walrath", "ModifiedDahl", "LuGre"]
+           "Classical", "Stribeck", "Karnopp", "Tustin", "Dahl", "Walrath", "ModifiedDahl", "LuGre",
+           "ExtendedFriction"]
 
 # LAWS is the registry's: every law module above registers its class (@register_law), as a user's does
 from ..registry import LAWS, import_package_modules  # noqa: E402

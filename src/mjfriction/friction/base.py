@@ -43,6 +43,15 @@ class FrictionLaw:
     n_state: ClassVar[int] = 0
     state_names: ClassVar[tuple[str, ...]] = ()
     state_units: ClassVar[tuple[str, ...]] = ()
+    load_dependent: ClassVar[bool] = False
+    """Whether the force depends on the joint's loads: the drive torque (the actuators that drive the joint,
+    through their transmissions) and the external torque (gravity and the other bias forces, passive and
+    applied forces) of the step, both in the joint's force unit. The injection hands them to :meth:`loaded`
+    every step, before the stick solve."""
+
+    def loaded(self, tau_drive: float, tau_ext: float) -> FrictionLaw:
+        """This law at the loads of one step (:attr:`load_dependent` laws; the others are themselves)."""
+        return self
 
     def initial_state(self) -> tuple[float, ...]:
         """Internal state at rest (one value per activation)."""

@@ -96,6 +96,7 @@ class _Entry:
     h: float = 0.0
     views: _Views | None = None
     laws: tuple = ()  # the bindings' laws, in the same order
+    loaded: bool = False  # a law among them depends on the joints' loads (FrictionLaw.load_dependent)
     native: object = None  # native.callback.Context of (model, data) when the compiled path serves it
     periodic: tuple = ()  # (dof, qposadr, amplitude, periods, phase): position-periodic torques written each step
 
@@ -259,6 +260,7 @@ class Dispatcher:
                        other_drives=tuple(other), dofs=np.array([b.dof for b in bindings], int),
                        forces=[0.0] * len(bindings), slot={b.actuator_id: k for k, b in enumerate(bindings)},
                        h=float(model.opt.timestep), laws=tuple(b.law for b in bindings),
+                       loaded=any(b.law.load_dependent for b in bindings),
                        periodic=tuple((int(a), int(b), float(c), float(n), float(f)) for a, b, c, n, f in periodic))
         if native and data is not None:
             entry.native = _native_context(entry, data)
@@ -318,6 +320,7 @@ class Dispatcher:
         if np.count_nonzero(v.xfrc):
             for body in np.flatnonzero(np.abs(v.xfrc).sum(axis=1)):
                 mujoco.mj_applyFT(m, d, v.xfrc[body, :3], v.xfrc[body, 3:], v.xipos[body], int(body), tau)
+        external = tau[entry.dofs].tolist() if entry.loaded else None  # the friction joints' external torques
         if entry.joint_drives.size:
             np.add.at(tau, entry.joint_dofs, entry.joint_gears * v.force[entry.joint_drives])
         for a in entry.other_drives:
@@ -329,7 +332,12 @@ class Dispatcher:
         h = entry.h
         act = v.act
         states = [tuple(act[i:j].tolist()) for i, j in v.states]
-        forces, new = solve_stick(entry.laws, v.qvel[entry.dofs].tolist(), states,
+        laws = entry.laws
+        if external is not None:  # load-dependent laws see this step's drive and external torques
+            total = tau[entry.dofs].tolist()
+            laws = [law.loaded(t - e, e) if law.load_dependent else law
+                    for law, t, e in zip(laws, total, external, strict=True)]
+        forces, new = solve_stick(laws, v.qvel[entry.dofs].tolist(), states,
                                   sol[0], sol[1:], h)
         entry.forces = forces
         for (i, j), st, nw in zip(v.states, states, new, strict=True):

@@ -18,7 +18,7 @@ import math
 import numpy as np
 from numba import cfunc, njit, types
 
-from .laws import NPARAM
+from .laws import EXTENDED, LOAD_DRIVE, LOAD_EXT, NPARAM
 from .memory import (
     address,
     as_pointer,
@@ -153,6 +153,9 @@ def solve_entry(m, d, c):
             if s != 0.0:
                 mj_applyFT(m, d, as_pointer(c[P_XFRC] + 8 * (6 * body)), as_pointer(c[P_XFRC] + 8 * (6 * body + 3)),
                            as_pointer(c[P_XIPOS] + 8 * (3 * body)), body, as_pointer(c[P_SCRATCH]))
+    for i in range(k):  # a load-dependent law's external torque: everything but the drives, as it stands here
+        if codes[i] == EXTENDED:
+            params[i, LOAD_EXT] = tau[dofs[i]]
     for q in range(njd):
         tau[jd_dofs[q]] += gears[q] * force[jd_ids[q]]
     if nod:
@@ -164,6 +167,9 @@ def solve_entry(m, d, c):
             moment = f64_array(c[P_MOMENT] + 8 * adr, nnz)
             for r in range(nnz):
                 tau[colind[r]] += moment[r] * force[act]
+    for i in range(k):  # ... and its drive torque: what the drives added
+        if codes[i] == EXTENDED:
+            params[i, LOAD_DRIVE] = tau[dofs[i]] - params[i, LOAD_EXT]
     # rows 1..k of rhs are the friction dofs' unit vectors, written once by Context (mj_solveM reads them)
     mj_solveM(m, d, as_pointer(c[P_SCRATCH] + 8 * (k + 1) * nv), as_pointer(c[P_SCRATCH]), k + 1)
     for i in range(k):

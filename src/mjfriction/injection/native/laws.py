@@ -19,14 +19,17 @@ from numba import njit
 
 from ...friction import Classical, Dahl, Karnopp, LuGre, ModifiedDahl, Stribeck, Tustin, Walrath
 from ...friction.base import FREE, HELD, SLIDING
+from ...friction.extended import ExtendedFriction
 
-__all__ = ["pack", "CODES", "ROLE_FREE", "ROLE_HELD", "ROLE_SLIDING"]
+__all__ = ["pack", "CODES", "ROLE_FREE", "ROLE_HELD", "ROLE_SLIDING", "EXTENDED", "LOAD_DRIVE", "LOAD_EXT"]
 
-TUSTIN, CLASSICAL, STRIBECK, KARNOPP, LUGRE, DAHL, MODIFIED_DAHL, WALRATH = range(1, 9)
+TUSTIN, CLASSICAL, STRIBECK, KARNOPP, LUGRE, DAHL, MODIFIED_DAHL, WALRATH, EXTENDED = range(1, 10)
 ROLE_FREE, ROLE_HELD, ROLE_SLIDING = 0, 1, 2
 ROLES = {ROLE_FREE: FREE, ROLE_HELD: HELD, ROLE_SLIDING: SLIDING}
 STICK, SLIP = 1.0, 0.0
-NPARAM = 8
+NPARAM = 16
+LOAD_DRIVE, LOAD_EXT = NPARAM - 2, NPARAM - 1
+"""The parameter slots where the callback writes a load-dependent law's drive and external torques every step."""
 
 # law class -> (code, parameter names in the kernel's order)
 CODES = {
@@ -38,6 +41,11 @@ CODES = {
     Dahl: (DAHL, ("sigma", "fc", "exponent")),
     ModifiedDahl: (MODIFIED_DAHL, ("alpha0", "alpha1", "alpha2", "eps", "v0", "discretisation", "switch_ratio")),
     Walrath: (WALRATH, ("tc", "sigma", "omega")),
+    ExtendedFriction: (EXTENDED, ("friction_base", "friction_stribeck", "load_friction_base", "load_friction_stribeck",
+                                  "load_friction_motor", "load_friction_external", "load_friction_motor_stribeck",
+                                  "load_friction_external_stribeck", "load_friction_motor_quad",
+                                  "load_friction_external_quad", "dtheta_stribeck", "alpha", "friction_viscous",
+                                  "directional")),
 }
 
 
@@ -68,12 +76,39 @@ def exp_relax(x, target, rate, h):
 
 @njit(cache=True)
 def is_static(code):
-    return code == TUSTIN or code == CLASSICAL or code == STRIBECK
+    return code == TUSTIN or code == CLASSICAL or code == STRIBECK or code == EXTENDED
+
+
+@njit(cache=True)
+def extended_level(p, v):
+    """:meth:`~mjfriction.friction.extended.ExtendedFriction.level` at the loads in ``p[LOAD_DRIVE]``,
+    ``p[LOAD_EXT]``."""
+    tm, te = p[LOAD_DRIVE], p[LOAD_EXT]
+    stribeck = math.exp(-(abs(v / p[10]) ** p[11]))
+    if p[13] != 0.0:  # directional
+        f = p[0] + abs(te * p[5] - tm * p[4])
+        f += stribeck * p[1]
+        f += abs(te * p[7] - tm * p[6]) * stribeck
+        if sgn(te) != sgn(tm):
+            quad = 0.0
+            if abs(te) < abs(tm):
+                quad += p[9] * abs(te) ** 2
+            if abs(te) > abs(tm):
+                quad += p[8] * abs(tm) ** 2
+            f += stribeck * quad
+        return f
+    g = abs(te - tm)
+    f = p[0] + p[2] * g
+    f += stribeck * p[1]
+    f += p[3] * g * stribeck
+    return f
 
 
 @njit(cache=True)
 def slip_force(code, p, v, s):
-    """``slip_force`` of the static laws (Tustin, Classical, Stribeck)."""
+    """``slip_force`` of the static laws (Tustin, Classical, Stribeck, Extended)."""
+    if code == EXTENDED:
+        return s * extended_level(p, v) + p[12] * v
     if code == TUSTIN:
         e = math.exp(-abs(v) / p[3])
         return max(p[1] + (p[0] - p[1]) * e - p[2] * abs(v), 0.0) * s
@@ -103,6 +138,8 @@ def hold_limit(code, p, s):
         return p[0] if s > 0 else p[1]
     if code == STRIBECK:
         return p[0]
+    if code == EXTENDED:
+        return extended_level(p, 0.0)
     return p[1]  # KARNOPP: fs
 
 

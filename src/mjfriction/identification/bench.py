@@ -1,0 +1,107 @@
+"""A measured log replayed on the simulated bench: the same goals and torque enables, the firmware's loop closed
+on the *simulated* angle, the positions scored against the measured ones.
+
+The convention is BAM's, so that the numbers compare (``shared/reference/sts3215/README.md``, "How BAM
+scores a log"): the simulation starts on the first sample (its position and, where logged, its speed);
+at every sample the simulated angle is recorded, then the firmware turns that sample's goal into a
+voltage from the simulated angle and the physics advances one sample; the error of a log is the mean of
+``|q_sim - q_log|`` over all its samples (the first one and the torque-off ones included) and a set's
+score is the mean over its logs.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from ..friction import FrictionLaw
+from ..plants.servo_pendulum import ServoPendulum, ServoPendulumParams
+from .logs import MeasuredLog
+
+__all__ = ["Actuator", "bench_params", "simulate_log", "log_mae", "DIVERGED_MAE"]
+
+
+@dataclass(frozen=True)
+class Actuator:
+    """The servo's identified constants (the rest of the bench comes from each log)."""
+
+    kt: float = 3.607  # N·m/A
+    R: float = 9.817  # ohm
+    armature: float = 0.02777  # kg·m²
+    q_offset: float = -0.01364  # rad
+    error_gain_ratio: float = 1.0
+    error_gain: float = 0.166  # 1/rad (BAM's STS3215)
+    max_duty: float = 0.97
+    vin: float | None = None  # V; None: the log's vin
+    goal_rate: float | None = None  # rad/s; None: the STS3215 firmware's
+
+
+def bench_params(log: MeasuredLog, actuator: Actuator) -> ServoPendulumParams:
+    """The bench of ``log`` (mass, length, kp, supply, first sample) with the servo ``actuator``."""
+    vin = actuator.vin if actuator.vin is not None else log.vin
+    if vin is None:
+        raise ValueError(f"{log.path}: the log has no vin; give the actuator's supply voltage")
+    extra = {} if actuator.goal_rate is None else {"goal_rate": actuator.goal_rate}
+    return ServoPendulumParams(
+        mass=log.mass, length=log.length, kp=log.kp, vin=vin, error_gain=actuator.error_gain,
+        error_gain_ratio=actuator.error_gain_ratio, max_duty=actuator.max_duty, kt=actuator.kt, R=actuator.R,
+        armature=actuator.armature, q_offset=actuator.q_offset, q0=float(log.position[0]),
+        dq0=float(log.speed[0]) if log.speed is not None else 0.0, **extra)
+
+
+def simulate_log(log: MeasuredLog, law: FrictionLaw | None, actuator: Actuator, *,
+                 physics_dt: float | None = None, native: bool = True) -> np.ndarray:
+    """Simulated angles (rad) at every sample of ``log`` (see the module docstring). ``physics_dt``: the
+    physics step (default the log's ``dt``: one step per sample, as BAM integrates); it must divide ``dt``."""
+    h = log.dt if physics_dt is None else physics_dt
+    n_sub = int(round(log.dt / h))
+    if n_sub < 1 or abs(n_sub * h - log.dt) > 1e-9 * log.dt:
+        raise ValueError(f"physics_dt {h:g} s does not divide the log's dt {log.dt:g} s")
+    plant = ServoPendulum(bench_params(log, actuator), {"shaft": law}, physics_dt=h, native=native)
+    try:
+        out = np.full(log.n, np.nan)
+        qadr = plant._q
+        m, d = plant.model, plant.data
+        qpos = d.qpos
+        bad = d.warning[int(mujoco.mjtWarning.mjWARN_BADQACC)]
+        goal, enable = log.goal.tolist(), log.enable.tolist()
+        step = mujoco.mj_step
+        previous = mujoco.get_mju_user_warning()
+        mujoco.set_mju_user_warning(_quiet)  # a diverging candidate is scored, not printed
+        try:
+            for k in range(log.n):
+                out[k] = qpos[qadr]
+                plant.set_command({"goal": goal[k], "enable": enable[k]})
+                plant.drive(n_sub)
+                step(m, d, n_sub)  # Plant.step without its sensor pass: nothing here reads the sensors
+                if bad.number:  # MuJoCo found a non-finite acceleration and reset the state: the rest is NaN
+                    break
+        finally:
+            mujoco.set_mju_user_warning(previous)
+        return out
+    finally:
+        plant.close()
+
+
+def _quiet(message: str) -> None:
+    """MuJoCo's warning handler while a log is replayed (divergence shows as NaN samples instead)."""
+
+
+DIVERGED_MAE = math.pi
+"""rad: the error of a log whose simulation diverged (worse than any run that does not: half a turn)."""
+
+
+def log_mae(log: MeasuredLog, simulated: np.ndarray) -> float:
+    """Mean absolute position error of one log (rad), every sample counted; :data:`DIVERGED_MAE` where the
+    simulation diverged (NaN samples)."""
+    err = np.abs(simulated - log.position)
+    return DIVERGED_MAE if np.isnan(err).any() else float(np.mean(err))
+
+
+def replace(actuator: Actuator, **changes) -> Actuator:
+    """``dataclasses.replace`` of an :class:`Actuator`."""
+    return dataclasses.replace(actuator, **changes)

@@ -1,0 +1,99 @@
+"""``mjfriction identify fit | evaluate``: friction identification from measured logs (docs/identification.md)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..errors import ConfigError
+
+__all__ = ["configure", "run"]
+
+
+def configure(p: argparse.ArgumentParser) -> None:
+    sub = p.add_subparsers(dest="identify_command", required=True)
+    ev = sub.add_parser("evaluate", help="replay logs on the bench with a model and score it",
+                        description="Replay every log on the simulated bench with the model of --params (a "
+                        "params.json of `identify fit`, or one of BAM's published m1.json ... m6.json as it is); "
+                        "write <log>.csv (timestamp,measured,simulated in rad) per log, summary.json (mae, "
+                        "mae_by_trajectory, mae_by_log) and summary.md.")
+    _common(ev)
+    ev.add_argument("--params", required=True, help="params.json, or a BAM parameter file")
+    ev.add_argument("--physics-dt", type=float, help="physics step in s (default: the logs' dt, as BAM)")
+    ft = sub.add_parser("fit", help="fit a friction model and the servo's constants to logs (CMA-ES)",
+                        description="Minimise the mean position MAE over the logs with CMA-ES (the cma package) "
+                        "over the model's friction parameters and the servo's kt, R, armature and q_offset, each "
+                        "in documented bounds; write params.json, history.csv and report.md. Rerunning the same "
+                        "command into the same folder resumes.")
+    _common(ft)
+    ft.add_argument("--model", required=True, help="m1 ... m6 (BAM's models), or a registered law's name")
+    ft.add_argument("--budget", type=int, default=1000, help="evaluations of all the logs (default 1000)")
+    ft.add_argument("--seed", type=int, default=1, help="CMA-ES seed (default 1)")
+    ft.add_argument("--start", help="a params.json (or BAM file) to start from (default: the middle of the bounds)")
+    ft.add_argument("--exclude-mass", type=float, action="append", default=[], metavar="KG",
+                    help="leave the logs of this mass out (cross-validation); repeatable")
+    ft.add_argument("--exclude-trajectory", action="append", default=[], metavar="NAME",
+                    help="leave the logs of this trajectory type out; repeatable")
+    ft.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--logs", required=True, help="a folder of logs (.json, .json.gz, .csv, run folders) or one log")
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--workers", type=int, default=1, help="parallel processes (default 1)")
+
+
+def _select(logs, masses, trajectories):
+    keep = [lg for lg in logs if not any(abs(lg.mass - m) < 1e-6 for m in masses) and lg.trajectory not in trajectories]
+    if not keep:
+        raise ConfigError("--exclude-mass", "exclusions that leave some logs to fit on")
+    return keep
+
+
+def run(args: argparse.Namespace) -> int:
+    from .logs import read_logs
+    from .model import read_model
+
+    for key in ("workers",) + (("budget",) if args.identify_command == "fit" else ()):
+        if getattr(args, key) < 1:
+            raise ConfigError(f"--{key}", "a positive whole number", got=getattr(args, key), has_got=True)
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise ConfigError("--out", "a folder", got=str(out), has_got=True)
+    logs = read_logs(args.logs)
+    if args.identify_command == "evaluate":
+        from .evaluate import Evaluator, write_evaluation
+
+        model = read_model(args.params)
+        with Evaluator(logs, workers=args.workers, physics_dt=args.physics_dt) as ev:
+            sims = ev.simulate(model)
+        s = write_evaluation(out, logs, sims, model)
+        by = ", ".join(f"{k} {v:.4f}" for k, v in s["mae_by_trajectory"].items())
+        print(f"{model.model}: MAE {s['mae']:.4f} rad over {len(logs)} logs ({by}); wrote {out / 'summary.json'}")
+        return 0
+    from .fit import fit
+    from .report import write_fit_report
+
+    logs = _select(logs, args.exclude_mass, args.exclude_trajectory)
+    start = read_model(args.start) if args.start else None
+    bar = None
+    if not args.no_progress:
+        from tqdm import tqdm
+        bar = tqdm(total=args.budget, unit="eval", desc=f"fit {args.model}", leave=False, disable=None)
+
+    def progress(n, total, best):
+        if bar is not None:
+            bar.n = n
+            bar.set_postfix_str(f"best {best:.5f} rad")
+            bar.refresh()
+    try:
+        model = fit(logs, args.model, out, budget=args.budget, seed=args.seed, workers=args.workers, start=start,
+                    progress=progress)
+    finally:
+        if bar is not None:
+            bar.close()
+    write_fit_report(out, logs, model, workers=args.workers)
+    print(f"{args.model}: training MAE {model.training['mae']:.4f} rad on {len(logs)} logs after "
+          f"{model.training['evaluations']} evaluations; wrote {out / 'params.json'}", file=sys.stdout)
+    return 0

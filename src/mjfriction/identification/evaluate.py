@@ -1,0 +1,119 @@
+"""Score a model on measured logs: every log replayed on the bench (:mod:`.bench`), in worker processes.
+
+:class:`Evaluator` keeps its logs in its workers (sent once), so that a fit evaluates thousands of
+candidates without sending a log twice. Each log is simulated on its own, so the doubles do not depend on
+the number of workers. :func:`write_evaluation` writes what ``mjfriction identify evaluate`` promises:
+``<name>.csv`` per log (``timestamp,measured,simulated``, rad, every sample) and ``summary.json``.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import multiprocessing
+import signal
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from .bench import DIVERGED_MAE, log_mae, simulate_log
+from .logs import MeasuredLog
+from .model import BenchModel
+
+__all__ = ["Evaluator", "write_evaluation", "summarize", "SUMMARY_SCHEMA_VERSION"]
+
+SUMMARY_SCHEMA_VERSION = 1
+
+_LOGS: list[MeasuredLog] = []
+
+
+def _init(logs: list[MeasuredLog]) -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent stops the pool; a worker does not print a traceback
+    _LOGS[:] = logs
+
+
+def _run(indices: list[int], model: BenchModel, physics_dt: float | None) -> list[tuple[int, np.ndarray]]:
+    return [(i, simulate_log(_LOGS[i], model.law, model.actuator, physics_dt=physics_dt)) for i in indices]
+
+
+class Evaluator:
+    """Simulate a set of logs for any number of models (``workers`` processes; 1: in this process)."""
+
+    def __init__(self, logs: list[MeasuredLog], workers: int = 1, physics_dt: float | None = None):
+        if workers < 1:
+            raise ValueError("workers must be at least 1")
+        self.logs = list(logs)
+        self.physics_dt = physics_dt
+        self.workers = min(int(workers), max(1, len(self.logs)))
+        self._pool = None
+        if self.workers > 1:
+            self._pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"),
+                                             initializer=_init, initargs=(self.logs,))
+
+    def simulate(self, model: BenchModel) -> list[np.ndarray]:
+        """Simulated angles of every log (in the logs' order)."""
+        if self._pool is None:
+            return [simulate_log(log, model.law, model.actuator, physics_dt=self.physics_dt) for log in self.logs]
+        chunks = [list(range(w, len(self.logs), self.workers)) for w in range(self.workers)]
+        futures = [self._pool.submit(_run, c, model, self.physics_dt) for c in chunks if c]
+        out: list[np.ndarray | None] = [None] * len(self.logs)
+        for f in futures:
+            for i, q in f.result():
+                out[i] = q
+        return out  # type: ignore[return-value]
+
+    def maes(self, model: BenchModel) -> np.ndarray:
+        """Each log's mean absolute error (rad)."""
+        return np.array([log_mae(log, q) for log, q in zip(self.logs, self.simulate(model), strict=True)])
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(cancel_futures=True)
+            self._pool = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def summarize(logs: list[MeasuredLog], maes: np.ndarray, model: BenchModel) -> dict:
+    """``summary.json``'s content: the overall MAE (mean over logs), by trajectory type and by log."""
+    by_traj: dict[str, list[float]] = {}
+    for log, e in zip(logs, maes.tolist(), strict=True):
+        by_traj.setdefault(log.trajectory or "(none)", []).append(e)
+    return {
+        "schema_version": SUMMARY_SCHEMA_VERSION,
+        "model": model.model, "law": model.law.name, "source": model.source,
+        "convention": "mean over logs of each log's mean |q_sim - q_log| over all its samples (BAM's)",
+        "units": {"mae": "rad", "mae_by_trajectory": "rad", "mae_by_log": "rad"},
+        "n_logs": len(logs),
+        "mae": float(np.mean(maes)),
+        "mae_by_trajectory": {k: float(np.mean(v)) for k, v in sorted(by_traj.items())},
+        "logs_by_trajectory": {k: len(v) for k, v in sorted(by_traj.items())},
+        "mae_by_log": {log.name: float(e) for log, e in zip(logs, maes.tolist(), strict=True)},
+        "diverged": [log.name for log, e in zip(logs, maes.tolist(), strict=True) if e == DIVERGED_MAE],
+    }
+
+
+def write_evaluation(out: str | Path, logs: list[MeasuredLog], sims: list[np.ndarray], model: BenchModel) -> dict:
+    """``<name>.csv`` per log and ``summary.json`` (and ``summary.md``) into ``out``; returns the summary."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    for log, q in zip(logs, sims, strict=True):
+        with open(out / f"{log.name}.csv", "w", newline="", encoding="utf-8") as f:
+            w = csv.writer(f)
+            w.writerow(["timestamp", "measured", "simulated"])
+            w.writerows(zip(log.t.tolist(), log.position.tolist(), q.tolist(), strict=True))
+    maes = np.array([log_mae(log, q) for log, q in zip(logs, sims, strict=True)])
+    summary = summarize(logs, maes, model)
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    lines = [f"# {model.model} on {len(logs)} logs", "", f"{model.source}", "",
+             "| trajectory | logs | MAE (rad) |", "|---|---|---|"]
+    counts = summary["logs_by_trajectory"]
+    lines += [f"| {k} | {counts[k]} | {v:.4f} |" for k, v in summary["mae_by_trajectory"].items()]
+    lines += [f"| **all** | {len(logs)} | **{summary['mae']:.4f}** |", ""]
+    (out / "summary.md").write_text("\n".join(lines), encoding="utf-8")
+    return summary

@@ -1,0 +1,181 @@
+"""Friction identification from measured logs (src/mjfriction/identification, docs/identification.md).
+
+The measured STS3215 logs are kept in the checkout (data/sts3215, a byte-for-byte copy of the brief's shared
+reference). Mutations each test catches are in its docstring.
+"""
+
+import gzip
+import hashlib
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from mjfriction.cli import main
+from mjfriction.errors import ConfigError
+from mjfriction.identification.bench import Actuator, log_mae, simulate_log
+from mjfriction.identification.logs import read_log, read_logs
+from mjfriction.identification.model import read_model, write_model
+from mjfriction.paths import repo_data_dir
+
+DATA = repo_data_dir() / "sts3215"
+LOGS = DATA / "logs"
+PUBLISHED = DATA / "published"
+# BAM's own simulator on these 180 logs (the issue's measurement; shared/reference/sts3215/README.md)
+BAM_SCORES = {"m1": 0.0342, "m2": 0.0332, "m3": 0.0328, "m4": 0.0317, "m5": 0.0314, "m6": 0.0313}
+
+
+def test_measured_data_is_the_shared_reference_byte_for_byte():
+    """Every log and published file matches SHA256SUMS, and the shared original where it is beside the
+    checkout. Mutation caught: a log edited or lost in the copy."""
+    shared = Path(__file__).resolve().parents[3] / "shared" / "reference" / "sts3215"
+    lines = (DATA / "SHA256SUMS").read_text().split("\n")
+    entries = [ln.split() for ln in lines if ln.strip()]
+    assert len(entries) == 186
+    for digest, name in entries:
+        assert hashlib.sha256((DATA / name).read_bytes()).hexdigest() == digest, name
+        if (shared / name).is_file():
+            assert hashlib.sha256((shared / name).read_bytes()).hexdigest() == digest, name
+
+
+def test_bam_log_reads_with_its_conditions_and_samples():
+    """A BAM log: mass, length, kp, vin, trajectory, dt = 5 ms, 1200 samples with goal and enable. Mutation
+    caught: the goal read from position, the enable inverted, dt from the sample rate field."""
+    logs = read_logs(LOGS)
+    assert len(logs) == 180
+    lg = read_log(LOGS / "sysid_sts3215_brutal_2025-03-17_164922.json.gz")
+    assert (lg.mass, lg.length, lg.kp, lg.vin, lg.trajectory) == (1.1682, 0.1, 4.0, 15.0, "brutal")
+    assert lg.dt == 0.005 and lg.n == 701 and lg.name == "sysid_sts3215_brutal_2025-03-17_164922"
+    raw = json.loads(gzip.decompress((LOGS / f"{lg.name}.json.gz").read_bytes()))
+    assert lg.goal[10] == raw["entries"][10]["goal_position"]
+    assert lg.position[10] == raw["entries"][10]["position"]
+    drop = next(x for x in logs if x.trajectory == "lift_and_drop")
+    assert drop.enable.min() == 0.0 and drop.enable.max() == 1.0
+
+
+def _as_csv(lg, path: Path) -> Path:
+    lines = [f"# mass: {lg.mass!r}", f"# length: {lg.length!r}", f"# kp: {lg.kp!r}", f"# vin: {lg.vin!r}",
+             f"# trajectory: {lg.trajectory}", "timestamp,position,goal_position,torque_enable"]
+    lines += [f"{t!r},{q!r},{g!r},{int(e)}" for t, q, g, e in
+              zip(lg.t.tolist(), lg.position.tolist(), lg.goal.tolist(), lg.enable.tolist(), strict=True)]
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def test_csv_log_is_the_same_log_and_bad_files_name_file_and_field(tmp_path):
+    """The documented CSV carries the same log (bit for bit); a bad file raises one ConfigError naming the
+    file and the field, and the CLI exits 2 with one line. Mutation caught: a CSV column read by position,
+    a missing field reported as a KeyError traceback."""
+    lg = read_log(LOGS / "sysid_sts3215_lift_and_drop_2025-03-17_165628.json.gz") \
+        if (LOGS / "sysid_sts3215_lift_and_drop_2025-03-17_165628.json.gz").is_file() \
+        else next(x for x in read_logs(LOGS) if x.trajectory == "lift_and_drop")
+    back = read_log(_as_csv(lg, tmp_path / f"{lg.name}.csv"))
+    for key in ("t", "position", "goal", "enable"):
+        np.testing.assert_array_equal(getattr(back, key), getattr(lg, key))
+    assert (back.mass, back.length, back.kp, back.vin, back.trajectory, back.name) == \
+        (lg.mass, lg.length, lg.kp, lg.vin, lg.trajectory, lg.name)
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"mass": 1.0, "length": 0.1, "kp": 8,
+                               "entries": [{"timestamp": 0.005 * i, "position": 0.0} for i in range(3)]}))
+    with pytest.raises(ConfigError) as e:
+        read_log(bad)
+    assert e.value.file == str(bad) and "goal_position" in e.value.key
+    nokp = tmp_path / "nokp.csv"
+    nokp.write_text("# mass: 1\n# length: 0.1\ntimestamp,position,goal_position\n0,0,0\n0.005,0,0\n")
+    with pytest.raises(ConfigError) as e:
+        read_log(nokp)
+    assert e.value.key == "kp"
+
+
+def test_cli_bad_log_is_one_line_and_exit_2(tmp_path, capsys):
+    bad = tmp_path / "logs"
+    bad.mkdir()
+    (bad / "x.json").write_text("{not json")
+    code = main(["identify", "evaluate", "--logs", str(bad), "--params", str(PUBLISHED / "m1.json"),
+                 "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "x.json" in err[0] and "JSON" in err[0]
+    assert not (tmp_path / "o").exists()
+
+
+def test_published_files_read_as_our_laws_and_roundtrip_through_params_json(tmp_path):
+    """BAM's m6.json becomes the directional extended law with its eleven terms and the servo's kt, R,
+    armature, q_offset; params.json written and read back is the same model. Mutation caught: a term dropped
+    (left at its default), M5/M6 read in the plain form."""
+    m = read_model(PUBLISHED / "m6.json")
+    raw = json.loads((PUBLISHED / "m6.json").read_text())
+    assert m.law.directional and m.law.load_friction_motor_quad == raw["load_friction_motor_quad"]
+    assert (m.actuator.kt, m.actuator.R, m.actuator.armature, m.actuator.q_offset) == \
+        (raw["kt"], raw["R"], raw["armature"], raw["q_offset"])
+    back = read_model(write_model(tmp_path / "params.json", m))
+    assert back.law == m.law and back.actuator == m.actuator
+    doc = json.loads((tmp_path / "params.json").read_text())
+    assert doc["friction"]["law"] == "extended" and doc["units"]["plant.kt"] == "N·m/A"
+
+
+def test_compiled_bench_equals_the_python_bench_bit_for_bit():
+    """The load-dependent law through the compiled callback and through the Python reference: the same
+    simulated angles on measured logs of every trajectory type. Mutation caught: the drive and external
+    torques swapped or taken after the friction in either path."""
+    logs = {lg.trajectory: lg for lg in read_logs(LOGS)}
+    m = read_model(PUBLISHED / "m6.json")
+    for lg in logs.values():
+        a = simulate_log(lg, m.law, m.actuator, native=True)
+        b = simulate_log(lg, m.law, m.actuator, native=False)
+        np.testing.assert_array_equal(a, b)
+
+
+def test_a_diverging_candidate_scores_half_a_turn_quietly(capfd):
+    """Constants that make the explicit step unstable (kt^2/R far above the bench's inertia over dt): the log's
+    error is DIVERGED_MAE, and MuJoCo prints nothing. Mutation caught: divergence scored as a small error
+    (MuJoCo resets the state to q = 0), a warning line per candidate."""
+    from mjfriction.identification.bench import DIVERGED_MAE
+    from mjfriction.identification.model import BenchModel
+
+    lg = read_logs(LOGS)[0]
+    m = BenchModel("m1", read_model(PUBLISHED / "m1.json").law, Actuator(kt=6.0, R=1.0, armature=1e-4))
+    q = simulate_log(lg, m.law, m.actuator)
+    assert np.isnan(q).any() and log_mae(lg, q) == DIVERGED_MAE
+    assert "QACC" not in capfd.readouterr().err
+
+
+def test_evaluate_writes_per_log_csv_and_summary(tmp_path):
+    """`identify evaluate` on three logs: <name>.csv with timestamp,measured,simulated at every sample (the
+    measured column the log's position) and summary.json's mae, mae_by_trajectory, mae_by_log; the same
+    numbers with 1 and 2 workers. Mutation caught: the simulated column shifted by a sample, a worker count
+    that changes the doubles."""
+    sub = tmp_path / "logs"
+    sub.mkdir()
+    for lg in [x for x in read_logs(LOGS) if x.kp == 32.0][:3]:
+        shutil.copy(lg.path, sub)
+    for w in (1, 2):
+        assert main(["identify", "evaluate", "--logs", str(sub), "--params", str(PUBLISHED / "m2.json"),
+                     "--out", str(tmp_path / f"w{w}"), "--workers", str(w)]) == 0
+    s1 = json.loads((tmp_path / "w1" / "summary.json").read_text())
+    s2 = json.loads((tmp_path / "w2" / "summary.json").read_text())
+    assert s1["mae_by_log"] == s2["mae_by_log"] and s1["schema_version"] == 1 and len(s1["mae_by_log"]) == 3
+    name = next(iter(s1["mae_by_log"]))
+    rows = np.genfromtxt(tmp_path / "w1" / f"{name}.csv", delimiter=",", names=True)
+    lg = read_log(sub / f"{name}.json.gz")
+    np.testing.assert_array_equal(rows["measured"], lg.position)
+    assert rows["simulated"][0] == lg.position[0]  # the simulation starts on the first sample
+    assert s1["mae_by_log"][name] == pytest.approx(np.mean(np.abs(rows["simulated"] - rows["measured"])), rel=1e-12)
+    assert (tmp_path / "w1" / "summary.md").is_file()
+
+
+@pytest.mark.slow
+def test_bench_reproduces_bams_scores_of_the_published_files_within_5_percent():
+    """Before anything is fitted: BAM's published m1..m6, evaluated on our bench over the 180 logs, score
+    within 5 % of BAM's own simulator (0.0342 ... 0.0313 rad; measured 0.0340, 0.0332, 0.0325, 0.0317,
+    0.0311, 0.0310). Mutation caught: the goal-rate limiter left out or started at the first position, the
+    supply from input_volts, the back-EMF kept while the torque is off, gravity without q_offset."""
+    from mjfriction.identification.evaluate import Evaluator
+
+    logs = read_logs(LOGS)
+    with Evaluator(logs, workers=2) as ev:
+        got = {m: float(np.mean(ev.maes(read_model(PUBLISHED / f"{m}.json")))) for m in BAM_SCORES}
+    for m, ref in BAM_SCORES.items():
+        assert got[m] == pytest.approx(ref, rel=0.05), (m, got[m], ref)
+    assert got["m6"] < got["m4"] < got["m2"] < got["m1"]  # each extension helps, as in BAM's table
