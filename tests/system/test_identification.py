@@ -179,3 +179,45 @@ def test_bench_reproduces_bams_scores_of_the_published_files_within_5_percent():
     for m, ref in BAM_SCORES.items():
         assert got[m] == pytest.approx(ref, rel=0.05), (m, got[m], ref)
     assert got["m6"] < got["m4"] < got["m2"] < got["m1"]  # each extension helps, as in BAM's table
+
+
+@pytest.mark.slow
+def test_synthetic_logs_identify_back_within_two_percent(tmp_path):
+    """Logs our simulator writes from BAM's published M1 (the real logs' conditions, goals, torque enables;
+    the encoder's 2*pi/4096 quantisation at the source's 100 Hz, interpolated to 200 Hz) are identified back
+    from the middle of the search ranges: every free parameter within 2 % (measured with 10 logs and 1500
+    evaluations: 0.8 % at most). Mutation caught: a fit that scores a different log than it simulates, bounds
+    scaled wrongly, the best candidate not the one written. (Not free, and not identifiable from these logs:
+    the supply apart from kt/R, the product being what the motor torque sees; error_gain_ratio is fixed at 1
+    as in the published files.)"""
+    from mjfriction.identification.bench import synthesize
+    from mjfriction.identification.fit import fit, space_for
+
+    truth = read_model(PUBLISHED / "m1.json")
+    pick = {}
+    for lg in read_logs(LOGS):
+        if lg.kp in (8.0, 32.0) and lg.length == 0.1:
+            pick.setdefault((lg.trajectory, lg.mass, lg.kp), lg)
+    logs = [synthesize(lg, truth.law, truth.actuator) for lg in list(pick.values())[::3]]
+    got = fit(logs, "m1", tmp_path, budget=1500, seed=1, workers=2)
+    space = space_for("m1")
+    err = (space.point(got) - space.point(truth)) / space.point(truth)
+    assert np.all(np.abs(err) < 0.02), dict(zip(space.names, err.round(4).tolist(), strict=True))
+    again = json.loads((tmp_path / "params.json").read_text())
+    assert again["training"]["mae"] == got.training["mae"] < 0.001
+
+
+def test_fit_resumes_and_repeats_with_its_seed(tmp_path):
+    """A fit stopped after 2 generations and started again with a larger budget goes on (the history numbers
+    continue, the state is kept); the same seed from scratch gives the same best model. Mutation caught: a
+    resume that restarts the optimiser, a fit whose result depends on anything but its seed and logs."""
+    from mjfriction.identification.fit import fit
+
+    logs = [lg for lg in read_logs(LOGS) if lg.kp == 32.0 and lg.length == 0.1][:2]
+    a = fit(logs, "m1", tmp_path / "a", budget=16, seed=3, popsize=8)
+    b = fit(logs, "m1", tmp_path / "a", budget=24, seed=3, popsize=8)
+    rows = (tmp_path / "a" / "history.csv").read_text().strip().splitlines()
+    assert [int(r.split(",")[0]) for r in rows[1:]] == list(range(1, 25))
+    assert b.training["mae"] <= a.training["mae"]
+    c = fit(logs, "m1", tmp_path / "c", budget=24, seed=3, popsize=8)
+    assert c.law == b.law and c.actuator == b.actuator

@@ -22,7 +22,7 @@ from ..friction import FrictionLaw
 from ..plants.servo_pendulum import ServoPendulum, ServoPendulumParams
 from .logs import MeasuredLog
 
-__all__ = ["Actuator", "bench_params", "simulate_log", "log_mae", "DIVERGED_MAE"]
+__all__ = ["Actuator", "bench_params", "simulate_log", "log_mae", "DIVERGED_MAE", "synthesize", "ENCODER_QUANTUM"]
 
 
 @dataclass(frozen=True)
@@ -105,3 +105,27 @@ def log_mae(log: MeasuredLog, simulated: np.ndarray) -> float:
 def replace(actuator: Actuator, **changes) -> Actuator:
     """``dataclasses.replace`` of an :class:`Actuator`."""
     return dataclasses.replace(actuator, **changes)
+
+
+ENCODER_QUANTUM = 2 * math.pi / 4096
+"""rad: the STS3215's position resolution (a 12-bit magnetic encoder; the logs' positions are multiples of it)."""
+
+
+def synthesize(log: MeasuredLog, law: FrictionLaw | None, actuator: Actuator, *, quantum: float = ENCODER_QUANTUM,
+               recorded_every: int = 2, phase: float = 0.5, physics_dt: float | None = None) -> MeasuredLog:
+    """A log our simulator writes from known parameters, sampled as the real ones were: the same conditions,
+    goals and torque enables as ``log``; the simulated angle read by the encoder (quantised to ``quantum``,
+    0: not quantised) every ``recorded_every`` samples, ``phase`` of a sample after the grid (the source
+    recorded at 100 Hz, off the 200 Hz grid), and interpolated linearly back onto the log's times (as the
+    source resampled its logs). The speed is left out (the simulation then starts at rest from the first
+    position)."""
+    start = dataclasses.replace(log, speed=None)
+    q = simulate_log(start, law, actuator, physics_dt=physics_dt)
+    t = log.t
+    t_rec = t[0] + (np.arange(0, log.n - 1, recorded_every) + phase) * log.dt
+    q_rec = np.interp(t_rec, t, q)
+    if quantum > 0:
+        q_rec = np.round(q_rec / quantum) * quantum
+    q_out = np.interp(t, t_rec, q_rec)
+    q_out[0] = q[0]  # the first sample is where the simulation starts
+    return dataclasses.replace(log, name=log.name + "_synthetic", position=q_out, speed=None)

@@ -26,6 +26,15 @@ def configure(p: argparse.ArgumentParser) -> None:
                         "over the model's friction parameters and the servo's kt, R, armature and q_offset, each "
                         "in documented bounds; write params.json, history.csv and report.md. Rerunning the same "
                         "command into the same folder resumes.")
+    cp = sub.add_parser("compare", help="score several models on the same logs, in one table",
+                        description="Evaluate every --params file (params.json or BAM files) on the logs and write "
+                        "compare.csv and compare.md: the MAE (rad) of each model overall and per trajectory type.")
+    _common(cp)
+    cp.add_argument("--params", required=True, nargs="+", help="parameter files (the first is the baseline row)")
+    cp.add_argument("--exclude-mass", type=float, action="append", default=[], metavar="KG",
+                    help="leave the logs of this mass out; repeatable")
+    cp.add_argument("--only-mass", type=float, action="append", default=[], metavar="KG",
+                    help="only the logs of this mass (held-out scoring); repeatable")
     _common(ft)
     ft.add_argument("--model", required=True, help="m1 ... m6 (BAM's models), or a registered law's name")
     ft.add_argument("--budget", type=int, default=1000, help="evaluations of all the logs (default 1000)")
@@ -62,6 +71,15 @@ def run(args: argparse.Namespace) -> int:
     if out.exists() and not out.is_dir():
         raise ConfigError("--out", "a folder", got=str(out), has_got=True)
     logs = read_logs(args.logs)
+    if args.identify_command == "compare":
+        from .compare import compare
+
+        if args.only_mass:
+            logs = [lg for lg in logs if any(abs(lg.mass - m) < 1e-6 for m in args.only_mass)]
+        logs = _select(logs, args.exclude_mass, [])
+        table = compare(logs, [read_model(p) for p in args.params], args.params, out, workers=args.workers)
+        print(table.read_text(encoding="utf-8"))
+        return 0
     if args.identify_command == "evaluate":
         from .evaluate import Evaluator, write_evaluation
 
