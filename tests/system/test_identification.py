@@ -221,3 +221,19 @@ def test_fit_resumes_and_repeats_with_its_seed(tmp_path):
     assert b.training["mae"] <= a.training["mae"]
     c = fit(logs, "m1", tmp_path / "c", budget=24, seed=3, popsize=8)
     assert c.law == b.law and c.actuator == b.actuator
+
+
+def test_friction_feed_forward_in_the_loop_cuts_the_tracking_error():
+    """On the bench of the published M1, the identified Coulomb-viscous friction fed forward on the voltage
+    cuts the tracking error of the logs' goals against the firmware's P loop alone, on every trajectory type
+    (180 logs with our fitted M1: 0.2341 -> 0.2252 rad, docs/identification.md). Mutation caught: the
+    feed-forward's sign reversed (it then adds error), its R/kt scaling inverted."""
+    from mjfriction.identification.compensate import tracking_error
+
+    m = read_model(PUBLISHED / "m1.json")
+    logs = {}
+    for lg in read_logs(LOGS):
+        if lg.kp == 8.0:
+            logs.setdefault(lg.trajectory, lg)
+    for lg in logs.values():
+        assert tracking_error(lg, m, 1.0) < tracking_error(lg, m, 0.0), lg.trajectory

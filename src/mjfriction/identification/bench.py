@@ -38,6 +38,8 @@ class Actuator:
     max_duty: float = 0.97
     vin: float | None = None  # V; None: the log's vin
     goal_rate: float | None = None  # rad/s; None: the STS3215 firmware's
+    ff_coulomb: float = 0.0  # N·m: a friction feed-forward in the loop (a compensator; 0: the firmware alone)
+    ff_viscous: float = 0.0  # N·m·s/rad
 
 
 def bench_params(log: MeasuredLog, actuator: Actuator) -> ServoPendulumParams:
@@ -49,7 +51,8 @@ def bench_params(log: MeasuredLog, actuator: Actuator) -> ServoPendulumParams:
     return ServoPendulumParams(
         mass=log.mass, length=log.length, kp=log.kp, vin=vin, error_gain=actuator.error_gain,
         error_gain_ratio=actuator.error_gain_ratio, max_duty=actuator.max_duty, kt=actuator.kt, R=actuator.R,
-        armature=actuator.armature, q_offset=actuator.q_offset, q0=float(log.position[0]),
+        armature=actuator.armature, q_offset=actuator.q_offset, ff_coulomb=actuator.ff_coulomb,
+        ff_viscous=actuator.ff_viscous, q0=float(log.position[0]),
         dq0=float(log.speed[0]) if log.speed is not None else 0.0, **extra)
 
 

@@ -35,6 +35,12 @@ def configure(p: argparse.ArgumentParser) -> None:
                     help="leave the logs of this mass out; repeatable")
     cp.add_argument("--only-mass", type=float, action="append", default=[], metavar="KG",
                     help="only the logs of this mass (held-out scoring); repeatable")
+    cm = sub.add_parser("compensate", help="a friction feed-forward in the servo's loop, on the identified bench",
+                        description="Simulate the logs' goal trajectories on the bench of --params with the "
+                        "firmware's P loop alone and with the identified Coulomb-viscous friction fed forward on "
+                        "the voltage (gains 0, 0.5, 1); write compensation.csv and compensation.md (tracking MAE).")
+    _common(cm)
+    cm.add_argument("--params", required=True, help="the identified params.json (or a BAM file)")
     _common(ft)
     ft.add_argument("--model", required=True, help="m1 ... m6 (BAM's models), or a registered law's name")
     ft.add_argument("--budget", type=int, default=1000, help="evaluations of all the logs (default 1000)")
@@ -78,6 +84,12 @@ def run(args: argparse.Namespace) -> int:
             logs = [lg for lg in logs if any(abs(lg.mass - m) < 1e-6 for m in args.only_mass)]
         logs = _select(logs, args.exclude_mass, [])
         table = compare(logs, [read_model(p) for p in args.params], args.params, out, workers=args.workers)
+        print(table.read_text(encoding="utf-8"))
+        return 0
+    if args.identify_command == "compensate":
+        from .compensate import compensate
+
+        table = compensate(logs, read_model(args.params), out)
         print(table.read_text(encoding="utf-8"))
         return 0
     if args.identify_command == "evaluate":

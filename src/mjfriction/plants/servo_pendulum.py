@@ -65,6 +65,11 @@ class ServoPendulumParams:
                             doc="rotor inertia reflected to the shaft", min=0.0)
     q_offset: float = param(-0.01364, unit="rad", source="published/m1.json (BAM's fit)",
                             doc="rest-direction offset of the arm (gravity sees q + q_offset)", min=-0.5, max=0.5)
+    ff_coulomb: float = param(0.0, unit="N·m", source="testbed: a compensator, not the STS3215's firmware",
+                              doc="friction feed-forward added to the firmware's voltage: R/kt*ff_coulomb*sgn(r), "
+                              "r the rate of the rate-limited goal", min=0.0)
+    ff_viscous: float = param(0.0, unit="N·m·s/rad", source="testbed: a compensator, not the STS3215's firmware",
+                              doc="viscous part of the feed-forward: R/kt*ff_viscous*r", min=0.0)
     q0: float = param(0.0, unit="rad", source="log: the first sample's position", doc="initial angle")
     dq0: float = param(0.0, unit="rad/s", source="log: the first sample's speed", doc="initial velocity")
 
@@ -138,12 +143,17 @@ class ServoPendulum(Plant):
     def firmware(self, period: float) -> float:
         """One update of the firmware's loop for a period of ``period`` s: the voltage it applies (V)."""
         p: ServoPendulumParams = self.params
+        before = self._goal_smooth
         if p.goal_rate > 0.0:
             step = p.goal_rate * period
             self._goal_smooth = min(max(self._goal, self._goal_smooth - step), self._goal_smooth + step)
         else:
             self._goal_smooth = self._goal
         duty = (self._goal_smooth - float(self.data.qpos[self._q])) * self._duty_gain
+        if p.ff_coulomb or p.ff_viscous:  # a friction compensator in the loop (testbed, not the firmware)
+            r = (self._goal_smooth - before) / period
+            sign = (r > 0.0) - (r < 0.0)
+            duty += p.R / p.kt * (p.ff_coulomb * sign + p.ff_viscous * r) / p.vin
         duty = min(max(duty, -p.max_duty), p.max_duty)
         return p.vin * duty
 
