@@ -33,12 +33,23 @@ from .evaluate import Evaluator
 from .logs import MeasuredLog
 from .model import BenchModel, write_model
 
-__all__ = ["FitSpace", "space_for", "fit", "ACTUATOR_BOUNDS"]
+__all__ = ["FitSpace", "space_for", "fit", "ACTUATOR_BOUNDS", "LAW_RANGES"]
 
 ACTUATOR_BOUNDS = {"kt": (0.5, 6.0, "N·m/A"), "R": (1.0, 15.0, "ohm"), "armature": (1e-4, 0.05, "kg·m²"),
                    "q_offset": (-0.1, 0.1, "rad")}
 """The servo's search ranges (assumed: wide around the published STS3215 fits, kt 3.6, R 7-10 ohm, armature
 0.028 kg·m², q_offset -0.014 rad; BAM's own q_offset range is ±0.1 rad)."""
+
+
+LAW_RANGES = {
+    "lugre": {"sigma0": (10.0, 2000.0), "sigma1": (0.0, 20.0), "sigma2": (0.0, 1.0), "fc": (0.0, 0.3),
+              "fs": (0.0, 0.5), "vs": (0.01, 3.0)},
+    "stribeck": {"fs": (0.0, 0.5), "fk": (0.0, 0.3), "viscous": (0.0, 1.0), "v_stribeck": (0.01, 3.0),
+                 "shape": (0.5, 10.0)},
+}
+"""Search ranges of laws whose parameters declare no upper bound, on a hobby servo's output shaft (assumed:
+N·m levels around BAM's 0.05-0.1, a bristle stiffness whose 5 ms explicit step stays stable with the bench's
+0.03 kg·m²)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -51,6 +62,7 @@ class FitSpace:
     names: tuple[str, ...]  # "law.<name>" or "plant.<name>"
     lower: np.ndarray
     upper: np.ndarray
+    actuator: Actuator = Actuator()  # the servo's constants not searched (all of them, when it is held)
 
     def build(self, x: np.ndarray) -> BenchModel:
         """The model at the (unscaled) point ``x``."""
@@ -58,7 +70,8 @@ class FitSpace:
         for n, v in zip(self.names, x.tolist(), strict=True):
             kind, name = n.split(".", 1)
             (law_kw if kind == "law" else act_kw)[name] = float(v)
-        return BenchModel(model=self.model, law=self.law_class(**law_kw), actuator=Actuator(**act_kw))
+        return BenchModel(model=self.model, law=self.law_class(**law_kw),
+                          actuator=dataclasses.replace(self.actuator, **act_kw))
 
     def point(self, m: BenchModel) -> np.ndarray:
         """The (unscaled) point of a model, clipped into the bounds."""
@@ -77,14 +90,16 @@ def _fields(cls: type) -> dict[str, tuple[float | None, float | None]]:
     return out
 
 
-def space_for(model: str) -> FitSpace:
-    """The search space of a BAM model (``m1`` ... ``m6``) or of a registered law by its scenario name."""
+def space_for(model: str, actuator: Actuator | None = None) -> FitSpace:
+    """The search space of a BAM model (``m1`` ... ``m6``) or of a registered law by its scenario name; with
+    ``actuator``, the servo's constants are held at it and only the law is searched."""
     if model in MODELS:
         cls, free = ExtendedFriction, MODELS[model]
         fixed = {"directional": model in ("m5", "m6")}  # the terms a model lacks keep their defaults (0)
     elif model in LAWS:
         cls = LAWS[model]
-        free = tuple(n for n, (lo, hi) in _fields(cls).items() if lo is not None and hi is not None)
+        declared = {n: LAW_RANGES.get(model, {}).get(n, b) for n, b in _fields(cls).items()}
+        free = tuple(n for n, (lo, hi) in declared.items() if lo is not None and hi is not None)
         if not free:
             raise ConfigError("--model", f"a law with bounded parameters to fit ({model} has none with both a "
                               "min and a max)", got=model, has_got=True)
@@ -92,27 +107,31 @@ def space_for(model: str) -> FitSpace:
     else:
         raise ConfigError("--model", "m1 ... m6 or a registered law (" + ", ".join(LAWS) + ")", got=model,
                           has_got=True)
-    bounds = _fields(cls)
-    names = [f"law.{n}" for n in free] + [f"plant.{n}" for n in ACTUATOR_BOUNDS]
-    lower = [bounds[n][0] for n in free] + [b[0] for b in ACTUATOR_BOUNDS.values()]
-    upper = [bounds[n][1] for n in free] + [b[1] for b in ACTUATOR_BOUNDS.values()]
-    return FitSpace(model, cls, fixed, tuple(names), np.array(lower, float), np.array(upper, float))
+    bounds = {n: LAW_RANGES.get(model, {}).get(n, b) for n, b in _fields(cls).items()}
+    plant = ACTUATOR_BOUNDS if actuator is None else {}
+    names = [f"law.{n}" for n in free] + [f"plant.{n}" for n in plant]
+    lower = [bounds[n][0] for n in free] + [b[0] for b in plant.values()]
+    upper = [bounds[n][1] for n in free] + [b[1] for b in plant.values()]
+    return FitSpace(model, cls, fixed, tuple(names), np.array(lower, float), np.array(upper, float),
+                    actuator if actuator is not None else Actuator())
 
 
 def fit(logs: list[MeasuredLog], model: str, out: str | Path, *, budget: int = 1000, seed: int = 1,
         workers: int = 1, popsize: int | None = None, start: BenchModel | None = None,
-        progress: Callable[[int, int, float], None] | None = None, physics_dt: float | None = None) -> BenchModel:
+        progress: Callable[[int, int, float], None] | None = None, physics_dt: float | None = None,
+        actuator: Actuator | None = None) -> BenchModel:
     """CMA-ES of ``model`` on ``logs`` for ``budget`` evaluations; writes ``params.json``, ``history.csv``
     and the resumable state into ``out``; returns the best model (with its training score)."""
     import cma
 
-    space = space_for(model)
+    space = space_for(model, actuator)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     span = space.upper - space.lower
     x0 = (space.point(start) - space.lower) / span if start is not None else np.full(len(space.names), 0.5)
     settings = {"model": model, "seed": seed, "popsize": popsize, "budget": budget, "physics_dt": physics_dt,
-                "logs": [log.name for log in logs], "x0": x0.round(12).tolist(), "names": list(space.names)}
+                "logs": [log.name for log in logs], "x0": x0.round(12).tolist(), "names": list(space.names),
+                "held": dataclasses.asdict(actuator) if actuator is not None else None}
     key = hashlib.sha1(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:16]
     state_file, hist_file = out / "fit_state.pkl", out / "history.csv"
     es, best, n_done = None, (math.inf, None), 0
