@@ -237,3 +237,48 @@ def test_friction_feed_forward_in_the_loop_cuts_the_tracking_error():
             logs.setdefault(lg.trajectory, lg)
     for lg in logs.values():
         assert tracking_error(lg, m, 1.0) < tracking_error(lg, m, 0.0), lg.trajectory
+
+
+@pytest.mark.slow
+def test_a_wrong_law_scores_clearly_worse_on_held_out_logs(tmp_path):
+    """Synthetic logs from LuGre friction with a strong Stribeck peak (fs = 3 fc) on the published M1's servo:
+    Coulomb-viscous (M1) fitted on two masses scores clearly worse on the third mass than LuGre fitted on the
+    same logs (measured with budgets 150 and 1200: held-out 0.00381 rad against 0.00192, 1.98x; here with
+    500 for LuGre: at least 1.3x). Both fits hold the servo's constants at the truth. Mutation caught: a
+    held-out score computed on the training logs, a LuGre kernel whose Stribeck peak is lost."""
+    from mjfriction.friction import LuGre
+    from mjfriction.identification.bench import synthesize
+    from mjfriction.identification.fit import fit
+
+    act = read_model(PUBLISHED / "m1.json").actuator
+    truth = LuGre(sigma0=300.0, sigma1=2.0, sigma2=0.05, fc=0.05, fs=0.15, vs=0.1)
+    pick = {}
+    for lg in read_logs(LOGS):
+        if lg.kp in (8.0, 32.0) and lg.length == 0.1:
+            pick.setdefault((lg.trajectory, lg.mass, lg.kp), lg)
+    logs = [synthesize(lg, truth, act) for lg in pick.values()]
+    train = [lg for lg in logs if lg.mass != 0.969][::2]
+    held = [lg for lg in logs if lg.mass == 0.969][::2]
+    assert train and held and not {lg.name for lg in train} & {lg.name for lg in held}
+    scores = {}
+    for model, budget in (("m1", 150), ("lugre", 500)):
+        m = fit(train, model, tmp_path / model, budget=budget, workers=2, actuator=act)
+        scores[model] = float(np.mean([log_mae(lg, simulate_log(lg, m.law, m.actuator)) for lg in held]))
+    assert scores["m1"] > 1.3 * scores["lugre"], scores
+
+
+def test_a_fit_from_a_start_never_ends_worse_than_it(tmp_path):
+    """With --start, the start itself is the first candidate, so the written model scores at most what the
+    start scores on the training logs. Mutation caught: the start used only as CMA-ES's mean (never
+    evaluated), so a short fit of a larger model could end worse than the model it began from."""
+    from mjfriction.identification.evaluate import Evaluator
+    from mjfriction.identification.fit import fit
+
+    logs = [lg for lg in read_logs(LOGS) if lg.kp == 32.0 and lg.length == 0.15][:2]
+    start = read_model(PUBLISHED / "m1.json")
+    with Evaluator(logs) as ev:
+        before = float(np.mean(ev.maes(start)))
+    got = fit(logs, "m6", tmp_path, budget=6, seed=2, popsize=5, start=start)
+    assert got.training["mae"] <= before
+    first = (tmp_path / "history.csv").read_text().splitlines()[1].split(",")
+    assert first[0] == "1" and float(first[1]) == before

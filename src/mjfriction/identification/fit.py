@@ -139,14 +139,22 @@ def fit(logs: list[MeasuredLog], model: str, out: str | Path, *, budget: int = 1
         saved = pickle.loads(state_file.read_bytes())
         if saved.get("key") == key:
             es, best, n_done = saved["es"], saved["best"], saved["evaluations"]
-    if es is None:
+    fresh = es is None
+    if fresh:
         opts = {"bounds": [0.0, 1.0], "seed": seed, "verbose": -9, "CMA_stds": None}
         if popsize:
             opts["popsize"] = popsize
-        es = cma.CMAEvolutionStrategy(x0.tolist(), 0.25, opts)
+        # from a given model, a narrower search around it (0.1 of every range) than from the middle (0.25)
+        es = cma.CMAEvolutionStrategy(x0.tolist(), 0.1 if start is not None else 0.25, opts)
         with open(hist_file, "w", newline="", encoding="utf-8") as f:
             csv.writer(f).writerow(["evaluation", "mae_rad", *space.names])
     with Evaluator(logs, workers=workers, physics_dt=physics_dt) as ev:
+        if fresh and start is not None:  # the start itself is the first candidate: the fit never ends worse
+            x = space.lower + x0 * span
+            e = float(np.mean(ev.maes(space.build(x))))
+            n_done, best = 1, (e, x)
+            with open(hist_file, "a", newline="", encoding="utf-8") as f:
+                csv.writer(f).writerow([1, repr(e), *[repr(float(v)) for v in x]])
         while n_done < budget:
             xs = es.ask()
             scores, rows = [], []
