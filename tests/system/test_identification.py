@@ -282,3 +282,19 @@ def test_a_fit_from_a_start_never_ends_worse_than_it(tmp_path):
     assert got.training["mae"] <= before
     first = (tmp_path / "history.csv").read_text().splitlines()[1].split(",")
     assert first[0] == "1" and float(first[1]) == before
+
+
+def test_a_run_of_the_identified_bench_is_a_log_identify_reads(tmp_path):
+    """The shipped scenario sts3215_m1_sine (the identified params.json's tables pasted as they are, the
+    setpoint controller) runs; its run folder reads back as a measured log, and evaluating the same model on
+    it leaves only the encoder's quantisation (MAE below half a count, 0.00077 rad; measured 0.0004).
+    Mutation caught: the run's plant table not in the MCAP (the log then has no mass), the goal not the
+    command logged, the firmware's limiter state not reset between the run and the replay."""
+    from mjfriction import run_scenario
+
+    res = run_scenario("sts3215_m1_sine", out=tmp_path / "run")
+    assert res.ok
+    lg = read_log(tmp_path / "run")
+    assert (lg.mass, lg.length, lg.kp, lg.vin) == (0.969, 0.15, 16.0, 15.0) and lg.n == 1201
+    m = read_model(repo_data_dir().parent / "models" / "servo_pendulum" / "identified" / "m1.json")
+    assert log_mae(lg, simulate_log(lg, m.law, m.actuator)) < 0.5 * 2 * np.pi / 4096
