@@ -105,11 +105,6 @@ def log_mae(log: MeasuredLog, simulated: np.ndarray) -> float:
     return DIVERGED_MAE if np.isnan(err).any() else float(np.mean(err))
 
 
-def replace(actuator: Actuator, **changes) -> Actuator:
-    """``dataclasses.replace`` of an :class:`Actuator`."""
-    return dataclasses.replace(actuator, **changes)
-
-
 ENCODER_QUANTUM = 2 * math.pi / 4096
 """rad: the STS3215's position resolution (a 12-bit magnetic encoder; the logs' positions are multiples of it)."""
 

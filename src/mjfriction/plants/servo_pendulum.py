@@ -176,5 +176,5 @@ class ServoPendulum(Plant):
         m, p = self.model, self.params
         body = self._id(mujoco.mjtObj.mjOBJ_BODY, "mass")
         return ServoPendulumConstants(inertia=float(m.body_mass[body]) * p.length ** 2 + float(m.dof_armature[self._d]),
-                                      gravity_torque=float(m.body_mass[body]) * 9.80665 * p.length,
+                                      gravity_torque=float(m.body_mass[body]) * abs(float(m.opt.gravity[2])) * p.length,
                                       kt_over_R=float(m.actuator_gainprm[self._motor, 0]), dt=float(m.opt.timestep))
