@@ -35,6 +35,8 @@ def configure(p: argparse.ArgumentParser) -> None:
                     help="leave the logs of this mass out; repeatable")
     cp.add_argument("--only-mass", type=float, action="append", default=[], metavar="KG",
                     help="only the logs of this mass (held-out scoring); repeatable")
+    cp.add_argument("--only-trajectory", action="append", default=[], metavar="NAME",
+                    help="only the logs of this trajectory type (held-out scoring); repeatable")
     cm = sub.add_parser("compensate", help="a friction feed-forward in the servo's loop, on the identified bench",
                         description="Simulate the logs' goal trajectories on the bench of --params with the "
                         "firmware's P loop alone and with the identified Coulomb-viscous friction fed forward on "
@@ -82,6 +84,8 @@ def run(args: argparse.Namespace) -> int:
 
         if args.only_mass:
             logs = [lg for lg in logs if any(abs(lg.mass - m) < 1e-6 for m in args.only_mass)]
+        if args.only_trajectory:
+            logs = [lg for lg in logs if lg.trajectory in args.only_trajectory]
         logs = _select(logs, args.exclude_mass, [])
         table = compare(logs, [read_model(p) for p in args.params], args.params, out, workers=args.workers)
         print(table.read_text(encoding="utf-8"))
