@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from ..tables import write_table
+from .bench import log_mae
 from .evaluate import Evaluator, summarize
 from .logs import MeasuredLog
 from .model import BenchModel
@@ -22,7 +23,7 @@ def write_fit_report(out: str | Path, logs: list[MeasuredLog], model: BenchModel
     out = Path(out)
     with Evaluator(logs, workers=workers, physics_dt=model.training.get("physics_dt")) as ev:
         sims = ev.simulate(model)
-    maes = np.array([float(np.mean(np.abs(q - lg.position))) for lg, q in zip(logs, sims, strict=True)])
+    maes = np.array([log_mae(lg, q) for lg, q in zip(logs, sims, strict=True)])
     s = summarize(logs, maes, model)
     rows = [[k, s["logs_by_trajectory"][k], f"{v:.4f}"] for k, v in s["mae_by_trajectory"].items()]
     rows.append(["all", len(logs), f"{s['mae']:.4f}"])
@@ -39,7 +40,7 @@ def write_fit_report(out: str | Path, logs: list[MeasuredLog], model: BenchModel
         ax.plot(lg.t - lg.t[0], q, color="C3", lw=1.0, ls="--", label=f"simulated ({model.model})")
         ax.set_ylabel("q (rad)")
         ax.set_title(f"{traj}: {lg.name} (m = {lg.mass:g} kg, l = {lg.length:g} m, kp = {lg.kp:g}); "
-                     f"MAE {np.mean(np.abs(q - lg.position)):.4f} rad", fontsize=8)
+                     f"MAE {log_mae(lg, q):.4f} rad", fontsize=8)
         ax.grid(True, alpha=0.3)
     axes[0, 0].legend(fontsize=7, loc="upper right")
     axes[-1, 0].set_xlabel("t (s)")
