@@ -5,7 +5,8 @@ Measured side by side in one process (ratios, never absolute times in tests):
 * ``evaluate``: one evaluation of every log (the published m1 and m6) by :class:`Evaluator` with
   ``--workers`` processes, warm (the workers hold the logs, Numba's kernels are loaded);
 * ``bare``: the same model (the bench of each log, no friction actuator, so no callback) stepped the same
-  number of physics steps by MuJoCo alone, one ``mj_step(m, d, n)`` call per log, in this process;
+  number of physics steps by MuJoCo alone, one ``mj_step(m, d, n)`` call per log, in this process (the
+  models compiled and their data made before the clock starts: stepping only);
 * ``bam_rate``: simulated log-seconds per wall second, to compare with BAM's evaluator (40-65 here).
 
 Usage: ``python benchmarks/identification_speed.py [--workers 2] [--repeat 3]``.
@@ -33,9 +34,9 @@ def bare(logs, actuator) -> float:
     for lg in logs:
         with ServoPendulum(bench_params(lg, actuator), {}, physics_dt=lg.dt) as p:
             models.append((p.model, lg.n))
+    data = [mujoco.MjData(m) for m, _ in models]
     t0 = time.perf_counter()
-    for m, n in models:
-        d = mujoco.MjData(m)
+    for (m, n), d in zip(models, data, strict=True):
         mujoco.mj_step(m, d, n)
     return time.perf_counter() - t0
 

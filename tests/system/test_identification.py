@@ -4,6 +4,7 @@ The measured STS3215 logs are kept in the checkout (data/sts3215, a byte-for-byt
 reference). Mutations each test catches are in its docstring.
 """
 
+import dataclasses
 import gzip
 import hashlib
 import json
@@ -125,6 +126,68 @@ def test_compiled_bench_equals_the_python_bench_bit_for_bit():
         a = simulate_log(lg, m.law, m.actuator, native=True)
         b = simulate_log(lg, m.law, m.actuator, native=False)
         np.testing.assert_array_equal(a, b)
+
+
+def test_the_compiled_replay_equals_the_python_loop_bit_for_bit():
+    """:mod:`mjfriction.identification.replay` (firmware and mj_step in one compiled loop) against
+    simulate_log's Python loop, both on the compiled friction: every trajectory type; with the compensator's
+    feed-forward and four physics steps per sample; on a diverging candidate (the same NaN from the same
+    sample); and through simulate_logs, whose logs of one bench share a compiled model (retuned between
+    them). Mutations caught: the limiter's min/max swapped, the enable not applied to the motor, the
+    feed-forward's sign, the voltage held for one sub-step only, a stale limiter state or friction state left
+    from the previous log of a shared model."""
+    from mjfriction.identification.bench import simulate_logs
+
+    logs = list({lg.trajectory: lg for lg in read_logs(LOGS)}.values())
+    m = read_model(PUBLISHED / "m6.json")
+    shared = simulate_logs(logs + logs[::-1], m.law, m.actuator)
+    for lg, q in zip(logs + logs[::-1], shared, strict=True):
+        np.testing.assert_array_equal(q, simulate_log(lg, m.law, m.actuator, compiled=False))
+    ff = dataclasses.replace(m.actuator, ff_coulomb=0.12, ff_viscous=0.03)
+    for lg in logs[:2]:
+        np.testing.assert_array_equal(simulate_log(lg, m.law, ff, physics_dt=lg.dt / 4),
+                                      simulate_log(lg, m.law, ff, physics_dt=lg.dt / 4, compiled=False))
+    unstable = Actuator(kt=6.0, R=1.0, armature=1e-4)
+    a = simulate_log(logs[0], m.law, unstable)
+    b = simulate_log(logs[0], m.law, unstable, compiled=False)
+    assert np.isnan(a).any() and not np.isnan(a[0])
+    np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.slow
+def test_the_evaluator_gives_the_same_errors_on_any_executor():
+    """Six logs scored in this process, by two worker processes and by two Ray actors (a local instance):
+    the same doubles. Mutations caught: a shard's results written to the wrong logs (the actors hold their
+    chunk, indexed from 0), the logs interleaved differently in one backend."""
+    pytest.importorskip("ray")
+    from mjfriction.identification.evaluate import Evaluator
+
+    logs = read_logs(LOGS)[:6]
+    m = read_model(PUBLISHED / "m3.json")
+    with Evaluator(logs) as ev:
+        alone = ev.maes(m)
+    with Evaluator(logs, workers=2) as ev:
+        local = ev.maes(m)
+    with Evaluator(logs, workers=2, executor="ray") as ev:
+        ray = ev.maes(m)
+    assert len(set(alone.tolist())) == 6
+    np.testing.assert_array_equal(alone, local)
+    np.testing.assert_array_equal(alone, ray)
+
+
+def test_retune_refuses_a_compiled_parameter():
+    """ServoPendulum.retune changes the firmware and the initial state only. Mutation caught: a new mass
+    taken silently on a model compiled for the old one."""
+    from mjfriction.identification.bench import bench_params
+    from mjfriction.plants.servo_pendulum import ServoPendulum
+
+    lg = read_logs(LOGS)[0]
+    p = bench_params(lg, Actuator())
+    with ServoPendulum(p, {}) as plant:
+        plant.retune(dataclasses.replace(p, kp=p.kp + 1.0, q0=0.3))
+        assert plant.data.qpos[plant._q] == 0.3
+        with pytest.raises(ValueError, match="mass"):
+            plant.retune(dataclasses.replace(p, mass=p.mass + 0.1))
 
 
 def test_a_diverging_candidate_scores_half_a_turn_quietly(capfd):

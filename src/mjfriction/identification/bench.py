@@ -22,7 +22,8 @@ from ..friction import FrictionLaw
 from ..plants.servo_pendulum import ServoPendulum, ServoPendulumParams
 from .logs import MeasuredLog
 
-__all__ = ["Actuator", "bench_params", "simulate_log", "log_mae", "DIVERGED_MAE", "synthesize", "ENCODER_QUANTUM"]
+__all__ = ["Actuator", "bench_params", "simulate_log", "simulate_logs", "log_mae", "DIVERGED_MAE", "synthesize",
+           "ENCODER_QUANTUM"]
 
 
 @dataclass(frozen=True)
@@ -57,37 +58,70 @@ def bench_params(log: MeasuredLog, actuator: Actuator) -> ServoPendulumParams:
 
 
 def simulate_log(log: MeasuredLog, law: FrictionLaw | None, actuator: Actuator, *,
-                 physics_dt: float | None = None, native: bool = True) -> np.ndarray:
-    """Simulated angles (rad) at every sample of ``log`` (see the module docstring). ``physics_dt``: the
-    physics step (default the log's ``dt``: one step per sample, as BAM integrates); it must divide ``dt``."""
-    h = log.dt if physics_dt is None else physics_dt
-    n_sub = int(round(log.dt / h))
-    if n_sub < 1 or abs(n_sub * h - log.dt) > 1e-9 * log.dt:
-        raise ValueError(f"physics_dt {h:g} s does not divide the log's dt {log.dt:g} s")
-    plant = ServoPendulum(bench_params(log, actuator), {"shaft": law}, physics_dt=h, native=native)
+                 physics_dt: float | None = None, native: bool = True, compiled: bool = True) -> np.ndarray:
+    """Simulated angles (rad) at every sample of ``log`` (see the module docstring); NaN from the sample where
+    the simulation diverged on. ``physics_dt``: the physics step (default the log's ``dt``: one step per
+    sample, as BAM integrates); it must divide ``dt``. ``native``: the compiled friction callback;
+    ``compiled``: the whole replay in compiled code (:mod:`.replay`, the same doubles), else this
+    function's Python loop, the reference."""
+    return simulate_logs([log], law, actuator, physics_dt=physics_dt, native=native, compiled=compiled)[0]
+
+
+def simulate_logs(logs: list[MeasuredLog], law: FrictionLaw | None, actuator: Actuator, *,
+                  physics_dt: float | None = None, native: bool = True, compiled: bool = True) -> list[np.ndarray]:
+    """:func:`simulate_log` of each log; the logs of one bench (mass, length, step) share one compiled model
+    (:meth:`ServoPendulum.retune` between them: the same doubles as a plant built for each)."""
+    plants: dict[tuple, ServoPendulum] = {}
     try:
-        out = np.full(log.n, np.nan)
-        qadr = plant._q
-        m, d = plant.model, plant.data
-        qpos = d.qpos
-        bad = d.warning[int(mujoco.mjtWarning.mjWARN_BADQACC)]
-        goal, enable = log.goal.tolist(), log.enable.tolist()
-        step = mujoco.mj_step
-        previous = mujoco.get_mju_user_warning()
-        mujoco.set_mju_user_warning(_quiet)  # a diverging candidate is scored, not printed
-        try:
-            for k in range(log.n):
-                out[k] = qpos[qadr]
-                plant.set_command({"goal": goal[k], "enable": enable[k]})
-                plant.drive(n_sub)
-                step(m, d, n_sub)  # Plant.step without its sensor pass: nothing here reads the sensors
-                if bad.number:  # MuJoCo found a non-finite acceleration and reset the state: the rest is NaN
-                    break
-        finally:
-            mujoco.set_mju_user_warning(previous)
+        out = []
+        for log in logs:
+            h = log.dt if physics_dt is None else physics_dt
+            n_sub = int(round(log.dt / h))
+            if n_sub < 1 or abs(n_sub * h - log.dt) > 1e-9 * log.dt:
+                raise ValueError(f"physics_dt {h:g} s does not divide the log's dt {log.dt:g} s")
+            params = bench_params(log, actuator)
+            key = (h, *(getattr(params, f) for f in ServoPendulum.COMPILED_FIELDS))
+            plant = plants.get(key)
+            if plant is None:
+                plant = plants[key] = ServoPendulum(params, {"shaft": law}, physics_dt=h, native=native)
+            else:
+                plant.retune(params)
+            out.append(_replay(plant, log, n_sub, compiled=compiled and native))
         return out
     finally:
-        plant.close()
+        for plant in plants.values():
+            plant.close()
+
+
+def _replay(plant: ServoPendulum, log: MeasuredLog, n_sub: int, *, compiled: bool) -> np.ndarray:
+    """The angles of ``log`` replayed on ``plant`` (open and reset for it)."""
+    if compiled:
+        from .replay import replay
+        return replay(plant, log.goal, log.enable, n_sub)
+    out = np.full(log.n, np.nan)
+    qadr = plant._q
+    m, d = plant.model, plant.data
+    qpos = d.qpos
+    bad = [d.warning[int(w)] for w in _DIVERGED]
+    goal, enable = log.goal.tolist(), log.enable.tolist()
+    step = mujoco.mj_step
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(_quiet)  # a diverging candidate is scored, not printed
+    try:
+        for k in range(log.n):
+            out[k] = qpos[qadr]
+            plant.set_command({"goal": goal[k], "enable": enable[k]})
+            plant.drive(n_sub)
+            step(m, d, n_sub)  # Plant.step without its sensor pass: nothing here reads the sensors
+            if any(w.number for w in bad):  # MuJoCo found a non-finite state and reset it: the rest is NaN
+                break
+    finally:
+        mujoco.set_mju_user_warning(previous)
+    return out
+
+
+_DIVERGED = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQACC)
+"""The warnings MuJoCo gives (then resetting the data) when a state is non-finite or beyond ``mjMAXVAL``."""
 
 
 def _quiet(message: str) -> None:

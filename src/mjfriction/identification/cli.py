@@ -58,7 +58,9 @@ def configure(p: argparse.ArgumentParser) -> None:
 def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--logs", required=True, help="a folder of logs (.json, .json.gz, .csv, run folders) or one log")
     p.add_argument("--out", required=True, help="output folder")
-    p.add_argument("--workers", type=int, default=1, help="parallel processes (default 1)")
+    p.add_argument("--workers", type=int, default=1, help="parallel processes or Ray actors (default 1)")
+    p.add_argument("--executor", default="local", help="local (worker processes, default) or ray")
+    p.add_argument("--address", help="a Ray cluster's address (with --executor ray; default: a local instance)")
 
 
 def _select(logs, masses, trajectories):
@@ -75,6 +77,10 @@ def run(args: argparse.Namespace) -> int:
     for key in ("workers",) + (("budget",) if args.identify_command == "fit" else ()):
         if getattr(args, key) < 1:
             raise ConfigError(f"--{key}", "a positive whole number", got=getattr(args, key), has_got=True)
+    from ..sweep.executors import check_executor_args
+
+    check_executor_args(args.executor, args.workers, args.address)
+    pool = {"workers": args.workers, "executor": args.executor, "address": args.address}
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ConfigError("--out", "a folder", got=str(out), has_got=True)
@@ -87,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
         if args.only_trajectory:
             logs = [lg for lg in logs if lg.trajectory in args.only_trajectory]
         logs = _select(logs, args.exclude_mass, [])
-        table = compare(logs, [read_model(p) for p in args.params], args.params, out, workers=args.workers)
+        table = compare(logs, [read_model(p) for p in args.params], args.params, out, **pool)
         print(table.read_text(encoding="utf-8"))
         return 0
     if args.identify_command == "compensate":
@@ -100,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
         from .evaluate import Evaluator, write_evaluation
 
         model = read_model(args.params)
-        with Evaluator(logs, workers=args.workers, physics_dt=args.physics_dt) as ev:
+        with Evaluator(logs, physics_dt=args.physics_dt, **pool) as ev:
             sims = ev.simulate(model)
         s = write_evaluation(out, logs, sims, model)
         by = ", ".join(f"{k} {v:.4f}" for k, v in s["mae_by_trajectory"].items())
@@ -122,12 +128,12 @@ def run(args: argparse.Namespace) -> int:
             bar.set_postfix_str(f"best {best:.5f} rad")
             bar.refresh()
     try:
-        model = fit(logs, args.model, out, budget=args.budget, seed=args.seed, workers=args.workers, start=start,
-                    progress=progress)
+        model = fit(logs, args.model, out, budget=args.budget, seed=args.seed, start=start, progress=progress,
+                    **pool)
     finally:
         if bar is not None:
             bar.close()
-    write_fit_report(out, logs, model, workers=args.workers)
+    write_fit_report(out, logs, model, **pool)
     print(f"{args.model}: training MAE {model.training['mae']:.4f} rad on {len(logs)} logs after "
           f"{model.training['evaluations']} evaluations; wrote {out / 'params.json'}", file=sys.stdout)
     return 0

@@ -15,13 +15,13 @@ __all__ = ["compare"]
 
 
 def compare(logs: list[MeasuredLog], models: list[BenchModel], names: list[str], out: str | Path,
-            workers: int = 1) -> Path:
+            workers: int = 1, executor: str = "local", address: str | None = None) -> Path:
     """``compare.csv`` and ``compare.md`` in ``out`` (MAE in rad, BAM's convention); returns the Markdown."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     types = sorted({lg.trajectory or "(none)" for lg in logs})
     rows = []
-    with Evaluator(logs, workers=workers) as ev:
+    with Evaluator(logs, workers=workers, executor=executor, address=address) as ev:
         for model, name in zip(models, names, strict=True):
             e = ev.maes(model)
             by = [float(np.mean([x for lg, x in zip(logs, e, strict=True) if (lg.trajectory or "(none)") == t]))

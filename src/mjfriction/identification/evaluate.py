@@ -1,8 +1,9 @@
 """Score a model on measured logs: every log replayed on the bench (:mod:`.bench`), in worker processes.
 
 :class:`Evaluator` keeps its logs in its workers (sent once), so that a fit evaluates thousands of
-candidates without sending a log twice. Each log is simulated on its own, so the doubles do not depend on
-the number of workers. :func:`write_evaluation` writes what ``mjfriction identify evaluate`` promises:
+candidates without sending a log twice: local worker processes (``spawn``) or Ray actors, one CPU each, on
+this machine or a cluster. Each log is simulated on its own, so the doubles depend neither on the number
+of workers nor on the executor. :func:`write_evaluation` writes what ``mjfriction identify evaluate`` promises:
 ``<name>.csv`` per log (``timestamp,measured,simulated``, rad, every sample) and ``summary.json``.
 """
 
@@ -17,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .bench import DIVERGED_MAE, log_mae, simulate_log
+from .bench import DIVERGED_MAE, log_mae, simulate_logs
 from .logs import MeasuredLog
 from .model import BenchModel
 
@@ -34,43 +35,89 @@ def _init(logs: list[MeasuredLog]) -> None:
 
 
 def _run(indices: list[int], model: BenchModel, physics_dt: float | None) -> list[tuple[int, np.ndarray]]:
-    return [(i, simulate_log(_LOGS[i], model.law, model.actuator, physics_dt=physics_dt)) for i in indices]
+    qs = simulate_logs([_LOGS[i] for i in indices], model.law, model.actuator, physics_dt=physics_dt)
+    return list(zip(indices, qs, strict=True))
+
+
+def _run_maes(indices: list[int], model: BenchModel, physics_dt: float | None) -> list[tuple[int, float]]:
+    """:func:`_run` scored in the worker: only the errors travel back (a fit's evaluations)."""
+    return [(i, log_mae(_LOGS[i], q)) for i, q in _run(indices, model, physics_dt)]
+
+
+class _Shard:
+    """A Ray actor's share of the logs (held for the evaluator's life)."""
+
+    def __init__(self, logs: list[MeasuredLog]):
+        _init(logs)
+
+    def run(self, fn, indices: list[int], model: BenchModel, physics_dt: float | None) -> list:
+        return fn(indices, model, physics_dt)
 
 
 class Evaluator:
-    """Simulate a set of logs for any number of models (``workers`` processes; 1: in this process)."""
+    """Simulate a set of logs for any number of models: ``workers`` processes (1: in this process), or, with
+    ``executor="ray"``, as many Ray actors (``address``: a cluster's; none: a local instance)."""
 
-    def __init__(self, logs: list[MeasuredLog], workers: int = 1, physics_dt: float | None = None):
+    def __init__(self, logs: list[MeasuredLog], workers: int = 1, physics_dt: float | None = None,
+                 executor: str = "local", address: str | None = None):
         if workers < 1:
             raise ValueError("workers must be at least 1")
         self.logs = list(logs)
         self.physics_dt = physics_dt
         self.workers = min(int(workers), max(1, len(self.logs)))
-        self._pool = None
-        if self.workers > 1:
+        self._pool = self._ray = None
+        self._chunks = [list(range(w, len(self.logs), self.workers)) for w in range(self.workers)]
+        if executor == "ray":
+            from ..sweep.executors import RayConnection
+
+            self._ray = RayConnection(self.workers, address)
+            ray = self._ray.ray
+            shard = ray.remote(num_cpus=1)(_Shard)
+            self._shards = [shard.remote([self.logs[i] for i in c]) for c in self._chunks]
+            # each actor holds its chunk's logs: its indices are positions in that chunk
+        elif executor != "local":
+            raise ValueError(f"executor must be 'local' or 'ray', not {executor!r}")
+        elif self.workers > 1:
             self._pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"),
                                              initializer=_init, initargs=(self.logs,))
 
     def simulate(self, model: BenchModel) -> list[np.ndarray]:
         """Simulated angles of every log (in the logs' order)."""
-        if self._pool is None:
-            return [simulate_log(log, model.law, model.actuator, physics_dt=self.physics_dt) for log in self.logs]
-        chunks = [list(range(w, len(self.logs), self.workers)) for w in range(self.workers)]
-        futures = [self._pool.submit(_run, c, model, self.physics_dt) for c in chunks if c]
-        out: list[np.ndarray | None] = [None] * len(self.logs)
-        for f in futures:
-            for i, q in f.result():
-                out[i] = q
-        return out  # type: ignore[return-value]
+        if self._pool is None and self._ray is None:
+            return simulate_logs(self.logs, model.law, model.actuator, physics_dt=self.physics_dt)
+        return self._gather(_run, model)
 
     def maes(self, model: BenchModel) -> np.ndarray:
-        """Each log's mean absolute error (rad)."""
-        return np.array([log_mae(log, q) for log, q in zip(self.logs, self.simulate(model), strict=True)])
+        """Each log's mean absolute error (rad; :func:`.bench.log_mae`)."""
+        if self._pool is None and self._ray is None:
+            return np.array([log_mae(log, q) for log, q in zip(self.logs, self.simulate(model), strict=True)])
+        return np.array(self._gather(_run_maes, model), float)
+
+    def _gather(self, fn, model: BenchModel) -> list:
+        out: list = [None] * len(self.logs)
+        if self._ray is not None:
+            ray = self._ray.ray
+            refs = [s.run.remote(fn, list(range(len(c))), model, self.physics_dt)
+                    for s, c in zip(self._shards, self._chunks, strict=True)]
+            for c, rows in zip(self._chunks, ray.get(refs), strict=True):
+                for j, value in rows:
+                    out[c[j]] = value
+            return out
+        futures = [self._pool.submit(fn, c, model, self.physics_dt) for c in self._chunks if c]
+        for f in futures:
+            for i, value in f.result():
+                out[i] = value
+        return out
 
     def close(self) -> None:
         if self._pool is not None:
             self._pool.shutdown(cancel_futures=True)
             self._pool = None
+        if self._ray is not None:
+            for s in self._shards:
+                self._ray.ray.kill(s)
+            self._ray.close()
+            self._ray = None
 
     def __enter__(self):
         return self

@@ -119,9 +119,10 @@ def space_for(model: str, actuator: Actuator | None = None) -> FitSpace:
 def fit(logs: list[MeasuredLog], model: str, out: str | Path, *, budget: int = 1000, seed: int = 1,
         workers: int = 1, popsize: int | None = None, start: BenchModel | None = None,
         progress: Callable[[int, int, float], None] | None = None, physics_dt: float | None = None,
-        actuator: Actuator | None = None) -> BenchModel:
+        actuator: Actuator | None = None, executor: str = "local", address: str | None = None) -> BenchModel:
     """CMA-ES of ``model`` on ``logs`` for ``budget`` evaluations; writes ``params.json``, ``history.csv``
-    and the resumable state into ``out``; returns the best model (with its training score)."""
+    and the resumable state into ``out``; returns the best model (with its training score). ``workers``,
+    ``executor``, ``address``: :class:`.evaluate.Evaluator`'s (the result does not depend on them)."""
     import cma
 
     space = space_for(model, actuator)
@@ -148,7 +149,7 @@ def fit(logs: list[MeasuredLog], model: str, out: str | Path, *, budget: int = 1
         es = cma.CMAEvolutionStrategy(x0.tolist(), 0.1 if start is not None else 0.25, opts)
         with open(hist_file, "w", newline="", encoding="utf-8") as f:
             csv.writer(f).writerow(["evaluation", "mae_rad", *space.names])
-    with Evaluator(logs, workers=workers, physics_dt=physics_dt) as ev:
+    with Evaluator(logs, workers=workers, physics_dt=physics_dt, executor=executor, address=address) as ev:
         if fresh and start is not None:  # the start itself is the first candidate: the fit never ends worse
             x = space.lower + x0 * span
             e = float(np.mean(ev.maes(space.build(x))))

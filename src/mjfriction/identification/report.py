@@ -16,12 +16,14 @@ from .model import BenchModel
 __all__ = ["write_fit_report"]
 
 
-def write_fit_report(out: str | Path, logs: list[MeasuredLog], model: BenchModel, workers: int = 1) -> dict:
+def write_fit_report(out: str | Path, logs: list[MeasuredLog], model: BenchModel, workers: int = 1,
+                     executor: str = "local", address: str | None = None) -> dict:
     """Evaluate ``model`` on ``logs`` (its training logs) and write the report; returns the summary."""
     from ..analysis.plots import save_figure, subplots
 
     out = Path(out)
-    with Evaluator(logs, workers=workers, physics_dt=model.training.get("physics_dt")) as ev:
+    with Evaluator(logs, workers=workers, physics_dt=model.training.get("physics_dt"), executor=executor,
+                   address=address) as ev:
         sims = ev.simulate(model)
     maes = np.array([log_mae(lg, q) for lg, q in zip(logs, sims, strict=True)])
     s = summarize(logs, maes, model)

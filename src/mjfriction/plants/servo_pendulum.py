@@ -22,6 +22,7 @@ firmware applies in this period).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import ClassVar
@@ -122,6 +123,21 @@ class ServoPendulum(Plant):
         self._emf = self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, "emf")
         p: ServoPendulumParams = self.params
         self._duty_gain = p.kp * p.error_gain * p.error_gain_ratio
+
+    COMPILED_FIELDS: ClassVar[tuple[str, ...]] = ("mass", "length", "armature", "kt", "R", "q_offset")
+    """The parameters written into the compiled model (:meth:`edit_spec`); the others are the firmware's and the
+    initial state's, which :meth:`retune` changes without compiling again."""
+
+    def retune(self, params: ServoPendulumParams) -> None:
+        """Take ``params`` (the firmware's gains, supply, limiter, feed-forward, initial state) without compiling
+        the model again, and reset: as a plant built with ``params``. Raises ValueError where ``params``
+        differs in a field of :data:`COMPILED_FIELDS` (those need a new plant)."""
+        changed = [f for f in self.COMPILED_FIELDS if getattr(params, f) != getattr(self.params, f)]
+        if changed:
+            raise ValueError(f"retune cannot change {', '.join(changed)}: they are in the compiled model")
+        self.params = dataclasses.replace(params)
+        self.post_compile()
+        self.reset()
 
     def initial_state(self):
         m = self.model

@@ -26,7 +26,8 @@ from ..errors import ConfigError
 from .spec import Task
 from .worker import execute, task_row, worker_versions
 
-__all__ = ["Executor", "LocalExecutor", "RayExecutor", "make_executor", "check_executor_args", "EXECUTORS"]
+__all__ = ["Executor", "LocalExecutor", "RayExecutor", "RayConnection", "make_executor", "check_executor_args",
+           "EXECUTORS"]
 
 EXECUTORS = ("local", "ray")
 
@@ -189,36 +190,10 @@ class RayExecutor(Executor):
 
     def __init__(self, base_raw: dict, base_path: str, metrics: tuple[str, ...], log_root: str | None,
                  workers: int | None = None, address: str | None = None):
-        import ray
-
-        self._ray = ray
-        self._own = not ray.is_initialized()
-        if self._own:
-            kw = dict(include_dashboard=False, log_to_driver=False, logging_level=logging.ERROR)
-            try:
-                if address:
-                    ray.init(address=address, **kw)
-                else:
-                    ray.init(num_cpus=workers or os.cpu_count() or 1, **kw)
-            except (ConnectionError, RuntimeError, ValueError) as e:  # an address that answers but is no Ray GCS
-                if ray.is_initialized():
-                    ray.shutdown()
-                if not address:
-                    raise RuntimeError(f"a local Ray instance did not start: {str(e).splitlines()[0]}") from None
-                raise ConfigError("--address", f"a Ray cluster at {address} (ray.init failed: "
-                                  f"{str(e).splitlines()[0]})", file="command line") from None
-        cpus = int(ray.cluster_resources().get("CPU", 1))
-        self.workers = max(1, min(workers or cpus, cpus))
+        self._connection = RayConnection(workers, address)
+        ray = self._ray = self._connection.ray
+        self.workers = self._connection.workers
         self._exec = ray.remote(num_cpus=1, max_retries=0)(execute)
-        theirs = ray.get(ray.remote(num_cpus=1)(worker_versions).remote())
-        from ..runner import versions
-
-        ours = versions()
-        if theirs != ours:
-            diff = {k: (ours.get(k), theirs.get(k)) for k in ours if ours.get(k) != theirs.get(k)}
-            self.close()
-            raise ConfigError("--address", f"Ray workers with the driver's versions (driver, worker differ: {diff})",
-                              file="command line")
         # put once; Ray resolves a top-level ObjectRef argument in the worker
         self._args = (ray.put(base_raw), base_path, tuple(metrics), log_root)
         self._refs: list = []
@@ -257,11 +232,52 @@ class RayExecutor(Executor):
             except Exception:  # noqa: BLE001 - best effort on shutdown
                 pass
         self._refs = []
-        if self._own and ray.is_initialized():
-            ray.shutdown()
+        self._connection.close()
 
     def finish(self) -> None:
         self.close()
+
+
+class RayConnection:
+    """Ray for this process: a local instance of ``workers`` CPUs, or the cluster at ``address`` (or the
+    instance already initialised, left running on :meth:`close`), its workers checked to have the driver's
+    mjfriction, MuJoCo and NumPy (the same results bit for bit). ``workers``: the CPUs to use, at most the
+    cluster's."""
+
+    def __init__(self, workers: int | None = None, address: str | None = None):
+        import ray
+
+        self.ray = ray
+        self._own = not ray.is_initialized()
+        if self._own:
+            kw = dict(include_dashboard=False, log_to_driver=False, logging_level=logging.ERROR)
+            try:
+                if address:
+                    ray.init(address=address, **kw)
+                else:
+                    ray.init(num_cpus=workers or os.cpu_count() or 1, **kw)
+            except (ConnectionError, RuntimeError, ValueError) as e:  # an address that answers but is no Ray GCS
+                if ray.is_initialized():
+                    ray.shutdown()
+                if not address:
+                    raise RuntimeError(f"a local Ray instance did not start: {str(e).splitlines()[0]}") from None
+                raise ConfigError("--address", f"a Ray cluster at {address} (ray.init failed: "
+                                  f"{str(e).splitlines()[0]})", file="command line") from None
+        cpus = int(ray.cluster_resources().get("CPU", 1))
+        self.workers = max(1, min(workers or cpus, cpus))
+        theirs = ray.get(ray.remote(num_cpus=1)(worker_versions).remote())
+        from ..runner import versions
+
+        ours = versions()
+        if theirs != ours:
+            diff = {k: (ours.get(k), theirs.get(k)) for k in ours if ours.get(k) != theirs.get(k)}
+            self.close()
+            raise ConfigError("--address", f"Ray workers with the driver's versions (driver, worker differ: {diff})",
+                              file="command line")
+
+    def close(self) -> None:
+        if self._own and self.ray.is_initialized():
+            self.ray.shutdown()
 
 
 def check_executor_args(kind: str, workers: int | None, address: str | None) -> None:

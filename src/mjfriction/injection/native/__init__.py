@@ -18,8 +18,9 @@ from pathlib import Path
 __all__ = ["available", "drop_stale_cache"]
 
 
-def drop_stale_cache(folder: Path | None = None) -> bool:
-    """Remove Numba's cached kernels of ``folder`` (this package) when any of its sources changed.
+def drop_stale_cache(folder: Path | None = None, depends_on: Path | None = None) -> bool:
+    """Remove Numba's cached kernels of ``folder`` (this package) when any of its sources, or of the folder
+    ``depends_on`` (a package whose kernels ``folder``'s call), changed.
 
     Numba checks only the file that defines a cached function, not the files of the functions it calls
     (documented limitation): after an edit of ``laws.py`` the cached ``stick.solve`` and callback would
@@ -29,7 +30,8 @@ def drop_stale_cache(folder: Path | None = None) -> bool:
     """
     folder = Path(__file__).parent if folder is None else Path(folder)
     cache = folder / "__pycache__"
-    digest = hashlib.sha256(b"".join(p.read_bytes() for p in sorted(folder.glob("*.py")))).hexdigest()
+    sources = sorted(folder.glob("*.py")) + (sorted(Path(depends_on).glob("*.py")) if depends_on else [])
+    digest = hashlib.sha256(b"".join(p.read_bytes() for p in sources)).hexdigest()
     stamp = cache / "native-sources.sha256"
     try:
         if stamp.read_text() == digest:

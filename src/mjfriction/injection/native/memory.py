@@ -7,28 +7,32 @@ converts an integer to a pointer. What it relies on:
   the binding exposes (``data.qvel``, ...) are views of buffers that live as long as that object (their
   ``ctypes.data`` never changes), so their addresses, taken once in Python, stay valid while the plant
   holds the object;
-* ``mj_solveM`` and ``mj_applyFT`` are the very library's the bindings loaded (``mujoco/libmujoco.so.*``),
-  registered with LLVM by symbol name, with the C signatures of ``mujoco.h``.
+* ``mj_solveM``, ``mj_applyFT`` and ``mj_step`` are the very library's the bindings loaded
+  (``mujoco/libmujoco.so.*``), registered with LLVM by symbol name, with the C signatures of ``mujoco.h``;
+* MuJoCo's global function pointers ``mjcb_act_bias`` and ``mju_user_warning`` are written here and only here
+  (:func:`set_act_bias`, :func:`counting_warnings`).
 
 Tests: ``tests/plants/test_native.py`` reads and writes MjData arrays through these helpers and compares
-``mj_solveM``/``mj_applyFT`` called from compiled code with the bindings' own.
+``mj_solveM``/``mj_applyFT`` called from compiled code with the bindings' own; ``tests/system/
+test_identification.py`` compares a log replayed by compiled code (:func:`step`) with the Python loop.
 """
 
 from __future__ import annotations
 
 import ctypes
+from contextlib import contextmanager
 from pathlib import Path
 
 import llvmlite.binding as llvm
 import mujoco
 import numpy as np
 from llvmlite import ir
-from numba import carray, njit, types
+from numba import carray, cfunc, njit, types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
 __all__ = ["as_pointer", "pointer_as_int", "f64_array", "i32_array", "i64_array", "address", "mj_solveM", "mj_applyFT",
-           "symbol_address", "set_act_bias"]
+           "symbol_address", "set_act_bias", "mj_step", "step", "counting_warnings", "WARNINGS"]
 
 
 @intrinsic
@@ -92,6 +96,9 @@ mj_solveM = _external("mj_solveM", types.void, _p, _p, _p, _p, types.intc)
 # void mj_applyFT(const mjModel* m, mjData* d, const mjtNum force[3], const mjtNum torque[3],
 #                 const mjtNum point[3], int body, mjtNum* qfrc_target);
 mj_applyFT = _external("mj_applyFT", types.void, _p, _p, _p, _p, _p, types.intc, _p)
+# void mj_step(const mjModel* m, mjData* d);
+mj_step = _external("mj_step", types.void, _p, _p)
+
 
 @intrinsic
 def pointer_as_int(typingctx, ptr):
@@ -132,3 +139,39 @@ def set_act_bias(fn_address: int | None) -> None:
     the pointer itself.
     """
     ctypes.c_void_p.in_dll(_lib, "mjcb_act_bias").value = fn_address
+
+
+@njit(cache=True)
+def step(model_address, data_address, n):
+    """``n`` calls of ``mj_step`` on the model and data at these addresses (an object's ``_address``), from
+    compiled code: the callbacks installed run as in ``mujoco.mj_step``, no interpreter in between."""
+    m, d = as_pointer(model_address), as_pointer(data_address)
+    for _ in range(n):
+        mj_step(m, d)
+
+
+WARNINGS = np.zeros(1, np.int64)
+"""MuJoCo warnings counted while :func:`counting_warnings` is active (this process's)."""
+_warnings_address = symbol_address("mjfriction_warning_count", address(WARNINGS))
+
+
+@cfunc(types.void(types.voidptr), cache=True)
+def _count_warning(message):
+    counter = i64_array(_warnings_address(), 1)
+    counter[0] += 1
+
+
+@contextmanager
+def counting_warnings():
+    """MuJoCo's warnings counted in :data:`WARNINGS` (reset to 0 on entry) instead of printed, inside the
+    block: compiled code that steps a model tests ``WARNINGS[0]`` to see a divergence (MuJoCo warns, then
+    resets the data, on a non-finite or huge position, velocity or acceleration). The handler that was
+    installed (the bindings' Python one, or none) is put back on exit."""
+    slot = ctypes.c_void_p.in_dll(_lib, "mju_user_warning")
+    previous = slot.value
+    WARNINGS[0] = 0
+    slot.value = _count_warning.address
+    try:
+        yield WARNINGS
+    finally:
+        slot.value = previous
