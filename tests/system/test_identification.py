@@ -361,3 +361,40 @@ def test_a_run_of_the_identified_bench_is_a_log_identify_reads(tmp_path):
     assert (lg.mass, lg.length, lg.kp, lg.vin) == (0.969, 0.15, 16.0, 15.0) and lg.n == 1201
     m = read_model(repo_data_dir().parent / "models" / "servo_pendulum" / "identified" / "m1.json")
     assert log_mae(lg, simulate_log(lg, m.law, m.actuator)) < 0.5 * 2 * np.pi / 4096
+
+
+def test_crossval_holds_each_mass_out_and_scores_on_it_only(tmp_path, capsys):
+    """`identify crossval` on four logs of two masses, M1 then M3 chained, BAM's M1 as the baseline: one fold
+    per mass; each fold's fits name only the other mass's logs; the baseline's held-out MAE is its error on
+    exactly the held-out logs; M3 starts from the M1 of its fold (its first evaluation is M1's training
+    score). Mutations caught: scoring on the training logs, fitting on all, a chain that starts M3 from the
+    middle, folds keyed by the wrong condition."""
+    from mjfriction.identification.evaluate import Evaluator
+
+    logs = read_logs(LOGS)
+    pick = [lg for lg in logs if lg.kp in (16.0, 32.0) and lg.length == 0.1 and lg.trajectory == "sin_sin"]
+    masses = sorted({lg.mass for lg in pick})[:2]
+    pick = [lg for m in masses for lg in [x for x in pick if x.mass == m][:2]]
+    assert len(pick) == 4
+    src = tmp_path / "logs"
+    src.mkdir()
+    for lg in pick:
+        shutil.copy(lg.path, src / Path(lg.path).name)
+    out = tmp_path / "cv"
+    code = main(["identify", "crossval", "--logs", str(src), "--model", "m1", "m3", "--chain", "--budget", "9",
+                 "--baseline", str(PUBLISHED / "m1.json"), "--out", str(out), "--no-progress"])
+    assert code == 0, capsys.readouterr().err
+    doc = json.loads((out / "crossval.json").read_text())
+    assert [r["fold"] for r in doc["folds"]] == [f"{m:g}" for m in masses]
+    published = read_model(PUBLISHED / "m1.json")
+    for r in doc["folds"]:
+        held = [lg for lg in read_logs(src) if f"{lg.mass:g}" == r["fold"]]
+        with Evaluator(held) as ev:
+            assert r["held_mae"]["published/m1"] == float(np.mean(ev.maes(published)))
+        assert r["held_mae"]["m1"] != r["held_mae"]["published/m1"]
+        for model in ("m1", "m3"):
+            trained = json.loads((out / model / r["fold"] / "params.json").read_text())["training"]["logs"]
+            assert trained and not set(trained) & {lg.name for lg in held}
+        first = (out / "m3" / r["fold"] / "history.csv").read_text().splitlines()[1].split(",")
+        assert float(first[1]) == r["train_mae"]["m1"]
+    assert "held out" in (out / "crossval.md").read_text()

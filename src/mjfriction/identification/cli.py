@@ -43,6 +43,20 @@ def configure(p: argparse.ArgumentParser) -> None:
                         "the voltage (gains 0, 0.5, 1); write compensation.csv and compensation.md (tracking MAE).")
     _common(cm)
     cm.add_argument("--params", required=True, help="the identified params.json (or a BAM file)")
+    cv = sub.add_parser("crossval", help="fit without each mass (or trajectory type), score on it",
+                        description="Cross-validation: for every value of --by (each mass, or each trajectory type), "
+                        "fit every --model on the other logs and score it on the held-out ones beside each "
+                        "--baseline file; write crossval.csv, crossval.md and crossval.json, and each fit's folder "
+                        "<out>/<model>/<fold>/ (resumable: the same command goes on).")
+    _common(cv)
+    cv.add_argument("--model", required=True, nargs="+", help="models to fit (m1 ... m6, or registered laws)")
+    cv.add_argument("--by", default="mass", choices=("mass", "trajectory"), help="what a fold holds out (mass)")
+    cv.add_argument("--baseline", nargs="*", default=[], help="fixed parameter files scored on the same folds")
+    cv.add_argument("--budget", type=int, default=1000, help="evaluations per fit (default 1000)")
+    cv.add_argument("--seed", type=int, default=1, help="CMA-ES seed (default 1)")
+    cv.add_argument("--chain", action="store_true",
+                    help="start each model from the one before it in the same fold (BAM's M1 -> M3 -> M6)")
+    cv.add_argument("--no-progress", action="store_true", help="no progress bar")
     _common(ft)
     ft.add_argument("--model", required=True, help="m1 ... m6 (BAM's models), or a registered law's name")
     ft.add_argument("--budget", type=int, default=1000, help="evaluations of all the logs (default 1000)")
@@ -74,7 +88,7 @@ def run(args: argparse.Namespace) -> int:
     from .logs import read_logs
     from .model import read_model
 
-    for key in ("workers",) + (("budget",) if args.identify_command == "fit" else ()):
+    for key in ("workers",) + (("budget",) if args.identify_command in ("fit", "crossval") else ()):
         if getattr(args, key) < 1:
             raise ConfigError(f"--{key}", "a positive whole number", got=getattr(args, key), has_got=True)
     from ..sweep.executors import check_executor_args
@@ -112,15 +126,14 @@ def run(args: argparse.Namespace) -> int:
         by = ", ".join(f"{k} {v:.4f}" for k, v in s["mae_by_trajectory"].items())
         print(f"{model.model}: MAE {s['mae']:.4f} rad over {len(logs)} logs ({by}); wrote {out / 'summary.json'}")
         return 0
+    if args.identify_command == "crossval":
+        return _crossval(args, logs, out, pool)
     from .fit import fit
     from .report import write_fit_report
 
     logs = _select(logs, args.exclude_mass, args.exclude_trajectory)
     start = read_model(args.start) if args.start else None
-    bar = None
-    if not args.no_progress:
-        from tqdm import tqdm
-        bar = tqdm(total=args.budget, unit="eval", desc=f"fit {args.model}", leave=False, disable=None)
+    bar = None if args.no_progress else _bar(args.budget, f"fit {args.model}")
 
     def progress(n, total, best):
         if bar is not None:
@@ -136,4 +149,49 @@ def run(args: argparse.Namespace) -> int:
     write_fit_report(out, logs, model, **pool)
     print(f"{args.model}: training MAE {model.training['mae']:.4f} rad on {len(logs)} logs after "
           f"{model.training['evaluations']} evaluations; wrote {out / 'params.json'}", file=sys.stdout)
+    return 0
+
+
+def _bar(total: int, desc: str):
+    from tqdm import tqdm
+    return tqdm(total=total, unit="eval", desc=desc, leave=False, disable=None)
+
+
+def _crossval(args: argparse.Namespace, logs, out: Path, pool: dict) -> int:
+    from .crossval import FOLD_KEYS, crossvalidate
+    from .fit import space_for
+    from .model import read_model
+
+    for name in args.model:
+        space_for(name)  # an unknown model: one line, before any fit starts
+    baselines = {}
+    for p in args.baseline:  # named folder/file: published/m1, runs/fit_m1/params
+        name = f"{Path(p).parent.name}/{Path(p).name.removesuffix('.json')}"
+        if name in baselines or name in args.model:
+            raise ConfigError("--baseline", "files of distinct names (folder/file)", got=p, has_got=True)
+        baselines[name] = read_model(p)
+    folds = sorted({FOLD_KEYS[args.by](lg) for lg in logs})
+    if len(folds) < 2:
+        raise ConfigError("--by", f"logs of at least two {args.by} values to hold out in turn", got=folds,
+                          has_got=True)
+    state = {"bar": None, "desc": None}
+
+    def progress(desc, n, total, best):
+        if args.no_progress:
+            return
+        if state["desc"] != desc:
+            if state["bar"] is not None:
+                state["bar"].close()
+            state["bar"], state["desc"] = _bar(total, desc), desc
+        state["bar"].n = n
+        state["bar"].set_postfix_str(f"best {best:.5f} rad")
+        state["bar"].refresh()
+    try:
+        doc = crossvalidate(logs, args.model, out, by=args.by, baselines=baselines, budget=args.budget,
+                            seed=args.seed, chain=args.chain, progress=progress, **pool)
+    finally:
+        if state["bar"] is not None:
+            state["bar"].close()
+    print((out / "crossval.md").read_text(encoding="utf-8"))
+    print("held out, all folds: " + ", ".join(f"{k} {v:.4f} rad" for k, v in doc["held_mae_all"].items()))
     return 0
