@@ -146,3 +146,18 @@ def test_registry_and_validation_errors():
         make_law({"law": "coulombish"})
     with pytest.raises(ConfigError, match="friction.sigma0"):
         make_law({"law": "lugre", "sigma0": -1.0})
+
+
+def test_extended_plain_law_in_directional_form_gives_the_same_force():
+    """ExtendedFriction.as_directional (the start of an M5/M6 fit from M1-M4): k_m = k_e = k_l and k_ms = k_es =
+    k_ls give the same level at any loads, both signs, stick and slip. Mutation caught: the Stribeck weights
+    left in the plain slots (counted twice), k_e set from k_ls."""
+    from mjfriction.friction.extended import ExtendedFriction
+
+    plain = ExtendedFriction(friction_base=0.1, friction_stribeck=0.05, load_friction_base=0.04,
+                             load_friction_stribeck=0.07, friction_viscous=0.05)
+    d = plain.as_directional()
+    assert d.directional and d.load_friction_base == 0.0 and d.as_directional() is d
+    for tm, te in [(0.3, -0.5), (1.2, 0.4), (-0.7, 0.9), (0.0, 0.6)]:
+        for v in (-0.3, -0.01, 0.0, 0.02, 0.5):
+            assert math.isclose(d.loaded(tm, te).level(v), plain.loaded(tm, te).level(v), rel_tol=1e-14)

@@ -28,6 +28,7 @@ terms pair ``q_e`` with the case ``|tau_e| < |tau_m|`` as the source's code does
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import ClassVar
@@ -99,6 +100,18 @@ class ExtendedFriction(StaticFrictionLaw):
     def loaded(self, tau_drive: float, tau_ext: float) -> ExtendedFriction:
         """This law at the loads of a step: ``tau_drive`` the drive torque, ``tau_ext`` the external one (N·m)."""
         return _replace_loads(self, tau_drive, tau_ext)
+
+    def as_directional(self) -> ExtendedFriction:
+        """The same friction in the directional form (M5, M6): ``k_m = k_e = k_l``, ``k_ms = k_es = k_ls``, since
+        ``|k te - k tm| = k |te - tm|`` (equal up to rounding); a directional law is returned as it is. The point
+        a fit of M5 or M6 starts from when it is given a plain model (M1-M4)."""
+        if self.directional:
+            return self
+        return dataclasses.replace(
+            self, directional=True, load_friction_base=0.0, load_friction_stribeck=0.0,
+            load_friction_motor=self.load_friction_base, load_friction_external=self.load_friction_base,
+            load_friction_motor_stribeck=self.load_friction_stribeck,
+            load_friction_external_stribeck=self.load_friction_stribeck)
 
     def level(self, v: float) -> float:
         """The Coulomb-Stribeck level ``f(v)`` at the bound loads (the budget without its viscous part)."""

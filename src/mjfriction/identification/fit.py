@@ -46,10 +46,16 @@ LAW_RANGES = {
               "fs": (0.0, 0.5), "vs": (0.01, 3.0)},
     "stribeck": {"fs": (0.0, 0.5), "fk": (0.0, 0.3), "viscous": (0.0, 1.0), "v_stribeck": (0.01, 3.0),
                  "shape": (0.5, 10.0)},
+    "dahl": {"sigma": (10.0, 2000.0), "fc": (0.0, 0.3), "exponent": (0.5, 3.0)},
+    "karnopp": {"fc": (0.0, 0.3), "fs": (0.0, 0.5), "dv": (0.001, 0.1), "viscous": (0.0, 1.0)},
+    "classical": {"fs_pos": (0.0, 0.5), "fs_neg": (0.0, 0.5), "fk_pos": (0.0, 0.3), "fk_neg": (0.0, 0.3),
+                  "viscous_pos": (0.0, 1.0), "viscous_neg": (0.0, 1.0)},
 }
 """Search ranges of laws whose parameters declare no upper bound, on a hobby servo's output shaft (assumed:
-N·m levels around BAM's 0.05-0.1, a bristle stiffness whose 5 ms explicit step stays stable with the bench's
-0.03 kg·m²)."""
+N·m levels around BAM's 0.05-0.1, viscous up to 1 N·m·s/rad against BAM's 0.05-0.08, a bristle stiffness
+whose 5 ms explicit step stays stable with the bench's 0.03 kg·m², Karnopp's stick band up to 0.1 rad/s).
+Not fitted: Tustin (P1's, its levels in N of a linear axis), Walrath and the modified Dahl (their papers'
+compensator forms)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -126,6 +132,8 @@ def fit(logs: list[MeasuredLog], model: str, out: str | Path, *, budget: int = 1
     import cma
 
     space = space_for(model, actuator)
+    if start is not None and space.fixed.get("directional") and isinstance(start.law, ExtendedFriction):
+        start = dataclasses.replace(start, law=start.law.as_directional())  # M1-M4 written in M5/M6's form
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     span = space.upper - space.lower
