@@ -61,7 +61,8 @@ def _type_name(tp: Any) -> str:
         return "a string"
     origin = typing.get_origin(tp)
     if origin is tuple:
-        return "an array of numbers"
+        elem = typing.get_args(tp)[0] if typing.get_args(tp) else float
+        return {str: "an array of strings", int: "an array of integers"}.get(elem, "an array of numbers")
     if origin in (typing.Union, types.UnionType):
         return " or ".join(_type_name(a) for a in typing.get_args(tp) if a is not type(None)) + " or absent"
     return str(tp)
@@ -101,7 +102,7 @@ def _coerce(tp: Any, value: Any, key: str) -> Any:
         return value
     if origin is tuple:
         if not isinstance(value, (list, tuple)):
-            raise ConfigError(key, "an array of numbers", got=value, has_got=True)
+            raise ConfigError(key, _type_name(tp), got=value, has_got=True)
         (elem, *_rest) = typing.get_args(tp)
         return tuple(_coerce(elem, v, f"{key}[{i}]") for i, v in enumerate(value))
     raise TypeError(f"unsupported parameter type {tp!r} for {key}")

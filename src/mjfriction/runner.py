@@ -224,6 +224,8 @@ def _build(sc: Scenario, plant) -> _Run:
     sensors = Sensors(sensor_params, np.random.default_rng(sc.run.seed))
     metadata = {"scenario": {"file": sc.path, "resolved_json": sc.resolved_json()}, "versions": versions(),
                 "plant": {"constants_json": json.dumps(plant_constants(plant))}}
+    if plant.model_friction_removed:  # [friction] replace_model_friction: what the model had
+        metadata["plant"]["model_friction_removed_json"] = json.dumps(plant.model_friction_removed)
     built = controller.report()
     if built:  # e.g. gains the controller tuned itself
         metadata["controller"] = {k: repr(float(v)) if isinstance(v, float) else str(v) for k, v in built.items()}
@@ -276,6 +278,7 @@ def _summarize(run: _Run, data: RunData, status: str, message: str, wall: float)
             "realtime_factor": round(plant.time / wall, 3) if wall > 0 else None,
             "mujoco_warnings": plant.warnings(), **({"controller": run.built} if run.built else {}),
             "plant": resolved["plant"], "friction": resolved["friction"], "plant_constants": plant_constants(plant),
+            **({"model_friction_removed": plant.model_friction_removed} if plant.model_friction_removed else {}),
             **metrics, **rounded(registry.paper_metrics(data, sc.analysis, windows))}
 
 

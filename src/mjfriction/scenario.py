@@ -36,6 +36,7 @@ expected.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 import tomllib
 from collections.abc import Mapping
@@ -88,6 +89,15 @@ class ScenarioInfo:
     def validate(self, prefix: str) -> None:
         if self.name:
             check_name(self.name, f"{prefix}.name")
+
+
+@dataclass(frozen=True)
+class FrictionOptions:
+    """Keys of ``[friction]`` beside the law (they belong to no law)."""
+
+    replace_model_friction: bool = param(False, unit="", source="scenario",
+                                         doc="zero the model's own joint frictionloss where a law is injected "
+                                             "(otherwise refused: both would act); recorded in the log")
 
 
 @dataclass(frozen=True)
@@ -155,6 +165,7 @@ class Scenario:
     model_file: str | None = None  # the MJCF file of a model run by MjcfPlant
     contract: Contract | None = field(repr=False, default=None)
     friction_resolved: dict = field(repr=False, default_factory=dict)
+    replace_model_friction: bool = False  # [friction] replace_model_friction: the model's own frictionloss zeroed
     # The plant validation compiled (closed), handed to the first build_plant(): a scenario's model is
     # compiled once. Not part of the value: not compared, not pickled, not copied (init=False: a
     # dataclasses.replace() of the scenario, with other parameters, compiles its own).
@@ -191,7 +202,8 @@ class Scenario:
             plant.open()
             return plant
         return self.plant_class(self.plant, self.friction, physics_dt=self.run.physics_dt, model=self.model_file,
-                                native=self.run.injection == "native")
+                                native=self.run.injection == "native",
+                                replace_model_friction=self.replace_model_friction)
 
     def knows(self, key: str) -> bool:
         """Whether the dotted ``key`` names a value of this scenario (for sweep axes)."""
@@ -339,6 +351,9 @@ def validate_raw(raw: dict, path: str) -> Scenario:
     return _validate(copy.deepcopy(raw), path)
 
 
+_FRICTION_OPTIONS = tuple(f.name for f in dataclasses.fields(FrictionOptions))
+
+
 def _validate(raw: dict, path: str) -> Scenario:
     from .plugins import load_entry_points
 
@@ -356,10 +371,14 @@ def _validate(raw: dict, path: str) -> Scenario:
     plant_cls, model_file = resolve_model(info.model, path)
     plant = build(plant_cls.Params, _table(raw, "plant"), "plant")
     contract = plant_cls.declare(plant, model_file)
-    ftab = _table(raw, "friction")
+    ftab = dict(_table(raw, "friction"))
+    options = build(FrictionOptions, {k: ftab.pop(k) for k in _FRICTION_OPTIONS if k in ftab}, "friction")
+    replace = options.replace_model_friction
     friction, common = make_friction(ftab, contract.friction_joints, "friction")
     per_joint = any(isinstance(v, dict) for v in ftab.values()) or len(contract.friction_joints) > 1
     resolved_friction = friction_table(friction, common, "law" in ftab, per_joint)
+    if replace:
+        resolved_friction["replace_model_friction"] = True
     reference = make_references(_table(raw, "reference"), contract.coordinates, "reference")
     ctype, controller = _typed(raw, "controller", CONTROLLERS)
     otype, observer = _typed(raw, "observer", OBSERVERS)
@@ -392,7 +411,7 @@ def _validate(raw: dict, path: str) -> Scenario:
                   sensors=sensors, outputs=outputs, analysis=analysis, study=study, disturbance=disturbance,
                   limits=limits, raw=raw,
                   plant_class=plant_cls, model_file=model_file, contract=contract,
-                  friction_resolved=resolved_friction)
+                  friction_resolved=resolved_friction, replace_model_friction=replace)
     if study is not None:
         for v in study.values:  # every variant must validate too
             variant(sc, v)

@@ -15,7 +15,7 @@ from .params import schema_markdown
 from .paths import model_xml, models_dir
 from .plants import PLANTS, MjcfParams, MjcfPlant
 from .references import REFERENCES
-from .scenario import Outputs, ScenarioInfo, Study
+from .scenario import FrictionOptions, Outputs, ScenarioInfo, Study
 from .sensors import SensorParams
 
 __all__ = ["schema_text", "contracts_text"]
@@ -26,6 +26,7 @@ def schema_text() -> str:
     for name, cls in PLANTS.items():
         parts.append(schema_markdown(cls.Params, f"[plant] (model = \"{name}\")"))
     parts.append(schema_markdown(MjcfParams, "[plant] (any other model: a folder under models/ or an MJCF file)"))
+    parts.append(schema_markdown(FrictionOptions, "[friction] (beside the law)"))
     for name, cls in LAWS.items():
         parts.append(schema_markdown(cls, f"[friction] or [friction.<joint>] law = \"{name}\""))
     for name, cls in REFERENCES.items():

@@ -185,3 +185,49 @@ def test_pd_reads_only_its_coordinates(scenario_path):
         assert u["elbow_motor"] == pytest.approx(60.0 * r["elbow_d"] + 5.0 * r["elbow_vel_d"])  # from rest at 0
     finally:
         plant.close()
+
+
+def _pendulum_with_frictionloss(tmp_path, friction_toml: str):
+    xml = tmp_path / "pend.xml"
+    xml.write_text('<mujoco><default><joint frictionloss="0.3" damping="0.02"/></default><worldbody>'
+                   '<body name="b"><joint name="hinge" type="hinge" axis="0 1 0" armature="0.01"/>'
+                   '<geom type="capsule" fromto="0 0 0 0 0 -0.3" size="0.02" mass="1"/></body></worldbody>'
+                   '<actuator><motor name="tau" joint="hinge" ctrlrange="-5 5"/></actuator></mujoco>')
+    sc = tmp_path / "sc.toml"
+    sc.write_text('[scenario]\nmodel = "pend.xml"\n[run]\nduration = 0.5\n' + friction_toml +
+                  '[reference]\ntype = "step"\namplitude = 0.2\n[controller]\ntype = "joint_pd"\nkp = [20.0]\n'
+                  'kd = [2.0]\n')
+    return sc
+
+
+def test_a_models_own_frictionloss_beside_an_injected_law_is_refused_or_replaced(tmp_path, capsys):
+    """A hinge with frictionloss 0.3 (from a default class) and a Dahl law: refused with exit 2 and one line naming
+    the joint, the attribute and the key; with [friction] replace_model_friction = true the compiled model has no
+    frictionloss left, damping and armature stay, and the run's summary and resolved scenario record it.
+    Mutations caught: the check reading the spec's joint (misses the default class), both frictions kept, the
+    model's damping zeroed with it, the removal not recorded."""
+    from mjfriction.cli import main
+
+    sc = _pendulum_with_frictionloss(tmp_path, '[friction.hinge]\nlaw = "dahl"\nsigma = 500.0\nfc = 0.2\n')
+    code = main(["run", str(sc), "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1
+    assert "sc.toml" in err[0] and "friction.hinge" in err[0] and "frictionloss" in err[0]
+    assert "replace_model_friction = true" in err[0] and not (tmp_path / "o").exists()
+    sc = _pendulum_with_frictionloss(tmp_path, '[friction]\nreplace_model_friction = true\n'
+                                     '[friction.hinge]\nlaw = "dahl"\nsigma = 500.0\nfc = 0.2\n')
+    scenario = load_scenario(sc)
+    plant = scenario.build_plant()
+    try:
+        dof = plant.model.jnt_dofadr[0]
+        assert plant.model.dof_frictionloss[dof] == 0.0 and plant.model_friction_removed == {"hinge": 0.3}
+        assert plant.model.dof_damping[dof] == 0.02 and plant.model.dof_armature[dof] == 0.01
+    finally:
+        plant.close()
+    res = run_scenario(sc, write=False)
+    assert res.ok and res.summary["model_friction_removed"] == {"hinge": 0.3}
+    assert res.summary["friction"]["replace_model_friction"] is True
+    bad = _pendulum_with_frictionloss(tmp_path, '[friction]\nreplace_model_friction = "yes"\n'
+                                      '[friction.hinge]\nlaw = "dahl"\n')
+    with pytest.raises(ConfigError, match="friction.replace_model_friction"):
+        load_scenario(bad)

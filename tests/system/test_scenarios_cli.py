@@ -104,6 +104,15 @@ def test_docs_schema_is_generated_from_code():
     assert m.group(1) == schema_text(), "docs/schema.md is stale: run `mjfriction schema` and paste it"
 
 
+def test_schema_types_an_array_by_its_elements():
+    """[plant] track takes joint names: the schema says strings, numbers stay numbers (run.*, controller gains).
+    Mutation caught: every array typed "array of numbers" (the issue's report)."""
+    text = schema_text()
+    assert "| `track` | array of strings |" in text
+    assert "| `kp` | array of numbers | `[20.0]` |" in text
+    assert "| `replace_model_friction` | true or false |" in text
+
+
 def test_docs_contracts_are_generated_from_code():
     from mjfriction.schema_doc import contracts_text
 

@@ -55,7 +55,7 @@ class Plant:
                         friction_joints=tuple(cls.friction_joints))
 
     def __init__(self, params: Any, friction: dict[str, FrictionLaw | None], *, physics_dt: float | None = None,
-                 model: str | None = None, native: bool = True):
+                 model: str | None = None, native: bool = True, replace_model_friction: bool = False):
         self.params = params
         self.contract = self.declare(params, model)
         unknown = [j for j in friction if j not in self.contract.friction_joints]
@@ -75,6 +75,7 @@ class Plant:
                 msg = str(e).strip().splitlines()[0] if str(e).strip() else "compile error"
                 raise ConfigError("plant", f"parameters MuJoCo can compile ({msg})") from None
         self._spec = spec
+        self.model_friction_removed = self._own_friction(replace_model_friction)
         self.data = mujoco.MjData(self.model)
         self.post_compile()
         self._bindings = [FrictionBinding(actuator=self._friction_actuators[j], joint=j, law=law)
@@ -87,6 +88,25 @@ class Plant:
         self._ctrl_ids = {c.name: self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, c.actuator) for c in self.contract.commands}
         self._body_ids = [self._id(mujoco.mjtObj.mjOBJ_BODY, b) for b in self.bodies]
         self.open()
+
+    def _own_friction(self, replace: bool) -> dict[str, float]:
+        """The model's own dry friction (joint ``frictionloss``) on a joint that gets an injected law: refused
+        (both would act), or, with ``replace``, set to zero in the compiled model; returns joint -> the value
+        removed. The model's damping and armature are kept: they are no dry friction (docs/models.md)."""
+        removed = {}
+        for joint in self.friction:
+            dof = int(self.model.jnt_dofadr[self._id(mujoco.mjtObj.mjOBJ_JOINT, joint)])
+            value = float(self.model.dof_frictionloss[dof])
+            if value == 0.0:
+                continue
+            if not replace:
+                raise ConfigError(f"friction.{joint}", f"no MJCF frictionloss on joint '{joint}' beside its injected "
+                                  "law (both would act); remove it from the model, or set [friction] "
+                                  "replace_model_friction = true to replace it", got=f"frictionloss={value:g}",
+                                  has_got=True)
+            self.model.dof_frictionloss[dof] = 0.0
+            removed[joint] = value
+        return removed
 
     def open(self) -> None:
         r"""Serve this plant's friction from now on (the constructor calls it) and reset it: a plant

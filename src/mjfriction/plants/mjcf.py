@@ -147,12 +147,13 @@ class MjcfPlant(Plant):
                         coordinates=coords, constants=MjcfConstants, friction_joints=tuple(by_name))
 
     def __init__(self, params: MjcfParams, friction, *, physics_dt: float | None = None, model: str | None = None,
-                 native: bool = True):
+                 native: bool = True, replace_model_friction: bool = False):
         self._path = str(model)
         self.model_name = Path(self._path).stem
         m = read_model(self._path)
         self.bodies = tuple(n for n in (_name(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in range(1, m.nbody)) if n)
-        super().__init__(params, friction, physics_dt=physics_dt, model=model, native=native)
+        super().__init__(params, friction, physics_dt=physics_dt, model=model, native=native,
+                         replace_model_friction=replace_model_friction)
 
     def load_spec(self) -> mujoco.MjSpec:
         return mujoco.MjSpec.from_file(self._path)
