@@ -25,6 +25,14 @@ def _err(msg: str) -> None:
     print(f"mjfriction: error: {msg}", file=sys.stderr)
 
 
+def run_warnings(r) -> list[str]:
+    """What a finished run's line adds: commands that sat at their actuator's range too often."""
+    limit = r.scenario.analysis.saturation_warn
+    return [f"command '{k.split('.', 1)[1]}' at its actuator's ctrlrange in {v:.1%} of the logged control periods "
+            f"(above analysis.saturation_warn = {limit:.1%}); the log has it as asked (/command) and as applied "
+            "(/command/applied)" for k, v in r.summary.items() if k.startswith("saturation_fraction.") and v > limit]
+
+
 def _cmd_run(args) -> int:
     from .paths import OutputFolder
     from .runner import run_study
@@ -47,6 +55,8 @@ def _cmd_run(args) -> int:
                       f"{r.summary['wall_time_s']:.3g} s of simulation loop ({total:.3g} s in all, with the "
                       f"set-up and the files{' of the whole study' if len(results) > 1 else ''}); "
                       f"logs in {r.out_dir}")
+                for line in run_warnings(r):
+                    print(f"{r.scenario.info.name}: warning: {line}", file=sys.stderr)
             else:
                 failed += 1
                 print(f"{r.scenario.info.name}: {r.status}: {r.message}; log kept in {where}", file=sys.stderr)

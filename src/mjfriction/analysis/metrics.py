@@ -10,6 +10,7 @@ contract.
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 
 import numpy as np
@@ -54,6 +55,9 @@ METRICS: dict[str, tuple[str, str]] = {
                        "per command, the command held between logged samples (exact when log_period = T)"),
     "command_rms_tail": ("command unit", "RMS of the command over the tail window (at rest: the chattering's "
                          "size, P3 Fig. 4.3), per command"),
+    "saturation_fraction": ("-", "fraction of the logged control periods in which the command was at or beyond "
+                            "its actuator's ctrlrange (MuJoCo applies the clamped value), per limited command; "
+                            "the run's line warns above analysis.saturation_warn"),
     "friction_estimate_sign_changes_per_s_tail": ("1/s", "sign changes per second of the observer's F_hat over the "
                                                   "tail window (a compensation chattering at rest, P3 Fig. 4.3)"),
     "friction_ptp_tail": ("joint force unit (N, N·m)", "peak-to-peak true friction over the tail window"),
@@ -186,6 +190,11 @@ def summarize(data, settings: AnalysisSettings | None = None, coordinates=(), *,
             rms = float(np.sqrt(np.mean(cmd[n][w] ** 2)))
         out[f"control_energy.{n}" if len(commands) > 1 else "control_energy"] = energy
         out[f"command_rms_tail.{n}" if len(commands) > 1 else "command_rms_tail"] = rms
+    limits = json.loads(data.metadata.get("plant", {}).get("command_limits_json", "{}"))
+    for n, (lo, hi) in limits.items():
+        if cmd is not None and n in cmd:
+            u = cmd[n]
+            out[f"saturation_fraction.{n}"] = float(np.mean((u <= lo) | (u >= hi))) if len(u) else 0.0
     fr = data.signals.get("/friction/true")
     names = [n for n in fr if n != "t"] if fr is not None else []
     for n in names:

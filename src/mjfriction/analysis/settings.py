@@ -34,3 +34,6 @@ class AnalysisSettings:
     steady_tol: float = param(0.01, unit="-", source="assumed: 1 % ripple separates sliding from a limit cycle",
                               doc="velocity peak-to-peak / |mean velocity| below which sliding counts as steady",
                               min=0.0, exclusive_min=True)
+    saturation_warn: float = param(0.05, unit="-", source="assumed: a step's first few periods at the limit are a "
+                                   "design choice, 5 % of the run is not", doc="saturation_fraction above which the "
+                                   "run's line warns that a command sat at its actuator's range", min=0.0, max=1.0)

@@ -215,6 +215,13 @@ class Plant:
         self._impose(0.0)
         mujoco.mj_forward(m, d)
 
+    def command_limits(self) -> dict[str, tuple[float, float]]:
+        """The commands MuJoCo clamps (their actuator's ``ctrlrange``, where ``ctrllimited``): name -> (lo, hi)
+        in the command's unit. A plant that turns a command into another control (a firmware) overrides it."""
+        m = self.model
+        return {name: (float(m.actuator_ctrlrange[i, 0]), float(m.actuator_ctrlrange[i, 1]))
+                for name, i in self._ctrl_ids.items() if m.actuator_ctrllimited[i]}
+
     def set_command(self, u: dict[str, float]) -> None:
         """Hold the commands ``u`` (zero-order hold until the next call)."""
         for name, value in u.items():

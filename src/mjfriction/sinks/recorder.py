@@ -33,6 +33,7 @@ The recorder owns its sinks. A sink has three methods, called in this order:
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field
 from operator import itemgetter
@@ -42,7 +43,9 @@ import numpy as np
 __all__ = ["Recorder", "RunData", "GROUPS", "POSE_FIELDS"]
 
 GROUPS = ("/state/true", "/state/measured", "/reference", "/command", "/friction/true",
-          "/friction/estimate", "/friction/state", "/friction/mode", "/pose")
+          "/friction/estimate", "/friction/state", "/friction/mode", "/pose", "/command/applied")
+"""The logged groups, in column order. ``/command`` is the command as the controller asked it,
+``/command/applied`` (the commands whose actuator has a ``ctrlrange`` only) as MuJoCo applies it: clamped."""
 
 
 @dataclass
@@ -139,6 +142,8 @@ class Recorder:
             "/friction/state": fr["state"],
             "/friction/mode": fr["mode"],
             "/pose": {f"{b}.{ax}": ("m" if ax in "xyz" else "1") for b in plant.bodies for ax in POSE_FIELDS},
+            "/command/applied": {n: controller.command_units[n] for n in plant.command_limits()
+                                 if n in controller.command_units},
         }
         self.units = {g: {"t": "s", **u} for g, u in units.items() if u}
         self._names = {g: list(u) for g, u in self.units.items()}
@@ -153,11 +158,16 @@ class Recorder:
                 col += len(names)
             self._getters.append(_getter(names) if g in self.units else (lambda src: ()))
         self._n_pose = len(units["/pose"])
+        limits = plant.command_limits()
+        self._applied = [(n, *limits[n]) for n in units["/command/applied"]]
         self._buf = np.empty((max(1, int(capacity)), col))
         self._n = 0
         self._handed = 0
         self.batch = int(batch)
         self.metadata: dict[str, dict[str, str]] = dict(metadata or {})
+        if self._applied:  # the actuators' ranges: what saturation_fraction compares the command with
+            self.metadata["plant"] = {**self.metadata.get("plant", {}), "command_limits_json": json.dumps(
+                {n: [lo, hi] for n, lo, hi in self._applied})}
         self.sinks = list(sinks)
         self._finished = False
         for s in self.sinks:
@@ -167,7 +177,8 @@ class Recorder:
         fr = plant.friction_signals()
         g = self._getters
         row = (t, *g[0](true), *g[1](y), *g[2](r), *g[3](u), *g[4](fr["force"]), *g[5](est or {}),
-               *g[6](fr["state"]), *g[7](fr["mode"]), *(plant.body_poses().reshape(-1) if self._n_pose else ()))
+               *g[6](fr["state"]), *g[7](fr["mode"]), *(plant.body_poses().reshape(-1) if self._n_pose else ()),
+               *(min(max(u[n], lo), hi) for n, lo, hi in self._applied))  # MuJoCo's clamp to ctrlrange
         if self._n == len(self._buf):
             self._buf = np.concatenate([self._buf, np.empty_like(self._buf)])
         self._buf[self._n] = row  # one assignment: a sample is whole or absent
