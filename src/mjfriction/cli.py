@@ -26,11 +26,19 @@ def _err(msg: str) -> None:
 
 
 def run_warnings(r) -> list[str]:
-    """What a finished run's line adds: commands that sat at their actuator's range too often."""
-    limit = r.scenario.analysis.saturation_warn
-    return [f"command '{k.split('.', 1)[1]}' at its actuator's ctrlrange in {v:.1%} of the logged control periods "
-            f"(above analysis.saturation_warn = {limit:.1%}); the log has it as asked (/command) and as applied "
-            "(/command/applied)" for k, v in r.summary.items() if k.startswith("saturation_fraction.") and v > limit]
+    """What a finished run's line adds: commands that sat at their actuator's range too often, coordinates
+    that chatter."""
+    s, limit = r.summary, r.scenario.analysis.saturation_warn
+    out = [f"command '{k.split('.', 1)[1]}' at its actuator's ctrlrange in {v:.1%} of the logged control periods "
+           f"(above analysis.saturation_warn = {limit:.1%}); the log has it as asked (/command) and as applied "
+           "(/command/applied)" for k, v in s.items() if k.startswith("saturation_fraction.") and v > limit]
+    for k, v in s.items():
+        if k.split(".", 1)[0] == "chatter" and v is True:
+            who = f"coordinate {k.split('.', 1)[1]}" if "." in k else "the coordinate"
+            rate = s.get(k.replace("chatter", "command_sign_changes_per_s_tail"), 0.0)
+            out.append(f"{who} chatters over the tail window: its command changes sign {rate:.4g} times per second "
+                       "(summary.json chatter; analysis.chatter_fraction and chatter_ratio)")
+    return out
 
 
 def _cmd_run(args) -> int:

@@ -52,3 +52,34 @@ def test_an_unsaturated_or_unlimited_command_is_not_warned(tmp_path, capsys):
     unlimited = run_scenario(_slider(tmp_path, kp=400.0, ctrlrange=""), write=False)
     assert "/command/applied" not in unlimited.data.signals
     assert not any(k.startswith("saturation_fraction") for k in unlimited.summary)
+
+
+def _pd(tmp_path, kd: float):
+    xml = tmp_path / "slider.xml"
+    xml.write_text('<mujoco><worldbody><body name="b"><joint name="s" type="slide" axis="1 0 0"/>'
+                   '<geom type="box" size="0.1 0.1 0.1" mass="2"/></body></worldbody>'
+                   '<actuator><motor name="push" joint="s" ctrlrange="-40 40"/></actuator></mujoco>')
+    sc = tmp_path / "pd.toml"
+    sc.write_text('[scenario]\nmodel = "slider.xml"\n[run]\nduration = 2.0\ncontrol_period = 0.01\n'
+                  '[analysis]\ntail = 1.0\n[friction.s]\nlaw = "classical"\nfs_pos = 3.0\nfs_neg = 3.0\n'
+                  'fk_pos = 2.0\nfk_neg = 2.0\n[reference]\ntype = "step"\namplitude = -0.5\n'
+                  f'[controller]\ntype = "joint_pd"\nkp = [100.0]\nkd = [{kd}]\n')
+    return sc
+
+
+def test_a_chattering_sampled_pd_is_named_in_the_summary_and_warned(tmp_path, capsys):
+    """kd T / m = 3 > 2: the sampled PD's velocity loop is unstable and the command flips every period against
+    its range (100 sign changes per second at 100 Hz), the velocity swings 0.2 m/s about a step's zero reference
+    velocity: summary chatter is true and the run's line says so; the same PD with kd T / m = 0.1 settles
+    (chatter false, no warning). Mutations caught: chatter judged on the velocity alone (a stuck joint), on
+    the sign changes alone, the flag never set."""
+    assert main(["run", str(_pd(tmp_path, 600.0)), "--out", str(tmp_path / "bad"), "--no-progress"]) == 0
+    err = capsys.readouterr().err
+    s = json.loads((tmp_path / "bad" / "summary.json").read_text())
+    assert s["chatter"] is True and s["command_sign_changes_per_s_tail"] > 90.0
+    assert s["velocity_ptp_tail"] > 0.1 and s["reference_velocity_ptp_tail"] == 0.0
+    assert "chatters over the tail window" in err
+    assert main(["run", str(_pd(tmp_path, 20.0)), "--out", str(tmp_path / "good"), "--no-progress"]) == 0
+    err = capsys.readouterr().err
+    s = json.loads((tmp_path / "good" / "summary.json").read_text())
+    assert s["chatter"] is False and "chatters" not in err

@@ -58,6 +58,13 @@ METRICS: dict[str, tuple[str, str]] = {
     "saturation_fraction": ("-", "fraction of the logged control periods in which the command was at or beyond "
                             "its actuator's ctrlrange (MuJoCo applies the clamped value), per limited command; "
                             "the run's line warns above analysis.saturation_warn"),
+    "command_sign_changes_per_s_tail": ("1/s", "sign changes per second of the coordinate's command over the tail "
+                                        "window (logged samples)"),
+    "reference_velocity_ptp_tail": ("coordinate unit/s", "peak-to-peak of the reference velocity over the tail "
+                                    "window (what velocity_ptp_tail is compared with)"),
+    "chatter": ("-", "true when, over the tail window, the coordinate's command changes sign in more than "
+                "analysis.chatter_fraction of the logged periods and its velocity's peak-to-peak exceeds "
+                "analysis.chatter_ratio times the reference velocity's (plus stick_tol); the run's line warns"),
     "friction_estimate_sign_changes_per_s_tail": ("1/s", "sign changes per second of the observer's F_hat over the "
                                                   "tail window (a compensation chattering at rest, P3 Fig. 4.3)"),
     "friction_ptp_tail": ("joint force unit (N, N·m)", "peak-to-peak true friction over the tail window"),
@@ -70,7 +77,8 @@ ones) carry the coordinate's unit and are named ``<metric>`` when the plant trac
 joint. Paper-specific metrics are registered by the paper packages (:mod:`mjfriction.registry`)."""
 
 PER_COORDINATE = ("stick_intervals_over_1s", "longest_stick_s", "stick_intervals_in_tail", "max_abs_velocity",
-                  "stick_fraction_tail", "velocity_mean_tail", "velocity_ptp_tail", "regime", "rms_error",
+                  "stick_fraction_tail", "velocity_mean_tail", "velocity_ptp_tail", "regime",
+                  "command_sign_changes_per_s_tail", "reference_velocity_ptp_tail", "chatter", "rms_error",
                   "max_abs_error_tail", "final_error", "rms_error_window", "rms_velocity_window",
                   "cycle_amplitude_tail", "cycle_period_tail", "cycle_period_tail_unresolved")
 """Metrics computed for every tracked coordinate."""
@@ -171,6 +179,19 @@ def summarize(data, settings: AnalysisSettings | None = None, coordinates=(), *,
             put("cycle_period_tail", None if why else period)
             if why:
                 put("cycle_period_tail_unresolved", why)
+        cmd = data.signals.get("/command")
+        if c.velocity in st and c.command and cmd is not None and c.command in cmd and w.sum() > 1:
+            sg = np.sign(cmd[c.command][w])
+            sg = sg[sg != 0]
+            changes = int(np.count_nonzero(np.diff(sg)))
+            span = float(t[w][-1] - t[w][0])
+            put("command_sign_changes_per_s_tail", changes / span if span > 0 else 0.0)
+            vkey = c.keys[1]
+            ref_ptp = float(np.ptp(ref[vkey][w])) if ref is not None and vkey in ref else 0.0
+            put("reference_velocity_ptp_tail", ref_ptp)
+            v_ptp = float(np.ptp(st[c.velocity][w]))
+            put("chatter", bool(changes > s.chatter_fraction * (int(w.sum()) - 1)
+                                and v_ptp > s.chatter_ratio * ref_ptp + s.stick_tol))
         key = c.keys[0]
         if ref is not None and key in ref and c.position in st:
             e = ref[key] - st[c.position]

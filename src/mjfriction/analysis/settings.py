@@ -37,3 +37,11 @@ class AnalysisSettings:
     saturation_warn: float = param(0.05, unit="-", source="assumed: a step's first few periods at the limit are a "
                                    "design choice, 5 % of the run is not", doc="saturation_fraction above which the "
                                    "run's line warns that a command sat at its actuator's range", min=0.0, max=1.0)
+    chatter_fraction: float = param(0.2, unit="-", source="assumed: a sign change every 5 periods or more often is "
+                                    "no tracking of a reference slower than the loop", doc="fraction of the tail's "
+                                    "logged periods with a command sign change above which (with chatter_ratio) a "
+                                    "coordinate chatters", min=0.0, max=1.0)
+    chatter_ratio: float = param(2.0, unit="-", source="assumed: a velocity swinging twice as far as the reference's "
+                                 "is the loop's, not the reference's", doc="velocity peak-to-peak over the "
+                                 "reference velocity's above which (with chatter_fraction) a coordinate chatters",
+                                 min=0.0)
