@@ -403,6 +403,9 @@ def _validate(raw: dict, path: str) -> Scenario:
         sensors[name] = build(SensorParams, sub, f"sensors.{name}")
     outputs = build(Outputs, _table(raw, "outputs"), "outputs")
     analysis = build(AnalysisSettings, _table(raw, "analysis"), "analysis")
+    problem = window_problem(run.duration, analysis, "tail" in _table(raw, "analysis"))
+    if problem:
+        raise ConfigError(problem[0], problem[1], got=problem[2], has_got=True, also=("run.duration",))
     study = build(Study, _table(raw, "study"), "study") if "study" in raw else None
     disturbance = build(DisturbanceParams, _table(raw, "disturbance"), "disturbance") if "disturbance" in raw else None
     limits = build_limits(_table(raw, "limits"), available)
@@ -424,6 +427,23 @@ def _validate(raw: dict, path: str) -> Scenario:
             plant.close()
         sc._compiled.append(plant)  # the run takes this one (build_plant) instead of compiling again
     return sc
+
+
+def window_problem(duration: float, analysis: AnalysisSettings, tail_given: bool) -> tuple[str, str, float] | None:
+    """``(key, expected, value)`` where an analysis window cannot lie within a run of ``duration`` s: a tail
+    given explicitly (``tail_given``) longer than the run, an RMS window starting or ending after it; None
+    when they fit. (The default tail, 20 s, on a shorter run is the whole run: summary ``tail_window_s``.)"""
+    eps = 1e-9 * max(1.0, duration)
+    if tail_given and analysis.tail > duration + eps:
+        return ("analysis.tail", f"a tail window no longer than the run (run.duration = {duration:g} s; shorten "
+                "analysis.tail with the run)", analysis.tail)
+    if analysis.rms_start > duration + eps:
+        return ("analysis.rms_start", f"an RMS window starting within the run (run.duration = {duration:g} s)",
+                analysis.rms_start)
+    if analysis.rms_length > 0 and analysis.rms_start + analysis.rms_length > duration + eps:
+        return ("analysis.rms_length", f"an RMS window ending within the run (rms_start + rms_length <= run.duration "
+                f"= {duration:g} s)", analysis.rms_length)
+    return None
 
 
 def flatten(table: dict, prefix: str = "") -> list[tuple[str, Any]]:

@@ -286,7 +286,8 @@ def test_rerun_recording_draws_the_cart_and_links_in_3d(tmp_path, scenario_path)
     by the rerun CLI. Mutation caught: the chain left out or logged once (static)."""
     import shutil
 
-    res = run_scenario(scenario_path("p2_md"), ["run.duration=0.4", "outputs.plots=false"], out_dir=tmp_path)
+    res = run_scenario(scenario_path("p2_md"), ["run.duration=0.4", "analysis.tail=0.4", "outputs.plots=false"],
+                       out_dir=tmp_path)
     exe = shutil.which("rerun", path=str(__import__("pathlib").Path(sys.executable).parent))
     assert exe is not None, "rerun-sdk (a core dependency) installs the rerun CLI beside this Python"
     out = subprocess.run([exe, "rrd", "print", str(res.files["rerun"])], capture_output=True, text=True, timeout=120)

@@ -51,7 +51,7 @@ def test_friction_per_joint_tables(scenario_path):
     assert (sh.fc, el.fc, el.fs) == (0.5, 0.3, 0.45) and el.sigma0 == sh.sigma0 == 100.0  # inherits the rest
     from mjfriction.scenario import validate_raw
 
-    base = load_scenario(scenario_path(ARM), ["run.duration=0.1"])
+    base = load_scenario(scenario_path(ARM), ["run.duration=0.1", "analysis.tail=0.1"])
     raw = {**base.raw, "friction": {**base.raw["friction"], "elbow": {"law": "none"}}}
     sc = validate_raw(raw, base.path)
     assert sc.friction["elbow"] is None and sc.resolved()["friction"]["elbow"] == {"law": "none"}
@@ -72,7 +72,7 @@ def test_friction_per_joint_tables(scenario_path):
 
 
 def test_arm_logs_in_joint_units_and_metrics_per_coordinate(scenario_path, tmp_path):
-    res = run_scenario(scenario_path(ARM), ["run.duration=1.0"], out_dir=tmp_path)
+    res = run_scenario(scenario_path(ARM), ["run.duration=1.0", "analysis.tail=1.0"], out_dir=tmp_path)
     assert res.ok
     units = read_mcap(res.files["mcap"]).units
     assert units["/reference"] == {

@@ -206,7 +206,8 @@ def test_native_runs_equal_python_runs_bit_for_bit(scenario_path, name, extra):
 
     out = {}
     for inj in ("python", "native"):
-        r = run_scenario(scenario_path(name), ["run.duration=3.0", f'run.injection="{inj}"', *extra], write=False,
+        short = ["run.duration=3.0", "analysis.tail=3.0", "analysis.rms_start=0.0", "analysis.rms_length=0.0"]
+        r = run_scenario(scenario_path(name), [*short, f'run.injection="{inj}"', *extra], write=False,
                          progress=False)
         out[inj] = r.data.signals
     a, b = out["python"], out["native"]
@@ -291,7 +292,9 @@ def test_tuned_gains_are_cached_on_disk_and_reported(tmp_path, monkeypatch, scen
     from mjfriction.design.pid_tuning import tune_benchmark
 
     tune_benchmark.cache_clear()  # the process's own cache would answer before the disk's
-    r = run_scenario(scenario_path("p4_pid"), ["run.duration=1.0"], out_dir=tmp_path / "run", progress=False)
+    r = run_scenario(scenario_path("p4_pid"), ["run.duration=1.0", "analysis.tail=1.0", "analysis.rms_start=0.0",
+                                               "analysis.rms_length=0.0"], out_dir=tmp_path / "run",
+                     progress=False)
     gains = json.loads((tmp_path / "run" / "summary.json").read_text())["controller"]
     assert gains["gains"] == "tuned" and gains["kp"] > 0 and gains["kp"] == r.summary["controller"]["kp"]
     assert float(read_mcap(tmp_path / "run" / "run.mcap").metadata["controller"]["kp"]) == gains["kp"]

@@ -34,6 +34,9 @@ RUN_SET = [
     (["limits.nothing=1.0"], "limits.nothing"),  # not a signal of the plant
     (["limits.x=-1.0"], "limits.x"),  # not a positive bound
     (['limits.x="far"'], "limits.x"),
+    (["run.duration=1.0", "analysis.tail=50.0"], "analysis.tail"),  # was: ran, the tail window the whole second
+    (["analysis.rms_start=500.0"], "analysis.rms_start"),  # was: an RMS window after the run's end
+    (["run.duration=2.0", "analysis.rms_start=1.0", "analysis.rms_length=5.0"], "analysis.rms_length"),
 ]
 
 
@@ -111,6 +114,17 @@ def test_sweep_too_many_runs(tmp_path, capsys):
     f.write_text(f'[sweep]\nscenario = "{P1}"\nmetrics = ["rms_error"]\n'
                  '[[axis]]\nkey = "plant.damping"\nrange = [0.0, 1.0]\nnum = 1000000000\n')
     _check(capsys, main(["sweep", str(f), "--out", str(tmp_path / "o")]), "sweep.max_runs")  # was: MemoryError
+    assert not (tmp_path / "o").exists()
+
+
+def test_sweep_whose_runs_are_shorter_than_the_tail(tmp_path, capsys):
+    """A duration axis down to 10 s under a tail of 40 s given in [set]: refused before the first run, naming
+    the axis (was: 100 runs labelled "stick-slip" on a window longer than each)."""
+    f = tmp_path / "s.toml"
+    f.write_text(f'[sweep]\nscenario = "{P1}"\nmetrics = ["regime"]\n[set]\n"analysis.tail" = 40.0\n'
+                 '[[axis]]\nkey = "run.duration"\nvalues = [80.0, 10.0]\n')
+    err = _check(capsys, main(["sweep", str(f), "--out", str(tmp_path / "o")]), "axis[0]")
+    assert "run.duration = 10" in err and "analysis.tail = 40" in err
     assert not (tmp_path / "o").exists()
 
 

@@ -29,6 +29,8 @@ REGIMES = ("stick-slip", "stuck", "steady sliding", "oscillating", "at rest")
 METRICS: dict[str, tuple[str, str]] = {
     "samples": ("-", "logged samples"),
     "t_end_s": ("s", "last logged time"),
+    "tail_window_s": ("s", "length of the window of the *_tail metrics: analysis.tail, or the whole logged run "
+                      "where that is shorter (only the default tail may be; a longer one given is refused)"),
     "simulated_s": ("s", "simulated time"),
     "wall_time_s": ("s", "wall-clock time of the simulation loop"),
     "realtime_factor": ("-", "simulated / wall-clock time"),
@@ -156,6 +158,7 @@ def summarize(data, settings: AnalysisSettings | None = None, coordinates=(), *,
     w = win.tail
     out["samples"] = int(len(t))
     out["t_end_s"] = float(t[-1])
+    out["tail_window_s"] = float(t[-1] - t[win.tail][0])
     ref = data.signals.get("/reference")
     many = len(coordinates) > 1
     for c in coordinates:

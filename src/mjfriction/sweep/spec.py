@@ -60,7 +60,7 @@ from ..analysis.metrics import metric_base
 from ..errors import ConfigError
 from ..params import build, param
 from ..paths import check_name, resolve_file
-from ..scenario import Scenario, flatten, parse_overrides, read_toml, scenario_from
+from ..scenario import Scenario, flatten, parse_overrides, read_toml, scenario_from, window_problem
 
 __all__ = ["SweepInfo", "Axis", "PlotSpec", "Sweep", "Task", "load_sweep", "AUTO_LOG_LIMIT"]
 
@@ -321,6 +321,7 @@ def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) ->
         for i, p in enumerate(plots):
             _check_plot(p, f"plot[{i}]", keys, info.metrics)
         tasks = _tasks(info, axes, list(info.seeds) or [base.run.seed])
+        _check_windows(base, axes, tasks)
     except ConfigError as e:
         raise e.with_file(fname) from None
     sw = Sweep(path=fname, info=info, base=base, base_raw=base.raw, axes=axes, plots=plots, tasks=tasks,
@@ -378,6 +379,28 @@ def _base_scenario(scen_path: Path, overrides, set_tab: dict, fname: str) -> Sce
         (parse_overrides(overrides), lambda e: e.with_file("--set")),
         (flatten(set_tab), lambda e: ConfigError(f"set.{e.key}", e.expected, got=e.got, has_got=e.has_got,
                                                  file=fname))])
+
+
+_WINDOW_KEYS = ("run.duration", "analysis.tail", "analysis.rms_start", "analysis.rms_length")
+
+
+def _check_windows(base: Scenario, axes: tuple[Axis, ...], tasks: tuple[Task, ...]) -> None:
+    """Every run's analysis windows lie within it (:func:`~mjfriction.scenario.window_problem`), checked before
+    the first run: an axis of the duration or of a window that leaves one outside is refused, naming it."""
+    moving = [i for i, a in enumerate(axes) if set(a.names) & set(_WINDOW_KEYS)]
+    if not moving:
+        return
+    given = "tail" in base.raw.get("analysis", {})
+    for t in tasks:
+        o = {k: v for k, v in t.overrides if k in _WINDOW_KEYS}
+        an = dataclasses.replace(base.analysis, **{k.split(".", 1)[1]: float(v) for k, v in o.items()
+                                                   if k.startswith("analysis.")})
+        problem = window_problem(float(o.get("run.duration", base.run.duration)), an, given or "analysis.tail" in o)
+        if problem:
+            key, expected, value = problem
+            raise ConfigError(f"axis[{moving[0]}]", f"axis values whose every run can hold its analysis windows: the "
+                              f"run at {', '.join(f'{k} = {v:g}' for k, v in o.items())} has {key} = {value:g}; "
+                              f"expected {expected}", got=axes[moving[0]].key, has_got=True)
 
 
 def _tasks(info: SweepInfo, axes: tuple[Axis, ...], seeds: list[int]) -> tuple[Task, ...]:
