@@ -48,7 +48,8 @@ def _cmd_run(args) -> int:
 
     # a file, or the name of a shipped scenario (`mjfriction run NAME` from any folder); validate all, and
     # check all their folders, before the first run
-    scenarios = [load_scenario(p, args.set) for p in args.scenario]
+    plugins = _plugins(args.plugin)
+    scenarios = [load_scenario(p, args.set, plugins=plugins) for p in args.scenario]
     outs = [OutputFolder.of(Path(args.out) / sc.info.name if args.out and len(scenarios) > 1
                             else Path(args.out) if args.out else Path("runs") / sc.info.name) for sc in scenarios]
     failed = 0
@@ -76,11 +77,20 @@ def _cmd_run(args) -> int:
     return 1 if failed else 0
 
 
+def _plugins(files: list[str]) -> list[str]:
+    """The ``--plugin`` files, imported here first (a bad one: one line naming it), for the scenarios to record."""
+    from .registry import load_plugin_file
+
+    for f in files:
+        load_plugin_file(f, key="--plugin", file="command line")
+    return files
+
+
 def _cmd_sweep(args) -> int:
     from .paths import resolve_file
     from .sweep import load_sweep, run_sweep
 
-    sw = load_sweep(resolve_file(args.sweep), args.set)
+    sw = load_sweep(resolve_file(args.sweep), args.set, plugins=_plugins(args.plugin))
     res = run_sweep(sw, executor=args.executor, workers=args.workers, address=args.address, out_dir=args.out,
                     progress=not args.no_progress)
     counts: dict[str, int] = {}
@@ -304,6 +314,9 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     r.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
                    help="override a scenario value (TOML literal), validated like the file; repeatable")
     r.add_argument("--out", help="output folder (default runs/<scenario name>)")
+    r.add_argument("--plugin", action="append", default=[], metavar="FILE.py",
+                   help="a Python file that registers laws, controllers or observers (recorded in the scenario's "
+                   "[plugins] files); repeatable")
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
     r.set_defaults(func=_cmd_run, preload=("mjfriction.runner", "mjfriction.injection.native.callback"))
     sw = sub.add_parser("sweep", help="run a parameter sweep", description="Run (or resume) a sweep: one run per "
@@ -318,6 +331,9 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     sw.add_argument("--out", help="output folder (default runs/<sweep name>)")
     sw.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
                     help="override a value of the base scenario; repeatable")
+    sw.add_argument("--plugin", action="append", default=[], metavar="FILE.py",
+                    help="a Python file of laws, controllers or observers, imported here and in every worker "
+                    "(local or Ray); repeatable")
     sw.add_argument("--no-progress", action="store_true", help="no progress bar")
     sw.set_defaults(func=_cmd_sweep,
                     preload=("mjfriction.sweep", "mjfriction.runner", "mjfriction.injection.native.callback"))

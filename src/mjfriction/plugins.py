@@ -1,6 +1,6 @@
 """Your own friction laws, controllers and observers, usable by name from scenarios, the CLI and sweeps.
 
-Two ways in, to the one registry (:mod:`mjfriction.registry`: :data:`~mjfriction.registry.LAWS`,
+Three ways in, to the one registry (:mod:`mjfriction.registry`: :data:`~mjfriction.registry.LAWS`,
 :data:`~mjfriction.registry.CONTROLLERS`, :data:`~mjfriction.registry.OBSERVERS`), the way the shipped parts
 enter it too:
 
@@ -11,6 +11,10 @@ enter it too:
       @register_law
       @dataclass(frozen=True)
       class MyLaw(FrictionLaw): name: ClassVar[str] = "my_law"; ...
+
+* a file of your own, without packaging: ``mjfriction run my.toml --plugin my_controllers.py`` (also
+  ``sweep``), or ``[plugins] files = ["my_controllers.py"]`` in the scenario (relative to it); imported once
+  per process, in every sweep worker, local or Ray, too (:func:`~mjfriction.registry.load_plugin_file`);
 
 * a Python entry point, for a package (found in every process, the CLI's and a Ray worker's included)::
 

@@ -27,11 +27,15 @@ registry without naming a paper (``tests/unit/test_layering.py`` holds that no m
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import importlib
+import importlib.util
+import sys
 import threading
 from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import metadata
+from pathlib import Path
 from typing import Any
 
 __all__ = [
@@ -45,6 +49,7 @@ __all__ = [
     "register_controller",
     "register_observer",
     "load_entry_points",
+    "load_plugin_file",
     "GROUPS",
     "metrics",
     "report",
@@ -365,6 +370,35 @@ def load_entry_points() -> None:
                     register_controller(ep.name)(obj)
                 else:
                     register_observer(ep.name)(obj)
+
+
+_plugin_files: dict[str, object] = {}
+
+
+def load_plugin_file(path: str | Path, key: str = "--plugin", file: str | None = None) -> None:
+    """Import the Python file ``path`` once per process (its decorators register its laws, controllers and
+    observers): ``mjfriction run --plugin FILE`` and a scenario's ``[plugins] files``. A file that is missing
+    or fails to import is a :class:`~mjfriction.errors.ConfigError` on ``key`` (of ``file``), one line."""
+    from .errors import ConfigError
+
+    resolved = Path(path).expanduser().resolve()
+    if str(resolved) in _plugin_files:
+        return
+    if not resolved.is_file() or resolved.suffix != ".py":
+        raise ConfigError(key, "an existing Python file (.py) of plugins", got=str(path), has_got=True, file=file)
+    name = "mjfriction_plugin_" + hashlib.sha1(str(resolved).encode()).hexdigest()[:12] + "_" + \
+        "".join(c if c.isalnum() else "_" for c in resolved.stem)
+    spec = importlib.util.spec_from_file_location(name, resolved)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module  # dataclasses and pickling look the module up by name
+    try:
+        spec.loader.exec_module(module)
+    except Exception as e:  # noqa: BLE001 - one line naming the file, whatever it raised
+        del sys.modules[name]
+        first = (str(e).strip().splitlines() or [""])[0]
+        raise ConfigError(key, f"a plugin file that imports ({resolved.name}: {type(e).__name__}: {first})",
+                          got=str(path), has_got=True, file=file) from None
+    _plugin_files[str(resolved)] = module
 
 
 if __name__ == "__main__":  # run as a script this file is __main__, not the registry the plugins fill

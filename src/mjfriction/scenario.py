@@ -72,7 +72,7 @@ __all__ = [
 ]
 
 SECTIONS = ("scenario", "run", "plant", "friction", "reference", "controller", "observer", "sensors", "outputs",
-            "analysis", "disturbance", "limits", "study")
+            "analysis", "disturbance", "limits", "study", "plugins")
 
 
 @dataclass(frozen=True)
@@ -184,6 +184,8 @@ class Scenario:
                "observer": {"type": self.observer_type, **(as_dict(self.observer) if self.observer else {})},
                "sensors": {k: as_dict(v) for k, v in self.sensors.items()},
                "outputs": as_dict(self.outputs), "analysis": as_dict(self.analysis)}
+        if self.raw.get("plugins"):  # the user's files this scenario's types came from
+            out["plugins"] = copy.deepcopy(self.raw["plugins"])
         if self.disturbance is not None:
             out["disturbance"] = {k: (list(v) if isinstance(v, tuple) else v) for k, v in
                                   as_dict(self.disturbance).items()}
@@ -284,7 +286,7 @@ def read_toml(path: Path, expected: str) -> dict:
 
 
 def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = (),
-                  set: Mapping[str, Any] | None = None) -> Scenario:  # noqa: A002 - the API's name
+                  set: Mapping[str, Any] | None = None, plugins=()) -> Scenario:  # noqa: A002 - the API's name
     """Load, override and validate a scenario file.
 
     Parameters
@@ -296,6 +298,9 @@ def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = (),
     set
         ``{"key.path": value}`` with Python values (numbers, bools, strings, lists), applied after
         ``overrides``; errors name them as ``--set`` too.
+    plugins
+        Python files of laws, controllers and observers to import first (``--plugin``): added to the
+        scenario's ``[plugins] files``.
 
     Raises
     ------
@@ -307,7 +312,7 @@ def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = (),
     path = resolve_file(path)
     raw = read_toml(path, "an existing scenario file, or the name of a shipped one (mjfriction list)")
     pairs = parse_overrides(overrides) + _python_overrides(set or {})
-    return scenario_from(raw, str(path), [(pairs, lambda e: e.with_file("--set"))])
+    return scenario_from(with_plugins(raw, plugins), str(path), [(pairs, lambda e: e.with_file("--set"))])
 
 
 def scenario_from(raw: dict, path: str, layers=()) -> Scenario:
@@ -331,12 +336,44 @@ def scenario_from(raw: dict, path: str, layers=()) -> Scenario:
         raise e.with_file(path) from None
 
 
+def load_plugins(raw: dict, path: str) -> None:
+    """Import the files of ``[plugins] files`` (paths relative to the scenario file ``path``; absolute ones, e.g.
+    ``--plugin``'s, as they are) in this process: a sweep's and a Ray worker's validate the same table."""
+    from .registry import load_plugin_file
+
+    tab = _table(raw, "plugins")
+    for k in tab:
+        if k != "files":
+            raise ConfigError(f"plugins.{k}", "only files = [...] (Python files of laws, controllers, observers)")
+    files = tab.get("files", [])
+    if not isinstance(files, list) or not all(isinstance(f, str) for f in files):
+        raise ConfigError("plugins.files", "an array of paths of Python files", got=files, has_got=True)
+    for i, f in enumerate(files):
+        p = Path(f)
+        load_plugin_file(p if p.is_absolute() else Path(path).parent / p, key=f"plugins.files[{i}]")
+
+
+def with_plugins(raw: dict, plugins) -> dict:
+    """``raw`` with the files ``plugins`` (``--plugin``, made absolute) added to its ``[plugins] files``: so the
+    resolved scenario records them and every worker that validates it loads them."""
+    if not plugins:
+        return raw
+    out = copy.deepcopy(raw)
+    tab = out.setdefault("plugins", {})
+    if not isinstance(tab, dict):
+        raise ConfigError("plugins", "a table (files = [...])", got=tab, has_got=True)
+    tab["files"] = list(tab.get("files", [])) + [str(Path(p).expanduser().resolve()) for p in plugins]
+    return out
+
+
 def _typed(raw: dict, section: str, registry: dict) -> tuple[str, Any]:
     """``(type, validated params or None)`` of a ``[section]`` selected by its ``type`` key."""
     tab = dict(_table(raw, section) or {"type": "none"})
     kind = tab.get("type", "none")
     if kind not in registry:
-        raise ConfigError(f"{section}.type", "one of " + ", ".join(repr(k) for k in registry), got=kind, has_got=True)
+        raise ConfigError(f"{section}.type", "one of " + ", ".join(repr(k) for k in registry) + " (a type of your own: "
+                          "register it in a Python file given with --plugin FILE or [plugins] files = [...], or as "
+                          "an entry point; docs/api.md)", got=kind, has_got=True)
     if kind == "none":
         if len(tab) > 1:
             raise ConfigError(
@@ -358,6 +395,7 @@ def _validate(raw: dict, path: str) -> Scenario:
     from .plugins import load_entry_points
 
     load_entry_points()  # installed plugins' laws, controllers and observers (once per process)
+    load_plugins(raw, path)  # the scenario's own plugin files ([plugins] files), before any type is looked up
     if "sweep" in raw and "scenario" not in raw:
         raise ConfigError("sweep", "a scenario file (this is a sweep file: run it with `mjfriction sweep`)")
     for k in raw:

@@ -83,3 +83,116 @@ def test_a_chattering_sampled_pd_is_named_in_the_summary_and_warned(tmp_path, ca
     err = capsys.readouterr().err
     s = json.loads((tmp_path / "good" / "summary.json").read_text())
     assert s["chatter"] is False and "chatters" not in err
+
+
+PLUGIN = '''
+from dataclasses import dataclass
+
+from mjfriction.controllers.joint_pd import JointPD, JointPDParams
+from mjfriction.params import param
+from mjfriction.plugins import register_controller
+
+
+@dataclass(frozen=True)
+class PDCoulombFFParams(JointPDParams):
+    fc: float = param(2.0, unit="N", source="the user's estimate", doc="Coulomb feed-forward", min=0.0)
+
+
+@register_controller(params=PDCoulombFFParams)
+class PDCoulombFF(JointPD):
+    name = "pd_coulomb_ff"
+
+    def __init__(self, params, *args, **kw):
+        super().__init__(params, *args, **kw)
+        self.fc = params.fc
+
+    def step(self, t, y, r, estimate):
+        u = super().step(t, y, r, estimate)
+        for c in self.coords:
+            v = r[c.keys[1]] if r[c.keys[1]] != 0.0 else r[c.keys[0]] - y[c.position]
+            u[c.command] += self.fc * ((v > 0) - (v < 0))
+        return u
+'''
+
+
+def _user_project(tmp_path, name: str = "pd_coulomb_ff"):
+    """A user's folder: a slider model, a scenario, and a file registering the controller ``name`` (distinct per
+    test: one process refuses a name registered twice)."""
+    (tmp_path / "my_controllers.py").write_text(PLUGIN.replace("pd_coulomb_ff", name))
+    (tmp_path / "slider.xml").write_text(
+        '<mujoco><worldbody><body name="b"><joint name="s" type="slide" axis="1 0 0"/>'
+        '<geom type="box" size="0.1 0.1 0.1" mass="2"/></body></worldbody>'
+        '<actuator><motor name="push" joint="s"/></actuator></mujoco>')
+    sc = tmp_path / "sc.toml"
+    sc.write_text('[scenario]\nmodel = "slider.xml"\n[run]\nduration = 0.5\n[analysis]\ntail = 0.5\n'
+                  '[friction.s]\nlaw = "classical"\nfs_pos = 3.0\nfs_neg = 3.0\nfk_pos = 2.0\nfk_neg = 2.0\n'
+                  '[reference]\ntype = "sine"\namplitude = 0.1\nfrequency = 1.0\n'
+                  '[controller]\ntype = "joint_pd"\nkp = [100.0]\nkd = [20.0]\n')
+    return sc
+
+
+def test_a_controller_in_the_users_own_file_runs_by_its_name(tmp_path, capsys):
+    """`run --plugin my_controllers.py --set controller.type="pd_coulomb_ff"` and a scenario's [plugins] files
+    (relative to the scenario) both run the user's controller and record the file; without it the unknown type
+    says how to add one; a plugin file that fails to import is one line naming it. Mutations caught: the CLI
+    seeing entry points only, a relative path taken from the working folder, the file not recorded."""
+    sc = _user_project(tmp_path)
+    ctl = '--set=controller.type="pd_coulomb_ff"'
+    assert main(["run", str(sc), ctl, "--out", str(tmp_path / "none"), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "pd_coulomb_ff" in err and "--plugin FILE" in err and len(err.strip().splitlines()) == 1
+    assert main(["run", str(sc), ctl, "--plugin", str(tmp_path / "my_controllers.py"), "--out",
+                 str(tmp_path / "a"), "--no-progress"]) == 0
+    resolved = json.loads((tmp_path / "a" / "summary.json").read_text())
+    meta = read_run(tmp_path / "a").metadata["scenario"]["resolved_json"]
+    assert json.loads(meta)["controller"]["type"] == "pd_coulomb_ff" and resolved["status"] == "ok"
+    assert json.loads(meta)["plugins"]["files"] == [str((tmp_path / "my_controllers.py").resolve())]
+    own = tmp_path / "own.toml"
+    own.write_text(sc.read_text().replace('type = "joint_pd"', 'type = "pd_coulomb_ff"\nfc = 2.5') +
+                   '[plugins]\nfiles = ["my_controllers.py"]\n')
+    elsewhere = tmp_path / "cwd"
+    elsewhere.mkdir()
+    import os
+    cwd = os.getcwd()
+    os.chdir(elsewhere)
+    try:
+        assert main(["run", str(own), "--out", str(tmp_path / "b"), "--no-progress"]) == 0
+    finally:
+        os.chdir(cwd)
+    (tmp_path / "broken.py").write_text("raise RuntimeError('no licence server')\n")
+    assert main(["run", str(sc), "--plugin", str(tmp_path / "broken.py"), "--out", str(tmp_path / "c"),
+                 "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "broken.py" in err[0] and "no licence server" in err[0] and "--plugin" in err[0]
+
+
+def test_a_sweep_of_the_users_controller_runs_in_worker_processes(tmp_path, capsys):
+    """`sweep --plugin FILE --workers 2`: the spawned workers import the file too (every run ok), and the
+    controller's own parameter is an axis. Mutation caught: the plugin loaded in the driver only."""
+    sc = _user_project(tmp_path, "pd_coulomb_ff_sweep")
+    sc.write_text(sc.read_text().replace('type = "joint_pd"', 'type = "pd_coulomb_ff_sweep"'))
+    sweep = tmp_path / "sw.toml"
+    sweep.write_text('[sweep]\nscenario = "sc.toml"\nmetrics = ["rms_error"]\n'
+                     '[[axis]]\nkey = "controller.fc"\nvalues = [0.0, 1.0, 2.0]\n')
+    code = main(["sweep", str(sweep), "--plugin", str(tmp_path / "my_controllers.py"), "--workers", "2",
+                 "--out", str(tmp_path / "o"), "--no-progress"])
+    assert code == 0, capsys.readouterr().err
+    rows = (tmp_path / "o" / "results.csv").read_text().strip().splitlines()
+    assert len(rows) == 4 and all(",ok," in r for r in rows[1:])
+
+
+@pytest.mark.slow
+def test_a_sweep_of_the_users_controller_runs_on_ray_workers(tmp_path, capsys):
+    """The same sweep on Ray (a local instance): its workers import the plugin file from the resolved scenario.
+    Mutation caught: --plugin handed to the local executor only."""
+    pytest.importorskip("ray")
+    sc = _user_project(tmp_path, "pd_coulomb_ff_ray")
+    sc.write_text(sc.read_text().replace('type = "joint_pd"', 'type = "pd_coulomb_ff_ray"'))
+    sweep = tmp_path / "sw.toml"
+    sweep.write_text('[sweep]\nscenario = "sc.toml"\nmetrics = ["rms_error"]\n'
+                     '[[axis]]\nkey = "controller.fc"\nvalues = [0.0, 2.0]\n')
+    code = main(["sweep", str(sweep), "--plugin", str(tmp_path / "my_controllers.py"), "--executor", "ray",
+                 "--workers", "2", "--out", str(tmp_path / "o"), "--no-progress"])
+    assert code == 0, capsys.readouterr().err
+    rows = (tmp_path / "o" / "results.csv").read_text().strip().splitlines()
+    assert len(rows) == 3 and all(",ok," in r for r in rows[1:])

@@ -60,7 +60,7 @@ from ..analysis.metrics import metric_base
 from ..errors import ConfigError
 from ..params import build, param
 from ..paths import check_name, resolve_file
-from ..scenario import Scenario, flatten, parse_overrides, read_toml, scenario_from, window_problem
+from ..scenario import Scenario, flatten, parse_overrides, read_toml, scenario_from, window_problem, with_plugins
 
 __all__ = ["SweepInfo", "Axis", "PlotSpec", "Sweep", "Task", "load_sweep", "AUTO_LOG_LIMIT"]
 
@@ -286,7 +286,7 @@ def run_id(overrides, seed: int) -> str:
     return hashlib.sha1(text.encode()).hexdigest()[:12]
 
 
-def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Sweep:
+def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = (), plugins=()) -> Sweep:
     """Load and validate a sweep file.
 
     Parameters
@@ -295,6 +295,9 @@ def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) ->
         The sweep TOML file, or the name of a shipped one (``mjfriction list``).
     overrides
         ``key.path=value`` strings applied to the base scenario (``--set``).
+    plugins
+        Python files of laws, controllers and observers (``--plugin``): added to the base scenario's
+        ``[plugins] files``, so every worker imports them.
 
     Raises
     ------
@@ -310,7 +313,7 @@ def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) ->
         info, axes, plots, set_tab = _sections(raw, path)
     except ConfigError as e:
         raise e.with_file(fname) from None
-    base = _base_scenario(path.parent / info.scenario, overrides, set_tab, fname)
+    base = _base_scenario(path.parent / info.scenario, overrides, set_tab, fname, plugins)
     keys = [k for a in axes for k in a.names]
     try:
         for i, a in enumerate(axes):
@@ -370,12 +373,12 @@ def _sections(raw: dict, path: Path) -> tuple[SweepInfo, tuple[Axis, ...], tuple
     return info, axes, plots, set_tab
 
 
-def _base_scenario(scen_path: Path, overrides, set_tab: dict, fname: str) -> Scenario:
+def _base_scenario(scen_path: Path, overrides, set_tab: dict, fname: str, plugins=()) -> Scenario:
     """The base scenario without its ``[study]``, ``--set`` then the sweep's ``[set]`` applied, validated (and
     compiled) once; an error names the scenario file, ``--set`` or the sweep's ``set.<key>``."""
     raw = read_toml(scen_path, "an existing scenario file (the sweep's sweep.scenario)")
     raw.pop("study", None)
-    return scenario_from(raw, str(scen_path), [
+    return scenario_from(with_plugins(raw, plugins), str(scen_path), [
         (parse_overrides(overrides), lambda e: e.with_file("--set")),
         (flatten(set_tab), lambda e: ConfigError(f"set.{e.key}", e.expected, got=e.got, has_got=e.has_got,
                                                  file=fname))])
