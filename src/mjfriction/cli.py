@@ -90,7 +90,8 @@ def _cmd_sweep(args) -> int:
     from .paths import resolve_file
     from .sweep import load_sweep, run_sweep
 
-    sw = load_sweep(resolve_file(args.sweep), args.set, plugins=_plugins(args.plugin))
+    sw = load_sweep(resolve_file(args.sweep), args.set, plugins=_plugins(args.plugin), axes_override=args.axis,
+                    limit=args.limit)
     res = run_sweep(sw, executor=args.executor, workers=args.workers, address=args.address, out_dir=args.out,
                     progress=not args.no_progress)
     counts: dict[str, int] = {}
@@ -331,6 +332,10 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     sw.add_argument("--out", help="output folder (default runs/<sweep name>)")
     sw.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
                     help="override a value of the base scenario; repeatable")
+    sw.add_argument("--axis", action="append", default=[], metavar="KEY=V1,V2,...",
+                    help="the values of the axis of KEY (TOML literals) instead of the file's; repeatable")
+    sw.add_argument("--limit", type=int, help="run only the first N runs, in the sweep's order (recorded in "
+                    "sweep.json; a larger limit later resumes)")
     sw.add_argument("--plugin", action="append", default=[], metavar="FILE.py",
                     help="a Python file of laws, controllers or observers, imported here and in every worker "
                     "(local or Ray); repeatable")

@@ -196,3 +196,38 @@ def test_a_sweep_of_the_users_controller_runs_on_ray_workers(tmp_path, capsys):
     assert code == 0, capsys.readouterr().err
     rows = (tmp_path / "o" / "results.csv").read_text().strip().splitlines()
     assert len(rows) == 3 and all(",ok," in r for r in rows[1:])
+
+
+def _damping_sweep(tmp_path):
+    from mjfriction.paths import scenarios_dir
+
+    f = tmp_path / "s.toml"
+    f.write_text(f'[sweep]\nscenario = "{scenarios_dir() / "p1_pid.toml"}"\nmetrics = ["rms_error"]\n'
+                 '[set]\n"run.duration" = 0.2\n[[axis]]\nkey = "plant.damping"\nvalues = [1.0, 2.0, 3.0, 4.0]\n')
+    return f
+
+
+def test_a_swept_key_in_set_is_refused_and_axis_and_limit_shrink_a_sweep(tmp_path, capsys):
+    """`sweep --set plant.damping=5` on a sweep of plant.damping: exit 2 naming the axis and --axis (was: the
+    value silently overwritten by every run, recorded in sweep.json); `--axis plant.damping=0.5,1.5 --limit 1`
+    runs the first of the two new values only, sweep.json records both; a larger limit resumes. Mutations
+    caught: --limit taken from the end, --axis appending instead of replacing, the limit in the fingerprint."""
+    f = _damping_sweep(tmp_path)
+    out = tmp_path / "o"
+    code = main(["sweep", str(f), "--set", "plant.damping=5.0", "--out", str(out), "--no-progress"])
+    err = capsys.readouterr().err
+    assert code == 2 and "axis[0]" in err and "--axis plant.damping=" in err and not out.exists()
+    args = ["sweep", str(f), "--axis", "plant.damping=0.5,1.5", "--out", str(out), "--no-progress"]
+    assert main([*args, "--limit", "1"]) == 0
+    rows = (out / "results.csv").read_text().strip().splitlines()
+    col = rows[0].split(",").index("plant.damping")
+    assert len(rows) == 2 and float(rows[1].split(",")[col]) == 0.5
+    meta = json.loads((out / "sweep.json").read_text())
+    assert meta["limit"] == 1 and meta["axis_overrides"] == ["plant.damping=0.5,1.5"]
+    assert [a["values"] for a in meta["definition"]["axes"]] == [[0.5, 1.5]]
+    assert main([*args, "--limit", "5"]) == 0
+    assert "1 were already done" in capsys.readouterr().out
+    rows = (out / "results.csv").read_text().strip().splitlines()
+    assert sorted(float(r.split(",")[col]) for r in rows[1:]) == [0.5, 1.5]
+    assert main(["sweep", str(f), "--axis", "plant.mass=1.0", "--out", str(tmp_path / "x"), "--no-progress"]) == 2
+    assert "KEY the dotted key of one of the sweep's axes" in capsys.readouterr().err

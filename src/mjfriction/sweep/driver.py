@@ -120,7 +120,8 @@ def _run_locked(sweep: Sweep, out: Path, executor: str, workers: int | None, add
             if not stop:
                 (out / "sweep.json").write_text(json.dumps({
                     "name": sweep.name, "file": sweep.path, "fingerprint": sweep.fingerprint,
-                    "runs": len(sweep.tasks), "columns": cols, "definition": sweep.describe(),
+                    "runs": len(sweep.tasks), "limit": sweep.limit, "axis_overrides": list(sweep.axis_overrides),
+                    "columns": cols, "definition": sweep.describe(),
                     "versions": versions()}, indent=2, default=str) + "\n")
                 results = ResultsFile(out / "results.csv", cols)
             if todo and results is not None:

@@ -49,6 +49,7 @@ import hashlib
 import itertools
 import json
 import math
+import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -249,6 +250,8 @@ class Sweep:
     plots: tuple[PlotSpec, ...]
     tasks: tuple[Task, ...]
     fingerprint: str
+    limit: int | None = None  # --limit: the first N runs of the grid's order (not part of the fingerprint)
+    axis_overrides: tuple[str, ...] = ()  # --axis KEY=v1,v2,... as given (the axes hold the values)
 
     @property
     def name(self) -> str:
@@ -286,7 +289,8 @@ def run_id(overrides, seed: int) -> str:
     return hashlib.sha1(text.encode()).hexdigest()[:12]
 
 
-def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = (), plugins=()) -> Sweep:
+def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = (), plugins=(), axes_override=(),
+               limit: int | None = None) -> Sweep:
     """Load and validate a sweep file.
 
     Parameters
@@ -298,6 +302,12 @@ def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = (), pl
     plugins
         Python files of laws, controllers and observers (``--plugin``): added to the base scenario's
         ``[plugins] files``, so every worker imports them.
+    axes_override
+        ``KEY=v1,v2,...`` strings (``--axis``): the values of the axis of ``KEY`` (TOML literals) instead of
+        the file's; a key no axis sweeps is refused.
+    limit
+        Run only the first ``limit`` runs, in the sweep's own order (``--limit``); the fingerprint stays
+        the sweep's, so a larger limit later resumes the same sweep.
 
     Raises
     ------
@@ -313,6 +323,10 @@ def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = (), pl
         info, axes, plots, set_tab = _sections(raw, path)
     except ConfigError as e:
         raise e.with_file(fname) from None
+    axes = _override_axes(axes, axes_override)
+    _refuse_swept_sets(axes, overrides)
+    if limit is not None and (isinstance(limit, bool) or not isinstance(limit, int) or limit < 1):
+        raise ConfigError("--limit", "a number of runs >= 1", got=limit, has_got=True, file="command line")
     base = _base_scenario(path.parent / info.scenario, overrides, set_tab, fname, plugins)
     keys = [k for a in axes for k in a.names]
     try:
@@ -330,7 +344,43 @@ def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = (), pl
     sw = Sweep(path=fname, info=info, base=base, base_raw=base.raw, axes=axes, plots=plots, tasks=tasks,
                fingerprint="")  # the fingerprint hashes describe(), which needs the sweep
     fp = hashlib.sha1(json.dumps(sw.describe(), sort_keys=True, default=str).encode()).hexdigest()[:16]
-    return dataclasses.replace(sw, fingerprint=fp)
+    return dataclasses.replace(sw, fingerprint=fp, tasks=tasks[:limit] if limit else tasks, limit=limit,
+                               axis_overrides=tuple(axes_override))
+
+
+def _override_axes(axes: tuple[Axis, ...], given) -> tuple[Axis, ...]:
+    """The axes with ``--axis KEY=v1,v2,...`` values in place of the file's (the axis keeps its key)."""
+    out = list(axes)
+    for text in given:
+        key, sep, values = str(text).partition("=")
+        key = key.strip()
+        hit = [i for i, a in enumerate(out) if a.names == (key,)]
+        if not sep or not hit:
+            raise ConfigError("--axis", "KEY=v1,v2,... with KEY the dotted key of one of the sweep's axes ("
+                              + ", ".join(k for a in axes for k in a.names) + ")", got=text, has_got=True,
+                              file="command line")
+        try:
+            parsed = tomllib.loads(f"v = [{values}]")["v"]
+        except tomllib.TOMLDecodeError as e:
+            raise ConfigError("--axis", f"comma-separated TOML values after {key}= ({e})", got=text, has_got=True,
+                              file="command line") from None
+        if not parsed:
+            raise ConfigError("--axis", f"at least one value for {key}", got=text, has_got=True, file="command line")
+        try:
+            out[hit[0]] = build(Axis, {"key": key, "values": parsed}, "--axis")
+        except ConfigError as e:
+            raise e.with_file("command line") from None
+    return tuple(out)
+
+
+def _refuse_swept_sets(axes: tuple[Axis, ...], overrides) -> None:
+    """A ``--set`` of a key an axis sweeps would be silently overwritten by every run: refused, naming the axis."""
+    for key, _ in parse_overrides(overrides):
+        for i, a in enumerate(axes):
+            for k in a.names:
+                if key == k or key.startswith(k + ".") or k.startswith(key + "."):
+                    raise ConfigError("--set", f"a key no axis sweeps ({k} is axis[{i}]'s: give its values with "
+                                      f"--axis {k}=v1,v2,...)", got=key, has_got=True, file="command line")
 
 
 def _sections(raw: dict, path: Path) -> tuple[SweepInfo, tuple[Axis, ...], tuple[PlotSpec, ...], dict]:
