@@ -237,15 +237,14 @@ def _simulate(run: _Run, rec: Recorder, stop: StopFlag, progress: bool) -> tuple
     """Run the sampled-data loop into ``rec`` and finish it: ``(status, message, wall time of the loop in s)``."""
     sc, plant = run.sc, run.plant
     bar = prog = None
-    if progress:
-        from tqdm import tqdm
-        bar = tqdm(total=sc.run.n_control, unit="step", desc=sc.info.name, mininterval=0.5, leave=False, disable=None)
+    if progress:  # a bar on a terminal, a line per tenth of the run elsewhere (mjfriction.progress)
+        from .progress import Progress
+        bar = Progress(sc.run.n_control, sc.info.name, unit="s simulated", scale=sc.run.control_period)
         step_every = max(1, sc.run.n_control // 200)
 
         def prog(k):
             if k % step_every == 0 or k == sc.run.n_control:
-                bar.n = k
-                bar.refresh()
+                bar.set(k)
     status, message = "ok", ""
     t0 = time.perf_counter()
     try:

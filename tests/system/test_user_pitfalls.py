@@ -231,3 +231,48 @@ def test_a_swept_key_in_set_is_refused_and_axis_and_limit_shrink_a_sweep(tmp_pat
     assert sorted(float(r.split(",")[col]) for r in rows[1:]) == [0.5, 1.5]
     assert main(["sweep", str(f), "--axis", "plant.mass=1.0", "--out", str(tmp_path / "x"), "--no-progress"]) == 2
     assert "KEY the dotted key of one of the sweep's axes" in capsys.readouterr().err
+
+
+def _run_with_stderr_on(tmp_path, tty: bool) -> str:
+    """`mjfriction run p1_pid` (2 s) in a child process, stderr on a pseudo-terminal or a pipe; what it wrote."""
+    import fcntl
+    import os
+    import pty
+    import struct
+    import subprocess
+    import sys
+    import termios
+
+    argv = [sys.executable, "-m", "mjfriction", "run", "p1_pid", "--set", "run.duration=2.0", "--set",
+            "analysis.tail=2.0", "--set", "outputs.rerun=false", "--set", "outputs.plots=false", "--out",
+            str(tmp_path / ("tty" if tty else "pipe"))]
+    if not tty:
+        return subprocess.run(argv, capture_output=True, text=True, timeout=600).stderr
+    master, slave = pty.openpty()
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))  # a terminal's 100 x 24
+    proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=slave, stdin=subprocess.DEVNULL)
+    os.close(slave)
+    chunks = []
+    while True:  # read until the child closes its end (EOF: EIO on Linux)
+        try:
+            data = os.read(master, 4096)
+        except OSError:
+            break
+        if not data:
+            break
+        chunks.append(data)
+    proc.wait(timeout=600)
+    os.close(master)
+    return b"".join(chunks).decode(errors="replace")
+
+
+def test_a_run_shows_a_bar_on_a_terminal_and_plain_lines_in_a_pipe(tmp_path):
+    """On a pseudo-terminal the run draws a bar in place (carriage returns, simulated seconds, a rate and an
+    ETA); into a pipe it writes one plain line per tenth of the run and no carriage return. Mutations caught:
+    the bar disabled on a terminal (the issue's 28 silent seconds), tqdm's carriage returns in a pipe."""
+    on_tty = _run_with_stderr_on(tmp_path, tty=True)
+    assert "\r" in on_tty and "s simulated" in on_tty and "%|" in on_tty
+    piped = _run_with_stderr_on(tmp_path, tty=False)
+    lines = [ln for ln in piped.splitlines() if ln.startswith("p1_pid: ") and "ETA" in ln]
+    assert "\r" not in piped and len(lines) == 10
+    assert lines[-1].startswith("p1_pid: 100% (2 of 2 s simulated")

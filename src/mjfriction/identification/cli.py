@@ -137,9 +137,7 @@ def run(args: argparse.Namespace) -> int:
 
     def progress(n, total, best):
         if bar is not None:
-            bar.n = n
-            bar.set_postfix_str(f"best {best:.5f} rad")
-            bar.refresh()
+            bar.set(n, postfix=f"best {best:.5f} rad")
     try:
         model = fit(logs, args.model, out, budget=args.budget, seed=args.seed, start=start, progress=progress,
                     **pool)
@@ -153,8 +151,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _bar(total: int, desc: str):
-    from tqdm import tqdm
-    return tqdm(total=total, unit="eval", desc=desc, leave=False, disable=None)
+    from ..progress import Progress
+    return Progress(total, desc, unit="evaluations")
 
 
 def _crossval(args: argparse.Namespace, logs, out: Path, pool: dict) -> int:
@@ -183,9 +181,7 @@ def _crossval(args: argparse.Namespace, logs, out: Path, pool: dict) -> int:
             if state["bar"] is not None:
                 state["bar"].close()
             state["bar"], state["desc"] = _bar(total, desc), desc
-        state["bar"].n = n
-        state["bar"].set_postfix_str(f"best {best:.5f} rad")
-        state["bar"].refresh()
+        state["bar"].set(n, postfix=f"best {best:.5f} rad")
     try:
         doc = crossvalidate(logs, args.model, out, by=args.by, baselines=baselines, budget=args.budget,
                             seed=args.seed, chain=args.chain, progress=progress, **pool)

@@ -125,22 +125,19 @@ def _run_locked(sweep: Sweep, out: Path, executor: str, workers: int | None, add
                     "versions": versions()}, indent=2, default=str) + "\n")
                 results = ResultsFile(out / "results.csv", cols)
             if todo and results is not None:
-                if progress:
-                    from tqdm import tqdm
-                    bar = tqdm(total=len(sweep.tasks), initial=skipped, unit="run", desc=sweep.name,
-                               mininterval=0.5, smoothing=0.1)
-                    nfail = sum(r["status"] != "ok" for r in results.rows)
-                    bar.set_postfix(failed=nfail, refresh=False)
+                nfail = sum(r["status"] != "ok" for r in results.rows)
+                if progress:  # a bar on a terminal, a line per tenth of the sweep elsewhere
+                    from ..progress import Progress
+                    bar = Progress(len(sweep.tasks), sweep.name, unit="runs", initial=skipped)
                 for row in ex.run(todo, stop):
                     if row["status"] == "interrupted":
                         status = "interrupted"
                         continue
                     results.append(row)
                     ran += 1
+                    nfail += row["status"] != "ok"
                     if bar is not None:
-                        nfail += row["status"] != "ok"
-                        bar.set_postfix(failed=nfail, refresh=False)
-                        bar.update(1)
+                        bar.update(1, postfix=f"{nfail} failed")
                 if not stop:
                     ex.finish()
                     ex = None
