@@ -160,14 +160,18 @@ def _cmd_init(args) -> int:
     if src is None:
         raise ConfigError("NAME", "the name of a shipped scenario or sweep (mjfriction list)", got=args.name,
                           has_got=True)
-    dest = Path(args.dest) if args.dest else Path(src.name)
-    if dest.is_dir():
-        dest = dest / src.name
+    text = args.dest or "."
+    # a folder: one that exists, a trailing slash, or a name that is no .toml file (created, parents too)
+    folder = text.endswith(("/", os.sep)) or Path(text).is_dir() or Path(text).suffix != ".toml"
+    dest = Path(text) / src.name if folder else Path(text)
+    if folder and Path(text).exists() and not Path(text).is_dir():
+        raise ConfigError("DEST", "a folder (or a .toml file name)", got=text, has_got=True)
     if dest.exists():
         raise ConfigError("DEST", "a file that does not exist yet (init never overwrites)", got=str(dest),
                           has_got=True)
-    if not dest.parent.is_dir():
-        raise ConfigError("DEST", "a path in an existing folder", got=str(dest), has_got=True)
+    if not folder and not dest.parent.is_dir():
+        raise ConfigError("DEST", "a .toml file in an existing folder (or a folder to create)", got=str(dest),
+                          has_got=True)
     copies = [(src, dest)]
     raw = tomllib.loads(src.read_text(encoding="utf-8"))
     base = (raw.get("sweep") or {}).get("scenario") if "scenario" not in raw else None
@@ -175,6 +179,11 @@ def _cmd_init(args) -> int:
         b = src.parent / base
         if b.is_file() and not (dest.parent / base).exists():
             copies.append((b, dest.parent / base))
+    if folder:
+        try:
+            dest.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise ConfigError("DEST", f"a folder that can be created ({e.strerror})", got=text, has_got=True) from None
     for a, b in copies:
         shutil.copyfile(a, b)
         print(f"wrote {b} (from {a.name})")

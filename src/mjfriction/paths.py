@@ -93,7 +93,10 @@ def output_lock(path: Path, key: str = "--out"):
     process ends, however it ends (kill -9 included), so a stale lock file never blocks a later run.
     """
     created = not path.exists()
-    path.mkdir(parents=True, exist_ok=True)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as e:  # a path the checks could not rule out (/proc/x: writable for root, yet no folder)
+        raise ConfigError(key, f"a folder that can be created ({e.strerror})", got=str(path), has_got=True) from None
     fd = os.open(path / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o644)
     try:
         try:
@@ -137,6 +140,16 @@ def shipped(name: str) -> Path | None:
         return None
     p = scenarios_dir() / (name if name.endswith(".toml") else f"{name}.toml")
     return p if p.is_file() else None
+
+
+def did_you_mean(arg: str) -> str:
+    """``"; did you mean p1_observer?"`` for a misspelt shipped name (``""`` when nothing is close)."""
+    import difflib
+
+    name = Path(arg).name.removesuffix(".toml")
+    names = sorted(p.stem for p in scenarios_dir().glob("*.toml"))
+    close = difflib.get_close_matches(name, names, n=3, cutoff=0.75)
+    return f"; did you mean {' or '.join(close)}?" if close else ""
 
 
 def resolve_file(arg: str | Path) -> Path:

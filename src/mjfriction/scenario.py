@@ -276,7 +276,9 @@ def _table(raw: dict, name: str) -> dict:
 def read_toml(path: Path, expected: str) -> dict:
     """A TOML file's tables, or a ConfigError naming the file (missing, not TOML, not UTF-8)."""
     if not path.is_file():
-        raise ConfigError("", expected, file=str(path))
+        from .paths import did_you_mean
+
+        raise ConfigError("", expected + did_you_mean(str(path)), file=str(path))
     try:
         return tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as e:

@@ -276,3 +276,34 @@ def test_a_run_shows_a_bar_on_a_terminal_and_plain_lines_in_a_pipe(tmp_path):
     lines = [ln for ln in piped.splitlines() if ln.startswith("p1_pid: ") and "ETA" in ln]
     assert "\r" not in piped and len(lines) == 10
     assert lines[-1].startswith("p1_pid: 100% (2 of 2 s simulated")
+
+
+def test_init_into_a_folder_that_does_not_exist_yet(tmp_path, monkeypatch, capsys):
+    """`init p1_stickslip_map sw/` (and `new/deeper` without a slash) create the folder and put the sweep and its
+    base scenario in it (was: a file named sw, the base scenario in the current folder); a .toml name is a file.
+    Mutations caught: the trailing slash dropped, the base scenario written beside the current folder."""
+    monkeypatch.chdir(tmp_path)
+    assert main(["init", "p1_stickslip_map", "sw/"]) == 0
+    assert {p.name for p in (tmp_path / "sw").iterdir()} == {"p1_stickslip_map.toml", "p1_stickslip_pull.toml"}
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["sw"]
+    assert main(["init", "p1_pid", "new/deeper"]) == 0 and (tmp_path / "new" / "deeper" / "p1_pid.toml").is_file()
+    assert main(["init", "p1_pid", "mine.toml"]) == 0 and (tmp_path / "mine.toml").is_file()
+    capsys.readouterr()
+    assert main(["init", "p1_pid", "missing/mine.toml"]) == 2 and "DEST" in capsys.readouterr().err
+
+
+def test_small_breakages_out_under_proc_broken_mjcf_misspelt_name(tmp_path, capsys):
+    """`--out /proc/x` is one line, exit 2 (was: FileNotFoundError traceback); a broken MJCF names MuJoCo's line
+    number (was: "XML parse error 6:"); a misspelt shipped name gets a "did you mean". Mutations caught: the
+    mkdir outside the ConfigError, the parser's detail line dropped, the suggestion missing."""
+    def one_line(code):
+        err = capsys.readouterr().err
+        assert code == 2 and len(err.strip().splitlines()) == 1 and "Traceback" not in err, err
+        return err
+    assert "a folder that can be created" in one_line(main(["run", "p1_pid", "--out", "/proc/x", "--no-progress"]))
+    (tmp_path / "m.xml").write_text('<mujoco>\n<worldbody>\n<body name="b">\n<joint name="s" type="slide"/>\n'
+                                    '<geom type="box" size="0.1 0.1 0.1"\n</body></worldbody></mujoco>\n')
+    (tmp_path / "sc.toml").write_text('[scenario]\nmodel = "m.xml"\n[friction]\nlaw = "none"\n')
+    assert "at line 5" in one_line(main(["run", str(tmp_path / "sc.toml"), "--out", str(tmp_path / "o")]))
+    assert "did you mean p1_observer?" in one_line(main(["run", "p1_observr"]))
+    assert not (tmp_path / "o").exists()

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import functools
 import os
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import ClassVar
@@ -85,8 +86,26 @@ def read_model(path: str | Path, key: str = "scenario.model") -> mujoco.MjModel:
     try:
         return _compiled(str(p.resolve()), os.path.getmtime(p))
     except Exception as e:  # noqa: BLE001 - MuJoCo raises ValueError for parse and compile errors alike
-        text = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
-        raise ConfigError(key, f"a readable MJCF file ({text})", got=str(path), has_got=True) from None
+        raise ConfigError(key, f"a readable MJCF file ({mujoco_message(e)})", got=str(path),
+                          has_got=True) from None
+
+
+def mujoco_message(e: Exception) -> str:
+    """MuJoCo's error as one line, with what its later lines add (the XML line number, the element)."""
+    lines = [ln.strip() for ln in str(e).strip().splitlines() if ln.strip()]
+    if not lines:
+        return type(e).__name__
+    text = lines[0].rstrip(":")
+    for ln in lines[1:]:
+        m = re.search(r"Line number=(\d+)", ln)
+        if m:
+            text += f" at line {m.group(1)}"
+            err = re.search(r"Error=(\w+)", ln)
+            if err:
+                text += f" ({err.group(1)})"
+        elif not ln.startswith("Error="):
+            text += f"; {ln}"
+    return text
 
 
 class MjcfPlant(Plant):
