@@ -117,3 +117,25 @@ def test_scenario_env_reward_and_observation_share_one_noisy_reading():
             assert ts.reward == pytest.approx(float(np.mean(np.exp(-(ts.observation["error"] / 1e-3) ** 2))))
     finally:
         env.close()
+
+
+def test_headless_import_is_quiet_and_gymnasium_make_finds_the_scenarios():
+    """In a fresh interpreter without a display: importing the environments prints nothing (was: GLFW's
+    "DISPLAY environment variable is missing"), and gymnasium.make("mjfriction.envs.gym:mjfriction/<name>-v0")
+    builds a shipped scenario's environment that resets and steps. Mutations caught: MUJOCO_GL left unset,
+    the scenarios not registered, a sweep registered as an environment."""
+    import os
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY", "MUJOCO_GL")}
+    code = ("import gymnasium, mjfriction.envs\n"
+            "e = gymnasium.make('mjfriction.envs.gym:mjfriction/p0_design1-v0', time_limit=0.05)\n"
+            "o, _ = e.reset(seed=1)\n"
+            "o, r, term, trunc, _ = e.step(e.action_space.sample())\n"
+            "from mjfriction.envs.gym import ENV_IDS\n"
+            "assert 'mjfriction/p1_pid-v0' in ENV_IDS and 'mjfriction/p1_stickslip_map-v0' not in ENV_IDS\n"
+            "print('ok', sorted(o))\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600)
+    assert r.returncode == 0 and r.stdout.startswith("ok ['error', 'measured', 'reference']"), r.stderr
+    assert "GLFW" not in r.stderr and "DISPLAY" not in r.stderr, r.stderr

@@ -242,3 +242,28 @@ def test_installed_packages_are_the_pinned_ones_the_numbers_were_measured_with()
     assert not wrong, f"installed != constraints.txt (run bash tools/setup.sh --test): {wrong}"
     for script in (ROOT / "tools" / "setup.sh", ROOT / ".ci" / "run"):
         assert "constraints.txt" in script.read_text() or "tools/setup.sh" in script.read_text(), script
+
+
+def test_every_subcommand_the_docs_name_exists():
+    """Each `mjfriction <word>` written in the README and docs/ is a subcommand of the CLI (was: the README
+    named `p4-table1`, an invalid choice). Mutation caught: a renamed or dropped subcommand still documented."""
+    import re
+    import subprocess
+    import sys
+
+    root = Path(__file__).resolve().parents[2]
+    helptext = subprocess.run([sys.executable, "-m", "mjfriction", "--help"], capture_output=True, text=True).stdout
+    choices = set(re.search(r"\{([a-z0-9,-]+)\}", helptext).group(1).split(","))
+    named = set()
+    for page in [root / "README.md", *sorted((root / "docs").glob("*.md"))]:
+        text = page.read_text(encoding="utf-8")
+        prose = re.sub(r"```.*?```", "", text, flags=re.S)
+        code = re.findall(r"```.*?```", text, re.S) + re.findall(r"`[^`\n]+`", prose)
+        for block in code:  # commands as written to be typed: in code blocks and code spans, not Python imports
+            for line in block.splitlines():
+                if not re.match(r"\s*(from|import) ", line):
+                    named.update((m.group(1), page.name)
+                                 for m in re.finditer(r"(?:^|[`\s/])mjfriction ([a-z][a-z0-9-]+)", line))
+    assert len(choices) > 10
+    missing = sorted((w, f) for w, f in named if w not in choices)
+    assert not missing, f"subcommands named in the docs that the CLI lacks: {missing}"

@@ -5,6 +5,12 @@ normalised commands), the observation space a ``Dict`` of ``Box`` (``measured``,
 ``terminated`` when the episode ends with discount 0 (a bound of ``[limits]`` crossed), ``truncated`` when
 it ends at its time limit. ``reset(seed=...)`` reseeds the sensors' noise. Checked by Gymnasium's own
 ``env_checker``.
+
+Importing this module registers every shipped scenario with Gymnasium as ``mjfriction/<scenario>-v0``, so
+``gymnasium.make("mjfriction/p1_pid-v0")`` works after ``import mjfriction.envs.gym``, and
+``gymnasium.make("mjfriction.envs.gym:mjfriction/p1_pid-v0")`` from a fresh interpreter (Gymnasium imports
+the module named before the colon); ``make``'s keyword arguments reach :func:`gym_env` (``set``,
+``time_limit``, ...).
 """
 
 from __future__ import annotations
@@ -17,7 +23,7 @@ try:
 except ImportError as e:  # an optional extra: say how to get it
     raise ImportError("mjfriction.envs.gym needs gymnasium: pip install 'mjfriction[gym]'") from e
 
-__all__ = ["GymEnv", "gym_env"]
+__all__ = ["GymEnv", "gym_env", "register_scenarios", "ENV_IDS"]
 
 
 class GymEnv(gymnasium.Env):
@@ -61,3 +67,25 @@ class GymEnv(gymnasium.Env):
 def gym_env(scenario, set=None, **kw) -> GymEnv:  # noqa: A002
     """A Gymnasium environment over ``scenario`` (arguments as :func:`mjfriction.envs.from_scenario`)."""
     return GymEnv(scenario, set, **kw)
+
+
+def register_scenarios() -> list[str]:
+    """Register every shipped scenario (not the sweeps) as ``mjfriction/<name>-v0``; returns the ids. Done at
+    import; a call again registers nothing twice."""
+    import tomllib
+
+    from ..paths import scenarios_dir
+
+    ids = []
+    for path in sorted(scenarios_dir().glob("*.toml")):
+        if "sweep" in tomllib.loads(path.read_text(encoding="utf-8")):
+            continue
+        env_id = f"mjfriction/{path.stem}-v0"
+        if env_id not in gymnasium.registry:
+            gymnasium.register(env_id, entry_point=GymEnv, kwargs={"scenario": path.stem})
+        ids.append(env_id)
+    return ids
+
+
+ENV_IDS = register_scenarios()
+"""The Gymnasium ids of the shipped scenarios."""
