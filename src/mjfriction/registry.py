@@ -50,6 +50,7 @@ __all__ = [
     "register_observer",
     "load_entry_points",
     "load_plugin_file",
+    "metric_units",
     "GROUPS",
     "metrics",
     "report",
@@ -240,6 +241,30 @@ def all_metrics() -> dict[str, tuple[str, str]]:
     from .analysis.metrics import METRICS
     load()
     return {**METRICS, **_METRICS}
+
+
+def metric_units(names, contract) -> dict[str, tuple[str, str]]:
+    """Unit and meaning of each metric in ``names`` (``rms_error``, ``rms_error.elbow``, ...), the coordinate's,
+    joint's or command's unit filled in from the plant's ``contract``."""
+    known = all_metrics()
+    coords = {c.name: c for c in contract.coordinates}
+    commands = contract.command_units
+    out = {}
+    for m in names:
+        base, _, which = m.partition(".")
+        unit, doc = known.get(base, ("", ""))
+        coord = coords.get(which) or (contract.coordinates[0] if len(coords) == 1 else None)
+        if coord is not None and "coordinate unit" in unit:
+            unit = unit.replace("coordinate unit", coord.unit)
+        joint = which if which in contract.friction_joints else (
+            contract.friction_joints[0] if len(contract.friction_joints) == 1 else "")
+        if joint and unit.startswith("joint force unit"):
+            unit = contract.joint(joint).force_unit
+        command = which if which in commands else (next(iter(commands)) if len(commands) == 1 else "")
+        if command and "command unit" in unit:
+            unit = unit.replace("command unit", commands[command])
+        out[m] = (unit, doc)
+    return out
 
 
 def reports() -> dict[str, Callable]:

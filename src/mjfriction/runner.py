@@ -192,7 +192,7 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # 
                        capacity=sc.run.n_control // sc.run.log_every + 1, batch=sc.outputs.flush_every)
         status, message, wall = _simulate(run, rec, stop, progress)
         data = rec.data()
-        summary = _summarize(run, data, status, message, wall)
+        summary = with_units(_summarize(run, data, status, message, wall), plant.contract)
         if folder is not None:
             files.update(_write(sc, folder.path, data, summary, plant.contract))
         return RunResult(scenario=sc, out_dir=folder.path if folder is not None else None, data=data,
@@ -279,6 +279,13 @@ def _summarize(run: _Run, data: RunData, status: str, message: str, wall: float)
             "plant": resolved["plant"], "friction": resolved["friction"], "plant_constants": plant_constants(plant),
             **({"model_friction_removed": plant.model_friction_removed} if plant.model_friction_removed else {}),
             **metrics, **rounded(registry.paper_metrics(data, sc.analysis, windows))}
+
+
+def with_units(summary: dict, contract) -> dict:
+    """``summary`` with ``units``: the unit of every metric it holds (the keys of
+    :func:`mjfriction.registry.all_metrics`, per coordinate, joint or command), the plant's filled in."""
+    names = [k for k in summary if k.partition(".")[0] in registry.all_metrics()]
+    return {**summary, "units": {k: u for k, (u, _) in registry.metric_units(names, contract).items()}}
 
 
 def plant_constants(plant) -> dict:

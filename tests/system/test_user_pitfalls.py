@@ -307,3 +307,21 @@ def test_small_breakages_out_under_proc_broken_mjcf_misspelt_name(tmp_path, caps
     assert "at line 5" in one_line(main(["run", str(tmp_path / "sc.toml"), "--out", str(tmp_path / "o")]))
     assert "did you mean p1_observer?" in one_line(main(["run", "p1_observr"]))
     assert not (tmp_path / "o").exists()
+
+
+def test_summary_metrics_carry_units_and_the_wall_time_reads_as_a_number(tmp_path):
+    """summary.json has `units` for every metric it holds, the plant's units filled in (m, m/s, N for the
+    wagon's PID); read_run(...).run gives the wall time as a float (MCAP metadata is text by definition).
+    Mutations caught: a metric without its unit, "coordinate unit" left unfilled, wall_time_s a string."""
+    out = tmp_path / "o"
+    assert main(["run", "p1_pid", "--set", "run.duration=1.0", "--set", "analysis.tail=1.0", "--out", str(out),
+                 "--no-progress"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    u = s["units"]
+    assert u["rms_error"] == "m" and u["max_abs_velocity"] == "m/s" and u["command_rms_tail"] == "N"
+    assert u["wall_time_s"] == "s" and u["control_energy"] == "N^2·s"
+    from mjfriction.registry import all_metrics
+    metrics = [k for k in s if k.partition(".")[0] in all_metrics()]
+    assert set(u) == set(metrics) and not any("unit" in v for v in u.values())
+    run = read_run(out).run
+    assert run["status"] == "ok" and isinstance(run["wall_time_s"], float) and run["wall_time_s"] > 0

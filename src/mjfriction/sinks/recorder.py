@@ -59,7 +59,9 @@ class RunData:
     units : dict[str, dict[str, str]]
         Unit of every signal.
     metadata : dict[str, dict[str, str]]
-        MCAP metadata records (resolved scenario, versions, status).
+        MCAP metadata records (resolved scenario, versions, status), as MCAP stores them: text. Typed
+        values: :attr:`run` (the status and the wall time as a number), ``json.loads`` of the ``*_json``
+        entries.
     """
 
     signals: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)
@@ -68,6 +70,15 @@ class RunData:
 
     def __getitem__(self, topic: str) -> dict[str, np.ndarray]:
         return self.signals[topic]
+
+    @property
+    def run(self) -> dict:
+        """The ``run`` record typed: ``status`` and ``message`` (text), ``wall_time_s`` (s, a float; None when
+        not recorded). MCAP metadata values are strings by the format's definition, hence this view."""
+        rec = self.metadata.get("run", {})
+        wall = rec.get("wall_time_s")
+        return {"status": rec.get("status", ""), "message": rec.get("message", ""),
+                "wall_time_s": float(wall) if wall not in (None, "") else None}
 
     def to_dataframe(self, topic: str | None = None):
         """The signals as a ``pandas.DataFrame`` indexed by the time ``t`` (s): one topic's columns, or (``None``)

@@ -170,22 +170,7 @@ def _run_locked(sweep: Sweep, out: Path, executor: str, workers: int | None, add
 
 def _metric_units(sweep: Sweep) -> dict[str, tuple[str, str]]:
     """Unit and meaning of each collected metric, its coordinate's or joint's unit filled in from the plant."""
-    known = registry.all_metrics()  # the papers' metrics have their units too
-    contract = sweep.base.contract
-    coords = {c.name: c for c in contract.coordinates}
-    out = {}
-    for m in sweep.info.metrics:
-        base, _, which = m.partition(".")
-        unit, doc = known.get(base, ("", ""))
-        coord = coords.get(which) or (contract.coordinates[0] if len(coords) == 1 else None)
-        if coord is not None and "coordinate unit" in unit:
-            unit = unit.replace("coordinate unit", coord.unit)
-        joint = which if which in contract.friction_joints else (
-            contract.friction_joints[0] if len(contract.friction_joints) == 1 else "")
-        if joint and unit.startswith("joint force unit"):
-            unit = contract.joint(joint).force_unit
-        out[m] = (unit, doc)
-    return out
+    return registry.metric_units(sweep.info.metrics, sweep.base.contract)
 
 
 def _plots(sweep: Sweep, rows: list[dict], out: Path) -> dict[str, Path]:
