@@ -74,6 +74,14 @@ def write_checks(out: Path, checks: list[tuple[str, object, str, bool]]) -> Path
     return path
 
 
+def write_captions(out: Path, captions: dict[str, str]) -> Path:
+    """A reproduction's figure captions as ``captions.json`` (PNG file name -> what the figure shows that its
+    title does not say); the report shows the title as the image's alt text and the caption under it."""
+    path = Path(out) / "captions.json"
+    path.write_text(json.dumps(captions, indent=2) + "\n", encoding="utf-8")
+    return path
+
+
 def _png_title(path: Path) -> str:
     """The ``Title`` text chunk of a PNG (what :func:`mjfriction.analysis.plots.save_figure` stores), or ''."""
     try:
@@ -124,13 +132,14 @@ def build_report(out: str | Path, quick: bool = False, force: bool = False, only
     progress = progress or (lambda m: print(m, file=sys.stderr, flush=True))
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    repros = registry.reproductions()
+    every = registry.reproductions()
+    repros = every
     if only:
-        unknown = [n for n in only if n not in repros]
+        unknown = [n for n in only if n not in every]
         if unknown:
             from .errors import ConfigError
-            raise ConfigError("--only", "one of " + ", ".join(repros), got=unknown[0], has_got=True)
-        repros = {n: repros[n] for n in only}
+            raise ConfigError("--only", "one of " + ", ".join(every), got=unknown[0], has_got=True)
+        repros = {n: every[n] for n in only}
     mode = "quick" if quick else "full"
     t_all = time.perf_counter()
     sections = []
@@ -149,6 +158,14 @@ def build_report(out: str | Path, quick: bool = False, force: bool = False, only
                                         "files": {k: Path(v).name for k, v in files.items()}}) + "\n")
         sections.append((name, title, sub, json.loads(done.read_text())))
     wall = time.perf_counter() - t_all
+    if only:  # --only adds to the report: the other reproductions already done in this mode stay on the page
+        ran = {s[0] for s in sections}
+        for name, (title, _module) in every.items():
+            done = out / name / "done.json"
+            if name not in ran and done.is_file() and json.loads(done.read_text()).get("mode") == mode:
+                sections.append((name, title, out / name, json.loads(done.read_text())))
+        order = list(every)
+        sections.sort(key=lambda s: order.index(s[0]))
     return render(out, sections, versions(), mode, wall)
 
 
@@ -183,11 +200,14 @@ def render(out: Path, sections, vers: dict, mode: str, wall: float) -> dict[str,
                 + "</p></div>"
             )
             md += [re.sub(r"^# ", "### ", text, flags=re.M).strip(), ""]
+        captions = json.loads((sub / "captions.json").read_text()) if (sub / "captions.json").is_file() else {}
         for png in sorted(sub.glob("*.png")):
-            cap = _png_title(png) or png.stem.replace("_", " ")
-            body.append(f'<figure><img src="{name}/{png.name}" alt="{html.escape(cap)}"><figcaption>'
-                        f'{html.escape(cap)}</figcaption></figure>')
-            md += [f"![{cap}]({name}/{png.name})", "", f"*{cap}*", ""]
+            alt = _png_title(png) or png.stem.replace("_", " ")  # the figure's own title: its alt text only
+            cap = captions.get(png.name, "")  # a caption says what the title does not; none is better than a repeat
+            body.append(f'<figure><img src="{name}/{png.name}" alt="{html.escape(alt)}">'
+                        + (f"<figcaption>{html.escape(cap)}</figcaption>" if cap else "")
+                        + f'<p class="files"><a href="{name}/{png.name}">{png.name}</a></p></figure>')
+            md += [f"![{alt}]({name}/{png.name})", ""] + ([f"*{cap}*", ""] if cap else [])
         body.append("</section>")
     ver = ", ".join(f"{k} {v}" for k, v in vers.items())
     summary = (f"{len(sections)} reproductions, {n_pass} shape criteria passed, {n_fail} failed; "

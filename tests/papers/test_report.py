@@ -25,14 +25,16 @@ def report(tmp_path_factory):
 
 
 def test_report_page_holds_tables_figures_checks_and_resumes(report, capsys):
-    """index.html and report.md: P2's tables beside the printed numbers, its figures with their captions (the
-    PNG's Title), its shape criteria with P2's two claims failing as measured, the versions; a second call
-    keeps the done reproduction (resume). Mutation caught: captions from file names, done.json ignored."""
+    """index.html and report.md: P2's tables beside the printed numbers, its figures titled (the PNG's Title as
+    the image's alt text) with captions that say something else (captions.json; was: the title repeated), its
+    shape criteria with P2's two claims failing as measured, the versions; a second call keeps the done
+    reproduction (resume). Mutation caught: captions from titles or file names, done.json ignored."""
     html = (report / "index.html").read_text()
     md = (report / "report.md").read_text()
     import mujoco
 
-    assert "P2 printed" in html and "<figcaption>P2 Fig. 2:" in html and f"mujoco {mujoco.__version__}" in html
+    assert "P2 printed" in html and 'alt="P2 Fig. 2:' in html and f"mujoco {mujoco.__version__}" in html
+    assert "<figcaption>One seed of the 12-bit" in html and "<figcaption>P2 Fig" not in html
     assert html.count("<img ") == 4 and "FAIL" in html and "pass" in html
     checks = json.loads((report / "p2-report" / "checks.json").read_text())
     assert {c["criterion"].split(":")[0]: c["passed"] for c in checks}["dlqr of the model"] is True

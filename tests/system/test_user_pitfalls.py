@@ -325,3 +325,34 @@ def test_summary_metrics_carry_units_and_the_wall_time_reads_as_a_number(tmp_pat
     assert set(u) == set(metrics) and not any("unit" in v for v in u.values())
     run = read_run(out).run
     assert run["status"] == "ok" and isinstance(run["wall_time_s"], float) and run["wall_time_s"] > 0
+
+
+def test_report_only_adds_a_section_and_keeps_the_others(tmp_path, monkeypatch):
+    """`report --only b` after `report --only a` into the same folder: the page holds both sections, in the
+    registry's order (was: only b's); a section done in the other mode is not mixed in. Mutation caught: the
+    sections limited to --only's."""
+    import sys
+    import types
+
+    from mjfriction import registry
+    from mjfriction.report import build_report
+
+    def fake(name):
+        mod = types.ModuleType(f"fake_repro_{name}")
+
+        def reproduce(out, quick=False, progress=print):
+            (out / f"{name}.md").write_text(f"# table of {name}\n\n| x |\n|---|\n| 1 |\n")
+            return {"table": out / f"{name}.md"}
+        mod.reproduce = reproduce
+        sys.modules[mod.__name__] = mod
+        return mod.__name__
+    repros = {"a-report": ("Section A", fake("a")), "b-report": ("Section B", fake("b")),
+              "c-report": ("Section C", fake("c"))}
+    monkeypatch.setattr(registry, "reproductions", lambda: repros)
+    quiet = lambda m: None  # noqa: E731
+    build_report(tmp_path, quick=False, only=["c-report"], progress=quiet)  # full mode: not on the quick page
+    build_report(tmp_path, quick=True, only=["b-report"], progress=quiet)
+    build_report(tmp_path, quick=True, only=["a-report"], progress=quiet)
+    page = (tmp_path / "index.html").read_text()
+    assert "Section A" in page and "Section B" in page and page.index("Section A") < page.index("Section B")
+    assert "Section C" not in page and "table of b" in (tmp_path / "report.md").read_text()

@@ -234,8 +234,18 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
     files["fig6_7"] = _traces([("no compensation (Fig. 6)", d0), ("MD compensation (Fig. 7)", d1)],
                               out / "fig6_7.png", "P2 Figs. 6-7: response to an upper-link impulse of 0.03 N·s at "
                               "t = 4 s, without and with friction compensation")
-    from ...report import write_checks
+    from ...report import write_captions, write_checks
 
+    write_captions(out, {
+        "fig2.png": "One seed of the 12-bit, noisy regulation without compensation: the cart and both links settle "
+                    "into a friction-limited residual oscillation (compare the scale of fig5.png).",
+        "fig4.png": "The cart velocity and the MD observer's friction estimate on the same run: the estimate "
+                    "switches with the velocity's sign at the 8 ms control period.",
+        "fig5.png": "The same start with the MD compensator: the table above gives the steady errors and the "
+                    "control energy over seeds against P2's claims.",
+        "fig6_7.png": "An upper-link impulse at t = 4 s: both loops recover; the compensated one returns closer "
+                      "to the origin.",
+    })
     err = min(spread["mean"][f"max_error_{c}"] for c in COORDS)
     energy = spread["mean"]["control_energy"]
     files["checks"] = write_checks(out, [
