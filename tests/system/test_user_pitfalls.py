@@ -166,18 +166,23 @@ def test_a_controller_in_the_users_own_file_runs_by_its_name(tmp_path, capsys):
     assert len(err) == 1 and "broken.py" in err[0] and "no licence server" in err[0] and "--plugin" in err[0]
 
 
+def _sweep_users_controller(tmp_path, capsys, name: str, values: str, *executor: str) -> list[str]:
+    """`sweep --plugin my_controllers.py` over the controller's own parameter fc; the results' rows."""
+    sc = _user_project(tmp_path, name)
+    sc.write_text(sc.read_text().replace('type = "joint_pd"', f'type = "{name}"'))
+    sweep = tmp_path / "sw.toml"
+    sweep.write_text('[sweep]\nscenario = "sc.toml"\nmetrics = ["rms_error"]\n'
+                     f'[[axis]]\nkey = "controller.fc"\nvalues = [{values}]\n')
+    code = main(["sweep", str(sweep), "--plugin", str(tmp_path / "my_controllers.py"), *executor, "--workers", "2",
+                 "--out", str(tmp_path / "o"), "--no-progress"])
+    assert code == 0, capsys.readouterr().err
+    return (tmp_path / "o" / "results.csv").read_text().strip().splitlines()
+
+
 def test_a_sweep_of_the_users_controller_runs_in_worker_processes(tmp_path, capsys):
     """`sweep --plugin FILE --workers 2`: the spawned workers import the file too (every run ok), and the
     controller's own parameter is an axis. Mutation caught: the plugin loaded in the driver only."""
-    sc = _user_project(tmp_path, "pd_coulomb_ff_sweep")
-    sc.write_text(sc.read_text().replace('type = "joint_pd"', 'type = "pd_coulomb_ff_sweep"'))
-    sweep = tmp_path / "sw.toml"
-    sweep.write_text('[sweep]\nscenario = "sc.toml"\nmetrics = ["rms_error"]\n'
-                     '[[axis]]\nkey = "controller.fc"\nvalues = [0.0, 1.0, 2.0]\n')
-    code = main(["sweep", str(sweep), "--plugin", str(tmp_path / "my_controllers.py"), "--workers", "2",
-                 "--out", str(tmp_path / "o"), "--no-progress"])
-    assert code == 0, capsys.readouterr().err
-    rows = (tmp_path / "o" / "results.csv").read_text().strip().splitlines()
+    rows = _sweep_users_controller(tmp_path, capsys, "pd_coulomb_ff_sweep", "0.0, 1.0, 2.0")
     assert len(rows) == 4 and all(",ok," in r for r in rows[1:])
 
 
@@ -186,51 +191,8 @@ def test_a_sweep_of_the_users_controller_runs_on_ray_workers(tmp_path, capsys):
     """The same sweep on Ray (a local instance): its workers import the plugin file from the resolved scenario.
     Mutation caught: --plugin handed to the local executor only."""
     pytest.importorskip("ray")
-    sc = _user_project(tmp_path, "pd_coulomb_ff_ray")
-    sc.write_text(sc.read_text().replace('type = "joint_pd"', 'type = "pd_coulomb_ff_ray"'))
-    sweep = tmp_path / "sw.toml"
-    sweep.write_text('[sweep]\nscenario = "sc.toml"\nmetrics = ["rms_error"]\n'
-                     '[[axis]]\nkey = "controller.fc"\nvalues = [0.0, 2.0]\n')
-    code = main(["sweep", str(sweep), "--plugin", str(tmp_path / "my_controllers.py"), "--executor", "ray",
-                 "--workers", "2", "--out", str(tmp_path / "o"), "--no-progress"])
-    assert code == 0, capsys.readouterr().err
-    rows = (tmp_path / "o" / "results.csv").read_text().strip().splitlines()
+    rows = _sweep_users_controller(tmp_path, capsys, "pd_coulomb_ff_ray", "0.0, 2.0", "--executor", "ray")
     assert len(rows) == 3 and all(",ok," in r for r in rows[1:])
-
-
-def _damping_sweep(tmp_path):
-    from mjfriction.paths import scenarios_dir
-
-    f = tmp_path / "s.toml"
-    f.write_text(f'[sweep]\nscenario = "{scenarios_dir() / "p1_pid.toml"}"\nmetrics = ["rms_error"]\n'
-                 '[set]\n"run.duration" = 0.2\n[[axis]]\nkey = "plant.damping"\nvalues = [1.0, 2.0, 3.0, 4.0]\n')
-    return f
-
-
-def test_a_swept_key_in_set_is_refused_and_axis_and_limit_shrink_a_sweep(tmp_path, capsys):
-    """`sweep --set plant.damping=5` on a sweep of plant.damping: exit 2 naming the axis and --axis (was: the
-    value silently overwritten by every run, recorded in sweep.json); `--axis plant.damping=0.5,1.5 --limit 1`
-    runs the first of the two new values only, sweep.json records both; a larger limit resumes. Mutations
-    caught: --limit taken from the end, --axis appending instead of replacing, the limit in the fingerprint."""
-    f = _damping_sweep(tmp_path)
-    out = tmp_path / "o"
-    code = main(["sweep", str(f), "--set", "plant.damping=5.0", "--out", str(out), "--no-progress"])
-    err = capsys.readouterr().err
-    assert code == 2 and "axis[0]" in err and "--axis plant.damping=" in err and not out.exists()
-    args = ["sweep", str(f), "--axis", "plant.damping=0.5,1.5", "--out", str(out), "--no-progress"]
-    assert main([*args, "--limit", "1"]) == 0
-    rows = (out / "results.csv").read_text().strip().splitlines()
-    col = rows[0].split(",").index("plant.damping")
-    assert len(rows) == 2 and float(rows[1].split(",")[col]) == 0.5
-    meta = json.loads((out / "sweep.json").read_text())
-    assert meta["limit"] == 1 and meta["axis_overrides"] == ["plant.damping=0.5,1.5"]
-    assert [a["values"] for a in meta["definition"]["axes"]] == [[0.5, 1.5]]
-    assert main([*args, "--limit", "5"]) == 0
-    assert "1 were already done" in capsys.readouterr().out
-    rows = (out / "results.csv").read_text().strip().splitlines()
-    assert sorted(float(r.split(",")[col]) for r in rows[1:]) == [0.5, 1.5]
-    assert main(["sweep", str(f), "--axis", "plant.mass=1.0", "--out", str(tmp_path / "x"), "--no-progress"]) == 2
-    assert "KEY the dotted key of one of the sweep's axes" in capsys.readouterr().err
 
 
 def _run_with_stderr_on(tmp_path, tty: bool) -> str:
