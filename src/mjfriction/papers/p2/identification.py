@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import math
 import tomllib
 from dataclasses import dataclass
@@ -48,6 +49,9 @@ __all__ = ["Printed", "printed", "LUMPED", "lumped_linearization", "fit", "physi
 
 LUMPED = ("M0", "a1", "a2", "b1", "b2", "c", "fc", "f1", "f2", "Ka")
 """The ten lumped parameters of P2 eq. (1) (see the module docstring)."""
+LUMPED_UNITS = {"M0": "kg", "a1": "kg·m", "a2": "kg·m", "b1": "kg·m²", "b2": "kg·m²", "c": "kg·m²",
+                "fc": "N·s/m", "f1": "N·m·s/rad", "f2": "N·m·s/rad", "Ka": "N/V"}
+"""Their units (from the module docstring's definitions)."""
 
 G = 9.81  # m/s^2, as PendulumParams.gravity
 
@@ -204,10 +208,13 @@ def main(argv=None) -> int:
     with Pendulum(PendulumParams(**phys), {}) as p:  # closed: a plant left open keeps its callbacks installed
         A, B = p.linearization()
     rows = comparison(A, B, ref)
-    lines = ["| lumped parameter | value |", "|---|---|"] + [f"| {k} | {v:.10g} |" for k, v in lumped.items()]
-    lines += ["", f"fit: largest relative error {100 * np.abs(res).max():.3f} % (18 nonzero printed entries)", "",
-              "| physical parameter (PendulumParams) | value |", "|---|---|"]
-    lines += [f"| {k} | {v:.10g} |" for k, v in phys.items()]
+    units = {f.name: f.metadata.get("mjf", {}).get("unit", "") for f in dataclasses.fields(PendulumParams)}
+    lines = ["| lumped parameter | value | unit |", "|---|---|---|"] + [
+        f"| {k} | {v:.4g} | {LUMPED_UNITS[k]} |" for k, v in lumped.items()]
+    lines += ["", f"fit: largest relative error {100 * np.abs(res).max():.3f} % (18 nonzero printed entries); "
+              "values to 4 significant digits (fit() returns them in full)", "",
+              "| physical parameter (PendulumParams) | value | unit |", "|---|---|---|"]
+    lines += [f"| {k} | {v:.4g} | {units.get(k, '')} |" for k, v in phys.items()]
     lines += ["", "| entry | P2 printed | compiled model | error (%) |", "|---|---|---|---|"]
     lines += [f"| {r['entry']} | {r['printed']:.4f} | {r['model']:.5f} | {r['error_pct']:+.3f} |" for r in rows]
     eig_model, eig_ref = _sorted_eig(A), _sorted_eig(ref.A)
