@@ -344,3 +344,26 @@ def test_p2_report_quick_writes_every_table_and_figure(tmp_path):
     assert "| P2 claim | none / MD |" in (tmp_path / "regulation.md").read_text()
     assert math.isclose(float(__import__("json").loads((tmp_path / "p2_report.json").read_text())["gamma"]), 0.3315,
                         rel_tol=2e-3)
+
+
+def test_a_switching_signal_is_drawn_as_a_band_not_a_block_of_ink():
+    """P2's friction and command panels: a signal switching every sample (10,000 samples) is drawn as its mean
+    per bin (400 points) and a min-max band, so the figure shows its level and its spread (was: 10,000 vertical
+    strokes, a solid block). Mutation caught: the raw samples plotted."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib import pyplot as plt
+    from matplotlib.collections import PolyCollection
+
+    from mjfriction.papers.p2.reproduce import _banded
+
+    t = np.arange(10_000) * 1e-3
+    y = 2.5 * np.where(np.arange(10_000) % 2, 1.0, -1.0) + 0.5
+    fig, ax = plt.subplots()
+    _banded(ax, t, y, "friction")
+    (line,) = ax.get_lines()
+    assert len(line.get_xdata()) == 400 and np.allclose(line.get_ydata(), 0.5, atol=0.11)  # 25 samples a bin
+    band = [c for c in ax.collections if isinstance(c, PolyCollection)]
+    assert len(band) == 1 and np.isclose(band[0].get_paths()[0].vertices[:, 1].max(), 3.0)
+    plt.close(fig)

@@ -87,6 +87,21 @@ def seed_stats(ms: list[dict]) -> tuple[dict, dict]:
             {k: float(np.std(v, ddof=1)) if len(v) > 1 else math.nan for k, v in arr.items()})
 
 
+def _banded(ax, t, y, label: str, bins: int = 400, **kw) -> None:
+    """A signal that switches faster than the plot resolves (friction, a compensator's command): its mean per
+    bin as a line and its min-max per bin as a band, instead of a solid block of ink."""
+    t, y = np.asarray(t), np.asarray(y)
+    if len(t) <= 2 * bins:
+        ax.plot(t, y, lw=0.8, label=label, **kw)
+        return
+    edges = np.linspace(0, len(t), bins + 1).astype(int)
+    tc = np.array([t[a:b].mean() for a, b in zip(edges[:-1], edges[1:], strict=True)])
+    parts = [y[a:b] for a, b in zip(edges[:-1], edges[1:], strict=True)]
+    line, = ax.plot(tc, [p.mean() for p in parts], lw=1.0, label=f"{label} (mean per {t[-1] / bins:.2g} s)", **kw)
+    ax.fill_between(tc, [p.min() for p in parts], [p.max() for p in parts], color=line.get_color(), alpha=0.2,
+                    lw=0, label=f"{label} (min-max)")
+
+
 def _traces(runs: list[tuple[str, object]], path: Path, title: str, signals=("x", "th1", "th2")) -> Path:
     from ...analysis.plots import save_figure, subplots
 
@@ -97,7 +112,7 @@ def _traces(runs: list[tuple[str, object]], path: Path, title: str, signals=("x"
         for a, n in zip(ax[:-1], signals, strict=True):
             a.plot(st["t"], st[n], lw=0.9, label=label)
             a.set_ylabel(f"{n} ({units[n]})")
-        ax[-1].plot(u["t"], u["u"], lw=0.6, label=label)
+        _banded(ax[-1], u["t"], u["u"], label)
     ax[-1].set_ylabel("u (V)")
     ax[-1].set_xlabel("time (s)")
     for a in ax:
@@ -110,17 +125,22 @@ def _fig4(res, path: Path, title: str) -> Path:
     from ...analysis.plots import save_figure, subplots
 
     st, est, fr = res.data["/state/true"], res.data["/friction/estimate"], res.data["/friction/true"]
-    fig, ax = subplots(2, 1, figsize=(8, 4.6), sharex=True)
+    fig, ax = subplots(3, 1, figsize=(8, 6.6))
     ax[0].plot(st["t"], st["v"], lw=0.8, label="true cart velocity v")
     ax[0].plot(est["t"], est["v_hat"], lw=0.8, label="estimate v_hat (prefiltered differences)")
     ax[0].set_ylabel("cart velocity (m/s)")
-    ax[1].plot(fr["t"], fr["cart_slide"], lw=0.8, label="true cart friction")
-    ax[1].plot(est["t"], est["F_hat"], lw=0.8, label="compensator F_hat (MD model, eq. 9)")
+    _banded(ax[1], fr["t"], fr["cart_slide"], "true cart friction")
+    _banded(ax[1], est["t"], est["F_hat"], "compensator F_hat (MD model, eq. 9)")
     ax[1].set_ylabel("friction (N)")
-    ax[1].set_xlabel("time (s)")
+    t0 = float(st["t"][-1]) - 0.5  # the last half second at full resolution: the switching itself
+    w_fr, w_est = fr["t"] >= t0, est["t"] >= t0
+    ax[2].step(fr["t"][w_fr], fr["cart_slide"][w_fr], where="post", lw=0.8, label="true cart friction")
+    ax[2].step(est["t"][w_est], est["F_hat"][w_est], where="post", lw=0.8, label="F_hat")
+    ax[2].set_ylabel("friction (N),\nlast 0.5 s")
+    ax[2].set_xlabel("time (s)")
     for a in ax:
         a.grid(True, alpha=0.3)
-        a.legend(fontsize=8, loc="upper right")
+        a.legend(fontsize=7, loc="upper right")
     return save_figure(fig, path, title)
 
 
