@@ -286,6 +286,9 @@ def _cmd_report(args) -> int:
         if args.quick:
             raise ConfigError("--update-docs", "the full report (the docs quote the full forms), without --quick")
     files = build_report(out, quick=args.quick, force=args.force, only=args.only or None)
+    from .report import terminal_summary
+
+    print(terminal_summary(out, "quick" if args.quick else "full"))
     print(f"wrote {files['html']} and {files['md']}")
     if args.update_docs:
         from .report import update_docs

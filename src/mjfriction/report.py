@@ -226,5 +226,27 @@ def render(out: Path, sections, vers: dict, mode: str, wall: float) -> dict[str,
     return {"html": out / "index.html", "md": out / "report.md"}
 
 
+def terminal_summary(out: str | Path, mode: str) -> str:
+    """One line per reproduction done in ``mode`` ("quick" or "full"): its shape criteria passed and failed,
+    the failing ones named, its wall time (what ``mjfriction report`` prints instead of the tables)."""
+    from . import registry
+
+    lines = []
+    for name in registry.reproductions():
+        done = Path(out) / name / "done.json"
+        if not done.is_file():
+            continue
+        info = json.loads(done.read_text())
+        if info.get("mode") != mode:
+            continue
+        checks_file = Path(out) / name / "checks.json"
+        checks = json.loads(checks_file.read_text()) if checks_file.is_file() else []
+        failed = [c["criterion"] for c in checks if not c["passed"]]
+        line = (f"{name}: {len(checks) - len(failed)} of {len(checks)} shape criteria passed, "
+                f"{info.get('wall_time_s', 0):.0f} s ({info.get('mode', '?')})")
+        lines.append(line + ("; failed: " + "; ".join(failed) if failed else ""))
+    return "\n".join(lines)
+
+
 def _fmt(v) -> str:
     return f"{v:.4g}" if isinstance(v, float) else str(v)

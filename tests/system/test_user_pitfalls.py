@@ -318,3 +318,8 @@ def test_report_only_adds_a_section_and_keeps_the_others(tmp_path, monkeypatch):
     page = (tmp_path / "index.html").read_text()
     assert "Section A" in page and "Section B" in page and page.index("Section A") < page.index("Section B")
     assert "Section C" not in page and "table of b" in (tmp_path / "report.md").read_text()
+    from mjfriction.report import terminal_summary
+
+    lines = terminal_summary(tmp_path, "quick").splitlines()  # the terminal's short form, not the tables
+    assert [ln.split(":")[0] for ln in lines] == ["a-report", "b-report"]
+    assert all("0 of 0 shape criteria passed" in ln for ln in lines)

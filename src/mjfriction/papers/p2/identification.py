@@ -199,6 +199,8 @@ def main(argv=None) -> int:
                                  description="Fit the pendulum's parameters to P2's printed A and B and compare "
                                  "the compiled model's linearisation with them.")
     ap.add_argument("--out", type=Path, help="also write identification.csv/.md and eigenvalues.csv here")
+    ap.add_argument("--quiet", action="store_true", help="write the files only (the report's form: no tables "
+                    "on the terminal)")
     args = ap.parse_args(argv)
     from ...plants import Pendulum, PendulumParams
 
@@ -222,7 +224,8 @@ def main(argv=None) -> int:
     for i, (pe, er, em) in enumerate(zip(np.sort(ref.eigenvalues), eig_ref, eig_model, strict=True)):
         lines.append(f"| {i + 1} | {pe:.4f} | {er.real:.4f} | {em.real:.4f} |")
     text = "\n".join(lines) + "\n"
-    print(text, end="")
+    if not args.quiet:
+        print(text, end="")
     if args.out is not None:
         args.out.mkdir(parents=True, exist_ok=True)
         (args.out / "identification.md").write_text(text)

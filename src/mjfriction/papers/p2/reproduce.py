@@ -156,7 +156,7 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
     duration = ["run.duration=10.0", "analysis.tail=5.0"] if quick else []
 
     progress("P2: identification (fit, compiled model's linearisation)")
-    identification.main(["--out", str(out)])
+    identification.main(["--out", str(out), "--quiet"])
     files["identification"] = out / "identification.md"
     with Pendulum(PendulumParams(), {}) as p:  # closed: a plant left open keeps its callbacks installed
         A, B = p.linearization()
