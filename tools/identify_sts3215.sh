@@ -3,11 +3,13 @@
 # and the cross-validation tables of docs/identification.md, from the 180 logs of data/sts3215/logs.
 #   bash tools/identify_sts3215.sh            everything (about 2 hours with 2 workers on 2 cores)
 #   STEP=fits bash tools/identify_sts3215.sh  one step only: fits (M1-M6 on all logs), laws (the other laws on
-#                                             all logs), mass (CV of M1, M3, M6 by mass), laws_mass (CV of the
-#                                             other laws by mass), trajectory (CV of M1, M3 by trajectory type)
+#                                             all logs), mass (CV of M1, M3, M6 by mass), laws_mass (CV of
+#                                             Stribeck, LuGre, classical by mass), trajectory (CV of M1, M3 by
+#                                             trajectory type)
 # Every fit is resumable: run the same command again after a stop and it goes on. Settings (env):
 # WORKERS (2), BUDGET (1000 evaluations per fit of M1-M6), LAW_BUDGET (600, the other laws), TRAJ_BUDGET (600,
-# the CV by trajectory type), LAW_CV_BUDGET (400, the other laws' CV by mass), OUT (runs/identify_sts3215), MJ (.venv/bin/mjfriction).
+# the CV by trajectory type), LAW_CV_BUDGET (300, the CV by mass of Stribeck, LuGre and the
+# directional classical law), OUT (runs/identify_sts3215), MJ (.venv/bin/mjfriction).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 MJ=${MJ:-.venv/bin/mjfriction}
@@ -15,7 +17,8 @@ W=${WORKERS:-2}
 B=${BUDGET:-1000}
 LB=${LAW_BUDGET:-600}
 TB=${TRAJ_BUDGET:-600}
-LCB=${LAW_CV_BUDGET:-400}
+LCB=${LAW_CV_BUDGET:-300}
+CV_LAWS=(stribeck lugre classical)
 LAWS=(stribeck lugre classical dahl karnopp)
 OUT=${OUT:-runs/identify_sts3215}
 STEP=${STEP:-all}
@@ -43,7 +46,7 @@ if [ "$STEP" = all ] || [ "$STEP" = mass ]; then
     --baseline "$PUB"/m{1,3,6}.json --out "$OUT/cv_mass"
 fi
 if [ "$STEP" = all ] || [ "$STEP" = laws_mass ]; then
-  "$MJ" identify crossval --logs "$LOGS" --workers "$W" --budget "$LCB" --model "${LAWS[@]}" --by mass \
+  "$MJ" identify crossval --logs "$LOGS" --workers "$W" --budget "$LCB" --model "${CV_LAWS[@]}" --by mass \
     --baseline "$PUB"/m{1,6}.json --out "$OUT/cv_mass_laws"
 fi
 if [ "$STEP" = all ] || [ "$STEP" = trajectory ]; then
