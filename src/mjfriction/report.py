@@ -122,8 +122,9 @@ def _md_to_html(md: str) -> str:
 
 
 def build_report(out: str | Path, quick: bool = False, force: bool = False, only: list[str] | None = None,
-                 progress=None) -> dict[str, Path]:
-    """Run the reproductions (resuming) and write the page; returns ``{"html": ..., "md": ...}``."""
+                 progress=None, bar: bool | None = None) -> dict[str, Path]:
+    """Run the reproductions (resuming) and write the page; returns ``{"html": ..., "md": ...}``. ``bar``: a
+    progress bar per reproduction (its stages; default: when stderr is a terminal), else the stages' lines."""
     import importlib
 
     from . import registry
@@ -151,9 +152,12 @@ def build_report(out: str | Path, quick: bool = False, force: bool = False, only
         else:
             progress(f"[{i}/{len(repros)}] {name}: {title} ({mode})")
             sub.mkdir(parents=True, exist_ok=True)
+            stages = _stages(sub, mode)  # the last run's stage count: the bar's total
             done.unlink(missing_ok=True)
             t0 = time.perf_counter()
-            files = importlib.import_module(module).reproduce(sub, quick=quick, progress=progress)
+            with _StageBar(name, stages, progress, bar) as stage:
+                files = importlib.import_module(module).reproduce(sub, quick=quick, progress=stage)
+            (sub / "stages.json").write_text(json.dumps({mode: stage.count}) + "\n")
             done.write_text(json.dumps({"mode": mode, "wall_time_s": round(time.perf_counter() - t0, 1),
                                         "files": {k: Path(v).name for k, v in files.items()}}) + "\n")
         sections.append((name, title, sub, json.loads(done.read_text())))
@@ -167,6 +171,41 @@ def build_report(out: str | Path, quick: bool = False, force: bool = False, only
         order = list(every)
         sections.sort(key=lambda s: order.index(s[0]))
     return render(out, sections, versions(), mode, wall)
+
+
+def _stages(sub: Path, mode: str) -> int | None:
+    """The stage count of the reproduction's last run in ``mode`` (None before its first)."""
+    try:
+        return int(json.loads((sub / "stages.json").read_text())[mode])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+
+
+class _StageBar:
+    """The ``progress`` a reproduction calls at each stage: a bar of its stages on a terminal (the total from its
+    last run, the stage's text after it), the stage's line elsewhere; counts the stages."""
+
+    def __init__(self, name: str, total: int | None, lines, bar: bool | None):
+        self.name, self.total, self.lines, self.count = name, total, lines, 0
+        self._bar = None
+        if bar if bar is not None else sys.stderr.isatty():
+            from .progress import Progress
+            self._bar = Progress(total or 1, name, unit="stages")
+
+    def __call__(self, message: str) -> None:
+        if self._bar is not None:
+            self._bar.set(min(self.count, self._bar.total), postfix=str(message)[:60])
+        else:
+            self.lines(message)
+        self.count += 1
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        if self._bar is not None:
+            self._bar.set(self._bar.total)
+            self._bar.close()
 
 
 def render(out: Path, sections, vers: dict, mode: str, wall: float) -> dict[str, Path]:

@@ -289,10 +289,11 @@ def test_summary_metrics_carry_units_and_the_wall_time_reads_as_a_number(tmp_pat
     assert run["status"] == "ok" and isinstance(run["wall_time_s"], float) and run["wall_time_s"] > 0
 
 
-def test_report_only_adds_a_section_and_keeps_the_others(tmp_path, monkeypatch):
+def test_report_only_adds_a_section_and_keeps_the_others(tmp_path, monkeypatch, capsys):
     """`report --only b` after `report --only a` into the same folder: the page holds both sections, in the
     registry's order (was: only b's); a section done in the other mode is not mixed in. Mutation caught: the
-    sections limited to --only's."""
+    sections limited to --only's. With a bar, a reproduction shows its stages out of its last run's count
+    (stages.json) instead of a line per stage."""
     import sys
     import types
 
@@ -303,6 +304,8 @@ def test_report_only_adds_a_section_and_keeps_the_others(tmp_path, monkeypatch):
         mod = types.ModuleType(f"fake_repro_{name}")
 
         def reproduce(out, quick=False, progress=print):
+            progress(f"{name}: stage 1")
+            progress(f"{name}: stage 2")
             (out / f"{name}.md").write_text(f"# table of {name}\n\n| x |\n|---|\n| 1 |\n")
             return {"table": out / f"{name}.md"}
         mod.reproduce = reproduce
@@ -323,3 +326,7 @@ def test_report_only_adds_a_section_and_keeps_the_others(tmp_path, monkeypatch):
     lines = terminal_summary(tmp_path, "quick").splitlines()  # the terminal's short form, not the tables
     assert [ln.split(":")[0] for ln in lines] == ["a-report", "b-report"]
     assert all("0 of 0 shape criteria passed" in ln for ln in lines)
+    assert json.loads((tmp_path / "a-report" / "stages.json").read_text()) == {"quick": 2}
+    build_report(tmp_path, quick=True, only=["a-report"], force=True, progress=quiet, bar=True)  # a bar of 2
+    err = capsys.readouterr().err
+    assert "a-report: 100% (2 of 2 stages" in err and "stage 1" not in err
