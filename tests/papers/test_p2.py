@@ -220,7 +220,7 @@ def test_printed_k_diverges_with_a_clear_status_and_keeps_its_log(tmp_path, scen
     assert p.returncode == 1 and "diverged" in p.stderr and "limits.th1" in p.stderr and "Traceback" not in p.stderr
     d = read_mcap(tmp_path / "pk" / "run.mcap")
     assert d.metadata["run"]["status"] == "diverged" and 10 < len(d["/state/true"]["t"]) < 100
-    ok = run_scenario(scenario_path("p2_printed_k_scaled"), ["run.duration=5.0"], write=False)
+    ok = run_scenario(scenario_path("p2_printed_k_scaled"), ["run.duration=5.0", "analysis.tail=5.0"], write=False)
     assert ok.status == "ok" and ok.summary["max_abs_error_tail.th2"] < 0.05
 
 

@@ -86,7 +86,8 @@ def test_the_motor_rotor_turns_in_the_pose_and_the_rrd(tmp_path):
     rotor never turns), MuJoCo's (w, x, y, z) handed to Rerun unreordered."""
     from mjfriction.sinks.rerun_sink import plot_layout
 
-    res = run_scenario("p4_pid", set={"run.duration": 1.0, "reference.amplitude": 3.0, "outputs.plots": False},
+    res = run_scenario("p4_pid", set={"run.duration": 1.0, "analysis.tail": 1.0, "analysis.rms_start": 0.0,
+                                      "analysis.rms_length": 0.0, "reference.amplitude": 3.0, "outputs.plots": False},
                        out=tmp_path)
     pose, x = res.data.signals["/pose"], res.data.signals["/state/true"]["x"]
     assert np.ptp(x) > 1.0
