@@ -137,7 +137,7 @@ class Zero(Observer):
                                           "[mjfriction.observers]\nzero_plugin = myplug:Zero\n")
     code = ("from mjfriction import run_scenario\n"
             "r = run_scenario('p0_design1', set={'friction': {'law': 'flat_plugin', 'level': 3.0},"
-            " 'observer': {'type': 'zero_plugin'}, 'run.duration': 2.0})\n"
+            " 'observer': {'type': 'zero_plugin'}, 'run.duration': 2.0, 'analysis.tail': 2.0})\n"
             "import numpy as np\n"
             "f = r.signal('/friction/true', 'mass_slide'); v = r.signal('/state/true', 'v')\n"
             "m = abs(v) > 1e-3\n"
