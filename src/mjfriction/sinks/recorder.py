@@ -189,7 +189,7 @@ class Recorder:
         g = self._getters
         row = (t, *g[0](true), *g[1](y), *g[2](r), *g[3](u), *g[4](fr["force"]), *g[5](est or {}),
                *g[6](fr["state"]), *g[7](fr["mode"]), *(plant.body_poses().reshape(-1) if self._n_pose else ()),
-               *(min(max(u[n], lo), hi) for n, lo, hi in self._applied))  # MuJoCo's clamp to ctrlrange
+               *((min(max(u[n], lo), hi) for n, lo, hi in self._applied) if self._applied else ()))  # MuJoCo's clamp
         if self._n == len(self._buf):
             self._buf = np.concatenate([self._buf, np.empty_like(self._buf)])
         self._buf[self._n] = row  # one assignment: a sample is whole or absent
