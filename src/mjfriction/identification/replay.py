@@ -76,8 +76,7 @@ def replay(plant: ServoPendulum, goal: np.ndarray, enable: np.ndarray, n_sub: in
     m, d = plant.model, plant.data
     out = np.full(len(goal), np.nan)
     with counting_warnings() as warnings:  # a diverging candidate is scored, not printed
-        done = _replay(m._address, d._address, d.qpos, d.ctrl, plant._q, plant._motor, plant._emf,
+        _replay(m._address, d._address, d.qpos, d.ctrl, plant._q, plant._motor, plant._emf,
                        np.ascontiguousarray(goal, float), np.ascontiguousarray(enable, float), prm, int(n_sub),
                        warnings, out)
-    out[done:] = np.nan  # (never written by the kernel: stated for the reader)
-    return out
+    return out  # the samples after a divergence keep their NaN (the kernel returns before writing them)
