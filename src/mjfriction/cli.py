@@ -295,6 +295,9 @@ def _cmd_report(args) -> int:
 
         changed = update_docs(out, docs)
         print("updated " + (", ".join(str(p) for p in changed) if changed else "nothing (the docs were current)"))
+        from .report import write_full_checks
+
+        print("kept the full form's criteria in " + ", ".join(str(p) for p in write_full_checks(out)))
     return 0
 
 
@@ -398,7 +401,8 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     rep.add_argument("--force", action="store_true", help="rerun the reproductions already done")
     rep.add_argument("--only", action="append", metavar="NAME", help="only this reproduction (repeatable)")
     rep.add_argument("--update-docs", action="store_true",
-                     help="then rewrite the tables the docs pages quote (<!-- report:... --> sections) from it")
+                     help="then rewrite the tables the docs pages quote (<!-- report:... --> sections) from it "
+                          "and keep its criteria as what the quick form is checked against (full_checks.json)")
     rep.set_defaults(func=_cmd_report)
     idf = sub.add_parser("identify", help="identify friction from measured logs (fit, evaluate)",
                          description="Friction identification from measured logs of the servo-pendulum bench "

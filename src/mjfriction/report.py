@@ -23,7 +23,8 @@ import sys
 import time
 from pathlib import Path
 
-__all__ = ["write_checks", "build_report", "render", "docs_section", "update_docs", "MARKER"]
+__all__ = ["write_checks", "build_report", "render", "docs_section", "update_docs", "MARKER", "QUICK_SAME",
+           "full_checks_file", "write_full_checks", "within_tolerance", "quick_against_full", "tolerance_text"]
 
 MARKER = re.compile(r"(<!-- report:(?P<src>[\w.-]+/[\w.-]+\.md) -->\n)(?P<body>.*?)(<!-- /report -->)", re.S)
 """A docs page's section quoting a reproduction's table: ``<!-- report:<reproduction>/<table>.md -->`` ...
@@ -65,13 +66,101 @@ def update_docs(report_dir: str | Path, docs_dir: str | Path) -> list[Path]:
     return changed
 
 
-def write_checks(out: Path, checks: list[tuple[str, object, str, bool]]) -> Path:
-    """A reproduction's shape criteria as ``checks.json``: ``(criterion, measured, target, passed)`` rows."""
+QUICK_SAME = {"rel": 1e-6}
+"""The quick tolerance of a criterion the quick form measures as the full form does (the same runs): equal
+but for rounding."""
+
+
+def write_checks(out: Path, checks: list[tuple]) -> Path:
+    """A reproduction's shape criteria as ``checks.json``: ``(criterion, measured, target, passed)`` rows, or
+    ``(criterion, measured, target, passed, quick_tolerance)``: how far the quick form's measured value may
+    lie from the full form's, ``{"abs": x}`` (in the measured value's unit) or ``{"rel": r}`` (of the full
+    value), default :data:`QUICK_SAME`."""
     path = Path(out) / "checks.json"
-    rows = [{"criterion": c, "measured": m if isinstance(m, (int, float, str)) else str(m), "target": t,
-             "passed": bool(p)} for c, m, t, p in checks]
+    rows = []
+    for c, m, t, p, *tol in checks:
+        tol = dict(tol[0]) if tol else dict(QUICK_SAME)
+        if not tol or set(tol) - {"abs", "rel"}:
+            raise ValueError(f"quick tolerance of {c!r}: expected {{'abs': x}} and/or {{'rel': r}}, got {tol}")
+        rows.append({"criterion": c, "measured": m if isinstance(m, (int, float, str)) else str(m), "target": t,
+                     "passed": bool(p), "quick_tolerance": tol})
     path.write_text(json.dumps(rows, indent=2, default=float) + "\n")
     return path
+
+
+def full_checks_file(module: str) -> Path:
+    """Where a reproduction's full-form criteria are kept (``full_checks.json`` beside its ``reproduce``
+    module; written by ``mjfriction report --update-docs``): what its quick form is checked against."""
+    import importlib.util
+
+    spec = importlib.util.find_spec(module)
+    if spec is None or spec.origin is None:
+        raise ValueError(f"reproduction module {module!r} not found")
+    return Path(spec.origin).with_name("full_checks.json")
+
+
+def write_full_checks(report_dir: str | Path) -> list[Path]:
+    """Store the full form's criteria of every reproduction done in full mode in ``report_dir`` (see
+    :func:`full_checks_file`); returns the files written."""
+    from . import registry
+
+    written = []
+    for name, (_title, module) in registry.reproductions().items():
+        sub = Path(report_dir) / name
+        done = sub / "done.json"
+        if not (done.is_file() and (sub / "checks.json").is_file()
+                and json.loads(done.read_text()).get("mode") == "full"):
+            continue
+        rows = [{k: c[k] for k in ("criterion", "measured", "target", "passed")}
+                for c in json.loads((sub / "checks.json").read_text())]
+        path = full_checks_file(module)
+        path.write_text(json.dumps(rows, indent=2, default=float) + "\n")
+        written.append(path)
+    return written
+
+
+def within_tolerance(quick, full, tol: dict) -> bool:
+    """Whether a quick measured value lies within ``tol`` (``{"abs": x, "rel": r}``) of the full one; values
+    that are not numbers must be equal, and NaN matches NaN."""
+    num = (int, float)
+    if isinstance(quick, bool) or isinstance(full, bool) or not (isinstance(quick, num) and isinstance(full, num)):
+        return type(quick) is type(full) and quick == full
+    import math
+
+    if math.isnan(quick) or math.isnan(full):
+        return math.isnan(quick) and math.isnan(full)
+    if math.isinf(quick) or math.isinf(full):
+        return quick == full
+    return abs(quick - full) <= float(tol.get("abs", 0.0)) + float(tol.get("rel", 0.0)) * abs(full)
+
+
+def tolerance_text(tol: dict) -> str:
+    """``{"abs": 0.005}`` -> ``"± 0.005"``, ``{"rel": 0.02}`` -> ``"± 2 %"`` (both joined with ``+``)."""
+    parts = ([f"± {tol['abs']:g}"] if "abs" in tol else []) + ([f"± {100 * tol['rel']:g} %"] if "rel" in tol else [])
+    return " + ".join(parts)
+
+
+def quick_against_full(quick_checks: list[dict], full_checks: list[dict]) -> list[dict]:
+    """Each quick criterion beside the full form's: ``{criterion, quick, full, tolerance, within}``;
+    ``full`` and ``within`` are None where the full form has no such criterion."""
+    full = {c["criterion"]: c["measured"] for c in full_checks}
+    rows = []
+    for c in quick_checks:
+        tol = c.get("quick_tolerance", QUICK_SAME)
+        f = full.get(c["criterion"])
+        rows.append({"criterion": c["criterion"], "quick": c["measured"], "full": f, "tolerance": tol,
+                     "within": None if c["criterion"] not in full else within_tolerance(c["measured"], f, tol)})
+    return rows
+
+
+def _load_full_checks(module: str | None) -> list[dict] | None:
+    """The shipped full-form criteria of a reproduction (None where it has none)."""
+    if module is None:
+        return None
+    try:
+        return json.loads(full_checks_file(module).read_text())
+    except (OSError, ValueError):
+        return None
 
 
 def write_captions(out: Path, captions: dict[str, str]) -> Path:
@@ -211,8 +300,10 @@ class _StageBar:
 def render(out: Path, sections, vers: dict, mode: str, wall: float) -> dict[str, Path]:
     """Write ``index.html`` and ``report.md`` from the reproductions' folders."""
     body, md = [], [f"# mjfriction: the papers reproduced ({mode})", ""]
+    from . import registry
+
     toc = []
-    n_pass = n_fail = 0
+    n_pass = n_fail = q_in = q_total = 0
     for name, title, sub, done in sections:
         toc.append(f'<li><a href="#{name}">{html.escape(title)}</a></li>')
         body.append(f'<section id="{name}"><h2>{html.escape(title)}</h2>'
@@ -231,6 +322,29 @@ def render(out: Path, sections, vers: dict, mode: str, wall: float) -> dict[str,
             md += ["| criterion | measured | target | result |", "|---|---|---|---|"]
             md += [f"| {c['criterion']} | {_fmt(c['measured'])} | {c['target']} | {'pass' if c['passed'] else 'FAIL'} |"
                    for c in checks] + [""]
+            if mode == "quick":
+                full = _load_full_checks(registry.reproductions().get(name, (None, None))[1])
+                if full is None:
+                    body.append("<p class=\"meta\">No full-form numbers are kept for this reproduction.</p>")
+                    md += ["No full-form numbers are kept for this reproduction.", ""]
+                else:
+                    cmp = quick_against_full(checks, full)
+                    q_total += len(cmp)
+                    q_in += sum(bool(r["within"]) for r in cmp)
+                    verdict = {True: "within", False: "OUTSIDE", None: "no full value"}
+                    body.append("<h3>Quick form against the full form</h3><table class=\"quick\"><thead><tr>"
+                                "<th>criterion</th><th>quick</th><th>full</th><th>tolerance</th><th>result</th>"
+                                "</tr></thead><tbody>" + "".join(
+                                    f'<tr class="{"pass" if r["within"] else "fail"}">'
+                                    f'<td>{html.escape(r["criterion"])}</td><td>{html.escape(_fmt(r["quick"]))}</td>'
+                                    f'<td>{html.escape(_fmt(r["full"]))}</td>'
+                                    f'<td>{html.escape(tolerance_text(r["tolerance"]))}</td>'
+                                    f'<td>{verdict[r["within"]]}</td></tr>' for r in cmp) + "</tbody></table>")
+                    md += ["Quick form against the full form (the full numbers as kept in the reproduction's "
+                           "full_checks.json):", "", "| criterion | quick | full | tolerance | result |",
+                           "|---|---|---|---|---|"]
+                    md += [f"| {r['criterion']} | {_fmt(r['quick'])} | {_fmt(r['full'])} | "
+                           f"{tolerance_text(r['tolerance'])} | {verdict[r['within']]} |" for r in cmp] + [""]
         for f in sorted(sub.glob("*.md")):
             text = f.read_text(encoding="utf-8")
             body.append(
@@ -249,8 +363,10 @@ def render(out: Path, sections, vers: dict, mode: str, wall: float) -> dict[str,
             md += [f"![{alt}]({name}/{png.name})", ""] + ([f"*{cap}*", ""] if cap else [])
         body.append("</section>")
     ver = ", ".join(f"{k} {v}" for k, v in vers.items())
+    quick = (f" {q_in} of {q_total} quick numbers within their stated tolerance of the full form's."
+             if mode == "quick" and q_total else "")
     summary = (f"{len(sections)} reproductions, {n_pass} shape criteria passed, {n_fail} failed; "
-               f"{wall:.0f} s of wall time here ({mode} mode). Versions: {ver}.")
+               f"{wall:.0f} s of wall time here ({mode} mode).{quick} Versions: {ver}.")
     page = ("<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>mjfriction report</title><style>"
             "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}"
             "table{border-collapse:collapse;margin:.5em 0;font-size:.9em}td,th{border:1px solid #bbb;padding:2px 6px}"
@@ -271,7 +387,7 @@ def terminal_summary(out: str | Path, mode: str) -> str:
     from . import registry
 
     lines = []
-    for name in registry.reproductions():
+    for name, (_title, module) in registry.reproductions().items():
         done = Path(out) / name / "done.json"
         if not done.is_file():
             continue
@@ -283,7 +399,17 @@ def terminal_summary(out: str | Path, mode: str) -> str:
         failed = [c["criterion"] for c in checks if not c["passed"]]
         line = (f"{name}: {len(checks) - len(failed)} of {len(checks)} shape criteria passed, "
                 f"{info.get('wall_time_s', 0):.0f} s ({info.get('mode', '?')})")
-        lines.append(line + ("; failed: " + "; ".join(failed) if failed else ""))
+        line += "; failed: " + "; ".join(failed) if failed else ""
+        if mode == "quick":
+            full = _load_full_checks(module)
+            if full is None:
+                line += "; no full-form numbers to compare"
+            else:
+                cmp = quick_against_full(checks, full)
+                off = [r["criterion"] for r in cmp if not r["within"]]
+                line += (f"; {len(cmp) - len(off)} of {len(cmp)} within tolerance of the full form"
+                         + (" (outside or missing: " + "; ".join(off) + ")" if off else ""))
+        lines.append(line)
     return "\n".join(lines)
 
 

@@ -27,11 +27,17 @@ def test_compensator_cases_exact_over_under(scenario_path):
 def test_retuned_gains_restore_the_response_near_p0s(scenario_path):
     """The gain P0's rule picks (papers/p0/retune.py, 0.01 grid around the answers): 0.67 against
     over-compensation (P0: 0.66) and 1.27 against under-compensation (P0: 1.3), both within 10 %, and at
-    them the oscillation (< 1 mm) and the steady error (< 1 % of the step) are gone."""
+    them the oscillation (< 1 mm) and the steady error (< 1 % of the step) are gone. The scan that stops at
+    the first restoring g (in the rule's order) gives the answer of the whole grid. Mutation caught: a scan
+    in the wrong order (upwards against over-compensation stops at 0.62), a rule that takes the first
+    restoring g in grid order."""
     from mjfriction.papers.p0.retune import search
 
-    g_over, rows = search("over", np.round(np.arange(0.62, 0.721, 0.01), 2))
-    assert g_over == pytest.approx(0.66, rel=0.10) and not rows[-1]["restored"]
+    grid = np.round(np.arange(0.62, 0.721, 0.01), 2)
+    g_over, rows = search("over", grid)
+    assert g_over == pytest.approx(0.66, rel=0.10) and not rows[0]["restored"] and rows[-1]["restored"]
+    g_all, rows_all = search("over", grid, stop=False)
+    assert g_all == g_over and len(rows) < len(rows_all) == len(grid)
     g_under, rows = search("under", np.round(np.arange(1.22, 1.341, 0.01), 2))
     assert g_under == pytest.approx(1.3, rel=0.10) and not rows[0]["restored"]
 
@@ -84,15 +90,6 @@ def test_describing_functions_against_closed_forms_and_python_control():
         assert s.real == pytest.approx(saturation(0.5, a), rel=1e-4) and abs(s.imag) < 1e-9
         py = complex(np.asarray(control.describing_function(control.saturation_nonlinearity(0.5), [a]))[0])
         assert py.real == pytest.approx(saturation(0.5, a), rel=1e-3)
-
-
-@pytest.mark.slow
-def test_p0_report_quick_writes_its_tables_and_figures(tmp_path):
-    from mjfriction.cli import main
-
-    assert main(["p0-report", "--quick", "--out", str(tmp_path)]) == 0
-    for f in ("design1.md", "design1.csv", "fig4.png", "design2.md", "design2.csv", "figs6_8.png", "p0_report.json"):
-        assert (tmp_path / f).stat().st_size > 0, f
 
 
 def test_dm_control_servo_environment_sticks_and_breaks_away():

@@ -19,8 +19,9 @@ CHROMIUM, CHROMEDRIVER = shutil.which("chromium"), shutil.which("chromedriver")
 
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
+    """The quick report of every reproduction (about 70 s on 2 cores)."""
     out = tmp_path_factory.mktemp("report")
-    assert main(["report", "--quick", "--only", "p2-report", "--out", str(out)]) == 0
+    assert main(["report", "--quick", "--out", str(out)]) == 0
     return out
 
 
@@ -29,11 +30,14 @@ def test_report_page_holds_tables_figures_checks_and_resumes(report, capsys):
     the image's alt text) with captions that say something else (captions.json; was: the title repeated), its
     shape criteria with P2's two claims failing as measured, the versions; a second call keeps the done
     reproduction (resume). Mutation caught: captions from titles or file names, done.json ignored."""
-    html = (report / "index.html").read_text()
+    page = (report / "index.html").read_text()
+    html = page[page.index('<section id="p2-report">'):]
+    html = html[:html.index("</section>")]
     md = (report / "report.md").read_text()
     import mujoco
 
-    assert "P2 printed" in html and 'alt="P2 Fig. 2:' in html and f"mujoco {mujoco.__version__}" in html
+    assert f"mujoco {mujoco.__version__}" in page
+    assert "P2 printed" in html and 'alt="P2 Fig. 2:' in html
     assert "<figcaption>One seed of the 12-bit" in html and "<figcaption>P2 Fig" not in html
     assert html.count("<img ") == 4 and "FAIL" in html and "pass" in html
     checks = json.loads((report / "p2-report" / "checks.json").read_text())
@@ -78,7 +82,7 @@ def test_report_loads_in_headless_chromium_every_figure_and_link(report):
     try:
         driver.get(base + "index.html")
         imgs = driver.find_elements(By.TAG_NAME, "img")
-        assert len(imgs) == 4
+        assert len(imgs) == len(list(report.glob("*/*.png"))) >= 15
         for img in imgs:
             ok = driver.execute_script("return arguments[0].complete && arguments[0].naturalWidth > 0;", img)
             assert ok, img.get_attribute("src")
@@ -95,17 +99,53 @@ def test_report_loads_in_headless_chromium_every_figure_and_link(report):
         server.shutdown()
 
 
-def test_p1_and_p4_reproductions_pass_their_shape_criteria(tmp_path):
+def test_p1_and_p4_reproductions_pass_their_shape_criteria(report):
     """P1 (stairs without compensation, none with the observer, the error in the tail under 1 mm, mu_hat to
     4 N within 0.1 %, the first slip within 0.1 % of eq. 10's t2) and P4 (the PID benchmark; the native
     dcmotor twin within one encoder count closed loop, 0.1 % open loop) all pass in the report's quick form."""
-    from mjfriction.report import build_report
-
-    build_report(tmp_path, quick=True, only=["p1-report", "p4-report"], progress=lambda m: None)
     # P1's one failing criterion is Fig. 5's dead-zone length under the printed law (a strict xfail in
     # test_p1_reproduction.py): it must be reported failed, with its number, not dropped.
     known = {"p1-report": {"Fig. 5: median dead zone after the first, P1's printed law (s; P1 about 5)"}}
     for name, n in (("p1-report", 6), ("p4-report", 5)):
-        checks = json.loads((tmp_path / name / "checks.json").read_text())
+        checks = json.loads((report / name / "checks.json").read_text())
         assert len(checks) == n, name
         assert {c["criterion"] for c in checks if not c["passed"]} == known.get(name, set()), (name, checks)
+
+
+def test_p0_report_writes_its_tables_and_figures(report):
+    """P0's quick reproduction (run by the report; was its own 36 s test) writes its tables as Markdown and
+    CSV, its figures and its summary, with the retuned gains P0's rule gives on the 0.01 grid."""
+    sub = report / "p0-report"
+    for f in ("design1.md", "design1.csv", "fig4.png", "design2.md", "design2.csv", "figs6_8.png",
+              "describing_function.md", "nyquist.png", "p0_report.json"):
+        assert (sub / f).stat().st_size > 0, f
+    summary = json.loads((sub / "p0_report.json").read_text())
+    assert (summary["g_over"], summary["g_under"]) == (0.67, 1.27)
+
+
+def test_quick_numbers_are_within_their_stated_tolerance_of_the_full_forms(report):
+    """Every criterion the quick report measures lies within its stated quick tolerance (checks.json) of the
+    full form's number as kept beside its reproduction (full_checks.json, written by report --update-docs):
+    P0's retuned gains on the same 0.01 grid point (its quick scans start at 0.75 and 1.20 instead of 1),
+    every other number equal but for rounding (P1-P4's quick forms are their full forms), and the page and
+    the terminal say so. Mutation caught: a quick form that measures differently (P0's former 0.05 grid gave
+    g = 0.60 against 0.67; P2's 10 s runs an error ratio of 0.69 against 0.36; P3's 120 s FRF 1.8 dB against
+    0.35 dB), a criterion renamed in one form only (no full value), the kept numbers gone stale."""
+    from mjfriction import registry
+    from mjfriction.report import full_checks_file, quick_against_full, terminal_summary
+
+    for name, (_title, module) in registry.reproductions().items():
+        full = json.loads(full_checks_file(module).read_text())
+        rows = quick_against_full(json.loads((report / name / "checks.json").read_text()), full)
+        assert len(rows) == len(full) >= 4, name
+        assert all(r["within"] for r in rows), (name, [r for r in rows if not r["within"]])
+    lines = terminal_summary(report, "quick").splitlines()
+    assert len(lines) == 5 and all("within tolerance of the full form" in ln and "outside" not in ln
+                                   for ln in lines), lines
+    page = (report / "index.html").read_text()
+    assert page.count("<h3>Quick form against the full form</h3>") == 5 and "OUTSIDE" not in page
+    import re
+
+    m = re.search(r"(\d+) of (\d+) quick numbers within their stated tolerance of the full form", page)
+    assert m and m.group(1) == m.group(2) == str(sum(len(json.loads((report / n / "checks.json").read_text()))
+                                                     for n in registry.reproductions())), m

@@ -1,5 +1,6 @@
 """The documentation's examples run and its generated parts are current."""
 
+import json
 import re
 from pathlib import Path
 
@@ -184,13 +185,22 @@ def _seed_cells_match(fresh: str, quoted: str, std: str | None, n: int) -> bool:
 @pytest.mark.slow
 def test_docs_tables_quoting_the_reproductions_are_current(tmp_path):
     """Every ``<!-- report:NAME/FILE.md -->`` section of the docs pages for P1-P4 equals, cell by cell, what
-    the reproduction writes now in its full form (about 35 s; P0's full form takes 3 minutes and its
-    sections are refreshed by ``mjfriction report --update-docs``, not here). Mutation caught: a reproduced
-    number changed without the docs (any cell), a marked table losing a row."""
+    the reproduction writes now in its full form (about 35 s; P0's full form takes a minute more and its
+    sections are refreshed by ``mjfriction report --update-docs``, not here), and so does every criterion
+    kept in its full_checks.json. Mutation caught: a reproduced number changed without the docs (any cell)
+    or without the kept criteria, a marked table losing a row."""
     from mjfriction.report import MARKER, build_report, docs_section
 
     names = ["p1-report", "p2-report", "p3-report", "p4-report"]
     build_report(tmp_path, quick=False, only=names, progress=lambda m: None)
+    from mjfriction import registry
+    from mjfriction.report import QUICK_SAME, full_checks_file, quick_against_full
+
+    for name in names:  # the full numbers kept for the quick form's check (full_checks.json) are current too
+        kept = json.loads(full_checks_file(registry.reproductions()[name][1]).read_text())
+        fresh = [dict(c, quick_tolerance=QUICK_SAME) for c in json.loads((tmp_path / name / "checks.json").read_text())]
+        rows = quick_against_full(fresh, kept)
+        assert len(rows) == len(kept) and all(r["within"] for r in rows), (name, rows)
     seen = set()
     for page in DOCS.glob("*.md"):
         for m in MARKER.finditer(page.read_text(encoding="utf-8")):

@@ -330,3 +330,66 @@ def test_report_only_adds_a_section_and_keeps_the_others(tmp_path, monkeypatch, 
     build_report(tmp_path, quick=True, only=["a-report"], force=True, progress=quiet, bar=True)  # a bar of 2
     err = capsys.readouterr().err
     assert "a-report: 100% (2 of 2 stages" in err and "stage 1" not in err
+
+
+def test_quick_report_is_checked_against_the_full_forms_numbers(tmp_path, monkeypatch):
+    """A reproduction's quick numbers beside its full form's, kept in full_checks.json beside its module
+    (write_full_checks, from a full report): within the tolerance each criterion states, or flagged on the
+    page and the terminal; a criterion the full form lacks is not counted as within. Mutation caught: the
+    tolerance ignored (everything within), the comparison against the quick run's own numbers, a missing full
+    value taken as a match, a relative tolerance taken as absolute."""
+    import importlib
+    import sys
+
+    from mjfriction import registry
+    from mjfriction.report import (
+        build_report,
+        quick_against_full,
+        terminal_summary,
+        tolerance_text,
+        within_tolerance,
+        write_checks,
+        write_full_checks,
+    )
+
+    pkg = tmp_path / "pkg"
+    pkg.mkdir()
+    (pkg / "fake_quick_repro.py").write_text(
+        "G = {'full': 0.67, 'quick': 0.67}\n"
+        "def reproduce(out, quick=False, progress=print):\n"
+        "    from mjfriction.report import write_checks\n"
+        "    checks = [('retuned g', G['quick' if quick else 'full'], 'near 0.66', True, {'abs': 0.005}),\n"
+        "              ('energy ratio', 2.0, '>= 4', False)]\n"
+        "    if quick:\n"
+        "        checks.append(('only in the quick form', 1.0, '-', True))\n"
+        "    return {'checks': write_checks(out, checks)}\n")
+    monkeypatch.syspath_prepend(str(pkg))
+    mod = importlib.import_module("fake_quick_repro")
+    monkeypatch.setattr(registry, "reproductions", lambda: {"q-report": ("Section Q", "fake_quick_repro")})
+    quiet = lambda m: None  # noqa: E731
+    out = tmp_path / "report"
+    build_report(out, quick=False, progress=quiet)
+    assert write_full_checks(out) == [pkg / "full_checks.json"]
+    assert [c["measured"] for c in json.loads((pkg / "full_checks.json").read_text())] == [0.67, 2.0]
+    mod.G["quick"] = 0.674  # within 0.005 of 0.67
+    build_report(out, quick=True, progress=quiet)
+    line = terminal_summary(out, "quick")
+    assert "2 of 3 within tolerance of the full form (outside or missing: only in the quick form)" in line
+    page = (out / "index.html").read_text()
+    assert "Quick form against the full form" in page and "no full value" in page and "± 0.005" in page
+    mod.G["quick"] = 0.68  # 0.01 off: outside
+    build_report(out, quick=True, force=True, progress=quiet)
+    assert "1 of 3 within tolerance" in terminal_summary(out, "quick")
+    assert "OUTSIDE" in (out / "index.html").read_text()
+    sys.modules.pop("fake_quick_repro", None)
+
+    assert within_tolerance(1.0, 1.019, {"rel": 0.02}) and not within_tolerance(1.0, 1.03, {"rel": 0.02})
+    assert not within_tolerance(0.5, 0.52, {"rel": 0.02})  # 2 % of 0.52, not 0.02 absolute
+    assert within_tolerance(float("nan"), float("nan"), {"abs": 0.1}) and not within_tolerance(1.0, float("nan"),
+                                                                                               {"abs": 10.0})
+    assert within_tolerance("ok", "ok", {"rel": 1e-6}) and not within_tolerance("ok", "diverged", {"rel": 1.0})
+    assert not within_tolerance(True, 1.0, {"abs": 1.0})
+    assert tolerance_text({"abs": 0.005}) == "± 0.005" and tolerance_text({"rel": 0.02}) == "± 2 %"
+    assert quick_against_full([{"criterion": "a", "measured": 1.0}], [])[0]["within"] is None
+    with pytest.raises(ValueError, match="quick tolerance"):
+        write_checks(tmp_path, [("a", 1.0, "-", True, {"absolute": 0.1})])

@@ -13,4 +13,4 @@ registry.report_command(
                  " predictions; write the tables (CSV + Markdown beside P0's numbers), Figs. 4, 6-8 and the Nyquist "
                  'plot.'),
     module="mjfriction.papers.p0.reproduce",
-    quick_help="search g on a 0.05 grid near P0's answers instead of 0.01 over [0.3, 2]")
+    quick_help="scan g from 0.75 and 1.20 (near P0's answers) instead of from 1; the same g")

@@ -22,6 +22,13 @@ from ...tables import write_table
 
 __all__ = ["reproduce", "DESIGN2_CASES"]
 
+QUICK_START = (0.75, 1.20)
+"""Where the quick form's scans of g start (the full form's start at g = 1): about 0.1 beyond P0's answers,
+0.66 and 1.3 (assumed: the full form finds no restoring g between 1 and these, so both give the same g)."""
+
+SAME_GRID_POINT = {"abs": 0.005}
+"""The quick form's g against the full form's: the same point of the 0.01 grid."""
+
 OVER30 = ["observer.fc=8.0", "observer.fs=33.3"]
 DESIGN2_CASES = (("k = 150, exact", ["controller.k=150.0"], None),
                  ("k = 180, 30 % over", ["controller.k=180.0", *OVER30], None),
@@ -76,21 +83,31 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
     out.mkdir(parents=True, exist_ok=True)
     files: dict[str, Path] = {}
     progress("P0: design 1, exact / over / under compensation; searching the retuned gains")
-    step = 0.05 if quick else 0.01
-    lo = (0.55, 0.8, 1.15, 1.45) if quick else (0.30, 1.0, 1.0, 2.0)  # quick: a window around P0's answers
-    g_over, _ = search("over", np.round(np.arange(lo[0], lo[1] + 1e-9, step), 2))
-    g_under, _ = search("under", np.round(np.arange(lo[2], lo[3] + 1e-9, step), 2))
+    # the 0.01 grid scanned from g = 1 (full) or from QUICK_START (quick) towards the answer (retune.search)
+    top, bottom = (1.0, 1.0) if not quick else QUICK_START
+    found = {}
+    for case, grid in (("over", np.round(np.arange(0.30, top + 1e-9, 0.01), 2)),
+                       ("under", np.round(np.arange(bottom, 2.0 + 1e-9, 0.01), 2))):
+        g, scanned = search(case, grid)
+        found[case] = g
+        for r in scanned:  # keep the runs the table shows (g = 1 and the answer), not every scanned one
+            if r["g"] in (1.0, g):
+                found[(case, r["g"])] = r
+        del scanned
+    g_over, g_under = found["over"], found["under"]
     rows, plots = [], []
     for case, g, paper in (("exact", 1.0, None), ("over", 1.0, None), ("over", g_over, 0.66), ("under", 1.0, None),
                            ("under", g_under, 1.3)):
-        r = response(case, g)
+        r = found.get((case, g)) or response(case, g)
         rows.append([case, g, paper, r["amplitude"], r["final_error"], "yes" if r["restored"] else "no"])
         plots.append((f"{case}, g = {g:g}", r["result"]))
+    del found
+    scan = (f"scanned on the 0.01 grid from g = {top:g} downwards and from g = {bottom:g} upwards to the first "
+            f"restoring g" + (" (quick form: it starts near P0's answers)" if quick else ""))
     files["design1"] = _write(out, "design1", "P0 Fig. 4: design 1, exact, over- and under-compensation",
                               f"True friction over: (4, 16.7) N, under: (8, 33.3) N, the compensator at (6, 25) N; "
                               f"a 2 m step. Restored: oscillation amplitude < 1 mm and |final error| < 1 % of the step "
-                              f"(papers/p0/retune.py); the retuned g searched on a {step:g} grid over "
-                              f"[{lo[0]:g}, {lo[1]:g}] and [{lo[2]:g}, {lo[3]:g}].",
+                              f"(papers/p0/retune.py); the retuned g {scan}.",
                               ["case", "g", "P0's g", "oscillation amplitude (m)", "final error (m)", "restored"], rows)
     files["fig4"] = _plot(plots, out / "fig4.png", "P0 Fig. 4: first design, desired/exact (g = 1), over- and "
                                                    "under-compensation, and the retuned gains")
@@ -125,11 +142,10 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
         rows3.append([f"design 1, over, g = {g:g}", pred["x_amplitude"] if pred else 0.0,
                       exact["x_amplitude"] if exact else 0.0, sim_x, pred["period"] if pred else math.nan,
                       exact["period"] if exact else math.nan, sim_T])
-    for label, ov, _a in DESIGN2_CASES[1:]:
+    for (label, ov, _a), (_label, res) in zip(DESIGN2_CASES[1:], runs2[1:], strict=True):  # the runs above
         k = float(ov[0].split("=")[1])
         fc = 4.0 if "friction.fc=4.0" in ov else 6.0
         pred = predict_design2(fc, 8.0, 1.0, k)
-        res = run_scenario(scenarios_dir() / "p0_design2.toml", ov, write=False)
         st = res.data["/state/true"]
         drift = float(np.mean(st["v"][st["t"] >= 7.0]))
         rows3.append([f"design 2, {label}: drift (m/s)", pred["drift"], math.nan, drift, math.inf, math.nan,
@@ -156,9 +172,10 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
         return max(abs(r[pred] / r[sim] - 1) for r in d1)
     amp, f_df, f_exact = worst(1, 3), worst(4, 6), worst(5, 6)  # periods: the frequency ratio inverted
     files["checks"] = write_checks(out, [
-        ("retuned g removing the oscillation (P0: 0.66)", g_over, "within 10 % of 0.66", abs(g_over / 0.66 - 1) < 0.10),
+        ("retuned g removing the oscillation (P0: 0.66)", g_over, "within 10 % of 0.66", abs(g_over / 0.66 - 1) < 0.10,
+         SAME_GRID_POINT),
         ("retuned g removing the steady-state error (P0: 1.3)", g_under, "within 10 % of 1.3",
-         abs(g_under / 1.3 - 1) < 0.10),
+         abs(g_under / 1.3 - 1) < 0.10, SAME_GRID_POINT),
         ("DF amplitude of the design-1 cycles, worst", amp, "< 0.20", amp < 0.20),
         ("DF frequency of the design-1 cycles, worst", f_df, "< 0.10", f_df < 0.10),
         ("exact relay (Tsypkin) frequency of the design-1 cycles, worst", f_exact, "< 0.10", f_exact < 0.10),

@@ -41,11 +41,23 @@ def response(case: str, g: float, overrides=()) -> dict:
             "restored": bool(amp < AMPLITUDE_BOUND and abs(err) < ERROR_BOUND * abs(step)), "result": res}
 
 
-def search(case: str, grid=None) -> tuple[float, list[dict]]:
-    """``(g, every response on the grid)``: P0's rule (module docstring) on ``grid``."""
+def search(case: str, grid=None, stop: bool = True) -> tuple[float, list[dict]]:
+    """``(g, the responses run)``: P0's rule (module docstring) on ``grid`` (default: the 0.01 grid over
+    [0.30, 1.00] against over-compensation, [1.00, 2.00] against under).
+
+    The grid is scanned in the rule's order, from the least change of g (downwards against over-compensation,
+    upwards against under), and with ``stop`` the scan ends at the first g that restores the response: that g
+    is the rule's answer on the whole grid (the largest restoring g against over-compensation, the smallest
+    against under), so the scan runs only the gains between g = 1 and the answer. Responses are returned in
+    the order run, each with its run's result."""
     if grid is None:
         grid = np.round(np.arange(0.30, 1.001, 0.01), 2) if case == "over" else np.round(np.arange(1.0, 2.001, 0.01), 2)
-    rows = [response(case, float(g)) for g in grid]
+    order = sorted((float(g) for g in grid), reverse=(case == "over"))
+    rows = []
+    for g in order:
+        rows.append(response(case, g))
+        if stop and rows[-1]["restored"]:
+            break
     ok = [r["g"] for r in rows if r["restored"]]
     if not ok:
         return float("nan"), rows

@@ -10,4 +10,4 @@ registry.report_command(
                  "Fit the pendulum to P2's printed A, B; compare the LQR gains with the printed K; run the regulation "
                  'without and with the MD compensator (12-bit + noise, 12-bit, ideal sensors) and the printed-K cases;'
                  " write the tables (CSV + Markdown beside P2's numbers) and Figs. 2, 4, 5, 6-7."),
-    module="mjfriction.papers.p2.reproduce", quick_help='10 s regulation runs instead of 20 s')
+    module="mjfriction.papers.p2.reproduce", quick_help="the same as the full form (its runs take seconds)")

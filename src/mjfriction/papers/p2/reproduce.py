@@ -145,7 +145,9 @@ def _fig4(res, path: Path, title: str) -> Path:
 
 
 def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str, Path]:
-    """Run P2's reproductions into ``out`` (see the module docstring); ``quick``: 10 s runs instead of 20 s."""
+    """Run P2's reproductions into ``out`` (see the module docstring). ``quick`` is the full form: the 20 s
+    runs take about 12 s in all, and 10 s ones (tried) end before the steady state P2's ratios are about (the
+    error ratio 0.69 against 0.36 over 20 s)."""
     from ...plants import Pendulum, PendulumParams
     from . import identification
     from .design import report as design_report
@@ -153,7 +155,6 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     files: dict[str, Path] = {}
-    duration = ["run.duration=10.0", "analysis.tail=5.0"] if quick else []
 
     progress("P2: identification (fit, compiled model's linearisation)")
     identification.main(["--out", str(out), "--quiet"])
@@ -191,7 +192,7 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
         per = {"none": [], "MD": []}
         for seed in seeds:
             for name, label in (("p2_lqr", "none"), ("p2_md", "MD")):
-                res = _run(name, [*duration, *extra, *([f"run.seed={seed}"] if seed is not None else [])])
+                res = _run(name, [*extra, *([f"run.seed={seed}"] if seed is not None else [])])
                 per[label].append((res, regulation_metrics(res)))
         ratios = [ratio_metrics(a, b) for (_, a), (_, b) in zip(per["none"], per["MD"], strict=True)]
         if seed is None:
@@ -231,9 +232,9 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
                             "P2 Fig. 5: regulation with friction compensation based on the MD model, T = 8 ms")
 
     progress("P2: the printed K (as printed, with the amplifier limit, with the input-unit factor)")
-    pk = _run("p2_printed_k", duration)
-    pk_sat = _run("p2_printed_k", [*duration, "plant.u_max=10.0"])
-    pk_scaled = _run("p2_printed_k_scaled", duration)
+    pk = _run("p2_printed_k", [])
+    pk_sat = _run("p2_printed_k", ["plant.u_max=10.0"])
+    pk_scaled = _run("p2_printed_k_scaled", [])
     u = pk_sat.data["/command"]["u"]
     sat = float(np.mean(np.abs(u) >= 10.0 - 1e-9))
     pk_note = (pk.message or "-").replace("|", "\\|")  # a table cell

@@ -12,4 +12,4 @@ registry.report_command(
                  'printed K; run the positioning task without and with compensation and the smooth move with '
                  'quantised, noisy encoders (reduced-order observer, the full-order fix); write the tables (CSV + '
                  'Markdown) and Figs. 4.2, 4.3 and the region.'),
-    module="mjfriction.papers.p3.reproduce", quick_help='a shorter FRF experiment (120 s instead of 240 s)')
+    module="mjfriction.papers.p3.reproduce", quick_help="the same as the full form (its runs take seconds)")

@@ -93,7 +93,8 @@ def _plot_frf(frf, Hm, path):
 
 
 def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str, Path]:
-    """Run P3's reproductions into ``out`` (module docstring); ``quick``: a 120 s FRF instead of 240 s."""
+    """Run P3's reproductions into ``out`` (module docstring). ``quick`` is the full form: the 240 s FRF takes
+    about 3 s, and a 120 s one (tried) misses eq. (1.2) by 1.8 dB against 0.35 dB."""
     import control
 
     from ...design.linear import place_poles
@@ -124,7 +125,7 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
     files["transfer_function"] = out / "transfer_function.md"
 
     progress("P3: the random-input FRF experiment")
-    frf = frf_mod.measure(duration=120.0 if quick else 240.0, nperseg=(1 << 14) if quick else (1 << 15))
+    frf = frf_mod.measure(duration=240.0, nperseg=1 << 15)
     cmp = frf_mod.compare(frf)
     Hm = frf_mod.model_response(np.where(frf.f > 0, frf.f, 1e-3))
     with open(out / "frf.csv", "w", newline="") as f:

@@ -59,7 +59,7 @@ registry.report_command(
     description="Run P4's PID benchmark (0.5 Hz, 50 Hz) and the cross-check of the plant against MuJoCo's "
     "native dcmotor + lugre twin; write the figures, crosscheck.md and the shape criteria. P4's tables are "
     "its sweeps (mjfriction sweep p4_table1, ...).",
-    module="mjfriction.papers.p4.reproduce", quick_help="the cross-check over 6 s instead of 28 s")
+    module="mjfriction.papers.p4.reproduce", quick_help="the same as the full form (its runs take seconds)")
 
 
 def configure_calibrate(p) -> None:

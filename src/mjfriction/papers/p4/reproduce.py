@@ -4,7 +4,8 @@
 * the cross-check of the plant against MuJoCo's native ``dcmotor`` + ``lugre`` twin (``crosscheck``: the
   PID's closed-loop voltage, a break-away triangle and the voltage without friction replayed on both).
 
-``quick``: the cross-check over 6 s (the test's form) instead of the scenario's 28 s. The tables of P4
+``quick`` is the full form (the 28 s cross-check takes about 2 s; over 6 s its closed-loop difference was
+0.00073 rad against 0.00092: a different number, not a quicker one). The tables of P4
 (Tables 1-3, Figs. 5, 7-9) are its sweeps: ``mjfriction sweep p4_table1`` and its siblings (docs/p4-motor.md).
 """
 
@@ -31,8 +32,7 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
     files["pid"] = plot_run(res.data, out / "p4_pid.png", "P4 Fig. 7: PID benchmark, 0.5 Hz sine at 50 Hz",
                             res.scenario.contract)
     progress("P4: the plant against MuJoCo's native dcmotor + lugre")
-    over = ["analysis.rms_start=2.0", "analysis.rms_length=4.0"] if quick else []
-    checks = crosscheck(scenarios_dir() / "p4_pid.toml", over, duration=6.0 if quick else None)
+    checks = crosscheck(scenarios_dir() / "p4_pid.toml", [])
     files.update({f"crosscheck_{k}": v for k, v in write_crosscheck(checks, out).items() if k != "csv"})
     st = {c.case: c.stats() for c in checks}
     cl = st["closed_loop_pid"]
