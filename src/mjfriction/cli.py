@@ -10,6 +10,7 @@ log is kept and the message says where).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import sys
 import time
@@ -43,7 +44,6 @@ def run_warnings(r) -> list[str]:
 
 def _cmd_run(args) -> int:
     from .paths import OutputFolder
-    from .runner import run_study
     from .scenario import load_scenario
 
     # a file, or the name of a shipped scenario (`mjfriction run NAME` from any folder); validate all, and
@@ -52,10 +52,43 @@ def _cmd_run(args) -> int:
     scenarios = [load_scenario(p, args.set, plugins=plugins) for p in args.scenario]
     outs = [OutputFolder.of(Path(args.out) / sc.info.name if args.out and len(scenarios) > 1
                             else Path(args.out) if args.out else Path("runs") / sc.info.name) for sc in scenarios]
+    live = stack = None
+    if args.live:
+        stack = contextlib.ExitStack()
+        live = stack.enter_context(_live_view(args.port, args.realtime))
+        paced = ", paced to the wall clock" if args.realtime else ""
+        print(f"live view: {live.url} (Foxglove: Open connection, Foxglove WebSocket){paced}", flush=True)
+    elif args.realtime:
+        raise ConfigError("--realtime", "--live too (it paces the live view to the wall clock)")
+    try:
+        return _run_all(args, scenarios, outs, live)
+    finally:
+        if stack is not None:
+            stack.close()
+
+
+def _live_view(port: int, realtime: bool):
+    """The live view (sinks/live.py), or one line: the SDK missing, the port taken."""
+    try:
+        from .sinks.live import LiveView
+    except ImportError:
+        raise ConfigError("--live", "foxglove-sdk installed (pip install foxglove-sdk)") from None
+    if not 0 <= port <= 65535:
+        raise ConfigError("--port", "a TCP port, 0-65535 (0: a free one)", got=port, has_got=True)
+    try:
+        return LiveView(port=port, realtime=realtime)
+    except Exception as e:  # noqa: BLE001 - the SDK's own error for a port in use or not allowed
+        raise ConfigError("--port", f"a free port on 127.0.0.1 ({e}; --port 0 takes a free one)", got=port,
+                          has_got=True) from None
+
+
+def _run_all(args, scenarios, outs, live) -> int:
+    from .runner import run_study
+
     failed = 0
     for sc, out in zip(scenarios, outs, strict=True):
         started = time.perf_counter()
-        results = run_study(sc, out_dir=out, progress=not args.no_progress)
+        results = run_study(sc, out_dir=out, progress=not args.no_progress, live=live)
         total = time.perf_counter() - started
         for r in results:
             where = r.files.get("mcap") or r.out_dir
@@ -334,6 +367,11 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
                    help="a Python file that registers laws, controllers or observers (recorded in the scenario's "
                    "[plugins] files); repeatable")
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
+    r.add_argument("--live", action="store_true", help="serve the run to the Foxglove app as it goes (Foxglove "
+                   "WebSocket on 127.0.0.1; the same channels as run.mcap)")
+    r.add_argument("--port", type=int, default=8765, help="the live view's port (default 8765, Foxglove's; 0: a "
+                   "free one, printed)")
+    r.add_argument("--realtime", action="store_true", help="with --live: pace the run to the wall clock")
     r.set_defaults(func=_cmd_run, preload=("mjfriction.runner", "mjfriction.injection.native.callback"))
     sw = sub.add_parser("sweep", help="run a parameter sweep", description="Run (or resume) a sweep: one run per "
                         "point of its axes and seed; results.csv (one row per run, appended as runs finish), "

@@ -40,7 +40,7 @@ __all__ = ["RunResult", "run_scenario", "run_study", "read_run", "versions", "RU
 SUMMARY_SCHEMA_VERSION = 1
 """Version of ``summary.json``'s layout (docs/logging.md lists its keys and units)."""
 
-RUN_FILES = ("run.mcap", "run.rrd", "summary.json", "plot.png")
+RUN_FILES = ("run.mcap", "run.npz", "run.rrd", "summary.json", "plot.png")
 """The files a run writes into its folder (a reused folder is emptied of them first)."""
 
 
@@ -80,7 +80,10 @@ class RunResult:
 def read_run(path: str | Path) -> RunData:
     """A recorded run back as arrays: a run folder (its ``run.mcap``) or an ``.mcap`` file (a truncated one
     too: what was complete). ``data.signals[topic][name]``, ``data.units``, ``data.metadata`` (the resolved
-    scenario, versions, status); ``data.to_dataframe()``."""
+    scenario, versions, status); ``data.to_dataframe()``. Where the run's column sidecar ``run.npz`` lies
+    beside the MCAP and matches it, it is read instead (milliseconds against seconds;
+    :mod:`mjfriction.sinks.columns`)."""
+    from .sinks.columns import read_columns
     from .sinks.mcap_sink import read_mcap
 
     p = Path(path)
@@ -88,7 +91,8 @@ def read_run(path: str | Path) -> RunData:
         p = p / "run.mcap"
     if not p.is_file():
         raise FileNotFoundError(f"{path}: expected a run folder holding run.mcap, or an .mcap file")
-    return read_mcap(p)
+    fast = read_columns(p)  # the column sidecar run.npz, where it matches this MCAP (sinks/columns.py)
+    return fast if fast is not None else read_mcap(p)
 
 
 def versions() -> dict[str, str]:
@@ -110,7 +114,7 @@ def _versions() -> dict[str, str]:
 def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # noqa: A002 - the API's name
                  out: str | Path | OutputFolder | None = None, out_dir: str | Path | OutputFolder | None = None,
                  write: bool | None = None, progress: bool = False, handle_signals: bool = True,
-                 plant=None) -> RunResult:
+                 plant=None, live=None) -> RunResult:
     """Run a scenario: build its parts, simulate, write the files.
 
     Parameters
@@ -130,6 +134,9 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # 
         ``[outputs]`` say); default: whether an output folder is given.
     progress
         Show a progress bar on stderr.
+    live
+        A :class:`~mjfriction.sinks.live.LiveView` (Foxglove's WebSocket server) that gets the same channels
+        and messages as ``run.mcap`` while the run goes (paced to the wall clock if it is ``realtime``).
     handle_signals
         Turn SIGINT and SIGTERM into a clean stop at the next control period
         (status ``"interrupted"``, logs finished, a second signal deferred
@@ -186,12 +193,24 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # 
                 (folder.path / stale).unlink(missing_ok=True)
             if sc.outputs.mcap:
                 files["mcap"] = folder.path / "run.mcap"
-                sinks.append(McapSink(files["mcap"], flush_every=sc.outputs.flush_every,
-                                      attachments=_attachments(sc, plant)))
+        batch = sc.outputs.flush_every
+        if "mcap" in files or live is not None:  # the file and the live view share the writer's channels
+            sinks.append(McapSink(files.get("mcap"), flush_every=sc.outputs.flush_every,
+                                  attachments=_attachments(sc, plant), server=live))
+            if live is not None:
+                from .sinks.live import live_batch
+
+                batch = live_batch(sc.outputs.flush_every, sc.run.control_period * sc.run.log_every)
         rec = Recorder(plant, run.sensors, run.controller, run.observer, sinks, metadata=run.metadata,
-                       capacity=sc.run.n_control // sc.run.log_every + 1, batch=sc.outputs.flush_every)
+                       capacity=sc.run.n_control // sc.run.log_every + 1, batch=batch)
         status, message, wall = _simulate(run, rec, stop, progress)
         data = rec.data()
+        if "mcap" in files:  # the columns beside the MCAP, for a fast read_run (sinks/columns.py)
+            from .sinks.columns import write_columns
+
+            sidecar = write_columns(files["mcap"], data)
+            if sidecar is not None:
+                files["columns"] = sidecar
         summary = with_units(_summarize(run, data, status, message, wall), plant.contract)
         if folder is not None:
             files.update(_write(sc, folder.path, data, summary, plant.contract))
@@ -327,12 +346,12 @@ def _attachments(sc: Scenario, plant) -> list[tuple[str, str, bytes]]:
 
 
 def run_study(scenario: str | Path | Scenario, overrides=(), *, out_dir: str | Path | OutputFolder | None = None,
-              write: bool = True, progress: bool = False) -> list[RunResult]:
+              write: bool = True, progress: bool = False, live=None) -> list[RunResult]:
     """Run every variant of a scenario's ``[study]`` (one sub-folder each) and overlay them; the CLI's ``run``
     (it writes by default, to ``runs/<scenario name>``)."""
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario, overrides)
     if sc.study is None:
-        return [run_scenario(sc, out_dir=out_dir, write=write, progress=progress)]
+        return [run_scenario(sc, out_dir=out_dir, write=write, progress=progress, live=live)]
     folder = OutputFolder.of(out_dir if out_dir is not None else Path("runs") / sc.info.name) if write else None
     results = []
     with contextlib.ExitStack() as lock:
@@ -343,7 +362,7 @@ def run_study(scenario: str | Path | Scenario, overrides=(), *, out_dir: str | P
         for v in sc.study.values:
             sub = variant(sc, v)
             results.append(run_scenario(sub, out_dir=folder.child(f"{sc.study.key}={v:g}") if folder else None,
-                                        write=write, progress=progress))
+                                        write=write, progress=progress, live=live))
             if results[-1].stopped_by or results[-1].status == "interrupted":  # the first signal stops the study
                 return results
         if folder is not None and sc.outputs.plots:

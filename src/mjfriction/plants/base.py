@@ -87,6 +87,9 @@ class Plant:
         self._per_step = bool(self._periodic) and not self._bindings
         self._ctrl_ids = {c.name: self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, c.actuator) for c in self.contract.commands}
         self._body_ids = [self._id(mujoco.mjtObj.mjOBJ_BODY, b) for b in self.bodies]
+        ids = self._body_ids  # consecutive ids (the usual case) index as a slice: a view, no copy per sample
+        self._body_index = slice(ids[0], ids[-1] + 1) if ids and ids == list(range(ids[0], ids[-1] + 1)) else ids
+        self._xpos, self._xquat = self.data.xpos, self.data.xquat  # live views of MjData, made once
         self.open()
 
     def _own_friction(self, replace: bool) -> dict[str, float]:
@@ -279,8 +282,15 @@ class Plant:
     def body_poses(self) -> np.ndarray:
         """World poses (n_bodies, 7) of ``bodies``: position (m) and orientation quaternion ``(w, x, y, z)``
         (MuJoCo's ``xquat``), for 3-D replay and the MCAP's frame transforms."""
-        ids = self._body_ids
-        return np.concatenate([self.data.xpos[ids], self.data.xquat[ids]], axis=1)
+        out = np.empty((len(self._body_ids), 7))
+        self.write_body_poses(out)
+        return out
+
+    def write_body_poses(self, out: np.ndarray) -> None:
+        """:meth:`body_poses` into ``out`` (an ``(n_bodies, 7)`` view, e.g. of the recorder's row): no array
+        made per sample."""
+        out[:, :3] = self._xpos[self._body_index]
+        out[:, 3:] = self._xquat[self._body_index]
 
     def warnings(self) -> dict[str, int]:
         """MuJoCo warnings raised so far (name -> count), only the non-zero ones."""

@@ -1,12 +1,17 @@
 """MCAP log of a run: one JSON channel per signal group, written while the run proceeds.
 
+* Written by Foxglove's compiled SDK (``foxglove-sdk``, Rust underneath: about a fifth of the ``mcap``
+  package's cost per message), in an SDK context of its own per run; the ``mcap`` package's pure-Python
+  writer (``writer="mcap"``) writes the same records and is the tests' independent reference, and what a
+  run uses where the SDK is not installed. The ``mcap`` package reads.
 * Messages are JSON objects ``{"t": ..., "<signal>": ...}`` stamped with the
   simulation time (``log_time = publish_time = t`` in ns) on channels with a
-  JSON schema; channel metadata carry the units (``"units"``: JSON object).
-  No field name has a dot (the separator of Foxglove's message paths): a
-  signal ``<a>.<b>`` (a body's coordinate ``wagon.x``, a joint's friction
-  state ``wagon_slide.mode``) is the field ``b`` of a nested object ``a``
-  (``/pose.wagon.x`` in Foxglove); :func:`read_mcap` joins them back.
+  JSON schema (named after the topic); channel metadata carry the units
+  (``"units"``: JSON object). No field name has a dot (the separator of
+  Foxglove's message paths): a signal ``<a>.<b>`` (a body's coordinate
+  ``wagon.x``, a joint's friction state ``wagon_slide.mode``) is the field
+  ``b`` of a nested object ``a`` (``/pose.wagon.x`` in Foxglove);
+  :func:`read_mcap` joins them back.
 * ``/tf``: the bodies' poses as ``foxglove.FrameTransforms`` (Foxglove's
   JSON schema: parent frame ``world``, one child frame per body), so that a
   3-D panel shows the plant moving.
@@ -16,20 +21,23 @@
   ``versions`` (package versions), ``run`` (status and message, written at
   the end).
 * The recorder hands the sink its samples in blocks of ``flush_every``
-  (``outputs.flush_every``); each block is serialised (sample by sample, one
-  message per channel, as a per-sample writer would), and the chunk is closed
-  and written through to the operating system at its end, a sample boundary:
-  a writer killed outright (``kill -9``, power aside) loses at most the last
-  ``flush_every`` samples, and what survives is whole samples. A run stopped
-  by SIGINT/SIGTERM finishes the file (summary section included) before
-  exiting.
-* A row whose values are all finite is formatted by a template made once per
-  channel (the text ``json.dumps`` writes, ``float.__repr__`` of each value);
-  a row with a NaN or an infinity goes through ``json.dumps`` with those
-  values as ``null``.
+  (``outputs.flush_every``; a live view's blocks are smaller, and the chunk
+  still closes every ``flush_every`` samples); each block is serialised
+  (sample by sample, one message per channel, as a per-sample writer would),
+  and the chunk is closed and written through to the operating system at its
+  end, a sample boundary (the SDK's ``MCAPWriter.flush``: it finishes the
+  chunk and flushes its file): a writer killed outright (``kill -9``, power
+  aside) loses at most the last ``flush_every`` samples, and what survives is
+  whole samples. A run stopped by SIGINT/SIGTERM finishes the file (summary
+  section included) before exiting.
+* A block whose values are all finite is formatted per channel in one
+  ``%``-formatting of a template made once per channel (the text
+  ``json.dumps`` writes, ``float.__repr__`` of each value); a row with a NaN
+  or an infinity goes through ``json.dumps`` with those values as ``null``.
 
 :func:`read_mcap` reads a run back (falling back to streaming the complete
-chunks of a truncated file).
+chunks of a truncated file); :func:`mjfriction.read_run` reads the column
+sidecar beside it where that matches (:mod:`mjfriction.sinks.columns`).
 """
 
 from __future__ import annotations
@@ -42,11 +50,10 @@ import numpy as np
 from mcap.reader import make_reader
 from mcap.records import Channel, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
-from mcap.writer import CompressionType, Writer
 
 from .recorder import RunData
 
-__all__ = ["McapSink", "read_mcap", "FRAME_TRANSFORMS_SCHEMA"]
+__all__ = ["McapSink", "read_mcap", "FRAME_TRANSFORMS_SCHEMA", "WRITERS", "default_writer"]
 
 _VEC3 = {"type": "object", "title": "foxglove.Vector3", "properties": {a: {"type": "number"} for a in "xyz"}}
 FRAME_TRANSFORMS_SCHEMA = {
@@ -102,20 +109,173 @@ def _nest_values(names: list[str], values) -> dict:
     return out
 
 
-class McapSink:
-    """Live MCAP writer (see the module docstring)."""
+def _block_payloads(template: str, names: list[str], block: np.ndarray) -> list[bytes]:
+    """Each row of ``block`` as its JSON payload: the whole block in one ``%`` formatting of the row template
+    repeated (``float.__repr__`` of each value, the text ``json.dumps`` writes), split at a separator the
+    template cannot hold; a row with a NaN or an infinity goes through ``json.dumps`` with those as ``null``."""
+    n = len(block)
+    if n == 0:
+        return []
+    finite = np.isfinite(block).all(axis=1)
+    if finite.all():
+        return (_SEP.join([template] * n) % tuple(block.ravel().tolist())).encode().split(_SEP_B)
+    out = []
+    for v, ok in zip(block.tolist(), finite.tolist(), strict=True):
+        out.append((template % tuple(v) if ok else json.dumps(_nest_values(names, v))).encode())
+    return out
 
-    def __init__(self, path: str | Path, *, flush_every: int = 100, chunk_size: int = 1 << 26,
-                 attachments: list[tuple[str, str, bytes]] = ()):
-        if flush_every < 1:
-            raise ValueError("flush_every must be at least one sample")
-        self.path = Path(path)
-        self._f = open(self.path, "wb")
-        # chunk_size (64 MiB) only bounds a chunk of very wide blocks; chunks end at a block's end (a sample boundary)
+
+def _reference_payloads(plan, frames, rows: np.ndarray, ns: list[int]) -> list[tuple[object, list[bytes]]]:
+    """Every channel's payloads of a block, row by row (the reference the block formatting is tested against
+    on every shipped scenario: ``writer="mcap"``)."""
+    per_channel = []
+    for log, cols, names, template in plan:
+        out = []
+        for v in rows[:, cols].tolist():
+            ok = all(math.isfinite(x) for x in v)
+            out.append((template % tuple(v) if ok else json.dumps(_nest_values(names, v))).encode())
+        per_channel.append((log, out))
+    if frames is not None:
+        log, cols, nb, template = frames
+        out = []
+        for t, v in zip(ns, rows[:, cols].tolist(), strict=True):
+            sec, nsec = divmod(t, 1_000_000_000)
+            vals = []
+            for b in range(nb):
+                vals += [sec, nsec, *v[7 * b:7 * b + 7]]
+            out.append((template % tuple(vals)).encode())
+        per_channel.append((log, out))
+    return per_channel
+
+
+_SEP, _SEP_B = "\x1e", b"\x1e"  # ASCII record separator: json.dumps escapes it inside strings, numbers never hold it
+
+
+class _FoxgloveWriter:
+    """Foxglove's compiled MCAP writer (``foxglove-sdk``: Rust underneath), in an SDK context of its own (the
+    channels of two runs in one process never mix). ``flush`` finishes the open chunk and writes it through to
+    the operating system (``MCAPWriter.flush``), which keeps the kill -9 guarantee of the module docstring.
+    ``server``: a live view (:class:`mjfriction.sinks.live.LiveView`) on the same context, which receives
+    the same channels and messages; with ``path`` None only the live view gets them."""
+
+    def __init__(self, path: Path | None, chunk_size: int, server=None):
+        import foxglove
+        from foxglove.mcap import MCAPWriteOptions
+
+        self._foxglove = foxglove
+        self.context = server.context if server is not None else foxglove.Context()
+        self._w = None
+        if path is not None:
+            # one compression thread: a sweep's workers each own a core; the bytes do not depend on it
+            opts = MCAPWriteOptions(profile="", chunk_size=chunk_size, compression_threads=0)
+            self._w = foxglove.open_mcap(path, allow_overwrite=True, context=self.context, writer_options=opts)
+        self._channels = []
+
+    def metadata(self, name: str, data: dict[str, str]) -> None:
+        if self._w is not None:
+            self._w.write_metadata(name, data)
+
+    def attachment(self, name: str, media_type: str, data: bytes) -> None:
+        if self._w is not None:
+            self._w.attach(log_time=0, create_time=0, name=name, media_type=media_type, data=data)
+
+    def channel(self, topic: str, schema_name: str, schema: bytes, metadata: dict[str, str] | None):
+        ch = self._foxglove.Channel(topic, message_encoding="json", context=self.context,
+                                    schema=self._foxglove.Schema(name=schema_name, encoding="jsonschema", data=schema),
+                                    metadata=metadata)
+        self._channels.append(ch)
+        return ch.base.log  # the compiled channel's log(data, log_time, sink_id): no Python wrapper per message
+
+    def flush(self) -> None:
+        if self._w is not None:
+            self._w.flush()
+
+    def close(self) -> None:
+        from foxglove import channel as _channel_module
+
+        try:
+            if self._w is not None:
+                self._w.close()
+        finally:
+            for ch in self._channels:
+                ch.close()
+                getattr(_channel_module, "_channels_by_id", {}).pop(ch.id(), None)  # the SDK keeps every channel
+
+
+class _McapPyWriter:
+    """The ``mcap`` package's pure-Python writer: the independent reference the tests compare the compiled
+    writer with (``writer="mcap"``), and what a run writes where ``foxglove-sdk`` is not installed."""
+
+    def __init__(self, path: Path, chunk_size: int):
+        from mcap.writer import CompressionType, Writer
+
+        self._f = open(path, "wb")
         self._w = Writer(self._f, chunk_size=chunk_size, compression=CompressionType.ZSTD)
         self._w.start(profile="", library="mjfriction")
-        self._plan: list[tuple[int, list[int], list[str], str]] = []
+
+    def metadata(self, name: str, data: dict[str, str]) -> None:
+        self._w.add_metadata(name, data)
+
+    def attachment(self, name: str, media_type: str, data: bytes) -> None:
+        self._w.add_attachment(create_time=0, log_time=0, name=name, media_type=media_type, data=data)
+
+    def channel(self, topic: str, schema_name: str, schema: bytes, metadata: dict[str, str] | None):
+        sid = self._w.register_schema(name=schema_name, encoding="jsonschema", data=schema)
+        cid = self._w.register_channel(topic=topic, message_encoding="json", schema_id=sid, metadata=metadata or {})
+        add = self._w.add_message
+        return lambda data, t, _sink=None: add(cid, log_time=t, data=data, publish_time=t)
+
+    def flush(self) -> None:
+        self._w.flush()  # closes the chunk, writes it and its message indexes, flushes the stream
+        self._f.flush()
+
+    def close(self) -> None:
+        try:
+            self._w.finish()
+        finally:
+            self._f.close()
+
+
+WRITERS = ("foxglove", "mcap")
+"""``McapSink``'s writers: Foxglove's compiled SDK (the default) and the ``mcap`` package's (the reference)."""
+
+
+def default_writer() -> str:
+    """``"foxglove"`` where ``foxglove-sdk`` imports, else ``"mcap"``."""
+    try:
+        import foxglove  # noqa: F401
+    except ImportError:
+        return "mcap"
+    return "foxglove"
+
+
+class McapSink:
+    """Live MCAP writer (see the module docstring). ``writer``: ``"foxglove"`` (Foxglove's compiled SDK, the
+    default where installed) or ``"mcap"`` (the ``mcap`` package's pure-Python writer); both write the same
+    topics, log times, schemas, payloads, metadata and attachments. ``server``: a live view the same channels
+    go to (:mod:`mjfriction.sinks.live`; Foxglove writer only); ``path=None`` with a server: the live view
+    alone."""
+
+    def __init__(self, path: str | Path | None, *, flush_every: int = 100, chunk_size: int = 1 << 26,
+                 attachments: list[tuple[str, str, bytes]] = (), writer: str | None = None, server=None):
+        if flush_every < 1:
+            raise ValueError("flush_every must be at least one sample")
+        writer = writer or default_writer()
+        if writer not in WRITERS:
+            raise ValueError(f"writer must be one of {WRITERS}, got {writer!r}")
+        if server is not None and writer != "foxglove":
+            raise ValueError("a live view needs the foxglove writer (pip install foxglove-sdk)")
+        if path is None and server is None:
+            raise ValueError("McapSink needs a path, a live view or both")
+        self.path = Path(path) if path is not None else None
+        self.writer = writer
+        # chunk_size (64 MiB) only bounds a chunk of very wide blocks; chunks end at a block's end (a sample boundary)
+        self._w = (_FoxgloveWriter(self.path, chunk_size, server) if writer == "foxglove"
+                   else _McapPyWriter(self.path, chunk_size))
+        self._plan: list[tuple[object, list[int], list[str], str]] = []
         self.flush_every = flush_every
+        self._server = server
+        self._unflushed = 0  # samples logged since the chunk last closed
         self._attachments = list(attachments)
         self._frames: tuple | None = None
         self._closed = False
@@ -125,21 +285,19 @@ class McapSink:
         """Write the ``metadata`` records and the attachments, register one channel per group;
         ``columns[topic]`` are its columns in the recorder's rows."""
         for name, data in (metadata or {}).items():
-            self._w.add_metadata(name, data)
+            self._w.metadata(name, data)
         for name, media_type, data in self._attachments:
-            self._w.add_attachment(create_time=0, log_time=0, name=name, media_type=media_type, data=data)
+            self._w.attachment(name, media_type, data)
         for topic, u in units.items():
             names = list(u)
             order, template, props = _nested(u)
             schema = {"type": "object", "title": topic, "properties": props}
-            sid = self._w.register_schema(name=topic, encoding="jsonschema", data=json.dumps(schema).encode())
-            cid = self._w.register_channel(
-                topic=topic, message_encoding="json", schema_id=sid,
-                metadata={"units": json.dumps(u, ensure_ascii=False)})
-            self._plan.append((cid, [columns[topic][i] for i in order], [names[i] for i in order], template))
+            log = self._w.channel(topic, topic, json.dumps(schema).encode(),
+                                  {"units": json.dumps(u, ensure_ascii=False)})
+            self._plan.append((log, [columns[topic][i] for i in order], [names[i] for i in order], template))
             if topic == "/pose":
                 self._add_frames(names, columns[topic])
-        self._f.flush()
+        self._w.flush()
 
     def _add_frames(self, names: list[str], cols: list[int]) -> None:
         """The ``/tf`` channel of ``foxglove.FrameTransforms`` from the ``/pose`` columns."""
@@ -147,41 +305,40 @@ class McapSink:
         idx = {n: c for n, c in zip(names, cols, strict=True)}
         if not all(f"{b}.{f}" in idx for b in bodies for f in ("x", "y", "z", "qw", "qx", "qy", "qz")):
             return
-        sid = self._w.register_schema(name="foxglove.FrameTransforms", encoding="jsonschema",
-                                      data=json.dumps(FRAME_TRANSFORMS_SCHEMA).encode())
-        cid = self._w.register_channel(topic="/tf", message_encoding="json", schema_id=sid)
+        log = self._w.channel("/tf", "foxglove.FrameTransforms", json.dumps(FRAME_TRANSFORMS_SCHEMA).encode(), None)
         one = ('{"timestamp": {"sec": %d, "nsec": %d}, "parent_frame_id": "world", "child_frame_id": ' + "%s"
                ', "translation": {"x": %r, "y": %r, "z": %r}, "rotation": {"x": %r, "y": %r, "z": %r, "w": %r}}')
         parts = [one.replace("%s", json.dumps(b).replace("%", "%%")) for b in bodies]
         cols_tf = [idx[f"{b}.{f}"] for b in bodies for f in ("x", "y", "z", "qx", "qy", "qz", "qw")]
-        self._frames = (cid, cols_tf, len(bodies), '{"transforms": [' + ", ".join(parts) + "]}")
+        self._frames = (log, cols_tf, len(bodies), '{"transforms": [' + ", ".join(parts) + "]}")
 
     def write_block(self, rows: np.ndarray) -> None:
-        """Write samples ``rows`` (recorder rows, column 0 the time) and close the chunk at their end."""
+        """Write samples ``rows`` (recorder rows, column 0 the time); close the chunk at their end once
+        ``flush_every`` samples are in it (every block, but for a live view's smaller ones)."""
         ns = np.rint(rows[:, 0] * 1e9).astype(np.int64).tolist()
-        per_channel = []
-        for cid, cols, names, template in self._plan:
-            block = rows[:, cols]
-            finite = np.isfinite(block).all(axis=1).tolist()
-            payloads = [(template % tuple(v) if ok else json.dumps(_nest_values(names, v))).encode()
-                        for v, ok in zip(block.tolist(), finite, strict=True)]
-            per_channel.append((cid, payloads))
-        if self._frames is not None:
-            cid, cols, nb, template = self._frames
-            block = rows[:, cols]
-            payloads = []
-            for t, v in zip(ns, block.tolist(), strict=True):
-                sec, nsec = divmod(t, 1_000_000_000)
-                vals = []
-                for b in range(nb):
-                    vals += [sec, nsec, *v[7 * b:7 * b + 7]]
-                payloads.append((template % tuple(vals)).encode())
-            per_channel.append((cid, payloads))
-        add = self._w.add_message
-        for i, t in enumerate(ns):  # sample by sample, every channel: the order a per-sample writer gives
-            for cid, payloads in per_channel:
-                add(cid, log_time=t, data=payloads[i], publish_time=t)
-        self._w.flush()  # closes the chunk, writes it and its message indexes, flushes the stream
+        if self.writer == "mcap":  # the reference: formatted row by row, as a per-sample writer would
+            per_channel = _reference_payloads(self._plan, self._frames, rows, ns)
+        else:
+            per_channel = [(log, _block_payloads(template, names, rows[:, cols]))
+                           for log, cols, names, template in self._plan]
+        if self._frames is not None and self.writer != "mcap":  # per body: the stamp (sec, nsec) and its pose
+            log, cols, nb, template = self._frames
+            stamp = np.divmod(np.asarray(ns, dtype=np.int64), 1_000_000_000)
+            vals = np.empty((len(rows), nb, 9))
+            vals[:, :, 0], vals[:, :, 1] = stamp[0][:, None], stamp[1][:, None]
+            vals[:, :, 2:] = rows[:, cols].reshape(len(rows), nb, 7)
+            text = _SEP.join([template] * len(rows)) % tuple(vals.ravel().tolist())
+            per_channel.append((log, text.encode().split(_SEP_B)))
+        if self._server is not None:
+            self._server.pace(float(rows[-1, 0]))
+        logs = [log for log, _ in per_channel]
+        for t, msgs in zip(ns, zip(*(p for _, p in per_channel), strict=True), strict=True):
+            for log, m in zip(logs, msgs, strict=True):  # sample by sample, every channel, as a per-sample
+                log(m, t, None)                            # writer would order them
+        self._unflushed += len(rows)
+        if self._unflushed >= self.flush_every:  # hand-overs of a live view are smaller: close every flush_every
+            self._w.flush()
+            self._unflushed = 0
 
     def finish(self, run: dict[str, str] | None = None) -> None:
         """Write the ``"run"`` record (status, message, wall time), the summary section and the footer."""
@@ -189,10 +346,9 @@ class McapSink:
             self._closed = True
             try:
                 if run is not None:
-                    self._w.add_metadata("run", run)
-                self._w.finish()
+                    self._w.metadata("run", run)
             finally:
-                self._f.close()
+                self._w.close()
 
 
 _DERIVED = ("/tf",)  # channels made from others (the poses as frame transforms): not read back

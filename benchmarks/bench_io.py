@@ -1,0 +1,156 @@
+"""The logs' speed (issue 27): a run with its files, in memory and with run.mcap, and reading it back, as
+ratios to bare MuJoCo measured in the same run.
+
+Rows (``p1_observer``: the wagon at a 1 ms step, a 10 ms control period, 9 channels logged at 100 Hz):
+
+* bare MuJoCo: the wagon without its friction actuator, ``mj_step(m, d, n)`` (the best of 5);
+* the whole run through the CLI (``python -m mjfriction run``, a fresh process: start-up, loop, every file)
+  for 1000 s and for its own 100 s;
+* in memory (``run_scenario(..., write=False)``) and with ``run.mcap`` alone, 100 s (the best of 3), with the
+  compiled writer (foxglove-sdk) and with the ``mcap`` package's (the reference), interleaved;
+* ``read_run`` of the 100 s run with every channel: from the column sidecar, and from the MCAP alone.
+
+``--baseline SRC``: the CLI rows again with ``PYTHONPATH=SRC`` (another checkout's ``src``: the code before),
+interleaved with ours, so both are measured on the same machine at the same time. ``--sweep``: the wall time
+of ``mjfriction sweep p4_table1 --workers 2`` (40 runs), ours and, with ``--baseline``, the baseline's.
+
+Run ``python benchmarks/bench_io.py [--baseline ../other/src] [--sweep]`` (prints Markdown tables).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import mujoco
+
+ROOT = Path(__file__).resolve().parents[1]
+REPEAT = 3
+
+
+def bare_rate(sim: float = 20.0) -> float:
+    """Simulated s per wall s of the bare wagon (no friction actuator, no callbacks), best of 5."""
+    from mjfriction.paths import model_xml
+
+    spec = mujoco.MjSpec.from_file(str(model_xml("wagon")))
+    spec.delete(spec.actuator("wagon_friction"))
+    m = spec.compile()
+    d = mujoco.MjData(m)
+    mujoco.mj_resetCallbacks()
+    n = int(sim / m.opt.timestep)
+    best = 0.0
+    for _ in range(5):
+        mujoco.mj_resetData(m, d)
+        t0 = time.perf_counter()
+        mujoco.mj_step(m, d, n)
+        best = max(best, sim / (time.perf_counter() - t0))
+    return best
+
+
+def cli_rate(duration: float, src: str | None = None) -> float:
+    """Simulated s per wall s of ``python -m mjfriction run p1_observer`` with every file, in a fresh process
+    (``src``: another checkout's ``src`` first on the path)."""
+    env = dict(os.environ)
+    if src:
+        env["PYTHONPATH"] = src
+    with tempfile.TemporaryDirectory() as out:
+        cmd = [sys.executable, "-m", "mjfriction", "run", "p1_observer", "--set", f"run.duration={duration}",
+               "--out", out, "--no-progress"]
+        t0 = time.perf_counter()
+        subprocess.run(cmd, env=env, check=True, capture_output=True)
+        return duration / (time.perf_counter() - t0)
+
+
+def memory_and_mcap(duration: float = 100.0) -> dict[str, float]:
+    """Simulated s per wall s in memory, and with run.mcap alone by each writer, interleaved, best of REPEAT."""
+    from mjfriction import run_scenario
+    from mjfriction.sinks import mcap_sink
+
+    best = {"in memory": 0.0, "+ run.mcap, foxglove-sdk": 0.0, "+ run.mcap, mcap package": 0.0}
+    original = mcap_sink.default_writer
+    try:
+        for _ in range(REPEAT):
+            for name in best:
+                with tempfile.TemporaryDirectory() as out:
+                    mcap_sink.default_writer = (lambda w="mcap" if "package" in name else "foxglove": w)
+                    write = name != "in memory"
+                    t0 = time.perf_counter()
+                    run_scenario("p1_observer", [f"run.duration={duration}", "outputs.rerun=false",
+                                                 "outputs.plots=false"], write=write, out_dir=out if write else None)
+                    best[name] = max(best[name], duration / (time.perf_counter() - t0))
+    finally:
+        mcap_sink.default_writer = original
+    return best
+
+
+def read_back(duration: float = 100.0) -> dict[str, float]:
+    """Wall s of read_run of a ``duration`` s p1_observer run (every channel): the sidecar, the MCAP alone."""
+    from mjfriction import read_run, run_scenario
+    from mjfriction.sinks.mcap_sink import read_mcap
+
+    with tempfile.TemporaryDirectory() as out:
+        run_scenario("p1_observer", [f"run.duration={duration}", "outputs.rerun=false", "outputs.plots=false"],
+                     out_dir=out)
+        t0 = time.perf_counter()
+        read_run(out)
+        t1 = time.perf_counter()
+        read_mcap(Path(out) / "run.mcap")
+        t2 = time.perf_counter()
+    return {"read_run (run.npz beside run.mcap)": t1 - t0, "read_mcap (run.mcap alone)": t2 - t1}
+
+
+def sweep_wall(src: str | None = None) -> float:
+    env = dict(os.environ)
+    if src:
+        env["PYTHONPATH"] = src
+    with tempfile.TemporaryDirectory() as tmp:
+        env["MJFRICTION_CACHE_DIR"] = str(Path(tmp) / "cache")
+        cmd = [sys.executable, "-m", "mjfriction", "sweep", "p4_table1", "--workers", "2", "--out",
+               str(Path(tmp) / "out"), "--no-progress"]
+        t0 = time.perf_counter()
+        subprocess.run(cmd, env=env, check=True, capture_output=True)
+        return time.perf_counter() - t0
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--baseline", help="another checkout's src folder: the code before, measured beside ours")
+    ap.add_argument("--sweep", action="store_true", help="also the P4 Table 1 sweep's wall time")
+    args = ap.parse_args(argv)
+    from mjfriction.injection.native.callback import callback
+
+    callback()  # the compiled kernels loaded before anything is timed
+    bare = bare_rate()
+    rows = []
+    for duration in (1000.0, 100.0):
+        ours = cli_rate(duration)
+        base = cli_rate(duration, args.baseline) if args.baseline else None
+        rows.append((f"CLI, {duration:g} s, every file", ours, base))
+    mem = memory_and_mcap()
+    print(f"bare MuJoCo (wagon, no friction): {bare:,.0f} simulated s / wall s\n")
+    print("| p1_observer | simulated s / wall s | ratio to bare | baseline ratio |")
+    print("|---|---|---|---|")
+    for name, v, b in rows:
+        print(f"| {name} | {v:,.0f} | {v / bare:.3f} | {'' if b is None else f'{b / bare:.3f}'} |")
+    for name, v in mem.items():
+        print(f"| 100 s, {name} | {v:,.0f} | {v / bare:.3f} | |")
+    fox, ref = mem["+ run.mcap, foxglove-sdk"], mem["+ run.mcap, mcap package"]
+    print(f"\nwith run.mcap against in memory: {fox / mem['in memory']:.2f} (foxglove-sdk), "
+          f"{ref / mem['in memory']:.2f} (mcap package)")
+    for name, wall in read_back().items():
+        print(f"{name}, 100 s run: {wall:.3f} s")
+    if args.sweep:
+        ours = sweep_wall()
+        line = f"P4 Table 1 sweep (40 runs, 2 workers): {ours:.0f} s"
+        if args.baseline:
+            line += f"; baseline {sweep_wall(args.baseline):.0f} s"
+        print(line)
+
+
+if __name__ == "__main__":
+    main()
