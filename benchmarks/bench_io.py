@@ -3,7 +3,8 @@ ratios to bare MuJoCo measured in the same run.
 
 Rows (``p1_observer``: the wagon at a 1 ms step, a 10 ms control period, 9 channels logged at 100 Hz):
 
-* bare MuJoCo: the wagon without its friction actuator, ``mj_step(m, d, n)`` (the best of 5);
+* bare MuJoCo: the wagon without its friction actuator, ``mj_step(m, d, n)`` (the best of 5, measured first
+  and last; the ratios use the larger: the least disturbed);
 * the whole run through the CLI (``python -m mjfriction run``, a fresh process: start-up, loop, every file)
   for 1000 s and for its own 100 s;
 * in memory (``run_scenario(..., write=False)``) and with ``run.mcap`` alone, 100 s (the best of 3), with the
@@ -125,14 +126,17 @@ def main(argv=None) -> None:
     from mjfriction.injection.native.callback import callback
 
     callback()  # the compiled kernels loaded before anything is timed
-    bare = bare_rate()
+    bare_first = bare_rate()
     rows = []
     for duration in (1000.0, 100.0):
         ours = cli_rate(duration)
         base = cli_rate(duration, args.baseline) if args.baseline else None
         rows.append((f"CLI, {duration:g} s, every file", ours, base))
     mem = memory_and_mcap()
-    print(f"bare MuJoCo (wagon, no friction): {bare:,.0f} simulated s / wall s\n")
+    bare_last = bare_rate()
+    bare = max(bare_first, bare_last)  # the least disturbed of the two (the machine's load varies)
+    print(f"bare MuJoCo (wagon, no friction): {bare:,.0f} simulated s / wall s (measured first and last: "
+          f"{bare_first:,.0f}, {bare_last:,.0f}; the ratios use the larger)\n")
     print("| p1_observer | simulated s / wall s | ratio to bare | baseline ratio |")
     print("|---|---|---|---|")
     for name, v, b in rows:

@@ -143,7 +143,7 @@ def run_loop(plant, controller, observer, sensors, reference, settings: LoopSett
         u = controller.step(t, y, r, est)
         if observer is not None:
             observer.applied(u)
-        if not all(math.isfinite(x) for x in u.values()):
+        if not math.isfinite(sum(u.values())):  # finite unless a command is NaN or infinite (or ~1e308: diverged)
             raise DivergenceError(t, f"non-finite command {u}")
         plant.set_command(u_prev if n_delay else u)  # computation delay: the previous command acts first
         if k % log_every == 0:

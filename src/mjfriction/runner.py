@@ -103,7 +103,8 @@ def versions() -> dict[str, str]:
 @functools.lru_cache(maxsize=1)
 def _versions() -> dict[str, str]:
     out = {}
-    for dist in ("mjfriction", "mujoco", "numpy", "scipy", "mcap", "rerun-sdk", "control", "dm-control"):
+    for dist in ("mjfriction", "mujoco", "numpy", "scipy", "mcap", "foxglove-sdk", "rerun-sdk", "control",
+                 "dm-control"):
         try:
             out[dist] = importlib_metadata.version(dist)
         except importlib_metadata.PackageNotFoundError:

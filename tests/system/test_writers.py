@@ -19,9 +19,10 @@ SHORT = ["outputs.rerun=false", "outputs.plots=false"]
 
 
 def contents(path) -> dict:
-    """Everything a reader sees of an MCAP but the writer's library name, the channel and schema ids and the
-    message sequence numbers: channels (topic, encoding, metadata, schema name, encoding and text), messages
-    in file order (topic, log time, publish time, payload bytes), metadata records, attachments."""
+    """Everything a reader sees of an MCAP but the writer's library name, the channel and schema ids, the
+    message sequence numbers and the payloads' number texts: channels (topic, encoding, metadata, schema name,
+    encoding and text), messages in file order (topic, log time, publish time, decoded payload: the doubles
+    compare exactly), metadata records, attachments."""
     with open(path, "rb") as f:
         r = make_reader(f)
         s = r.get_summary()
@@ -30,7 +31,7 @@ def contents(path) -> dict:
         return {
             "channels": sorted((c.topic, c.message_encoding, sorted(c.metadata.items()), sch[c.schema_id])
                                for c in ch.values()),
-            "messages": [(ch[m.channel_id].topic, m.log_time, m.publish_time, m.data)
+            "messages": [(ch[m.channel_id].topic, m.log_time, m.publish_time, json.loads(m.data))
                          for _s, _c, m in r.iter_messages(log_time_order=False)],
             "metadata": [(m.name, {k: v for k, v in m.metadata.items() if k != "wall_time_s"})
                          for m in r.iter_metadata()],
@@ -49,8 +50,9 @@ def _write(path, writer, rows, units, columns):
 def test_both_writers_write_the_same_records(tmp_path):
     """The same blocks (a NaN and an infinity among them, nested names, a body's pose for /tf) through both
     writers: the same channels, schemas, payload bytes in the same order, metadata and attachments; a block
-    formatted at once gives each row's per-sample text. Mutation caught: a block split at the wrong place
-    (payloads shifted), the JSON schema named otherwise than its topic, NaN written as NaN (invalid JSON)."""
+    formatted at once reads back as the same doubles (-0.0, subnormals, large and small exponents). Mutation
+    caught: a block split at the wrong place (payloads shifted), the JSON schema named otherwise than its
+    topic, NaN written as NaN (invalid JSON), the /tf stamp written as a float."""
     units = {"/state/true": {"t": "s", "x": "m", "wagon_slide.mode": "1"},
              "/pose": {"t": "s", **{f"wagon.{a}": "m" for a in "xyz"}, **{f"wagon.q{a}": "1" for a in "wxyz"}}}
     columns = {"/state/true": [0, 1, 2], "/pose": [0, 3, 4, 5, 6, 7, 8, 9]}
@@ -62,12 +64,14 @@ def test_both_writers_write_the_same_records(tmp_path):
     a, b = contents(tmp_path / "f.mcap"), contents(tmp_path / "m.mcap")
     assert a == b and len(a["messages"]) == 21 and {c[0] for c in a["channels"]} == {"/state/true", "/pose", "/tf"}
     assert dict((c[0], c[3][0]) for c in a["channels"])["/tf"] == "foxglove.FrameTransforms"
-    msgs = [json.loads(m[3]) for m in a["messages"] if m[0] == "/state/true"]
+    msgs = [m[3] for m in a["messages"] if m[0] == "/state/true"]
     assert msgs[3]["x"] is None and msgs[5]["wagon_slide"]["mode"] is None and msgs[4]["x"] == rows[4, 1]
-    order, template, _ = mcap_sink._nested(units["/state/true"])
-    finite = rows[[0, 1, 2], :3][:, order]
-    assert mcap_sink._block_payloads(template, [list(units["/state/true"])[i] for i in order], finite) == [
-        (template % tuple(v)).encode() for v in finite.tolist()]
+    stamp = [m[3]["transforms"][0]["timestamp"] for m in a["messages"] if m[0] == "/tf"][1]
+    assert stamp == {"sec": 0, "nsec": 10_000_000} and all(type(v) is int for v in stamp.values())
+    odd = np.array([[1e-05, 1e16, -0.0, 5e-324, 0.1 + 0.2, np.nan, -np.inf, 123456789.125]])
+    texts = mcap_sink._numbers(odd)  # the compiled formatter: every double back exactly, null for NaN and inf
+    assert [json.loads(t) for t in texts[:5]] == odd[0, :5].tolist() and texts[5:7] == [b"null", b"null"]
+    assert str(json.loads(texts[2])) == "-0.0" and json.loads(texts[7]) == 123456789.125
 
 
 def test_read_run_takes_the_sidecar_only_where_it_matches_the_mcap(tmp_path, scenario_path):

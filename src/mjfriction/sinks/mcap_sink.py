@@ -30,10 +30,13 @@
   aside) loses at most the last ``flush_every`` samples, and what survives is
   whole samples. A run stopped by SIGINT/SIGTERM finishes the file (summary
   section included) before exiting.
-* A block whose values are all finite is formatted per channel in one
-  ``%``-formatting of a template made once per channel (the text
-  ``json.dumps`` writes, ``float.__repr__`` of each value); a row with a NaN
-  or an infinity goes through ``json.dumps`` with those values as ``null``.
+* A block is formatted per channel at once: orjson (compiled) writes every
+  value's JSON text (the shortest text that reads back as the same double;
+  ``null`` for a NaN or an infinity), and one ``%``-formatting puts them into
+  the channel's row template (made once). The reference writer formats row by
+  row with ``float.__repr__`` (``json.dumps`` with ``null`` for a row with a
+  NaN or an infinity): the texts of a few exponents differ (``0.00001`` for
+  ``1e-05``), the values read back are the same doubles.
 
 :func:`read_mcap` reads a run back (falling back to streaming the complete
 chunks of a truncated file); :func:`mjfriction.read_run` reads the column
@@ -73,9 +76,10 @@ FRAME_TRANSFORMS_SCHEMA = {
 """Foxglove's ``foxglove.FrameTransforms`` JSON schema (foxglove-sdk ``schemas/jsonschema/FrameTransforms.json``)."""
 
 
-def _nested(units: dict[str, str]) -> tuple[list[int], str, dict]:
+def _nested(units: dict[str, str], value: str = "%r") -> tuple[list[int], str, dict]:
     """For a group's signals (name -> unit): their order with each ``a.b`` nested under ``a``, the JSON
-    template of a row in that order (``%r`` per value) and the JSON schema's properties."""
+    template of a row in that order (``value`` per value: ``%r``, or ``%s`` for a value's JSON text) and the
+    JSON schema's properties."""
     names = list(units)
     groups: dict[str, list[tuple[int, str]]] = {}
     for i, n in enumerate(names):
@@ -86,11 +90,11 @@ def _nested(units: dict[str, str]) -> tuple[list[int], str, dict]:
         key = json.dumps(head).replace("%", "%%")
         if len(members) == 1 and not members[0][1]:
             order.append(members[0][0])
-            parts.append(f"{key}: %r")
+            parts.append(f"{key}: {value}")
             props[head] = {"type": "number", "description": f"unit: {units[head]}"}
         else:
             order.extend(i for i, _ in members)
-            inner = ", ".join(json.dumps(t).replace("%", "%%") + ": %r" for _, t in members)
+            inner = ", ".join(json.dumps(t).replace("%", "%%") + ": " + value for _, t in members)
             parts.append(f"{key}: {{{inner}}}")
             props[head] = {"type": "object", "properties": {
                 t: {"type": "number", "description": f"unit: {units[f'{head}.{t}']}"} for _, t in members}}
@@ -109,34 +113,39 @@ def _nest_values(names: list[str], values) -> dict:
     return out
 
 
-def _block_payloads(template: str, names: list[str], block: np.ndarray) -> list[bytes]:
-    """Each row of ``block`` as its JSON payload: the whole block in one ``%`` formatting of the row template
-    repeated (``float.__repr__`` of each value, the text ``json.dumps`` writes), split at a separator the
-    template cannot hold; a row with a NaN or an infinity goes through ``json.dumps`` with those as ``null``."""
+def _numbers(block: np.ndarray) -> list[bytes]:
+    """Every value of ``block`` (row by row) as its JSON text, by orjson (compiled): the shortest text that
+    reads back as the same double (what ``float.__repr__`` gives, but for the form of some exponents:
+    ``0.00001`` for ``1e-05``), ``null`` for a NaN or an infinity (as ``json.dumps`` of the reference writes
+    them)."""
+    import orjson
+
+    text = orjson.dumps(np.ascontiguousarray(block, dtype=np.float64).ravel(), option=orjson.OPT_SERIALIZE_NUMPY)
+    return text[1:-1].split(b",")
+
+
+def _block_payloads(template: bytes, block: np.ndarray) -> list[bytes]:
+    """Each row of ``block`` as its JSON payload: the values' texts (:func:`_numbers`) put into the row
+    template (``%s`` per value) repeated over the block, in one ``%`` formatting, split at a separator the
+    template cannot hold."""
     n = len(block)
-    if n == 0:
-        return []
-    finite = np.isfinite(block).all(axis=1)
-    if finite.all():
-        return (_SEP.join([template] * n) % tuple(block.ravel().tolist())).encode().split(_SEP_B)
-    out = []
-    for v, ok in zip(block.tolist(), finite.tolist(), strict=True):
-        out.append((template % tuple(v) if ok else json.dumps(_nest_values(names, v))).encode())
-    return out
+    if n == 0 or block.shape[1] == 0:
+        return [template] * n
+    return (_SEP_B.join([template] * n) % tuple(_numbers(block))).split(_SEP_B)
 
 
 def _reference_payloads(plan, frames, rows: np.ndarray, ns: list[int]) -> list[tuple[object, list[bytes]]]:
     """Every channel's payloads of a block, row by row (the reference the block formatting is tested against
     on every shipped scenario: ``writer="mcap"``)."""
     per_channel = []
-    for log, cols, names, template in plan:
+    for log, cols, names, template, _btemplate in plan:
         out = []
         for v in rows[:, cols].tolist():
             ok = all(math.isfinite(x) for x in v)
             out.append((template % tuple(v) if ok else json.dumps(_nest_values(names, v))).encode())
         per_channel.append((log, out))
     if frames is not None:
-        log, cols, nb, template = frames
+        log, cols, nb, template, _btemplate = frames
         out = []
         for t, v in zip(ns, rows[:, cols].tolist(), strict=True):
             sec, nsec = divmod(t, 1_000_000_000)
@@ -148,7 +157,7 @@ def _reference_payloads(plan, frames, rows: np.ndarray, ns: list[int]) -> list[t
     return per_channel
 
 
-_SEP, _SEP_B = "\x1e", b"\x1e"  # ASCII record separator: json.dumps escapes it inside strings, numbers never hold it
+_SEP_B = b"\x1e"  # ASCII record separator: json.dumps escapes it inside strings, numbers never hold it
 
 
 class _FoxgloveWriter:
@@ -272,7 +281,7 @@ class McapSink:
         # chunk_size (64 MiB) only bounds a chunk of very wide blocks; chunks end at a block's end (a sample boundary)
         self._w = (_FoxgloveWriter(self.path, chunk_size, server) if writer == "foxglove"
                    else _McapPyWriter(self.path, chunk_size))
-        self._plan: list[tuple[object, list[int], list[str], str]] = []
+        self._plan: list[tuple[object, list[int], list[str], str, bytes]] = []
         self.flush_every = flush_every
         self._server = server
         self._unflushed = 0  # samples logged since the chunk last closed
@@ -294,7 +303,8 @@ class McapSink:
             schema = {"type": "object", "title": topic, "properties": props}
             log = self._w.channel(topic, topic, json.dumps(schema).encode(),
                                   {"units": json.dumps(u, ensure_ascii=False)})
-            self._plan.append((log, [columns[topic][i] for i in order], [names[i] for i in order], template))
+            self._plan.append((log, [columns[topic][i] for i in order], [names[i] for i in order], template,
+                               _nested(u, "%s")[1].encode()))
             if topic == "/pose":
                 self._add_frames(names, columns[topic])
         self._w.flush()
@@ -306,11 +316,12 @@ class McapSink:
         if not all(f"{b}.{f}" in idx for b in bodies for f in ("x", "y", "z", "qw", "qx", "qy", "qz")):
             return
         log = self._w.channel("/tf", "foxglove.FrameTransforms", json.dumps(FRAME_TRANSFORMS_SCHEMA).encode(), None)
-        one = ('{"timestamp": {"sec": %d, "nsec": %d}, "parent_frame_id": "world", "child_frame_id": ' + "%s"
+        one = ('{"timestamp": {"sec": %d, "nsec": %d}, "parent_frame_id": "world", "child_frame_id": ' + "{body}"
                ', "translation": {"x": %r, "y": %r, "z": %r}, "rotation": {"x": %r, "y": %r, "z": %r, "w": %r}}')
-        parts = [one.replace("%s", json.dumps(b).replace("%", "%%")) for b in bodies]
+        parts = [one.replace("{body}", json.dumps(b).replace("%", "%%")) for b in bodies]
         cols_tf = [idx[f"{b}.{f}"] for b in bodies for f in ("x", "y", "z", "qx", "qy", "qz", "qw")]
-        self._frames = (log, cols_tf, len(bodies), '{"transforms": [' + ", ".join(parts) + "]}")
+        template = '{"transforms": [' + ", ".join(parts) + "]}"
+        self._frames = (log, cols_tf, len(bodies), template, template.replace("%r", "%s").encode())
 
     def write_block(self, rows: np.ndarray) -> None:
         """Write samples ``rows`` (recorder rows, column 0 the time); close the chunk at their end once
@@ -319,16 +330,16 @@ class McapSink:
         if self.writer == "mcap":  # the reference: formatted row by row, as a per-sample writer would
             per_channel = _reference_payloads(self._plan, self._frames, rows, ns)
         else:
-            per_channel = [(log, _block_payloads(template, names, rows[:, cols]))
-                           for log, cols, names, template in self._plan]
+            per_channel = [(log, _block_payloads(btemplate, rows[:, cols]))
+                           for log, cols, _names, _template, btemplate in self._plan]
         if self._frames is not None and self.writer != "mcap":  # per body: the stamp (sec, nsec) and its pose
-            log, cols, nb, template = self._frames
-            stamp = np.divmod(np.asarray(ns, dtype=np.int64), 1_000_000_000)
-            vals = np.empty((len(rows), nb, 9))
-            vals[:, :, 0], vals[:, :, 1] = stamp[0][:, None], stamp[1][:, None]
-            vals[:, :, 2:] = rows[:, cols].reshape(len(rows), nb, 7)
-            text = _SEP.join([template] * len(rows)) % tuple(vals.ravel().tolist())
-            per_channel.append((log, text.encode().split(_SEP_B)))
+            log, cols, nb, _template, btemplate = self._frames
+            n = len(rows)
+            vals = np.empty((n, nb, 9), dtype=object)
+            vals[:, :, 0] = np.array([t // 1_000_000_000 for t in ns], dtype=object)[:, None]
+            vals[:, :, 1] = np.array([t % 1_000_000_000 for t in ns], dtype=object)[:, None]
+            vals[:, :, 2:] = np.array(_numbers(rows[:, cols]), dtype=object).reshape(n, nb, 7)
+            per_channel.append((log, (_SEP_B.join([btemplate] * n) % tuple(vals.ravel().tolist())).split(_SEP_B)))
         if self._server is not None:
             self._server.pace(float(rows[-1, 0]))
         logs = [log for log, _ in per_channel]
