@@ -40,6 +40,16 @@ class Sensors:
         self.params = dict(params)
         self.rng = rng
         self._previous: dict[str, float] | None = None
+        self._normals: list[float] = []  # standard normals drawn ahead, consumed from the end
+
+    _AHEAD = 1024
+    """Standard normals drawn at once: ``rng.standard_normal(n)`` gives the numbers ``n`` scalar draws give,
+    in order (NumPy's Generator; tested), at a fraction of the cost per number."""
+
+    def _normal(self) -> float:
+        if not self._normals:
+            self._normals = self.rng.standard_normal(self._AHEAD).tolist()[::-1]
+        return self._normals.pop()
 
     @classmethod
     def from_table(cls, table: Mapping, available: Mapping[str, str], rng: np.random.Generator,
@@ -70,7 +80,7 @@ class Sensors:
         for name, p in self.params.items():
             y = true[name]
             if p.noise_std > 0.0:
-                y = y + p.noise_std * float(self.rng.standard_normal())
+                y = y + p.noise_std * self._normal()
             if p.quantization > 0.0:
                 # numpy.round's result (half to even, -0.0 kept) by Python's round, exact below 2**52
                 k = y / p.quantization

@@ -123,3 +123,33 @@ def test_every_shipped_scenario_writes_the_reference_writers_records(tmp_path, m
             got[writer] = contents(res.files["mcap"])
         assert got["mcap"] == got["foxglove"], name
         assert len(got["mcap"]["messages"]) > 0, name
+
+
+def test_plants_write_their_friction_and_poses_into_the_row_as_they_report_them():
+    """The recorder's row gets the friction and the poses from the plant in place (write_friction,
+    write_body_poses): on every shipped scenario's plant, after 50 steps, the same values as friction_signals
+    (in friction_units' order) and body_poses. Mutation caught: the indexes taken before the bindings are
+    registered (-1: the last actuator's force for every joint), states and modes interleaved, a pose's
+    quaternion order changed."""
+    from mjfriction.paths import scenarios_dir
+    from mjfriction.scenario import load_scenario
+
+    names = sorted(p.stem for p in scenarios_dir().glob("*.toml") if "[sweep]" not in p.read_text())
+    multi = 0
+    for name in names:
+        plant = load_scenario(name).build_plant()
+        try:
+            plant.step(50)
+            sig, units = plant.friction_signals(), plant.friction_units()
+            ref = [sig[g][k] for g in ("force", "state", "mode") for k in units[g]]
+            out = np.full(len(ref), np.nan)
+            plant.write_friction(out)
+            assert out.tolist() == ref, name
+            poses = np.full((len(plant.bodies), 7), np.nan)
+            plant.write_body_poses(poses)
+            ids = plant._body_ids
+            assert np.array_equal(poses, np.hstack([plant.data.xpos[ids], plant.data.xquat[ids]])), name
+            multi += len(units["force"]) > 1
+        finally:
+            plant.close()
+    assert multi >= 2  # plants with several frictional joints among them (the arm, the pendulum)

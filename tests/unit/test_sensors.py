@@ -31,3 +31,22 @@ def test_noise_is_seeded_and_delay_is_one_sample():
     a, b, c = _measure(p, [0.0] * 5, 1), _measure(p, [0.0] * 5, 1), _measure(p, [0.0] * 5, 2)
     assert a == b and a != c and np.std(a) > 0
     assert _measure(SensorParams(delay=1), [1.0, 2.0, 3.0]) == [1.0, 1.0, 2.0]
+
+
+def test_noise_drawn_ahead_is_the_scalar_draws_stream():
+    """The sensors draw their standard normals 1024 at a time; the noise added is, sample by sample and
+    signal by signal, what one scalar draw per noisy value gives (the logs of every seeded run stay as they
+    were). Mutation caught: the block consumed from the wrong end, a draw per block skipped, a second noisy
+    signal sharing the first one's draw."""
+    import numpy as np
+
+    from mjfriction.sensors import SensorParams, Sensors
+
+    params = {"x": SensorParams(noise_std=0.5), "v": SensorParams(noise_std=2.0), "f": SensorParams()}
+    s = Sensors(params, np.random.default_rng(7))
+    rng = np.random.default_rng(7)
+    for k in range(3000):  # crosses two refills
+        true = {"x": 0.1 * k, "v": -0.2 * k, "f": 3.0}
+        got = s.measure(true)
+        assert got == {"x": 0.1 * k + 0.5 * float(rng.standard_normal()),
+                       "v": -0.2 * k + 2.0 * float(rng.standard_normal()), "f": 3.0}, k

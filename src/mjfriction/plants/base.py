@@ -7,6 +7,7 @@ exposes.  It knows nothing of controllers, observers or sensors.
 
 from __future__ import annotations
 
+import math
 from typing import Any, ClassVar
 
 import mujoco
@@ -90,6 +91,7 @@ class Plant:
         ids = self._body_ids  # consecutive ids (the usual case) index as a slice: a view, no copy per sample
         self._body_index = slice(ids[0], ids[-1] + 1) if ids and ids == list(range(ids[0], ids[-1] + 1)) else ids
         self._xpos, self._xquat = self.data.xpos, self.data.xquat  # live views of MjData, made once
+        self._friction_own = type(self).friction_signals is Plant.friction_signals  # else write_friction reads it
         self.open()
 
     def _own_friction(self, replace: bool) -> dict[str, float]:
@@ -118,6 +120,15 @@ class Plant:
         if not self._open:
             dispatcher.register(self.model, self._bindings, self.data, native=self._native, periodic=self._periodic)
             self._open = True
+            # friction_signals' values in friction_units' order (forces, states, modes) as indexes into MjData,
+            # for write_friction (the bindings hold their addresses once registered)
+            force_ids, state_adr, mode_adr = [], [], []
+            for b in self._bindings:
+                force_ids.append(b.actuator_id)
+                for k, nm in enumerate(b.law.state_names):
+                    (mode_adr if nm == "mode" else state_adr).append(b.act_adr + k)
+            self._friction_index = (np.array(force_ids, dtype=np.intp),
+                                    np.array(state_adr + mode_adr, dtype=np.intp))
         self.reset()
 
     def post_compile(self) -> None:
@@ -259,6 +270,19 @@ class Plant:
                 val = float(self.data.act[b.act_adr + k])
                 (out["mode"] if nm == "mode" else out["state"])[f"{b.joint}.{nm}"] = val
         return out
+
+    def write_friction(self, out: np.ndarray) -> None:
+        """:meth:`friction_signals`' values into ``out`` (e.g. the recorder's row), in :meth:`friction_units`'
+        order: every force, then every state, then every mode; no dictionary made per sample where the plant
+        keeps the base :meth:`friction_signals`."""
+        if self._friction_own:
+            forces, acts = self._friction_index
+            nf = len(forces)
+            np.negative(self.data.actuator_force[forces], out=out[:nf])
+            out[nf:] = self.data.act[acts]
+            return
+        sig, units = self.friction_signals(), self.friction_units()
+        out[:] = [sig[g].get(n, math.nan) for g in ("force", "state", "mode") for n in units[g]]
 
     def friction_units(self) -> dict[str, dict[str, str]]:
         """Units of :meth:`friction_signals` (the joint's force unit; the laws' state units in joint units)."""

@@ -15,10 +15,11 @@ Groups (MCAP topic -> content):
 ====================== ==================================================
 
 A sample is one row of a preallocated 2-D array (column 0 the time, then each
-group's signals in a fixed column range, the bodies' poses last), written in
-place (the scalars in one assignment, the poses by the plant into their
-columns) and counted once whole: a run stopped at any moment holds whole
-samples only. Every ``batch`` samples (and
+group's signals in a fixed column range, the friction groups and the bodies'
+poses last), written in place (the other signals in one assignment, the
+friction and the poses by the plant into their columns: no dictionary or
+array made per sample) and counted once whole: a run stopped at any moment
+holds whole samples only. Every ``batch`` samples (and
 at :meth:`Recorder.finish`) the rows since the previous hand-over go to each
 sink's ``write_block`` (the MCAP writer serialises them and closes its chunk
 there). The array grows by doubling when a run logs more than its capacity.
@@ -105,6 +106,9 @@ class RunData:
         return df
 
 
+_WRITTEN = ("/friction/true", "/friction/state", "/friction/mode", "/pose")
+"""The groups the plant writes into the recorder's row itself (their columns last, in this order)."""
+
 POSE_FIELDS = ("x", "y", "z", "qw", "qx", "qy", "qz")
 """Each body's fields in ``/pose``: world position (m) and orientation quaternion (MuJoCo's ``w, x, y, z``)."""
 
@@ -160,21 +164,25 @@ class Recorder:
         }
         self.units = {g: {"t": "s", **u} for g, u in units.items() if u}
         self._names = {g: list(u) for g, u in self.units.items()}
-        # column 0 is the time of every group; each group's other signals follow in GROUPS order, but the poses
-        # come last: they are written into the row as an array (the plant's write_body_poses), the rest as a tuple
+        # column 0 is the time of every group; each group's other signals follow, the groups in GROUPS order but
+        # the friction and the poses last: the plant writes those into the row (write_friction, write_body_poses),
+        # the others come as one tuple
         self.columns: dict[str, list[int]] = {}
         self._getters = []
         col = 1
-        for g in (*(g for g in GROUPS if g != "/pose"), "/pose"):
+        for g in (*(g for g in GROUPS if g not in _WRITTEN), *_WRITTEN):
             names = list(units[g])
             if g in self.units:
                 self.columns[g] = [0, *range(col, col + len(names))]
                 col += len(names)
-            if g != "/pose":
+            if g not in _WRITTEN:
                 self._getters.append(_getter(names) if g in self.units else (lambda src: ()))
         self.columns = {g: self.columns[g] for g in GROUPS if g in self.columns}  # the groups in GROUPS order
+        n_fr = sum(len(units[g]) for g in _WRITTEN[:3])
         n_pose = len(units["/pose"])
+        self._fr = slice(col - n_pose - n_fr, col - n_pose) if n_fr else None
         self._pose = slice(col - n_pose, col) if n_pose else None
+        self._k = col - n_pose - n_fr  # the tuple's length
         limits = plant.command_limits()
         self._applied = [(n, *limits[n]) for n in units["/command/applied"]]
         self._buf = np.empty((max(1, int(capacity)), col))
@@ -191,18 +199,16 @@ class Recorder:
             s.open(self.units, self.columns, self.metadata)
 
     def sample(self, t, plant, true, y, r, u, est) -> None:
-        fr = plant.friction_signals()
         g = self._getters
-        row = (t, *g[0](true), *g[1](y), *g[2](r), *g[3](u), *g[4](fr["force"]), *g[5](est or {}),
-               *g[6](fr["state"]), *g[7](fr["mode"]),
+        row = (t, *g[0](true), *g[1](y), *g[2](r), *g[3](u), *g[4](est or {}),
                *((min(max(u[n], lo), hi) for n, lo, hi in self._applied) if self._applied else ()))  # MuJoCo's clamp
         if self._n == len(self._buf):
             self._buf = np.concatenate([self._buf, np.empty_like(self._buf)])
         out = self._buf[self._n]
-        if self._pose is None:
-            out[:] = row
-        else:
-            out[:self._pose.start] = row
+        out[:self._k] = row
+        if self._fr is not None:
+            plant.write_friction(out[self._fr])
+        if self._pose is not None:
             plant.write_body_poses(out[self._pose].reshape(-1, 7))
         self._n += 1  # the sample counts once its row is whole: a run stopped at any moment holds whole samples
         if self._n - self._handed >= self.batch:
