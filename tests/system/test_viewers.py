@@ -163,3 +163,17 @@ def test_replay_refuses_a_bad_port_or_file(tmp_path, capsys):
     assert "--save" in capsys.readouterr().err
     assert main(["replay", str(tmp_path)]) == 2
     assert "RUN" in capsys.readouterr().err
+
+
+def test_link_strips_are_built_as_rerun_would_build_them():
+    """The pendulum's links (one line strip per sample joining its bodies) are handed to Rerun as an Arrow
+    array built in one go; it equals what Rerun's own conversion makes of a list of per-sample strips (which
+    took 2 s for 100 000 samples). Mutation caught: the offsets off by a body (strips merged), float64 points
+    (another Arrow type: Rerun would convert them again, strip by strip)."""
+    from rerun.components import LineStrip3DBatch
+
+    from mjfriction.sinks.rerun_sink import _strips
+
+    points = np.random.default_rng(1).standard_normal((50, 3, 3))
+    fast = LineStrip3DBatch(_strips(points)).as_arrow_array()
+    assert fast.equals(LineStrip3DBatch(list(points)).as_arrow_array()) and len(fast) == 50

@@ -63,6 +63,22 @@ def blueprint(run: RunData) -> rrb.Blueprint:
                          collapse_panels=True)
 
 
+def _strips(points: np.ndarray):
+    """One line strip per sample from ``points`` (samples, bodies, 3) as the Arrow array Rerun's
+    ``LineStrip3D`` component holds (Rerun takes an array of its own type as it is: built here in one go,
+    where a list of per-sample arrays is converted strip by strip, 2 s for 100 000 samples)."""
+    import pyarrow as pa
+    from rerun.components import LineStrip3DBatch
+
+    kind = getattr(LineStrip3DBatch, "_ARROW_DATATYPE", None)  # list<fixed_size_list<float32, 3>>
+    if kind is None:  # another Rerun: its own conversion
+        return list(points)
+    n, per = points.shape[:2]
+    xyz = pa.array(np.ascontiguousarray(points, dtype=np.float32).ravel(), type=kind.value_type.value_type)
+    vertices = pa.FixedSizeListArray.from_arrays(xyz, type=kind.value_type)
+    return pa.ListArray.from_arrays(pa.array(np.arange(0, n * per + 1, per, dtype=np.int32)), vertices, type=kind)
+
+
 def _send(rec: rr.RecordingStream, run: RunData) -> None:
     sc = run.metadata.get("scenario", {})
     if sc:
@@ -89,11 +105,10 @@ def _send(rec: rr.RecordingStream, run: RunData) -> None:
                     cols = rr.Transform3D.columns(translation=xyz)
                 rr.send_columns(f"world/{b}", indexes=times, columns=cols, recording=rec)
             if len(path) > 1:  # the bodies joined in the plant's order: a kinematic chain's links
-                strips = np.stack(path, axis=1)  # (samples, bodies, 3)
                 rec.log("world/links", rr.LineStrips3D.from_fields(radii=0.008), static=True)
                 rr.send_columns("world/links", indexes=times,
-                                columns=rr.LineStrips3D.columns(strips=list(strips)).partition(lengths=[1] * len(t)),
-                                recording=rec)
+                                columns=rr.LineStrips3D.columns(strips=_strips(np.stack(path, axis=1))).partition(
+                                    lengths=[1] * len(t)), recording=rec)
             continue
         units = run.units.get(topic, {})
         source = _SOURCE.get(topic, topic.strip("/").replace("/", " "))
