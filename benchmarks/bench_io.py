@@ -7,7 +7,7 @@ Rows (``p1_observer``: the wagon at a 1 ms step, a 10 ms control period, 9 chann
   and last; the ratios use the larger: the least disturbed);
 * the whole run through the CLI (``python -m mjfriction run``, a fresh process: start-up, loop, every file)
   for 1000 s and for its own 100 s;
-* in memory (``run_scenario(..., write=False)``) and with ``run.mcap`` alone, 100 s (the best of 3), with the
+* in memory (``run_scenario(..., write=False)``) and with ``run.mcap`` alone, 100 s (the best of 5), with the
   compiled writer (foxglove-sdk) and with the ``mcap`` package's (the reference), interleaved;
 * ``read_run`` of the 100 s run with every channel: from the column sidecar, and from the MCAP alone.
 
@@ -31,10 +31,10 @@ from pathlib import Path
 import mujoco
 
 ROOT = Path(__file__).resolve().parents[1]
-REPEAT = 3
+REPEAT = 5
 
 
-def bare_rate(sim: float = 20.0) -> float:
+def bare_rate(sim: float = 10.0) -> float:
     """Simulated s per wall s of the bare wagon (no friction actuator, no callbacks), best of 5."""
     from mjfriction.paths import model_xml
 
@@ -126,23 +126,24 @@ def main(argv=None) -> None:
     from mjfriction.injection.native.callback import callback
 
     callback()  # the compiled kernels loaded before anything is timed
-    bare_first = bare_rate()
-    rows = []
+    rows = []  # (name, rate, baseline rate, bare rate beside them: the larger of just before and just after)
+
+    def beside(measure):
+        before = bare_rate()
+        out = measure()
+        return out, max(before, bare_rate())  # the machine's speed drifts: each row against its own bare
     for duration in (1000.0, 100.0):
-        ours = cli_rate(duration)
-        base = cli_rate(duration, args.baseline) if args.baseline else None
-        rows.append((f"CLI, {duration:g} s, every file", ours, base))
-    mem = memory_and_mcap()
-    bare_last = bare_rate()
-    bare = max(bare_first, bare_last)  # the least disturbed of the two (the machine's load varies)
-    print(f"bare MuJoCo (wagon, no friction): {bare:,.0f} simulated s / wall s (measured first and last: "
-          f"{bare_first:,.0f}, {bare_last:,.0f}; the ratios use the larger)\n")
-    print("| p1_observer | simulated s / wall s | ratio to bare | baseline ratio |")
-    print("|---|---|---|---|")
-    for name, v, b in rows:
-        print(f"| {name} | {v:,.0f} | {v / bare:.3f} | {'' if b is None else f'{b / bare:.3f}'} |")
-    for name, v in mem.items():
-        print(f"| 100 s, {name} | {v:,.0f} | {v / bare:.3f} | |")
+        (ours, base), bare = beside(lambda d=duration: (cli_rate(d), cli_rate(d, args.baseline) if args.baseline
+                                                        else None))
+        rows.append((f"CLI, {duration:g} s, every file", ours, base, bare))
+    mem, bare = beside(memory_and_mcap)
+    rows += [(f"100 s, {name}", v, None, bare) for name, v in mem.items()]
+    print("Each row's ratio is to bare MuJoCo (the wagon without friction) measured just before and just after "
+          "it (the larger)\n")
+    print("| p1_observer | simulated s / wall s | bare MuJoCo beside it | ratio to bare | baseline ratio |")
+    print("|---|---|---|---|---|")
+    for name, v, b, bare in rows:
+        print(f"| {name} | {v:,.0f} | {bare:,.0f} | {v / bare:.3f} | {'' if b is None else f'{b / bare:.3f}'} |")
     fox, ref = mem["+ run.mcap, foxglove-sdk"], mem["+ run.mcap, mcap package"]
     print(f"\nwith run.mcap against in memory: {fox / mem['in memory']:.2f} (foxglove-sdk), "
           f"{ref / mem['in memory']:.2f} (mcap package)")

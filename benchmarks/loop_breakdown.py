@@ -1,6 +1,7 @@
 """Where a control period of ``p1_observer`` goes, in memory: the physics (the plant's step: MuJoCo and the
-compiled friction), the sensors, the reference, the observer, the controller, the recorder and the loop
-itself (the divergence checks, the command's checks, the bookkeeping).
+compiled friction), reading the true state, holding the command, the sensors, the reference, the observer,
+the controller, the recorder and the loop itself (the divergence checks, the command's check, the
+bookkeeping).
 
 Each part is timed by a wrapper (``time.perf_counter_ns`` around the call); the wrapper's own cost,
 measured on an empty call, is taken off every call, and the loop's share is the run's wall time less the
@@ -14,6 +15,8 @@ import time
 
 PARTS = {
     "physics (plant.step)": ("plant", "step"),
+    "the true state (plant.true_state)": ("plant", "true_state"),
+    "the command held (plant.set_command)": ("plant", "set_command"),
     "sensors": ("sensors", "measure"),
     "reference": ("reference", "__call__"),
     "observer": ("observer", "update"),
