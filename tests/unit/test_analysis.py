@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from mjfriction.analysis.limit_cycle import cycle
+from mjfriction.analysis.limit_cycle import cycle, periodogram
 
 
 def test_cycle_finds_the_dominant_oscillation_under_ripple_and_drift():
@@ -17,6 +17,26 @@ def test_cycle_finds_the_dominant_oscillation_under_ripple_and_drift():
     amp, period = cycle(t, y)
     assert abs(period / 1.5 - 1) < 0.01
     assert amp == 0.5 * np.ptp(y)
+
+
+@pytest.mark.parametrize("n", [8, 9, 101, 1000, 4001])
+def test_periodogram_is_scipys(n):
+    """The periodogram the period is taken from is scipy.signal's (Hann, linear detrend, zero-padded, density,
+    one-sided): the frequencies bit for bit, the powers to 1e-13 of the peak and the same highest bin. Catches a
+    missing detrend, a symmetric window, the wrong one-sided doubling (DC, Nyquist) or scaling."""
+    from scipy.signal import periodogram as scipy_periodogram
+
+    rng = np.random.default_rng(n)
+    t = np.arange(n) * 0.01
+    y = np.sin(2 * np.pi * 0.7 * t) + 0.4 * t + 0.3 * rng.standard_normal(n) + 2.0
+    for nfft in (16 * n, 16 * n + 1):
+        f0, p0 = scipy_periodogram(y, fs=100.0, window="hann", detrend="linear", nfft=nfft)
+        f1, p1 = periodogram(y, 100.0, nfft)
+        assert np.array_equal(f0, f1)
+        np.testing.assert_allclose(p1, p0, rtol=0, atol=1e-13 * p0.max())
+        assert np.argmax(p1) == np.argmax(p0)
+        assert p1[0] == pytest.approx(p0[0], rel=1e-6)
+        assert p1[-1] == pytest.approx(p0[-1], rel=1e-6)
 
 
 def test_cycle_of_a_constant_or_short_record_has_no_period():
@@ -101,3 +121,42 @@ def test_relay_cycle_refuses_a_nonpositive_level_and_reports_no_cycle():
     with pytest.raises(ValueError, match="positive"):
         relay_cycle(lambda s: 1 / (s + 1) ** 3, 0.0, (0.3, 50.0))
     assert relay_cycle(lambda s: 1 / (s + 1), 1.0, (0.3, 50.0)) is None  # first order: phase never -180 deg
+
+
+def test_a_long_lines_envelope_draws_as_the_whole_line():
+    """plot_run draws a record longer than 4 x 4096 samples as its min/max envelope: every chunk's extremes
+    (so the overall ones), the first and last samples, times in order, and the figure as the whole line draws
+    it (of a noisy line's pixels, fewer than 0.05 % differ by more than half their range, 0.5 % by more than
+    a tenth: the antialiased edges of the noise band). A short record is drawn as it is. Mutation caught: the
+    envelope's samples out of time order (a line drawn back and forth), a chunk's extreme dropped (a spike
+    missing from the plot), the last chunk's padding drawn."""
+    import io
+
+    import matplotlib.image as mpimg
+
+    from mjfriction.analysis.plots import envelope, subplots
+
+    rng = np.random.default_rng(3)
+    n = 100_003
+    t = np.arange(n) * 0.01
+    y = np.sin(t / 7) + 0.05 * rng.standard_normal(n)
+    y[54_321] = 4.0  # a spike
+    te, ye = envelope(t, y)
+    assert len(te) <= 2 * 4096 + 2 and np.all(np.diff(te) > 0)
+    assert te[0] == t[0] and te[-1] == t[-1] and ye.max() == 4.0 and ye.min() == y.min()
+    assert np.all(np.isin(te, t)) and np.array_equal(ye, y[np.searchsorted(t, te)])
+    short_t, short_y = envelope(t[:16000], y[:16000])
+    assert np.array_equal(short_t, t[:16000]) and np.array_equal(short_y, y[:16000])
+
+    def png(xs, ys):
+        fig, ax = subplots(1, 1, figsize=(9, 3))
+        ax.plot(xs, ys, lw=1.0)
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=110)
+        buf.seek(0)
+        return mpimg.imread(buf, format="png")
+
+    a, b = png(t, y), png(te, ye)
+    assert a.shape == b.shape
+    diff = np.abs(a - b).max(axis=2)
+    assert (diff > 0.5).mean() < 5e-4 and (diff > 0.1).mean() < 5e-3

@@ -1,7 +1,7 @@
 """Amplitude and period of a (limit-cycle) oscillation in a record.
 
 Amplitude: half the peak-to-peak value over the window. Period: ``1/f``, ``f`` the frequency of the
-highest peak of the record's periodogram (SciPy ``signal.periodogram``: linear trend removed, Hann
+highest peak of the record's periodogram (SciPy ``signal.periodogram``'s: linear trend removed, Hann
 window, zero-padded to 16 times the record for a fine frequency grid), searched above ``2/span``
 (at least two whole cycles in the window): the dominant oscillation, where a fast ripple of smaller
 amplitude riding on it (sensor quantisation chatter) or a slow drift would mislead a count of mean
@@ -19,14 +19,35 @@ import math
 
 import numpy as np
 
-__all__ = ["cycle", "cycle_period"]
+__all__ = ["cycle", "cycle_period", "periodogram"]
+
+
+def periodogram(y: np.ndarray, fs: float, nfft: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(f, p)``: SciPy's ``signal.periodogram(y, fs, window="hann", detrend="linear", nfft=nfft)``
+    (one-sided density, Hz and unit^2/Hz) by the same steps, from ``scipy.linalg`` and ``scipy.fft``:
+    importing ``scipy.signal`` (it pulls ``scipy.stats``) took 0.33-0.5 s of a 2 s ``mjfriction run`` here.
+    The frequencies are SciPy's bit for bit and the powers agree to ~1e-15 relative
+    (``tests/unit/test_limit_cycle.py`` checks it against ``scipy.signal``)."""
+    import scipy.fft
+    import scipy.linalg
+
+    n = len(y)
+    a = np.ones((n, 2))  # scipy.signal.detrend(type="linear"): the least-squares line on (k/n, 1) removed
+    a[:, 0] = np.arange(1, n + 1, dtype=float) / n
+    col = np.array(y, float).reshape(n, 1)
+    x = (col - a @ scipy.linalg.lstsq(a, col)[0]).reshape(n)
+    w = 0.5 + 0.5 * np.cos(np.linspace(-np.pi, np.pi, n + 1))[:-1]  # the periodic Hann window
+    z = scipy.fft.rfft(w * x, n=nfft)
+    p = (z.real * z.real + z.imag * z.imag) / (fs * float((w * w).sum()))
+    p[1:] *= 2.0  # one-sided: every bin but 0 (and the Nyquist bin of an even nfft) counts twice
+    if nfft % 2 == 0:
+        p[-1] /= 2.0
+    return scipy.fft.rfftfreq(nfft, 1.0 / fs), p
 
 
 def cycle_period(t: np.ndarray, y: np.ndarray) -> tuple[float, str]:
     """``(period, reason)`` of ``y(t)`` sampled uniformly: ``reason`` is ``""`` when the period is resolved,
     otherwise why it is ``nan`` (see the module docstring)."""
-    from scipy.signal import periodogram
-
     t, y = np.asarray(t, float), np.asarray(y, float)
     if len(y) < 8:
         return math.nan, "fewer than 8 samples"
@@ -34,7 +55,7 @@ def cycle_period(t: np.ndarray, y: np.ndarray) -> tuple[float, str]:
         return math.nan, "no variation"
     dt = float(np.median(np.diff(t)))
     span = dt * len(y)
-    f, p = periodogram(y, fs=1.0 / dt, window="hann", detrend="linear", nfft=16 * len(y))
+    f, p = periodogram(y, 1.0 / dt, 16 * len(y))
     keep = f >= 2.0 / span
     if not keep.any() or not p[keep].max() > 0.0:
         return math.nan, "no oscillation of at least two cycles in the window"
