@@ -129,6 +129,7 @@ def run_loop(plant, controller, observer, sensors, reference, settings: LoopSett
     est = None
     qpos, qvel, act, warned = d.qpos, d.qvel, d.act, d.warning.number  # live views, made once
     total = np.add.reduce
+    n_act = len(act)
     units = plant.contract.signal_units
     for k in range(settings.n_control):
         t = k * T
@@ -153,17 +154,21 @@ def run_loop(plant, controller, observer, sensors, reference, settings: LoopSett
             plant.set_command(u)
         if n_sub > n_delay:
             plant.step(n_sub - n_delay)
-        # a sum is finite unless a value is NaN or infinite (or the sum overflows, |values| ~ 1e308: diverged too)
-        if not math.isfinite(total(qpos) + total(qvel) + total(act)):
-            raise DivergenceError(plant.time, "non-finite plant state")
-        for w in _BAD_STATE:  # MuJoCo resets a non-finite state itself and only warns
+        for w in _BAD_STATE:  # MuJoCo checks qpos, qvel (at each step's start) and qacc, resets a bad state and warns
             if warned[w]:
                 raise DivergenceError(plant.time, f"MuJoCo warning {mujoco.mjtWarning(w).name} (state reset by MuJoCo)")
+        # MuJoCo does not check the activations (the friction states): a sum is finite unless a value is NaN or
+        # infinite (or the sum overflows, |values| ~ 1e308: diverged too). What a plant imposes on qpos/qvel
+        # after a step (Plant.prescribe) is checked by MuJoCo at the next one, and after the last one below.
+        if n_act and not math.isfinite(total(act)):
+            raise DivergenceError(plant.time, "non-finite plant state")
         u_prev = u
         if progress is not None:
             progress(k + 1)
         if stop:  # a signal arrived: end between two periods, with every logged sample whole
             return
+    if not math.isfinite(total(qpos) + total(qvel) + total(act)):  # imposed after the last step (see above)
+        raise DivergenceError(plant.time, "non-finite plant state")
     if settings.n_control % log_every == 0:  # the final sample, at t = duration: what the controller and the
         t = settings.n_control * T          # observer make of it, as at every other sample (nothing acts after it)
         true = plant.true_state()

@@ -5,6 +5,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -50,6 +51,28 @@ def test_sigterm_leaves_readable_mcap(tmp_path, scenario_path):
     d = read_mcap(out / "run.mcap")
     t = d["/state/true"]["t"]
     assert len(t) > 10 and t[-1] < 1000.0 and d.metadata["run"]["status"] == "interrupted"
+
+
+@pytest.mark.parametrize("from_t, caught", [(0.5, "at t = 0.5 s: non-finite"), (1.0, "non-finite plant state")])
+def test_a_state_the_plant_imposes_is_checked(from_t, caught):
+    """A NaN the plant writes into qpos itself (Plant.prescribe, after MuJoCo checked the step), here the
+    wagon's driver: mid-run the next period finds it (the command computed from it, or MuJoCo's check of
+    the next step), and after the last step the loop does (the run does not end "ok" with a NaN in its final
+    sample). Mutation caught: the end-of-run check dropped."""
+    from mjfriction.scenario import load_scenario
+
+    sc = load_scenario("p1_pid", set={"run.duration": 1.0, "outputs.rerun": False, "outputs.plots": False})
+    plant = sc.build_plant()
+    own = plant.prescribe
+
+    def prescribe(t):
+        own(t)
+        if t >= from_t - 1e-9:
+            plant.data.qpos[plant._qx1] = float("nan")  # the driver: no sensor reads it
+
+    plant.prescribe = prescribe
+    res = run_scenario(sc, plant=plant)
+    assert res.status == "diverged" and caught in res.message, res.message
 
 
 def test_divergence_stops_with_message_and_keeps_log(tmp_path, scenario_path, capsys):
@@ -197,19 +220,7 @@ def test_random_signals_never_corrupt_the_log(tmp_path, scenario_path):
             assert (out / "summary.json").exists()
 
 
-_KILLER = """
-import os, signal, sys
-from mjfriction.runner import run_scenario
-from mjfriction.sinks import recorder
-orig, n = recorder.Recorder.sample, {"k": 0}
-def sample(self, *a):
-    orig(self, *a)
-    n["k"] += 1
-    if n["k"] == int(sys.argv[3]):
-        os.kill(os.getpid(), signal.SIGKILL)
-recorder.Recorder.sample = sample
-run_scenario(sys.argv[1], ["run.duration=20.0", "outputs.flush_every=" + sys.argv[4]], out_dir=sys.argv[2])
-"""
+_KILLED_RUN = Path(__file__).with_name("killed_run.py")
 
 
 @pytest.mark.slow
@@ -220,7 +231,7 @@ def test_kill_9_loses_at_most_one_flush_interval(tmp_path, scenario_path, killed
     Mutation caught: the file flushed without closing the MCAP chunk (a killed writer then lost the whole
     open chunk: 0.36 s of P1 in the issue's corpus), or a chunk closed mid-sample."""
     out = tmp_path / "run"
-    p = subprocess.run([sys.executable, "-c", _KILLER, str(scenario_path("p1_pid")), str(out), str(killed_after),
+    p = subprocess.run([sys.executable, str(_KILLED_RUN), str(scenario_path("p1_pid")), str(out), str(killed_after),
                         str(flush_every)], capture_output=True, text=True, timeout=300)
     assert p.returncode == -signal.SIGKILL, p.stderr
     d = read_mcap(out / "run.mcap")
