@@ -6,7 +6,8 @@ Rows (``p1_observer``: the wagon at a 1 ms step, a 10 ms control period, 9 chann
 * bare MuJoCo: the wagon without its friction actuator, ``mj_step(m, d, n)`` (the best of 5, measured first
   and last; the ratios use the larger: the least disturbed);
 * the whole run through the CLI (``python -m mjfriction run``, a fresh process: start-up, loop, every file)
-  for 1000 s and for its own 100 s;
+  for 1000 s and for its own 100 s, with its file worker and with ``--no-worker`` (the best of 3,
+  interleaved with the baseline's);
 * in memory (``run_scenario(..., write=False)``) and with ``run.mcap`` alone, 100 s (the best of 5), with the
   compiled writer (foxglove-sdk) and with the ``mcap`` package's (the reference), interleaved;
 * ``read_run`` of the 100 s run with every channel: from the column sidecar, and from the MCAP alone.
@@ -53,15 +54,15 @@ def bare_rate(sim: float = 10.0) -> float:
     return best
 
 
-def cli_rate(duration: float, src: str | None = None) -> float:
+def cli_rate(duration: float, src: str | None = None, extra: tuple[str, ...] = ()) -> float:
     """Simulated s per wall s of ``python -m mjfriction run p1_observer`` with every file, in a fresh process
-    (``src``: another checkout's ``src`` first on the path)."""
+    (``src``: another checkout's ``src`` first on the path; ``extra``: more arguments)."""
     env = dict(os.environ)
     if src:
         env["PYTHONPATH"] = src
     with tempfile.TemporaryDirectory() as out:
         cmd = [sys.executable, "-m", "mjfriction", "run", "p1_observer", "--set", f"run.duration={duration}",
-               "--out", out, "--no-progress"]
+               "--out", out, "--no-progress", *extra]
         t0 = time.perf_counter()
         subprocess.run(cmd, env=env, check=True, capture_output=True)
         return duration / (time.perf_counter() - t0)
@@ -132,10 +133,18 @@ def main(argv=None) -> None:
         before = bare_rate()
         out = measure()
         return out, max(before, bare_rate())  # the machine's speed drifts: each row against its own bare
+    def cli_rows(d):  # interleaved, the best of 3 each: ours, ours in one process, the baseline's
+        best = {"ours": 0.0, "one": 0.0, "base": 0.0}
+        for _ in range(3):
+            best["ours"] = max(best["ours"], cli_rate(d))
+            best["one"] = max(best["one"], cli_rate(d, extra=("--no-worker",)))
+            if args.baseline:
+                best["base"] = max(best["base"], cli_rate(d, args.baseline))
+        return best
     for duration in (1000.0, 100.0):
-        (ours, base), bare = beside(lambda d=duration: (cli_rate(d), cli_rate(d, args.baseline) if args.baseline
-                                                        else None))
-        rows.append((f"CLI, {duration:g} s, every file", ours, base, bare))
+        best, bare = beside(lambda d=duration: cli_rows(d))
+        rows.append((f"CLI, {duration:g} s, every file", best["ours"], best["base"] or None, bare))
+        rows.append((f"CLI, {duration:g} s, every file, --no-worker", best["one"], None, bare))
     mem, bare = beside(memory_and_mcap)
     rows += [(f"100 s, {name}", v, None, bare) for name, v in mem.items()]
     print("Each row's ratio is to bare MuJoCo (the wagon without friction) measured just before and just after "

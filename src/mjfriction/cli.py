@@ -43,6 +43,18 @@ def run_warnings(r) -> list[str]:
 
 
 def _cmd_run(args) -> int:
+    from .sinks.file_worker import FileWorker
+
+    # first: it imports Rerun and Matplotlib while this process loads and runs
+    worker = None if args.no_worker else FileWorker.start()
+    try:
+        return _cmd_run_with(args, worker)
+    finally:
+        if worker is not None:
+            worker.close()
+
+
+def _cmd_run_with(args, worker) -> int:
     from .paths import OutputFolder
     from .scenario import load_scenario
 
@@ -61,7 +73,7 @@ def _cmd_run(args) -> int:
     elif args.realtime:
         raise ConfigError("--realtime", "--live too (it paces the live view to the wall clock)")
     try:
-        return _run_all(args, scenarios, outs, live)
+        return _run_all(args, scenarios, outs, live, worker)
     finally:
         if stack is not None:
             stack.close()
@@ -82,13 +94,13 @@ def _live_view(port: int, realtime: bool):
                           has_got=True) from None
 
 
-def _run_all(args, scenarios, outs, live) -> int:
+def _run_all(args, scenarios, outs, live, worker=None) -> int:
     from .runner import run_study
 
     failed = 0
     for sc, out in zip(scenarios, outs, strict=True):
         started = time.perf_counter()
-        results = run_study(sc, out_dir=out, progress=not args.no_progress, live=live)
+        results = run_study(sc, out_dir=out, progress=not args.no_progress, live=live, file_worker=worker)
         total = time.perf_counter() - started
         for r in results:
             where = r.files.get("mcap") or r.out_dir
@@ -372,6 +384,9 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     r.add_argument("--port", type=int, default=8765, help="the live view's port (default 8765, Foxglove's; 0: a "
                    "free one, printed)")
     r.add_argument("--realtime", action="store_true", help="with --live: pace the run to the wall clock")
+    r.add_argument("--no-worker", action="store_true", help="write every file in this process (by default a "
+                   "second process writes run.mcap, run.rrd and plot.png beside the loop where there are two "
+                   "cores; the same files)")
     r.set_defaults(func=_cmd_run, preload=("mjfriction.runner", "mjfriction.injection.native.callback"))
     sw = sub.add_parser("sweep", help="run a parameter sweep", description="Run (or resume) a sweep: one run per "
                         "point of its axes and seed; results.csv (one row per run, appended as runs finish), "

@@ -115,7 +115,7 @@ def _versions() -> dict[str, str]:
 def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # noqa: A002 - the API's name
                  out: str | Path | OutputFolder | None = None, out_dir: str | Path | OutputFolder | None = None,
                  write: bool | None = None, progress: bool = False, handle_signals: bool = True,
-                 plant=None, live=None) -> RunResult:
+                 plant=None, live=None, file_worker=None) -> RunResult:
     """Run a scenario: build its parts, simulate, write the files.
 
     Parameters
@@ -138,6 +138,10 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # 
     live
         A :class:`~mjfriction.sinks.live.LiveView` (Foxglove's WebSocket server) that gets the same channels
         and messages as ``run.mcap`` while the run goes (paced to the wall clock if it is ``realtime``).
+    file_worker
+        A :class:`~mjfriction.sinks.file_worker.FileWorker` (a second process) that writes ``run.mcap``
+        beside the loop (but with ``live``), then the Rerun recording and the plot while this process
+        writes the summary: the same files (the CLI's ``run`` uses one where the machine has two cores).
     handle_signals
         Turn SIGINT and SIGTERM into a clean stop at the next control period
         (status ``"interrupted"``, logs finished, a second signal deferred
@@ -196,8 +200,12 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # 
                 files["mcap"] = folder.path / "run.mcap"
         batch = sc.outputs.flush_every
         if "mcap" in files or live is not None:  # the file and the live view share the writer's channels
-            sinks.append(McapSink(files.get("mcap"), flush_every=sc.outputs.flush_every,
-                                  attachments=_attachments(sc, plant), server=live))
+            if file_worker is not None and live is None:  # the MCAP written in the worker, beside the loop
+                sinks.append(file_worker.mcap_sink(files["mcap"], flush_every=sc.outputs.flush_every,
+                                                   attachments=_attachments(sc, plant)))
+            else:
+                sinks.append(McapSink(files.get("mcap"), flush_every=sc.outputs.flush_every,
+                                      attachments=_attachments(sc, plant), server=live))
             if live is not None:
                 from .sinks.live import live_batch
 
@@ -206,15 +214,13 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # 
                        capacity=sc.run.n_control // sc.run.log_every + 1, batch=batch)
         status, message, wall = _simulate(run, rec, stop, progress)
         data = rec.data()
-        if "mcap" in files:  # the columns beside the MCAP, for a fast read_run (sinks/columns.py)
-            from .sinks.columns import write_columns
-
-            sidecar = write_columns(files["mcap"], data)
-            if sidecar is not None:
-                files["columns"] = sidecar
+        jobs = _file_jobs(sc, folder.path, data, plant.contract, files) if folder is not None else {}
+        # written there while this process goes on; here where this process has the libraries already (the
+        # worker's import would be waited for) or where it cannot take them
+        handed = file_worker is not None and not file_worker.libraries_here() and file_worker.submit(data, jobs)
         summary = with_units(_summarize(run, data, status, message, wall), plant.contract)
         if folder is not None:
-            files.update(_write(sc, folder.path, data, summary, plant.contract))
+            files.update(_write(folder.path, data, summary, jobs, file_worker if handed else None))
         return RunResult(scenario=sc, out_dir=folder.path if folder is not None else None, data=data,
                          summary=summary, status=status, message=message, files=files,
                          stopped_by=stop.signal_name)
@@ -319,17 +325,33 @@ def plant_constants(plant) -> dict:
     return out
 
 
-def _write(sc: Scenario, out: Path, data: RunData, summary: dict, contract) -> dict[str, Path]:
-    """The files after the loop (the MCAP is written during it): summary, Rerun recording, plot."""
+def _file_jobs(sc: Scenario, out: Path, data: RunData, contract, files: dict[str, Path]) -> dict[str, tuple]:
+    """The files drawn from the record alone (sinks/file_worker.py's ``JOBS``, each ``kind: args`` after the
+    record): the column sidecar beside the MCAP (for a fast read_run: sinks/columns.py), the Rerun recording
+    and the plot."""
+    jobs = {}
+    if "mcap" in files:
+        jobs["columns"] = (files["mcap"],)
+    if sc.outputs.rerun:
+        jobs["rerun"] = (out / "run.rrd",)
+    if sc.outputs.plots and len(data.signals.get("/state/true", {}).get("t", [])):
+        jobs["plot"] = (out / "plot.png", sc.info.figure or sc.info.name, contract)
+    return jobs
+
+
+def _write(out: Path, data: RunData, summary: dict, jobs: dict[str, tuple], worker=None) -> dict[str, Path]:
+    """The files after the loop (the MCAP is written during it): the summary, and ``jobs`` (:func:`_file_jobs`):
+    collected from ``worker`` where it was handed them, the others (and any it did not do) written here.
+    Rerun and Matplotlib are imported only where they are used (0.7 s of start-up)."""
+    from .sinks.file_worker import JOBS
+
     files = {"summary": out / "summary.json"}
     files["summary"].write_text(json.dumps(summary, indent=2) + "\n")
-    if sc.outputs.rerun:  # rerun and matplotlib are imported where they are used (1.4 s of start-up)
-        from .sinks import rerun_sink
-        files["rerun"] = out / "run.rrd"
-        rerun_sink.write_rerun(data, files["rerun"], application_id="mjfriction")
-    if sc.outputs.plots and len(data.signals.get("/state/true", {}).get("t", [])):
-        from .analysis.plots import plot_run
-        files["plot"] = plot_run(data, out / "plot.png", sc.info.figure or sc.info.name, contract)
+    done = worker.results() if worker is not None else {}
+    for kind, args in jobs.items():
+        path = done[kind] if kind in done else JOBS[kind](data, *args)
+        if path is not None:  # the sidecar is left out where the MCAP has no statistics to check it with
+            files[kind] = path
     return files
 
 
@@ -347,12 +369,13 @@ def _attachments(sc: Scenario, plant) -> list[tuple[str, str, bytes]]:
 
 
 def run_study(scenario: str | Path | Scenario, overrides=(), *, out_dir: str | Path | OutputFolder | None = None,
-              write: bool = True, progress: bool = False, live=None) -> list[RunResult]:
+              write: bool = True, progress: bool = False, live=None, file_worker=None) -> list[RunResult]:
     """Run every variant of a scenario's ``[study]`` (one sub-folder each) and overlay them; the CLI's ``run``
-    (it writes by default, to ``runs/<scenario name>``)."""
+    (it writes by default, to ``runs/<scenario name>``; ``live``, ``file_worker``: as :func:`run_scenario`)."""
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario, overrides)
     if sc.study is None:
-        return [run_scenario(sc, out_dir=out_dir, write=write, progress=progress, live=live)]
+        return [run_scenario(sc, out_dir=out_dir, write=write, progress=progress, live=live,
+                             file_worker=file_worker)]
     folder = OutputFolder.of(out_dir if out_dir is not None else Path("runs") / sc.info.name) if write else None
     results = []
     with contextlib.ExitStack() as lock:
@@ -363,7 +386,7 @@ def run_study(scenario: str | Path | Scenario, overrides=(), *, out_dir: str | P
         for v in sc.study.values:
             sub = variant(sc, v)
             results.append(run_scenario(sub, out_dir=folder.child(f"{sc.study.key}={v:g}") if folder else None,
-                                        write=write, progress=progress, live=live))
+                                        write=write, progress=progress, live=live, file_worker=file_worker))
             if results[-1].stopped_by or results[-1].status == "interrupted":  # the first signal stops the study
                 return results
         if folder is not None and sc.outputs.plots:
