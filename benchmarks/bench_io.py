@@ -127,6 +127,9 @@ def main(argv=None) -> None:
     from mjfriction.injection.native.callback import callback
 
     callback()  # the compiled kernels loaded before anything is timed
+    cli_rate(1.0)  # and each checkout's Numba cache filled (a first run compiles them: 20 s)
+    if args.baseline:
+        cli_rate(1.0, args.baseline)
     rows = []  # (name, rate, baseline rate, bare rate beside them: the larger of just before and just after)
 
     def beside(measure):

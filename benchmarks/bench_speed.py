@@ -165,7 +165,8 @@ def _startup() -> tuple[float, float]:
 _BUILD = """
 import time; t = time.perf_counter()
 from mjfriction import run_scenario
-run_scenario({path!r}, ["run.duration=0.02"], write=False)
+run_scenario({path!r}, ["run.duration=0.02", "analysis.tail=0.02", "analysis.rms_start=0.0",
+                        "analysis.rms_length=0.02"], write=False)
 print(time.perf_counter() - t)
 """
 

@@ -249,10 +249,14 @@ def _serve(rx: Connection, tx: Connection) -> None:
         signal.signal(sig, signal.SIG_IGN)
     import threading
 
-    # Rerun and Matplotlib imported beside the blocks (the jobs wait for it)
+    from .mcap_sink import McapSink  # first: the run's first block waits for the file to be open
+
+    # Rerun and Matplotlib imported beside the blocks (the jobs wait for it). A thread waiting for the GIL
+    # gets it after the switch interval (5 ms by default) and a block takes a few hand-overs: at 0.1 ms
+    # the blocks are not held up behind the imports (the run's loop waits for each block to be taken)
+    sys.setswitchinterval(1e-4)
     warm = threading.Thread(target=_import_libraries, daemon=True)
     warm.start()
-    from .mcap_sink import McapSink
 
     sink = None
     record = None  # (units, columns, metadata, blocks) of the MCAP being written: the run's record
