@@ -3,13 +3,15 @@ ratios to bare MuJoCo measured in the same run.
 
 Rows (``p1_observer``: the wagon at a 1 ms step, a 10 ms control period, 9 channels logged at 100 Hz):
 
-* bare MuJoCo: the wagon without its friction actuator, ``mj_step(m, d, n)`` (the best of 5, measured first
-  and last; the ratios use the larger: the least disturbed);
+* bare MuJoCo: the wagon without its friction actuator, ``mj_step(m, d, n)`` (the best of 5), measured just
+  before and just after each measurement below; its ratio uses the larger (the least disturbed). The
+  machine's speed drifts, by a factor of 2 within minutes on a busy host, so each measurement has its own;
 * the whole run through the CLI (``python -m mjfriction run``, a fresh process: start-up, loop, every file)
-  for 1000 s and for its own 100 s, with its file worker and with ``--no-worker`` (the best of 3,
-  interleaved with the baseline's);
-* in memory (``run_scenario(..., write=False)``) and with ``run.mcap`` alone, 100 s (the best of 5), with the
-  compiled writer (foxglove-sdk) and with the ``mcap`` package's (the reference), interleaved;
+  for 1000 s and for its own 100 s, with its file worker and with ``--no-worker``, 3 of each interleaved
+  with the baseline's: the median ratio and the range;
+* in memory (``run_scenario(..., write=False)``) and with ``run.mcap`` alone, 100 s, with the compiled writer
+  (foxglove-sdk), with the ``mcap`` package's (the reference), and with the compiled writer in a file worker
+  (the CLI's path): 5 rounds of the four interleaved, the median ratio and the range;
 * ``read_run`` of the 100 s run with every channel: from the column sidecar, and from the MCAP alone.
 
 ``--baseline SRC``: the CLI rows again with ``PYTHONPATH=SRC`` (another checkout's ``src``: the code before),
@@ -68,26 +70,42 @@ def cli_rate(duration: float, src: str | None = None, extra: tuple[str, ...] = (
         return duration / (time.perf_counter() - t0)
 
 
-def memory_and_mcap(duration: float = 100.0) -> dict[str, float]:
-    """Simulated s per wall s in memory, and with run.mcap alone by each writer, interleaved, best of REPEAT."""
+def memory_and_mcap(duration: float = 100.0) -> dict[str, list[tuple[float, float]]]:
+    """Simulated s per wall s of the whole ``run_scenario`` call (build, loop, summary, files) in memory, with
+    run.mcap alone by each writer in this process, and with run.mcap written by a file worker (started once
+    and warm, as the CLI's is by the time its loop starts): REPEAT rounds of the four, interleaved, each
+    round with bare MuJoCo's rate measured before and after it (the larger); ``{row: [(rate, bare)]}``."""
     from mjfriction import run_scenario
     from mjfriction.sinks import mcap_sink
+    from mjfriction.sinks.file_worker import FileWorker
 
-    best = {"in memory": 0.0, "+ run.mcap, foxglove-sdk": 0.0, "+ run.mcap, mcap package": 0.0}
+    names = ["in memory", "+ run.mcap, foxglove-sdk", "+ run.mcap, mcap package",
+             "+ run.mcap, foxglove-sdk in the file worker"]
+    out: dict[str, list[tuple[float, float]]] = {}
     original = mcap_sink.default_writer
+    worker = FileWorker.start(min_cores=1)
+    if worker is None:
+        names.pop()
     try:
         for _ in range(REPEAT):
-            for name in best:
-                with tempfile.TemporaryDirectory() as out:
+            before, rates = bare_rate(), {}
+            for name in names:
+                with tempfile.TemporaryDirectory() as folder:
                     mcap_sink.default_writer = (lambda w="mcap" if "package" in name else "foxglove": w)
                     write = name != "in memory"
                     t0 = time.perf_counter()
                     run_scenario("p1_observer", [f"run.duration={duration}", "outputs.rerun=false",
-                                                 "outputs.plots=false"], write=write, out_dir=out if write else None)
-                    best[name] = max(best[name], duration / (time.perf_counter() - t0))
+                                                 "outputs.plots=false"], write=write,
+                                 out_dir=folder if write else None, file_worker=worker if "worker" in name else None)
+                    rates[name] = duration / (time.perf_counter() - t0)
+            bare = max(before, bare_rate())
+            for name, rate in rates.items():
+                out.setdefault(name, []).append((rate, bare))
     finally:
         mcap_sink.default_writer = original
-    return best
+        if worker is not None:
+            worker.close()
+    return out
 
 
 def read_back(duration: float = 100.0) -> dict[str, float]:
@@ -130,35 +148,50 @@ def main(argv=None) -> None:
     cli_rate(1.0)  # and each checkout's Numba cache filled (a first run compiles them: 20 s)
     if args.baseline:
         cli_rate(1.0, args.baseline)
-    rows = []  # (name, rate, baseline rate, bare rate beside them: the larger of just before and just after)
+    rows = []  # (name, [(rate, bare beside it)], [(baseline rate, bare beside it)])
 
     def beside(measure):
+        """``measure()``'s rate and bare MuJoCo's rate just before and just after it (the larger): the
+        machine's speed drifts, within minutes here by a factor of 2, so each measurement has its own."""
         before = bare_rate()
-        out = measure()
-        return out, max(before, bare_rate())  # the machine's speed drifts: each row against its own bare
-    def cli_rows(d):  # interleaved, the best of 3 each: ours, ours in one process, the baseline's
-        best = {"ours": 0.0, "one": 0.0, "base": 0.0}
+        rate = measure()
+        return rate, max(before, bare_rate())
+
+    for duration in (1000.0, 100.0):  # interleaved, 3 each: ours, ours in one process, the baseline's
+        ours, one, base = [], [], []
         for _ in range(3):
-            best["ours"] = max(best["ours"], cli_rate(d))
-            best["one"] = max(best["one"], cli_rate(d, extra=("--no-worker",)))
+            ours.append(beside(lambda d=duration: cli_rate(d)))
+            one.append(beside(lambda d=duration: cli_rate(d, extra=("--no-worker",))))
             if args.baseline:
-                best["base"] = max(best["base"], cli_rate(d, args.baseline))
-        return best
-    for duration in (1000.0, 100.0):
-        best, bare = beside(lambda d=duration: cli_rows(d))
-        rows.append((f"CLI, {duration:g} s, every file", best["ours"], best["base"] or None, bare))
-        rows.append((f"CLI, {duration:g} s, every file, --no-worker", best["one"], None, bare))
-    mem, bare = beside(memory_and_mcap)
-    rows += [(f"100 s, {name}", v, None, bare) for name, v in mem.items()]
-    print("Each row's ratio is to bare MuJoCo (the wagon without friction) measured just before and just after "
-          "it (the larger)\n")
+                base.append(beside(lambda d=duration: cli_rate(d, args.baseline)))
+        rows.append((f"CLI, {duration:g} s, every file", ours, base))
+        rows.append((f"CLI, {duration:g} s, every file, --no-worker", one, []))
+    mem = memory_and_mcap()
+    rows += [(f"100 s, {name}", pairs, []) for name, pairs in mem.items()]
+
+    def ratios(pairs):
+        return sorted(r / b for r, b in pairs)
+
+    def median(xs):
+        return xs[len(xs) // 2]
+
+    print("Each measurement's ratio is to bare MuJoCo (the wagon without friction) measured just before and "
+          "just after it (the larger); the median of the measurements, their range in brackets\n")
     print("| p1_observer | simulated s / wall s | bare MuJoCo beside it | ratio to bare | baseline ratio |")
     print("|---|---|---|---|---|")
-    for name, v, b, bare in rows:
-        print(f"| {name} | {v:,.0f} | {bare:,.0f} | {v / bare:.3f} | {'' if b is None else f'{b / bare:.3f}'} |")
-    fox, ref = mem["+ run.mcap, foxglove-sdk"], mem["+ run.mcap, mcap package"]
-    print(f"\nwith run.mcap against in memory: {fox / mem['in memory']:.2f} (foxglove-sdk), "
-          f"{ref / mem['in memory']:.2f} (mcap package)")
+    for name, pairs, base in rows:
+        rs = ratios(pairs)
+        k = sorted(range(len(pairs)), key=lambda i: pairs[i][0] / pairs[i][1])[len(pairs) // 2]
+        cell = ""
+        if base:
+            bs = ratios(base)
+            cell = f"{median(bs):.3f} [{bs[0]:.3f}-{bs[-1]:.3f}]"
+        print(f"| {name} | {pairs[k][0]:,.0f} | {pairs[k][1]:,.0f} | {median(rs):.3f} [{rs[0]:.3f}-{rs[-1]:.3f}] "
+              f"| {cell} |")
+    m = median(ratios(mem["in memory"]))
+    print("\nwith run.mcap against in memory (medians of the ratios): "
+          + ", ".join(f"{median(ratios(v)) / m:.2f} ({k.split(', ', 1)[1]})" for k, v in mem.items()
+                      if k != "in memory"))
     for name, wall in read_back().items():
         print(f"{name}, 100 s run: {wall:.3f} s")
     if args.sweep:
