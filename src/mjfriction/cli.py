@@ -52,6 +52,8 @@ def _cmd_run(args) -> int:
     finally:
         if worker is not None:
             worker.close()
+            if worker.failure:  # the files are whole: this process wrote them
+                print(f"mjfriction: note: {worker.failure}; this process wrote the files", file=sys.stderr)
 
 
 def _cmd_run_with(args, worker) -> int:

@@ -200,9 +200,12 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # 
                 files["mcap"] = folder.path / "run.mcap"
         batch = sc.outputs.flush_every
         if "mcap" in files or live is not None:  # the file and the live view share the writer's channels
+            sink = None
             if file_worker is not None and live is None:  # the MCAP written in the worker, beside the loop
-                sinks.append(file_worker.mcap_sink(files["mcap"], flush_every=sc.outputs.flush_every,
-                                                   attachments=_attachments(sc, plant)))
+                sink = file_worker.mcap_sink(files["mcap"], flush_every=sc.outputs.flush_every,
+                                             attachments=_attachments(sc, plant))  # None: it did not start
+            if sink is not None:
+                sinks.append(sink)
             else:
                 sinks.append(McapSink(files.get("mcap"), flush_every=sc.outputs.flush_every,
                                       attachments=_attachments(sc, plant), server=live))

@@ -62,6 +62,23 @@ def test_the_worker_writes_the_files_one_process_writes(tmp_path, worker, name, 
     assert _without_wall_time(s1) == _without_wall_time(s2)
 
 
+def test_a_worker_that_did_not_start_leaves_the_files_to_the_run(tmp_path):
+    """A worker process that ends at its start (a broken environment): the run writes every file itself,
+    whole and equal to a run without a worker, and the worker says why it was not used. Mutation caught:
+    the run failing on the dead worker's pipe ("run.mcap is incomplete") rather than writing the files."""
+    dead = FileWorker(subprocess.Popen([sys.executable, "-c", "import sys; sys.exit(3)"], stdin=subprocess.PIPE,
+                                       stdout=subprocess.PIPE))
+    try:
+        over = {"run.duration": 2.0, "outputs.rerun": False}
+        res = run_scenario("p1_pid", set=over, out=tmp_path / "r", file_worker=dead)
+        assert res.status == "ok" and set(res.files) == {"mcap", "columns", "summary", "plot"}
+        assert dead.failure == "the file worker ended at its start (exit code 3)"
+        ref = run_scenario("p1_pid", set=over, out=tmp_path / "ref")
+        assert contents(res.files["mcap"]) == contents(ref.files["mcap"])
+    finally:
+        dead.close()
+
+
 def test_an_error_in_the_worker_is_the_runs(tmp_path, worker):
     """The MCAP's error (its folder missing) is raised in the run at the next block, with its own type; a job
     the worker fails is missing from its results (the run then writes that file itself and reports its

@@ -18,7 +18,8 @@ What it keeps:
   (``tests/system/test_file_worker.py`` compares the MCAP records, the sidecar's arrays, the plot's bytes
   and the summary).
 * An error in the worker (a full disk, a bad path) is the run's: the MCAP's is raised in the run at the next
-  block or at the end, and a file the worker did not write the run writes itself, reporting its error.
+  block or at the end, and a file the worker did not write the run writes itself, reporting its error. A
+  worker that did not start (:meth:`FileWorker.ready`) is not used: the run writes every file itself.
 * The recorder's sink waits for the worker to have written each block (its chunk closed every
   ``outputs.flush_every`` samples) before it hands over the next, so one block at most is in flight.
   ``kill -9`` of the run closes the worker's pipe: the worker finishes ``run.mcap`` (footer and summary
@@ -95,6 +96,8 @@ class FileWorker:
         self._sink_errors: list[BaseException] = []
         self._holds_record = False  # the worker has a finished run.mcap's blocks
         self._sink_pending = 0
+        self._ready: bool | None = None  # its first message read: it runs (None: not read yet)
+        self.failure = ""  # why it is not used, where it did not start
 
     @classmethod
     def start(cls, min_cores: int = 2) -> FileWorker | None:
@@ -111,6 +114,30 @@ class FileWorker:
         except OSError:
             return None
         return cls(proc)
+
+    def ready(self, timeout: float = 120.0) -> bool:
+        """Whether the worker started and can take work: its first message, sent once it has imported the MCAP
+        writer, read here (waited for up to ``timeout`` s, generous: it is sent within a second of the start,
+        while this process imports its own modules). A worker that ended instead (a broken environment) or
+        did not answer is not used: the run writes its files itself, and :attr:`failure` says why."""
+        if self._ready is None:
+            msg, ended = None, False
+            try:
+                if self._rx.poll(timeout):
+                    msg = self._rx.recv()
+            except (EOFError, OSError):  # its pipe closed: it ended (its exit status follows at once)
+                ended = True
+            self._ready = msg == ("ready",)
+            if ended:
+                try:
+                    code = self._proc.wait(timeout=timeout)
+                except subprocess.TimeoutExpired:
+                    code = None
+                self.failure = f"the file worker ended at its start (exit code {code})"
+            elif not self._ready:
+                self._proc.kill()  # hung: not waited for again at close
+                self.failure = f"the file worker did not answer within {timeout:g} s"
+        return self._ready
 
     # -- the pipe ------------------------------------------------------------------------------------------
     def _send(self, msg: tuple, reply: str) -> bool:
@@ -150,6 +177,8 @@ class FileWorker:
         (a user's plant contract, say): the caller does them itself then."""
         import pickle
 
+        if not self.ready():
+            return False
         # the record the worker wrote to run.mcap is the run's (the same blocks): it builds it from them
         msg = ("files", None if self._holds_record else data, jobs)
         self._holds_record = False
@@ -181,9 +210,10 @@ class FileWorker:
         return done
 
     # -- the MCAP ---------------------------------------------------------------------------------------
-    def mcap_sink(self, path, *, flush_every: int, attachments=()) -> WorkerSink:
-        """A recorder's sink that writes ``run.mcap`` at ``path`` in the worker."""
-        return WorkerSink(self, path, flush_every, list(attachments))
+    def mcap_sink(self, path, *, flush_every: int, attachments=()) -> WorkerSink | None:
+        """A recorder's sink that writes ``run.mcap`` at ``path`` in the worker; ``None`` where the worker is
+        not :meth:`ready` (the caller writes the MCAP itself)."""
+        return WorkerSink(self, path, flush_every, list(attachments)) if self.ready() else None
 
     def _sink(self, msg: tuple, *, wait_for: int | None) -> None:
         self._raise_sink_error()
@@ -250,6 +280,11 @@ def _serve(rx: Connection, tx: Connection) -> None:
     import threading
 
     from .mcap_sink import McapSink  # first: the run's first block waits for the file to be open
+
+    try:
+        tx.send(("ready",))  # FileWorker.ready: this process runs and can write
+    except (OSError, ValueError):  # the run has ended already (a bad input, say)
+        return
 
     # Rerun and Matplotlib imported beside the blocks (the jobs wait for it). A thread waiting for the GIL
     # gets it after the switch interval (5 ms by default) and a block takes a few hand-overs: at 0.1 ms
