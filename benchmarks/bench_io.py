@@ -169,28 +169,28 @@ def main(argv=None) -> None:
     mem = memory_and_mcap()
     rows += [(f"100 s, {name}", pairs, []) for name, pairs in mem.items()]
 
-    def ratios(pairs):
+    def ratios(pairs):  # sorted; an odd count of measurements (3, REPEAT = 5): the median is the middle one
         return sorted(r / b for r, b in pairs)
 
-    def median(xs):
-        return xs[len(xs) // 2]
+    def median(pairs):
+        rs = ratios(pairs)
+        return rs[len(rs) // 2]
+
+    def cell(pairs):
+        rs = ratios(pairs)
+        return f"{median(pairs):.3f} [{rs[0]:.3f}-{rs[-1]:.3f}]" if rs else ""
 
     print("Each measurement's ratio is to bare MuJoCo (the wagon without friction) measured just before and "
           "just after it (the larger); the median of the measurements, their range in brackets\n")
     print("| p1_observer | simulated s / wall s | bare MuJoCo beside it | ratio to bare | baseline ratio |")
     print("|---|---|---|---|---|")
     for name, pairs, base in rows:
-        rs = ratios(pairs)
-        k = sorted(range(len(pairs)), key=lambda i: pairs[i][0] / pairs[i][1])[len(pairs) // 2]
-        cell = ""
-        if base:
-            bs = ratios(base)
-            cell = f"{median(bs):.3f} [{bs[0]:.3f}-{bs[-1]:.3f}]"
-        print(f"| {name} | {pairs[k][0]:,.0f} | {pairs[k][1]:,.0f} | {median(rs):.3f} [{rs[0]:.3f}-{rs[-1]:.3f}] "
-              f"| {cell} |")
-    m = median(ratios(mem["in memory"]))
+        rate, bare = sorted(pairs, key=lambda p: p[0] / p[1])[len(pairs) // 2]  # the median measurement
+        print(f"| {name} | {rate:,.0f} | {bare:,.0f} | {cell(pairs)} | {cell(base)} |")
+
+    m = median(mem["in memory"])
     print("\nwith run.mcap against in memory (medians of the ratios): "
-          + ", ".join(f"{median(ratios(v)) / m:.2f} ({k.split(', ', 1)[1]})" for k, v in mem.items()
+          + ", ".join(f"{median(v) / m:.2f} ({k.split(', ', 1)[1]})" for k, v in mem.items()
                       if k != "in memory"))
     for name, wall in read_back().items():
         print(f"{name}, 100 s run: {wall:.3f} s")

@@ -387,7 +387,7 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
                    "free one, printed)")
     r.add_argument("--realtime", action="store_true", help="with --live: pace the run to the wall clock")
     r.add_argument("--no-worker", action="store_true", help="write every file in this process (by default a "
-                   "second process writes run.mcap, run.rrd and plot.png beside the loop where there are two "
+                   "second process writes run.mcap, run.npz, run.rrd and plot.png beside the loop where there are two "
                    "cores; the same files)")
     r.set_defaults(func=_cmd_run, preload=("mjfriction.runner", "mjfriction.injection.native.callback"))
     sw = sub.add_parser("sweep", help="run a parameter sweep", description="Run (or resume) a sweep: one run per "

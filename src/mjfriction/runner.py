@@ -200,15 +200,12 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # 
                 files["mcap"] = folder.path / "run.mcap"
         batch = sc.outputs.flush_every
         if "mcap" in files or live is not None:  # the file and the live view share the writer's channels
-            sink = None
-            if file_worker is not None and live is None:  # the MCAP written in the worker, beside the loop
-                sink = file_worker.mcap_sink(files["mcap"], flush_every=sc.outputs.flush_every,
-                                             attachments=_attachments(sc, plant))  # None: it did not start
-            if sink is not None:
-                sinks.append(sink)
-            else:
-                sinks.append(McapSink(files.get("mcap"), flush_every=sc.outputs.flush_every,
-                                      attachments=_attachments(sc, plant), server=live))
+            attachments = _attachments(sc, plant)
+            # the MCAP written in the worker, beside the loop; here with a live view or where it did not start
+            sink = (file_worker.mcap_sink(files["mcap"], flush_every=sc.outputs.flush_every, attachments=attachments)
+                    if file_worker is not None and live is None else None)
+            sinks.append(sink or McapSink(files.get("mcap"), flush_every=sc.outputs.flush_every,
+                                          attachments=attachments, server=live))
             if live is not None:
                 from .sinks.live import live_batch
 
@@ -220,7 +217,8 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # 
         jobs = _file_jobs(sc, folder.path, data, plant.contract, files) if folder is not None else {}
         # written there while this process goes on; here where this process has the libraries already (the
         # worker's import would be waited for) or where it cannot take them
-        handed = file_worker is not None and not file_worker.libraries_here() and file_worker.submit(data, jobs)
+        handed = (file_worker is not None and bool(jobs) and not file_worker.libraries_here()
+                  and file_worker.submit(data, jobs))
         summary = with_units(_summarize(run, data, status, message, wall), plant.contract)
         if folder is not None:
             files.update(_write(folder.path, data, summary, jobs, file_worker if handed else None))

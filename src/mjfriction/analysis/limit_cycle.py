@@ -27,7 +27,7 @@ def periodogram(y: np.ndarray, fs: float, nfft: int) -> tuple[np.ndarray, np.nda
     (one-sided density, Hz and unit^2/Hz) by the same steps, from ``scipy.linalg`` and ``scipy.fft``:
     importing ``scipy.signal`` (it pulls ``scipy.stats``) took 0.33-0.5 s of a 2 s ``mjfriction run`` here.
     The frequencies are SciPy's bit for bit and the powers agree to ~1e-15 relative
-    (``tests/unit/test_limit_cycle.py`` checks it against ``scipy.signal``)."""
+    (``tests/unit/test_analysis.py`` checks it against ``scipy.signal``)."""
     import scipy.fft
     import scipy.linalg
 

@@ -92,10 +92,10 @@ class FileWorker:
         self._rx = Connection(os.dup(proc.stdout.fileno()), writable=False)
         proc.stdin.close()
         proc.stdout.close()
-        self._waiting: collections.deque[str] = collections.deque()  # the replies to come, in order
+        self._waiting: collections.deque[str] = collections.deque()  # the replies to come, in order: their kind
         self._sink_errors: list[BaseException] = []
+        self._done: dict[str, object] = {}  # the files of the jobs answered, until results() takes them
         self._holds_record = False  # the worker has a finished run.mcap's blocks
-        self._sink_pending = 0
         self._ready: bool | None = None  # its first message read: it runs (None: not read yet)
         self.failure = ""  # why it is not used, where it did not start
 
@@ -140,29 +140,24 @@ class FileWorker:
         return self._ready
 
     # -- the pipe ------------------------------------------------------------------------------------------
-    def _send(self, msg: tuple, reply: str) -> bool:
+    def _read_reply(self) -> None:
+        """Read the next reply (they come in the order of :attr:`_waiting`): a sink's error is kept for the
+        run to raise, a job's files for :meth:`results`; a worker that ended answers with a WorkerError."""
+        kind = self._waiting.popleft()
         try:
-            self._tx.send(msg)
-        except (OSError, ValueError):  # the worker is gone
-            return False
-        self._waiting.append(reply)
-        return True
-
-    def _sink_reply(self, ok: bool, value) -> None:
-        self._sink_pending -= 1
-        if not ok:
+            ok, value = self._rx.recv()
+        except (EOFError, OSError):
+            ok, value = False, WorkerError("the file worker ended before it answered")
+        if kind == "files":
+            if ok:
+                self._done.update(value)
+        elif not ok:
             self._sink_errors.append(value)
 
     def _wait(self, sink_pending: int) -> None:
-        """Read the sink's replies until at most ``sink_pending`` are outstanding (none other comes first: the
-        jobs are handed after the sink's last message)."""
-        while self._sink_pending > sink_pending:
-            self._waiting.popleft()
-            try:
-                ok, value = self._rx.recv()
-            except (EOFError, OSError):
-                ok, value = False, WorkerError("the file worker ended before it answered")
-            self._sink_reply(ok, value)
+        """Read the replies until at most ``sink_pending`` of the sink's are outstanding."""
+        while self._waiting.count("sink") > sink_pending:
+            self._read_reply()
 
     # -- jobs ------------------------------------------------------------------------------------------
     @staticmethod
@@ -196,17 +191,9 @@ class FileWorker:
     def results(self) -> dict[str, object]:
         """``{kind: what JOBS[kind] returned}`` of the jobs handed since the last call that the worker did
         (a job it failed or did not finish is missing: the caller does it itself, and reports its error)."""
-        done: dict[str, object] = {}
         while self._waiting:
-            kind = self._waiting.popleft()
-            try:
-                ok, value = self._rx.recv()
-            except (EOFError, OSError):
-                ok, value = False, None
-            if kind == "files":
-                done.update(value or {})
-            else:
-                self._sink_reply(ok, value)
+            self._read_reply()
+        done, self._done = self._done, {}
         return done
 
     # -- the MCAP ---------------------------------------------------------------------------------------
@@ -217,10 +204,12 @@ class FileWorker:
 
     def _sink(self, msg: tuple, *, wait_for: int | None) -> None:
         self._raise_sink_error()
-        if not self._send(msg, "sink"):
+        try:
+            self._tx.send(msg)
+        except (OSError, ValueError):  # the worker is gone
             raise WorkerError("the file worker ended: run.mcap is incomplete (mjfriction run --no-worker writes it "
-                              "in one process)")
-        self._sink_pending += 1
+                              "in one process)") from None
+        self._waiting.append("sink")
         if wait_for is not None:
             self._wait(wait_for)
             self._raise_sink_error()
