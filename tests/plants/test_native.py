@@ -331,3 +331,25 @@ def test_stale_kernel_cache_is_dropped_when_a_source_changes(tmp_path):
     assert not drop_stale_cache(tmp_path) and (cache / "a.f-1.py311.nbi").exists()  # unchanged sources
     (tmp_path / "b.py").write_text("y = 2\n")  # the callee's file changes
     assert drop_stale_cache(tmp_path) and not (cache / "a.f-1.py311.nbi").exists()
+
+
+def test_the_model_attachment_is_written_on_the_python_path_too(tmp_path):
+    """``MjSpec.to_xml`` compiles the spec, which fails while the Python callbacks are installed (a user's law
+    without a kernel, or ``run.injection = "python"``): the run's ``model.xml`` attachment is made with the
+    callbacks removed, and is the compiled path's (mutation caught: ``mjcf_xml`` without
+    ``dispatcher.compiling()``, a traceback at the run's start)."""
+    from mjfriction.injection import dispatcher
+    from mjfriction.plants import Wagon, WagonParams
+
+    xml = {}
+    for native in (True, False):
+        with Wagon(WagonParams(), {"wagon_slide": Tustin()}, native=native) as p:
+            assert dispatcher.mode == ("native" if native else "python")
+            xml[native] = p.mjcf_xml()
+            assert dispatcher.mode == ("native" if native else "python")  # the callbacks restored
+            p.step(10)
+    assert xml[False] == xml[True] and "wagon_friction" in xml[False]
+    r = run_scenario("p1_observer", ["run.duration=0.5", 'run.injection="python"', "outputs.rerun=false",
+                                     "outputs.plots=false", "analysis.tail=0.5", "analysis.rms_start=0.0",
+                                     "analysis.rms_length=0.0"], out_dir=tmp_path, progress=False)
+    assert r.summary["status"] == "ok" and (tmp_path / "run.mcap").stat().st_size > 0

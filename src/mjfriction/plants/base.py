@@ -301,7 +301,8 @@ class Plant:
     def mjcf_xml(self) -> str:
         """The MJCF of the model as compiled (the shipped file with the scenario's edits and the friction
         actuators added), for the MCAP's attachment."""
-        return self._spec.to_xml()
+        with dispatcher.compiling():  # to_xml compiles the spec, which fails under a Python callback
+            return self._spec.to_xml()
 
     def body_poses(self) -> np.ndarray:
         """World poses (n_bodies, 7) of ``bodies``: position (m) and orientation quaternion ``(w, x, y, z)``
