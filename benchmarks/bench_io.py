@@ -9,6 +9,10 @@ Rows (``p1_observer``: the wagon at a 1 ms step, a 10 ms control period, 9 chann
 * the whole run through the CLI (``python -m mjfriction run``, a fresh process: start-up, loop, every file)
   for 1000 s and for its own 100 s, with its file worker and with ``--no-worker``, 3 of each interleaved
   with the baseline's: the median ratio and the range;
+* one ``run_scenario`` call (the API, the files in the run's process) of 100 s in a fresh process, with every
+  file as the process's first run and as a later one, and in memory: ours and, with ``--baseline``, the
+  baseline's, 3 of each interleaved (the issue's 0.059 "with every file" and 0.16 "in memory" were of this
+  call; a subprocess each, so that the baseline's code is measured the same way);
 * in memory (``run_scenario(..., write=False)``) and with ``run.mcap`` alone, 100 s, with the compiled writer
   (foxglove-sdk), with the ``mcap`` package's (the reference), and with the compiled writer in a file worker
   (the CLI's path): 5 rounds of the four interleaved, the median ratio and the range;
@@ -68,6 +72,37 @@ def cli_rate(duration: float, src: str | None = None, extra: tuple[str, ...] = (
         t0 = time.perf_counter()
         subprocess.run(cmd, env=env, check=True, capture_output=True)
         return duration / (time.perf_counter() - t0)
+
+
+_API = """
+import sys, tempfile, time
+from mjfriction import run_scenario
+mode, duration = sys.argv[1], float(sys.argv[2])
+if mode != "first call":  # a session that has run before: its libraries imported, the kernels loaded
+    with tempfile.TemporaryDirectory() as out:
+        run_scenario("p1_observer", ["run.duration=1"], out_dir=out)
+with tempfile.TemporaryDirectory() as out:
+    t0 = time.perf_counter()
+    run_scenario("p1_observer", [f"run.duration={duration}"], out_dir=None if mode == "in memory" else out)
+    print(time.perf_counter() - t0)
+"""
+
+API_MODES = ("every file, first call", "every file", "in memory")
+
+
+def api_rate(duration: float, mode: str, src: str | None = None) -> float:
+    """Simulated s per wall s of one ``run_scenario("p1_observer", ...)`` call in a fresh process (the API, no
+    file worker: the files in the run's process), ``src`` first on the path: ``mode`` "every file, first call"
+    (the process's first run: the kernels loaded and the libraries imported inside the call), "every file" or
+    "in memory" (a session that has run before). A subprocess, so that a baseline's code is measured the same
+    way; the call alone is timed."""
+    env = dict(os.environ)
+    if src:
+        env["PYTHONPATH"] = src
+    arg = {"every file, first call": "first call", "every file": "files", "in memory": "in memory"}[mode]
+    out = subprocess.run([sys.executable, "-c", _API, arg, str(duration)], env=env, check=True, capture_output=True,
+                         text=True).stdout
+    return duration / float(out.split()[-1])
 
 
 def memory_and_mcap(duration: float = 100.0) -> dict[str, list[tuple[float, float]]]:
@@ -166,6 +201,13 @@ def main(argv=None) -> None:
                 base.append(beside(lambda d=duration: cli_rate(d, args.baseline)))
         rows.append((f"CLI, {duration:g} s, every file", ours, base))
         rows.append((f"CLI, {duration:g} s, every file, --no-worker", one, []))
+    for mode in API_MODES:  # one run_scenario call, 100 s, ours and the baseline's interleaved, 3 each
+        ours, base = [], []
+        for _ in range(3):
+            ours.append(beside(lambda m=mode: api_rate(100.0, m)))
+            if args.baseline:
+                base.append(beside(lambda m=mode: api_rate(100.0, m, args.baseline)))
+        rows.append((f"run_scenario, 100 s, {mode}", ours, base))
     mem = memory_and_mcap()
     rows += [(f"100 s, {name}", pairs, []) for name, pairs in mem.items()]
 

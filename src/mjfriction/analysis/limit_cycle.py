@@ -24,11 +24,11 @@ __all__ = ["cycle", "cycle_period", "periodogram"]
 
 def periodogram(y: np.ndarray, fs: float, nfft: int) -> tuple[np.ndarray, np.ndarray]:
     """``(f, p)``: SciPy's ``signal.periodogram(y, fs, window="hann", detrend="linear", nfft=nfft)``
-    (one-sided density, Hz and unit^2/Hz) by the same steps, from ``scipy.linalg`` and ``scipy.fft``:
-    importing ``scipy.signal`` (it pulls ``scipy.stats``) took 0.33-0.5 s of a 2 s ``mjfriction run`` here.
+    (one-sided density, Hz and unit^2/Hz) by the same steps, from ``scipy.linalg`` and NumPy's FFT (the
+    pocketfft that ``scipy.fft`` wraps too): importing ``scipy.signal`` (it pulls ``scipy.stats``) took
+    0.33-0.5 s of a 2 s ``mjfriction run`` here, ``scipy.fft`` (it pulls ``scipy.special``) 0.16 s.
     The frequencies are SciPy's bit for bit and the powers agree to ~1e-15 relative
     (``tests/unit/test_analysis.py`` checks it against ``scipy.signal``)."""
-    import scipy.fft
     import scipy.linalg
 
     n = len(y)
@@ -37,12 +37,12 @@ def periodogram(y: np.ndarray, fs: float, nfft: int) -> tuple[np.ndarray, np.nda
     col = np.array(y, float).reshape(n, 1)
     x = (col - a @ scipy.linalg.lstsq(a, col)[0]).reshape(n)
     w = 0.5 + 0.5 * np.cos(np.linspace(-np.pi, np.pi, n + 1))[:-1]  # the periodic Hann window
-    z = scipy.fft.rfft(w * x, n=nfft)
+    z = np.fft.rfft(w * x, n=nfft)
     p = (z.real * z.real + z.imag * z.imag) / (fs * float((w * w).sum()))
     p[1:] *= 2.0  # one-sided: every bin but 0 (and the Nyquist bin of an even nfft) counts twice
     if nfft % 2 == 0:
         p[-1] /= 2.0
-    return scipy.fft.rfftfreq(nfft, 1.0 / fs), p
+    return np.fft.rfftfreq(nfft, 1.0 / fs), p
 
 
 def cycle_period(t: np.ndarray, y: np.ndarray) -> tuple[float, str]:
