@@ -3,9 +3,13 @@ ratios to bare MuJoCo measured in the same run.
 
 Rows (``p1_observer``: the wagon at a 1 ms step, a 10 ms control period, 9 channels logged at 100 Hz):
 
-* bare MuJoCo: the wagon without its friction actuator, ``mj_step(m, d, n)`` (the best of 5), measured just
-  before and just after each measurement below; its ratio uses the larger (the least disturbed). The
-  machine's speed drifts, by a factor of 2 within minutes on a busy host, so each measurement has its own;
+* bare MuJoCo: the wagon without its friction actuator, ``mj_step(m, d, n)`` in calls of 10 simulated s,
+  measured beside each measurement below for as long as it (half just before it, half just after): its rate
+  over that window (simulated s over wall s) is the measurement's denominator. This host's speed changes
+  from one second to the next (bare MuJoCo alone: 220-690 sim-s/s in twelve calls half a second apart), so
+  the run and bare MuJoCo are each averaged over the same stretch of time. The fastest 10 s call in the
+  window (the least disturbed moment, what the script used until 2026-12-20) is kept too: its ratio, a
+  lower bound, is printed beside;
 * the whole run through the CLI (``python -m mjfriction run``, a fresh process: start-up, loop, every file)
   for 1000 s and for its own 100 s, with its file worker and with ``--no-worker``, 3 of each interleaved
   with the baseline's: the median ratio and the range;
@@ -41,23 +45,49 @@ ROOT = Path(__file__).resolve().parents[1]
 REPEAT = 5
 
 
-def bare_rate(sim: float = 10.0) -> float:
-    """Simulated s per wall s of the bare wagon (no friction actuator, no callbacks), best of 5."""
-    from mjfriction.paths import model_xml
+class Bare:
+    """Bare MuJoCo: the wagon without its friction actuator and without callbacks, compiled once."""
 
-    spec = mujoco.MjSpec.from_file(str(model_xml("wagon")))
-    spec.delete(spec.actuator("wagon_friction"))
-    m = spec.compile()
-    d = mujoco.MjData(m)
-    mujoco.mj_resetCallbacks()
-    n = int(sim / m.opt.timestep)
-    best = 0.0
-    for _ in range(5):
-        mujoco.mj_resetData(m, d)
-        t0 = time.perf_counter()
-        mujoco.mj_step(m, d, n)
-        best = max(best, sim / (time.perf_counter() - t0))
-    return best
+    def __init__(self):
+        from mjfriction.paths import model_xml
+
+        spec = mujoco.MjSpec.from_file(str(model_xml("wagon")))
+        spec.delete(spec.actuator("wagon_friction"))
+        self.m = spec.compile()
+        self.d = mujoco.MjData(self.m)
+        self.n = int(10.0 / self.m.opt.timestep)  # 10 simulated s a call
+
+    def window(self, seconds: float) -> tuple[float, float, float]:
+        """``(simulated s, wall s, fastest call's rate)`` of 10 s calls for at least ``seconds`` of wall time
+        (3 calls at least)."""
+        mujoco.mj_resetCallbacks()
+        sim = wall = best = 0.0
+        calls = 0
+        while wall < seconds or calls < 3:
+            mujoco.mj_resetData(self.m, self.d)
+            t0 = time.perf_counter()
+            mujoco.mj_step(self.m, self.d, self.n)
+            dt = time.perf_counter() - t0
+            sim, wall, best, calls = sim + 10.0, wall + dt, max(best, 10.0 / dt), calls + 1
+        return sim, wall, best
+
+
+_BARE: Bare | None = None
+
+
+def beside(measure, guess: float) -> tuple[float, float, float]:
+    """``(rate, bare, bare_best)``: ``measure()``'s rate (simulated s per wall s), bare MuJoCo's rate over a
+    window as long as the measurement (``guess`` s before it, the rest after it; see the module docstring)
+    and the fastest bare call in that window."""
+    global _BARE
+    if _BARE is None:
+        _BARE = Bare()
+    s0, w0, b0 = _BARE.window(guess / 2)
+    t0 = time.perf_counter()
+    rate = measure()
+    took = time.perf_counter() - t0
+    s1, w1, b1 = _BARE.window(max(took - w0, 0.0))
+    return rate, (s0 + s1) / (w0 + w1), max(b0, b1)
 
 
 def cli_rate(duration: float, src: str | None = None, extra: tuple[str, ...] = ()) -> float:
@@ -109,33 +139,33 @@ def memory_and_mcap(duration: float = 100.0) -> dict[str, list[tuple[float, floa
     """Simulated s per wall s of the whole ``run_scenario`` call (build, loop, summary, files) in memory, with
     run.mcap alone by each writer in this process, and with run.mcap written by a file worker (started once
     and warm, as the CLI's is by the time its loop starts): REPEAT rounds of the four, interleaved, each
-    round with bare MuJoCo's rate measured before and after it (the larger); ``{row: [(rate, bare)]}``."""
+    measurement with bare MuJoCo beside it (:func:`beside`); ``{row: [(rate, bare, bare_best)]}``."""
     from mjfriction import run_scenario
     from mjfriction.sinks import mcap_sink
     from mjfriction.sinks.file_worker import FileWorker
 
     names = ["in memory", "+ run.mcap, foxglove-sdk", "+ run.mcap, mcap package",
              "+ run.mcap, foxglove-sdk in the file worker"]
-    out: dict[str, list[tuple[float, float]]] = {}
+    out: dict[str, list[tuple[float, float, float]]] = {}
     original = mcap_sink.default_writer
     worker = FileWorker.start(min_cores=1)
     if worker is None:
         names.pop()
+
+    def one(name):
+        with tempfile.TemporaryDirectory() as folder:
+            mcap_sink.default_writer = (lambda w="mcap" if "package" in name else "foxglove": w)
+            write = name != "in memory"
+            t0 = time.perf_counter()
+            run_scenario("p1_observer", [f"run.duration={duration}", "outputs.rerun=false", "outputs.plots=false"],
+                         write=write, out_dir=folder if write else None,
+                         file_worker=worker if "worker" in name else None)
+            return duration / (time.perf_counter() - t0)
+
     try:
         for _ in range(REPEAT):
-            before, rates = bare_rate(), {}
             for name in names:
-                with tempfile.TemporaryDirectory() as folder:
-                    mcap_sink.default_writer = (lambda w="mcap" if "package" in name else "foxglove": w)
-                    write = name != "in memory"
-                    t0 = time.perf_counter()
-                    run_scenario("p1_observer", [f"run.duration={duration}", "outputs.rerun=false",
-                                                 "outputs.plots=false"], write=write,
-                                 out_dir=folder if write else None, file_worker=worker if "worker" in name else None)
-                    rates[name] = duration / (time.perf_counter() - t0)
-            bare = max(before, bare_rate())
-            for name, rate in rates.items():
-                out.setdefault(name, []).append((rate, bare))
+                out.setdefault(name, []).append(beside(lambda n=name: one(n), duration / 100.0))
     finally:
         mcap_sink.default_writer = original
         if worker is not None:
@@ -183,52 +213,48 @@ def main(argv=None) -> None:
     cli_rate(1.0)  # and each checkout's Numba cache filled (a first run compiles them: 20 s)
     if args.baseline:
         cli_rate(1.0, args.baseline)
-    rows = []  # (name, [(rate, bare beside it)], [(baseline rate, bare beside it)])
-
-    def beside(measure):
-        """``measure()``'s rate and bare MuJoCo's rate just before and just after it (the larger): the
-        machine's speed drifts, within minutes here by a factor of 2, so each measurement has its own."""
-        before = bare_rate()
-        rate = measure()
-        return rate, max(before, bare_rate())
+    rows = []  # (name, [(rate, bare, bare_best)], the baseline's [(rate, bare, bare_best)])
 
     for duration in (1000.0, 100.0):  # interleaved, 3 each: ours, ours in one process, the baseline's
         ours, one, base = [], [], []
         for _ in range(3):
-            ours.append(beside(lambda d=duration: cli_rate(d)))
-            one.append(beside(lambda d=duration: cli_rate(d, extra=("--no-worker",))))
+            ours.append(beside(lambda d=duration: cli_rate(d), duration / 80.0))
+            one.append(beside(lambda d=duration: cli_rate(d, extra=("--no-worker",)), duration / 80.0))
             if args.baseline:
-                base.append(beside(lambda d=duration: cli_rate(d, args.baseline)))
+                base.append(beside(lambda d=duration: cli_rate(d, args.baseline), duration / 40.0))
         rows.append((f"CLI, {duration:g} s, every file", ours, base))
         rows.append((f"CLI, {duration:g} s, every file, --no-worker", one, []))
     for mode in API_MODES:  # one run_scenario call, 100 s, ours and the baseline's interleaved, 3 each
         ours, base = [], []
         for _ in range(3):
-            ours.append(beside(lambda m=mode: api_rate(100.0, m)))
+            ours.append(beside(lambda m=mode: api_rate(100.0, m), 2.0))
             if args.baseline:
-                base.append(beside(lambda m=mode: api_rate(100.0, m, args.baseline)))
+                base.append(beside(lambda m=mode: api_rate(100.0, m, args.baseline), 3.0))
         rows.append((f"run_scenario, 100 s, {mode}", ours, base))
     mem = memory_and_mcap()
     rows += [(f"100 s, {name}", pairs, []) for name, pairs in mem.items()]
 
-    def ratios(pairs):  # sorted; an odd count of measurements (3, REPEAT = 5): the median is the middle one
-        return sorted(r / b for r, b in pairs)
+    def ratios(meas, best=False):  # sorted; an odd count of measurements (3, REPEAT = 5): the median is the middle
+        return sorted(r / (bb if best else b) for r, b, bb in meas)
 
-    def median(pairs):
-        rs = ratios(pairs)
+    def median(meas, best=False):
+        rs = ratios(meas, best)
         return rs[len(rs) // 2]
 
-    def cell(pairs):
-        rs = ratios(pairs)
-        return f"{median(pairs):.3f} [{rs[0]:.3f}-{rs[-1]:.3f}]" if rs else ""
+    def cell(meas, best=False):
+        rs = ratios(meas, best)
+        return f"{median(meas, best):.3f} [{rs[0]:.3f}-{rs[-1]:.3f}]" if rs else ""
 
-    print("Each measurement's ratio is to bare MuJoCo (the wagon without friction) measured just before and "
-          "just after it (the larger); the median of the measurements, their range in brackets\n")
-    print("| p1_observer | simulated s / wall s | bare MuJoCo beside it | ratio to bare | baseline ratio |")
-    print("|---|---|---|---|---|")
-    for name, pairs, base in rows:
-        rate, bare = sorted(pairs, key=lambda p: p[0] / p[1])[len(pairs) // 2]  # the median measurement
-        print(f"| {name} | {rate:,.0f} | {bare:,.0f} | {cell(pairs)} | {cell(base)} |")
+    print("Each measurement's ratio is to bare MuJoCo (the wagon without friction) over a window as long as the "
+          "measurement, half before and half after it (against the fastest bare call in that window: the "
+          "column 'against bare's best'); the median of the measurements, their range in brackets\n")
+    print("| p1_observer | simulated s / wall s | bare MuJoCo beside it | ratio to bare | against bare's best "
+          "| baseline ratio | baseline against bare's best |")
+    print("|---|---|---|---|---|---|---|")
+    for name, meas, base in rows:
+        rate, bare, _ = sorted(meas, key=lambda p: p[0] / p[1])[len(meas) // 2]  # the median measurement
+        print(f"| {name} | {rate:,.0f} | {bare:,.0f} | {cell(meas)} | {cell(meas, True)} | {cell(base)} "
+              f"| {cell(base, True)} |")
 
     m = median(mem["in memory"])
     print("\nwith run.mcap against in memory (medians of the ratios): "
