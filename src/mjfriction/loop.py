@@ -160,7 +160,8 @@ def run_loop(plant, controller, observer, sensors, reference, settings: LoopSett
         # MuJoCo does not check the activations (the friction states): a sum is finite unless a value is NaN or
         # infinite (or the sum overflows, |values| ~ 1e308: diverged too). What a plant imposes on qpos/qvel
         # after a step (Plant.prescribe) is checked by MuJoCo at the next one, and after the last one below.
-        if n_act and not math.isfinite(total(act)):
+        if n_act and not math.isfinite(sum(act.tolist())):  # a Python sum: NumPy's reduce of a few values costs
+            # 2.3-2.6 us a call here, the list's 0.45 us (an overflow is infinite in both)
             raise DivergenceError(plant.time, "non-finite plant state")
         u_prev = u
         if progress is not None:

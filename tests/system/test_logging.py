@@ -75,6 +75,28 @@ def test_a_state_the_plant_imposes_is_checked(from_t, caught):
     assert res.status == "diverged" and caught in res.message, res.message
 
 
+def test_a_non_finite_friction_state_stops_the_run_in_its_period():
+    """MuJoCo checks qpos, qvel and qacc but not the activations (the friction states): a NaN state is found by
+    the loop's own check in the period it appears, not left to poison the friction and MuJoCo's next checks.
+    Mutation caught: the per-period check of ``data.act`` dropped (the run then ends on MuJoCo's warning)."""
+    from mjfriction.scenario import load_scenario
+
+    sc = load_scenario("p1_pid", set={"run.duration": 1.0, "outputs.rerun": False, "outputs.plots": False})
+    plant = sc.build_plant()
+    assert plant.data.act.size == 1
+    own = plant.prescribe
+
+    def prescribe(t):
+        own(t)
+        if t >= 0.5 - 1e-9:
+            plant.data.act[0] = float("nan")
+
+    plant.prescribe = prescribe
+    res = run_scenario(sc, plant=plant)
+    assert res.status == "diverged" and "at t = 0.5 s" in res.message \
+        and "non-finite plant state" in res.message, res.message
+
+
 def test_divergence_stops_with_message_and_keeps_log(tmp_path, scenario_path, capsys):
     code = main(["run", str(scenario_path("p1_pid")), "--set", "controller.kp=1e300", "--set", "controller.kd=1e300",
                  "--out", str(tmp_path), "--no-progress"])
