@@ -342,13 +342,15 @@ def _file_jobs(sc: Scenario, out: Path, data: RunData, contract, files: dict[str
 
 def _write(out: Path, data: RunData, summary: dict, jobs: dict[str, tuple], worker=None) -> dict[str, Path]:
     """The files after the loop (the MCAP is written during it): the summary, and ``jobs`` (:func:`_file_jobs`):
-    collected from ``worker`` where it was handed them, the others (and any it did not do) written here.
-    Rerun and Matplotlib are imported only where they are used (0.7 s of start-up)."""
-    from .sinks.file_worker import JOBS
+    collected from ``worker`` where it was handed them, else written here side by side in threads (the
+    worker's :func:`~mjfriction.sinks.file_worker.run_jobs`); any not done is done again here, one after the
+    other, so that its error is raised. Rerun and Matplotlib are imported only where they are used (0.7 s of
+    start-up)."""
+    from .sinks.file_worker import JOBS, run_jobs
 
     files = {"summary": out / "summary.json"}
     files["summary"].write_text(json.dumps(summary, indent=2) + "\n")
-    done = worker.results() if worker is not None else {}
+    done = worker.results() if worker is not None else run_jobs(data, jobs)
     for kind, args in jobs.items():
         path = done[kind] if kind in done else JOBS[kind](data, *args)
         if path is not None:  # the sidecar is left out where the MCAP has no statistics to check it with

@@ -156,3 +156,18 @@ def test_ctrl_c_to_the_process_group_leaves_whole_files(tmp_path):
     assert read_mcap(out / "run.mcap").metadata["run"]["status"] == "interrupted"
     assert json.loads((out / "summary.json").read_text())["status"] == "interrupted"
     assert (out / "plot.png").exists() and (out / "run.rrd").exists()
+
+
+def test_without_a_worker_the_files_are_written_side_by_side_and_an_error_is_raised(tmp_path):
+    """A run without a worker writes its files after the loop in threads (``run_jobs``), and a job that failed
+    there is done again, alone, so that its error is the run's; the others are written. Mutation caught: a
+    failed job left out silently (a run reported ok without its plot)."""
+    from mjfriction.runner import _write
+
+    data = run_scenario("p1_pid", set={"run.duration": 0.2}).data
+    jobs = {"plot": (tmp_path / "missing" / "plot.png", "t", None), "rerun": (tmp_path / "run.rrd",)}
+    with pytest.raises(FileNotFoundError):
+        _write(tmp_path, data, {"status": "ok"}, jobs)
+    assert (tmp_path / "run.rrd").stat().st_size > 0 and (tmp_path / "summary.json").exists()
+    files = _write(tmp_path, data, {"status": "ok"}, {"plot": (tmp_path / "plot.png", "t", None)})
+    assert files["plot"] == tmp_path / "plot.png" and (tmp_path / "plot.png").stat().st_size > 0

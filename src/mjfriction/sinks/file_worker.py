@@ -42,7 +42,7 @@ import sys
 from multiprocessing.connection import Connection
 from pathlib import Path
 
-__all__ = ["JOBS", "FileWorker", "WorkerSink", "cores"]
+__all__ = ["JOBS", "FileWorker", "WorkerSink", "cores", "run_jobs"]
 
 
 def cores() -> int:
@@ -312,7 +312,7 @@ def _serve(rx: Connection, tx: Connection) -> None:
                 warm.join()  # the warm-up done: one thread draws at a time
                 data = msg[1] if msg[1] is not None else _record(*record)
                 record = None
-                reply = (True, _files(data, msg[2]))
+                reply = (True, run_jobs(data, msg[2]))
         except Exception as e:  # noqa: BLE001 - the run raises the sink's error
             reply = (False, e)
         try:
@@ -336,10 +336,11 @@ def _record(units, columns, metadata, blocks):
     return RunData(signals=signals, units=units, metadata={k: dict(v) for k, v in metadata.items()})
 
 
-def _files(data, jobs: dict[str, tuple]) -> dict[str, object]:
+def run_jobs(data, jobs: dict[str, tuple]) -> dict[str, object]:
     """``{kind: JOBS[kind](data, *args)}`` of the jobs that succeeded, side by side in threads (Rerun's
     encoder and Agg's renderer let go of the GIL: 0.3 s for the three files of a 1000 s run here, 0.55 s one
-    after the other)."""
+    after the other); a job that failed is left out (the caller runs it again to report its error). The
+    worker's, and a run's own where it has no worker."""
     import threading
 
     done: dict[str, object] = {}
