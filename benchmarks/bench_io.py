@@ -32,6 +32,7 @@ Run ``python benchmarks/bench_io.py [--baseline ../other/src] [--sweep]`` (print
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import subprocess
 import sys
@@ -41,7 +42,6 @@ from pathlib import Path
 
 import mujoco
 
-ROOT = Path(__file__).resolve().parents[1]
 REPEAT = 5
 
 
@@ -72,30 +72,35 @@ class Bare:
         return sim, wall, best
 
 
-_BARE: Bare | None = None
+@functools.cache
+def _bare() -> Bare:
+    return Bare()
 
 
 def beside(measure, guess: float) -> tuple[float, float, float]:
     """``(rate, bare, bare_best)``: ``measure()``'s rate (simulated s per wall s), bare MuJoCo's rate over a
     window as long as the measurement (``guess`` s before it, the rest after it; see the module docstring)
     and the fastest bare call in that window."""
-    global _BARE
-    if _BARE is None:
-        _BARE = Bare()
-    s0, w0, b0 = _BARE.window(guess / 2)
+    s0, w0, b0 = _bare().window(guess / 2)
     t0 = time.perf_counter()
     rate = measure()
     took = time.perf_counter() - t0
-    s1, w1, b1 = _BARE.window(max(took - w0, 0.0))
+    s1, w1, b1 = _bare().window(max(took - w0, 0.0))
     return rate, (s0 + s1) / (w0 + w1), max(b0, b1)
+
+
+def _env(src: str | None) -> dict[str, str]:
+    """This process's environment, with another checkout's ``src`` first on the path where given."""
+    env = dict(os.environ)
+    if src:
+        env["PYTHONPATH"] = src
+    return env
 
 
 def cli_rate(duration: float, src: str | None = None, extra: tuple[str, ...] = ()) -> float:
     """Simulated s per wall s of ``python -m mjfriction run p1_observer`` with every file, in a fresh process
     (``src``: another checkout's ``src`` first on the path; ``extra``: more arguments)."""
-    env = dict(os.environ)
-    if src:
-        env["PYTHONPATH"] = src
+    env = _env(src)
     with tempfile.TemporaryDirectory() as out:
         cmd = [sys.executable, "-m", "mjfriction", "run", "p1_observer", "--set", f"run.duration={duration}",
                "--out", out, "--no-progress", *extra]
@@ -108,7 +113,7 @@ _API = """
 import sys, tempfile, time
 from mjfriction import run_scenario
 mode, duration = sys.argv[1], float(sys.argv[2])
-if mode != "first call":  # a session that has run before: its libraries imported, the kernels loaded
+if mode != "every file, first call":  # a session that has run before: its libraries imported, the kernels loaded
     with tempfile.TemporaryDirectory() as out:
         run_scenario("p1_observer", ["run.duration=1"], out_dir=out)
 with tempfile.TemporaryDirectory() as out:
@@ -126,16 +131,13 @@ def api_rate(duration: float, mode: str, src: str | None = None) -> float:
     (the process's first run: the kernels loaded and the libraries imported inside the call), "every file" or
     "in memory" (a session that has run before). A subprocess, so that a baseline's code is measured the same
     way; the call alone is timed."""
-    env = dict(os.environ)
-    if src:
-        env["PYTHONPATH"] = src
-    arg = {"every file, first call": "first call", "every file": "files", "in memory": "in memory"}[mode]
-    out = subprocess.run([sys.executable, "-c", _API, arg, str(duration)], env=env, check=True, capture_output=True,
+    env = _env(src)
+    out = subprocess.run([sys.executable, "-c", _API, mode, str(duration)], env=env, check=True, capture_output=True,
                          text=True).stdout
     return duration / float(out.split()[-1])
 
 
-def memory_and_mcap(duration: float = 100.0) -> dict[str, list[tuple[float, float]]]:
+def memory_and_mcap(duration: float = 100.0) -> dict[str, list[tuple[float, float, float]]]:
     """Simulated s per wall s of the whole ``run_scenario`` call (build, loop, summary, files) in memory, with
     run.mcap alone by each writer in this process, and with run.mcap written by a file worker (started once
     and warm, as the CLI's is by the time its loop starts): REPEAT rounds of the four, interleaved, each
@@ -190,9 +192,7 @@ def read_back(duration: float = 100.0) -> dict[str, float]:
 
 
 def sweep_wall(src: str | None = None) -> float:
-    env = dict(os.environ)
-    if src:
-        env["PYTHONPATH"] = src
+    env = _env(src)
     with tempfile.TemporaryDirectory() as tmp:
         env["MJFRICTION_CACHE_DIR"] = str(Path(tmp) / "cache")
         cmd = [sys.executable, "-m", "mjfriction", "sweep", "p4_table1", "--workers", "2", "--out",

@@ -53,12 +53,9 @@ def test_sigterm_leaves_readable_mcap(tmp_path, scenario_path):
     assert len(t) > 10 and t[-1] < 1000.0 and d.metadata["run"]["status"] == "interrupted"
 
 
-@pytest.mark.parametrize("from_t, caught", [(0.5, "at t = 0.5 s: non-finite"), (1.0, "non-finite plant state")])
-def test_a_state_the_plant_imposes_is_checked(from_t, caught):
-    """A NaN the plant writes into qpos itself (Plant.prescribe, after MuJoCo checked the step), here the
-    wagon's driver: mid-run the next period finds it (the command computed from it, or MuJoCo's check of
-    the next step), and after the last step the loop does (the run does not end "ok" with a NaN in its final
-    sample). Mutation caught: the end-of-run check dropped."""
+def _run_poisoned(poison, from_t: float):
+    """p1_pid for 1 s with ``poison(data)`` applied by the plant after its own inputs (Plant.prescribe, after
+    MuJoCo checked the step) from ``from_t`` on; its result."""
     from mjfriction.scenario import load_scenario
 
     sc = load_scenario("p1_pid", set={"run.duration": 1.0, "outputs.rerun": False, "outputs.plots": False})
@@ -68,10 +65,22 @@ def test_a_state_the_plant_imposes_is_checked(from_t, caught):
     def prescribe(t):
         own(t)
         if t >= from_t - 1e-9:
-            plant.data.qpos[plant._qx1] = float("nan")  # the driver: no sensor reads it
+            poison(plant)
 
     plant.prescribe = prescribe
-    res = run_scenario(sc, plant=plant)
+    return run_scenario(sc, plant=plant)
+
+
+@pytest.mark.parametrize("from_t, caught", [(0.5, "at t = 0.5 s: non-finite"), (1.0, "non-finite plant state")])
+def test_a_state_the_plant_imposes_is_checked(from_t, caught):
+    """A NaN the plant writes into qpos itself (Plant.prescribe, after MuJoCo checked the step), here the
+    wagon's driver: mid-run the next period finds it (the command computed from it, or MuJoCo's check of
+    the next step), and after the last step the loop does (the run does not end "ok" with a NaN in its final
+    sample). Mutation caught: the end-of-run check dropped."""
+    def driver_nan(plant):
+        plant.data.qpos[plant._qx1] = float("nan")  # the driver: no sensor reads it
+
+    res = _run_poisoned(driver_nan, from_t)
     assert res.status == "diverged" and caught in res.message, res.message
 
 
@@ -79,20 +88,11 @@ def test_a_non_finite_friction_state_stops_the_run_in_its_period():
     """MuJoCo checks qpos, qvel and qacc but not the activations (the friction states): a NaN state is found by
     the loop's own check in the period it appears, not left to poison the friction and MuJoCo's next checks.
     Mutation caught: the per-period check of ``data.act`` dropped (the run then ends on MuJoCo's warning)."""
-    from mjfriction.scenario import load_scenario
+    def state_nan(plant):
+        assert plant.data.act.size == 1
+        plant.data.act[0] = float("nan")
 
-    sc = load_scenario("p1_pid", set={"run.duration": 1.0, "outputs.rerun": False, "outputs.plots": False})
-    plant = sc.build_plant()
-    assert plant.data.act.size == 1
-    own = plant.prescribe
-
-    def prescribe(t):
-        own(t)
-        if t >= 0.5 - 1e-9:
-            plant.data.act[0] = float("nan")
-
-    plant.prescribe = prescribe
-    res = run_scenario(sc, plant=plant)
+    res = _run_poisoned(state_nan, 0.5)
     assert res.status == "diverged" and "at t = 0.5 s" in res.message \
         and "non-finite plant state" in res.message, res.message
 

@@ -327,13 +327,10 @@ def _record(units, columns, metadata, blocks):
     """The run's record from the blocks of rows it was handed: what ``Recorder.data()`` returns in the run."""
     import numpy as np
 
-    from .recorder import RunData
+    from .recorder import record_of
 
     ncol = 1 + max((max(c) for c in columns.values()), default=0)
-    rows = np.concatenate(blocks) if blocks else np.empty((0, ncol))
-    signals = {g: {n: rows[:, c].copy() for n, c in zip(list(units[g]), cols, strict=True)}
-               for g, cols in columns.items()}
-    return RunData(signals=signals, units=units, metadata={k: dict(v) for k, v in metadata.items()})
+    return record_of(np.concatenate(blocks) if blocks else np.empty((0, ncol)), units, columns, metadata)
 
 
 def run_jobs(data, jobs: dict[str, tuple]) -> dict[str, object]:

@@ -43,7 +43,7 @@ from operator import itemgetter
 
 import numpy as np
 
-__all__ = ["Recorder", "RunData", "GROUPS", "POSE_FIELDS"]
+__all__ = ["Recorder", "RunData", "GROUPS", "POSE_FIELDS", "record_of"]
 
 GROUPS = ("/state/true", "/state/measured", "/reference", "/command", "/friction/true",
           "/friction/estimate", "/friction/state", "/friction/mode", "/pose", "/command/applied")
@@ -163,7 +163,6 @@ class Recorder:
                                  if n in controller.command_units},
         }
         self.units = {g: {"t": "s", **u} for g, u in units.items() if u}
-        self._names = {g: list(u) for g, u in self.units.items()}
         # column 0 is the time of every group; each group's other signals follow, the groups in GROUPS order but
         # the friction and the poses last: the plant writes those into the row (write_friction, write_body_poses),
         # the others come as one tuple
@@ -246,9 +245,13 @@ class Recorder:
 
     def data(self) -> RunData:
         """The record: one array per signal (copies, the record's own array stays private) and the metadata."""
-        rows = self._buf[:self._n]
-        sig = {
-            g: {n: rows[:, c].copy() for n, c in zip(self._names[g], cols, strict=True)}
-            for g, cols in self.columns.items()
-        }
-        return RunData(signals=sig, units=self.units, metadata={k: dict(v) for k, v in self.metadata.items()})
+        return record_of(self._buf[:self._n], self.units, self.columns, self.metadata)
+
+
+def record_of(rows: np.ndarray, units: dict[str, dict[str, str]], columns: dict[str, list[int]],
+              metadata: dict[str, dict[str, str]]) -> RunData:
+    """The :class:`RunData` of recorder rows: each group's signals (``units[group]``'s names, in order) from
+    its ``columns`` (copies), and a copy of the metadata. :meth:`Recorder.data`, and the file worker's record
+    of the blocks it was handed."""
+    sig = {g: {n: rows[:, c].copy() for n, c in zip(units[g], cols, strict=True)} for g, cols in columns.items()}
+    return RunData(signals=sig, units=units, metadata={k: dict(v) for k, v in metadata.items()})
