@@ -14,9 +14,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from mjfriction.actuators import find
 from mjfriction.cli import main
 from mjfriction.errors import ConfigError
-from mjfriction.identification.bench import Actuator, log_mae, simulate_log
+from mjfriction.identification.bench import log_mae, simulate_log
 from mjfriction.identification.logs import read_log, read_logs
 from mjfriction.identification.model import read_model, write_model
 from mjfriction.paths import repo_data_dir
@@ -25,6 +26,7 @@ DATA = repo_data_dir() / "sts3215"
 LOGS = DATA / "logs"
 PUBLISHED = DATA / "published"
 # BAM's own simulator on these 180 logs (the issue's measurement; shared/reference/sts3215/README.md)
+STS = find("sts3215")
 BAM_SCORES = {"m1": 0.0342, "m2": 0.0332, "m3": 0.0328, "m4": 0.0317, "m5": 0.0314, "m6": 0.0313}
 
 
@@ -147,7 +149,7 @@ def test_the_compiled_replay_equals_the_python_loop_bit_for_bit():
     for lg in logs[:2]:
         np.testing.assert_array_equal(simulate_log(lg, m.law, ff, physics_dt=lg.dt / 4),
                                       simulate_log(lg, m.law, ff, physics_dt=lg.dt / 4, compiled=False))
-    unstable = Actuator(kt=6.0, R=1.0, armature=1e-4)
+    unstable = find("sts3215").actuator(kt=6.0, R=1.0, armature=1e-4)
     a = simulate_log(logs[0], m.law, unstable)
     b = simulate_log(logs[0], m.law, unstable, compiled=False)
     assert np.isnan(a).any() and not np.isnan(a[0])
@@ -182,7 +184,7 @@ def test_retune_refuses_a_compiled_parameter():
     from mjfriction.plants.servo_pendulum import ServoPendulum
 
     lg = read_logs(LOGS)[0]
-    p = bench_params(lg, Actuator())
+    p = bench_params(lg, find("sts3215").actuator())
     with ServoPendulum(p, {}) as plant:
         plant.retune(dataclasses.replace(p, kp=p.kp + 1.0, q0=0.3))
         assert plant.data.qpos[plant._q] == 0.3
@@ -198,7 +200,7 @@ def test_a_diverging_candidate_scores_half_a_turn_quietly(capfd):
     from mjfriction.identification.model import BenchModel
 
     lg = read_logs(LOGS)[0]
-    m = BenchModel("m1", read_model(PUBLISHED / "m1.json").law, Actuator(kt=6.0, R=1.0, armature=1e-4))
+    m = BenchModel("m1", read_model(PUBLISHED / "m1.json").law, find("sts3215").actuator(kt=6.0, R=1.0, armature=1e-4))
     q = simulate_log(lg, m.law, m.actuator)
     assert np.isnan(q).any() and log_mae(lg, q) == DIVERGED_MAE
     assert "QACC" not in capfd.readouterr().err
@@ -231,9 +233,10 @@ def test_evaluate_writes_per_log_csv_and_summary(tmp_path):
 @pytest.mark.slow
 def test_bench_reproduces_bams_scores_of_the_published_files_within_5_percent():
     """Before anything is fitted: BAM's published m1..m6, evaluated on our bench over the 180 logs, score
-    within 5 % of BAM's own simulator (0.0342 ... 0.0313 rad; measured 0.0340, 0.0332, 0.0325, 0.0317,
-    0.0311, 0.0310). Mutation caught: the goal-rate limiter left out or started at the first position, the
-    supply from input_volts, the back-EMF kept while the torque is off, gravity without q_offset."""
+    within 5 % of BAM's own simulator (0.0342 ... 0.0313 rad; measured 0.0336, 0.0326, 0.0321, 0.0311,
+    0.0308, 0.0306, with gravity at q + q_offset as BAM's). Mutation caught: the goal-rate limiter left out or
+    started at the first position, the supply from input_volts, the back-EMF kept while the torque is off,
+    gravity without q_offset."""
     from mjfriction.identification.evaluate import Evaluator
 
     logs = read_logs(LOGS)
@@ -262,8 +265,8 @@ def test_synthetic_logs_identify_back_within_two_percent(tmp_path):
         if lg.kp in (8.0, 32.0) and lg.length == 0.1:
             pick.setdefault((lg.trajectory, lg.mass, lg.kp), lg)
     logs = [synthesize(lg, truth.law, truth.actuator) for lg in list(pick.values())[::3]]
-    got = fit(logs, "m1", tmp_path, budget=1500, seed=1, workers=2)
-    space = space_for("m1")
+    got = fit(logs, "m1", description=STS, out=tmp_path, budget=1500, seed=1, workers=2)
+    space = space_for("m1", STS)
     err = (space.point(got) - space.point(truth)) / space.point(truth)
     assert np.all(np.abs(err) < 0.02), dict(zip(space.names, err.round(4).tolist(), strict=True))
     again = json.loads((tmp_path / "params.json").read_text())
@@ -277,12 +280,12 @@ def test_fit_resumes_and_repeats_with_its_seed(tmp_path):
     from mjfriction.identification.fit import fit
 
     logs = [lg for lg in read_logs(LOGS) if lg.kp == 32.0 and lg.length == 0.1][:2]
-    a = fit(logs, "m1", tmp_path / "a", budget=16, seed=3, popsize=8)
-    b = fit(logs, "m1", tmp_path / "a", budget=24, seed=3, popsize=8)
+    a = fit(logs, "m1", description=STS, out=tmp_path / "a", budget=16, seed=3, popsize=8)
+    b = fit(logs, "m1", description=STS, out=tmp_path / "a", budget=24, seed=3, popsize=8)
     rows = (tmp_path / "a" / "history.csv").read_text().strip().splitlines()
     assert [int(r.split(",")[0]) for r in rows[1:]] == list(range(1, 25))
     assert b.training["mae"] <= a.training["mae"]
-    c = fit(logs, "m1", tmp_path / "c", budget=24, seed=3, popsize=8)
+    c = fit(logs, "m1", description=STS, out=tmp_path / "c", budget=24, seed=3, popsize=8)
     assert c.law == b.law and c.actuator == b.actuator
 
 
@@ -325,7 +328,7 @@ def test_a_wrong_law_scores_clearly_worse_on_held_out_logs(tmp_path):
     assert train and held and not {lg.name for lg in train} & {lg.name for lg in held}
     scores = {}
     for model, budget in (("m1", 150), ("lugre", 500)):
-        m = fit(train, model, tmp_path / model, budget=budget, workers=2, actuator=act)
+        m = fit(train, model, description=STS, out=tmp_path / model, budget=budget, workers=2, actuator=act)
         scores[model] = float(np.mean([log_mae(lg, simulate_log(lg, m.law, m.actuator)) for lg in held]))
     assert scores["m1"] > 1.3 * scores["lugre"], scores
 
@@ -341,7 +344,7 @@ def test_a_fit_from_a_start_never_ends_worse_than_it(tmp_path):
     start = read_model(PUBLISHED / "m1.json")
     with Evaluator(logs) as ev:
         before = float(np.mean(ev.maes(start)))
-    got = fit(logs, "m6", tmp_path, budget=6, seed=2, popsize=5, start=start)
+    got = fit(logs, "m6", description=STS, out=tmp_path, budget=6, seed=2, popsize=5, start=start)
     assert got.training["mae"] <= before
     first = (tmp_path / "history.csv").read_text().splitlines()[1].split(",")
     assert first[0] == "1" and float(first[1]) == before

@@ -32,6 +32,8 @@ class Classical(StaticFrictionLaw):
     """
 
     name: ClassVar[str] = "classical"
+    # (low, high) pairs validate() wants ordered, low <= high (a fit searches the high one as an excess)
+    ordered: ClassVar[tuple[tuple[str, str], ...]] = (("fk_pos", "fs_pos"), ("fk_neg", "fs_neg"))
     fs_pos: float = param(
         1.0, unit="N or N·m", source=_SRC, doc="static (breakaway) level, positive direction", min=0.0
     )

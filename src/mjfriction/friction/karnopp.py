@@ -40,6 +40,8 @@ class Karnopp(FrictionLaw):
     """
 
     name: ClassVar[str] = "karnopp"
+    # (low, high) pairs validate() wants ordered, low <= high (a fit searches the high one as an excess)
+    ordered: ClassVar[tuple[tuple[str, str], ...]] = (("fc", "fs"),)
     fc: float = param(6.0, unit="N or N·m", source=_SRC, doc="Coulomb level Fc", min=0.0)
     fs: float = param(25.0, unit="N or N·m", source=_SRC, doc="maximum static level Fs", min=0.0)
     dv: float = param(

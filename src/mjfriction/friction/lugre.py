@@ -37,6 +37,8 @@ class LuGre(FrictionLaw):
     """
 
     name: ClassVar[str] = "lugre"
+    # (low, high) pairs validate() wants ordered, low <= high (a fit searches the high one as an excess)
+    ordered: ClassVar[tuple[tuple[str, str], ...]] = (("fc", "fs"),)
     n_state: ClassVar[int] = 1
     state_names: ClassVar[tuple[str, ...]] = ("z",)
     state_units: ClassVar[tuple[str, ...]] = ("m or rad",)

@@ -27,6 +27,8 @@ class Stribeck(StaticFrictionLaw):
     """
 
     name: ClassVar[str] = "stribeck"
+    # (low, high) pairs validate() wants ordered, low <= high (a fit searches the high one as an excess)
+    ordered: ClassVar[tuple[tuple[str, str], ...]] = (("fk", "fs"),)
     fs: float = param(1.0, unit="N or N·m", source=_SRC, doc="static (breakaway) level", min=0.0)
     fk: float = param(0.5, unit="N or N·m", source=_SRC, doc="kinetic (Coulomb) level", min=0.0)
     viscous: float = param(0.0, unit="N·s/m or N·m·s/rad", source=_SRC, doc="viscous coefficient (P4's mu)", min=0.0)

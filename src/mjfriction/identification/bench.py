@@ -28,33 +28,64 @@ __all__ = ["Actuator", "bench_params", "simulate_log", "simulate_logs", "log_mae
 
 @dataclass(frozen=True)
 class Actuator:
-    """The servo's identified constants (the rest of the bench comes from each log)."""
+    """The servo of the bench: its description's name and firmware mode, and every firmware and motor constant
+    (the rest of the bench, mass, length, kp and supply, comes from each log). Build one from a description,
+    :meth:`mjfriction.actuators.Description.actuator`, so that nothing is another servo's default."""
 
-    kt: float = 3.607  # N·m/A
-    R: float = 9.817  # ohm
-    armature: float = 0.02777  # kg·m²
-    q_offset: float = -0.01364  # rad
+    name: str  # the actuator description's name (models/servo_pendulum/actuators/<name>.toml, or a user's file)
+    mode: str = "voltage"  # the firmware loop (mjfriction.actuators.MODES)
+    kt: float = 1.0  # N·m/A
+    R: float = 1.0  # ohm
+    armature: float = 0.0  # kg·m²
+    q_offset: float = 0.0  # rad: gravity sees q + q_offset
     error_gain_ratio: float = 1.0
-    error_gain: float = 0.166  # 1/rad (BAM's STS3215)
-    max_duty: float = 0.97
-    vin: float | None = None  # V; None: the log's vin
-    goal_rate: float | None = None  # rad/s; None: the STS3215 firmware's
+    error_gain: float = 0.0  # duty per rad per unit of kp
+    max_duty: float = 1.0
+    vin: float | None = None  # V; None: the log's vin (the description's where the log has none)
+    goal_rate: float = 0.0  # rad/s; 0: no limiter
+    current_limit: float = 0.0  # A; 0: none
+    damping: float | None = None  # the PD modes' damping; None: the log's (the description's where it has none)
+    max_current: float = 0.0  # A
+    max_torque: float = 0.0  # N·m
+    torque_ratio: float = 1.0
+    latency: float = 0.0  # s: the goal reaches the loop this long after it was sent
+    encoder_counts: float = 0.0  # per turn (0: not known)
     ff_coulomb: float = 0.0  # N·m: a friction feed-forward in the loop (a compensator; 0: the firmware alone)
     ff_viscous: float = 0.0  # N·m·s/rad
+    default_vin: float | None = None  # V: the description's supply, where a log declares none
+    default_damping: float = 0.0  # the description's damping, where a log declares none
+    file: str = ""  # the description's file where it is a user's (not shipped): what a params file names
 
 
 def bench_params(log: MeasuredLog, actuator: Actuator) -> ServoPendulumParams:
-    """The bench of ``log`` (mass, length, kp, supply, first sample) with the servo ``actuator``."""
-    vin = actuator.vin if actuator.vin is not None else log.vin
+    """The bench of ``log`` (mass, arm mass, length, kp, supply, damping, first sample) with ``actuator``."""
+    from_log = log.vin if actuator.mode == "voltage" else None  # BAM's PD firmwares take their own supply
+    vin = actuator.vin if actuator.vin is not None else from_log if from_log is not None else actuator.default_vin
     if vin is None:
-        raise ValueError(f"{log.path}: the log has no vin; give the actuator's supply voltage")
-    extra = {} if actuator.goal_rate is None else {"goal_rate": actuator.goal_rate}
+        if actuator.mode != "torque_pd":
+            raise ValueError(f"{log.path}: the log has no vin; give the actuator's supply voltage")
+        vin = 0.0
+    damping = actuator.damping if actuator.damping is not None else \
+        log.damping if log.damping is not None else actuator.default_damping
     return ServoPendulumParams(
-        mass=log.mass, length=log.length, kp=log.kp, vin=vin, error_gain=actuator.error_gain,
-        error_gain_ratio=actuator.error_gain_ratio, max_duty=actuator.max_duty, kt=actuator.kt, R=actuator.R,
-        armature=actuator.armature, q_offset=actuator.q_offset, ff_coulomb=actuator.ff_coulomb,
-        ff_viscous=actuator.ff_viscous, q0=float(log.position[0]),
-        dq0=float(log.speed[0]) if log.speed is not None else 0.0, **extra)
+        mass=log.mass, length=log.length, arm_mass=log.arm_mass, kp=log.kp, vin=vin, mode=actuator.mode,
+        error_gain=actuator.error_gain, error_gain_ratio=actuator.error_gain_ratio, max_duty=actuator.max_duty,
+        kt=actuator.kt, R=actuator.R, armature=actuator.armature, q_offset=actuator.q_offset,
+        goal_rate=actuator.goal_rate, current_limit=actuator.current_limit, damping=damping,
+        max_current=actuator.max_current, max_torque=actuator.max_torque, torque_ratio=actuator.torque_ratio,
+        ff_coulomb=actuator.ff_coulomb, ff_viscous=actuator.ff_viscous, q0=float(log.position[0]),
+        dq0=float(log.speed[0]) if log.speed is not None else 0.0)
+
+
+def delayed_goal(log: MeasuredLog, latency: float) -> np.ndarray:
+    """The goals as the loop sees them after ``latency`` s (a whole number of samples; the first goal held
+    before the first one arrives)."""
+    n = int(round(latency / log.dt))
+    if abs(n * log.dt - latency) > 1e-9 + 1e-6 * latency:
+        raise ValueError(f"{log.path}: latency {latency:g} s is not a whole number of samples of {log.dt:g} s")
+    if n == 0:
+        return log.goal
+    return np.concatenate([np.full(min(n, log.n), log.goal[0]), log.goal[: max(log.n - n, 0)]])
 
 
 def simulate_log(log: MeasuredLog, law: FrictionLaw | None, actuator: Actuator, *,
@@ -86,24 +117,24 @@ def simulate_logs(logs: list[MeasuredLog], law: FrictionLaw | None, actuator: Ac
                 plant = plants[key] = ServoPendulum(params, {"shaft": law}, physics_dt=h, native=native)
             else:
                 plant.retune(params)
-            out.append(_replay(plant, log, n_sub, compiled=compiled and native))
+            out.append(_replay(plant, log, delayed_goal(log, actuator.latency), n_sub, compiled=compiled and native))
         return out
     finally:
         for plant in plants.values():
             plant.close()
 
 
-def _replay(plant: ServoPendulum, log: MeasuredLog, n_sub: int, *, compiled: bool) -> np.ndarray:
-    """The angles of ``log`` replayed on ``plant`` (open and reset for it)."""
+def _replay(plant: ServoPendulum, log: MeasuredLog, goal: np.ndarray, n_sub: int, *, compiled: bool) -> np.ndarray:
+    """The angles of ``log`` replayed on ``plant`` (open and reset for it), the loop seeing ``goal``."""
     if compiled:
         from .replay import replay
-        return replay(plant, log.goal, log.enable, n_sub)
+        return replay(plant, goal, log.enable, n_sub)
     out = np.full(log.n, np.nan)
     qadr = plant._q
     m, d = plant.model, plant.data
     qpos = d.qpos
     bad = [d.warning[int(w)] for w in _DIVERGED]
-    goal, enable = log.goal.tolist(), log.enable.tolist()
+    goal, enable = goal.tolist(), log.enable.tolist()
     step = mujoco.mj_step
     previous = mujoco.get_mju_user_warning()
     mujoco.set_mju_user_warning(_quiet)  # a diverging candidate is scored, not printed

@@ -1,4 +1,5 @@
-"""``mjfriction identify fit | evaluate``: friction identification from measured logs (docs/identification.md)."""
+"""``mjfriction identify fit | evaluate | compare | compensate | crossval | actuators``: friction identification
+from measured logs (docs/identification.md, docs/your-own-servo.md)."""
 
 from __future__ import annotations
 
@@ -13,6 +14,10 @@ __all__ = ["configure", "run"]
 
 def configure(p: argparse.ArgumentParser) -> None:
     sub = p.add_subparsers(dest="identify_command", required=True)
+    sub.add_parser("actuators", help="list the actuator descriptions (firmware and motor as data) with their sources",
+                   description="List the shipped actuator descriptions (models/servo_pendulum/actuators/*.toml): "
+                   "name, aliases, firmware mode, constants with units, search ranges and where each value comes "
+                   "from. A servo in no table is a description file of your own (docs/your-own-servo.md).")
     ev = sub.add_parser("evaluate", help="replay logs on the bench with a model and score it",
                         description="Replay every log on the simulated bench with the model of --params (a "
                         "params.json of `identify fit`, or one of BAM's published m1.json ... m6.json as it is); "
@@ -50,7 +55,10 @@ def configure(p: argparse.ArgumentParser) -> None:
                         "<out>/<model>/<fold>/ (resumable: the same command goes on).")
     _common(cv)
     cv.add_argument("--model", required=True, nargs="+", help="models to fit (m1 ... m6, or registered laws)")
-    cv.add_argument("--by", default="mass", choices=("mass", "trajectory"), help="what a fold holds out (mass)")
+    cv.add_argument("--by", default="mass", choices=("mass", "trajectory", "kp"),
+                    help="what a fold holds out (mass; kp: a firmware gain, as BAM validates)")
+    cv.add_argument("--free", nargs="*", default=[], metavar="NAME",
+                    help="firmware constants to fit beside the description's (e.g. error_gain_ratio goal_rate)")
     cv.add_argument("--baseline", nargs="*", default=[], help="fixed parameter files scored on the same folds")
     cv.add_argument("--budget", type=int, default=1000, help="evaluations per fit (default 1000)")
     cv.add_argument("--seed", type=int, default=1, help="CMA-ES seed (default 1)")
@@ -61,7 +69,11 @@ def configure(p: argparse.ArgumentParser) -> None:
     ft.add_argument("--model", required=True, help="m1 ... m6 (BAM's models), or a registered law's name")
     ft.add_argument("--budget", type=int, default=1000, help="evaluations of all the logs (default 1000)")
     ft.add_argument("--seed", type=int, default=1, help="CMA-ES seed (default 1)")
-    ft.add_argument("--start", help="a params.json (or BAM file) to start from (default: the middle of the bounds)")
+    ft.add_argument("--start", help="a params.json (or BAM file) to start from: every constant it gives, fixed or "
+                    "free, is the start (default: the middle of the search ranges, the description's values)")
+    ft.add_argument("--free", nargs="*", default=[], metavar="NAME",
+                    help="firmware constants to fit beside the description's [fit] free (e.g. error_gain_ratio "
+                    "goal_rate: BAM frees them on the STS3215)")
     ft.add_argument("--exclude-mass", type=float, action="append", default=[], metavar="KG",
                     help="leave the logs of this mass out (cross-validation); repeatable")
     ft.add_argument("--exclude-trajectory", action="append", default=[], metavar="NAME",
@@ -75,6 +87,9 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--workers", type=int, default=1, help="parallel processes or Ray actors (default 1)")
     p.add_argument("--executor", default="local", help="local (worker processes, default) or ray")
     p.add_argument("--address", help="a Ray cluster's address (with --executor ray; default: a local instance)")
+    p.add_argument("--actuator", metavar="NAME|FILE",
+                   help="the servo's description (a shipped name or a FILE.toml), in place of the one the logs' "
+                   "motor field and the parameter files name")
 
 
 def _select(logs, masses, trajectories):
@@ -85,9 +100,16 @@ def _select(logs, masses, trajectories):
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..actuators.description import find
+    from .choice import choose_description, override_note
     from .logs import read_logs
     from .model import read_model
 
+    if args.identify_command == "actuators":
+        from .actuator_table import actuator_table
+
+        print(actuator_table())
+        return 0
     for key in ("workers",) + (("budget",) if args.identify_command in ("fit", "crossval") else ()):
         if getattr(args, key) < 1:
             raise ConfigError(f"--{key}", "a positive whole number", got=getattr(args, key), has_got=True)
@@ -98,7 +120,16 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ConfigError("--out", "a folder", got=str(out), has_got=True)
+    override = find(args.actuator) if args.actuator else None
     logs = read_logs(args.logs)
+    files = {"compare": lambda: args.params, "compensate": lambda: [args.params], "evaluate": lambda: [args.params],
+             "crossval": lambda: args.baseline,
+             "fit": lambda: [args.start] if args.start else []}[args.identify_command]()
+    models = [(str(f), read_model(f, override)) for f in files]
+    d = choose_description(logs, models, override)
+    note = override_note(logs, models, d) if override is not None else None
+    if note:
+        print(note)
     if args.identify_command == "compare":
         from .compare import compare
 
@@ -107,45 +138,50 @@ def run(args: argparse.Namespace) -> int:
         if args.only_trajectory:
             logs = [lg for lg in logs if lg.trajectory in args.only_trajectory]
         logs = _select(logs, args.exclude_mass, [])
-        table = compare(logs, [read_model(p) for p in args.params], args.params, out, **pool)
+        table = compare(logs, [m for _, m in models], args.params, out, **pool)
         print(table.read_text(encoding="utf-8"))
         return 0
     if args.identify_command == "compensate":
         from .compensate import compensate
 
-        table = compensate(logs, read_model(args.params), out)
+        if d.mode != "voltage":
+            raise ConfigError("--params", f"a voltage-mode servo (the feed-forward acts on the duty cycle; {d.name} "
+                              f"runs {d.mode})", file=args.params)
+        table = compensate(logs, models[0][1], out)
         print(table.read_text(encoding="utf-8"))
         return 0
     if args.identify_command == "evaluate":
         from .evaluate import Evaluator, write_evaluation
 
-        model = read_model(args.params)
+        model = models[0][1]
         with Evaluator(logs, physics_dt=args.physics_dt, **pool) as ev:
             sims = ev.simulate(model)
         s = write_evaluation(out, logs, sims, model)
         by = ", ".join(f"{k} {v:.4f}" for k, v in s["mae_by_trajectory"].items())
-        print(f"{model.model}: MAE {s['mae']:.4f} rad over {len(logs)} logs ({by}); wrote {out / 'summary.json'}")
+        print(f"{model.model} on {d.name}: MAE {s['mae']:.4f} rad over {len(logs)} logs ({by}); wrote "
+              f"{out / 'summary.json'}")
         return 0
     if args.identify_command == "crossval":
-        return _crossval(args, logs, out, pool)
-    from .fit import fit
+        return _crossval(args, logs, out, pool, d, dict(models))
+    from .fit import fit, space_for
     from .report import write_fit_report
 
     logs = _select(logs, args.exclude_mass, args.exclude_trajectory)
-    start = read_model(args.start) if args.start else None
-    bar = None if args.no_progress else _bar(args.budget, f"fit {args.model}")
+    start = models[0][1] if args.start else None
+    space_for(args.model, d, tuple(args.free))  # an unknown model or constant: one line, before anything runs
+    bar = None if args.no_progress else _bar(args.budget, f"fit {args.model} ({d.name})")
 
     def progress(n, total, best):
         if bar is not None:
             bar.set(n, postfix=f"best {best:.5f} rad")
     try:
-        model = fit(logs, args.model, out, budget=args.budget, seed=args.seed, start=start, progress=progress,
-                    **pool)
+        model = fit(logs, args.model, out, description=d, budget=args.budget, seed=args.seed, start=start,
+                    free=tuple(args.free), progress=progress, **pool)
     finally:
         if bar is not None:
             bar.close()
     write_fit_report(out, logs, model, **pool)
-    print(f"{args.model}: training MAE {model.training['mae']:.4f} rad on {len(logs)} logs after "
+    print(f"{args.model} on {d.name}: training MAE {model.training['mae']:.4f} rad on {len(logs)} logs after "
           f"{model.training['evaluations']} evaluations; wrote {out / 'params.json'}", file=sys.stdout)
     return 0
 
@@ -155,19 +191,18 @@ def _bar(total: int, desc: str):
     return Progress(total, desc, unit="evaluations")
 
 
-def _crossval(args: argparse.Namespace, logs, out: Path, pool: dict) -> int:
+def _crossval(args: argparse.Namespace, logs, out: Path, pool: dict, d, read: dict) -> int:
     from .crossval import FOLD_KEYS, crossvalidate
     from .fit import space_for
-    from .model import read_model
 
     for name in args.model:
-        space_for(name)  # an unknown model: one line, before any fit starts
+        space_for(name, d, tuple(args.free))  # an unknown model: one line, before any fit starts
     baselines = {}
     for p in args.baseline:  # named folder/file: published/m1, runs/fit_m1/params
         name = f"{Path(p).parent.name}/{Path(p).name.removesuffix('.json')}"
         if name in baselines or name in args.model:
             raise ConfigError("--baseline", "files of distinct names (folder/file)", got=p, has_got=True)
-        baselines[name] = read_model(p)
+        baselines[name] = read[str(p)]
     folds = sorted({FOLD_KEYS[args.by](lg) for lg in logs})
     if len(folds) < 2:
         raise ConfigError("--by", f"logs of at least two {args.by} values to hold out in turn", got=folds,
@@ -183,8 +218,9 @@ def _crossval(args: argparse.Namespace, logs, out: Path, pool: dict) -> int:
             state["bar"], state["desc"] = _bar(total, desc), desc
         state["bar"].set(n, postfix=f"best {best:.5f} rad")
     try:
-        doc = crossvalidate(logs, args.model, out, by=args.by, baselines=baselines, budget=args.budget,
-                            seed=args.seed, chain=args.chain, progress=progress, **pool)
+        doc = crossvalidate(logs, args.model, out, description=d, by=args.by, baselines=baselines,
+                            budget=args.budget, seed=args.seed, chain=args.chain, free=tuple(args.free),
+                            progress=progress, **pool)
     finally:
         if state["bar"] is not None:
             state["bar"].close()

@@ -3,7 +3,8 @@
 With one repetition of each condition (the STS3215 logs), logs cannot be held out by repetition; the folds
 are the values of one condition instead: ``by="mass"`` holds out every log of one mass (extrapolation to a
 mass the fit never saw, or interpolation between two it did), ``by="trajectory"`` every log of one
-excitation type. In each fold, each model is fitted (:func:`.fit.fit`, its own resumable folder
+excitation type, ``by="kp"`` every log of one firmware gain (BAM's ``--validation_kp``: a model must hold at a
+gain it was not fitted at). In each fold, each model is fitted (:func:`.fit.fit`, its own resumable folder
 ``<out>/<model>/<fold>/``) on the other logs and scored on the held-out ones, beside each ``baseline``
 (fixed parameter files, e.g. BAM's published fits, scored on the same held-out logs). With ``chain``, a
 model after the first starts from the model before it in the same fold where their laws share parameters
@@ -22,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..actuators.description import Description
 from ..tables import write_table
 from .evaluate import Evaluator
 from .fit import fit, space_for
@@ -30,11 +32,13 @@ from .model import BenchModel
 
 __all__ = ["crossvalidate", "FOLD_KEYS"]
 
-FOLD_KEYS = {"mass": lambda lg: f"{lg.mass:g}", "trajectory": lambda lg: lg.trajectory or "(none)"}
+FOLD_KEYS = {"mass": lambda lg: f"{lg.mass:g}", "trajectory": lambda lg: lg.trajectory or "(none)",
+             "kp": lambda lg: f"{lg.kp:g}"}
 """How a log's fold is named for each ``by``."""
 
 
-def crossvalidate(logs: list[MeasuredLog], models: list[str], out: str | Path, *, by: str = "mass",
+def crossvalidate(logs: list[MeasuredLog], models: list[str], out: str | Path, *, description: Description,
+                  by: str = "mass", free: tuple[str, ...] = (),
                   baselines: dict[str, BenchModel] | None = None, budget: int = 1000, seed: int = 1,
                   chain: bool = False, workers: int = 1, executor: str = "local", address: str | None = None,
                   progress: Callable[[str, int, int, float], None] | None = None) -> dict:
@@ -57,9 +61,10 @@ def crossvalidate(logs: list[MeasuredLog], models: list[str], out: str | Path, *
         previous: BenchModel | None = None
         fitted = {}
         for name in models:
-            start = previous if chain and previous is not None and _shares(previous, name) else None
+            start = previous if chain and previous is not None and _shares(previous, name, description) else None
             cb = None if progress is None else (lambda n, t, b, _d=f"{name} without {fold}": progress(_d, n, t, b))
-            m = fit(train, name, out / name / _safe(fold), budget=budget, seed=seed, start=start, workers=workers,
+            m = fit(train, name, out / name / _safe(fold), description=description, budget=budget, seed=seed,
+                    start=start, free=free, workers=workers,
                     executor=executor, address=address, progress=cb)
             fitted[name] = previous = m
             row["train_mae"][name] = m.training["mae"]
@@ -85,10 +90,10 @@ def crossvalidate(logs: list[MeasuredLog], models: list[str], out: str | Path, *
     return doc
 
 
-def _shares(previous: BenchModel, model: str) -> bool:
+def _shares(previous: BenchModel, model: str, description: Description) -> bool:
     """Whether ``model``'s search space can start at ``previous`` (the same law class)."""
     try:
-        return space_for(model).law_class is type(previous.law)
+        return space_for(model, description).law_class is type(previous.law)
     except Exception:  # noqa: BLE001 - an unknown model fails later, in fit, with its own message
         return False
 

@@ -1,10 +1,16 @@
 """Fit a model to measured logs: CMA-ES (the ``cma`` package) on the mean position MAE over the logs.
 
 The free parameters are the law's (for BAM's M1-M6, those :data:`~mjfriction.friction.extended.MODELS`
-names; for another registered law, every numeric parameter with finite bounds) and the servo's ``kt``,
-``R``, ``armature`` and ``q_offset``. Each is searched in its documented bounds (:data:`ACTUATOR_BOUNDS`;
-the law's ``param`` ranges), scaled to [0, 1]; CMA-ES's own bound handling keeps candidates inside. The
-start is the middle of every range, unless ``start`` (a model) is given.
+names; for another registered law, every numeric parameter with a search range) and the servo's constants that
+its actuator description frees (``[fit] free``: the motor's kt, R, armature and q_offset, as BAM fits them) plus
+the firmware constants asked for (``free``, e.g. the STS3215's ``error_gain_ratio`` and ``goal_rate``, which BAM
+frees). Each is searched in its range, scaled to [0, 1]: the servo's from the description's ``[search]``, the
+law's from :data:`LAW_RANGES` (or its declared bounds) with the description's ``[search.friction]`` in place
+(an eRob's friction is N·m, a hobby servo's tenths of one); CMA-ES's own bound handling keeps candidates
+inside. A law whose ``ordered`` pairs must stay ordered (Stribeck's ``fk <= fs``) is searched in its low level
+and the excess of the high one over it, so that every candidate is a law the law accepts. The start is the
+middle of every range, unless ``start`` (a model) is given: then its every constant, fixed or free, is what
+the fit starts from (a free value outside its range is refused, not clipped).
 
 A fit is repeatable (``seed``) and resumable: after every generation the optimiser's state, the best
 candidate and one row per evaluation (``history.csv``) are written into the output folder, and a fit
@@ -25,6 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..actuators.description import Description
 from ..errors import ConfigError
 from ..friction import LAWS
 from ..friction.extended import MODELS, ExtendedFriction
@@ -33,15 +40,15 @@ from .evaluate import Evaluator
 from .logs import MeasuredLog
 from .model import BenchModel, write_model
 
-__all__ = ["FitSpace", "space_for", "fit", "ACTUATOR_BOUNDS", "LAW_RANGES"]
-
-ACTUATOR_BOUNDS = {"kt": (0.5, 6.0, "N·m/A"), "R": (1.0, 15.0, "ohm"), "armature": (1e-4, 0.05, "kg·m²"),
-                   "q_offset": (-0.1, 0.1, "rad")}
-"""The servo's search ranges (assumed: wide around the published STS3215 fits, kt 3.6, R 7-10 ohm, armature
-0.028 kg·m², q_offset -0.014 rad; BAM's own q_offset range is ±0.1 rad)."""
-
+__all__ = ["FitSpace", "space_for", "fit", "LAW_RANGES"]
 
 LAW_RANGES = {
+    "extended": {"friction_base": (0.0, 0.2), "friction_stribeck": (0.0, 0.2), "load_friction_base": (0.0, 0.5),
+                 "load_friction_stribeck": (0.0, 1.0), "load_friction_motor": (0.0, 0.5),
+                 "load_friction_external": (0.0, 0.5), "load_friction_motor_stribeck": (0.0, 1.0),
+                 "load_friction_external_stribeck": (0.0, 1.0), "load_friction_motor_quad": (0.0, 0.01),
+                 "load_friction_external_quad": (0.0, 0.01), "dtheta_stribeck": (0.01, 3.0), "alpha": (0.5, 10.0),
+                 "friction_viscous": (0.0, 1.0)},
     "lugre": {"sigma0": (10.0, 2000.0), "sigma1": (0.0, 20.0), "sigma2": (0.0, 1.0), "fc": (0.0, 0.3),
               "fs": (0.0, 0.5), "vs": (0.01, 3.0)},
     "stribeck": {"fs": (0.0, 0.5), "fk": (0.0, 0.3), "viscous": (0.0, 1.0), "v_stribeck": (0.01, 3.0),
@@ -51,7 +58,11 @@ LAW_RANGES = {
     "classical": {"fs_pos": (0.0, 0.5), "fs_neg": (0.0, 0.5), "fk_pos": (0.0, 0.3), "fk_neg": (0.0, 0.3),
                   "viscous_pos": (0.0, 1.0), "viscous_neg": (0.0, 1.0)},
 }
-"""Search ranges of laws whose parameters declare no upper bound, on a hobby servo's output shaft (assumed:
+"""Search ranges of the laws on a hobby servo's output shaft (an actuator description's ``[search.friction]``
+replaces them by name). ``extended``: BAM's (``bam/model.py``: max_friction_base 0.2, max_load_friction 0.5,
+the Stribeck loads 1, the quadratic 0.01, max_viscous_friction 1, alpha 1-10) but for the Stribeck velocity's
+0.01 floor (BAM's 0.1; its published STS3215 M5 and M6 hold 0.075) and alpha's 0.5 (its STS3215 M4 holds 0.87).
+The others (assumed:
 N·m levels around BAM's 0.05-0.1, viscous up to 1 N·m·s/rad against BAM's 0.05-0.08, a bristle stiffness
 whose 5 ms explicit step stays stable with the bench's 0.03 kg·m², Karnopp's stick band up to 0.1 rad/s).
 Not fitted: Tustin (P1's, its levels in N of a linear axis), Walrath and the modified Dahl (their papers'
@@ -68,7 +79,8 @@ class FitSpace:
     names: tuple[str, ...]  # "law.<name>" or "plant.<name>"
     lower: np.ndarray
     upper: np.ndarray
-    actuator: Actuator = Actuator()  # the servo's constants not searched (all of them, when it is held)
+    actuator: Actuator  # the servo's constants not searched (all of them, when it is held)
+    ordered: tuple[tuple[str, str], ...] = ()  # (low, high) law pairs searched as "law.<high>-<low>", the excess
 
     def build(self, x: np.ndarray) -> BenchModel:
         """The model at the (unscaled) point ``x``."""
@@ -76,17 +88,34 @@ class FitSpace:
         for n, v in zip(self.names, x.tolist(), strict=True):
             kind, name = n.split(".", 1)
             (law_kw if kind == "law" else act_kw)[name] = float(v)
+        for lo, hi in self.ordered:
+            law_kw[hi] = law_kw[lo] + law_kw.pop(f"{hi}-{lo}")
         return BenchModel(model=self.model, law=self.law_class(**law_kw),
                           actuator=dataclasses.replace(self.actuator, **act_kw))
 
-    def point(self, m: BenchModel) -> np.ndarray:
-        """The (unscaled) point of a model, clipped into the bounds."""
-        x = [getattr(m.law if n.startswith("law.") else m.actuator, n.split(".", 1)[1]) for n in self.names]
-        return np.clip(np.array(x, float), self.lower, self.upper)
+    def value(self, m: BenchModel, n: str) -> float:
+        """The value of the search coordinate ``n`` at the model ``m``."""
+        kind, name = n.split(".", 1)
+        if kind == "plant":
+            return float(getattr(m.actuator, name))
+        for lo, hi in self.ordered:
+            if name == f"{hi}-{lo}":
+                return float(getattr(m.law, hi)) - float(getattr(m.law, lo))
+        return float(getattr(m.law, name))
+
+    def point(self, m: BenchModel, key: str = "--start") -> np.ndarray:
+        """The (unscaled) point of a model; a value outside its range is refused (ConfigError)."""
+        x = np.array([self.value(m, n) for n in self.names], float)
+        for n, v, lo, hi in zip(self.names, x.tolist(), self.lower.tolist(), self.upper.tolist(), strict=True):
+            if not lo <= v <= hi:
+                raise ConfigError(key, f"a start inside the search range of {n}, [{lo:g}, {hi:g}] (widen it in the "
+                                  "actuator description's [search], or start elsewhere)", got=v, has_got=True)
+        return x
 
 
 def _fields(cls: type) -> dict[str, tuple[float | None, float | None]]:
-    """The float parameters of a law class and their declared ``(min, max)``."""
+    """The float parameters of a law class and their declared ``(min, max)`` (a law's search range where
+    :data:`LAW_RANGES` has none)."""
     hints = typing.get_type_hints(cls)
     out = {}
     for f in dataclasses.fields(cls):
@@ -96,51 +125,82 @@ def _fields(cls: type) -> dict[str, tuple[float | None, float | None]]:
     return out
 
 
-def space_for(model: str, actuator: Actuator | None = None) -> FitSpace:
-    """The search space of a BAM model (``m1`` ... ``m6``) or of a registered law by its scenario name; with
-    ``actuator``, the servo's constants are held at it and only the law is searched."""
+def space_for(model: str, description: Description, free: tuple[str, ...] = (), actuator: Actuator | None = None,
+              hold_plant: bool = False) -> FitSpace:
+    """The search space of a BAM model (``m1`` ... ``m6``) or of a registered law by its scenario name, on the
+    servo ``description``: its ``[fit] free`` constants and ``free`` searched in its ``[search]`` ranges, the
+    others held at ``actuator`` (default the description's values); with ``hold_plant`` only the law is
+    searched."""
     if model in MODELS:
-        cls, free = ExtendedFriction, MODELS[model]
+        cls, law_free = ExtendedFriction, MODELS[model]
         fixed = {"directional": model in ("m5", "m6")}  # the terms a model lacks keep their defaults (0)
     elif model in LAWS:
         cls = LAWS[model]
-        declared = {n: LAW_RANGES.get(model, {}).get(n, b) for n, b in _fields(cls).items()}
-        free = tuple(n for n, (lo, hi) in declared.items() if lo is not None and hi is not None)
-        if not free:
-            raise ConfigError("--model", f"a law with bounded parameters to fit ({model} has none with both a "
-                              "min and a max)", got=model, has_got=True)
         fixed = {}
     else:
         raise ConfigError("--model", "m1 ... m6 or a registered law (" + ", ".join(LAWS) + ")", got=model,
                           has_got=True)
-    bounds = {n: LAW_RANGES.get(model, {}).get(n, b) for n, b in _fields(cls).items()}
-    plant = ACTUATOR_BOUNDS if actuator is None else {}
-    names = [f"law.{n}" for n in free] + [f"plant.{n}" for n in plant]
-    lower = [bounds[n][0] for n in free] + [b[0] for b in plant.values()]
-    upper = [bounds[n][1] for n in free] + [b[1] for b in plant.values()]
+    law_name = cls.name
+    bounds = {n: b for n, b in _fields(cls).items()}
+    bounds.update({n: b for n, b in LAW_RANGES.get(law_name, {}).items() if n in bounds})
+    bounds.update({n: b for n, b in description.friction_search.items() if n in bounds})
+    if model not in MODELS:
+        law_free = tuple(n for n, (lo, hi) in bounds.items() if lo is not None and hi is not None)
+        if not law_free:
+            raise ConfigError("--model", f"a law with bounded parameters to fit ({model} has none with both a "
+                              "min and a max)", got=model, has_got=True)
+    for n in free:
+        if n not in description.search:
+            raise ConfigError("--free", f"constants of {description.name} with a search range "
+                              f"({', '.join(description.search)})", got=n, has_got=True)
+    plant = () if hold_plant else tuple(dict.fromkeys((*description.free, *free)))
+    ordered = tuple((lo, hi) for lo, hi in getattr(cls, "ordered", ()) if lo in law_free and hi in law_free)
+    names, lower, upper = [], [], []
+    for n in law_free:
+        pair = next(((lo, hi) for lo, hi in ordered if hi == n), None)
+        lo, hi = bounds[n]
+        names.append(f"law.{n}" if pair is None else f"law.{n}-{pair[0]}")
+        lower.append(lo if pair is None else 0.0)
+        upper.append(hi)
+    for n in plant:
+        names.append(f"plant.{n}")
+        lower.append(description.search[n][0])
+        upper.append(description.search[n][1])
     return FitSpace(model, cls, fixed, tuple(names), np.array(lower, float), np.array(upper, float),
-                    actuator if actuator is not None else Actuator())
+                    actuator if actuator is not None else description.actuator(), ordered)
 
 
-def fit(logs: list[MeasuredLog], model: str, out: str | Path, *, budget: int = 1000, seed: int = 1,
-        workers: int = 1, popsize: int | None = None, start: BenchModel | None = None,
-        progress: Callable[[int, int, float], None] | None = None, physics_dt: float | None = None,
-        actuator: Actuator | None = None, executor: str = "local", address: str | None = None) -> BenchModel:
-    """CMA-ES of ``model`` on ``logs`` for ``budget`` evaluations; writes ``params.json``, ``history.csv``
-    and the resumable state into ``out``; returns the best model (with its training score). ``workers``,
-    ``executor``, ``address``: :class:`.evaluate.Evaluator`'s (the result does not depend on them)."""
+def fit(logs: list[MeasuredLog], model: str, out: str | Path, *, description: Description, budget: int = 1000,
+        seed: int = 1, workers: int = 1, popsize: int | None = None, start: BenchModel | None = None,
+        free: tuple[str, ...] = (), progress: Callable[[int, int, float], None] | None = None,
+        physics_dt: float | None = None, actuator: Actuator | None = None, executor: str = "local",
+        address: str | None = None) -> BenchModel:
+    """CMA-ES of ``model`` on ``logs`` of the servo ``description`` for ``budget`` evaluations; writes
+    ``params.json``, ``history.csv`` and the resumable state into ``out``; returns the best model (with its
+    training score). ``free``: firmware constants to search beside the description's ``[fit] free``;
+    ``actuator``: hold the servo at these constants and search the law alone; ``start``: start from this
+    model (its constants held where not searched). ``workers``, ``executor``, ``address``:
+    :class:`.evaluate.Evaluator`'s (the result does not depend on them)."""
     import cma
 
-    space = space_for(model, actuator)
+    held = actuator is not None
+    base = actuator if held else start.actuator if start is not None else None
+    if base is not None and base.name != description.name:
+        raise ConfigError("--start", f"a model of the actuator {description.name}", got=base.name, has_got=True)
+    space = space_for(model, description, free, base, hold_plant=held)
     if start is not None and space.fixed.get("directional") and isinstance(start.law, ExtendedFriction):
         start = dataclasses.replace(start, law=start.law.as_directional())  # M1-M4 written in M5/M6's form
+    if start is not None and not isinstance(start.law, space.law_class):
+        raise ConfigError("--start", f"a model of the law {space.law_class.name} (to fit {model})",
+                          got=start.law.name, has_got=True)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     span = space.upper - space.lower
     x0 = (space.point(start) - space.lower) / span if start is not None else np.full(len(space.names), 0.5)
     settings = {"model": model, "seed": seed, "popsize": popsize, "budget": budget, "physics_dt": physics_dt,
                 "logs": [log.name for log in logs], "x0": x0.round(12).tolist(), "names": list(space.names),
-                "held": dataclasses.asdict(actuator) if actuator is not None else None}
+                "base": dataclasses.asdict(space.actuator), "held": held,
+                "lower": space.lower.tolist(), "upper": space.upper.tolist()}
     key = hashlib.sha1(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:16]
     state_file, hist_file = out / "fit_state.pkl", out / "history.csv"
     es, best, n_done = None, (math.inf, None), 0
@@ -184,7 +244,9 @@ def fit(logs: list[MeasuredLog], model: str, out: str | Path, *, budget: int = 1
             tmp.write_bytes(pickle.dumps({"key": key, "es": es, "best": best, "evaluations": n_done}))
             tmp.replace(state_file)
     m = space.build(best[1])
-    m = dataclasses.replace(m, source=f"mjfriction identify fit --model {model} --seed {seed} --budget {budget}",
+    extra = f" --free {' '.join(free)}" if free else ""
+    m = dataclasses.replace(m, source=f"mjfriction identify fit --model {model} --actuator {description.name} --seed "
+                                      f"{seed} --budget {budget}{extra}",
                             training={"logs": [log.name for log in logs], "mae": best[0], "evaluations": n_done,
                                       "seed": seed, "physics_dt": physics_dt,
                                       "free": list(space.names)})

@@ -4,12 +4,14 @@ Every reader returns a :class:`MeasuredLog`: the bench's conditions (mass, lengt
 and the samples (time, measured position, goal, torque enable; velocity and current where logged).
 
 **BAM JSON** (the ``shared/reference/sts3215`` logs; the format of Rhoban/bam's recorders): top-level
-``mass`` (kg), ``length`` (m), ``kp``, ``vin`` (V), ``trajectory``, ``dt`` (s) and ``entries``, a list of
+``mass`` (kg), ``length`` (m), ``kp``, ``vin`` (V), ``trajectory``, ``dt`` (s), ``motor`` (the actuator's
+name), ``arm_mass`` or ``arm-mass`` (kg, the arm's own mass), ``damping`` (a PD firmware's) and ``entries``, a list of
 samples with ``timestamp`` (s), ``position`` (rad), ``goal_position`` (rad), ``torque_enable`` (bool) and
 optionally ``speed`` (rad/s), ``input_volts`` (V), ``current``.
 
-**CSV**: header lines ``# key: value`` for ``mass``, ``length``, ``kp`` (required), ``vin``, ``trajectory``
-(optional), then a header row and one row per sample with the columns ``timestamp`` (s), ``position``
+**CSV**: header lines ``# key: value`` for ``mass``, ``length``, ``kp`` (required), ``vin``, ``trajectory``,
+``motor`` (the actuator's name, as BAM's ``motor``), ``arm_mass`` (kg), ``damping`` (optional), then a header
+row and one row per sample with the columns ``timestamp`` (s), ``position``
 (rad), ``goal_position`` (rad) and optionally ``torque_enable`` (0/1, default 1), ``speed`` (rad/s),
 ``current`` (A). Samples must be evenly spaced (``dt`` is their spacing).
 
@@ -60,6 +62,9 @@ class MeasuredLog:
     speed: np.ndarray | None = field(default=None, repr=False)  # rad/s, where logged
     input_volts: np.ndarray | None = field(default=None, repr=False)  # V, the servo's own reading
     current: np.ndarray | None = field(default=None, repr=False)
+    motor: str | None = None  # the actuator the log names (BAM's ``motor`` field; CSV ``# motor:``)
+    arm_mass: float = 0.0  # kg: the arm's own mass (BAM's ``arm_mass`` or ``arm-mass``; 0 where not logged)
+    damping: float | None = None  # the PD firmwares' damping where the log declares it (BAM's eRob logs)
 
     @property
     def n(self) -> int:
@@ -135,7 +140,15 @@ def _read_bam(path: Path) -> MeasuredLog:
 
     t = column("timestamp")
     vin = top.get("vin")
-    return MeasuredLog(
+    motor = top.get("motor")
+    if motor is not None and (not isinstance(motor, str) or not motor):
+        raise ConfigError("motor", "the actuator's name (a string)", got=motor, has_got=True, file=file)
+    arm_key = "arm_mass" if "arm_mass" in top else "arm-mass"  # BAM's recorders write either; its reader takes both
+    arm_mass = _number(top[arm_key], file, arm_key) if arm_key in top else 0.0
+    if arm_mass < 0:
+        raise ConfigError(arm_key, "a mass >= 0 (kg)", got=arm_mass, has_got=True, file=file)
+    damping = None if top.get("damping") is None else _number(top["damping"], file, "damping")
+    return MeasuredLog(motor=motor, arm_mass=arm_mass, damping=damping,
         name=log_name(path), path=file, mass=_number(top["mass"], file, "mass", positive=True),
         length=_number(top["length"], file, "length", positive=True), kp=_number(top["kp"], file, "kp"),
         vin=None if vin is None else _number(vin, file, "vin", positive=True),
@@ -146,7 +159,8 @@ def _read_bam(path: Path) -> MeasuredLog:
         current=column("current", required=False))
 
 
-_CSV_META = {"mass": True, "length": True, "kp": True, "vin": False, "trajectory": False}
+_CSV_META = {"mass": True, "length": True, "kp": True, "vin": False, "trajectory": False, "motor": False,
+             "arm_mass": False, "damping": False}
 
 
 def _read_csv(path: Path) -> MeasuredLog:
@@ -191,12 +205,14 @@ def _read_csv(path: Path) -> MeasuredLog:
         if key not in meta:
             return None
         try:
-            return _number(float(meta[key]), file, key, positive=key != "kp")
+            return _number(float(meta[key]), file, key, positive=key not in ("kp", "arm_mass", "damping"))
         except ValueError:
             raise ConfigError(key, "a number", got=meta[key], has_got=True, file=file) from None
 
     t = data["timestamp"]
+    arm_mass = num("arm_mass") if "arm_mass" in meta else 0.0
     return MeasuredLog(
+        motor=meta.get("motor") or None, arm_mass=arm_mass, damping=num("damping"),
         name=log_name(path), path=file, mass=num("mass"), length=num("length"), kp=num("kp"), vin=num("vin"),
         trajectory=meta.get("trajectory", ""), dt=_dt(t, file, "timestamp"), t=t, position=data["position"],
         goal=data["goal_position"], enable=(data["torque_enable"] != 0).astype(float)
@@ -227,6 +243,8 @@ def _read_run(path: Path) -> MeasuredLog:
     cmd = data.signals["/command"]
     t = true["t"]
     return MeasuredLog(
+        motor=resolved.get("plant", {}).get("actuator"), arm_mass=float(plant.get("arm_mass", 0.0)),
+        damping=float(plant["damping"]) if plant.get("damping") else None,
         name=folder.name, path=file, mass=float(plant["mass"]), length=float(plant["length"]),
         kp=float(plant["kp"]), vin=float(plant["vin"]), trajectory=resolved.get("scenario", {}).get("name", ""),
         dt=_dt(t, file, "/state/true.t"), t=t, position=np.asarray(q, float), goal=np.asarray(cmd["goal"], float),

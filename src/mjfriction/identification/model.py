@@ -1,40 +1,60 @@
-"""An identified model of the bench: a friction law and the servo's constants, read and written as
-``params.json``; BAM's published files (``published/m1.json`` ...) read as the same thing.
+"""An identified model of the bench: a friction law and the servo (its actuator description and constants), read
+and written as ``params.json``; BAM's published files (``m1.json`` ... ``m6.json`` of any actuator) read as the
+same thing.
 
-``params.json`` (``schema_version`` 1)::
+``params.json`` (``schema_version`` 2)::
 
-    {"schema_version": 1,
+    {"schema_version": 2,
      "model": "m1",                               # BAM's model name, or the law's scenario name
+     "actuator": "sts3215",                       # the actuator description (a shipped name, or a file)
      "friction": {"law": "extended", ...},        # a scenario's [friction] table, as it is
-     "plant": {"kt": ..., "R": ..., ...},         # the servo_pendulum plant's identified parameters
+     "plant": {"kt": ..., "R": ..., ...},         # every firmware and motor constant the description's mode uses
      "units": {"friction.friction_base": "N·m", "plant.kt": "N·m/A", ...},
      "training": {"logs": [...names...], "mae": 0.0331, "evaluations": 1000, ...},
      "source": "mjfriction identify fit ..."}
 
-The ``friction`` and ``plant`` tables go into a scenario of the ``servo_pendulum`` model as they are (with
-each log's mass, length, kp and vin). A BAM file (keys ``kt``, ``R``, ``armature``, ``q_offset``, the
-friction terms, ``model``, ``actuator``) maps onto the same two tables: its model names the preset of
-:class:`~mjfriction.friction.extended.ExtendedFriction` (:data:`~mjfriction.friction.extended.MODELS`).
+A constant the ``plant`` table leaves out takes the description's value; ``vin`` and ``damping`` there override
+every log's (left out, each log's own). A key the firmware does not use, or that is no constant, is refused.
+``schema_version`` 1 files (before the actuator descriptions) are the STS3215's, written when the bench's
+``q_offset`` had the opposite sign: they are read with ``q_offset`` negated, the same physics.
+
+A BAM file (``kt``, ``R``, ``armature``, ``q_offset``, ``error_gain_ratio``, ``max_velocity``, ``ratio``,
+``max_torque``, the friction terms of its ``model``, ``model``, ``actuator``) maps onto the same tables: its
+``actuator`` names the description (:data:`BAM_KEYS` maps BAM's names; ``max_velocity`` is the goal-rate limit),
+its model the preset of :class:`~mjfriction.friction.extended.ExtendedFriction`; a constant it leaves out takes
+the description's value (BAM's starting value, as BAM's loader keeps it). Any other field is refused, naming it.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..actuators.description import SETTINGS, Description, find
 from ..errors import ConfigError
 from ..friction import FrictionLaw, make_law
 from ..friction.extended import MODELS, ExtendedFriction
 from ..params import as_dict, describe
-from ..plants.servo_pendulum import ServoPendulumParams
 from .bench import Actuator
 
-__all__ = ["BenchModel", "read_model", "write_model", "ACTUATOR_KEYS", "SCHEMA_VERSION"]
+__all__ = ["BenchModel", "read_model", "write_model", "plant_keys", "BAM_KEYS", "SCHEMA_VERSION"]
 
-SCHEMA_VERSION = 1
-ACTUATOR_KEYS = ("kt", "R", "armature", "q_offset", "error_gain_ratio", "error_gain", "max_duty")
-"""The plant parameters a model identifies or fixes (the others come from each log)."""
+SCHEMA_VERSION = 2
+BAM_KEYS = {"kt": "kt", "R": "R", "armature": "armature", "q_offset": "q_offset",
+            "error_gain_ratio": "error_gain_ratio", "max_velocity": "goal_rate", "ratio": "torque_ratio",
+            "max_torque": "max_torque", "current_limit": "current_limit"}
+"""A BAM file's actuator fields and the constants they set (``bam/*/actuator.py``: ``max_velocity`` is the
+STS3215's goal-rate limit, ``ratio`` the Unitree's factor on its P term)."""
+
+_OVERRIDES = ("vin", "damping")  # absent: each log's own
+_NOT_IN_FILE = ("kp", "encoder_counts")  # each log's kp; the encoder is the description's
+
+
+def plant_keys(mode: str) -> tuple[str, ...]:
+    """The constants of a ``mode`` firmware a ``plant`` table holds."""
+    return tuple(k for k in SETTINGS if mode in SETTINGS[k][2] and k not in _NOT_IN_FILE)
 
 
 @dataclass(frozen=True)
@@ -51,19 +71,19 @@ class BenchModel:
         return {"law": self.law.name, **{k: v for k, v in as_dict(self.law).items()}}
 
     def plant_table(self) -> dict:
-        return {k: getattr(self.actuator, k) for k in ACTUATOR_KEYS}
+        return {k: getattr(self.actuator, k) for k in plant_keys(self.actuator.mode)
+                if k not in _OVERRIDES or getattr(self.actuator, k) is not None}
 
-
-def _units() -> dict[str, str]:
-    plant = {r["name"]: r["unit"] for r in describe(ServoPendulumParams)}
-    return {f"plant.{k}": plant[k] for k in ACTUATOR_KEYS}
 
 
 def write_model(path: str | Path, m: BenchModel) -> Path:
     """Write ``params.json`` (see the module docstring)."""
-    units = {**{f"friction.{r['name']}": r["unit"] for r in describe(type(m.law))}, **_units()}
-    doc = {"schema_version": SCHEMA_VERSION, "model": m.model, "friction": m.friction_table(),
-           "plant": m.plant_table(), "units": units, "training": m.training, "source": m.source}
+    plant = m.plant_table()
+    units = {**{f"friction.{r['name']}": r["unit"] for r in describe(type(m.law))},
+             **{f"plant.{k}": SETTINGS[k][0] for k in plant}}
+    doc = {"schema_version": SCHEMA_VERSION, "model": m.model, "actuator": m.actuator.file or m.actuator.name,
+           "friction": m.friction_table(), "plant": plant, "units": units, "training": m.training,
+           "source": m.source}
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
     tmp = p.with_name(p.name + ".tmp")
@@ -72,22 +92,37 @@ def write_model(path: str | Path, m: BenchModel) -> Path:
     return p
 
 
-def _actuator(table: dict, file: str, prefix: str) -> Actuator:
+def _value(v, key: str, file: str) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise ConfigError(key, "a number", got=v, has_got=True, file=file)
+    return float(v)
+
+
+def _actuator(d: Description, table: dict, file: str, prefix: str, names: dict[str, str] | None = None) -> Actuator:
+    """``d``'s actuator with the constants of ``table`` (its keys renamed by ``names``); a key that is no
+    constant of ``d``'s firmware is refused."""
     kw = {}
-    for k in ACTUATOR_KEYS:
-        if k in table:
-            v = table[k]
-            if isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise ConfigError(f"{prefix}{k}", "a number", got=v, has_got=True, file=file)
-            kw[k] = float(v)
-    for k in ("kt", "R"):
-        if k not in kw:
-            raise ConfigError(f"{prefix}{k}", "the servo's identified value", file=file)
-    return Actuator(**kw)
+    for k, v in table.items():
+        const = names.get(k, k) if names is not None else k
+        if not (const in SETTINGS and d.uses(const) and const not in _NOT_IN_FILE):
+            raise ConfigError(f"{prefix}{k}", f"a constant of the {d.name} firmware ({d.mode}: "
+                              f"{', '.join(plant_keys(d.mode))})", file=file)
+        kw[const] = _value(v, f"{prefix}{k}", file)
+    return d.actuator(**kw)
 
 
-def read_model(path: str | Path) -> BenchModel:
-    """A ``params.json`` of ours, or one of BAM's published parameter files."""
+def _description(name, override: Description | None, file: str) -> Description:
+    if override is not None:
+        return override
+    if not isinstance(name, str):
+        raise ConfigError("actuator", "the actuator's name (or give --actuator NAME|FILE)", got=name,
+                          has_got=name is not None, file=file)
+    return find(name, key="actuator", file=file)
+
+
+def read_model(path: str | Path, actuator: Description | None = None) -> BenchModel:
+    """A ``params.json`` of ours, or one of BAM's published parameter files; ``actuator`` (``--actuator``) in
+    place of the description the file names."""
     p = Path(path)
     file = str(p)
     try:
@@ -100,28 +135,59 @@ def read_model(path: str | Path) -> BenchModel:
     if not isinstance(doc, dict):
         raise ConfigError("", "a JSON object", file=file)
     if "schema_version" in doc:
-        if doc["schema_version"] != SCHEMA_VERSION:
-            raise ConfigError("schema_version", f"{SCHEMA_VERSION}", got=doc["schema_version"], has_got=True,
-                              file=file)
-        for key in ("model", "friction", "plant"):
+        version = doc["schema_version"]
+        if version not in (1, SCHEMA_VERSION):
+            raise ConfigError("schema_version", f"1 or {SCHEMA_VERSION}", got=version, has_got=True, file=file)
+        allowed = ("schema_version", "model", "actuator", "friction", "plant", "units", "training", "source")
+        for key in doc:
+            if key not in allowed or (version == 1 and key == "actuator"):
+                raise ConfigError(key, "a key of params.json (" + ", ".join(allowed) + ")", file=file)
+        for key in ("model", "friction", "plant") + (("actuator",) if version == SCHEMA_VERSION else ()):
             if key not in doc:
-                raise ConfigError(key, "a key of params.json (model, friction, plant)", file=file)
+                raise ConfigError(key, "a key of params.json (model, actuator, friction, plant)", file=file)
         try:
             law = make_law(doc["friction"], "friction")
         except ConfigError as e:
             raise e.with_file(file) from None
-        return BenchModel(model=str(doc["model"]), law=law, actuator=_actuator(doc["plant"], file, "plant."),
+        if not isinstance(doc["plant"], dict):
+            raise ConfigError("plant", "a table of the servo's constants", file=file)
+        plant = dict(doc["plant"])
+        if version == 1:  # the STS3215 bench of schema 1, whose gravity saw q - q_offset
+            d = _description("sts3215", actuator, file)
+            if "q_offset" in plant:
+                plant["q_offset"] = -_value(plant["q_offset"], "plant.q_offset", file)
+        else:
+            d = _description(doc["actuator"], actuator, file)
+        return BenchModel(model=str(doc["model"]), law=law, actuator=_actuator(d, plant, file, "plant."),
                           source=str(doc.get("source", "")), training=dict(doc.get("training", {})))
     model = doc.get("model")
     if model not in MODELS:
         raise ConfigError("model", "BAM's m1 ... m6 (or a params.json with schema_version)", got=model,
                           has_got="model" in doc, file=file)
-    missing = [k for k in MODELS[model] if k not in doc]
+    d = _description(doc.get("actuator"), actuator, file)
+    terms = MODELS[model]
+    missing = [k for k in terms if k not in doc]
     if missing:
         raise ConfigError(missing[0], f"a parameter of BAM's {model}", file=file)
+    for k in doc:
+        if k not in terms and k not in BAM_KEYS and k not in ("model", "actuator"):
+            raise ConfigError(k, f"a field of BAM's {model} ({', '.join(terms)}) or of its actuator "
+                              f"({', '.join(BAM_KEYS)})", file=file)
     try:
-        law = ExtendedFriction(**{k: float(doc[k]) for k in MODELS[model]}, directional=model in ("m5", "m6"))
+        law = ExtendedFriction(**{k: _value(doc[k], k, file) for k in terms}, directional=model in ("m5", "m6"))
+        law.validate("")
     except (TypeError, ValueError) as e:
-        raise ConfigError(MODELS[model][0], f"numbers ({e})", file=file) from None
-    return BenchModel(model=model, law=law, actuator=_actuator(doc, file, ""),
+        if isinstance(e, ConfigError):
+            raise ConfigError(e.key.lstrip("."), e.expected, got=e.got, has_got=e.has_got, file=file) from None
+        raise ConfigError(terms[0], f"numbers ({e})", file=file) from None
+    act = _actuator(d, {k: v for k, v in doc.items() if k in BAM_KEYS}, file, "", names=BAM_KEYS)
+    return BenchModel(model=model, law=law, actuator=act,
                       source=f"BAM published file {p.name} (actuator {doc.get('actuator', '?')})")
+
+
+def with_actuator(m: BenchModel, d: Description) -> BenchModel:
+    """``m`` on the description ``d`` (its constants that ``d``'s firmware uses kept)."""
+    if m.actuator.name == d.name and m.actuator.mode == d.mode:
+        return m
+    keep = {k: getattr(m.actuator, k) for k in plant_keys(d.mode) if k in plant_keys(m.actuator.mode)}
+    return dataclasses.replace(m, actuator=d.actuator(**{k: v for k, v in keep.items() if v is not None}))

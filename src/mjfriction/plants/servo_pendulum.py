@@ -1,23 +1,24 @@
-"""The STS3215 pendulum bench: a position-controlled hobby servo holding a point mass on an arm.
+"""The servo bench: a position-controlled servo (any actuator description) holding a point mass on an arm.
 
-The bench of ``shared/reference/sts3215`` (BAM's ``Pendulum`` testbench and its voltage-controlled
-STS3215 actuator, written again from their equations; ``models/servo_pendulum/README.md``). State: the
-shaft angle ``q`` (rad, 0 hanging down) and velocity ``dq``. Dynamics:
+The bench of ``shared/reference/sts3215`` (BAM's ``Pendulum`` testbench and its actuator models, written again
+from their equations; ``models/servo_pendulum/README.md``). State: the shaft angle ``q`` (rad, 0 hanging down)
+and velocity ``dq``. Dynamics (BAM ``Pendulum`` and ``Simulator.step``):
 
 .. math::
 
-    (m l^2 + J_a)\\,\\ddot q = e\\,(k_t/R\\,V - k_t^2/R\\,\\dot q) - m g l \\sin(q + q_{off}) - \\tau_f
+    (m l^2 + m_a l^2/3 + J_a)\\,\\ddot q = \\tau_{drive} - (m + m_a/2) g l \\sin(q + q_{off}) - \\tau_f
 
-with the firmware's proportional loop setting the voltage once per control period (the log's sample):
-the goal is rate-limited, ``g_s <- clip(goal, g_s - r T, g_s + r T)`` (state starting at 0), the duty cycle
-``d = clip(kp * error_gain * error_gain_ratio * (g_s - q), -max_duty, max_duty)`` and ``V = vin * d``; ``e``
-is the torque enable (1 on, 0 off: the mass swings freely, friction and gravity still act). ``q_offset``
-tilts the arm's rest direction (it enters gravity only, as BAM's). The friction ``tau_f`` is the scenario's
-law on ``shaft`` through the callback; its load-dependent laws see the drive torque (motor + back-EMF) and
-the external (gravity) torque of the stick context.
+with ``m_a`` the arm's own mass (a uniform rod; 0 where the log has none) and the firmware
+(:class:`mjfriction.actuators.Firmware`, the mode of the servo's description) setting the drive once per control
+period (the log's sample): in ``voltage`` mode ``tau_drive = e (kt/R V - kt^2/R dq)`` with ``V`` the duty cycle of
+the supply, in the PD modes the torque the firmware computes. ``e`` is the torque enable (1 on, 0 off: the mass
+swings freely, friction and gravity still act). ``q_offset`` tilts the arm's rest direction: gravity sees
+``q + q_offset``, as BAM's simulator. The friction ``tau_f`` is the scenario's law on ``shaft`` through the
+callback; its load-dependent laws see the drive torque (motor + back-EMF) and the external (gravity) torque of
+the stick context.
 
-Commands: ``goal`` (rad), ``enable`` (1/0). Signals: ``q`` (rad), ``dq`` (rad/s), ``V`` (V, the voltage the
-firmware applies in this period).
+Commands: ``goal`` (rad), ``enable`` (1/0). Signals: ``q`` (rad), ``dq`` (rad/s), ``V`` (the motor actuator's
+control: V in voltage mode, N·m in the PD modes).
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ from typing import ClassVar
 import mujoco
 import numpy as np
 
+from ..actuators.firmware import Firmware
 from ..params import param
 from ..registry import register_plant
 from .base import Plant
@@ -65,7 +67,23 @@ class ServoPendulumParams:
     armature: float = param(0.02777, unit="kg·m²", source="published/m1.json (BAM's fit)",
                             doc="rotor inertia reflected to the shaft", min=0.0)
     q_offset: float = param(-0.01364, unit="rad", source="published/m1.json (BAM's fit)",
-                            doc="rest-direction offset of the arm (gravity sees q + q_offset)", min=-0.5, max=0.5)
+                            doc="rest-direction offset of the arm (gravity sees q + q_offset, as BAM's Simulator)",
+                            min=-0.5, max=0.5)
+    mode: str = param("voltage", unit="-", source="the actuator description's firmware.mode (actuators/)",
+                      doc="the firmware loop (voltage: a duty cycle; current_pd, torque_pd: a PD loop's torque)",
+                      choices=("voltage", "current_pd", "torque_pd"))
+    arm_mass: float = param(0.0, unit="kg", source="log field arm_mass (BAM's Pendulum: a uniform rod; 0: none)",
+                            doc="the arm's own mass, spread along it", min=0.0)
+    current_limit: float = param(0.0, unit="A", source="the actuator description (BAM VoltageControlledActuator "
+                                 "max_current)", doc="voltage mode's current limit as a duty window; 0: none", min=0.0)
+    damping: float = param(0.0, unit="A·s/rad^0.5 or N·m·s/rad", source="the actuator description or the log "
+                           "(BAM ErobActuator, UnitreeGo1Actuator)", doc="the PD modes' damping", min=0.0)
+    max_current: float = param(12.0, unit="A", source="BAM ErobActuator max_amps", doc="current_pd's current limit",
+                               min=0.0)
+    max_torque: float = param(23.7, unit="N·m", source="BAM UnitreeGo1Actuator", doc="torque_pd's torque limit",
+                              min=0.0)
+    torque_ratio: float = param(1.0, unit="1", source="BAM UnitreeGo1Actuator ratio", doc="torque_pd's factor on "
+                                "the P term", min=0.0)
     ff_coulomb: float = param(0.0, unit="N·m", source="testbed: a compensator, not the STS3215's firmware",
                               doc="friction feed-forward added to the firmware's voltage: R/kt*ff_coulomb*sgn(r), "
                               "r the rate of the rate-limited goal", min=0.0)
@@ -79,15 +97,15 @@ class ServoPendulumParams:
 class ServoPendulumConstants:
     """Constants read from the compiled model."""
 
-    inertia: float = constant("kg·m²", "m l^2 + armature about the shaft")
-    gravity_torque: float = constant("N·m", "m g l (the gravity torque's amplitude)")
+    inertia: float = constant("kg·m²", "m l^2 + m_a l^2/3 + armature about the shaft")
+    gravity_torque: float = constant("N·m", "(m + m_a/2) g l (the gravity torque's amplitude)")
     kt_over_R: float = constant("N·m/V", "gain of actuator motor")
     dt: float = constant("s", "physics step")
 
 
 @register_plant
 class ServoPendulum(Plant):
-    """The STS3215 pendulum bench (see the module docstring)."""
+    """The servo bench (see the module docstring)."""
 
     model_name: ClassVar[str] = "servo_pendulum"
     Params: ClassVar[type] = ServoPendulumParams
@@ -109,22 +127,38 @@ class ServoPendulum(Plant):
         p: ServoPendulumParams = self.params
         mass = spec.body("mass")
         mass.mass = p.mass
-        # the arm's rest direction tilted by q_offset about the shaft (the y axis): gravity sees q + q_offset
-        mass.pos = [p.length * math.sin(p.q_offset), 0.0, -p.length * math.cos(p.q_offset)]
+        # the arm's rest direction tilted by q_offset about the shaft (the y axis). A hinge about +y turns the
+        # down vector (0, 0, -l) to (-l sin q, 0, -l cos q), whose gravity torque is -m g l sin q: the mass at
+        # (-l sin q_offset, 0, -l cos q_offset) makes it -m g l sin(q + q_offset), BAM's Pendulum.compute_bias
+        # at q + q_offset (bam/simulate.py)
+        direction = (-math.sin(p.q_offset), -math.cos(p.q_offset))
+        mass.pos = [p.length * direction[0], 0.0, p.length * direction[1]]
         spec.geom("rod").fromto = [0.0, 0.0, 0.0, *mass.pos]
+        if p.arm_mass > 0.0:  # a uniform rod: m_a l^2/3 about the shaft, its weight at l/2 (BAM's Pendulum)
+            arm = spec.body("arm")
+            arm.explicitinertial = True
+            arm.mass = p.arm_mass
+            arm.ipos = [0.5 * p.length * direction[0], 0.0, 0.5 * p.length * direction[1]]
+            i = p.arm_mass * p.length ** 2 / 12.0
+            arm.inertia = [i, i, 1e-10]
         spec.joint("shaft").armature = p.armature
-        spec.actuator("motor").gainprm[0] = p.kt / p.R
-        spec.actuator("emf").gainprm[2] = -p.kt ** 2 / p.R
+        if p.mode == "voltage":
+            spec.actuator("motor").gainprm[0] = p.kt / p.R
+            spec.actuator("emf").gainprm[2] = -p.kt ** 2 / p.R
+        else:  # the PD firmwares compute the torque itself (N·m), back-EMF bounds included
+            spec.actuator("motor").gainprm[0] = 1.0
+            spec.actuator("emf").gainprm[2] = 0.0
 
     def post_compile(self) -> None:
         j = self._id(mujoco.mjtObj.mjOBJ_JOINT, "shaft")
         self._q, self._d = int(self.model.jnt_qposadr[j]), int(self.model.jnt_dofadr[j])
         self._motor = self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, "motor")
         self._emf = self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, "emf")
-        p: ServoPendulumParams = self.params
-        self._duty_gain = p.kp * p.error_gain * p.error_gain_ratio
+        self._firmware = Firmware(self.params)
+        self._duty_gain = self._firmware.duty_gain
 
-    COMPILED_FIELDS: ClassVar[tuple[str, ...]] = ("mass", "length", "armature", "kt", "R", "q_offset")
+    COMPILED_FIELDS: ClassVar[tuple[str, ...]] = ("mass", "length", "armature", "kt", "R", "q_offset", "arm_mass",
+                                                  "mode")
     """The parameters written into the compiled model (:meth:`edit_spec`); the others are the firmware's and the
     initial state's, which :meth:`retune` changes without compiling again."""
 
@@ -147,7 +181,7 @@ class ServoPendulum(Plant):
 
     def reset(self) -> None:
         self._goal = 0.0
-        self._goal_smooth = 0.0  # BAM's limiter state starts at 0 (not at the first position)
+        self._firmware.reset()
         self._enable = 1.0
         super().reset()
 
@@ -156,28 +190,12 @@ class ServoPendulum(Plant):
         self._goal = float(u.get("goal", self._goal))
         self._enable = 1.0 if u.get("enable", self._enable) else 0.0
 
-    def firmware(self, period: float) -> float:
-        """One update of the firmware's loop for a period of ``period`` s: the voltage it applies (V)."""
-        p: ServoPendulumParams = self.params
-        before = self._goal_smooth
-        if p.goal_rate > 0.0:
-            step = p.goal_rate * period
-            self._goal_smooth = min(max(self._goal, self._goal_smooth - step), self._goal_smooth + step)
-        else:
-            self._goal_smooth = self._goal
-        duty = (self._goal_smooth - float(self.data.qpos[self._q])) * self._duty_gain
-        if p.ff_coulomb or p.ff_viscous:  # a friction compensator in the loop (testbed, not the firmware)
-            r = (self._goal_smooth - before) / period
-            sign = (r > 0.0) - (r < 0.0)
-            duty += p.R / p.kt * (p.ff_coulomb * sign + p.ff_viscous * r) / p.vin
-        duty = min(max(duty, -p.max_duty), p.max_duty)
-        return p.vin * duty
-
     def drive(self, n: int = 1) -> None:
-        """The firmware's update for the next ``n`` physics steps: the voltage from the angle now, held."""
+        """The firmware's update for the next ``n`` physics steps (:class:`~mjfriction.actuators.Firmware`): the
+        drive from the angle and velocity now, held."""
         d = self.data
-        d.ctrl[self._motor] = self.firmware(n * self.dt) * self._enable
-        d.ctrl[self._emf] = self._enable
+        d.ctrl[self._motor], d.ctrl[self._emf] = self._firmware.update(
+            self._goal, float(d.qpos[self._q]), float(d.qvel[self._d]), n * self.dt, self._enable)
 
     def step(self, n: int = 1) -> None:
         """The firmware sets the voltage from the angle now (held over the ``n`` steps), then the physics runs."""
@@ -191,6 +209,7 @@ class ServoPendulum(Plant):
     def constants(self) -> ServoPendulumConstants:
         m, p = self.model, self.params
         body = self._id(mujoco.mjtObj.mjOBJ_BODY, "mass")
-        return ServoPendulumConstants(inertia=float(m.body_mass[body]) * p.length ** 2 + float(m.dof_armature[self._d]),
-                                      gravity_torque=float(m.body_mass[body]) * abs(float(m.opt.gravity[2])) * p.length,
+        mass, arm = float(m.body_mass[body]), float(m.body_mass[self._id(mujoco.mjtObj.mjOBJ_BODY, "arm")])
+        return ServoPendulumConstants(inertia=(mass + arm / 3) * p.length ** 2 + float(m.dof_armature[self._d]),
+                                      gravity_torque=(mass + arm / 2) * abs(float(m.opt.gravity[2])) * p.length,
                                       kt_over_R=float(m.actuator_gainprm[self._motor, 0]), dt=float(m.opt.timestep))
