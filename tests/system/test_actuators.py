@@ -55,6 +55,7 @@ def test_every_shipped_description_loads_with_a_source_for_every_value():
         with ServoPendulum(bench_params(dataclasses.replace(lg, damping=None), a), {"shaft": None}):
             pass
     assert find("sts3215v12").name == "sts3215"  # the kscalelabs fits' name
+    assert find("MX-64").name == "mx64" and find("erob80-100").name == "erob80_100"  # as logs may spell them
 
 
 def test_xl330_error_gain_is_derived_from_its_counts_divisor_and_pwm_limit(tmp_path):

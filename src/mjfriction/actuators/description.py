@@ -251,14 +251,21 @@ def known_names() -> str:
     return ", ".join(shipped())
 
 
+def _normal(name: str) -> str:
+    """A name as matched: case, '-' and '_' ignored (a log's "MX-64" is mx64)."""
+    return name.lower().replace("-", "").replace("_", "")
+
+
 def find(name_or_file: str, key: str = "--actuator", file: str | None = None) -> Description:
-    """A shipped description by its name or an alias, or a description file (a path ending ``.toml``); an unknown
+    """A shipped description by its name or an alias (case, '-' and '_' ignored), or a description file (a path
+    ending ``.toml``); an unknown
     name raises ConfigError listing the known ones and how to add one."""
     s = str(name_or_file)
     if s.endswith(".toml") or "/" in s:
         return load_description(s)
+    key_ = _normal(s)
     for d in shipped().values():
-        if s in d.names:
+        if key_ in {_normal(n) for n in d.names}:
             return d
     raise ConfigError(key, f"a shipped actuator ({known_names()}) or a description file FILE.toml of your own "
                       "(docs/your-own-servo.md; `mjfriction identify actuators` lists them)", got=s, has_got=True,

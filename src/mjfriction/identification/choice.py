@@ -29,7 +29,8 @@ def choose_description(logs: list[MeasuredLog], models: list[tuple[str, BenchMod
     files = [d for _, _, d in named.values()]  # a user's description a parameter file names: the logs' too
     for log in logs:
         if log.motor is not None:
-            d = next((f for f in files if log.motor in f.names), None) or find(log.motor, key="motor", file=log.path)
+            d = next((f for f in files if log.motor in f.names), None) or find(log.motor, key="motor",
+                                                                                file=log.path)
             named.setdefault(d.name, (log.path, "motor", d))
     if len(named) > 1:
         (f1, k1, d1), (f2, k2, d2) = list(named.values())[:2]
