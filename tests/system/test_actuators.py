@@ -44,9 +44,7 @@ def test_every_shipped_description_loads_with_a_source_for_every_value():
     lg = read_logs(STS_LOGS)[0]
     for name, d in table.items():
         for k in d.values:
-            where = "motor" if k in ("kt", "R", "armature", "q_offset", "error_gain_ratio", "torque_ratio") \
-                else "firmware"
-            assert d.sources[f"{where}.{k}"], (name, k)
+            assert d.source_of(k), (name, k)
             assert d.uses(k) and SETTINGS[k][0]
         for k, (lo, hi) in d.search.items():
             assert lo < hi and d.sources[f"search.{k}"]
@@ -301,7 +299,6 @@ def test_crossval_by_kp_holds_each_gain_out(tmp_path, capsys):
     assert [r["fold"] for r in doc["folds"]] == ["8", "32"]
     for r in doc["folds"]:
         trained = json.loads((out / "m1" / r["fold"] / "params.json").read_text())["training"]["logs"]
-        assert all(f"kp{r['fold']}" not in n for n in trained) or True
         assert {read_log(src / f"{n}.json.gz").kp for n in trained} == ({8.0, 32.0} - {float(r["fold"])})
 
 

@@ -45,7 +45,7 @@ SETTINGS: dict[str, tuple[str, str, tuple[str, ...]]] = {
     "max_duty": ("1", "duty-cycle limit", ("voltage",)),
     "goal_rate": ("rad/s", "goal-rate limit of the firmware (0: none)", MODES),
     "current_limit": ("A", "firmware current limit as a duty window (0: none)", ("voltage",)),
-    "damping": ("A·s/rad^0.5 or N·m·s/rad", "PD loop's damping (a log's damping overrides)",
+    "damping": ("A^0.5·s/rad^0.5 or N·m·s/rad", "PD loop's damping (a log's damping overrides)",
                 ("current_pd", "torque_pd")),
     "max_current": ("A", "current limit of the PD loop", ("current_pd",)),
     "max_torque": ("N·m", "torque limit of the PD loop", ("torque_pd",)),
@@ -90,6 +90,10 @@ class Description:
     @property
     def names(self) -> tuple[str, ...]:
         return (self.name, *self.aliases)
+
+    def source_of(self, key: str) -> str:
+        """Where the description's value of the constant ``key`` comes from."""
+        return self.sources[f"{'motor' if key in _MOTOR else 'firmware'}.{key}"]
 
     def uses(self, key: str) -> bool:
         """Whether this firmware uses the constant ``key``."""
@@ -207,7 +211,7 @@ def load_description(path: str | Path) -> Description:
     sources = doc["sources"]
     if not isinstance(sources, dict) or not all(isinstance(v, str) and v for v in sources.values()):
         raise ConfigError("sources", "a table of non-empty strings", file=file)
-    needed = [f"{'motor' if k in _MOTOR else 'firmware'}.{k}" for k in values] + ["firmware.mode"]
+    needed = [f"{'motor' if k in _MOTOR else 'firmware'}.{k}" for k in values] + ["firmware.mode"]  # source_of's
     needed += [f"search.{k}" for k in search] + [f"derivation.{k}" for k in derivation]
     needed += ["search.friction"] if friction_search else []
     for key in needed:
@@ -256,6 +260,11 @@ def _normal(name: str) -> str:
     return name.lower().replace("-", "").replace("_", "")
 
 
+def same_name(name: str, d: Description) -> bool:
+    """Whether ``name`` names ``d`` (its name or an alias, as :func:`find` matches)."""
+    return _normal(name) in {_normal(n) for n in d.names}
+
+
 def find(name_or_file: str, key: str = "--actuator", file: str | None = None) -> Description:
     """A shipped description by its name or an alias (case, '-' and '_' ignored), or a description file (a path
     ending ``.toml``); an unknown
@@ -263,9 +272,8 @@ def find(name_or_file: str, key: str = "--actuator", file: str | None = None) ->
     s = str(name_or_file)
     if s.endswith(".toml") or "/" in s:
         return load_description(s)
-    key_ = _normal(s)
     for d in shipped().values():
-        if key_ in {_normal(n) for n in d.names}:
+        if same_name(s, d):
             return d
     raise ConfigError(key, f"a shipped actuator ({known_names()}) or a description file FILE.toml of your own "
                       "(docs/your-own-servo.md; `mjfriction identify actuators` lists them)", got=s, has_got=True,

@@ -26,11 +26,9 @@ def actuator_table() -> str:
                   f"Firmware: `{d.mode}`, {d.sources['firmware.mode']}.", "",
                   "| constant | value | unit | search range | source |", "|---|---|---|---|---|"]
         for k, v in d.values.items():
-            motor = k in ("kt", "R", "armature", "q_offset", "error_gain_ratio", "torque_ratio")
-            where = "motor" if motor else "firmware"
             rng = d.search.get(k)
             lines.append(f"| {k} | {_g(v)} | {SETTINGS[k][0]} | {f'{_g(rng[0])} - {_g(rng[1])}' if rng else '-'} | "
-                         f"{d.sources.get(f'{where}.{k}', '')} |")
+                         f"{d.source_of(k)} |")
         if d.friction_search:
             lines += ["", "Friction search ranges: " + ", ".join(f"{k} {_g(a)} - {_g(b)}"
                                                                 for k, (a, b) in d.friction_search.items())

@@ -174,14 +174,16 @@ ENCODER_QUANTUM = 2 * math.pi / 4096
 """rad: the STS3215's position resolution (a 12-bit magnetic encoder; the logs' positions are multiples of it)."""
 
 
-def synthesize(log: MeasuredLog, law: FrictionLaw | None, actuator: Actuator, *, quantum: float = ENCODER_QUANTUM,
+def synthesize(log: MeasuredLog, law: FrictionLaw | None, actuator: Actuator, *, quantum: float | None = None,
                recorded_every: int = 2, phase: float = 0.5, physics_dt: float | None = None) -> MeasuredLog:
     """A log our simulator writes from known parameters, sampled as the real ones were: the same conditions,
-    goals and torque enables as ``log``; the simulated angle read by the encoder (quantised to ``quantum``,
-    0: not quantised) every ``recorded_every`` samples, ``phase`` of a sample after the grid (the source
-    recorded at 100 Hz, off the 200 Hz grid), and interpolated linearly back onto the log's times (as the
-    source resampled its logs). The speed is left out (the simulation then starts at rest from the first
-    position)."""
+    goals and torque enables as ``log``; the simulated angle read by the encoder (quantised to ``quantum``, by
+    default one count of the actuator's ``encoder_counts``; 0: not quantised) every ``recorded_every`` samples,
+    ``phase`` of a sample after the grid (the source recorded at 100 Hz, off the 200 Hz grid), and interpolated
+    linearly back onto the log's times (as the source resampled its logs). The speed is left out (the simulation
+    then starts at rest from the first position)."""
+    if quantum is None:
+        quantum = 2 * math.pi / actuator.encoder_counts if actuator.encoder_counts > 0 else 0.0
     start = dataclasses.replace(log, speed=None)
     q = simulate_log(start, law, actuator, physics_dt=physics_dt)
     t = log.t

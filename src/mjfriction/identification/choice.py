@@ -9,7 +9,7 @@ NAME|FILE`` overrides them all (the command then says which names it overrode).
 
 from __future__ import annotations
 
-from ..actuators.description import Description, find, known_names
+from ..actuators.description import Description, find, known_names, same_name
 from ..errors import ConfigError
 from .logs import MeasuredLog
 from .model import BenchModel
@@ -29,8 +29,8 @@ def choose_description(logs: list[MeasuredLog], models: list[tuple[str, BenchMod
     files = [d for _, _, d in named.values()]  # a user's description a parameter file names: the logs' too
     for log in logs:
         if log.motor is not None:
-            d = next((f for f in files if log.motor in f.names), None) or find(log.motor, key="motor",
-                                                                                file=log.path)
+            d = next((f for f in files if same_name(log.motor, f)), None) or find(log.motor, key="motor",
+                                                                                    file=log.path)
             named.setdefault(d.name, (log.path, "motor", d))
     if len(named) > 1:
         (f1, k1, d1), (f2, k2, d2) = list(named.values())[:2]
@@ -46,7 +46,7 @@ def choose_description(logs: list[MeasuredLog], models: list[tuple[str, BenchMod
 
 def override_note(logs: list[MeasuredLog], models: list[tuple[str, BenchModel]], d: Description) -> str | None:
     """A line saying which names ``--actuator`` overrode (None where every name was ``d``'s already)."""
-    others = sorted({lg.motor for lg in logs if lg.motor is not None and lg.motor not in d.names}
+    others = sorted({lg.motor for lg in logs if lg.motor is not None and not same_name(lg.motor, d)}
                     | {m.actuator.name for _, m in models if m.actuator.name != d.name})
     if not others:
         return None

@@ -37,7 +37,7 @@ import numpy as np
 
 from ..errors import ConfigError
 
-__all__ = ["MeasuredLog", "read_log", "read_logs", "log_name", "LOG_SUFFIXES"]
+__all__ = ["MeasuredLog", "read_log", "read_logs", "log_name", "finite_number", "LOG_SUFFIXES"]
 
 LOG_SUFFIXES = (".json.gz", ".json", ".csv")
 """The file endings :func:`read_logs` reads in a folder (and run folders, by their ``run.mcap``)."""
@@ -84,7 +84,7 @@ def log_name(path: Path) -> str:
     return path.stem
 
 
-def _number(value, file: str, key: str, *, positive: bool = False) -> float:
+def finite_number(value, file: str, key: str, *, positive: bool = False) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise ConfigError(key, "a finite number", got=value, has_got=True, file=file)
     if positive and value <= 0:
@@ -98,7 +98,7 @@ def _dt(t: np.ndarray, file: str, key: str, declared=None) -> float:
     if len(t) < 2:
         raise ConfigError(key, "at least two samples", got=len(t), has_got=True, file=file)
     steps = np.diff(t)
-    dt = float(np.median(steps)) if declared is None else _number(declared, file, "dt", positive=True)
+    dt = float(np.median(steps)) if declared is None else finite_number(declared, file, "dt", positive=True)
     if not dt > 0 or np.max(np.abs(steps - dt)) > 0.01 * dt:
         raise ConfigError(key, f"evenly spaced, increasing times (spacing {dt:g} s within 1 %)", file=file)
     return dt
@@ -144,14 +144,14 @@ def _read_bam(path: Path) -> MeasuredLog:
     if motor is not None and (not isinstance(motor, str) or not motor):
         raise ConfigError("motor", "the actuator's name (a string)", got=motor, has_got=True, file=file)
     arm_key = "arm_mass" if "arm_mass" in top else "arm-mass"  # BAM's recorders write either; its reader takes both
-    arm_mass = _number(top[arm_key], file, arm_key) if arm_key in top else 0.0
+    arm_mass = finite_number(top[arm_key], file, arm_key) if arm_key in top else 0.0
     if arm_mass < 0:
         raise ConfigError(arm_key, "a mass >= 0 (kg)", got=arm_mass, has_got=True, file=file)
-    damping = None if top.get("damping") is None else _number(top["damping"], file, "damping")
+    damping = None if top.get("damping") is None else finite_number(top["damping"], file, "damping")
     return MeasuredLog(motor=motor, arm_mass=arm_mass, damping=damping,
-        name=log_name(path), path=file, mass=_number(top["mass"], file, "mass", positive=True),
-        length=_number(top["length"], file, "length", positive=True), kp=_number(top["kp"], file, "kp"),
-        vin=None if vin is None else _number(vin, file, "vin", positive=True),
+        name=log_name(path), path=file, mass=finite_number(top["mass"], file, "mass", positive=True),
+        length=finite_number(top["length"], file, "length", positive=True), kp=finite_number(top["kp"], file, "kp"),
+        vin=None if vin is None else finite_number(vin, file, "vin", positive=True),
         trajectory=str(top.get("trajectory", "")), dt=_dt(t, file, "entries[].timestamp", top.get("dt")), t=t,
         position=column("position"), goal=column("goal_position"),
         enable=column("torque_enable", required=False, default=np.ones(len(entries))),
@@ -205,7 +205,7 @@ def _read_csv(path: Path) -> MeasuredLog:
         if key not in meta:
             return None
         try:
-            return _number(float(meta[key]), file, key, positive=key not in ("kp", "arm_mass", "damping"))
+            return finite_number(float(meta[key]), file, key, positive=key not in ("kp", "arm_mass", "damping"))
         except ValueError:
             raise ConfigError(key, "a number", got=meta[key], has_got=True, file=file) from None
 
@@ -243,7 +243,7 @@ def _read_run(path: Path) -> MeasuredLog:
     cmd = data.signals["/command"]
     t = true["t"]
     return MeasuredLog(
-        motor=resolved.get("plant", {}).get("actuator"), arm_mass=float(plant.get("arm_mass", 0.0)),
+        motor=None, arm_mass=float(plant.get("arm_mass", 0.0)),  # a scenario names no actuator: a params file must
         damping=float(plant["damping"]) if plant.get("damping") else None,
         name=folder.name, path=file, mass=float(plant["mass"]), length=float(plant["length"]),
         kp=float(plant["kp"]), vin=float(plant["vin"]), trajectory=resolved.get("scenario", {}).get("name", ""),

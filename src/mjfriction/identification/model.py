@@ -27,7 +27,6 @@ the description's value (BAM's starting value, as BAM's loader keeps it). Any ot
 
 from __future__ import annotations
 
-import dataclasses
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -38,6 +37,7 @@ from ..friction import FrictionLaw, make_law
 from ..friction.extended import MODELS, ExtendedFriction
 from ..params import as_dict, describe
 from .bench import Actuator
+from .logs import finite_number
 
 __all__ = ["BenchModel", "read_model", "write_model", "plant_keys", "BAM_KEYS", "SCHEMA_VERSION"]
 
@@ -75,7 +75,6 @@ class BenchModel:
                 if k not in _OVERRIDES or getattr(self.actuator, k) is not None}
 
 
-
 def write_model(path: str | Path, m: BenchModel) -> Path:
     """Write ``params.json`` (see the module docstring)."""
     plant = m.plant_table()
@@ -92,12 +91,6 @@ def write_model(path: str | Path, m: BenchModel) -> Path:
     return p
 
 
-def _value(v, key: str, file: str) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise ConfigError(key, "a number", got=v, has_got=True, file=file)
-    return float(v)
-
-
 def _actuator(d: Description, table: dict, file: str, prefix: str, names: dict[str, str] | None = None) -> Actuator:
     """``d``'s actuator with the constants of ``table`` (its keys renamed by ``names``); a key that is no
     constant of ``d``'s firmware is refused."""
@@ -107,7 +100,7 @@ def _actuator(d: Description, table: dict, file: str, prefix: str, names: dict[s
         if not (const in SETTINGS and d.uses(const) and const not in _NOT_IN_FILE):
             raise ConfigError(f"{prefix}{k}", f"a constant of the {d.name} firmware ({d.mode}: "
                               f"{', '.join(plant_keys(d.mode))})", file=file)
-        kw[const] = _value(v, f"{prefix}{k}", file)
+        kw[const] = finite_number(v, file, f"{prefix}{k}")
     return d.actuator(**kw)
 
 
@@ -155,7 +148,7 @@ def read_model(path: str | Path, actuator: Description | None = None) -> BenchMo
         if version == 1:  # the STS3215 bench of schema 1, whose gravity saw q - q_offset
             d = _description("sts3215", actuator, file)
             if "q_offset" in plant:
-                plant["q_offset"] = -_value(plant["q_offset"], "plant.q_offset", file)
+                plant["q_offset"] = -finite_number(plant["q_offset"], file, "plant.q_offset")
         else:
             d = _description(doc["actuator"], actuator, file)
         return BenchModel(model=str(doc["model"]), law=law, actuator=_actuator(d, plant, file, "plant."),
@@ -173,21 +166,12 @@ def read_model(path: str | Path, actuator: Description | None = None) -> BenchMo
         if k not in terms and k not in BAM_KEYS and k not in ("model", "actuator"):
             raise ConfigError(k, f"a field of BAM's {model} ({', '.join(terms)}) or of its actuator "
                               f"({', '.join(BAM_KEYS)})", file=file)
-    try:
-        law = ExtendedFriction(**{k: _value(doc[k], k, file) for k in terms}, directional=model in ("m5", "m6"))
-        law.validate("")
-    except (TypeError, ValueError) as e:
-        if isinstance(e, ConfigError):
-            raise ConfigError(e.key.lstrip("."), e.expected, got=e.got, has_got=e.has_got, file=file) from None
-        raise ConfigError(terms[0], f"numbers ({e})", file=file) from None
+    try:  # through the law's declared limits, as a scenario's [friction] table
+        law = make_law({"law": ExtendedFriction.name, **{k: doc[k] for k in terms},
+                        "directional": model in ("m5", "m6")}, "")
+    except ConfigError as e:
+        raise e.with_file(file) from None
     act = _actuator(d, {k: v for k, v in doc.items() if k in BAM_KEYS}, file, "", names=BAM_KEYS)
     return BenchModel(model=model, law=law, actuator=act,
                       source=f"BAM published file {p.name} (actuator {doc.get('actuator', '?')})")
 
-
-def with_actuator(m: BenchModel, d: Description) -> BenchModel:
-    """``m`` on the description ``d`` (its constants that ``d``'s firmware uses kept)."""
-    if m.actuator.name == d.name and m.actuator.mode == d.mode:
-        return m
-    keep = {k: getattr(m.actuator, k) for k in plant_keys(d.mode) if k in plant_keys(m.actuator.mode)}
-    return dataclasses.replace(m, actuator=d.actuator(**{k: v for k, v in keep.items() if v is not None}))

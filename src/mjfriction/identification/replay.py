@@ -107,7 +107,7 @@ def replay(plant: ServoPendulum, goal: np.ndarray, enable: np.ndarray, n_sub: in
     per sample and holding its drive over ``n_sub`` physics steps; NaN from the sample where the
     simulation diverged (MuJoCo warned and reset the data) on."""
     p = plant.params
-    prm = np.array([p.goal_rate, plant._duty_gain, p.vin, p.max_duty, p.ff_coulomb, p.ff_viscous,
+    prm = np.array([p.goal_rate, plant._firmware.duty_gain, p.vin, p.max_duty, p.ff_coulomb, p.ff_viscous,
                     n_sub * plant.dt, p.R, p.kt, 1.0 if (p.ff_coulomb or p.ff_viscous) else 0.0,
                     float(MODE_CODES[p.mode]), p.current_limit, p.kp, p.damping, p.max_current, p.max_torque,
                     p.torque_ratio])

@@ -76,7 +76,7 @@ class ServoPendulumParams:
                             doc="the arm's own mass, spread along it", min=0.0)
     current_limit: float = param(0.0, unit="A", source="the actuator description (BAM VoltageControlledActuator "
                                  "max_current)", doc="voltage mode's current limit as a duty window; 0: none", min=0.0)
-    damping: float = param(0.0, unit="A·s/rad^0.5 or N·m·s/rad", source="the actuator description or the log "
+    damping: float = param(0.0, unit="A^0.5·s/rad^0.5 or N·m·s/rad", source="the actuator description or the log "
                            "(BAM ErobActuator, UnitreeGo1Actuator)", doc="the PD modes' damping", min=0.0)
     max_current: float = param(12.0, unit="A", source="BAM ErobActuator max_amps", doc="current_pd's current limit",
                                min=0.0)
@@ -155,7 +155,6 @@ class ServoPendulum(Plant):
         self._motor = self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, "motor")
         self._emf = self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, "emf")
         self._firmware = Firmware(self.params)
-        self._duty_gain = self._firmware.duty_gain
 
     COMPILED_FIELDS: ClassVar[tuple[str, ...]] = ("mass", "length", "armature", "kt", "R", "q_offset", "arm_mass",
                                                   "mode")
