@@ -17,6 +17,7 @@ from mjfriction.errors import ConfigError
 from mjfriction.identification.bench import bench_params, log_mae, simulate_log, simulate_logs
 from mjfriction.identification.logs import read_log, read_logs
 from mjfriction.identification.model import read_model, write_model
+from mjfriction.identification.reproduction.reproduce import SYNTH_LOG_TOL, SYNTH_MEAN_TOL
 from mjfriction.paths import repo_data_dir
 from mjfriction.plants.servo_pendulum import ServoPendulum
 
@@ -25,13 +26,6 @@ SYNTH = DATA / "bam_synthetic"
 BAM_PUBLISHED = DATA / "bam_published"
 STS_LOGS = DATA / "sts3215" / "logs"
 G = 9.80665
-# the bench against BAM's simulator (tools/bam_synthetic_logs.py), mean over each actuator's logs of a model:
-# measured 1.4e-3 (erob80_100) ... 5.6e-3 rad (mx64 M6), the worst log 2.2e-2 (mx64 lift_and_drop, the free
-# swing after the torque is released). By construction: BAM advances q by dq dt + a dt^2 / 2 after the velocity
-# update, MuJoCo's Euler by dq dt; with BAM's step patched to MuJoCo's the means fall to 1.1e-4 ... 1.1e-3 rad.
-# Tolerance: 0.01 rad a mean (1.8x the worst measured, a third of the real STS3215 logs' best score) and
-# 0.04 rad a log.
-SYNTH_MEAN_TOL, SYNTH_LOG_TOL = 0.01, 0.04
 
 
 def test_every_shipped_description_loads_with_a_source_for_every_value():
@@ -101,7 +95,7 @@ def test_the_bench_replays_bam_s_own_simulator_for_every_actuator(actuator, mode
     """Logs BAM's simulator wrote from BAM's published parameters (tools/bam_synthetic_logs.py: the five
     trajectories, two gains, an arm mass where BAM's recorders log one), replayed on our bench from the same
     file with no option: the mean |q_ours - q_BAM| within SYNTH_MEAN_TOL, each log within SYNTH_LOG_TOL (the
-    tolerance's derivation at the top of this file). Mutation caught: another servo's firmware (the STS3215's
+    tolerance's derivation: SYNTH_MEAN_TOL's docstring). Mutation caught: another servo's firmware (the STS3215's
     rate limiter on a Dynamixel), the arm mass ignored, eRob's damping not read from the log, the PD modes'
     torque bounds left out."""
     logs, m = _synthetic(actuator, model)
@@ -309,3 +303,26 @@ def test_identify_actuators_lists_every_description_with_its_sources(capsys):
     text = capsys.readouterr().out
     for name, d in shipped().items():
         assert f"## {name}:" in text and d.sources["firmware.mode"] in text
+
+
+def test_our_models_convert_to_bam_s_format_and_back(tmp_path):
+    """to_bam: the shipped STS3215 fits and BAM's MX-64 file written in BAM's format read back as the same model
+    (the STS3215's max_velocity and error_gain_ratio carried, the MX-64's not: BAM's MX model has neither); a
+    model whose constant BAM holds fixed differs (an error gain) or whose law BAM lacks is refused. Mutation
+    caught: a fitted goal rate lost on the way to BAM, a constant BAM cannot set silently dropped."""
+    from mjfriction.identification.bam_format import to_bam, write_bam
+
+    for f in (repo_data_dir().parent / "models" / "servo_pendulum" / "identified" / "m6.json",
+              BAM_PUBLISHED / "mx64" / "m6.json"):
+        m = read_model(f)
+        m = dataclasses.replace(m, actuator=dataclasses.replace(m.actuator, goal_rate=4.0)) \
+            if m.actuator.name == "sts3215" else m
+        back = read_model(write_bam(tmp_path / "bam.json", m))
+        assert back.law == m.law and back.actuator == m.actuator
+    doc = to_bam(read_model(BAM_PUBLISHED / "mx64" / "m1.json"))
+    assert "max_velocity" not in doc and "error_gain_ratio" not in doc and doc["actuator"] == "mx64"
+    sts = read_model(DATA / "sts3215" / "published" / "m1.json")
+    with pytest.raises(ConfigError, match="plant.error_gain"):
+        to_bam(dataclasses.replace(sts, actuator=dataclasses.replace(sts.actuator, error_gain=0.2)))
+    with pytest.raises(ConfigError, match="m1 ... m6"):
+        to_bam(read_model(repo_data_dir().parent / "models" / "servo_pendulum" / "identified" / "lugre.json"))

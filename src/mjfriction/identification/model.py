@@ -44,7 +44,7 @@ __all__ = ["BenchModel", "read_model", "write_model", "plant_keys", "BAM_KEYS", 
 SCHEMA_VERSION = 2
 BAM_KEYS = {"kt": "kt", "R": "R", "armature": "armature", "q_offset": "q_offset",
             "error_gain_ratio": "error_gain_ratio", "max_velocity": "goal_rate", "ratio": "torque_ratio",
-            "max_torque": "max_torque", "current_limit": "current_limit"}
+            "max_torque": "max_torque"}
 """A BAM file's actuator fields and the constants they set (``bam/*/actuator.py``: ``max_velocity`` is the
 STS3215's goal-rate limit, ``ratio`` the Unitree's factor on its P term)."""
 
