@@ -5,7 +5,8 @@
 #   STEP=fits bash tools/identify_sts3215.sh  one step only: fits (M1-M6 on all logs), laws (the other laws on
 #                                             all logs), mass (CV of M1, M3, M6 by mass), laws_mass (CV of
 #                                             Stribeck, LuGre, classical by mass), trajectory (CV of M1, M3 by
-#                                             trajectory type)
+#                                             trajectory type); vs_bam (not in all: against BAM's own fit, with
+#                                             BAM's source, see the step)
 # Every fit is resumable: run the same command again after a stop and it goes on. Settings (env):
 # WORKERS (2), BUDGET (1000 evaluations per fit of M1-M6), LAW_BUDGET (600, the other laws), TRAJ_BUDGET (600,
 # the CV by trajectory type), LAW_CV_BUDGET (300, the CV by mass of Stribeck, LuGre and the
@@ -52,4 +53,34 @@ fi
 if [ "$STEP" = all ] || [ "$STEP" = trajectory ]; then
   "$MJ" identify crossval --logs "$LOGS" --workers "$W" --budget "$TB" --model m1 m3 --chain --by trajectory \
     --baseline "$PUB"/m{1,3,6}.json --out "$OUT/cv_trajectory"
+fi
+if [ "$STEP" = vs_bam ]; then
+  # Against BAM's own fit (docs/identification.md, "Against BAM's own fit"): both fitted on the 0.535 and
+  # 1.168 kg logs, scored on the 0.969 kg ones in both simulators. Needs BAM's source (BAM=path, a checkout of
+  # Rhoban/bam) and a Python that runs it with numpy, colorama, optuna, cmaes and wandb (BAM_PY); SEED (1).
+  : "${BAM:?set BAM to a checkout of Rhoban/bam}" "${BAM_PY:?set BAM_PY to the Python that runs BAM}"
+  S=${SEED:-1}
+  V="$OUT/vs_bam"
+  mkdir -p "$V/train" "$V/held" "$V/bam"
+  "${MJ%mjfriction}python" - "$LOGS" "$V" <<'PY'
+import gzip, json, sys
+from pathlib import Path
+for p in sorted(Path(sys.argv[1]).glob("*.json.gz")):
+    d = json.loads(gzip.decompress(p.read_bytes()))
+    where = "held" if abs(d["mass"] - 0.969) < 1e-3 else "train"
+    (Path(sys.argv[2]) / where / p.name[:-3]).write_text(json.dumps(d))  # BAM reads .json only
+PY
+  fitv() { "$MJ" identify fit --logs "$LOGS" --exclude-mass 0.969 --workers "$W" --budget "$B" --seed "$S" \
+           --no-progress "$@"; }
+  fitv --model m1 --out "$V/m1"
+  fitv --model m1 --free error_gain_ratio goal_rate --start "$V/m1/params.json" --out "$V/m1_free"
+  fitv --model m3 --free error_gain_ratio goal_rate --start "$V/m1_free/params.json" --out "$V/m3_free"
+  (cd "$BAM" && "$BAM_PY" -m bam.fit --logdir "$OLDPWD/$V/train" --actuator sts3215 --model m1 --trials 4300 \
+     --output "$OLDPWD/$V/bam/bam_m1.json" > /dev/null)
+  (cd "$BAM" && "$BAM_PY" -m bam.fit --logdir "$OLDPWD/$V/train" --actuator sts3215 --model m6 --trials 4000 \
+     --output "$OLDPWD/$V/bam/bam_m6.json" > /dev/null)
+  for f in m1 m1_free m3_free; do "${MJ%mjfriction}python" tools/to_bam.py "$V/$f/params.json" --out "$V/bam/ours_$f.json"; done
+  "$BAM_PY" tools/bam_score.py --bam "$BAM" --logs "$V/held" "$V"/bam/*.json
+  "$MJ" identify compare --logs "$V/held" --out "$V/compare" --params "$V"/bam/bam_m{1,6}.json \
+    "$V"/{m1,m1_free,m3_free}/params.json
 fi
