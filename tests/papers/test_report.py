@@ -139,11 +139,13 @@ def test_quick_numbers_are_within_their_stated_tolerance_of_the_full_forms(repor
         rows = quick_against_full(json.loads((report / name / "checks.json").read_text()), full)
         assert len(rows) == len(full) >= 4, name
         assert all(r["within"] for r in rows), (name, [r for r in rows if not r["within"]])
+    n = len(registry.reproductions())
+    assert n == 6  # P0-P4 and the identification's
     lines = terminal_summary(report, "quick").splitlines()
-    assert len(lines) == 5 and all("within tolerance of the full form" in ln and "outside" not in ln
+    assert len(lines) == n and all("within tolerance of the full form" in ln and "outside" not in ln
                                    for ln in lines), lines
     page = (report / "index.html").read_text()
-    assert page.count("<h3>Quick form against the full form</h3>") == 5 and "OUTSIDE" not in page
+    assert page.count("<h3>Quick form against the full form</h3>") == n and "OUTSIDE" not in page
     import re
 
     m = re.search(r"(\d+) of (\d+) quick numbers within their stated tolerance of the full form", page)
