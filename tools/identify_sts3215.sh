@@ -34,6 +34,9 @@ if [ "$STEP" = all ] || [ "$STEP" = fits ]; then
   fit --model m4 --start "$OUT/m3/params.json" --out "$OUT/m4"
   fit --model m5 --start "$OUT/m3/params.json" --out "$OUT/m5"
   fit --model m6 --start "$OUT/m5/params.json" --out "$OUT/m6"
+  # the firmware's goal rate and error-gain ratio freed, each from the fit with them held
+  fit --model m1 --free error_gain_ratio goal_rate --start "$OUT/m1/params.json" --out "$OUT/m1_firmware"
+  fit --model m3 --free error_gain_ratio goal_rate --start "$OUT/m1_firmware/params.json" --out "$OUT/m3_firmware"
   "$MJ" identify compare --logs "$LOGS" --workers "$W" --out "$OUT/compare" \
     --params "$PUB"/m{1,2,3,4,5,6}.json "$OUT"/m{1,2,3,4,5,6}/params.json
 fi

@@ -48,7 +48,8 @@ PUBLISHED_TOL = 0.05
 """BAM's published files on the bench: within 5 % of BAM's own scores (the issue's criterion)."""
 
 _MODELS = ("m1", "m2", "m3", "m4", "m5", "m6")
-_LAWS = ("stribeck", "lugre", "classical", "dahl", "karnopp")
+_LAWS = ("m1_firmware", "m3_firmware", "stribeck", "lugre", "classical", "dahl", "karnopp")
+"""The other shipped fits: M1 and M3 with the firmware's goal rate and error-gain ratio freed, the other laws."""
 
 
 def _data() -> Path:
@@ -115,7 +116,7 @@ def _sts3215(out: Path, progress) -> tuple[list[list], list[list], list[tuple], 
     rows = [[m.upper(), f"{BAM_SCORES[m]:.4f}", f"{scores['published'][m]:.4f}",
              f"{100 * (scores['published'][m] / BAM_SCORES[m] - 1):+.1f} %", f"{scores['ours'][m]:.4f}",
              f"{OURS_IN_BAM[m]:.4f}"] for m in _MODELS]
-    law_rows = [[law, f"{v:.4f}"] for law, v in laws.items()]
+    law_rows = [[law, f"{v:.4f}"] for law, v in laws.items()]  # fit, score
     checks = [(f"BAM's published {m.upper()} on the bench, against BAM's {BAM_SCORES[m]} (rad)",
                scores["published"][m], f"within {PUBLISHED_TOL:.0%}",
                abs(scores["published"][m] / BAM_SCORES[m] - 1) < PUBLISHED_TOL) for m in _MODELS]
@@ -163,9 +164,11 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
         "MAE in BAM's convention (each log's mean |q_sim - q_log|, averaged over logs). BAM's simulator: "
         "tools/bam_score.py (the shipped fits converted by tools/to_bam.py). The shipped fits were fitted on these "
         "logs (training scores); held-out scores: docs/identification.md.")
-    files["laws"] = write_table(out, "sts3215_laws", ["law", "shipped fit, our bench (rad)"], law_rows,
-                                "The STS3215's 180 logs: the other laws' shipped fits",
-                                "models/servo_pendulum/identified/<law>.json on the bench.")
+    files["laws"] = write_table(out, "sts3215_laws", ["shipped fit", "our bench (rad)"], law_rows,
+                                "The STS3215's 180 logs: the other shipped fits",
+                                "models/servo_pendulum/identified/<name>.json on the bench: M1 and M3 with the "
+                                "firmware's goal rate and error-gain ratio freed (`--free error_gain_ratio "
+                                "goal_rate`, each from the one before), and the other laws.")
     files["checks"] = write_checks(out, synth_checks + sts_checks)
     (out / "identification.json").write_text(json.dumps(scores, indent=2) + "\n")
     files["json"] = out / "identification.json"
