@@ -20,14 +20,13 @@ from mjfriction.errors import ConfigError
 from mjfriction.identification.bench import log_mae, simulate_log
 from mjfriction.identification.logs import read_log, read_logs
 from mjfriction.identification.model import read_model, write_model
+from mjfriction.identification.reproduction.reproduce import BAM_SCORES  # BAM's simulator on these logs
 from mjfriction.paths import repo_data_dir
 
 DATA = repo_data_dir() / "sts3215"
 LOGS = DATA / "logs"
 PUBLISHED = DATA / "published"
-# BAM's own simulator on these 180 logs (the measurement; shared/reference/sts3215/README.md)
 STS = find("sts3215")
-BAM_SCORES = {"m1": 0.0342, "m2": 0.0332, "m3": 0.0328, "m4": 0.0317, "m5": 0.0314, "m6": 0.0313}
 
 
 def test_measured_data_is_the_shared_reference_byte_for_byte():
