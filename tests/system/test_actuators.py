@@ -296,6 +296,31 @@ def test_crossval_by_kp_holds_each_gain_out(tmp_path, capsys):
         assert {read_log(src / f"{n}.json.gz").kp for n in trained} == ({8.0, 32.0} - {float(r["fold"])})
 
 
+def test_crossval_folds_deal_the_gains_into_halves(tmp_path, capsys):
+    """crossval --by kp --folds 2: the sorted gains dealt in turn into two folds (8 and 32 against 16), each fit
+    on the other fold's logs only; more folds than gains is one line. Mutation caught: folds of one value each,
+    or a fold's logs in its own training set."""
+    src = tmp_path / "logs"
+    src.mkdir()
+    import shutil
+
+    pick = [lg for lg in read_logs(STS_LOGS) if lg.trajectory == "sin_sin" and lg.length == 0.1
+            and lg.mass == 0.535 and lg.kp in (8.0, 16.0, 32.0)]
+    for lg in pick:
+        shutil.copy(lg.path, src / Path(lg.path).name)
+    out = tmp_path / "cv"
+    assert main(["identify", "crossval", "--logs", str(src), "--model", "m1", "--by", "kp", "--folds", "2",
+                 "--budget", "3", "--out", str(out), "--no-progress"]) == 0, capsys.readouterr().err
+    doc = json.loads((out / "crossval.json").read_text())
+    assert [(r["fold"], r["held_logs"], r["train_logs"]) for r in doc["folds"]] == [("8+32", 2, 1), ("16", 1, 2)]
+    trained = json.loads((out / "m1" / "8_32" / "params.json").read_text())["training"]["logs"]
+    assert {read_log(src / f"{n}.json.gz").kp for n in trained} == {16.0}
+    capsys.readouterr()
+    assert main(["identify", "crossval", "--logs", str(src), "--model", "m1", "--by", "kp", "--folds", "4",
+                 "--out", str(tmp_path / "cv4"), "--no-progress"]) == 2
+    assert "'--folds'" in capsys.readouterr().err
+
+
 def test_identify_actuators_lists_every_description_with_its_sources(capsys):
     """`mjfriction identify actuators` prints every shipped description with its constants and sources.
     Mutation caught: a description missing from the table."""

@@ -57,6 +57,9 @@ def configure(p: argparse.ArgumentParser) -> None:
     cv.add_argument("--model", required=True, nargs="+", help="models to fit (m1 ... m6, or registered laws)")
     cv.add_argument("--by", default="mass", choices=("mass", "trajectory", "kp"),
                     help="what a fold holds out (mass; kp: a firmware gain, as BAM validates)")
+    cv.add_argument("--folds", type=int, default=None, metavar="N",
+                    help="deal the --by values into N folds in turn (--by kp --folds 2: fit on half the gains, "
+                    "score on the other half, both ways; default: one fold per value)")
     cv.add_argument("--free", nargs="*", default=[], metavar="NAME",
                     help="firmware constants to fit beside the description's (e.g. error_gain_ratio goal_rate)")
     cv.add_argument("--baseline", nargs="*", default=[], help="fixed parameter files scored on the same folds")
@@ -207,6 +210,10 @@ def _crossval(args: argparse.Namespace, logs, out: Path, pool: dict, d, read: di
     if len(folds) < 2:
         raise ConfigError("--by", f"logs of at least two {args.by} values to hold out in turn", got=folds,
                           has_got=True)
+    if args.folds is not None:
+        if not 2 <= args.folds <= len(folds):
+            raise ConfigError("--folds", f"a number of folds from 2 to the {len(folds)} {args.by} values of the "
+                              "logs", got=args.folds, has_got=True)
     state = {"bar": None, "desc": None}
 
     def progress(desc, n, total, best):
@@ -218,7 +225,8 @@ def _crossval(args: argparse.Namespace, logs, out: Path, pool: dict, d, read: di
             state["bar"], state["desc"] = _bar(total, desc), desc
         state["bar"].set(n, postfix=f"best {best:.5f} rad")
     try:
-        doc = crossvalidate(logs, args.model, out, description=d, by=args.by, baselines=baselines,
+        doc = crossvalidate(logs, args.model, out, description=d, by=args.by, folds=args.folds,
+                            baselines=baselines,
                             budget=args.budget, seed=args.seed, chain=args.chain, free=tuple(args.free),
                             progress=progress, **pool)
     finally:

@@ -4,7 +4,10 @@ With one repetition of each condition (the STS3215 logs), logs cannot be held ou
 are the values of one condition instead: ``by="mass"`` holds out every log of one mass (extrapolation to a
 mass the fit never saw, or interpolation between two it did), ``by="trajectory"`` every log of one
 excitation type, ``by="kp"`` every log of one firmware gain (BAM's ``--validation_kp``: a model must hold at a
-gain it was not fitted at). In each fold, each model is fitted (:func:`.fit.fit`, its own resumable folder
+gain it was not fitted at). With ``folds = n``, the sorted values are dealt into ``n`` groups in turn
+(``--by kp --folds 2`` on gains 4 8 12 16 24 32: fits on 4 12 24 scored on 8 16 32, and the reverse), so a fold
+holds out several values at once: a model fitted on half the gains, scored on the other half. In each fold,
+each model is fitted (:func:`.fit.fit`, its own resumable folder
 ``<out>/<model>/<fold>/``) on the other logs and scored on the held-out ones, beside each ``baseline``
 (fixed parameter files, e.g. BAM's published fits, scored on the same held-out logs). With ``chain``, a
 model after the first starts from the model before it in the same fold where their laws share parameters
@@ -30,7 +33,7 @@ from .fit import fit, space_for
 from .logs import MeasuredLog
 from .model import BenchModel
 
-__all__ = ["crossvalidate", "FOLD_KEYS"]
+__all__ = ["crossvalidate", "fold_key", "FOLD_KEYS"]
 
 FOLD_KEYS = {"mass": lambda lg: f"{lg.mass:g}", "trajectory": lambda lg: lg.trajectory or "(none)",
              "kp": lambda lg: f"{lg.kp:g}"}
@@ -38,23 +41,23 @@ FOLD_KEYS = {"mass": lambda lg: f"{lg.mass:g}", "trajectory": lambda lg: lg.traj
 
 
 def crossvalidate(logs: list[MeasuredLog], models: list[str], out: str | Path, *, description: Description,
-                  by: str = "mass", free: tuple[str, ...] = (),
+                  by: str = "mass", folds: int | None = None, free: tuple[str, ...] = (),
                   baselines: dict[str, BenchModel] | None = None, budget: int = 1000, seed: int = 1,
                   chain: bool = False, workers: int = 1, executor: str = "local", address: str | None = None,
                   progress: Callable[[str, int, int, float], None] | None = None) -> dict:
     """Fit ``models`` in every fold of ``by`` and score them held out (see the module docstring); returns
     the ``crossval.json`` document."""
-    key = FOLD_KEYS[by]
-    folds = sorted({key(lg) for lg in logs}, key=lambda f: (_number(f), f))
-    if len(folds) < 2:
-        raise ValueError(f"cross-validation by {by} needs logs of at least two {by} values (got {folds})")
+    key = fold_key(logs, by, folds)
+    folds_ = sorted({key(lg) for lg in logs}, key=lambda f: (_number(f.split("+")[0]), f))
+    if len(folds_) < 2:
+        raise ValueError(f"cross-validation by {by} needs logs of at least two {by} values (got {folds_})")
     baselines = dict(baselines or {})
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    doc = {"by": by, "models": list(models), "baselines": list(baselines), "budget": budget, "seed": seed,
-           "chain": chain, "folds": []}
+    doc = {"by": by, "groups": folds, "models": list(models), "baselines": list(baselines), "budget": budget,
+           "seed": seed, "chain": chain, "folds": []}
     held_all: dict[str, list[float]] = {n: [] for n in [*models, *baselines]}
-    for fold in folds:
+    for fold in folds_:
         train = [lg for lg in logs if key(lg) != fold]
         held = [lg for lg in logs if key(lg) == fold]
         row = {"fold": fold, "train_logs": len(train), "held_logs": len(held), "train_mae": {}, "held_mae": {}}
@@ -88,6 +91,19 @@ def crossvalidate(logs: list[MeasuredLog], models: list[str], out: str | Path, *
                       f"{', '.join(baselines) or 'none'}) are fixed files scored on the same held-out logs. The "
                       "last row averages over every held-out log of every fold.")
     return doc
+
+
+def fold_key(logs: list[MeasuredLog], by: str, folds: int | None = None) -> Callable[[MeasuredLog], str]:
+    """The fold name of a log: its ``by`` value, or with ``folds = n`` the values dealt into ``n`` groups in
+    sorted order (value ``i`` to group ``i mod n``), named by their values joined with ``+`` (``4+12+24``)."""
+    key = FOLD_KEYS[by]
+    if folds is None:
+        return key
+    values = sorted({key(lg) for lg in logs}, key=lambda f: (_number(f), f))
+    if not 2 <= folds <= len(values):
+        raise ValueError(f"{folds} folds by {by} need at least {folds} {by} values (got {values})")
+    names = {v: "+".join(values[g::folds]) for g in range(folds) for v in values[g::folds]}
+    return lambda lg: names[key(lg)]
 
 
 def _shares(previous: BenchModel, model: str, description: Description) -> bool:
