@@ -5,9 +5,16 @@
 #   bash tools/setup.sh --test   also the test extras and the system packages the tests drive: Debian's
 #                                chromium and chromium-driver, for the report's browser test (needs root
 #                                or sudo; skipped when both are on the PATH already)
+# Both need a C compiler for the engine plugin (src/mjfriction/engine, compiled at install against the
+# pinned MuJoCo): Debian's gcc is installed where none is on the PATH (root or sudo).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 extras="."
+if ! command -v cc >/dev/null && ! command -v gcc >/dev/null && ! command -v clang >/dev/null; then
+  SUDO=""; [ "$(id -u)" = 0 ] || SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq gcc libc6-dev >/dev/null
+fi
 if [ "${1:-}" = "--test" ]; then
   extras=".[test,ray]"
   if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; then
@@ -18,4 +25,5 @@ if [ "${1:-}" = "--test" ]; then
 fi
 [ -x .venv/bin/python ] || python3 -m venv .venv
 .venv/bin/pip install -q --upgrade pip
-.venv/bin/pip install -q -c constraints.txt -e "$extras"
+# --build-constraint: the build environment too (the engine plugin is compiled against the pinned MuJoCo)
+.venv/bin/pip install -q -c constraints.txt --build-constraint constraints.txt -e "$extras"

@@ -6,6 +6,7 @@ Python API (docs/api.md)::
     res = run_scenario("<name>", set={"plant.mass": 2.0})   # a shipped name or a path; out="runs/x" writes files
     x = res.signal("/state/true", "x"); res.summary; res.to_dataframe(); res.plot()
     data = read_run("runs/x")                                         # a recorded run back as arrays
+    mjfriction.load_plugin()   # the laws as a MuJoCo engine plugin, for any MuJoCo program (docs/engine-plugin.md)
 """
 
 __version__ = "0.1.0"
@@ -24,7 +25,7 @@ from .errors import ConfigError, DivergenceError  # noqa: E402
 
 _LAZY = {"run_scenario": "runner", "RunResult": "runner", "read_run": "runner", "load_scenario": "scenario",
          "Scenario": "scenario", "scenarios_dir": "paths", "register_law": "plugins",
-         "register_controller": "plugins", "register_observer": "plugins"}
+         "register_controller": "plugins", "register_observer": "plugins", "load_plugin": "engine"}
 
 
 def __getattr__(name: str):
@@ -36,4 +37,4 @@ def __getattr__(name: str):
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 __all__ = ["run_scenario", "read_run", "load_scenario", "RunResult", "Scenario", "scenarios_dir", "register_law",
-           "register_controller", "register_observer", "ConfigError", "DivergenceError", "__version__"]
+           "register_controller", "register_observer", "load_plugin", "ConfigError", "DivergenceError", "__version__"]

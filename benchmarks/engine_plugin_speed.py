@@ -1,0 +1,138 @@
+"""Speed of the engine plugin against the Numba callback and MuJoCo's own friction, as ratios to bare MuJoCo.
+
+A 1 kg slider at a 1 ms step pushed by a slow sine (through stick and slip), 20 000 ``mj_step`` calls per
+timing; every case is timed in turn, ``--repeats`` rounds, and each round's time is divided by the bare model's
+time of the same round (side by side, so a busy machine slows all alike); the table gives the median ratio of
+steps per second to bare MuJoCo (1.0: as fast as no friction at all) and the round-to-round range. Also the
+start-up a process pays before its first step: ``mjfriction.load_plugin()`` against importing the Numba
+callback (each in a fresh interpreter, after one warm-up run so caches are filled).
+
+Run: ``python benchmarks/engine_plugin_speed.py [--repeats 7] [--csv FILE]`` (prints a Markdown table).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import statistics
+import subprocess
+import sys
+import time
+
+import mujoco
+import numpy as np
+
+from mjfriction.engine import load_plugin
+from mjfriction.engine.export import attach_law
+from mjfriction.friction import Classical, Karnopp, LuGre
+from mjfriction.injection import FrictionBinding, dispatcher
+
+FS, FK, H, N = 10.0, 8.0, 1e-3, 20_000
+BASE = """<mujoco><option timestep="{h}"/>
+<worldbody><body name="b"><joint name="x" type="slide" axis="1 0 0" {joint}/>
+<geom type="box" size=".1 .1 .1" mass="1" contype="0" conaffinity="0"/></body></worldbody>
+<actuator><motor name="push" joint="x"/>{act}</actuator></mujoco>"""
+LAWS = {"karnopp": Karnopp(fc=FK, fs=FS, dv=1e-3), "classical": Classical(fs_pos=FS, fs_neg=FS, fk_pos=FK,
+                                                                           fk_neg=FK),
+        "lugre": LuGre(sigma0=1e5, sigma1=316.0, sigma2=0.0, fc=FK, fs=FS, vs=1e-3)}
+
+
+def _callback_model(law):
+    dyn = 'dyntype="user" actdim="1"' if law.n_state else ""
+    xml = BASE.format(h=H, joint="", act=f'<general name="friction" joint="x" gaintype="fixed" gainprm="0" '
+                      f'biastype="user" {dyn}/>')
+    with dispatcher.compiling():
+        m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    dispatcher.register(m, [FrictionBinding("friction", "x", law)], data=d)
+    assert dispatcher.native_for(m)
+    return m, d, lambda: dispatcher.unregister(m)
+
+
+def _plugin_model(law):
+    spec = mujoco.MjSpec.from_string(BASE.format(h=H, joint="", act=""))
+    attach_law(spec, "x", law, "friction")
+    m = spec.compile()
+    return m, mujoco.MjData(m), lambda: None
+
+
+def _plain(joint="", act=""):
+    def make():
+        m = mujoco.MjModel.from_xml_string(BASE.format(h=H, joint=joint, act=act))
+        return m, mujoco.MjData(m), lambda: None
+    return make
+
+
+def cases():
+    yield "bare MuJoCo (no friction)", _plain()
+    yield "MuJoCo frictionloss", _plain(joint=f'frictionloss="{FS}"')
+    yield ("MuJoCo dcmotor LuGre (native, passive)",
+           _plain(act=f'<dcmotor name="lugre" joint="x" input="none" motorconst="0 0" resistance="1" '
+                      f'lugre="1e5 316 {FK} {FS} 0.001"/>'))
+    for name, law in LAWS.items():
+        yield f"{name}, Numba callback", lambda law=law: _callback_model(law)
+        yield f"{name}, engine plugin", lambda law=law: _plugin_model(law)
+
+
+def _time(make) -> float:
+    m, d, close = make()
+    push = 1.3 * FS * np.sin(np.arange(N) * (2 * np.pi * 0.5 * H))
+    try:
+        for i in range(200):  # warm-up
+            d.ctrl[0] = push[i]
+            mujoco.mj_step(m, d)
+        t = time.perf_counter()
+        for i in range(N):
+            d.ctrl[0] = push[i]
+            mujoco.mj_step(m, d)
+        return time.perf_counter() - t
+    finally:
+        close()
+
+
+def _startup(code: str, repeats: int) -> float:
+    times = []
+    for _ in range(repeats + 1):  # the first fills caches
+        r = subprocess.run([sys.executable, "-c", f"import time; t = time.perf_counter(); {code}; "
+                            "print(time.perf_counter() - t)"], capture_output=True, text=True, check=True)
+        times.append(float(r.stdout.split()[-1]))
+    return statistics.median(times[1:])
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--csv")
+    args = ap.parse_args()
+    load_plugin()
+    named = list(cases())
+    ratios = {n: [] for n, _ in named}
+    for _ in range(args.repeats):
+        bare = None
+        for name, make in named:
+            t = _time(make)
+            bare = t if bare is None else bare
+            ratios[name].append(bare / t)
+    plugin_start = _startup("import mjfriction; mjfriction.load_plugin()", 3)
+    numba_start = _startup("import mjfriction.injection.native.callback", 3)
+    print(f"1 kg slider, {N} steps of {H * 1e3:g} ms per timing, {args.repeats} rounds side by side; steps per "
+          "second relative to bare MuJoCo (median, range)\n")
+    print("| friction | steps/s vs bare | range |")
+    print("|---|---|---|")
+    rows = []
+    for name, r in ratios.items():
+        rows.append((name, statistics.median(r), min(r), max(r)))
+        print(f"| {name} | {statistics.median(r):.2f} | {min(r):.2f}-{max(r):.2f} |")
+    print(f"\nstart-up before the first step (median of 3, fresh interpreter): load_plugin() {plugin_start:.2f} s, "
+          f"Numba callback import {numba_start:.2f} s")
+    if args.csv:
+        with open(args.csv, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["friction", "ratio_median", "ratio_min", "ratio_max"])
+            w.writerows(rows)
+            w.writerow(["startup_s load_plugin", plugin_start, "", ""])
+            w.writerow(["startup_s numba_callback", numba_start, "", ""])
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,91 @@
+"""mjfriction's friction laws as a native MuJoCo engine plugin, usable by any MuJoCo program.
+
+The library (``mjfriction_plugin.c``, built at install against the installed MuJoCo, :mod:`.build`) registers
+the actuator plugin ``mjfriction.friction``: one per frictional joint, its ``<config>`` the law and its
+parameters under the scenario's names and units, its internal state the actuator's activation. Documented in
+``docs/engine-plugin.md``.
+
+* :func:`load_plugin` -- load the library into this process (once); returns its path, which a C program
+  passes to ``mj_loadPluginLibrary``;
+* :func:`plugin_config` -- the ``<config>`` keys and values of a law (what the exporter writes);
+* :func:`library` -- the library opened with ctypes (its introspection functions and the bare stick solve).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import threading
+from pathlib import Path
+
+from .build import BuildError
+
+__all__ = ["load_plugin", "plugin_config", "library", "PLUGIN", "BuildError", "laws"]
+
+PLUGIN = "mjfriction.friction"
+"""The registered name of the friction actuator plugin."""
+
+_lock = threading.Lock()
+_loaded: Path | None = None
+_laws: dict | None = None
+
+
+def load_plugin() -> str:
+    """Load the engine plugin library into this process and return its path (a string).
+
+    Call it once before compiling a model that uses ``mjfriction.friction`` (``MjModel.from_xml_path``,
+    ``MjSpec.compile``); later calls return the same path. The library is the one built at install when it
+    matches this MuJoCo; otherwise it is built now (:func:`.build.ensure`), which needs a C compiler.
+
+    Raises
+    ------
+    BuildError
+        If no library matches and none can be built (the message says why).
+    """
+    global _loaded
+    with _lock:
+        if _loaded is None:
+            import mujoco
+
+            from .build import ensure
+
+            path = ensure()
+            mujoco.mj_loadPluginLibrary(str(path))
+            _loaded = path
+        return str(_loaded)
+
+
+def library() -> ctypes.CDLL:
+    """The loaded library opened with ctypes (the same handle MuJoCo loaded)."""
+    lib = ctypes.CDLL(load_plugin())
+    lib.mjfriction_law_name.restype = ctypes.c_char_p
+    lib.mjfriction_law_param.restype = ctypes.c_char_p
+    return lib
+
+
+def laws() -> dict[str, tuple[int, int, tuple[str, ...]]]:
+    """The library's law table: name -> (code, number of states, parameter names in the kernel's order)."""
+    global _laws
+    if _laws is None:
+        lib = library()
+        out = {}
+        for q in range(lib.mjfriction_law_count()):
+            names = tuple(lib.mjfriction_law_param(q, j).decode() for j in range(lib.mjfriction_law_nparam(q)))
+            out[lib.mjfriction_law_name(q).decode()] = (lib.mjfriction_law_code(q), lib.mjfriction_law_nstate(q),
+                                                        names)
+        _laws = out
+    return dict(_laws)
+
+
+def plugin_config(law) -> dict[str, str]:
+    """The ``<config>`` of a law for ``mjfriction.friction``: ``law`` and each parameter, numbers written with
+    ``repr`` (the shortest text that reads back as the same double). A law without a kernel raises TypeError."""
+    table = laws()
+    if law.name not in table:
+        raise TypeError(f"the law {type(law).__name__} has no kernel in the engine plugin (a law written in "
+                        "Python runs through the Python callbacks only)")
+    names = table[law.name][2]
+    out = {"law": law.name}
+    for n in names:
+        v = getattr(law, n)
+        out[n] = ("true" if v else "false") if isinstance(v, bool) else v if isinstance(v, str) else repr(float(v))
+    return out
