@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from mjfriction.engine import BuildError, laws, library, load_plugin, plugin_config
-from mjfriction.engine.export import attach_law, plugin_spec, servo_spec
+from mjfriction.engine.export import attach_law, attach_servo, plugin_spec, servo_spec
 from mjfriction.friction import Classical, Karnopp, LuGre, Stribeck
 from mjfriction.friction.stick import solve_stick
 
@@ -452,3 +452,150 @@ def test_export_of_a_servo_with_a_missing_or_wrong_option_is_one_line(tmp_path, 
     err = capsys.readouterr().err
     assert f"'{key}'" in err and len(err.strip().splitlines()) == 1, err
     assert not (tmp_path / "x.xml").exists()
+
+
+def _serial(m, ctrl, n):
+    d = mujoco.MjData(m)
+    out = []
+    for i in range(n):
+        d.ctrl[:] = ctrl[i]
+        mujoco.mj_step(m, d)
+        out.append(np.concatenate([d.qpos, d.qvel, d.act]))
+    return np.array(out)
+
+
+def test_models_with_different_laws_in_threads_and_in_mujoco_batch_equal_their_serial_runs():
+    """Isolation: the plugin keeps its working arrays per MjData and nothing per process, so two models with
+    different laws stepped at once in two Python threads, and four simulations in mujoco.batch on two threads,
+    each give its serial run bit for bit. Mutation caught: a context shared between models or datas."""
+    import threading
+
+    from mujoco import batch
+
+    models = []
+    for law in (LuGre(sigma0=1e5, sigma1=316.0, fc=8.0, fs=10.0, vs=1e-3), Stribeck(fs=10.0, fk=8.0)):
+        spec = mujoco.MjSpec.from_string(SLIDE)
+        attach_law(spec, "x", law, "x_friction")
+        models.append(spec.compile())
+    n = 1500
+    ctrl = [np.stack([12.0 * np.sin(np.arange(n) * 0.004 + k), np.zeros(n)], axis=1) for k in range(4)]
+    serial = [_serial(models[k % 2], ctrl[k], n) for k in range(4)]  # even: the LuGre model, odd: the Stribeck
+    got = [None, None]
+
+    def run(k):
+        got[k] = _serial(models[k], ctrl[k], n)
+    threads = [threading.Thread(target=run, args=(k,)) for k in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for k in range(2):
+        np.testing.assert_array_equal(got[k], serial[k])
+    b = batch.Batch(models[0], 4, nthread=2)
+    b.reset()
+    rec = b.rollout(n, control=np.stack(ctrl), control_spec=int(mujoco.mjtState.mjSTATE_CTRL),
+                    record=("qpos", "qvel", "act"))
+    for k in range(4):  # the batch's model is the first, each simulation with its own pushes
+        one = serial[k] if k % 2 == 0 else _serial(models[0], ctrl[k], n)
+        np.testing.assert_array_equal(np.concatenate([rec["qpos"][k], rec["qvel"][k], rec["act"][k]], axis=1), one)
+    assert np.ptp(serial[0][:, 0]) > 0.01
+
+
+BLOCK = """<mujoco model="block_on_rail">
+  <option timestep="0.001" gravity="2.5 0 -9.5"/>
+  <worldbody>
+    <body name="block"><joint name="rail" type="slide" axis="1 0 0"/>
+      <geom type="box" size="0.05 0.05 0.05" mass="2"/></body>
+  </worldbody>
+  <actuator><motor name="push" joint="rail"/></actuator>
+</mujoco>
+"""
+BLOCK_SCENARIO = """[scenario]
+name = "block"
+description = "a block on a tilted rail: 5 N of gravity along it"
+model = "block.xml"
+
+[run]
+duration = 2.0
+physics_dt = 1e-3
+control_period = 1e-3
+log_period = 1e-3
+
+[friction]
+law = "stribeck"
+fs = {fs}
+fk = {fk}
+viscous = 0.1
+v_stribeck = 0.01
+shape = 2.0
+
+[controller]
+type = "none"
+"""
+
+
+@pytest.mark.parametrize("fs,fk,moves", [(6.0, 4.0, False), (4.4, 3.0, True)])
+def test_a_user_s_model_exported_runs_as_our_runner_to_the_last_digit(tmp_path, fs, fk, moves):
+    """A user's own MJCF (a 2 kg block on a rail, gravity tilted to pull 5 N along it) with Stribeck friction:
+    `mjfriction export` of its scenario, stepped by a plain mujoco script (no mjfriction imported), gives the
+    runner's logged trajectory to the last digit; with the static level above the pull (6 N) it does not move
+    at all, below (4.4 N) it slides. (A 1 kg block of this size would not do: MuJoCo's writer drops a geom's
+    mass where it equals the default density's, 1000 kg/m³ x 1 dm³, and the model read back computes its inertia
+    along the density's path, 1e-16 apart.) Mutation caught: the exported file's physics rounded, the friction's
+    sign reversed."""
+    import subprocess
+    import sys
+
+    from mjfriction import run_scenario
+    from mjfriction.cli import main
+
+    (tmp_path / "block.xml").write_text(BLOCK)
+    sc = tmp_path / "block.toml"
+    sc.write_text(BLOCK_SCENARIO.format(fs=fs, fk=fk))
+    ours = run_scenario(str(sc), write=False, progress=False).signal("/state/true", "rail")
+    out = tmp_path / "exported.xml"
+    assert main(["export", str(sc), "--out", str(out)]) == 0
+    code = ("import sys, mujoco, numpy as np; mujoco.mj_loadPluginLibrary(sys.argv[1]);"
+            " m = mujoco.MjModel.from_xml_path(sys.argv[2]); d = mujoco.MjData(m); x = [d.qpos[0]]\n"
+            "for _ in range(2000):\n    mujoco.mj_step(m, d); x.append(d.qpos[0])\n"
+            "np.save(sys.argv[3], np.array(x))")
+    r = subprocess.run([sys.executable, "-c", code, load_plugin(), str(out), str(tmp_path / "x.npy")],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr[-2000:]
+    theirs = np.load(tmp_path / "x.npy")
+    np.testing.assert_array_equal(theirs, ours)
+    assert (np.ptp(ours) > 0.5) if moves else (np.ptp(ours) == 0.0)
+
+
+def test_controls_and_force_outputs_are_addressed_as_mujoco_addresses_them():
+    """A passive actuator (a dcmotor with no input: no control, one force output) declared first shifts every
+    later actuator's control address against its id: the servo still reads its own goal and enable and the
+    friction writes its own force output, so the arm moves as without it. Mutation caught: ctrl indexed by
+    actuator id."""
+    import types
+
+    from mjfriction.friction.extended import ExtendedFriction
+
+    firmware = types.SimpleNamespace(mode="voltage", kp=32.0, vin=12.0, error_gain=0.166, error_gain_ratio=1.0,
+                                     max_duty=0.97, goal_rate=5.0, kt=3.4, R=7.0, current_limit=0.0, ff_coulomb=0.0,
+                                     ff_viscous=0.0)
+    runs = []
+    for passive in (False, True):
+        spec = mujoco.MjSpec.from_string(ARM)
+        if passive:  # zero cogging, no LuGre: a force output of exactly 0
+            a = spec.add_actuator(name="idle", target="elbow", trntype=mujoco.mjtTrn.mjTRN_JOINT)
+            a.set_to_dcmotor(motorconst=[0.0, 0.0], resistance=1.0, ctrlspec=16)
+        attach_servo(spec, "elbow", firmware, 0.005, "elbow_goal", "elbow_enable", name="elbow_servo")
+        attach_law(spec, "elbow", ExtendedFriction(friction_base=0.05, friction_viscous=0.05), "elbow_friction")
+        m = spec.compile()
+        assert (m.nu, m.nactuator) == ((3, 4) if passive else (3, 3))
+        d = mujoco.MjData(m)
+        d.ctrl[m.actuator_ctrladr[m.actuator("elbow_goal").id]] = 0.5
+        d.ctrl[m.actuator_ctrladr[m.actuator("elbow_enable").id]] = 1.0
+        rows = []
+        for _ in range(1500):
+            mujoco.mj_step(m, d)
+            rows.append([d.qpos[0], d.qvel[0], d.act[0]])
+        runs.append(np.array(rows))
+    assert abs(runs[0][-1, 0] - 0.5) < 0.05
+    np.testing.assert_array_equal(runs[1], runs[0])

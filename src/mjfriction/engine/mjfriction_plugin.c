@@ -433,13 +433,13 @@ static void solve(int k, const int* codes, const double* params, const double* v
 typedef struct {
   int leader;       // this instance solves every friction of the step
   int k, nv;        // friction actuators, dofs
-  int* actuators;   // friction actuator ids, in actuator order
+  int* actuators;   // friction actuators' force outputs, in actuator order
   int* codes;
   int* dofs;
   int* act_adr;     // -1: no state
   double* params;   // k x NPARAM
-  int ndrive;       // every other actuator: joint transmissions by gear, the others by their moment rows
-  int* drive_ids;
+  int ndrive;       // every other actuator's force outputs: on a hinge or slide by gear, the others by moment rows
+  int* drive_ids;   // output addresses
   int* drive_dofs;  // -1: not a joint transmission
   double* drive_gears;
   double h;
@@ -576,7 +576,7 @@ static int friction_init(const mjModel* m, mjData* d, int instance) {
   double p[NPARAM];
   if (read_config(m, instance, &code, p, &nstate)) return -1;
   int mine = -1, count = 0;
-  for (int i = 0; i < m->nu; i++) {
+  for (int i = 0; i < m->nactuator; i++) {
     if (m->actuator_plugin[i] == instance) {
       mine = i;
       count++;
@@ -593,7 +593,7 @@ static int friction_init(const mjModel* m, mjData* d, int instance) {
     mju_warning("mjfriction.friction (actuator %d): expected a joint transmission on a slide or hinge joint", mine);
     return -1;
   }
-  if (m->actuator_gear[6 * mine] != 1.0) {
+  if (m->actuator_gear[6 * m->actuator_outadr[mine]] != 1.0) {
     mju_warning("mjfriction.friction (actuator %d): expected gear 1 (the friction force is in joint units)", mine);
     return -1;
   }
@@ -622,7 +622,9 @@ static int friction_init(const mjModel* m, mjData* d, int instance) {
   }
   // the leader's context: every friction actuator of the model, in actuator order
   int k = 0;
-  for (int i = 0; i < m->nu; i++) k += m->actuator_plugin[i] >= 0 && is_friction_instance(m, m->actuator_plugin[i]);
+  for (int i = 0; i < m->nactuator; i++) {
+    k += m->actuator_plugin[i] >= 0 && is_friction_instance(m, m->actuator_plugin[i]);
+  }
   int nv = m->nv;
   c->k = k;
   c->nv = nv;
@@ -632,9 +634,9 @@ static int friction_init(const mjModel* m, mjData* d, int instance) {
   c->dofs = (int*)calloc(k, sizeof(int));
   c->act_adr = (int*)calloc(k, sizeof(int));
   c->params = (double*)calloc(k * NPARAM, sizeof(double));
-  c->drive_ids = (int*)calloc(m->nu ? m->nu : 1, sizeof(int));
-  c->drive_dofs = (int*)calloc(m->nu ? m->nu : 1, sizeof(int));
-  c->drive_gears = (double*)calloc(m->nu ? m->nu : 1, sizeof(double));
+  c->drive_ids = (int*)calloc(m->nout ? m->nout : 1, sizeof(int));
+  c->drive_dofs = (int*)calloc(m->nout ? m->nout : 1, sizeof(int));
+  c->drive_gears = (double*)calloc(m->nout ? m->nout : 1, sizeof(double));
   c->rhs = (double*)calloc((k + 1) * nv, sizeof(double));
   c->sol = (double*)calloc((k + 1) * nv, sizeof(double));
   c->v = (double*)calloc(k, sizeof(double));
@@ -659,12 +661,12 @@ static int friction_init(const mjModel* m, mjData* d, int instance) {
     return fail(c);
   }
   int j = 0;
-  for (int i = 0; i < m->nu; i++) {
+  for (int i = 0; i < m->nactuator; i++) {
     int inst = m->actuator_plugin[i];
     if (inst >= 0 && is_friction_instance(m, inst)) {
       int ns;
       if (read_config(m, inst, &c->codes[j], c->params + j * NPARAM, &ns)) return fail(c);
-      c->actuators[j] = i;
+      c->actuators[j] = m->actuator_outadr[i];  // where its force goes
       c->dofs[j] = m->jnt_dofadr[m->actuator_trnid[2 * i]];
       c->act_adr[j] = ns ? m->actuator_actadr[i] : -1;
       for (int q = 0; q < j; q++) {
@@ -682,11 +684,15 @@ static int friction_init(const mjModel* m, mjData* d, int instance) {
                     "friction actuator's plugin instance", i);
         return fail(c);
       }
-      c->drive_ids[c->ndrive] = i;
-      c->drive_dofs[c->ndrive] = m->actuator_trntype[i] == mjTRN_JOINT ? m->jnt_dofadr[m->actuator_trnid[2 * i]]
-                                                                         : -1;
-      c->drive_gears[c->ndrive] = m->actuator_gear[6 * i];
-      c->ndrive++;
+      int single = m->actuator_trntype[i] == mjTRN_JOINT && m->actuator_outnum[i] == 1 &&
+                   (m->jnt_type[m->actuator_trnid[2 * i]] == mjJNT_HINGE ||
+                    m->jnt_type[m->actuator_trnid[2 * i]] == mjJNT_SLIDE);
+      for (int o = m->actuator_outadr[i]; o < m->actuator_outadr[i] + m->actuator_outnum[i]; o++) {
+        c->drive_ids[c->ndrive] = o;  // a force output
+        c->drive_dofs[c->ndrive] = single ? m->jnt_dofadr[m->actuator_trnid[2 * i]] : -1;
+        c->drive_gears[c->ndrive] = m->actuator_gear[6 * o];
+        c->ndrive++;
+      }
     }
   }
   d->plugin_data[instance] = (uintptr_t)c;
@@ -910,7 +916,7 @@ static int servo_init(const mjModel* m, mjData* d, int instance) {
   s->emf_gain = s->mode == MODE_VOLTAGE ? -(s->kt * s->kt) / s->R : 0.0;  // the bench's emf gainprm[2]
   s->goal_act = s->enable_act = -1;
   int n = 0;
-  for (int i = 0; i < m->nu; i++) {
+  for (int i = 0; i < m->nactuator; i++) {
     if (m->actuator_plugin[i] != instance) continue;
     if (n == 0) s->goal_act = i;
     if (n == 1) s->enable_act = i;
@@ -925,7 +931,7 @@ static int servo_init(const mjModel* m, mjData* d, int instance) {
   for (int q = 0; q < n; q++) {
     int a = q ? s->enable_act : s->goal_act;
     int j = m->actuator_trnid[2 * a];
-    if (m->actuator_trntype[a] != mjTRN_JOINT || m->actuator_gear[6 * a] != 1.0 ||
+    if (m->actuator_trntype[a] != mjTRN_JOINT || m->actuator_gear[6 * m->actuator_outadr[a]] != 1.0 ||
         j != m->actuator_trnid[2 * s->goal_act] || (m->jnt_type[j] != mjJNT_HINGE && m->jnt_type[j] != mjJNT_SLIDE) ||
         m->actuator_actnum[a] != 0) {
       mju_warning("mjfriction.servo (actuator %d): expected a joint transmission with gear 1 on the servo's slide or "
@@ -959,15 +965,16 @@ static void servo_compute(const mjModel* m, mjData* d, int instance, int capabil
   double cmd = state[S_CMD], emf = state[S_EMF];
   s->pending = state[S_COUNT] <= 0.0;
   if (s->pending) {  // a firmware sample: the drive from the angle and velocity now, held for the period
-    double enable = s->enable_act < 0 ? 1.0 : (d->ctrl[s->enable_act] != 0.0 ? 1.0 : 0.0);
-    firmware_update(s, state[S_GOAL], d->ctrl[s->goal_act], q, dq, s->nsteps * m->opt.timestep, enable, s->next);
+    double enable = s->enable_act < 0 ? 1.0 : (d->ctrl[m->actuator_ctrladr[s->enable_act]] != 0.0 ? 1.0 : 0.0);
+    firmware_update(s, state[S_GOAL], d->ctrl[m->actuator_ctrladr[s->goal_act]], q, dq, s->nsteps * m->opt.timestep, enable, s->next);
     cmd = s->next[1];
     emf = s->next[2];
   }
-  d->actuator_force[s->goal_act] = s->motor_gain * cmd + 0.0;  // MuJoCo's fixed gain: gain * ctrl + bias
+  d->actuator_force[m->actuator_outadr[s->goal_act]] = s->motor_gain * cmd + 0.0;  // MuJoCo's fixed gain: gain * ctrl + bias
   if (s->enable_act >= 0) {  // affine gain 0 + 0 * length + emf_gain * velocity, times ctrl, plus bias
-    double gain = 0.0 + 0.0 * d->actuator_length[s->enable_act] + s->emf_gain * d->actuator_velocity[s->enable_act];
-    d->actuator_force[s->enable_act] = gain * emf + 0.0;
+    int o = m->actuator_outadr[s->enable_act];
+    double gain = 0.0 + 0.0 * d->actuator_length[o] + s->emf_gain * d->actuator_velocity[o];
+    d->actuator_force[o] = gain * emf + 0.0;
   }
 }
 
