@@ -207,10 +207,10 @@ def main(argv=None) -> None:
     ap.add_argument("--baseline", help="another checkout's src folder: the code before, measured beside ours")
     ap.add_argument("--sweep", action="store_true", help="also the P4 Table 1 sweep's wall time")
     args = ap.parse_args(argv)
-    from mjfriction.injection.native.callback import callback
+    from mjfriction import load_plugin
 
-    callback()  # the compiled kernels loaded before anything is timed
-    cli_rate(1.0)  # and each checkout's Numba cache filled (a first run compiles them: 20 s)
+    load_plugin()  # the engine plugin loaded before anything is timed
+    cli_rate(1.0)  # and each checkout's caches filled
     if args.baseline:
         cli_rate(1.0, args.baseline)
     rows = []  # (name, [(rate, bare, bare_best)], the baseline's [(rate, bare, bare_best)])

@@ -5,14 +5,14 @@ Rows (wagon, 20 s simulated at 1 ms; motor the same; each stepping row the best 
 * bare MuJoCo: the friction actuator removed, no callbacks, ``mj_step(m, d, n)``;
 * MuJoCo's own ``frictionloss`` (reference: its soft constraint creeps while it should stick);
 * the plant with the injected friction, Python callbacks (``run.injection = "python"``);
-* the plant with the compiled callback (``mjfriction.injection.native``), one ``mj_step(m, d, n)`` per period;
+* the plant on the engine plugin (``mjfriction.engine``, the default path), one ``mj_step(m, d, n)`` per period;
 * the whole ``p1_observer`` run (build, loop, sensors, observer, files) at 20 s and at its own 100 s: in
   memory, then adding run.mcap, run.rrd and plot.png one by one (each stage's cost is the difference);
 * a SciPy LSODA solution of the same wagon with friction regularised as ``F = tanh(v/eps)*Tustin`` (reference:
   it creeps too, and is slower);
 
-plus the start-up cost of the compiled path: Numba compiling every kernel into an empty cache (one-off, in
-a fresh process) and loading them from the cache (every later process); the start of a P4 run (its PID
+plus the start-up cost of the engine plugin (``mjfriction.load_plugin()`` in a fresh process, the first and a
+later one: the library is built at install, so both only load it); the start of a P4 run (its PID
 tuning, gains cache off) in two processes at once, as in a 2-worker sweep; and with ``--sweep`` the wall time
 of the P4 Table 1 sweep before (Python callbacks, no gains cache) and after.
 
@@ -150,11 +150,11 @@ def _lsoda(eps: float = 1e-4) -> tuple[float, float]:
 
 def _startup() -> tuple[float, float]:
     code = (
-        "import time; t=time.perf_counter(); from mjfriction.injection.native.callback import callback; callback(); "
+        "import time; t=time.perf_counter(); import mjfriction; mjfriction.load_plugin(); "
         "print(time.perf_counter()-t)"
     )
     with tempfile.TemporaryDirectory() as cache:
-        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        env = {**os.environ, "XDG_CACHE_HOME": cache}
         cold = float(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
                                     check=True).stdout)
         warm = float(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
@@ -183,8 +183,8 @@ def _p4_build(workers: int = 2) -> list[float]:
 
 def _sweep(before: bool) -> float:
     """Wall time of ``mjfriction sweep scenarios/p4_table1.toml --workers 2`` (40 runs, 5.9e3 s simulated).
-    Before: the Python callbacks and no gains cache (what the code did before issue 13); after: the compiled
-    path with an empty gains cache (the cache fills during the sweep)."""
+    Before: the Python callbacks and no gains cache; after: the engine plugin with an empty gains cache (the
+    cache fills during the sweep)."""
     with tempfile.TemporaryDirectory() as tmp:
         env = {**os.environ, "MJFRICTION_CACHE_DIR": "off" if before else str(Path(tmp) / "cache")}
         cmd = [sys.executable, "-m", "mjfriction", "sweep", str(ROOT / "scenarios" / "p4_table1.toml"), "--workers",
@@ -196,9 +196,9 @@ def _sweep(before: bool) -> float:
 
 
 def main():
-    from mjfriction.injection.native.callback import callback
+    from mjfriction import load_plugin
 
-    callback()  # the kernels loaded (or compiled) before anything is timed
+    load_plugin()  # the engine plugin loaded (or built) before anything is timed
     wb = _bare("wagon", "wagon_friction")
     fl, fl_creep = _frictionloss()
     py, py_per, py_creep = _plant(Wagon, WagonParams(preload=PRELOAD), {"wagon_slide": Tustin()}, native=False)
@@ -215,14 +215,14 @@ def main():
     for name, v, cr in [("bare MuJoCo, no friction", wb, None),
                         ("MuJoCo frictionloss = 8 N (reference)", fl, fl_creep),
                         ("injected Tustin, Python callbacks", py, py_creep),
-                        ("injected Tustin, compiled callback", nat, nat_creep),
+                        ("injected Tustin, engine plugin", nat, nat_creep),
                         ("  the same, plant.step once per 10 ms control period", nat_per, None),
                         ("SciPy LSODA, tanh-regularised Tustin (reference)", ls, ls_creep)]:
         print(f"| {name} | {v:,.0f} | {v / wb:.3f} | {'' if cr is None else f'{cr:.2e}'} |")
     print("\n| DC motor (LuGre, P4) | simulated s / wall s | ratio to bare |")
     print("|---|---|---|")
     for name, v in [("bare MuJoCo, no friction", mb), ("injected LuGre + ripple, Python callbacks", mpy),
-                    ("injected LuGre + ripple, compiled callback", mnat),
+                    ("injected LuGre + ripple, engine plugin", mnat),
                     ("  the same, plant.step once per 20 ms control period (P4)", mnat_per)]:
         print(f"| {name} | {v:,.0f} | {v / mb:.3f} |")
     print("\n| p1_observer scenario (whole run: build, loop, files) | simulated s / wall s | ratio to bare |")
@@ -230,8 +230,7 @@ def main():
     for d, rows in stages.items():
         for name, v in rows:
             print(f"| {d:g} s simulated, {name} | {v:,.0f} | {v / wb:.3f} |")
-    print(f"\ncompiled path start-up: {cold:.1f} s compiling into an empty Numba cache (once), "
-          f"{warm:.2f} s loading it (every later process)")
+    print(f"\nengine plugin start-up: {cold:.2f} s in a first process, {warm:.2f} s in a later one")
     builds = _p4_build()
     print("P4 run start (PID tuning, gains cache off) in 2 processes at once: "
           + ", ".join(f"{b:.1f} s" for b in builds))

@@ -1,11 +1,12 @@
-"""Speed of the engine plugin against the Numba callback and MuJoCo's own friction, as ratios to bare MuJoCo.
+"""Speed of the engine plugin against the Python callbacks and MuJoCo's own friction, as ratios to bare MuJoCo.
 
-A 1 kg slider at a 1 ms step pushed by a slow sine (through stick and slip), 20 000 ``mj_step`` calls per
-timing; every case is timed in turn, ``--repeats`` rounds, and each round's time is divided by the bare model's
-time of the same round (side by side, so a busy machine slows all alike); the table gives the median ratio of
-steps per second to bare MuJoCo (1.0: as fast as no friction at all) and the round-to-round range. Also the
-start-up a process pays before its first step: ``mjfriction.load_plugin()`` against importing the Numba
-callback (each in a fresh interpreter, after one warm-up run so caches are filled).
+A 1 kg slider at a 1 ms step pushed by a slow sine (through stick and slip) with each shipped law, and the
+plants of shipped scenarios (P1's wagon, P4's motor) with their own friction, their first control driven by
+the same sine; 20 000 ``mj_step`` calls per timing. Every case is timed in turn, ``--repeats`` rounds, and each
+round's time is divided by the bare model's time of the same round (side by side, so a busy machine slows all
+alike); the table gives the median ratio of steps per second to bare MuJoCo (1.0: as fast as no friction at
+all) and the round-to-round range. Also the start-up a process pays before its first step:
+``mjfriction.load_plugin()`` in a fresh interpreter, after one warm-up run so caches are filled.
 
 Run: ``python benchmarks/engine_plugin_speed.py [--repeats 7] [--csv FILE]`` (prints a Markdown table).
 """
@@ -24,7 +25,8 @@ import numpy as np
 
 from mjfriction.engine import load_plugin
 from mjfriction.engine.export import attach_law
-from mjfriction.friction import Classical, Karnopp, LuGre
+from mjfriction.friction import Classical, Dahl, Karnopp, LuGre, ModifiedDahl, Stribeck, Tustin, Walrath
+from mjfriction.friction.extended import ExtendedFriction
 from mjfriction.injection import FrictionBinding, dispatcher
 
 FS, FK, H, N = 10.0, 8.0, 1e-3, 20_000
@@ -34,10 +36,16 @@ BASE = """<mujoco><option timestep="{h}"/>
 <actuator><motor name="push" joint="x"/>{act}</actuator></mujoco>"""
 LAWS = {"karnopp": Karnopp(fc=FK, fs=FS, dv=1e-3), "classical": Classical(fs_pos=FS, fs_neg=FS, fk_pos=FK,
                                                                            fk_neg=FK),
-        "lugre": LuGre(sigma0=1e5, sigma1=316.0, sigma2=0.0, fc=FK, fs=FS, vs=1e-3)}
+        "stribeck": Stribeck(fs=FS, fk=FK, v_stribeck=1e-3), "tustin": Tustin(alpha0=FS, mu=FK),
+        "lugre": LuGre(sigma0=1e5, sigma1=316.0, sigma2=0.0, fc=FK, fs=FS, vs=1e-3),
+        "dahl": Dahl(sigma=1e5, fc=FK), "modified_dahl": ModifiedDahl(alpha0=FK, alpha1=FS - FK),
+        "walrath": Walrath(tc=FK), "extended": ExtendedFriction(friction_base=FK, friction_stribeck=FS - FK)}
+PLANTS = ("p1_observer", "p4_pid")
+"""Shipped scenarios whose plant is timed with its own friction (the wagon, P4's direct-drive motor)."""
 
 
 def _callback_model(law):
+    """The Python reference path: MuJoCo's user callbacks calling the readable law."""
     dyn = 'dyntype="user" actdim="1"' if law.n_state else ""
     xml = BASE.format(h=H, joint="", act=f'<general name="friction" joint="x" gaintype="fixed" gainprm="0" '
                       f'biastype="user" {dyn}/>')
@@ -45,7 +53,7 @@ def _callback_model(law):
         m = mujoco.MjModel.from_xml_string(xml)
     d = mujoco.MjData(m)
     dispatcher.register(m, [FrictionBinding("friction", "x", law)], data=d)
-    assert dispatcher.native_for(m)
+    assert dispatcher.mode == "python"
     return m, d, lambda: dispatcher.unregister(m)
 
 
@@ -63,6 +71,43 @@ def _plain(joint="", act=""):
     return make
 
 
+def _plant_models(name):
+    """The bare, callback and plugin models of a shipped scenario's plant (its drives at zero)."""
+    from mjfriction.engine.export import attach_law
+    from mjfriction.scenario import load_scenario
+
+    sc = load_scenario(name)
+    with sc.plant_class(sc.plant, sc.friction, physics_dt=sc.run.physics_dt, model=sc.model_file,
+                        native=False) as p:
+        with dispatcher.compiling():
+            spec = p._spec.copy()
+        laws = dict(p.friction)
+        names = dict(p._friction_actuators)
+
+    def bare():
+        s = spec.copy()
+        for a in [a for a in s.actuators if a.name in names.values()]:
+            s.delete(a)
+        m = s.compile()
+        return m, mujoco.MjData(m), lambda: None
+
+    def callback():
+        with dispatcher.compiling():
+            m = spec.compile()
+        d = mujoco.MjData(m)
+        dispatcher.register(m, [FrictionBinding(names[j], j, law) for j, law in laws.items()], data=d)
+        assert dispatcher.mode == "python"
+        return m, d, lambda: dispatcher.unregister(m)
+
+    def plugin():
+        s = spec.copy()
+        for j, law in laws.items():
+            attach_law(s, j, law, names[j])
+        m = s.compile()
+        return m, mujoco.MjData(m), lambda: None
+    return bare, callback, plugin
+
+
 def cases():
     yield "bare MuJoCo (no friction)", _plain()
     yield "MuJoCo frictionloss", _plain(joint=f'frictionloss="{FS}"')
@@ -70,20 +115,30 @@ def cases():
            _plain(act=f'<dcmotor name="lugre" joint="x" input="none" motorconst="0 0" resistance="1" '
                       f'lugre="1e5 316 {FK} {FS} 0.001"/>'))
     for name, law in LAWS.items():
-        yield f"{name}, Numba callback", lambda law=law: _callback_model(law)
-        yield f"{name}, engine plugin", lambda law=law: _plugin_model(law)
+        yield f"slide, {name}, Python callbacks", lambda law=law: _callback_model(law)
+        yield f"slide, {name}, engine plugin", lambda law=law: _plugin_model(law)
+
+
+def plant_cases(name):
+    bare, callback, plugin = _plant_models(name)
+    yield f"{name}: bare MuJoCo (no friction)", bare
+    yield f"{name}: Python callbacks", callback
+    yield f"{name}: engine plugin", plugin
 
 
 def _time(make) -> float:
     m, d, close = make()
-    push = 1.3 * FS * np.sin(np.arange(N) * (2 * np.pi * 0.5 * H))
+    h = float(m.opt.timestep)
+    push = 1.3 * FS * np.sin(np.arange(N) * (2 * np.pi * 0.5 * h)) if m.nu else np.zeros(N)
     try:
         for i in range(200):  # warm-up
-            d.ctrl[0] = push[i]
+            if m.nu:
+                d.ctrl[0] = push[i]
             mujoco.mj_step(m, d)
         t = time.perf_counter()
         for i in range(N):
-            d.ctrl[0] = push[i]
+            if m.nu:
+                d.ctrl[0] = push[i]
             mujoco.mj_step(m, d)
         return time.perf_counter() - t
     finally:
@@ -105,17 +160,17 @@ def main():
     ap.add_argument("--csv")
     args = ap.parse_args()
     load_plugin()
-    named = list(cases())
-    ratios = {n: [] for n, _ in named}
+    groups = [list(cases())] + [list(plant_cases(n)) for n in PLANTS]
+    ratios = {n: [] for g in groups for n, _ in g}
     for _ in range(args.repeats):
-        bare = None
-        for name, make in named:
-            t = _time(make)
-            bare = t if bare is None else bare
-            ratios[name].append(bare / t)
+        for named in groups:  # each group's first case is its bare model
+            bare = None
+            for name, make in named:
+                t = _time(make)
+                bare = t if bare is None else bare
+                ratios[name].append(bare / t)
     plugin_start = _startup("import mjfriction; mjfriction.load_plugin()", 3)
-    numba_start = _startup("import mjfriction.injection.native.callback", 3)
-    print(f"1 kg slider, {N} steps of {H * 1e3:g} ms per timing, {args.repeats} rounds side by side; steps per "
+    print(f"1 kg slider and shipped plants, {N} steps per timing, {args.repeats} rounds side by side; steps per "
           "second relative to bare MuJoCo (median, range)\n")
     print("| friction | steps/s vs bare | range |")
     print("|---|---|---|")
@@ -123,15 +178,13 @@ def main():
     for name, r in ratios.items():
         rows.append((name, statistics.median(r), min(r), max(r)))
         print(f"| {name} | {statistics.median(r):.2f} | {min(r):.2f}-{max(r):.2f} |")
-    print(f"\nstart-up before the first step (median of 3, fresh interpreter): load_plugin() {plugin_start:.2f} s, "
-          f"Numba callback import {numba_start:.2f} s")
+    print(f"\nstart-up before the first step (median of 3, fresh interpreter): load_plugin() {plugin_start:.2f} s")
     if args.csv:
         with open(args.csv, "w", newline="") as f:
             w = csv.writer(f)
             w.writerow(["friction", "ratio_median", "ratio_min", "ratio_max"])
             w.writerows(rows)
             w.writerow(["startup_s load_plugin", plugin_start, "", ""])
-            w.writerow(["startup_s numba_callback", numba_start, "", ""])
 
 
 if __name__ == "__main__":

@@ -357,7 +357,7 @@ def _cmd_schema(args) -> int:
 
 def _cmd_export(args) -> int:
     from .engine import BuildError
-    from .engine.export import export_scenario, export_servo
+    from .engine.files import export_scenario, export_servo
 
     servo = (args.params, args.model, args.joint)
     if args.params is not None:
@@ -425,7 +425,7 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     r.add_argument("--no-worker", action="store_true", help="write every file in this process (by default a "
                    "second process writes run.mcap, run.npz, run.rrd and plot.png beside the loop where there are two "
                    "cores; the same files)")
-    r.set_defaults(func=_cmd_run, preload=("mjfriction.runner", "mjfriction.injection.native.callback"))
+    r.set_defaults(func=_cmd_run, preload=("mjfriction.runner",))
     sw = sub.add_parser("sweep", help="run a parameter sweep", description="Run (or resume) a sweep: one run per "
                         "point of its axes and seed; results.csv (one row per run, appended as runs finish), "
                         "results.parquet, summary.csv/.md and plots in the output folder. Rerunning the same "
@@ -447,7 +447,7 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
                     "(local or Ray); repeatable")
     sw.add_argument("--no-progress", action="store_true", help="no progress bar")
     sw.set_defaults(func=_cmd_sweep,
-                    preload=("mjfriction.sweep", "mjfriction.runner", "mjfriction.injection.native.callback"))
+                    preload=("mjfriction.sweep", "mjfriction.runner"))
     from . import registry
     argv = sys.argv[1:] if argv is None else argv
     wanted = next((a for a in argv if not a.startswith("-")), None)  # the top level takes no option values
@@ -500,7 +500,7 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
                          "(docs/identification.md): `identify fit` and `identify evaluate`.")
     from .identification.cli import configure as configure_identify  # argparse only: light
     configure_identify(idf)
-    idf.set_defaults(func=_cmd_identify, preload=("mjfriction.injection.native.callback",))
+    idf.set_defaults(func=_cmd_identify, preload=("mjfriction.identification.replay",))
     ex = sub.add_parser("export", help="write a scenario's model with its friction as MuJoCo engine-plugin elements",
                         description="Write the scenario's model (MJCF) with each friction actuator a "
                         "`mjfriction.friction` engine-plugin actuator configured with the scenario's law and "

@@ -65,9 +65,10 @@ class LoopSettings:
         "native",
         unit="",
         choices=("native", "python"),
-        source="testbed: the compiled callback (mjfriction.injection.native) or the Python reference; "
-        "same results bit for bit, native is used where Numba is installed",
-        doc="friction callback: compiled or the Python reference",
+        source="testbed: native, the engine plugin (mjfriction.engine, compiled C inside mj_step) for every law "
+        "with a kernel in it; python, MuJoCo's user callbacks calling the readable laws (a law written in Python "
+        "always runs there); the same results bit for bit",
+        doc="friction path: the engine plugin or the Python reference",
     )
 
     def validate(self, prefix: str) -> None:

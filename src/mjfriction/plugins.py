@@ -25,8 +25,8 @@ enter it too:
   or observer entry point names the class; its parameter dataclass is the class's ``Params`` attribute.
 
 A name already taken (a shipped one included) is refused, so a plugin cannot silently replace a law a
-reproduction depends on. A law of your own runs through the Python callbacks (the compiled path has kernels
-for the shipped laws only: :mod:`mjfriction.injection.native.laws`).
+reproduction depends on. A law of your own runs through the Python callbacks (the engine plugin,
+:mod:`mjfriction.engine`, has kernels for the shipped laws only).
 """
 
 from .registry import GROUPS, load_entry_points, register_controller, register_law, register_observer, register_plant

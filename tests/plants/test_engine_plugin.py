@@ -6,8 +6,8 @@
   one joint (held, breakaway, caught, reversing, free laws with state) and at every load of the load-dependent
   law; several coupled joints to 1e-12 relative with the same decisions;
 * whole models: a plugin model (the plant's own, its friction actuators turned into plugin actuators) stepped
-  beside the plant on the dispatcher's compiled path, bit for bit, for every law, and for coupled joints with a
-  tendon drive and a Cartesian force; MuJoCo's own machinery sees the law's state (mj_resetData,
+  beside the plant on the Python reference path (MuJoCo's user callbacks), bit for bit, for every law, and for
+  coupled joints with a tendon drive and a Cartesian force; MuJoCo's own machinery sees the law's state (mj_resetData,
   mj_getState/mj_setState, mujoco.rollout on several threads, mjd_transitionFD);
 * a wrong configuration is one warning naming the key, and the model does not load.
 """
@@ -20,7 +20,8 @@ import pytest
 
 from mjfriction.engine import BuildError, laws, library, load_plugin, plugin_config
 from mjfriction.engine.export import attach_law, attach_servo, plugin_spec, servo_spec
-from mjfriction.friction import Classical, Karnopp, LuGre, Stribeck
+from mjfriction.friction import Classical, Dahl, Karnopp, LuGre, ModifiedDahl, Stribeck, Tustin, Walrath
+from mjfriction.friction.extended import ExtendedFriction
 from mjfriction.friction.stick import solve_stick
 
 try:
@@ -28,9 +29,49 @@ try:
 except BuildError as e:  # no C compiler here: the plugin cannot be tested (the Python paths still run)
     pytest.skip(f"engine plugin not available: {e}", allow_module_level=True)
 
-from test_native import LAWS, _cases, _coupled_case  # noqa: E402 - the compiled path's test cases
-
 H = 1e-3
+LAWS = [
+    Tustin(), Tustin(alpha0=10.0, mu=2.0, alpha2=50.0, x_stri=0.01),
+    Classical(fs_pos=3.0, fs_neg=2.0, fk_pos=2.0, fk_neg=1.5, viscous_pos=0.3, viscous_neg=0.1),
+    Stribeck(fs=8.0, fk=4.0, viscous=0.2, v_stribeck=0.005, shape=1.3), Stribeck(),
+    Karnopp(fc=4.0, fs=8.0, dv=1e-3, viscous=0.5), Karnopp(fc=4.0, fs=8.0, dv=1e-2, deadbeat=False),
+    LuGre(sigma0=1e4, sigma1=100.0, fc=5.0, fs=6.0), LuGre(),
+    Dahl(), Dahl(exponent=1.0), Dahl(exponent=0.5, sigma=3e3, fc=2.0),
+    ModifiedDahl(), ModifiedDahl(discretisation="paper", eps=1e-5), ModifiedDahl(alpha2=0.3),
+    Walrath(), Walrath(omega=0.0, sigma=2.0),
+    ExtendedFriction(), ExtendedFriction(friction_stribeck=0.08, load_friction_base=0.2, load_friction_stribeck=0.3,
+                                         dtheta_stribeck=0.15, alpha=1.7),
+    ExtendedFriction(friction_stribeck=0.08, load_friction_motor=0.29, load_friction_external=0.01,
+                     load_friction_motor_stribeck=0.3, load_friction_external_stribeck=0.02,
+                     load_friction_motor_quad=0.009, load_friction_external_quad=0.002, directional=True),
+]
+
+
+def _cases(law, rng, n=300):
+    for _ in range(n):
+        v = float(rng.choice([0.0, 1e-6, -1e-6, 1e-4, -1e-4, 1e-2, -1e-2, 0.3, -2.0])) * float(rng.uniform(0.5, 1.5))
+        if law.n_state == 0:
+            state = ()
+        elif isinstance(law, (Tustin, Classical, Stribeck, ExtendedFriction)):
+            state = (float(rng.choice([0.0, 1.0])),)
+        else:
+            scale = {"lugre": 5e-4, "dahl": 1.0, "modified_dahl": 3.0, "walrath": 0.1}[law.name]
+            state = (float(rng.uniform(-scale, scale)),)
+        a = float(rng.normal(0.0, 10.0)) * float(rng.choice([1e-3, 1.0, 30.0]))
+        w = float(rng.uniform(0.2, 2.0))
+        yield v, state, a, w
+
+
+def _coupled_case(rng, k):
+    laws = [LAWS[int(i)] for i in rng.choice([0, 2, 2, 3, 5, 7, 9, 12, 15], size=k)]
+    v = [float(rng.choice([0.0, 0.0, 1e-4, -1e-4, 0.05])) for _ in range(k)]
+    states = [() if law.n_state == 0 else ((float(rng.choice([0.0, 1.0])),) if law.name in ("tustin", "classical",
+              "stribeck") else (float(rng.uniform(-1e-4, 1e-4)),)) for law in laws]
+    a = [float(rng.normal(0, 4)) for _ in range(k)]
+    L = rng.normal(size=(k, k))
+    W = L @ L.T + k * np.eye(k) * 0.5  # symmetric positive definite, coupled
+    return laws, v, states, a, W
+
 NPARAM = 16
 LOAD_DRIVE, LOAD_EXT = NPARAM - 2, NPARAM - 1
 
@@ -61,22 +102,31 @@ def _solve(codes, params, v, states, a, W, h=H):
     return f, new
 
 
-def test_the_library_s_law_table_is_the_laws():
+def test_every_registered_law_is_held_to_its_kernel_or_runs_on_the_python_path():
+    """The registry's conformance test for laws: the library's table names every shipped law with its number of
+    states and its fields (the parameters, in the kernel's order, are the dataclass's), and each is among the laws
+    compared bit for bit below; a registered law without a kernel (a user's) is refused by name, so the plants
+    take the Python path for it. Mutation caught: a law left out of the library or of these tests, a parameter
+    out of order, a state count that differs."""
+    import dataclasses
+
     from mjfriction import registry
-    from mjfriction.injection.native.laws import CODES
 
     table = laws()
-    assert set(table) == {cls.name for cls in CODES}
-    for cls, (code, names) in CODES.items():
-        assert table[cls.name] == (code, cls.n_state, names), cls.name
-    for cls in registry.LAWS.values():  # a registered law without a kernel is refused by name
-        if cls not in CODES:
+    covered = {type(x).name for x in LAWS}
+    for name, cls in registry.LAWS.items():
+        if name in table and cls.__module__.startswith("mjfriction.friction."):
+            _, nstate, names = table[name]
+            assert nstate == cls.n_state and names == tuple(f.name for f in dataclasses.fields(cls)), name
+            assert name in covered, f"law {name!r} has a kernel but no bit-for-bit test"
+        else:
             try:
                 law = cls()
-            except TypeError:
+            except TypeError:  # a user's law without defaults
                 continue
             with pytest.raises(TypeError, match="no kernel"):
                 plugin_config(law)
+    assert covered == set(table)
 
 
 @pytest.mark.parametrize("law", LAWS, ids=lambda x: f"{x.name}")
@@ -136,7 +186,10 @@ SLIDE = """
 
 def _pair(plant):
     """The plugin model of a plant, with its data at the plant's state."""
-    m = plugin_spec(plant).compile()
+    from mjfriction.injection import dispatcher
+
+    with dispatcher.compiling():  # the plant's Python callbacks are installed
+        m = plugin_spec(plant).compile()
     d = mujoco.MjData(m)
     src = plant.data
     d.qpos[:], d.qvel[:], d.act[:] = src.qpos, src.qvel, src.act
@@ -160,7 +213,8 @@ def _lockstep(plant, m, d, n, drive):
 @pytest.mark.parametrize("law", LAWS, ids=lambda x: f"{x.name}")
 def test_a_plugin_model_steps_as_the_plant_bit_for_bit(tmp_path, law):
     """A 1 kg slide pushed back and forth through stick, breakaway and reversals: the plugin model's every
-    position, velocity, friction state and actuator force equal the plant's on the dispatcher's compiled path.
+    position, velocity, friction state and actuator force equal the plant's on the Python reference path
+    (MuJoCo's user callbacks calling the readable laws).
     Mutation caught: a force assembled in another order, the state written as anything but the rate
     (next - now)/h, a force of the wrong sign."""
     from mjfriction.plants import MjcfParams, MjcfPlant
@@ -168,7 +222,7 @@ def test_a_plugin_model_steps_as_the_plant_bit_for_bit(tmp_path, law):
     path = tmp_path / "slide.xml"
     path.write_text(SLIDE)
     amp = 3.0 * max(float(np.max(np.abs(law.steady(np.array([1e-4, 0.05, 0.5]))))), 1.0)  # beyond breakaway
-    with MjcfPlant(MjcfParams(track=("x",)), {"x": law}, physics_dt=H, model=str(path)) as p:
+    with MjcfPlant(MjcfParams(track=("x",)), {"x": law}, physics_dt=H, model=str(path), native=False) as p:
         p.reset()
         m, d = _pair(p)
         ref, got = _lockstep(p, m, d, 3000, lambda i, data: p.set_command({"push": amp * np.sin(0.004 * i)}))
@@ -186,7 +240,7 @@ def test_coupled_joints_tendon_drive_and_cartesian_force_bit_for_bit(tmp_path):
     path = tmp_path / "nested.xml"
     path.write_text(NESTED.format(mA=1.0, mB=2.0, k=40.0))
     law = {"jA": Classical(fs_pos=8.0, fs_neg=8.0, fk_pos=4.0, fk_neg=4.0), "jB": LuGre(fc=3.0, fs=4.0)}
-    with MjcfPlant(MjcfParams(track=("jA", "jB")), law, physics_dt=H, model=str(path)) as p:
+    with MjcfPlant(MjcfParams(track=("jA", "jB")), law, physics_dt=H, model=str(path), native=False) as p:
         p.reset()
         m, d = _pair(p)
 
@@ -317,8 +371,11 @@ def test_an_exported_scenario_runs_in_a_plain_mujoco_program(tmp_path, capsys):
     assert theirs.opt.timestep == mine.opt.timestep
 
 
-def test_export_of_a_law_written_in_python_is_one_line(tmp_path, capsys):
-    from mjfriction.cli import main
+def test_export_of_a_law_written_in_python_is_one_line(tmp_path):
+    """In a process of its own (a registered law stays registered): the scenario's law is a user's, which has no
+    kernel in the library; one line naming it, exit 2, no file."""
+    import subprocess
+    import sys
 
     plugin = tmp_path / "mylaw.py"
     plugin.write_text(
@@ -330,10 +387,12 @@ def test_export_of_a_law_written_in_python_is_one_line(tmp_path, capsys):
         "    def slip_force(self, v, s):\n        return self.fc * s\n"
         "    def breakaway(self, s):\n        return self.fc\n")
     out = tmp_path / "x.xml"
-    code = main(["export", "p1_pid", "--plugin", str(plugin), "--set", 'friction={law="export_test_coulomb"}',
-                 "--out", str(out)])
-    err = capsys.readouterr().err
-    assert code == 2 and "export_test_coulomb" in err and "kernel" in err and len(err.strip().splitlines()) == 1, err
+    r = subprocess.run([sys.executable, "-m", "mjfriction", "export", "p1_pid", "--plugin", str(plugin), "--set",
+                        'friction={law="export_test_coulomb"}', "--out", str(out)], capture_output=True, text=True,
+                       timeout=120)
+    err = r.stderr
+    assert r.returncode == 2 and "export_test_coulomb" in err and "kernel" in err, err
+    assert len(err.strip().splitlines()) == 1, err
     assert not out.exists()
 
 
@@ -368,9 +427,12 @@ def test_the_servo_firmware_plugin_steps_as_the_bench_bit_for_bit(actuator, extr
     law = ExtendedFriction(friction_base=0.05, friction_stribeck=0.03, load_friction_motor=0.05,
                            load_friction_external=0.02, dtheta_stribeck=0.2, directional=True, friction_viscous=0.02)
     h, n = 1e-3, 4
-    with ServoPendulum(params, {"shaft": law}, physics_dt=h) as p:
+    with ServoPendulum(params, {"shaft": law}, physics_dt=h, native=False) as p:
         p.reset()
-        m = servo_spec(p, period=n * h).compile()
+        from mjfriction.injection import dispatcher
+
+        with dispatcher.compiling():
+            m = servo_spec(p, period=n * h).compile()
         d = mujoco.MjData(m)
         goal, enable = m.actuator("motor").id, m.actuator("emf").id
         ref, got = [], []

@@ -75,17 +75,20 @@ def test_activation_holds_the_exact_state_update():
 def test_callbacks_reset_when_last_model_leaves():
     # Every other test closes its plants, so this one is the last to leave: the callbacks must be gone
     # (mutation caught: unregister that forgets mj_resetCallbacks, or a plant that leaks its registration).
+    # The engine path installs no callback at all.
     import ctypes
 
-    from mjfriction.injection.native.memory import _lib
+    from mjfriction.engine.build import _libmujoco
 
-    def installed():  # the C global itself: the compiled path writes it directly, not through the bindings
-        return ctypes.c_void_p.in_dll(_lib, "mjcb_act_bias").value
+    lib = ctypes.CDLL(str(_libmujoco(mujoco)))
+
+    def installed():  # the C global itself
+        return ctypes.c_void_p.in_dll(lib, "mjcb_act_bias").value
 
     assert dispatcher._entries == {}
     for native in (True, False):
         with Wagon(WagonParams(), {"wagon_slide": Tustin()}, native=native):
-            assert installed() is not None and dispatcher.mode == ("native" if native else "python")
+            assert (installed() is None) == native and dispatcher.mode == (None if native else "python")
         assert dispatcher._entries == {} and dispatcher.mode is None
         assert installed() is None and mujoco.get_mjcb_act_bias() is None
 

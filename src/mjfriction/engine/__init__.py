@@ -19,7 +19,7 @@ from pathlib import Path
 
 from .build import BuildError
 
-__all__ = ["load_plugin", "plugin_config", "library", "PLUGIN", "BuildError", "laws"]
+__all__ = ["load_plugin", "plugin_config", "library", "PLUGIN", "BuildError", "laws", "engine_serves"]
 
 PLUGIN = "mjfriction.friction"
 """The registered name of the friction actuator plugin."""
@@ -50,8 +50,45 @@ def load_plugin() -> str:
 
             path = ensure()
             mujoco.mj_loadPluginLibrary(str(path))
+            _hand_over_lapack(ctypes.CDLL(str(path)))
             _loaded = path
         return str(_loaded)
+
+
+_available: bool | None = None
+
+
+def engine_serves(friction_laws) -> bool:
+    """Whether the engine plugin can carry every one of ``friction_laws``: the library loads here (built, or
+    buildable) and each law is a shipped law with a kernel in it (a law written in Python is not)."""
+    global _available
+    if _available is None:
+        try:
+            load_plugin()
+            _available = True
+        except BuildError:
+            _available = False
+    if not _available:
+        return False
+    table = laws()
+    return all(law.name in table and type(law).__module__.startswith("mjfriction.friction.")
+               for law in friction_laws)
+
+
+def _hand_over_lapack(lib: ctypes.CDLL) -> None:
+    """Give the library SciPy's LAPACK ``dgesv`` (``scipy.linalg.cython_lapack``, the function Numba's and the
+    compiled kernels' ``np.linalg.solve`` call) for the stuck set's linear system, so that the testbed's coupled
+    runs keep their numbers to the last bit; without SciPy the library's own LU serves (about 1e-15 apart)."""
+    try:
+        from scipy.linalg import cython_lapack
+    except ImportError:
+        return
+    capsule = cython_lapack.__pyx_capi__["dgesv"]
+    api = ctypes.pythonapi
+    api.PyCapsule_GetName.restype, api.PyCapsule_GetName.argtypes = ctypes.c_char_p, [ctypes.py_object]
+    api.PyCapsule_GetPointer.restype = ctypes.c_void_p
+    api.PyCapsule_GetPointer.argtypes = [ctypes.py_object, ctypes.c_char_p]
+    lib.mjfriction_set_gesv(ctypes.c_void_p(api.PyCapsule_GetPointer(capsule, api.PyCapsule_GetName(capsule))))
 
 
 def library() -> ctypes.CDLL:

@@ -1,4 +1,4 @@
-"""A model's friction as engine-plugin elements: what ``mjfriction export`` writes.
+"""A model's friction and servo as engine-plugin elements (what the engine path and ``mjfriction export`` use).
 
 :func:`attach_law` turns one actuator of an :class:`mujoco.MjSpec` (or a new one on a joint) into a
 ``mjfriction.friction`` plugin actuator with its own plugin instance (``<extension><plugin><instance>`` with
@@ -8,14 +8,11 @@ file runs in any MuJoCo program that loaded the library (:func:`mjfriction.engin
 
 from __future__ import annotations
 
-import ctypes
-from contextlib import contextmanager
-
 import mujoco
 
 from . import PLUGIN, load_plugin, plugin_config
 
-__all__ = ["attach_law", "attach_servo", "plugin_spec", "servo_spec", "SERVO", "SERVO_KEYS"]
+__all__ = ["attach_law", "instance_config", "attach_servo", "plugin_spec", "servo_spec", "SERVO", "SERVO_KEYS"]
 
 SERVO = "mjfriction.servo"
 """The registered name of the servo-firmware actuator plugin."""
@@ -30,13 +27,26 @@ SERVO_KEYS = {
 the library refuses a key its mode does not use."""
 
 
-def attach_law(spec: mujoco.MjSpec, joint: str, law, name: str) -> mujoco.MjsActuator:
+def attach_law(spec: mujoco.MjSpec, joint: str, law, name: str,
+               ripple: tuple[float, float, float] | None = None) -> mujoco.MjsActuator:
     """Make the actuator ``name`` of ``spec`` (added on ``joint`` if there is none) the friction plugin
     actuator of ``law`` on ``joint``: joint transmission, gear 1, ``actdim`` the law's number of states, its
-    plugin instance named after it. Returns the actuator."""
-    load_plugin()
-    config = plugin_config(law)  # a law without a kernel: TypeError, before the spec is touched
+    plugin instance named after it. ``ripple`` ``(A, N, phi)``: a position-periodic torque ``A sin(N q + phi)``
+    on the joint, written into ``qfrc_applied`` before each step's solve (a motor's ripple; N·m or N, 1/rad or
+    1/m, rad). Returns the actuator."""
+    config = instance_config(law, ripple)  # a law without a kernel: TypeError, before the spec is touched
     return _plugin_actuator(spec, name, joint, _instance(spec, PLUGIN, name, config), law.n_state)
+
+
+def instance_config(law, ripple: tuple[float, float, float] | None = None) -> dict[str, str]:
+    """The ``<config>`` of a ``mjfriction.friction`` instance: the law's (:func:`~mjfriction.engine.plugin_config`)
+    and the ripple's keys where there is one."""
+    load_plugin()
+    config = plugin_config(law)
+    if ripple is not None:
+        config.update(zip(("ripple_amplitude", "ripple_periods", "ripple_phase"),
+                          (repr(float(x)) for x in ripple), strict=True))
+    return config
 
 
 def _instance(spec: mujoco.MjSpec, plugin: str, name: str, config: dict[str, str]) -> mujoco.MjsPlugin:
@@ -85,168 +95,29 @@ def attach_servo(spec: mujoco.MjSpec, joint: str, firmware, period: float, goal:
 def servo_spec(plant, period: float) -> mujoco.MjSpec:
     """A copy of a built servo bench's model (:class:`~mjfriction.plants.servo_pendulum.ServoPendulum`) with its
     firmware (``motor`` and ``emf``, ``period`` s a sample) and its friction as plugin actuators."""
-    from ..injection import dispatcher
 
-    with dispatcher.compiling():
-        spec = plant._spec.copy()
+    spec = plant.load_spec()  # built again, not copied: the servo's instance must precede the friction's
+    spec.option.timestep = plant.dt
+    plant.edit_spec(spec)
+    plant.attach_friction(spec)
     attach_servo(spec, "shaft", plant.params, period, "motor", "emf", name="servo")
     for joint, law in plant.friction.items():
         if law is not None:
-            attach_law(spec, joint, law, plant._friction_actuators[joint])
+            attach_law(spec, joint, law, plant._friction_actuators[joint], plant.ripple_of(joint))
     return spec
 
 
 def plugin_spec(plant) -> mujoco.MjSpec:
     """A copy of a built plant's model specification with each friction actuator a plugin actuator (the same
-    names, the same actuator order: the controls keep their indices)."""
+    names, the same actuator order: the controls keep their indices), a position-periodic torque on a
+    frictional joint in its instance. A plant on the engine path is that model already."""
     from ..injection import dispatcher
 
     with dispatcher.compiling():
         spec = plant._spec.copy()
+    if plant.engine:
+        return spec
     for joint, law in plant.friction.items():
         if law is not None:
-            attach_law(spec, joint, law, plant._friction_actuators[joint])
+            attach_law(spec, joint, law, plant._friction_actuators[joint], plant.ripple_of(joint))
     return spec
-
-
-def export_scenario(path, overrides=(), out=None, plugins=()) -> tuple[str, list[str]]:
-    """The MJCF text of a scenario's model with its friction as plugin elements, and the notes to print (what
-    of the scenario the file does not carry: the controller, sensors and references are the testbed's Python).
-    Writes ``out`` when given (whole or not at all). Raises ConfigError naming the law without a kernel."""
-    from ..errors import ConfigError
-    from ..scenario import load_scenario
-
-    sc = load_scenario(path, overrides, plugins=plugins)
-    notes = []
-    with sc.build_plant() as plant:
-        for joint, law in plant.friction.items():
-            if law is not None and law.name not in _kernel_laws():
-                raise ConfigError(f"friction.{joint}.law", "a law with a kernel in the engine plugin ("
-                                  + ", ".join(sorted(_kernel_laws())) + "); a law written in Python runs in the "
-                                  "testbed only", file=str(sc.path), got=law.name, has_got=True)
-        spec = plugin_spec(plant)
-        if plant.periodic_torques():
-            notes.append("the scenario's position-periodic joint torques (a motor's ripple) are not in the file")
-        xml = to_xml(spec, notes)
-    notes.append("the controller, observer, sensors and reference are the testbed's (Python), not in the file: "
-                 "drive the model's own actuators from your program")
-    if out is not None:
-        _write(out, xml)
-    return xml, notes
-
-
-@contextmanager
-def full_precision():
-    """MuJoCo's XML writer at 17 significant digits, the shortest that reads back as the same doubles (its
-    default is 6: a plant's computed mass position or a fit's armature would come back rounded). The writer's
-    own switch, ``_mjPRIVATE__set_xml_precision`` of ``libmujoco`` (what MuJoCo's tests use); yields whether it
-    was found."""
-    from .build import _libmujoco
-
-    lib = ctypes.CDLL(str(_libmujoco(mujoco)))
-    try:
-        get, put = lib._mjPRIVATE__get_xml_precision, lib._mjPRIVATE__set_xml_precision
-    except AttributeError:
-        yield False
-        return
-    old = get()
-    put(17)
-    try:
-        yield True
-    finally:
-        put(old)
-
-
-def to_xml(spec: mujoco.MjSpec, notes: list[str]) -> str:
-    """``spec`` as MJCF text at full precision (a note where this MuJoCo lacks the switch)."""
-    with full_precision() as full:
-        xml = spec.to_xml()
-    if not full:
-        notes.append("this MuJoCo's XML writer keeps 6 significant digits: the file's numbers are rounded")
-    return xml
-
-
-def _kernel_laws() -> set[str]:
-    from . import laws
-
-    return set(laws())
-
-
-def _write(out, text: str) -> None:
-    import os
-    from pathlib import Path
-
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.name}.tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, out)
-
-
-def export_servo(params, model, joint: str, *, kp: float, period: float, vin: float | None = None,
-                 actuator=None, out=None) -> tuple[str, list[str]]:
-    """The MJCF text of a user's ``model`` with an identified servo on ``joint``: the firmware of the params
-    file's actuator description (``mjfriction.servo``: controls ``<joint>_goal``, rad, and ``<joint>_enable``) at
-    gain ``kp`` updating every ``period`` s, the identified friction (``mjfriction.friction``) and the identified
-    rotor inertia as the joint's armature; and the notes to print. Writes ``out`` when given. Raises ConfigError
-    naming the option or the file's key."""
-    import types
-
-    from ..errors import ConfigError
-    from ..identification.model import read_model
-
-    bench = read_model(params, actuator)
-    a = bench.actuator
-    if a.latency:
-        raise ConfigError("plant.latency", "no command latency (the engine plugin's firmware has none; it runs in "
-                          "the testbed's replay only)", file=str(params), got=a.latency, has_got=True)
-    if bench.law.name not in _kernel_laws():
-        raise ConfigError("friction.law", "a law with a kernel in the engine plugin", file=str(params),
-                          got=bench.law.name, has_got=True)
-    supply = vin if vin is not None else a.vin if a.vin is not None else a.default_vin
-    if supply is None and a.mode != "torque_pd":
-        raise ConfigError("--vin", f"the supply voltage (the description '{a.name}' gives none)")
-    if not kp >= 0.0:
-        raise ConfigError("--kp", "the firmware gain the servo runs at (>= 0)", got=kp, has_got=True)
-    try:
-        spec = mujoco.MjSpec.from_file(str(model))
-    except Exception as e:  # noqa: BLE001 - MuJoCo's parser: its message is the one line
-        raise ConfigError("--model", f"an MJCF model MuJoCo reads ({str(e).splitlines()[0]})", got=str(model),
-                          has_got=True) from None
-    j = spec.joint(joint) if joint in {x.name for x in spec.joints} else None
-    if j is None or j.type not in (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE):
-        raise ConfigError("--joint", "a hinge or slide joint of the model: " + ", ".join(
-            x.name for x in spec.joints if x.type in (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)),
-            got=joint, has_got=True)
-    h = float(spec.option.timestep)
-    steps = round(period / h)
-    if steps < 1 or abs(steps * h - period) > 1e-9 * period:
-        raise ConfigError("--period", f"a whole number of the model's physics steps of {h:g} s", got=period,
-                          has_got=True)
-    names = {x.name for x in spec.actuators}
-    mine = (f"{joint}_goal", f"{joint}_enable", f"{joint}_friction")
-    for n in mine:
-        if n in names:
-            raise ConfigError("--joint", f"a model without an actuator named '{n}' (the name of the actuator added)",
-                              got=joint, has_got=True)
-    damping = a.damping if a.damping is not None else a.default_damping
-    firmware = types.SimpleNamespace(**{k: getattr(a, k) for k in ("mode", "error_gain", "error_gain_ratio",
-                                                                    "max_duty", "goal_rate", "kt", "R",
-                                                                    "current_limit", "max_current", "max_torque",
-                                                                    "torque_ratio", "ff_coulomb", "ff_viscous")},
-                                     kp=kp, vin=supply or 0.0, damping=damping)
-    notes = [f"joint '{joint}': armature {a.armature:.6g} kg·m² (the identified rotor inertia; the model had "
-             f"{float(j.armature):.6g})",
-             f"controls: {mine[0]} (goal position, rad) and {mine[1]} (torque enable, 1/0); the firmware "
-             f"('{a.name}', {a.mode} mode, kp {kp:g}{f', {supply:g} V' if supply else ''}) updates every "
-             f"{period:g} s"]
-    j.armature = a.armature
-    attach_servo(spec, joint, firmware, steps * h, mine[0], mine[1], name=f"{joint}_servo")
-    attach_law(spec, joint, bench.law, mine[2])
-    if bench.actuator.q_offset:
-        notes.append(f"the fit's q_offset ({a.q_offset:.4g} rad, the bench arm's tilt) is the bench's, not in the "
-                     "file")
-    xml = to_xml(spec, notes)
-    if out is not None:
-        _write(out, xml)
-    return xml, notes

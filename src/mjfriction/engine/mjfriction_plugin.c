@@ -9,10 +9,10 @@
 //
 // The arithmetic is the readable Python reference's (mjfriction.friction, the stick solve of
 // mjfriction.friction.stick and the dispatcher's force assembly in mjfriction.injection.dispatch) in the same
-// order of floating-point operations, transcribed from the compiled kernels of mjfriction.injection.native
-// (laws.py, stick.py, callback.py); tests/plants/test_engine_plugin.py compares them law by law, bit for bit
-// on one joint and to 1e-12 where several stuck joints are solved together (LU with partial pivoting here,
-// LAPACK's gesv there).
+// order of floating-point operations (Python's min/max written as their comparisons);
+// tests/plants/test_engine_plugin.py compares them law by law, bit for bit on one joint, and where several
+// stuck joints are solved together bit for bit with LAPACK's dgesv handed over (mjfriction_set_gesv), to 1e-12
+// with the library's own LU.
 //
 // The first friction actuator's instance (in instance order) solves every friction force of the step
 // together in its `compute` (MuJoCo calls actuator plugins after every built-in actuator force): the
@@ -39,8 +39,8 @@ enum { ROLE_FREE = 0, ROLE_HELD = 1, ROLE_SLIDING = 2 };
 static const double STICK = 1.0, SLIP = 0.0;
 
 // --------------------------------------------------------------------------------------------------------
-// The laws: name, code, number of states, parameters in the kernel's order (mjfriction.injection.native.laws
-// CODES; a test holds the two tables equal).
+// The laws: name, code, number of states, parameters in the kernel's order (a test holds the table to the
+// Python laws' fields and numbers of states).
 
 typedef struct {
   const char* name;
@@ -68,8 +68,10 @@ static const Law LAWS[] = {
 };
 #define NLAWS ((int)(sizeof(LAWS) / sizeof(LAWS[0])))
 
-// every configuration attribute of the plugin: "law" and the union of the laws' parameters (built at load)
-static const char* ATTRIBUTES[1 + NLAWS * MAXNAMES];
+// every configuration attribute of the plugin: "law", the union of the laws' parameters and the optional
+// position-periodic torque on the joint (built at load)
+static const char* RIPPLE_KEYS[3] = {"ripple_amplitude", "ripple_periods", "ripple_phase"};
+static const char* ATTRIBUTES[1 + NLAWS * MAXNAMES + 3];
 static int NATTRIBUTES = 0;
 
 static double sgn(double x) { return (double)((x > 0.0) - (x < 0.0)); }
@@ -236,7 +238,7 @@ static void step(int code, const double* p, double v, double state, double a, do
 }
 
 // --------------------------------------------------------------------------------------------------------
-// The stick solve (mjfriction.friction.stick.solve_stick; native/stick.py)
+// The stick solve (mjfriction.friction.stick.solve_stick)
 
 static void solve_one(int code, const double* p, double v, double state, double a, double w, double h,
                       double* f, double* next) {
@@ -313,6 +315,16 @@ static void dense_solve(int n, double* A, double* b) {
   }
 }
 
+// LAPACK's dgesv, where the host hands one over (mjfriction_set_gesv: the testbed gives SciPy's, the very
+// function its compiled kernels call, so that its runs keep their numbers to the last bit); otherwise, as in a
+// plain MuJoCo program, the LU above (the same to about 1e-15 relative). Set once, before any model is made.
+typedef void (*gesv_fn)(int* n, int* nrhs, double* a, int* lda, int* ipiv, double* b, int* ldb, int* info);
+static gesv_fn GESV = NULL;
+
+void mjfriction_set_gesv(void* f) { GESV = (gesv_fn)f; }
+
+int mjfriction_has_gesv(void) { return GESV != NULL; }
+
 typedef struct {
   int* roles;
   int* stuck;
@@ -323,6 +335,7 @@ typedef struct {
   char* released;
   double* A;
   double* rhs;
+  int* ipiv;
 } Work;
 
 static void hold_forces(const int* stuck, int n, int k, const double* v, const double* a, const double* W,
@@ -334,6 +347,19 @@ static void hold_forces(const int* stuck, int n, int k, const double* v, const d
     return;
   }
   for (int q = 0; q < n; q++) f[stuck[q]] = 0.0;
+  if (GESV) {  // column-major, as LAPACK (and NumPy's and Numba's solve, which copy to Fortran order) take it
+    for (int q = 0; q < n; q++) {
+      int i = stuck[q];
+      w->rhs[q] = v[i] / h + a_eff(i, k, a, W, f);
+      for (int r = 0; r < n; r++) w->A[q + r * n] = W[i * k + stuck[r]];
+    }
+    int nn = n, one = 1, info = 0;
+    GESV(&nn, &one, w->A, &nn, w->ipiv, w->rhs, &nn, &info);
+    if (info == 0) {
+      for (int q = 0; q < n; q++) f[stuck[q]] = w->rhs[q];
+      return;
+    }
+  }
   for (int q = 0; q < n; q++) {
     int i = stuck[q];
     w->rhs[q] = v[i] / h + a_eff(i, k, a, W, f);
@@ -343,7 +369,7 @@ static void hold_forces(const int* stuck, int n, int k, const double* v, const d
   for (int q = 0; q < n; q++) f[stuck[q]] = w->rhs[q];
 }
 
-// forces f and next states of k coupled frictional joints (solve of native/stick.py)
+// forces f and next states of k coupled frictional joints (solve_stick's active-set search)
 static void solve(int k, const int* codes, const double* params, const double* v, const double* states,
                   const double* a, const double* W, double h, double* f, double* next, Work* w) {
   if (k == 1) {
@@ -443,6 +469,10 @@ typedef struct {
   int* drive_dofs;  // -1: not a joint transmission
   double* drive_gears;
   double h;
+  int nripple;      // position-periodic torques A sin(N q + phi) written into qfrc_applied before the solve
+  int* ripple_dof;
+  int* ripple_qadr;
+  double* ripple;   // nripple x (A, N, phi)
   double *rhs, *sol, *v, *states, *a, *W, *f, *next;
   Work work;
 } Ctx;
@@ -521,7 +551,7 @@ static int read_config(const mjModel* m, int instance, int* code, double* p, int
   for (int j = 0; j < law->nparam; j++) {
     if (config_number(m, instance, law->params[j], law, &p[j])) return -1;
   }
-  for (int a = 1; a < NATTRIBUTES; a++) {  // a value the law does not use is refused, not ignored
+  for (int a = 1; a < NATTRIBUTES - 3; a++) {  // a value the law does not use is refused, not ignored
     int used = 0;
     for (int j = 0; j < law->nparam; j++) used |= !strcmp(ATTRIBUTES[a], law->params[j]);
     const char* text = mj_getPluginConfig(m, instance, ATTRIBUTES[a]);
@@ -546,6 +576,9 @@ static void free_ctx(Ctx* c) {
   free(c->drive_ids);
   free(c->drive_dofs);
   free(c->drive_gears);
+  free(c->ripple_dof);
+  free(c->ripple_qadr);
+  free(c->ripple);
   free(c->rhs);
   free(c->sol);
   free(c->v);
@@ -563,12 +596,43 @@ static void free_ctx(Ctx* c) {
   free(c->work.released);
   free(c->work.A);
   free(c->work.rhs);
+  free(c->work.ipiv);
   free(c);
 }
 
 static int fail(Ctx* c) {
   free_ctx(c);
   return -1;
+}
+
+// the optional ripple of an instance: all three keys or none
+static int read_ripple(const mjModel* m, int instance, Ctx* c, int dof, int qadr) {
+  int given = 0;
+  for (int k = 0; k < 3; k++) {
+    const char* text = mj_getPluginConfig(m, instance, RIPPLE_KEYS[k]);
+    given += text && text[0];
+  }
+  if (!given) return 0;
+  if (given != 3) {
+    mju_warning("mjfriction.friction (plugin instance %d): key 'ripple_amplitude': expected ripple_amplitude, "
+                "ripple_periods and ripple_phase together", instance);
+    return -1;
+  }
+  double* r = c->ripple + 3 * c->nripple;
+  for (int k = 0; k < 3; k++) {
+    char* end = NULL;
+    const char* text = mj_getPluginConfig(m, instance, RIPPLE_KEYS[k]);
+    r[k] = strtod(text, &end);
+    if (!end || *end || !isfinite(r[k])) {
+      mju_warning("mjfriction.friction (plugin instance %d): key '%s': expected a finite number (got '%s')",
+                  instance, RIPPLE_KEYS[k], text);
+      return -1;
+    }
+  }
+  c->ripple_dof[c->nripple] = dof;
+  c->ripple_qadr[c->nripple] = qadr;
+  c->nripple++;
+  return 0;
 }
 
 static int friction_init(const mjModel* m, mjData* d, int instance) {
@@ -654,10 +718,14 @@ static int friction_init(const mjModel* m, mjData* d, int instance) {
   c->work.released = (char*)calloc(k, 1);
   c->work.A = (double*)calloc(k * k, sizeof(double));
   c->work.rhs = (double*)calloc(k, sizeof(double));
-  if (!c->actuators || !c->codes || !c->dofs || !c->act_adr || !c->params || !c->drive_ids || !c->drive_dofs ||
+  c->work.ipiv = (int*)calloc(k, sizeof(int));
+  c->ripple_dof = (int*)calloc(k, sizeof(int));
+  c->ripple_qadr = (int*)calloc(k, sizeof(int));
+  c->ripple = (double*)calloc(3 * k, sizeof(double));
+  if (!c->ripple_dof || !c->ripple_qadr || !c->ripple || !c->actuators || !c->codes || !c->dofs || !c->act_adr || !c->params || !c->drive_ids || !c->drive_dofs ||
       !c->drive_gears || !c->rhs || !c->sol || !c->v || !c->states || !c->a || !c->W || !c->f || !c->next ||
       !c->work.roles || !c->work.stuck || !c->work.caught_order || !c->work.catch_ || !c->work.held ||
-      !c->work.is_caught || !c->work.released || !c->work.A || !c->work.rhs) {
+      !c->work.is_caught || !c->work.released || !c->work.A || !c->work.rhs || !c->work.ipiv) {
     return fail(c);
   }
   int j = 0;
@@ -677,6 +745,7 @@ static int friction_init(const mjModel* m, mjData* d, int instance) {
         }
       }
       c->rhs[(j + 1) * nv + c->dofs[j]] = 1.0;  // rows 1..k: the friction dofs' unit vectors
+      if (read_ripple(m, inst, c, c->dofs[j], m->jnt_qposadr[m->actuator_trnid[2 * i]])) return fail(c);
       j++;
     } else {
       if (inst >= 0 && inst > instance) {  // its force would be computed after this solve: last step's
@@ -714,6 +783,10 @@ static void friction_compute(const mjModel* m, mjData* d, int instance, int capa
   if (!c || !c->leader) return;  // the leader wrote this actuator's force
   int k = c->k, nv = c->nv;
   double* tau = c->rhs;
+  for (int q = 0; q < c->nripple; q++) {  // position-periodic torques into qfrc_applied, before it is read
+    const double* r = c->ripple + 3 * q;
+    d->qfrc_applied[c->ripple_dof[q]] = r[0] * sin(r[1] * d->qpos[c->ripple_qadr[q]] + r[2]);
+  }
   for (int j = 0; j < nv; j++) tau[j] = d->qfrc_passive[j] + d->qfrc_applied[j] - d->qfrc_bias[j];
   for (int body = 0; body < m->nbody; body++) {
     const mjtNum* x = d->xfrc_applied + 6 * body;
@@ -1022,7 +1095,9 @@ int mjfriction_solve(int k, const int* codes, const double* params, const double
   w.released = (char*)calloc(k, 1);
   w.A = (double*)calloc(k * k, sizeof(double));
   w.rhs = (double*)calloc(k, sizeof(double));
-  int ok = w.roles && w.stuck && w.caught_order && w.catch_ && w.held && w.is_caught && w.released && w.A && w.rhs;
+  w.ipiv = (int*)calloc(k, sizeof(int));
+  int ok = w.roles && w.stuck && w.caught_order && w.catch_ && w.held && w.is_caught && w.released && w.A && w.rhs &&
+           w.ipiv;
   if (ok) solve(k, codes, params, v, states, a, W, h, f, next, &w);
   free(w.roles);
   free(w.stuck);
@@ -1033,6 +1108,7 @@ int mjfriction_solve(int k, const int* codes, const double* params, const double
   free(w.released);
   free(w.A);
   free(w.rhs);
+  free(w.ipiv);
   return ok ? 0 : -1;
 }
 
@@ -1070,6 +1146,7 @@ mjPLUGIN_LIB_INIT(mjfriction) {
       if (!seen) ATTRIBUTES[NATTRIBUTES++] = LAWS[q].params[j];
     }
   }
+  for (int k = 0; k < 3; k++) ATTRIBUTES[NATTRIBUTES++] = RIPPLE_KEYS[k];
   FRICTION_SLOT = register_actuator_plugin(PLUGIN_NAME, NATTRIBUTES, ATTRIBUTES, friction_nstate, friction_init,
                                            friction_destroy, friction_reset, friction_compute, NULL);
   register_actuator_plugin("mjfriction.servo", NSERVO, SERVO_KEYS, servo_nstate, servo_init, servo_destroy,

@@ -97,7 +97,7 @@ class _Entry:
     views: _Views | None = None
     laws: tuple = ()  # the bindings' laws, in the same order
     loaded: bool = False  # a law among them depends on the joints' loads (FrictionLaw.load_dependent)
-    native: object = None  # native.callback.Context of (model, data) when the compiled path serves it
+    engine: bool = False  # the engine plugin serves it (plugin actuators): no callback is needed for it
     periodic: tuple = ()  # (dof, qposadr, amplitude, periods, phase): position-periodic torques written each step
 
 
@@ -125,44 +125,31 @@ class Dispatcher:
 
     def __init__(self) -> None:
         self._entries: dict[int, _Entry] = {}
-        self._installed: str | None = None  # None, "python" or "native"
-        self._lock = threading.Lock()
+        self._installed: str | None = None  # None or "python"
+        self._lock = threading.RLock()  # compiling() may nest (an export inside a caller's compiling block)
 
     # -- installation -------------------------------------------------------
     @property
     def mode(self) -> str | None:
-        """The callbacks installed now: ``"native"`` (compiled, every registered model has a context),
-        ``"python"`` or None."""
+        """The callbacks installed now: ``"python"`` (some registered model has friction actuators that are not
+        the engine plugin's) or None."""
         return self._installed
 
     def _wanted(self) -> str | None:
-        if not self._entries:
-            return None
-        return "native" if all(e.native is not None for e in self._entries.values()) else "python"
+        return "python" if any(not e.engine for e in self._entries.values()) else None
 
     def _install(self) -> None:
         want = self._wanted()
         if want == self._installed:
             return
         self._uninstall()
-        if want == "native":
-            from .native.callback import callback
-            from .native.memory import set_act_bias
-
-            # no dynamics callback: MuJoCo leaves act_dot of a user-dynamics actuator to the callback
-            # (none here), and the bias callback writes it (tested bit for bit against the Python pair)
-            set_act_bias(callback().address)
-        elif want == "python":
+        if want == "python":
             mujoco.set_mjcb_act_dyn(self._dyn)
             mujoco.set_mjcb_act_bias(self._bias)
         self._installed = want
 
     def _uninstall(self) -> None:
-        if self._installed == "native":
-            from .native.memory import set_act_bias
-
-            set_act_bias(None)
-        elif self._installed:
+        if self._installed:
             mujoco.set_mjcb_act_dyn(None)
             mujoco.set_mjcb_act_bias(None)
             mujoco.mj_resetCallbacks()
@@ -180,22 +167,23 @@ class Dispatcher:
                 if was and self._entries:
                     self._install()
 
-    def native_for(self, model: mujoco.MjModel) -> bool:
-        """Whether the compiled callback serves ``model`` now."""
+    def engine_for(self, model: mujoco.MjModel) -> bool:
+        """Whether the engine plugin serves ``model``'s friction (registered with ``engine``)."""
         e = self._entries.get(model._address)
-        return e is not None and e.native is not None and self._installed == "native"
+        return e is not None and e.engine
 
     # -- registration -------------------------------------------------------
     def register(self, model: mujoco.MjModel, bindings: list[FrictionBinding], data: mujoco.MjData | None = None,
-                 native: bool = True, periodic: tuple = ()) -> None:
-        """Serve the friction actuators ``bindings`` of ``model`` from now on.
+                 periodic: tuple = (), engine: bool = False) -> None:
+        """Serve the friction actuators ``bindings`` of ``model`` from now on (``data``: unused, kept for the
+        callers that name the MjData the model is stepped with).
 
-        With ``data`` (the one MjData the model is stepped with) and ``native``, the compiled callback
-        serves it when Numba is available and every law has a kernel; otherwise, or as soon as one
-        registered model is not compiled, the Python callbacks serve every model (same results).
-        ``periodic`` terms ``(dof, qposadr, A, N, phi)`` make the callback write
-        ``qfrc_applied[dof] = A*sin(N*qpos[qposadr] + phi)`` at the start of every step (a torque ripple
-        realised without Python between two control samples).
+        The Python callbacks serve a model whose friction actuators are MuJoCo user actuators (a law written
+        in Python, or ``run.injection = "python"``). ``periodic`` terms ``(dof, qposadr, A, N, phi)`` make the
+        callback write ``qfrc_applied[dof] = A*sin(N*qpos[qposadr] + phi)`` at the start of every step (a torque
+        ripple realised without Python between two control samples). With ``engine``, the friction actuators are the
+        engine plugin's (``mjfriction.friction``, :mod:`mjfriction.engine`): they are checked and kept here (the
+        bindings' addresses), and no callback is installed for them.
 
         Raises
         ------
@@ -227,7 +215,10 @@ class Dispatcher:
             if float(model.actuator_gear[aid, 0]) != 1.0:
                 raise ConfigError(where, "gear 1 (the friction force is in joint units)",
                                   got=float(model.actuator_gear[aid, 0]), has_got=True)
-            if model.actuator_biastype[aid] != mujoco.mjtBias.mjBIAS_USER:
+            if engine:
+                if int(model.actuator_plugin[aid]) < 0:
+                    raise ConfigError(where, "a mjfriction.friction plugin actuator (the engine path)")
+            elif model.actuator_biastype[aid] != mujoco.mjtBias.mjBIAS_USER:
                 raise ConfigError(where, "biastype 'user'")
             if model.actuator_actnum[aid] != b.law.n_state:
                 raise ConfigError(where, f"actdim = {b.law.n_state} for law '{b.law.name}'")
@@ -245,7 +236,7 @@ class Dispatcher:
             if model.actuator_biastype[aid] == mujoco.mjtBias.mjBIAS_USER:
                 raise ConfigError(f"actuator {_name(model, A, aid)}", "a bias other than 'user' (only the friction "
                                   "actuators have a user bias, computed by their laws)")
-            if aid > first:
+            if aid > first and not engine:  # the plugin's solve runs after every built-in actuator's force
                 raise ConfigError(f"actuator {_name(model, A, aid)}",
                                   "every drive actuator declared before the friction actuators")
             drives.append(aid)
@@ -262,23 +253,15 @@ class Dispatcher:
                        h=float(model.opt.timestep), laws=tuple(b.law for b in bindings),
                        loaded=any(b.law.load_dependent for b in bindings),
                        periodic=tuple((int(a), int(b), float(c), float(n), float(f)) for a, b, c, n, f in periodic))
-        if native and data is not None:
-            entry.native = _native_context(entry, data)
+        entry.engine = engine
         with self._lock:
-            old = self._entries.pop(model._address, None)
-            if old is not None and old.native is not None:
-                old.native.unregister()
-            if entry.native is not None:
-                entry.native.register()
             self._entries[model._address] = entry
             self._install()
 
     def unregister(self, model: mujoco.MjModel) -> None:
         """Stop serving ``model``; the last one out resets MuJoCo's callbacks."""
         with self._lock:
-            entry = self._entries.pop(model._address, None)
-            if entry is not None and entry.native is not None:
-                entry.native.unregister()
+            self._entries.pop(model._address, None)
             if not self._entries:
                 self._uninstall()
             else:
@@ -287,9 +270,6 @@ class Dispatcher:
     def close(self) -> None:
         """Forget every model and reset the callbacks (registered with ``atexit``)."""
         with self._lock:
-            for entry in self._entries.values():
-                if entry.native is not None:
-                    entry.native.unregister()
             self._entries.clear()
             self._uninstall()
 
@@ -347,27 +327,8 @@ class Dispatcher:
 
 def periodic_torque(amp: float, periods: float, phase: float, q: float) -> float:
     """``amp*sin(periods*q + phase)``: a position-periodic joint torque such as a motor's ripple (the one
-    formula of it; ``native/callback.py`` repeats it in the same order of operations)."""
+    formula of it; the engine plugin's friction solve repeats it in the same order of operations)."""
     return amp * math.sin(periods * q + phase)
-
-
-def _native_context(entry: _Entry, data: mujoco.MjData):
-    """The compiled callback's context of (model, data), or None where it cannot serve them."""
-    from .native import available
-
-    if not available():
-        return None
-    from .native.callback import Context
-    from .native.laws import pack
-
-    try:
-        packed = [pack(b.law) for b in entry.bindings]
-    except TypeError:  # a law without a kernel (a user's own): the Python callbacks serve this model
-        return None
-    return Context(entry.model, data, [c for c, _ in packed], [p for _, p in packed],
-                   [b.actuator_id for b in entry.bindings], entry.dofs,
-                   [b.act_adr if b.law.n_state else -1 for b in entry.bindings], entry.first_id,
-                   entry.joint_drives, entry.joint_dofs, entry.joint_gears, entry.other_drives, periodic=entry.periodic)
 
 
 dispatcher = Dispatcher()

@@ -13,6 +13,7 @@ from typing import Any, ClassVar
 import mujoco
 import numpy as np
 
+from ..engine import engine_serves
 from ..errors import ConfigError
 from ..friction import FrictionLaw
 from ..injection import FrictionBinding, dispatcher, periodic_torque
@@ -69,23 +70,31 @@ class Plant:
             spec.option.timestep = physics_dt
         self.edit_spec(spec)
         self._friction_actuators = self.attach_friction(spec)
-        with dispatcher.compiling():
-            try:
-                self.model = spec.compile()
-            except ValueError as e:  # MuJoCo refuses the edited model (e.g. a mass of 1e-300 kg)
-                msg = str(e).strip().splitlines()[0] if str(e).strip() else "compile error"
-                raise ConfigError("plant", f"parameters MuJoCo can compile ({msg})") from None
+        # the engine plugin serves the friction where every law has a kernel in it and it loads here; a law
+        # written in Python (or run.injection = "python") takes MuJoCo's user callbacks (docs/injection.md)
+        self.engine = native and bool(self.friction) and engine_serves(self.friction.values())
+        self._ripple: dict[str, tuple[float, float, float]] = {}
+        if self.engine:
+            self._attach_engine(spec)
+        self.model = self._compile(spec)
         self._spec = spec
         self.model_friction_removed = self._own_friction(replace_model_friction)
         self.data = mujoco.MjData(self.model)
         self.post_compile()
+        self._periodic = tuple(self.periodic_torques())
+        if self.engine and self._periodic:  # the ripples on frictional joints go into their plugin instances
+            self._ripple = self._served_ripples()
+            if self._ripple:
+                self._attach_engine(spec)
+                self.model = self._compile(spec)
+                self._own_friction(replace_model_friction)
+                self.data = mujoco.MjData(self.model)
+                self.post_compile()
         self._bindings = [FrictionBinding(actuator=self._friction_actuators[j], joint=j, law=law)
                           for j, law in self.friction.items()]
-        self._periodic = tuple(self.periodic_torques())
-        self._native = native
         self._open = False
-        # Python must impose the inputs before every step only where no friction callback realises them
-        self._per_step = bool(self._periodic) and not self._bindings
+        # Python must impose the inputs before every step only where no friction solve realises them
+        self._per_step = bool(self.unserved_periodic()) and (self.engine or not self._bindings)
         self._ctrl_ids = {c.name: self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, c.actuator) for c in self.contract.commands}
         self._body_ids = [self._id(mujoco.mjtObj.mjOBJ_BODY, b) for b in self.bodies]
         ids = self._body_ids  # consecutive ids (the usual case) index as a slice: a view, no copy per sample
@@ -93,6 +102,48 @@ class Plant:
         self._xpos, self._xquat = self.data.xpos, self.data.xquat  # live views of MjData, made once
         self._friction_own = type(self).friction_signals is Plant.friction_signals  # else write_friction reads it
         self.open()
+
+    @staticmethod
+    def _compile(spec: mujoco.MjSpec) -> mujoco.MjModel:
+        with dispatcher.compiling():
+            try:
+                return spec.compile()
+            except ValueError as e:  # MuJoCo refuses the edited model (e.g. a mass of 1e-300 kg)
+                msg = str(e).strip().splitlines()[0] if str(e).strip() else "compile error"
+                raise ConfigError("plant", f"parameters MuJoCo can compile ({msg})") from None
+
+    def _attach_engine(self, spec: mujoco.MjSpec) -> None:
+        """Each friction actuator of ``spec`` as a ``mjfriction.friction`` plugin actuator (its law, and the
+        ripple on its joint where one is served there); an earlier attachment's instances are configured again."""
+        from ..engine.export import attach_law, instance_config
+
+        existing = {p.name: p for p in spec.plugins}
+        for joint, law in self.friction.items():
+            name = self._friction_actuators[joint]
+            if name in existing:  # the second pass: the ripple added to the instance's configuration
+                existing[name].config = instance_config(law, self._ripple.get(joint))
+            else:
+                attach_law(spec, joint, law, name, self._ripple.get(joint))
+
+    def _served_ripples(self) -> dict[str, tuple[float, float, float]]:
+        """joint -> (A, N, phi) of the periodic torques on frictional joints (their instances write them)."""
+        dofs = {int(self.model.jnt_dofadr[self._id(mujoco.mjtObj.mjOBJ_JOINT, j)]): j for j in self.friction}
+        return {dofs[dof]: (amp, n, phi) for dof, _q, amp, n, phi in self._periodic if dof in dofs}
+
+    def ripple_of(self, joint: str) -> tuple[float, float, float] | None:
+        """The position-periodic torque ``(A, N, phi)`` on a frictional joint, or None."""
+        if not hasattr(self, "_periodic"):
+            return None
+        dofs = {int(self.model.jnt_dofadr[self._id(mujoco.mjtObj.mjOBJ_JOINT, j)]): j for j in self.friction}
+        return next(((a, n, f) for dof, _q, a, n, f in self._periodic if dofs.get(dof) == joint), None)
+
+    def unserved_periodic(self) -> tuple:
+        """The periodic torques no friction solve writes (on a joint without friction, or on a plant whose
+        friction is not on the engine path): Python imposes them."""
+        if not self.engine:
+            return () if self.friction else self._periodic
+        return tuple(t for t in self._periodic if t[0] not in {
+            int(self.model.jnt_dofadr[self._id(mujoco.mjtObj.mjOBJ_JOINT, j)]) for j in self._ripple})
 
     def _own_friction(self, replace: bool) -> dict[str, float]:
         """The model's own dry friction (joint ``frictionloss``) on a joint that gets an injected law: refused
@@ -118,7 +169,8 @@ class Plant:
         :meth:`close`\ d and opened again runs as one just built, without compiling its model again (a
         scenario's validation hands the plant it compiled to the run this way)."""
         if not self._open:
-            dispatcher.register(self.model, self._bindings, self.data, native=self._native, periodic=self._periodic)
+            dispatcher.register(self.model, self._bindings, self.data,
+                                periodic=() if self.engine else self._periodic, engine=self.engine)
             self._open = True
             # friction_signals' values in friction_units' order (forces, states, modes) as indexes into MjData,
             # for write_friction (the bindings hold their addresses once registered)
@@ -137,11 +189,8 @@ class Plant:
         the addresses a plant keeps (joint ``qpos``/``dof`` indices, keyframes). Default: nothing."""
 
     def use_data(self, data: mujoco.MjData) -> None:
-        """Step this plant's model with another MjData (e.g. dm_control's): the compiled friction callback
-        finds a model's friction by the MjData it is given, so the data must be registered. A data that
-        is not gets no friction from the compiled path (the Python path finds it by the model)."""
-        dispatcher.register(self.model, self._bindings, data, native=dispatcher.native_for(self.model),
-                            periodic=self._periodic)
+        """Step this plant's model with another MjData (e.g. dm_control's): the engine plugin makes its working
+        arrays with every MjData, and the Python callbacks find a model's friction by the model: nothing to do."""
 
     def load_spec(self) -> mujoco.MjSpec:
         """The model specification (the plant's own MJCF under ``models/``)."""

@@ -1,13 +1,10 @@
-"""Compiled friction path (Numba): the friction laws, the stick solve and MuJoCo's bias callback.
+"""MuJoCo called from compiled code (Numba), for the identification's replay of measured logs.
 
-* :mod:`.memory` -- the one module that turns addresses into arrays and calls MuJoCo's C functions;
-* :mod:`.laws` -- each friction law's kernel, transcribed from :mod:`mjfriction.friction` (the
-  readable reference) and tested against it bit for bit;
-* :mod:`.stick` -- the coupled stick solve of :mod:`mjfriction.friction.stick`;
-* :mod:`.callback` -- ``Dispatcher._solve`` of :mod:`mjfriction.injection` as a C callback.
+* :mod:`.memory` -- the one module that turns addresses into arrays and calls MuJoCo's C functions
+  (``mj_step`` and the warning hook), for :mod:`mjfriction.identification.replay`.
 
-:func:`available` says whether the path can be used here (Numba importable); the injection falls
-back to the Python callbacks otherwise, or when a scenario sets ``run.injection = "python"``.
+The friction itself is computed by the engine plugin (:mod:`mjfriction.engine`, inside ``mj_step``), or by the
+Python callbacks for a law written in Python. :func:`available` says whether Numba is importable here.
 """
 
 from __future__ import annotations
@@ -53,9 +50,9 @@ drop_stale_cache()  # before any kernel module is imported (they load their cach
 
 
 def available() -> bool:
-    """Numba and the MuJoCo library are importable (the compiled path can be used)."""
+    """Numba and the MuJoCo library are importable (the compiled replay can be used)."""
     try:
-        from . import callback  # noqa: F401 - compiles or loads the kernels
+        from . import memory  # noqa: F401 - compiles or loads the helpers
     except ImportError:
         return False
     return True

@@ -7,14 +7,15 @@ converts an integer to a pointer. What it relies on:
   the binding exposes (``data.qvel``, ...) are views of buffers that live as long as that object (their
   ``ctypes.data`` never changes), so their addresses, taken once in Python, stay valid while the plant
   holds the object;
-* ``mj_solveM``, ``mj_applyFT`` and ``mj_step`` are the very library's the bindings loaded
-  (``mujoco/libmujoco.so.*``), registered with LLVM by symbol name, with the C signatures of ``mujoco.h``;
-* MuJoCo's global function pointers ``mjcb_act_bias`` and ``mju_user_warning`` are written here and only here
-  (:func:`set_act_bias`, :func:`counting_warnings`).
+* ``mj_step`` is the very library's the bindings loaded (``mujoco/libmujoco.so.*``), registered with LLVM by
+  symbol name, with the C signature of ``mujoco.h``;
+* MuJoCo's global function pointer ``mju_user_warning`` is written here and only here
+  (:func:`counting_warnings`).
 
-Tests: ``tests/plants/test_native.py`` reads and writes MjData arrays through these helpers and compares
-``mj_solveM``/``mj_applyFT`` called from compiled code with the bindings' own; ``tests/system/
-test_identification.py`` compares a log replayed by compiled code (:func:`step`) with the Python loop.
+Its one user is the identification's compiled replay (:mod:`mjfriction.identification.replay`: the firmware's
+loop around ``mj_step``; the friction is the engine plugin's, inside ``mj_step``). Tests:
+``tests/system/test_identification.py`` compares a log replayed by compiled code (:func:`step`) with the Python
+loop.
 """
 
 from __future__ import annotations
@@ -31,8 +32,8 @@ from numba import carray, cfunc, njit, types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
-__all__ = ["as_pointer", "pointer_as_int", "f64_array", "i32_array", "i64_array", "address", "mj_solveM", "mj_applyFT",
-           "symbol_address", "set_act_bias", "mj_step", "step", "counting_warnings", "WARNINGS"]
+__all__ = ["as_pointer", "pointer_as_int", "f64_array", "i32_array", "i64_array", "address", "symbol_address",
+           "mj_step", "step", "counting_warnings", "WARNINGS"]
 
 
 @intrinsic
@@ -91,11 +92,6 @@ def _external(name: str, restype, *argtypes) -> types.ExternalFunction:
 
 
 _p = types.voidptr
-# void mj_solveM(const mjModel* m, mjData* d, mjtNum* x, const mjtNum* y, int n);
-mj_solveM = _external("mj_solveM", types.void, _p, _p, _p, _p, types.intc)
-# void mj_applyFT(const mjModel* m, mjData* d, const mjtNum force[3], const mjtNum torque[3],
-#                 const mjtNum point[3], int body, mjtNum* qfrc_target);
-mj_applyFT = _external("mj_applyFT", types.void, _p, _p, _p, _p, _p, types.intc, _p)
 # void mj_step(const mjModel* m, mjData* d);
 mj_step = _external("mj_step", types.void, _p, _p)
 
@@ -128,17 +124,6 @@ def symbol_address(name: str, addr: int):
             return builder.ptrtoint(gv, ir.IntType(64))
         return sig, codegen
     return _address
-
-
-def set_act_bias(fn_address: int | None) -> None:
-    """Write MuJoCo's global ``mjcb_act_bias`` directly (``None``: NULL).
-
-    ``mujoco.set_mjcb_act_bias`` given the same compiled function installs the same address but also
-    turns on MuJoCo's profiling timers, which cost 0.75 µs per step on the wagon (2.85 against 2.10 µs with
-    a callback that returns 0, 1.99 µs with none; measured with mujoco 4.0.1): the compiled path writes
-    the pointer itself.
-    """
-    ctypes.c_void_p.in_dll(_lib, "mjcb_act_bias").value = fn_address
 
 
 @njit(cache=True)

@@ -1,0 +1,153 @@
+"""The two friction paths of the plants, the engine plugin (the default) and the Python reference (MuJoCo's user
+callbacks, for a law written in Python or ``run.injection = "python"``), and the compiled helpers that remain
+(the P4 tuner's step response, Numba's cache check).
+
+* whole runs of every shipped plant kind, engine against ``run.injection = "python"``, bit for bit;
+* a law without a kernel takes the Python path for its model while the others stay on the engine;
+* the run's model attachment on both paths (the engine path's carries the plugin elements).
+"""
+
+import numpy as np
+import pytest
+
+from mjfriction import run_scenario
+from mjfriction.friction import Tustin
+
+# p2_lqr: three coupled frictional joints under gravity, so the stick solve's bias force (Coriolis, gravity)
+# is not zero (mutation caught: the Python injection's bias of the wrong sign, which no other run here sees)
+RUNS = [("p1_observer", []), ("p1_stickslip_pull", []), ("p4_pid", []), ("arm2_lugre_pd", []),
+        ("p1_closed_form", []), ("p1_stickslip_open", []), ("p2_lqr", [])]
+
+
+@pytest.mark.parametrize("name,extra", RUNS, ids=[f"{n}{'-' + e[0] if e else ''}" for n, e in RUNS])
+def test_engine_runs_equal_python_runs_bit_for_bit(scenario_path, name, extra):
+    from mjfriction.injection import dispatcher
+
+    out = {}
+    for inj in ("python", "native"):  # native: the engine plugin
+        short = ["run.duration=3.0", "analysis.tail=3.0", "analysis.rms_start=0.0", "analysis.rms_length=0.0"]
+        r = run_scenario(scenario_path(name), [*short, f'run.injection="{inj}"', *extra], write=False,
+                         progress=False)
+        out[inj] = r.data.signals
+    a, b = out["python"], out["native"]
+    assert set(a) == set(b)
+    for g in a:
+        for n in a[g]:
+            np.testing.assert_array_equal(a[g][n], b[g][n], err_msg=f"{g}.{n}")
+    assert dispatcher.mode is None  # both plants released
+
+
+def test_a_law_without_kernel_takes_the_python_path_beside_the_engine():
+    """A user's own law (no kernel) makes its model a Python-callback one; a shipped law's model beside it
+    stays on the engine, and the two give the same doubles. Mutation caught: a user's law sent to the plugin
+    (refused), the callbacks left installed after the last Python model leaves."""
+    from dataclasses import dataclass
+
+    from mjfriction.injection import dispatcher
+    from mjfriction.plants import Wagon, WagonParams
+
+    @dataclass(frozen=True)
+    class MyTustin(Tustin):  # a user's own law: no kernel
+        name = "my_tustin"
+
+    with Wagon(WagonParams(), {"wagon_slide": Tustin()}) as a:
+        assert a.engine and dispatcher.engine_for(a.model) and dispatcher.mode is None  # no callback needed
+        with Wagon(WagonParams(), {"wagon_slide": MyTustin()}) as b:
+            assert not b.engine and dispatcher.mode == "python" and dispatcher.engine_for(a.model)
+            a.step(2000)
+            b.step(2000)
+            assert a.data.qpos[0] == b.data.qpos[0] and a.data.qvel[0] == b.data.qvel[0]
+            assert abs(a.data.qpos[0]) > 0  # it moved
+        assert dispatcher.mode is None
+    assert dispatcher.mode is None and not dispatcher._entries
+
+
+def test_tuned_gains_are_cached_on_disk_and_reported(tmp_path, monkeypatch, scenario_path):
+    """The P4 benchmark gains: a miss tunes and writes the cache file, a hit (a fresh process would see the
+    same) returns the very same doubles without tuning; the gains reach summary.json and the MCAP metadata.
+    Mutation caught: a cache key that leaves out an argument (the second design would be the first's)."""
+    import json
+
+    from mjfriction.design.cache import cached_json
+    from mjfriction.sinks.mcap_sink import read_mcap
+
+    monkeypatch.setenv("MJFRICTION_CACHE_DIR", str(tmp_path / "cache"))
+    calls = []
+
+    def compute(x):
+        calls.append(x)
+        return {"kp": x * 0.1, "kd": 3.0}
+
+    for x in (1.0, 1.0, 2.0):
+        value, path, hit = cached_json("demo", {"x": x}, lambda x=x: compute(x), sources=(__file__,),
+                                       versions={"numpy": np.__version__})
+        assert value == {"kp": x * 0.1, "kd": 3.0} and path.exists()
+    assert calls == [1.0, 2.0]  # the second call of x = 1 was a hit
+    monkeypatch.setenv("MJFRICTION_CACHE_DIR", "off")
+    assert cached_json("demo", {"x": 1.0}, lambda: compute(1.0), sources=(__file__,), versions={})[2] is False
+    monkeypatch.setenv("MJFRICTION_CACHE_DIR", str(tmp_path / "cache"))
+    from mjfriction.design.pid_tuning import tune_benchmark
+
+    tune_benchmark.cache_clear()  # the process's own cache would answer before the disk's
+    r = run_scenario(scenario_path("p4_pid"), ["run.duration=1.0", "analysis.tail=1.0", "analysis.rms_start=0.0",
+                                               "analysis.rms_length=0.0"], out_dir=tmp_path / "run",
+                     progress=False)
+    gains = json.loads((tmp_path / "run" / "summary.json").read_text())["controller"]
+    assert gains["gains"] == "tuned" and gains["kp"] > 0 and gains["kp"] == r.summary["controller"]["kp"]
+    assert float(read_mcap(tmp_path / "run" / "run.mcap").metadata["controller"]["kp"]) == gains["kp"]
+    assert len(list((tmp_path / "cache" / "p4_benchmark_gains").glob("*.json"))) == 1
+
+
+def test_compiled_step_response_is_the_interpreted_one_bit_for_bit():
+    """The P4 tuner's design-model step response runs compiled by Numba; its interpreted twin (the same
+    source, ``py_func``) gives the same doubles for random gains, with and without quantisation, delay and
+    saturation. Mutation caught: a rounding that differs (floor(x + 0.5) for Python's half-to-even round),
+    a stuck test on |drive| < (not <=) c2*fk."""
+    from mjfriction.design.pid_tuning import _step_response
+
+    rng = np.random.default_rng(4)
+    for i in range(60):
+        args = (rng.uniform(10, 2000), rng.uniform(1, 100), rng.uniform(0, 5000), 1.875, 125.0, 12.5,
+                [10.0, 0.5][i % 2], 0.0813, [0.0, 0.02][i % 2], [0.02, 0.01][i % 2], [0.00154, 0.0, 1e-3][i % 3],
+                [0.012, 0.0, 0.1][i % 3], 0.25, 1.5, 1e-3, [0.0, 0.5, 1.0][i % 3])
+        np.testing.assert_array_equal(_step_response(*args), _step_response.py_func(*args))
+
+
+def test_stale_kernel_cache_is_dropped_when_a_source_changes(tmp_path):
+    """Numba would keep a caller's cached code after an edit of a callee's file; the package's digest
+    check empties the cache then. Mutation caught: a digest of one file only, or no check at all."""
+    from mjfriction.injection.native import drop_stale_cache
+
+    (tmp_path / "a.py").write_text("x = 1\n")
+    (tmp_path / "b.py").write_text("y = 1\n")
+    cache = tmp_path / "__pycache__"
+    cache.mkdir()
+    (cache / "a.f-1.py311.nbi").write_text("index")
+    assert drop_stale_cache(tmp_path)  # first sight: no digest yet
+    (cache / "a.f-1.py311.nbi").write_text("index")
+    assert not drop_stale_cache(tmp_path) and (cache / "a.f-1.py311.nbi").exists()  # unchanged sources
+    (tmp_path / "b.py").write_text("y = 2\n")  # the callee's file changes
+    assert drop_stale_cache(tmp_path) and not (cache / "a.f-1.py311.nbi").exists()
+
+
+def test_the_model_attachment_is_written_on_the_python_path_too(tmp_path):
+    """``MjSpec.to_xml`` compiles the spec, which fails while the Python callbacks are installed (a user's law
+    without a kernel, or ``run.injection = "python"``): the run's ``model.xml`` attachment is made with the
+    callbacks removed; on the engine path it carries the plugin elements (mutation caught: ``mjcf_xml`` without
+    ``dispatcher.compiling()``, a traceback at the run's start)."""
+    from mjfriction.injection import dispatcher
+    from mjfriction.plants import Wagon, WagonParams
+
+    xml = {}
+    for native in (True, False):
+        with Wagon(WagonParams(), {"wagon_slide": Tustin()}, native=native) as p:
+            assert dispatcher.mode == (None if native else "python")
+            xml[native] = p.mjcf_xml()
+            assert dispatcher.mode == (None if native else "python")  # the callbacks restored
+            p.step(10)
+    assert "wagon_friction" in xml[False] and 'plugin="mjfriction.friction"' in xml[True]
+    assert 'biastype="user"' in xml[False] and 'biastype="user"' not in xml[True]
+    r = run_scenario("p1_observer", ["run.duration=0.5", 'run.injection="python"', "outputs.rerun=false",
+                                     "outputs.plots=false", "analysis.tail=0.5", "analysis.rms_start=0.0",
+                                     "analysis.rms_length=0.0"], out_dir=tmp_path, progress=False)
+    assert r.summary["status"] == "ok" and (tmp_path / "run.mcap").stat().st_size > 0
