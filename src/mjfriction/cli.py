@@ -361,8 +361,9 @@ def _cmd_export(args) -> int:
 
     servo = (args.params, args.model, args.joint)
     if args.params is not None:
-        if args.scenario or args.set:
-            raise ConfigError("--params", "either a scenario or --params with --model and --joint, not both")
+        if args.scenario or args.set or args.native:
+            raise ConfigError("--params", "either a scenario (with --set, --native) or --params with --model and "
+                              "--joint, not both")
         if None in servo or args.kp is None or args.period is None:
             raise ConfigError("--params", "--model MODEL.xml, --joint NAME, --kp and --period with it")
     elif not args.scenario:
@@ -379,8 +380,9 @@ def _cmd_export(args) -> int:
                                     out=args.out)
             what = f"{args.model} with the servo of {args.params} on joint {args.joint}"
         else:
-            _, notes = export_scenario(args.scenario, args.set, out=args.out, plugins=args.plugin)
-            what = "the model with its friction"
+            _, notes = export_scenario(args.scenario, args.set, out=args.out, plugins=args.plugin,
+                                       native=args.native)
+            what = "the model with its friction" + (" (MuJoCo's native equivalents)" if args.native else "")
     except BuildError as e:
         _err(f"the engine plugin is not available: {e}")
         return 2
@@ -511,6 +513,9 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
                     help="override a scenario value (TOML literal), validated like the file; repeatable")
     ex.add_argument("--plugin", action="append", default=[], metavar="FILE.py",
                     help="a Python file that registers laws, controllers or observers; repeatable")
+    ex.add_argument("--native", action="store_true", help="MuJoCo's own equivalents instead of the plugin, where a "
+                    "law has one (lugre: dcmotor's LuGre; Coulomb-viscous: frictionloss and damping); no library "
+                    "needed to open the file, at the cost docs/engine-plugin.md measures")
     ex.add_argument("--params", help="an identified params.json (or a BAM file): put its servo (firmware and "
                     "friction) on --joint of --model")
     ex.add_argument("--model", help="with --params: your MJCF model")

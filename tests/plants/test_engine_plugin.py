@@ -661,3 +661,71 @@ def test_controls_and_force_outputs_are_addressed_as_mujoco_addresses_them():
         runs.append(np.array(rows))
     assert abs(runs[0][-1, 0] - 0.5) < 0.05
     np.testing.assert_array_equal(runs[1], runs[0])
+
+
+SLIDE_SCENARIO = """[scenario]
+name = "slide"
+description = "a 1 kg slide pushed below its static level"
+model = "slide.xml"
+
+[run]
+duration = 1.0
+physics_dt = 1e-3
+control_period = 1e-3
+log_period = 1e-3
+
+[friction]
+{law}
+
+[controller]
+type = "none"
+"""
+
+
+@pytest.mark.parametrize("law,form", [
+    ('law = "lugre"\nsigma0 = 1e5\nsigma1 = 316.0\nsigma2 = 0.4\nfc = 8.0\nfs = 10.0\nvs = 0.001', "lugre"),
+    ('law = "classical"\nfs_pos = 8.0\nfs_neg = 8.0\nfk_pos = 8.0\nfk_neg = 8.0\nviscous_pos = 0.5\n'
+     'viscous_neg = 0.5', "coulomb")])
+def test_native_export_writes_mujoco_s_own_friction_and_loses_what_the_docs_say(tmp_path, law, form):
+    """`export --native`: LuGre as a passive dcmotor's lugre (sigma2 on the joint's damping), Coulomb-viscous as
+    the joint's frictionloss and damping; the file needs no library (no plugin element). Held at 5 N (below the
+    8 N level) for 1 s: the plugin's LuGre and MuJoCo's hold to the same bristle displacement within 5 %; the
+    plugin's Coulomb holds exactly still, MuJoCo's frictionloss creeps (more than 1 mm/s). Mutation caught: a
+    parameter written to the wrong slot, the sigma2 left out."""
+    from mjfriction.cli import main
+
+    (tmp_path / "slide.xml").write_text(SLIDE)
+    sc = tmp_path / "slide.toml"
+    sc.write_text(SLIDE_SCENARIO.format(law=law))
+    runs = {}
+    for native in (False, True):
+        out = tmp_path / f"slide_{native}.xml"
+        assert main(["export", str(sc), "--out", str(out), *(["--native"] if native else [])]) == 0
+        text = out.read_text()
+        assert ("mjfriction.friction" in text) != native
+        m = mujoco.MjModel.from_xml_path(str(out))
+        assert m.nplugin == (0 if native else 1)
+        d = mujoco.MjData(m)
+        d.ctrl[0] = 5.0
+        for _ in range(1000):
+            mujoco.mj_step(m, d)
+        runs[native] = (float(d.qpos[0]), float(d.qvel[0]), m)
+    m = runs[True][2]
+    if form == "lugre":
+        assert list(m.actuator_dynprm[1, 5:7]) == [1e5, 316.0] and list(m.actuator_biasprm[1, 3:6]) == [8.0, 10.0,
+                                                                                                     1e-3]
+        assert m.dof_damping[0] == 0.4
+        assert 0 < runs[False][0] and abs(runs[True][0] / runs[False][0] - 1) < 0.05
+    else:
+        assert m.dof_frictionloss[0] == 8.0 and m.dof_damping[0] == 0.5 and m.nu == 1
+        assert runs[False][0] == 0.0 and runs[True][1] > 1e-3
+
+
+def test_native_export_of_a_law_without_an_equivalent_is_one_line(tmp_path, capsys):
+    from mjfriction.cli import main
+
+    out = tmp_path / "x.xml"
+    assert main(["export", "p1_pid", "--native", "--out", str(out)]) == 2  # Tustin: no native equivalent
+    err = capsys.readouterr().err
+    assert "friction.wagon_slide.law" in err and "tustin" in err and len(err.strip().splitlines()) == 1, err
+    assert not out.exists()

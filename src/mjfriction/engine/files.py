@@ -10,13 +10,15 @@ import mujoco
 
 from .export import attach_law, attach_servo, plugin_spec
 
-__all__ = ["export_scenario", "export_servo", "full_precision", "to_xml"]
+__all__ = ["export_scenario", "export_servo", "native_form", "native_spec", "NATIVE_FORMS", "full_precision",
+           "to_xml"]
 
 
-def export_scenario(path, overrides=(), out=None, plugins=()) -> tuple[str, list[str]]:
-    """The MJCF text of a scenario's model with its friction as plugin elements, and the notes to print (what
-    of the scenario the file does not carry: the controller, sensors and references are the testbed's Python).
-    Writes ``out`` when given (whole or not at all). Raises ConfigError naming the law without a kernel."""
+def export_scenario(path, overrides=(), out=None, plugins=(), native: bool = False) -> tuple[str, list[str]]:
+    """The MJCF text of a scenario's model with its friction as plugin elements (``native``: as MuJoCo's own
+    equivalents, :func:`native_spec`), and the notes to print (what of the scenario the file does not carry: the
+    controller, sensors and references are the testbed's Python). Writes ``out`` when given (whole or not at
+    all). Raises ConfigError naming the law without a kernel (or, ``native``, without an equivalent)."""
     from ..errors import ConfigError
     from ..scenario import load_scenario
 
@@ -24,19 +26,100 @@ def export_scenario(path, overrides=(), out=None, plugins=()) -> tuple[str, list
     notes = []
     with sc.build_plant() as plant:
         for joint, law in plant.friction.items():
-            if law is not None and law.name not in _kernel_laws():
+            if native:
+                try:
+                    native_form(law)
+                except ValueError as e:
+                    raise ConfigError(f"friction.{joint}.law", str(e), file=str(sc.path), got=law.name,
+                                      has_got=True) from None
+            elif law.name not in _kernel_laws():
                 raise ConfigError(f"friction.{joint}.law", "a law with a kernel in the engine plugin ("
                                   + ", ".join(sorted(_kernel_laws())) + "); a law written in Python runs in the "
                                   "testbed only", file=str(sc.path), got=law.name, has_got=True)
-        spec = plugin_spec(plant)
-        if plant.unserved_periodic():
-            notes.append("the scenario's position-periodic torques on joints without friction are not in the file")
+        if native:
+            spec = native_spec(plant, notes)
+        else:
+            spec = plugin_spec(plant)
+            if plant.unserved_periodic():
+                notes.append("the scenario's position-periodic torques on joints without friction are not in the "
+                             "file")
         xml = to_xml(spec, notes)
     notes.append("the controller, observer, sensors and reference are the testbed's (Python), not in the file: "
                  "drive the model's own actuators from your program")
     if out is not None:
         _write(out, xml)
     return xml, notes
+
+
+NATIVE_FORMS = {
+    "lugre": "MuJoCo's dcmotor LuGre (a passive dcmotor, input none: lugre = sigma0 sigma1 fc fs vs; sigma2 as "
+             "joint damping)",
+    "coulomb_viscous": "joint frictionloss (the Coulomb level) and damping (the viscous coefficient)",
+}
+"""The laws with a native MuJoCo equivalent, and what ``export --native`` writes for them."""
+
+
+def native_form(law) -> tuple[str, dict[str, float]]:
+    """``("lugre", {...})`` or ``("coulomb_viscous", {"fc": ..., "b": ...})`` for a law MuJoCo has natively:
+    LuGre, or a law that reduces to Coulomb plus viscous friction (classical or Stribeck with one level, the same
+    both ways; the extended law with its base and viscous terms only). Raises ValueError saying what fits."""
+    name = law.name
+    if name == "lugre":
+        return "lugre", {k: float(getattr(law, k)) for k in ("sigma0", "sigma1", "sigma2", "fc", "fs", "vs")}
+    if name == "classical" and law.fs_pos == law.fs_neg == law.fk_pos == law.fk_neg \
+            and law.viscous_pos == law.viscous_neg:
+        return "coulomb_viscous", {"fc": float(law.fk_pos), "b": float(law.viscous_pos)}
+    if name == "stribeck" and law.fs == law.fk:
+        return "coulomb_viscous", {"fc": float(law.fk), "b": float(law.viscous)}
+    if name == "extended" and not any(getattr(law, k) for k in (
+            "friction_stribeck", "load_friction_base", "load_friction_stribeck", "load_friction_motor",
+            "load_friction_external", "load_friction_motor_stribeck", "load_friction_external_stribeck",
+            "load_friction_motor_quad", "load_friction_external_quad")):
+        return "coulomb_viscous", {"fc": float(law.friction_base), "b": float(law.friction_viscous)}
+    raise ValueError("a law with a native MuJoCo equivalent for --native: lugre (dcmotor's LuGre), or Coulomb plus "
+                     "viscous friction (classical or stribeck with fs = fk, one level both ways; extended with base "
+                     "and viscous terms only); the others need the engine plugin (export without --native)")
+
+
+def _add_damping(joint, b: float) -> None:
+    """``b`` added to a joint's linear damping coefficient (MjSpec's ``damping`` holds the coefficients of a
+    polynomial in the velocity; the first is the linear one)."""
+    coefficients = [float(x) for x in joint.damping]
+    coefficients[0] += b
+    joint.damping = coefficients
+
+
+def native_spec(plant, notes: list[str]) -> mujoco.MjSpec:
+    """A built plant's model with its friction as MuJoCo's own elements (:func:`native_form`): a LuGre joint's
+    friction actuator becomes a passive ``dcmotor`` with ``lugre`` (``sigma2`` added to the joint's damping, a
+    ripple on the joint as its ``cogging``); a Coulomb-viscous joint's is removed and the joint gets
+    ``frictionloss`` and ``damping`` (a ripple on it as a passive dcmotor's ``cogging``)."""
+    spec = plant.load_spec()  # built again: the plant's own spec may carry the plugin's elements
+    spec.option.timestep = plant.dt
+    plant.edit_spec(spec)
+    names = plant.attach_friction(spec)
+    for joint, law in plant.friction.items():
+        form, prm = native_form(law)
+        a, j = spec.actuator(names[joint]), spec.joint(joint)
+        ripple = plant.ripple_of(joint) or (0.0, 0.0, 0.0)
+        if form == "lugre":
+            a.dyntype, a.actdim = mujoco.mjtDyn.mjDYN_NONE, -1
+            a.set_to_dcmotor(motorconst=[0.0, 0.0], resistance=1.0, cogging=list(ripple),
+                             lugre=[prm["sigma0"], prm["sigma1"], prm["fc"], prm["fs"], prm["vs"]],
+                             ctrlspec=int(mujoco.mjtCtrlInput.mjINPUT_NONE))
+            _add_damping(j, prm["sigma2"])
+        else:
+            spec.delete(a)
+            j.frictionloss = prm["fc"]
+            _add_damping(j, prm["b"])
+            if any(ripple):
+                c = spec.add_actuator(name=names[joint], target=joint, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+                c.set_to_dcmotor(motorconst=[0.0, 0.0], resistance=1.0, cogging=list(ripple),
+                                 ctrlspec=int(mujoco.mjtCtrlInput.mjINPUT_NONE))
+        notes.append(f"joint '{joint}': {law.name} as {NATIVE_FORMS[form]}")
+    notes.append("MuJoCo's native friction is not the testbed's: frictionloss creeps below its level unless noslip "
+                 "is on, dcmotor's LuGre integrates its bristle state by Euler (docs/engine-plugin.md, 'Native')")
+    return spec
 
 
 @contextmanager
