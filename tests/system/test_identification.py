@@ -400,3 +400,23 @@ def test_crossval_holds_each_mass_out_and_scores_on_it_only(tmp_path, capsys):
         first = (out / "m3" / r["fold"] / "history.csv").read_text().splitlines()[1].split(",")
         assert float(first[1]) == r["train_mae"]["m1"]
     assert "held out" in (out / "crossval.md").read_text()
+
+
+@pytest.mark.parametrize("name", ["m1", "m6"])
+def test_the_logs_as_one_rollout_are_the_replay_s_doubles(name):
+    """The logs replayed by mujoco.rollout on two threads, the firmware and the friction as engine plugins
+    (identification/rollout.py), give the replay's angles exactly, log by log, for BAM's published M1 and M6
+    (the load-dependent law), on logs of every length, gain, mass and the torque-off trajectory. Mutation
+    caught: the firmware updated at the end of a sample, a log run with another log's gain (a plugin's
+    configuration cached per MjData across models)."""
+    from mjfriction.identification.bench import simulate_logs
+    from mjfriction.identification.rollout import rollout_logs
+
+    logs = read_logs(LOGS)
+    pick = [lg for lg in logs if lg.mass == 0.535 and lg.length == 0.15] + [logs[0], logs[-1]]
+    assert len({lg.n for lg in pick}) >= 3 and len({lg.kp for lg in pick}) >= 4 and len(pick) >= 30
+    model = read_model(PUBLISHED / f"{name}.json")
+    ref = simulate_logs(pick, model.law, model.actuator)
+    got = rollout_logs(pick, model.law, model.actuator, nthread=2)
+    for lg, a, b in zip(pick, ref, got, strict=True):
+        np.testing.assert_array_equal(b, a, err_msg=lg.name)

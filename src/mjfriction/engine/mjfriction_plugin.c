@@ -457,6 +457,7 @@ static void solve(int k, const int* codes, const double* params, const double* v
 // The plugin instance: the configuration of one friction actuator; the first instance's context serves all.
 
 typedef struct {
+  const mjModel* model;  // the model it was built for (a rollout may step one MjData with several models)
   int leader;       // this instance solves every friction of the step
   int k, nv;        // friction actuators, dofs
   int* actuators;   // friction actuators' force outputs, in actuator order
@@ -600,9 +601,9 @@ static void free_ctx(Ctx* c) {
   free(c);
 }
 
-static int fail(Ctx* c) {
+static Ctx* fail(Ctx* c) {
   free_ctx(c);
-  return -1;
+  return NULL;
 }
 
 // the optional ripple of an instance: all three keys or none
@@ -635,10 +636,11 @@ static int read_ripple(const mjModel* m, int instance, Ctx* c, int dof, int qadr
   return 0;
 }
 
-static int friction_init(const mjModel* m, mjData* d, int instance) {
+// the context of one instance for model m (NULL, with a warning, where the model is wrong)
+static Ctx* friction_build(const mjModel* m, int instance) {
   int code, nstate;
   double p[NPARAM];
-  if (read_config(m, instance, &code, p, &nstate)) return -1;
+  if (read_config(m, instance, &code, p, &nstate)) return NULL;
   int mine = -1, count = 0;
   for (int i = 0; i < m->nactuator; i++) {
     if (m->actuator_plugin[i] == instance) {
@@ -649,26 +651,26 @@ static int friction_init(const mjModel* m, mjData* d, int instance) {
   if (count != 1) {
     mju_warning("mjfriction.friction (plugin instance %d): expected one actuator per instance (got %d)", instance,
                 count);
-    return -1;
+    return NULL;
   }
   if (m->actuator_trntype[mine] != mjTRN_JOINT ||
       (m->jnt_type[m->actuator_trnid[2 * mine]] != mjJNT_SLIDE &&
        m->jnt_type[m->actuator_trnid[2 * mine]] != mjJNT_HINGE)) {
     mju_warning("mjfriction.friction (actuator %d): expected a joint transmission on a slide or hinge joint", mine);
-    return -1;
+    return NULL;
   }
   if (m->actuator_gear[6 * m->actuator_outadr[mine]] != 1.0) {
     mju_warning("mjfriction.friction (actuator %d): expected gear 1 (the friction force is in joint units)", mine);
-    return -1;
+    return NULL;
   }
   if (m->actuator_actnum[mine] != nstate) {
     mju_warning("mjfriction.friction (actuator %d): expected actdim=\"%d\" for its law", mine, nstate);
-    return -1;
+    return NULL;
   }
   if (m->opt.integrator == mjINT_RK4) {
     mju_warning("mjfriction.friction: expected the Euler or implicitfast integrator (RK4 would evaluate the "
                 "friction state update four times per step)");
-    return -1;
+    return NULL;
   }
   int leader = -1;
   for (int q = 0; q < m->nplugin; q++) {
@@ -678,12 +680,10 @@ static int friction_init(const mjModel* m, mjData* d, int instance) {
     }
   }
   Ctx* c = (Ctx*)calloc(1, sizeof(Ctx));
-  if (!c) return -1;
+  if (!c) return NULL;
+  c->model = m;
   c->leader = leader == instance;
-  if (!c->leader) {
-    d->plugin_data[instance] = (uintptr_t)c;
-    return 0;
-  }
+  if (!c->leader) return c;
   // the leader's context: every friction actuator of the model, in actuator order
   int k = 0;
   for (int i = 0; i < m->nactuator; i++) {
@@ -764,6 +764,12 @@ static int friction_init(const mjModel* m, mjData* d, int instance) {
       }
     }
   }
+  return c;
+}
+
+static int friction_init(const mjModel* m, mjData* d, int instance) {
+  Ctx* c = friction_build(m, instance);
+  if (!c) return -1;
   d->plugin_data[instance] = (uintptr_t)c;
   return 0;
 }
@@ -780,6 +786,11 @@ static void friction_reset(const mjModel* m, mjtNum* plugin_state, void* plugin_
 // Dispatcher._solve (mjfriction.injection.dispatch) in C: every friction force of the step
 static void friction_compute(const mjModel* m, mjData* d, int instance, int capability_bit) {
   Ctx* c = (Ctx*)d->plugin_data[instance];
+  if (c && c->model != m) {  // the data is stepped with another model (mujoco.rollout over several): rebuild
+    free_ctx(c);
+    c = friction_build(m, instance);
+    d->plugin_data[instance] = (uintptr_t)c;
+  }
   if (!c || !c->leader) return;  // the leader wrote this actuator's force
   int k = c->k, nv = c->nv;
   double* tau = c->rhs;
@@ -845,6 +856,7 @@ static const char* SERVO_KEYS[] = {"mode", "period", "kp", "vin", "error_gain", 
 #define NSERVO ((int)(sizeof(SERVO_KEYS) / sizeof(SERVO_KEYS[0])))
 
 typedef struct {
+  const mjModel* model;  // the model it was built for
   int mode;
   int nsteps;  // physics steps per firmware period
   double period, kp, vin, error_gain, error_gain_ratio, max_duty, goal_rate, kt, R, current_limit, damping,
@@ -928,9 +940,10 @@ static int servo_number(const mjModel* m, int instance, const char* key, double*
   return 0;
 }
 
-static int servo_init(const mjModel* m, mjData* d, int instance) {
+static Servo* servo_build(const mjModel* m, int instance) {
   Servo* s = (Servo*)calloc(1, sizeof(Servo));
-  if (!s) return -1;
+  if (!s) return NULL;
+  s->model = m;
   const char* mode = mj_getPluginConfig(m, instance, "mode");
   if (mode && !strcmp(mode, "voltage")) {
     s->mode = MODE_VOLTAGE;
@@ -942,7 +955,7 @@ static int servo_init(const mjModel* m, mjData* d, int instance) {
     mju_warning("mjfriction.servo (plugin instance %d): key 'mode': expected voltage, current_pd or torque_pd "
                 "(got '%s')", instance, mode ? mode : "");
     free(s);
-    return -1;
+    return NULL;
   }
   // the keys each mode reads (the others must be absent: a value the firmware would not use is refused)
   static const char* NEEDS[3][16] = {
@@ -962,12 +975,12 @@ static int servo_init(const mjModel* m, mjData* d, int instance) {
       mju_warning("mjfriction.servo (plugin instance %d): key '%s': expected only the keys of mode '%s'",
                   instance, SERVO_KEYS[k], mode);
       free(s);
-      return -1;
+      return NULL;
     }
     int optional = !strcmp(SERVO_KEYS[k], "ff_coulomb") || !strcmp(SERVO_KEYS[k], "ff_viscous");
     if (needed && servo_number(m, instance, SERVO_KEYS[k], fields[k - 1], !optional)) {
       free(s);
-      return -1;
+      return NULL;
     }
   }
   double h = m->opt.timestep;
@@ -976,13 +989,13 @@ static int servo_init(const mjModel* m, mjData* d, int instance) {
     mju_warning("mjfriction.servo (plugin instance %d): key 'period': expected a whole number of physics steps "
                 "of %g s (got %g s)", instance, h, s->period);
     free(s);
-    return -1;
+    return NULL;
   }
   if ((s->mode != MODE_TORQUE_PD && (s->kt <= 0.0 || s->R <= 0.0 || s->vin <= 0.0)) || s->kp < 0.0) {
     mju_warning("mjfriction.servo (plugin instance %d): keys 'kt', 'R', 'vin': expected positive values, "
                 "'kp' non-negative", instance);
     free(s);
-    return -1;
+    return NULL;
   }
   s->duty_gain = s->kp * s->error_gain * s->error_gain_ratio;
   s->motor_gain = s->mode == MODE_VOLTAGE ? s->kt / s->R : 1.0;        // the bench's motor gainprm[0]
@@ -999,7 +1012,7 @@ static int servo_init(const mjModel* m, mjData* d, int instance) {
     mju_warning("mjfriction.servo (plugin instance %d): expected one or two actuators (the goal, then the torque "
                 "enable; got %d)", instance, n);
     free(s);
-    return -1;
+    return NULL;
   }
   for (int q = 0; q < n; q++) {
     int a = q ? s->enable_act : s->goal_act;
@@ -1010,13 +1023,30 @@ static int servo_init(const mjModel* m, mjData* d, int instance) {
       mju_warning("mjfriction.servo (actuator %d): expected a joint transmission with gear 1 on the servo's slide or "
                   "hinge joint, and no actdim", a);
       free(s);
-      return -1;
+      return NULL;
     }
   }
   s->qadr = m->jnt_qposadr[m->actuator_trnid[2 * s->goal_act]];
   s->dofadr = m->jnt_dofadr[m->actuator_trnid[2 * s->goal_act]];
+  return s;
+}
+
+static int servo_init(const mjModel* m, mjData* d, int instance) {
+  Servo* s = servo_build(m, instance);
+  if (!s) return -1;
   d->plugin_data[instance] = (uintptr_t)s;
   return 0;
+}
+
+// the data's servo for model m (rebuilt where the data is stepped with another model)
+static Servo* servo_of(const mjModel* m, mjData* d, int instance) {
+  Servo* s = (Servo*)d->plugin_data[instance];
+  if (s && s->model != m) {
+    free(s);
+    s = servo_build(m, instance);
+    d->plugin_data[instance] = (uintptr_t)s;
+  }
+  return s;
 }
 
 static void servo_destroy(mjData* d, int instance) {
@@ -1032,7 +1062,8 @@ static void servo_reset(const mjModel* m, mjtNum* plugin_state, void* plugin_dat
 }
 
 static void servo_compute(const mjModel* m, mjData* d, int instance, int capability_bit) {
-  Servo* s = (Servo*)d->plugin_data[instance];
+  Servo* s = servo_of(m, d, instance);
+  if (!s) return;
   mjtNum* state = d->plugin_state + m->plugin_stateadr[instance];
   double q = d->qpos[s->qadr], dq = d->qvel[s->dofadr];
   double cmd = state[S_CMD], emf = state[S_EMF];
@@ -1052,7 +1083,8 @@ static void servo_compute(const mjModel* m, mjData* d, int instance, int capabil
 }
 
 static void servo_advance(const mjModel* m, mjData* d, int instance) {
-  Servo* s = (Servo*)d->plugin_data[instance];
+  Servo* s = servo_of(m, d, instance);
+  if (!s) return;
   mjtNum* state = d->plugin_state + m->plugin_stateadr[instance];
   if (state[S_COUNT] <= 0.0 && s->pending) {
     state[S_GOAL] = s->next[0];
