@@ -103,7 +103,7 @@ def test_compiled_step_response_is_the_interpreted_one_bit_for_bit():
     source, ``py_func``) gives the same doubles for random gains, with and without quantisation, delay and
     saturation. Mutation caught: a rounding that differs (floor(x + 0.5) for Python's half-to-even round),
     a stuck test on |drive| < (not <=) c2*fk."""
-    from mjfriction.design.pid_tuning import _step_response
+    from mjfriction.design.step_kernel import _step_response
 
     rng = np.random.default_rng(4)
     for i in range(60):
