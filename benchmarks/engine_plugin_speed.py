@@ -3,8 +3,8 @@
 A 1 kg slider at a 1 ms step pushed by a slow sine (through stick and slip) with each shipped law, and the
 plants of shipped scenarios (P1's wagon, P4's motor) with their own friction, their first control driven by
 the same sine; 20 000 ``mj_step`` calls per timing. Every case is timed in turn, ``--repeats`` rounds, and each
-round's time is divided by the bare model's time of the same round (side by side, so a busy machine slows all
-alike); the table gives the median ratio of steps per second to bare MuJoCo (1.0: as fast as no friction at
+case's time is divided by the bare model's time taken right before it (side by side, so a busy machine slows
+both alike); the table gives the median ratio of steps per second to bare MuJoCo (1.0: as fast as no friction at
 all) and the round-to-round range. Also the start-up a process pays before its first step:
 ``mjfriction.load_plugin()`` in a fresh interpreter, after one warm-up run so caches are filled.
 
@@ -163,11 +163,10 @@ def main():
     groups = [list(cases())] + [list(plant_cases(n)) for n in PLANTS]
     ratios = {n: [] for g in groups for n, _ in g}
     for _ in range(args.repeats):
-        for named in groups:  # each group's first case is its bare model
-            bare = None
+        for named in groups:  # each group's first case is its bare model, timed again right before each case
+            bare_make = named[0][1]
             for name, make in named:
-                t = _time(make)
-                bare = t if bare is None else bare
+                bare, t = _time(bare_make), _time(make)
                 ratios[name].append(bare / t)
     plugin_start = _startup("import mjfriction; mjfriction.load_plugin()", 3)
     print(f"1 kg slider and shipped plants, {N} steps per timing, {args.repeats} rounds side by side; steps per "
