@@ -151,3 +151,43 @@ def test_the_model_attachment_is_written_on_the_python_path_too(tmp_path):
                                      "outputs.plots=false", "analysis.tail=0.5", "analysis.rms_start=0.0",
                                      "analysis.rms_length=0.0"], out_dir=tmp_path, progress=False)
     assert r.summary["status"] == "ok" and (tmp_path / "run.mcap").stat().st_size > 0
+
+
+def test_python_path_sees_every_actuator_passive_ones_included():
+    """A passive actuator (no control, ``nactuator > nu``: a dcmotor with ``input="none"``, its back-EMF a
+    damper) declared after the friction actuator is refused on the Python path as any late drive is (its force
+    would be last step's); one declared before it is served and slows the slide. Mutation caught: the drives
+    walked over ``range(model.nu)``, which misses the last passive actuator (silently left out)."""
+    import mujoco
+
+    from mjfriction.errors import ConfigError
+    from mjfriction.friction import Classical
+    from mjfriction.injection import FrictionBinding, dispatcher
+
+    law = Classical(fs_pos=10.0, fs_neg=10.0, fk_pos=8.0, fk_neg=8.0)
+    body = ('<mujoco><option timestep="1e-3"/><worldbody><body><joint name="x" type="slide" axis="1 0 0"/>'
+            '<geom type="box" size=".1 .1 .1" mass="1" contype="0" conaffinity="0"/></body></worldbody>'
+            '<actuator>{}</actuator></mujoco>')
+    push = '<motor name="push" joint="x"/>'
+    friction = ('<general name="friction" joint="x" gaintype="fixed" gainprm="0" biastype="user" dyntype="user" '
+                'actdim="1"/>')  # the law's stick state
+    damper = '<dcmotor name="damper" joint="x" input="none" motorconst="5 5" resistance="1"/>'  # 25 N s/m
+
+    def moved(xml, force):
+        with dispatcher.compiling():
+            m = mujoco.MjModel.from_xml_string(xml)
+        d = mujoco.MjData(m)
+        dispatcher.register(m, [FrictionBinding("friction", "x", law)], data=d)
+        try:
+            d.ctrl[m.actuator_ctrladr[m.actuator("push").id]] = force
+            mujoco.mj_step(m, d, 500)
+            return float(d.qpos[0])
+        finally:
+            dispatcher.unregister(m)
+
+    assert moved(body.format(push + friction), 9.0) == 0.0  # held below Fs
+    free, damped = moved(body.format(push + friction), 12.0), moved(body.format(push + damper + friction), 12.0)
+    assert free > 0.1 and 0 < damped < 0.5 * free
+    with pytest.raises(ConfigError, match="damper"):
+        moved(body.format(push + friction + damper), 12.0)
+    assert dispatcher.mode is None

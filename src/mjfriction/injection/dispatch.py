@@ -228,9 +228,9 @@ class Dispatcher:
         if len({b.dof for b in bindings}) != len(bindings):
             raise ConfigError("model", "one friction actuator per joint")
         friction_ids = {b.actuator_id for b in bindings}
-        first = min(friction_ids) if friction_ids else model.nu
+        first = min(friction_ids) if friction_ids else model.nactuator
         drives, joint_drives, joint_dofs, joint_gears, other = [], [], [], [], []
-        for aid in range(model.nu):
+        for aid in range(model.nactuator):  # every actuator, passive ones (no control) included
             if aid in friction_ids:
                 continue
             if model.actuator_biastype[aid] == mujoco.mjtBias.mjBIAS_USER:
@@ -240,12 +240,18 @@ class Dispatcher:
                 raise ConfigError(f"actuator {_name(model, A, aid)}",
                                   "every drive actuator declared before the friction actuators")
             drives.append(aid)
-            if int(model.actuator_trntype[aid]) == int(mujoco.mjtTrn.mjTRN_JOINT):
-                joint_drives.append(aid)
-                joint_dofs.append(int(model.jnt_dofadr[model.actuator_trnid[aid, 0]]))
-                joint_gears.append(float(model.actuator_gear[aid, 0]))
-            else:
-                other.append(aid)
+            single = (int(model.actuator_trntype[aid]) == int(mujoco.mjtTrn.mjTRN_JOINT)
+                      and int(model.actuator_outnum[aid]) == 1
+                      and int(model.jnt_type[model.actuator_trnid[aid, 0]]) in (int(mujoco.mjtJoint.mjJNT_SLIDE),
+                                                                                 int(mujoco.mjtJoint.mjJNT_HINGE)))
+            start = int(model.actuator_outadr[aid])
+            for o in range(start, start + int(model.actuator_outnum[aid])):  # its force outputs, as the plugin
+                if single:  # a joint transmission's moment is its gear
+                    joint_drives.append(o)
+                    joint_dofs.append(int(model.jnt_dofadr[model.actuator_trnid[aid, 0]]))
+                    joint_gears.append(float(model.actuator_gear[o, 0]))
+                else:
+                    other.append(o)
         entry = _Entry(model=model, bindings=bindings, first_id=first, joint_drives=np.array(joint_drives, int),
                        joint_dofs=np.array(joint_dofs, int), joint_gears=np.array(joint_gears),
                        other_drives=tuple(other), dofs=np.array([b.dof for b in bindings], int),
