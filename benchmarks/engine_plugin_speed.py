@@ -5,8 +5,10 @@ plants of shipped scenarios (P1's wagon, P4's motor) with their own friction, th
 the same sine; 20 000 ``mj_step`` calls per timing. Every case is timed in turn, ``--repeats`` rounds, and each
 case's time is divided by the bare model's time taken right before it (side by side, so a busy machine slows
 both alike); the table gives the median ratio of steps per second to bare MuJoCo (1.0: as fast as no friction at
-all) and the round-to-round range. Also the start-up a process pays before its first step:
-``mjfriction.load_plugin()`` in a fresh interpreter, after one warm-up run so caches are filled.
+all) and the round-to-round range, for ``mj_step`` called from Python and for the same steps in a C loop (one
+``mujoco.rollout`` call: no interpreter between steps; not for the Python callbacks). Also the start-up a
+process pays before its first step: ``mjfriction.load_plugin()`` in a fresh interpreter, after one warm-up run
+so caches are filled.
 
 Run: ``python benchmarks/engine_plugin_speed.py [--repeats 7] [--csv FILE]`` (prints a Markdown table).
 """
@@ -145,6 +147,28 @@ def _time(make) -> float:
         close()
 
 
+def _time_c(make) -> float:
+    """The same steps in a C loop: one ``mujoco.rollout`` call on one thread, the push as its control sequence
+    (what a batch of simulations or a fit pays per step, without the interpreter between steps)."""
+    from mujoco import rollout
+
+    m, d, close = make()
+    h = float(m.opt.timestep)
+    ctrl = np.zeros((1, N, m.nu))
+    if m.nu:
+        ctrl[0, :, 0] = 1.3 * FS * np.sin(np.arange(N) * (2 * np.pi * 0.5 * h))
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    init = np.zeros((1, mujoco.mj_stateSize(m, spec)))
+    mujoco.mj_getState(m, d, init[0], spec)
+    try:
+        rollout.rollout(m, d, init, ctrl[:, :200])  # warm-up
+        t = time.perf_counter()
+        rollout.rollout(m, d, init, ctrl)
+        return time.perf_counter() - t
+    finally:
+        close()
+
+
 def _startup(code: str, repeats: int) -> float:
     times = []
     for _ in range(repeats + 1):  # the first fills caches
@@ -162,28 +186,36 @@ def main():
     load_plugin()
     groups = [list(cases())] + [list(plant_cases(n)) for n in PLANTS]
     ratios = {n: [] for g in groups for n, _ in g}
+    c_ratios = {n: [] for g in groups for n, _ in g if "Python callbacks" not in n}
     for _ in range(args.repeats):
         for named in groups:  # each group's first case is its bare model, timed again right before each case
             bare_make = named[0][1]
             for name, make in named:
                 bare, t = _time(bare_make), _time(make)
                 ratios[name].append(bare / t)
+                if name in c_ratios:  # MuJoCo's user callbacks are Python here: no C loop for them
+                    bare, t = _time_c(bare_make), _time_c(make)
+                    c_ratios[name].append(bare / t)
     plugin_start = _startup("import mjfriction; mjfriction.load_plugin()", 3)
     print(f"1 kg slider and shipped plants, {N} steps per timing, {args.repeats} rounds side by side; steps per "
           "second relative to bare MuJoCo (median, range)\n")
-    print("| friction | steps/s vs bare | range |")
-    print("|---|---|---|")
+    print("| friction | steps/s vs bare, Python loop | range | C loop (rollout) | range |")
+    print("|---|---|---|---|---|")
     rows = []
     for name, r in ratios.items():
-        rows.append((name, statistics.median(r), min(r), max(r)))
-        print(f"| {name} | {statistics.median(r):.2f} | {min(r):.2f}-{max(r):.2f} |")
+        c = c_ratios.get(name)
+        cm = (statistics.median(c), min(c), max(c)) if c else ("", "", "")
+        rows.append((name, statistics.median(r), min(r), max(r), *cm))
+        cs = f"{cm[0]:.2f} | {cm[1]:.2f}-{cm[2]:.2f}" if c else "- | -"
+        print(f"| {name} | {statistics.median(r):.2f} | {min(r):.2f}-{max(r):.2f} | {cs} |")
     print(f"\nstart-up before the first step (median of 3, fresh interpreter): load_plugin() {plugin_start:.2f} s")
     if args.csv:
         with open(args.csv, "w", newline="") as f:
             w = csv.writer(f)
-            w.writerow(["friction", "ratio_median", "ratio_min", "ratio_max"])
+            w.writerow(["friction", "ratio_median", "ratio_min", "ratio_max", "c_loop_median", "c_loop_min",
+                        "c_loop_max"])
             w.writerows(rows)
-            w.writerow(["startup_s load_plugin", plugin_start, "", ""])
+            w.writerow(["startup_s load_plugin", plugin_start, "", "", "", "", ""])
 
 
 if __name__ == "__main__":

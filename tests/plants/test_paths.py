@@ -191,3 +191,46 @@ def test_python_path_sees_every_actuator_passive_ones_included():
     with pytest.raises(ConfigError, match="damper"):
         moved(body.format(push + friction + damper), 12.0)
     assert dispatcher.mode is None
+
+
+def test_python_path_leaves_the_processs_other_callbacks_alone():
+    """A run on the Python path installs MuJoCo's two actuator callbacks and removes only those: a user's
+    ``mjcb_control`` and the timer MuJoCo's bindings install survive it, and an actuator callback another part of
+    the process set is refused, not replaced. Mutations caught: ``mj_resetCallbacks`` on removal (the user's
+    callback and ``d.timer`` silently gone), a foreign ``mjcb_act_bias`` overwritten."""
+    import mujoco
+
+    from mjfriction.errors import ConfigError
+    from mjfriction.injection import dispatcher
+    from mjfriction.plants import Wagon, WagonParams
+
+    calls = []
+    m = mujoco.MjModel.from_xml_string('<mujoco><worldbody><body><joint type="slide"/><geom size=".1"/></body>'
+                                       '</worldbody></mujoco>')
+    d = mujoco.MjData(m)
+    try:
+        with Wagon(WagonParams(), {"wagon_slide": Tustin()}, native=False) as w:
+            assert not w.engine and dispatcher.mode == "python"
+            mujoco.set_mjcb_control(lambda m, d: calls.append(1))  # after the compile (MuJoCo calls it there)
+            w.step(10)
+        calls.clear()
+        mujoco.mj_step(m, d, 5)
+        assert len(calls) >= 5 and mujoco.get_mjcb_control() is not None
+        assert d.timer[mujoco.mjtTimer.mjTIMER_STEP].number == 5  # MuJoCo's own timer still counts
+        assert d.timer[mujoco.mjtTimer.mjTIMER_STEP].duration > 0
+    finally:
+        mujoco.set_mjcb_control(None)
+    from mjfriction.injection import FrictionBinding
+
+    with dispatcher.compiling():
+        m = mujoco.MjModel.from_xml_string(
+            '<mujoco><worldbody><body><joint name="x" type="slide"/><geom size=".1" mass="1"/></body></worldbody>'
+            '<actuator><general name="f" joint="x" gainprm="0" biastype="user" dyntype="user" actdim="1"/>'
+            '</actuator></mujoco>')
+    mujoco.set_mjcb_act_bias(lambda m, d, i: 0.0)
+    try:
+        with pytest.raises(ConfigError, match="mjcb_act_bias"):
+            dispatcher.register(m, [FrictionBinding("f", "x", Tustin())])
+        assert not dispatcher._entries and dispatcher.mode is None
+    finally:
+        mujoco.set_mjcb_act_bias(None)

@@ -144,15 +144,20 @@ class Dispatcher:
             return
         self._uninstall()
         if want == "python":
+            for name, get in (("mjcb_act_dyn", mujoco.get_mjcb_act_dyn), ("mjcb_act_bias", mujoco.get_mjcb_act_bias)):
+                if get() is not None:  # another part of this process owns it: replacing it would be silent
+                    raise ConfigError("run.injection", f"MuJoCo's {name} callback free for a law written in Python "
+                                      "(another part of this process set it; the engine plugin needs none)")
             mujoco.set_mjcb_act_dyn(self._dyn)
             mujoco.set_mjcb_act_bias(self._bias)
         self._installed = want
 
     def _uninstall(self) -> None:
+        # only the two callbacks set here: mj_resetCallbacks would also clear the user's own (mjcb_control, ...)
+        # and the timer MuJoCo's Python bindings install (d.timer would stop counting)
         if self._installed:
             mujoco.set_mjcb_act_dyn(None)
             mujoco.set_mjcb_act_bias(None)
-            mujoco.mj_resetCallbacks()
         self._installed = None
 
     @contextlib.contextmanager
@@ -262,7 +267,11 @@ class Dispatcher:
         entry.engine = engine
         with self._lock:
             self._entries[model._address] = entry
-            self._install()
+            try:
+                self._install()
+            except ConfigError:
+                del self._entries[model._address]
+                raise
 
     def unregister(self, model: mujoco.MjModel) -> None:
         """Stop serving ``model``; the last one out resets MuJoCo's callbacks."""
