@@ -42,6 +42,16 @@ def run_warnings(r) -> list[str]:
     return out
 
 
+def _path_words(summary: dict) -> str:
+    """Which path computed the run's friction, in the run's line."""
+    path = summary.get("friction_path", "none")
+    if path == "engine":
+        return "on the engine plugin"
+    if path == "python":
+        return f"on MuJoCo's Python callbacks ({summary.get('friction_path_reason', '')}; slower per step)"
+    return "none"
+
+
 def _cmd_run(args) -> int:
     from .sinks.file_worker import FileWorker
 
@@ -97,20 +107,22 @@ def _live_view(port: int, realtime: bool):
 
 
 def _run_all(args, scenarios, outs, live, worker=None) -> int:
+    from . import _STARTED
     from .runner import run_study
 
     failed = 0
+    started = _STARTED  # the first scenario's time counts from the import: what the user waited for
     for sc, out in zip(scenarios, outs, strict=True):
-        started = time.perf_counter()
         results = run_study(sc, out_dir=out, progress=not args.no_progress, live=live, file_worker=worker)
         total = time.perf_counter() - started
+        started = time.perf_counter()
         for r in results:
             where = r.files.get("mcap") or r.out_dir
-            if r.ok:  # wall_time_s counts the simulation loop; the rest is building the model and the files
+            if r.ok:  # wall_time_s counts the simulation loop; the rest is the imports, the model and the files
                 print(f"{r.scenario.info.name}: ok, {r.summary['simulated_s']:.6g} s simulated in "
                       f"{r.summary['wall_time_s']:.3g} s of simulation loop ({total:.3g} s in all, with the "
-                      f"set-up and the files{' of the whole study' if len(results) > 1 else ''}); "
-                      f"logs in {r.out_dir}")
+                      f"imports, the set-up and the files{' of the whole study' if len(results) > 1 else ''}); "
+                      f"friction {_path_words(r.summary)}; logs in {r.out_dir}")
                 for line in run_warnings(r):
                     print(f"{r.scenario.info.name}: warning: {line}", file=sys.stderr)
             else:

@@ -302,7 +302,9 @@ def _summarize(run: _Run, data: RunData, status: str, message: str, wall: float)
     return {"schema_version": SUMMARY_SCHEMA_VERSION, "scenario": sc.info.name, "status": status, "message": message,
             "simulated_s": plant.time, "wall_time_s": round(wall, 4),
             "realtime_factor": round(plant.time / wall, 3) if wall > 0 else None,
-            "mujoco_warnings": plant.warnings(), **({"controller": run.built} if run.built else {}),
+            "mujoco_warnings": plant.warnings(), "friction_path": plant.friction_path,
+            **({"friction_path_reason": plant.python_path_reason} if plant.python_path_reason else {}),
+            **({"controller": run.built} if run.built else {}),
             "plant": resolved["plant"], "friction": resolved["friction"], "plant_constants": plant_constants(plant),
             **({"model_friction_removed": plant.model_friction_removed} if plant.model_friction_removed else {}),
             **metrics, **rounded(registry.paper_metrics(data, sc.analysis, windows))}

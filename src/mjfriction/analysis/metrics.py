@@ -20,7 +20,7 @@ from .limit_cycle import cycle_period
 from .settings import AnalysisSettings
 
 __all__ = ["AnalysisSettings", "METRICS", "PER_COORDINATE", "REGIMES", "Windows", "windows", "summarize", "regime",
-           "metric_base", "rounded"]
+           "metric_base", "rounded", "metric_names"]
 
 
 REGIMES = ("stick-slip", "stuck", "steady sliding", "oscillating", "at rest")
@@ -93,6 +93,33 @@ class Windows:
     t: np.ndarray  # (n,) s
     tail: np.ndarray  # (n,) bool: the last ``tail`` seconds
     rms: np.ndarray | None  # (n,) bool: [rms_start, rms_start + rms_length], None where it holds no sample
+
+
+PER_COMMAND = ("control_energy", "command_rms_tail")
+"""Metrics computed for every command (named like the per-coordinate ones: bare when the plant has one)."""
+
+
+def metric_names(base: str, contract) -> tuple[str, ...] | None:
+    """The names under which :func:`summarize` reports the generic metric ``base`` for a plant of ``contract``
+    (``rms_error`` or ``rms_error.<coordinate>``, ``saturation_fraction.<command>``, ...); None for a metric
+    whose names are not fixed by the contract (a paper's). What a sweep's ``metrics`` are checked against."""
+    def each(names):
+        names = tuple(names)
+        return names if len(names) != 1 else ("",)
+
+    if base in PER_COORDINATE:
+        which = each(c.name for c in contract.coordinates)
+    elif base in PER_COMMAND:
+        which = each(contract.command_units)
+    elif base == "saturation_fraction":  # per limited command, always suffixed
+        which = tuple(contract.command_units)
+    elif base == "friction_ptp_tail":
+        which = each(contract.friction_joints)
+    elif base in METRICS:
+        which = ("",)
+    else:
+        return None
+    return tuple(f"{base}.{w}" if w else base for w in which)
 
 
 def metric_base(name: str) -> str:

@@ -103,6 +103,31 @@ class Plant:
         self._friction_own = type(self).friction_signals is Plant.friction_signals  # else write_friction reads it
         self.open()
 
+    @property
+    def friction_path(self) -> str:
+        """Which path computes the friction: ``"engine"`` (the plugin, inside ``mj_step``), ``"python"`` (MuJoCo's
+        user callbacks calling the readable laws) or ``"none"`` (no friction law on the plant)."""
+        return "none" if not self.friction else ("engine" if self.engine else "python")
+
+    @property
+    def python_path_reason(self) -> str:
+        """Why the friction runs on the Python callbacks ("" where it does not): a law without a kernel in the
+        engine plugin (named), the plugin not loadable here, or the Python path asked for."""
+        if self.friction_path != "python":
+            return ""
+        from ..engine import BuildError
+        from ..engine import laws as engine_laws
+
+        try:
+            table = engine_laws()
+        except BuildError as e:  # the library neither loads nor builds here
+            return f"the engine plugin is not available here ({e})"
+        own = [f"'{law.name}' on joint {j}" for j, law in self.friction.items()
+               if law.name not in table or not type(law).__module__.startswith("mjfriction.friction.")]
+        if own:
+            return f"law {', '.join(own)} has no kernel in the engine plugin (a law written in Python)"
+        return 'run.injection = "python"'
+
     @staticmethod
     def _compile(spec: mujoco.MjSpec) -> mujoco.MjModel:
         with dispatcher.compiling():

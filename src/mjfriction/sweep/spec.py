@@ -57,7 +57,7 @@ from typing import Any
 import numpy as np
 
 from .. import registry
-from ..analysis.metrics import metric_base
+from ..analysis.metrics import metric_base, metric_names
 from ..errors import ConfigError
 from ..params import build, param
 from ..paths import check_name, resolve_file
@@ -335,6 +335,12 @@ def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = (), pl
                 if not base.knows(k):
                     raise ConfigError(f"axis[{i}].key", "a key of the base scenario (see `mjfriction schema`)",
                                       got=k, has_got=True)
+        for i, m in enumerate(info.metrics):  # a name the runs will not report would give an empty column
+            names = metric_names(metric_base(m), base.contract)
+            if names is not None and m not in names:
+                raise ConfigError(f"sweep.metrics[{i}]", f"a metric the runs of this plant report: "
+                                  f"{' or '.join(names) or 'none (no such command or coordinate)'}",
+                                  got=m, has_got=True)
         for i, p in enumerate(plots):
             _check_plot(p, f"plot[{i}]", keys, info.metrics)
         tasks = _tasks(info, axes, list(info.seeds) or [base.run.seed])

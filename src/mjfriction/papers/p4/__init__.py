@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ... import registry
+from ...analysis.pairing import friction_with_velocity
 from . import cli as _cli  # noqa: F401  (registers the crosscheck subcommand)
 
 __all__ = ["p4_metrics"]
@@ -41,7 +42,6 @@ for _name in ("p4_table1", "p4_table2", "p4_fig5"):
 def p4_metrics(data, settings, windows) -> dict:
     """AEC I/II kinetic estimates against the Coulomb fit of the true friction; AEC III's mean omega."""
     out = {}
-    st = data.signals["/state/true"]
     est = data.signals.get("/friction/estimate")
     fr = data.signals.get("/friction/true")
     names = [n for n in fr if n != "t"] if fr is not None else []
@@ -52,9 +52,12 @@ def p4_metrics(data, settings, windows) -> dict:
         out["fk_hat_final"] = float(est["fk_hat"][-1])
         if win is not None:
             out["fk_hat_mean_window"] = float(np.mean(est["fk_hat"][win]))
-            sgn = np.sign(st["v"][win])  # least squares of Tf = c*sgn(v): c = <Tf sgn> / <sgn^2>
+            # each force beside the velocity it was computed from (analysis.pairing)
+            v, f, exact = friction_with_velocity(data, names[0], "v")
+            w = win[1:] if exact else win
+            sgn = np.sign(v[w])  # least squares of Tf = c*sgn(v): c = <Tf sgn> / <sgn^2>
             if sgn.any():
-                out["fk_fit_window"] = float(np.dot(fr[names[0]][win], sgn) / np.dot(sgn, sgn))
+                out["fk_fit_window"] = float(np.dot(f[w], sgn) / np.dot(sgn, sgn))
     if "omega" in est and win is not None:
         out["omega_mean_window"] = float(np.mean(est["omega"][win]))
     return out
