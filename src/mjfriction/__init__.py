@@ -43,3 +43,9 @@ def __getattr__(name: str):
 
 __all__ = ["run_scenario", "read_run", "load_scenario", "RunResult", "Scenario", "scenarios_dir", "register_law",
            "register_controller", "register_observer", "load_plugin", "ConfigError", "DivergenceError", "__version__"]
+
+
+if "gymnasium" in _sys.modules:  # Gymnasium in use: the shipped scenarios as its ids (envs/registration.py)
+    from .envs.registration import register_scenarios as _register_gym
+
+    _register_gym()

@@ -139,3 +139,34 @@ def test_headless_import_is_quiet_and_gymnasium_make_finds_the_scenarios():
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600)
     assert r.returncode == 0 and r.stdout.startswith("ok ['error', 'measured', 'reference']"), r.stderr
     assert "GLFW" not in r.stderr and "DISPLAY" not in r.stderr, r.stderr
+
+
+@pytest.mark.parametrize("code", [
+    "import gymnasium\ne = gymnasium.make('mjfriction:mjfriction/p0_design1-v0')",
+    "import gymnasium, mjfriction, sys\nassert 'dm_control' not in sys.modules\n"
+    "e = gymnasium.make('mjfriction/p0_design1-v0')"])
+def test_gymnasium_make_finds_a_shipped_scenario_in_a_fresh_interpreter(code):
+    """Gymnasium 1.x has no entry-point discovery: the module prefix, or mjfriction imported after Gymnasium,
+    registers the ids; each has the scenario's episode as max_episode_steps (100 s at 10 ms), and registering
+    imports no dm_control. Mutations caught: no registration at ``import mjfriction`` (NamespaceNotFound),
+    max_episode_steps None."""
+    import subprocess
+    import sys
+
+    full = (code + "\nassert e.spec.max_episode_steps == 10000, e.spec.max_episode_steps\n"
+            "o, _ = e.reset(seed=1)\nprint('ok', sorted(o))\n")
+    r = subprocess.run([sys.executable, "-c", full], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0 and r.stdout.startswith("ok ['error', 'measured', 'reference']"), r.stderr
+
+
+def test_gymnasium_page_lists_every_registered_environment():
+    """docs/gymnasium.md's table is :func:`mjfriction.envs.gym.markdown_table` (every id's action span,
+    observation, reward and episode). Mutation caught: a scenario added, or its command's range changed,
+    without the page."""
+    from pathlib import Path
+
+    from mjfriction.envs.gym import markdown_table
+
+    page = (Path(__file__).parents[2] / "docs" / "gymnasium.md").read_text(encoding="utf-8")
+    got = page.split("<!-- gym-table -->\n", 1)[1].split("<!-- /gym-table -->", 1)[0]
+    assert got == markdown_table(), "regenerate docs/gymnasium.md's table with mjfriction.envs.gym.markdown_table()"

@@ -431,7 +431,14 @@ def test_random_signals_never_corrupt_a_sweep(tmp_path):
         # the random moment counts from the command's own handler being in place (an event, not a time: on a
         # busy machine Python's start-up alone can outlast a fixed wait, and a signal then kills it bare)
         assert _catches_sigterm(proc.pid), "the sweep command never installed its SIGTERM handler"
-        time.sleep(float(rng.uniform(0.0, 3.5)))
+        wait = float(rng.uniform(0.0, 3.5))
+        if i == 0:  # the first stop in the middle by an event, not a time (a busy machine may still be starting)
+            deadline = time.monotonic() + 120.0
+            while time.monotonic() < deadline and proc.poll() is None and not (
+                    (out / "results.csv").exists() and (out / "results.csv").read_bytes().count(b"\n") >= 2):
+                time.sleep(0.01)
+        else:
+            time.sleep(wait)
         tree = _descendants(proc.pid)
         if i % 2 == 0:
             os.killpg(proc.pid, signal.SIGINT)

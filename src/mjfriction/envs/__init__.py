@@ -13,17 +13,18 @@ if (sys.platform.startswith("linux") and "MUJOCO_GL" not in os.environ
         and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))):
     os.environ["MUJOCO_GL"] = "disable"
 
-from .scenario_env import ScenarioPhysics, ScenarioTask, from_scenario
-from .tasks import (
-    PendulumBalance,
-    RotorPositioning,
-    ServoStep,
-    WagonTracking,
-    load_pendulum,
-    load_rotor,
-    load_servo,
-    load_wagon,
-)
+_LAZY = {"ScenarioPhysics": "scenario_env", "ScenarioTask": "scenario_env", "from_scenario": "scenario_env",
+         "WagonTracking": "tasks", "load_wagon": "tasks", "PendulumBalance": "tasks", "load_pendulum": "tasks",
+         "RotorPositioning": "tasks", "load_rotor": "tasks", "ServoStep": "tasks", "load_servo": "tasks"}
+"""Imported on first use: dm_control costs about 0.6 s, and the Gymnasium ids (:mod:`.registration`) need none
+of it."""
 
-__all__ = ["ScenarioPhysics", "ScenarioTask", "from_scenario", "WagonTracking", "load_wagon", "PendulumBalance",
-           "load_pendulum", "RotorPositioning", "load_rotor", "ServoStep", "load_servo"]
+__all__ = list(_LAZY)
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

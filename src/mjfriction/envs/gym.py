@@ -6,11 +6,11 @@ normalised commands), the observation space a ``Dict`` of ``Box`` (``measured``,
 it ends at its time limit. ``reset(seed=...)`` reseeds the sensors' noise. Checked by Gymnasium's own
 ``env_checker``.
 
-Importing this module registers every shipped scenario with Gymnasium as ``mjfriction/<scenario>-v0``, so
-``gymnasium.make("mjfriction/p1_pid-v0")`` works after ``import mjfriction.envs.gym``, and
-``gymnasium.make("mjfriction.envs.gym:mjfriction/p1_pid-v0")`` from a fresh interpreter (Gymnasium imports
-the module named before the colon); ``make``'s keyword arguments reach :func:`gym_env` (``set``,
-``time_limit``, ...).
+Every shipped scenario is a Gymnasium id, ``mjfriction/<scenario>-v0`` (:mod:`.registration`):
+``gymnasium.make("mjfriction:mjfriction/p1_pid-v0")`` in a fresh interpreter, or ``gymnasium.make("mjfriction/
+p1_pid-v0")`` once ``mjfriction`` is imported after Gymnasium (or this module is imported); ``make``'s keyword
+arguments reach :func:`gym_env` (``set``, ``time_limit``, ...). The tasks, their observations, actions and
+rewards: ``docs/gymnasium.md``.
 """
 
 from __future__ import annotations
@@ -22,6 +22,8 @@ try:
     from gymnasium import spaces
 except ImportError as e:  # an optional extra: say how to get it
     raise ImportError("mjfriction.envs.gym needs gymnasium: pip install 'mjfriction[gym]'") from e
+
+from .registration import register_scenarios  # noqa: E402
 
 __all__ = ["GymEnv", "gym_env", "register_scenarios", "ENV_IDS"]
 
@@ -69,23 +71,39 @@ def gym_env(scenario, set=None, **kw) -> GymEnv:  # noqa: A002
     return GymEnv(scenario, set, **kw)
 
 
-def register_scenarios() -> list[str]:
-    """Register every shipped scenario (not the sweeps) as ``mjfriction/<name>-v0``; returns the ids. Done at
-    import; a call again registers nothing twice."""
-    import tomllib
-
-    from ..paths import scenarios_dir
-
-    ids = []
-    for path in sorted(scenarios_dir().glob("*.toml")):
-        if "sweep" in tomllib.loads(path.read_text(encoding="utf-8")):
-            continue
-        env_id = f"mjfriction/{path.stem}-v0"
-        if env_id not in gymnasium.registry:
-            gymnasium.register(env_id, entry_point=GymEnv, kwargs={"scenario": path.stem})
-        ids.append(env_id)
-    return ids
-
-
 ENV_IDS = register_scenarios()
-"""The Gymnasium ids of the shipped scenarios."""
+"""The Gymnasium ids of the shipped scenarios (:mod:`.registration`)."""
+
+
+def describe() -> list[dict]:
+    """One row per registered id: its actions (command, unit, what -1..1 spans), observations, reward and
+    episode (``docs/gymnasium.md`` is this table; its test keeps the two equal)."""
+    rows = []
+    for env_id in ENV_IDS:
+        spec = gymnasium.spec(env_id)
+        env = gym_env(**spec.kwargs)
+        try:
+            task, physics = env._env.task, env._env.physics
+            names, scales = task._commands(physics)
+            units = physics.plant.contract.command_units
+            obs = task.observation_names(physics)
+            sc = task.sc
+            rows.append({
+                "id": env_id,
+                "action": ", ".join(f"{n} ±{s:g} {units[n]}" for n, s in zip(names, scales, strict=True)),
+                "measured": ", ".join(obs["measured"]),
+                "reward": f"mean exp(-(e/{task.reward_scale:g})²) over {', '.join(obs['error'])}",
+                "episode": f"{spec.max_episode_steps} x {sc.run.control_period:g} s",
+            })
+        finally:
+            env.close()
+    return rows
+
+
+def markdown_table() -> str:
+    """:func:`describe` as the Markdown table of ``docs/gymnasium.md``."""
+    lines = ["| id | action: -1..1 spans | observation `measured` | reward | episode (steps x period) |",
+             "|---|---|---|---|---|"]
+    lines += [f"| `{r['id']}` | {r['action']} | {r['measured']} | {r['reward']} | {r['episode']} |"
+              for r in describe()]
+    return "\n".join(lines) + "\n"
