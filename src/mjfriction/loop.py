@@ -107,6 +107,23 @@ class LoopSettings:
         return int(round(self.duration / self.control_period))
 
 
+def _check_commands(controller, u, plant) -> None:
+    """The first command a controller returns names only the plant's commands (a user's controller returning
+    ``{"u": ...}`` on a plant whose command is ``push`` ends here, in one line, not in a KeyError)."""
+    if not isinstance(u, dict):
+        raise ConfigError("controller.type", f"a controller whose step() returns a dict of the plant's commands "
+                          f"({', '.join(plant.contract.command_units)}); controller "
+                          f"'{getattr(controller, 'name', '') or type(controller).__name__}' returned a "
+                          f"{type(u).__name__}")
+    unknown = [k for k in u if k not in plant.contract.command_units]
+    if unknown:
+        raise ConfigError("controller.type", f"a controller whose commands are plant '{plant.contract.model}''s: "
+                          f"{', '.join(plant.contract.command_units)} (controller "
+                          f"'{getattr(controller, 'name', '') or type(controller).__name__}' returned "
+                          f"{', '.join(repr(k) for k in unknown)}; its contract argument names the plant's "
+                          "commands: docs/extend.md)")
+
+
 def run_loop(plant, controller, observer, sensors, reference, settings: LoopSettings, recorder,
              progress=None, stop=None, disturbance=None, limits=None) -> None:
     """Run the sampled-data loop (see the module docstring).
@@ -143,6 +160,8 @@ def run_loop(plant, controller, observer, sensors, reference, settings: LoopSett
         r = reference(t)
         est = observer.update(t, y, r, u_prev) if observer is not None else None
         u = controller.step(t, y, r, est)
+        if k == 0:
+            _check_commands(controller, u, plant)
         if observer is not None:
             observer.applied(u)
         if not math.isfinite(sum(u.values())):  # finite unless a command is NaN or infinite (or ~1e308: diverged)

@@ -70,9 +70,10 @@ class Progress:
                 self._bar.set_postfix_str(postfix, refresh=False)
             self._bar.refresh()
             return
-        while self.total and self.n * LINES >= self._next_line * self.total and self._next_line <= LINES:
-            self._line()
-            self._next_line += 1
+        if self.total and self.n * LINES >= self._next_line * self.total and self._next_line <= LINES:
+            self._line()  # once, however many tenths this step crossed (6 runs cross 1.67 tenths each)
+            while self._next_line <= LINES and self.n * LINES >= self._next_line * self.total:
+                self._next_line += 1
 
     def update(self, k: int = 1, postfix: str | None = None) -> None:
         self.set(self.n + k, postfix)

@@ -347,6 +347,8 @@ def _register_typed(registry: dict, what: str, name: str | None, params: type | 
             raise TypeError(f"the {what} {cls.__name__}'s parameters must be a dataclass, got {p!r}")
         key = _check_name(name or getattr(cls, "name", None), registry, what, cls)
         registry[key] = (cls, p)
+        if not getattr(cls, "name", ""):  # the class knows the name it is registered under (its errors say it)
+            cls.name = key
         return cls
     return deco
 

@@ -24,7 +24,7 @@ from . import registry
 from .analysis.metrics import rounded, summarize
 from .controllers import build_controller
 from .disturbance import Disturbance
-from .errors import DivergenceError
+from .errors import ConfigError, DivergenceError
 from .loop import run_loop
 from .observers import build_observer
 from .paths import OutputFolder
@@ -212,7 +212,13 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # 
                 batch = live_batch(sc.outputs.flush_every, sc.run.control_period * sc.run.log_every)
         rec = Recorder(plant, run.sensors, run.controller, run.observer, sinks, metadata=run.metadata,
                        capacity=sc.run.n_control // sc.run.log_every + 1, batch=batch)
-        status, message, wall = _simulate(run, rec, stop, progress)
+        try:
+            status, message, wall = _simulate(run, rec, stop, progress)
+        except ConfigError:  # bad input seen at the first sample (a controller's commands): nothing is kept
+            if folder is not None:
+                for name in files.values():
+                    Path(name).unlink(missing_ok=True)
+            raise
         data = rec.data()
         jobs = _file_jobs(sc, folder.path, data, plant.contract, files) if folder is not None else {}
         # written there while this process goes on; here where this process has the libraries already (the

@@ -254,8 +254,23 @@ def _python_overrides(items: Mapping[str, Any]) -> list[tuple[str, Any]]:
     return out
 
 
+def is_selector(key: str) -> bool:
+    """Whether dotted ``key`` chooses a part's kind: ``friction.law`` (or ``friction.<joint>.law``),
+    ``controller.type``, ``observer.type``. Setting one to another kind replaces the part's table."""
+    parts = key.split(".")
+    return (parts[0] == "friction" and parts[-1] == "law" and len(parts) in (2, 3)) or key in (
+        "controller.type", "observer.type")
+
+
 def apply_override(raw: dict, key: str, value: Any) -> None:
-    """Set dotted ``key`` of a raw scenario dict to ``value`` (creating tables)."""
+    """Set dotted ``key`` of a raw scenario dict to ``value`` (creating tables). A table value is set key by key
+    (merged, as a sweep's ``[set]`` table is); a selector (:func:`is_selector`) set to another kind than the
+    table's replaces the table (the old kind's parameters would not fit the new one), keeping ``[friction]``'s
+    options."""
+    if isinstance(value, dict) and value:
+        for k, v in order_overrides(flatten_overrides({key: value})):
+            apply_override(raw, k, v)
+        return
     parts = key.split(".")
     node = raw
     for p in parts[:-1]:
@@ -263,7 +278,29 @@ def apply_override(raw: dict, key: str, value: Any) -> None:
         if not isinstance(nxt, dict):
             raise ConfigError(key, f"'{p}' to be a table", file="--set")
         node = nxt
+    if is_selector(key) and node.get(parts[-1]) != value:
+        keep = _FRICTION_OPTIONS if parts[0] == "friction" and len(parts) == 2 else ()
+        for k in [k for k in node if k not in keep]:
+            del node[k]
     node[parts[-1]] = value
+
+
+def flatten_overrides(items: Mapping[str, Any]) -> list[tuple[str, Any]]:
+    """``(dotted key, value)`` pairs of overrides whose values may be tables (an empty table stays a value)."""
+    out = []
+    for k, v in items.items():
+        if isinstance(v, dict) and v:
+            out.extend(flatten_overrides({f"{k}.{kk}": vv for kk, vv in v.items()}))
+        else:
+            out.append((k, v))
+    return out
+
+
+def order_overrides(pairs) -> list[tuple[str, Any]]:
+    """``pairs`` with the selectors first (stable): a kind set in the same layer as its parameters takes them
+    in any order."""
+    pairs = list(pairs)
+    return [p for p in pairs if is_selector(p[0])] + [p for p in pairs if not is_selector(p[0])]
 
 
 def _table(raw: dict, name: str) -> dict:
@@ -327,7 +364,7 @@ def scenario_from(raw: dict, path: str, layers=()) -> Scenario:
     raw = copy.deepcopy(raw)
     try:
         for pairs, _ in layers:
-            for key, value in pairs:
+            for key, value in order_overrides(kv for pair in pairs for kv in flatten_overrides(dict([pair]))):
                 apply_override(raw, key, value)
         return _validate(raw, path)
     except ConfigError as e:
@@ -409,7 +446,12 @@ def _validate(raw: dict, path: str) -> Scenario:
         check_name(info.name, "scenario.name (from the file's name)")
     run = build(LoopSettings, _table(raw, "run"), "run")
     plant_cls, model_file = resolve_model(info.model, path)
-    plant = build(plant_cls.Params, _table(raw, "plant"), "plant")
+    try:
+        plant = build(plant_cls.Params, _table(raw, "plant"), "plant")
+    except ConfigError:
+        if model_file is not None:  # a model file that is not MJCF is the error to name (scenario.model)
+            plant_cls.declare(plant_cls.Params(), model_file)
+        raise
     contract = plant_cls.declare(plant, model_file)
     ftab = dict(_table(raw, "friction"))
     options = build(FrictionOptions, {k: ftab.pop(k) for k in _FRICTION_OPTIONS if k in ftab}, "friction")

@@ -114,3 +114,106 @@ def test_a_logged_friction_is_paired_with_the_velocity_it_was_computed_from(tmp_
     st, fr = res.data.signals["/state/true"], res.data.signals["/friction/true"]
     same = np.abs(st["s_vel"]) > 1e-4
     assert np.max(np.abs(fr["s"][same] - 2.0 * np.sign(st["s_vel"][same]))) == pytest.approx(4.0)
+
+
+BAD_CONTROLLER = ("from dataclasses import dataclass\nfrom mjfriction import register_controller\n"
+                  "from mjfriction.controllers.base import Controller\n\n"
+                  "@dataclass(frozen=True)\nclass P:\n    pass\n\n"
+                  "@register_controller('first_hour_bad', P)\nclass Bad(Controller):\n"
+                  "    def __init__(self, params, constants, period, resolutions=None, input_delay=0.0,\n"
+                  "                 contract=None):\n        pass\n"
+                  "    def step(self, t, y, r, estimate):\n        return {'u': 1.0}\n")
+
+
+def test_a_controller_returning_a_command_the_plant_lacks_is_one_line_and_no_file(tmp_path):
+    """A user's controller returning ``{"u": ...}`` on a plant whose command is ``push``: one line naming the
+    controller, the key and the plant's commands, exit 2, and no run.mcap (was: a KeyError traceback from
+    plants/base.py, exit 1, a partial log). Mutation caught: the first command not checked."""
+    (tmp_path / "bad.py").write_text(BAD_CONTROLLER)
+    _slider(tmp_path)
+    r = _cli("run", "sc.toml", "--plugin", "bad.py", "--set", 'controller={type="first_hour_bad"}', "--out", "o",
+             "--no-progress", cwd=tmp_path)
+    err = r.stderr.strip()
+    assert r.returncode == 2 and len(err.splitlines()) == 1, err
+    assert "first_hour_bad" in err and "'u'" in err and "push" in err and "Traceback" not in err
+    assert not (tmp_path / "o" / "run.mcap").exists() and not (tmp_path / "o" / "summary.json").exists()
+
+
+def test_changing_a_parts_kind_replaces_its_table_in_run_and_in_a_sweep(tmp_path, capsys):
+    """``--set friction.law=...`` on a shipped scenario of another law, ``--set controller.type="none"``, and a
+    sweep's ``[set] friction = {law = ...}`` all replace the part's table (were: the old law's keys refused,
+    blamed on the shipped file; the sweep's table merged into the base's). Parameters given beside the kind
+    apply in any order. Mutation caught: the override merged into the old kind's table."""
+    from mjfriction import load_scenario
+    from mjfriction.sweep import load_sweep
+
+    sc = load_scenario("p0_design1", ['friction.law="tustin"'])
+    assert type(next(iter(sc.friction.values()))).__name__ == "Tustin"
+    sc = load_scenario("p0_design1", ["friction.mu=3.0", 'friction.law="tustin"'])  # the order does not matter
+    assert next(iter(sc.friction.values())).mu == 3.0
+    assert load_scenario("p0_design1", ['controller.type="none"']).controller_type == "none"
+    assert load_scenario("p0_design1", set={"friction": {"law": "tustin", "mu": 2.5}}).friction
+    _slider(tmp_path)
+    sw = tmp_path / "kind.toml"
+    sw.write_text('[sweep]\nscenario = "sc.toml"\nmetrics = ["rms_error"]\n'
+                  '[set]\nfriction.s = {law = "tustin", mu = 1.5}\n[[axis]]\nkey = "analysis.tail"\n'
+                  'values = [0.2, 0.25]\n')
+    base = load_sweep(sw).base
+    law = base.friction["s"]
+    assert type(law).__name__ == "Tustin" and law.mu == 1.5
+    assert main(["run", "p0_design1", "--set", 'friction.law="tustin"', "--set", "run.duration=0.05",
+                 "--set", "analysis.tail=0.05", "--out", str(tmp_path / "r"), "--no-progress"]) == 0
+
+
+def test_a_sweep_takes_a_shipped_scenario_by_name(tmp_path):
+    """``scenario = "p0_design1"`` in a user's sweep file (no such file beside it) is the shipped scenario, as
+    ``mjfriction run p0_design1`` takes it (was: refused with "did you mean p0_design1?"); a file of that name
+    beside the sweep file comes first. Mutation caught: the name looked up beside the sweep file only."""
+    from mjfriction.sweep import load_sweep
+
+    sw = tmp_path / "mine.toml"
+    sw.write_text('[sweep]\nscenario = "p0_design1"\nmetrics = ["final_error"]\n'
+                  '[[axis]]\nkey = "plant.mass"\nvalues = [1.0, 2.0]\n')
+    s = load_sweep(sw)
+    assert s.base.info.name == "p0_design1" and len(s.tasks) == 2
+
+
+@pytest.mark.parametrize("law,says", [("coulomb", "'classical' with fs_* = fk_*"), ("lugree", "did you mean 'lugre'"),
+                                      ("my_law", "--plugin FILE")])
+def test_an_unknown_law_says_which_shipped_law_covers_it_and_how_to_add_ones_own(law, says, capsys):
+    """``law = "coulomb"`` (the name most users type first) names the shipped law that is Coulomb friction; a
+    misspelt name gets the close one; every unknown law says how to add a law of one's own (--plugin), as the
+    controller's error does. Mutation caught: the bare list of shipped laws."""
+    assert main(["run", "p0_design1", "--set", f'friction={{law="{law}"}}', "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and says in err and "--plugin" in err and "friction.law" in err, err
+
+
+def test_a_model_file_that_is_not_mjcf_is_blamed_on_scenario_model(tmp_path, capsys):
+    """``model =`` naming a colon-separated system file beside a ``[plant]`` table: the error names
+    ``scenario.model`` and the parse failure (was: ``plant.mass`` not a known key). Mutation caught: the plant's
+    parameters checked against the MJCF plant's before its model is read."""
+    (tmp_path / "wagon_sys.xml").write_text("mass:1.0\nstiffness:2.0\n")
+    sc = tmp_path / "sc.toml"
+    sc.write_text('[scenario]\nmodel = "wagon_sys.xml"\n[plant]\nmass = 1.0\n')
+    assert main(["run", str(sc), "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "scenario.model" in err and "MJCF" in err and "plant.mass" not in err, err
+
+
+@pytest.mark.parametrize("total", [6, 3, 10, 37, 1000])
+def test_progress_in_a_pipe_prints_each_line_once(total):
+    """Written to a pipe, progress is a plain line per tenth of the work at most, each line once, the last at
+    100 % (was: a sweep of 6 runs printed "33 %" twice, "100 %" twice: one line per tenth crossed). Mutation
+    caught: a line printed per tenth crossed in one step."""
+    import io
+
+    from mjfriction.progress import Progress
+
+    out = io.StringIO()
+    with Progress(total, "job", unit="runs", stream=out, clock=iter(range(10_000)).__next__) as p:
+        for _ in range(total):
+            p.update(1)
+    lines = out.getvalue().splitlines()
+    fractions = [ln.split(":")[1].split("(")[0].strip() for ln in lines]
+    assert len(fractions) == len(set(fractions)) and len(lines) <= 10 and fractions[-1] == "100%", lines

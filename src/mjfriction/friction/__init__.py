@@ -44,12 +44,29 @@ from ..registry import LAWS, import_package_modules  # noqa: E402
 import_package_modules(__name__, __path__)  # a module added here registers itself: nothing to edit
 
 
+COMMON_NAMES = {
+    "coulomb": "'classical' with fs_* = fk_* (Coulomb with true stick; viscous_* for Coulomb-viscous), or 'karnopp'",
+    "coulomb_viscous": "'classical' with fs_* = fk_* and viscous_*",
+    "viscous": "'classical' with every level 0 and viscous_*",
+    "stick_slip": "'classical' (fs_* above fk_*) or 'stribeck'",
+    "bam": "'extended' (BAM's M1-M6 as presets: docs/identification.md)",
+}
+"""Names a user types for a law that a shipped law covers, and which one (the error of an unknown law says it)."""
+
+
 def make_law(table: Mapping[str, Any], prefix: str = "friction") -> FrictionLaw:
     """Build a law from a table with a ``law`` key and the law's parameters."""
     name = table.get("law")
     if name not in LAWS:
+        import difflib
+
+        hint = f"; '{name}' is {COMMON_NAMES[name]}" if isinstance(name, str) and name in COMMON_NAMES else ""
+        close = difflib.get_close_matches(name, list(LAWS), n=1) if isinstance(name, str) and not hint else []
+        hint += f"; did you mean '{close[0]}'" if close else ""
         raise ConfigError(
-            f"{prefix}.law", "one of " + ", ".join(repr(n) for n in LAWS), got=name, has_got="law" in table
+            f"{prefix}.law", "one of " + ", ".join(repr(n) for n in LAWS) + hint + "; a law of your own: register "
+            "it in a Python file and pass it with --plugin FILE or [plugins] files (docs/extend.md)",
+            got=name, has_got="law" in table
         )
     return build(LAWS[name], table, prefix, ignore=("law",))
 

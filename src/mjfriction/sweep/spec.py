@@ -60,7 +60,7 @@ from .. import registry
 from ..analysis.metrics import metric_base, metric_names
 from ..errors import ConfigError
 from ..params import build, param
-from ..paths import check_name, resolve_file
+from ..paths import check_name, resolve_file, shipped
 from ..scenario import Scenario, flatten, parse_overrides, read_toml, scenario_from, window_problem, with_plugins
 
 __all__ = ["SweepInfo", "Axis", "PlotSpec", "Sweep", "Task", "load_sweep", "AUTO_LOG_LIMIT"]
@@ -327,7 +327,10 @@ def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = (), pl
     _refuse_swept_sets(axes, overrides)
     if limit is not None and (isinstance(limit, bool) or not isinstance(limit, int) or limit < 1):
         raise ConfigError("--limit", "a number of runs >= 1", got=limit, has_got=True, file="command line")
-    base = _base_scenario(path.parent / info.scenario, overrides, set_tab, fname, plugins)
+    # the base: a file beside the sweep file, else a shipped scenario of that name (as `mjfriction run` takes it)
+    beside = path.parent / info.scenario
+    base = _base_scenario(beside if beside.is_file() else (shipped(info.scenario) or beside), overrides, set_tab,
+                          fname, plugins)
     keys = [k for a in axes for k in a.names]
     try:
         for i, a in enumerate(axes):
