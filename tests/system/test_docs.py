@@ -277,3 +277,39 @@ def test_every_subcommand_the_docs_name_exists():
     assert len(choices) > 10
     missing = sorted((w, f) for w, f in named if w not in choices)
     assert not missing, f"subcommands named in the docs that the CLI lacks: {missing}"
+
+
+def test_extend_page_is_a_newcomers_first_hour_that_runs(tmp_path, monkeypatch):
+    """docs/extend.md, block by block in a fresh folder: the files it shows (its own law and controller, its
+    MJCF hinge, its scenario and sweep) written as named, every ``python`` block run in order in one namespace
+    (a user's law on the Python path, a PI holding a step, a sweep of its gain in worker processes, Gymnasium's
+    make and check_env). The page's assertions are part of it: a claim that does not hold fails here."""
+    from mjfriction.controllers import CONTROLLERS
+    from mjfriction.friction import LAWS
+    from mjfriction.observers import OBSERVERS
+
+    text = (DOCS / "extend.md").read_text(encoding="utf-8")
+    blocks = re.findall(r"```(python|toml|xml)\n(.*?)```", text, flags=re.S)
+    monkeypatch.chdir(tmp_path)
+    saved = (dict(LAWS), dict(CONTROLLERS), dict(OBSERVERS))
+    ns: dict = {"__name__": "docs_extend"}
+    files, ran = [], 0
+    try:
+        for i, (lang, code) in enumerate(blocks):
+            name = re.match(r"(?:# file: |<!-- file: )(\S+?)(?: -->)?\n", code)
+            if name:
+                (tmp_path / name.group(1)).write_text(code, encoding="utf-8")
+                files.append(name.group(1))
+                continue
+            assert lang == "python", f"docs/extend.md block {i + 1}: a {lang} block without '# file: NAME'"
+            try:
+                exec(compile(code, f"docs/extend.md block {i + 1}", "exec"), ns)
+            except Exception as e:
+                raise AssertionError(f"docs/extend.md block {i + 1} failed: {type(e).__name__}: {e}\n{code}") from e
+            ran += 1
+    finally:
+        for reg, old in zip((LAWS, CONTROLLERS, OBSERVERS), saved, strict=True):
+            reg.clear()
+            reg.update(old)
+    assert files == ["my_parts.py", "hinge.xml", "my_hinge.toml", "my_sweep.toml"] and ran >= 4
+    assert (tmp_path / "runs" / "my_sweep" / "results.csv").exists()
