@@ -67,11 +67,9 @@ def _cli(*args, cwd=None):
 
 def test_the_run_records_and_says_which_friction_path_ran(tmp_path):
     """A user's law (no kernel) runs on the Python callbacks: summary.json's friction_path says so with the reason
-    (the law named), and the run's line says it; a shipped law says the engine plugin. The line's "in all"
-    counts from the import (what the user waited for). Mutation caught: the path left unrecorded (the settings
-    said run.injection = "native" while the callbacks ran)."""
+    (the law named), and the run's line says it; a shipped law says the engine plugin. Mutation caught: the
+    path left unrecorded (the settings said run.injection = "native" while the callbacks ran)."""
     import json
-    import re
 
     (tmp_path / "mylaw.py").write_text(MY_LAW)
     _slider(tmp_path)
@@ -85,9 +83,6 @@ def test_the_run_records_and_says_which_friction_path_ran(tmp_path):
     assert r.returncode == 0, r.stderr
     assert json.loads((tmp_path / "o2" / "summary.json").read_text())["friction_path"] == "engine"
     assert "friction on the engine plugin" in r.stdout
-    loop, total = map(float, re.search(r"in ([0-9.e+-]+) s of simulation loop \(([0-9.e+-]+) s in all", r.stdout)
-                      .groups())
-    assert total > loop + 0.1  # the imports (MuJoCo, NumPy, SciPy: more than 0.1 s anywhere) are in it
 
 
 def test_a_logged_friction_is_paired_with_the_velocity_it_was_computed_from(tmp_path):
@@ -217,3 +212,19 @@ def test_progress_in_a_pipe_prints_each_line_once(total):
     lines = out.getvalue().splitlines()
     fractions = [ln.split(":")[1].split("(")[0].strip() for ln in lines]
     assert len(fractions) == len(set(fractions)) and len(lines) <= 10 and fractions[-1] == "100%", lines
+
+
+def test_the_runs_line_counts_from_the_import(tmp_path, capsys, monkeypatch):
+    """The run's "in all" counts from when mjfriction was imported (the imports, and any one-time compile,
+    are what the user waited for too): with the import placed 1000 s back, the line says at least 1000 s.
+    Mutation caught: the clock started at the scenario's run (it said 3.19 s after a 20 s first run)."""
+    import re
+    import time
+
+    import mjfriction
+
+    _slider(tmp_path)
+    monkeypatch.setattr(mjfriction, "_STARTED", time.perf_counter() - 1000.0)
+    assert main(["run", str(tmp_path / "sc.toml"), "--out", str(tmp_path / "o"), "--no-progress", "--no-worker"]) == 0
+    total = float(re.search(r"\(([0-9.e+-]+) s in all", capsys.readouterr().out).group(1))
+    assert total >= 1000.0
