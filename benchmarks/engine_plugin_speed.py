@@ -76,7 +76,7 @@ def _plain(joint="", act=""):
 def _plant_models(name):
     """The bare, callback and plugin models of a shipped scenario's plant (its drives at zero)."""
     from mjfriction.engine.export import attach_law
-    from mjfriction.scenario import load_scenario
+    from mjfriction.run.scenario import load_scenario
 
     sc = load_scenario(name)
     with sc.plant_class(sc.plant, sc.friction, physics_dt=sc.run.physics_dt, model=sc.model_file,

@@ -46,7 +46,7 @@ def main(argv=None) -> None:
     argv = sys.argv[1:] if argv is None else argv
     duration = float(argv[0]) if argv else 100.0
     from mjfriction import loop as loop_mod
-    from mjfriction.runner import run_scenario
+    from mjfriction.run.runner import run_scenario
 
 
     run_scenario("p1_observer", ["run.duration=5.0", "analysis.tail=5.0"], write=False)  # kernels loaded
@@ -88,7 +88,7 @@ def main(argv=None) -> None:
         return original(objs["plant"], objs["controller"], objs["observer"], objs["sensors"], objs["reference"],
                         settings, objs["recorder"], *rest, **kw)
 
-    import mjfriction.runner as runner_mod
+    import mjfriction.run.runner as runner_mod
 
     runner_mod.run_loop = timed_loop  # the runner's own name for it
     try:

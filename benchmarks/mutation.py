@@ -23,8 +23,9 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-# test_native.py holds every compiled kernel to its Python law bit for bit: the runs step the kernels, so a
-# slip in a Python law (the readable reference) is caught there, or by nothing that runs a scenario.
+# test_engine_plugin.py holds the plugin's every law to its Python law bit for bit, and test_paths.py whole runs of
+# the two paths: the runs step the plugin, so a slip in a Python law (the readable reference) is caught there,
+# or by nothing that runs a scenario.
 TESTS = [
     "tests/unit/test_laws.py",
     "tests/plants/test_injection.py",
@@ -32,7 +33,8 @@ TESTS = [
     "tests/plants/test_arm2.py",
     "tests/plants/test_wagon_closed_form.py",
     "tests/papers/test_p4_native.py",
-    "tests/plants/test_native.py",
+    "tests/plants/test_engine_plugin.py",
+    "tests/plants/test_paths.py",
 ]
 
 # (file, exact text, replacement, what the slip is)

@@ -4,7 +4,7 @@ as tests/system/test_scenarios_cli.py checks them: ``python tools/paste_generate
 import re
 from pathlib import Path
 
-from mjfriction.schema_doc import contracts_text, schema_text
+from mjfriction.reporting.schema_doc import contracts_text, schema_text
 
 ROOT = Path(__file__).resolve().parents[1]
 for page, tag, text in (("schema.md", "schema", schema_text()), ("plants.md", "contracts", contracts_text())):

@@ -28,8 +28,9 @@ if "numba" not in _sys.modules:
 
 from .errors import ConfigError, DivergenceError  # noqa: E402
 
-_LAZY = {"run_scenario": "runner", "RunResult": "runner", "read_run": "runner", "load_scenario": "scenario",
-         "Scenario": "scenario", "scenarios_dir": "paths", "register_law": "plugins",
+_LAZY = {"run_scenario": "run.runner", "RunResult": "run.runner", "read_run": "run.runner",
+         "load_scenario": "run.scenario", "Scenario": "run.scenario", "scenarios_dir": "paths",
+         "register_law": "plugins",
          "register_controller": "plugins", "register_observer": "plugins", "load_plugin": "engine"}
 
 

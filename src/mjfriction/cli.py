@@ -68,7 +68,7 @@ def _cmd_run(args) -> int:
 
 def _cmd_run_with(args, worker) -> int:
     from .paths import OutputFolder
-    from .scenario import load_scenario
+    from .run.scenario import load_scenario
 
     # a file, or the name of a shipped scenario (`mjfriction run NAME` from any folder); validate all, and
     # check all their folders, before the first run
@@ -108,7 +108,7 @@ def _live_view(port: int, realtime: bool):
 
 def _run_all(args, scenarios, outs, live, worker=None) -> int:
     from . import _STARTED
-    from .runner import run_study
+    from .run.runner import run_study
 
     failed = 0
     started = _STARTED  # the first scenario's time counts from the import: what the user waited for
@@ -331,7 +331,7 @@ def _serve_web(data, port: int) -> int:
 
 
 def _cmd_report(args) -> int:
-    from .report import build_report
+    from .reporting.report import build_report
 
     out = Path(args.out) if args.out else Path("runs") / "report"
     if out.exists() and not out.is_dir():
@@ -345,23 +345,23 @@ def _cmd_report(args) -> int:
         if args.quick:
             raise ConfigError("--update-docs", "the full report (the docs quote the full forms), without --quick")
     files = build_report(out, quick=args.quick, force=args.force, only=args.only or None)
-    from .report import terminal_summary
+    from .reporting.report import terminal_summary
 
     print(terminal_summary(out, "quick" if args.quick else "full"))
     print(f"wrote {files['html']} and {files['md']}")
     if args.update_docs:
-        from .report import update_docs
+        from .reporting.report import update_docs
 
         changed = update_docs(out, docs)
         print("updated " + (", ".join(str(p) for p in changed) if changed else "nothing (the docs were current)"))
-        from .report import write_full_checks
+        from .reporting.report import write_full_checks
 
         print("kept the full form's criteria in " + ", ".join(str(p) for p in write_full_checks(out)))
     return 0
 
 
 def _cmd_schema(args) -> int:
-    from .schema_doc import schema_text
+    from .reporting.schema_doc import schema_text
 
     print(schema_text(), end="")
     return 0
@@ -439,7 +439,7 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     r.add_argument("--no-worker", action="store_true", help="write every file in this process (by default a "
                    "second process writes run.mcap, run.npz, run.rrd and plot.png beside the loop where there are two "
                    "cores; the same files)")
-    r.set_defaults(func=_cmd_run, preload=("mjfriction.runner",))
+    r.set_defaults(func=_cmd_run, preload=("mjfriction.run.runner",))
     sw = sub.add_parser("sweep", help="run a parameter sweep", description="Run (or resume) a sweep: one run per "
                         "point of its axes and seed; results.csv (one row per run, appended as runs finish), "
                         "results.parquet, summary.csv/.md and plots in the output folder. Rerunning the same "
@@ -461,7 +461,7 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
                     "(local or Ray); repeatable")
     sw.add_argument("--no-progress", action="store_true", help="no progress bar")
     sw.set_defaults(func=_cmd_sweep,
-                    preload=("mjfriction.sweep", "mjfriction.runner"))
+                    preload=("mjfriction.sweep", "mjfriction.run.runner"))
     from . import registry
     argv = sys.argv[1:] if argv is None else argv
     wanted = next((a for a in argv if not a.startswith("-")), None)  # the top level takes no option values
@@ -548,7 +548,7 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     import importlib
 
-    from .stopping import StopFlag, signals_raise
+    from .run.stopping import StopFlag, signals_raise
 
     # Start-up is covered too. While the parser is built (the paper packages' subcommands load here) and
     # the command's heavy modules (MuJoCo, NumPy) are imported, a signal only sets a flag, read once they

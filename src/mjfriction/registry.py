@@ -101,9 +101,21 @@ def metrics(table: dict[str, tuple[str, str]]):
     return wrap
 
 
+def _owner(obj: Any) -> str:
+    return f"{getattr(obj, '__module__', '?')}.{getattr(obj, '__qualname__', repr(obj))}"
+
+
+def _refuse_taken(name: str, what: str, taken: Any, new: Any) -> None:
+    """The one clash rule: a name taken by another part is refused, naming both (the same part registered again,
+    as a module imported twice does, is harmless)."""
+    if taken is not None and _owner(taken) != _owner(new):
+        raise ValueError(f"the {what} name {name!r} is taken by {_owner(taken)}; {_owner(new)} needs another")
+
+
 def report(name: str):
-    """Decorator: register a sweep report under ``name``."""
+    """Decorator: register a sweep report under ``name`` (a taken name is refused)."""
     def wrap(fn):
+        _refuse_taken(name, "sweep report", _REPORTS.get(name), fn)
         _REPORTS[name] = fn
         return fn
     return wrap
@@ -111,8 +123,10 @@ def report(name: str):
 
 def command(name: str, help: str, description: str, configure: Callable, owner: str | None = None) -> Callable:
     """Decorator: register the run function of a CLI subcommand (``owner``: the registering module, by default
-    the run function's)."""
+    the run function's; a taken name is refused)."""
     def wrap(fn):
+        taken = _COMMANDS.get(name)
+        _refuse_taken(name, "subcommand", taken.run if taken is not None else None, fn)
         _COMMANDS[name] = Subcommand(name, help, description, configure, fn, owner or fn.__module__)
         return fn
     return wrap
@@ -310,7 +324,7 @@ def _check_name(name: Any, registry: dict, what: str, obj: Any) -> str:
     if isinstance(taken, tuple):  # controllers and observers: (class, parameters)
         taken = taken[0]
     if name in registry and taken is not obj:  # registering the same class again is harmless
-        raise ValueError(f"the {what} name {name!r} is taken (by {registry[name]!r}); choose another")
+        raise ValueError(f"the {what} name {name!r} is taken by {_owner(taken)}; {_owner(obj)} needs another")
     return name
 
 

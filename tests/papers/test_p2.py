@@ -231,7 +231,7 @@ def test_impulse_changes_the_momentum_by_exactly_its_size():
     (then a torque only)."""
     import mujoco
 
-    from mjfriction.disturbance import Disturbance, DisturbanceParams
+    from mjfriction.run.disturbance import Disturbance, DisturbanceParams
 
     params = PendulumParams(cart_damping=0.0, hinge1_damping=0.0, hinge2_damping=0.0)
     with Pendulum(params, {}) as p:

@@ -75,8 +75,8 @@ class _Trace:
 @pytest.mark.parametrize("delay", [0.0, 0.5, 1.0])
 def test_computation_delay_shifts_the_command_by_d_periods(delay):
     """A constant command with computation delay d*T acts from d*T: thd(t) = (c3 u/c1)(1 - exp(-c1 (t - d T)))."""
-    from mjfriction.loop import LoopSettings, run_loop
-    from mjfriction.sensors import Sensors
+    from mjfriction.run.loop import LoopSettings, run_loop
+    from mjfriction.run.sensors import Sensors
 
     p = DCMotor(DCMotorParams(ripple_amplitude=0.0), {"rotor_hinge": Classical(fs_pos=0, fs_neg=0, fk_pos=0, fk_neg=0)})
     try:
@@ -94,7 +94,7 @@ def test_computation_delay_shifts_the_command_by_d_periods(delay):
 
 def test_input_delay_must_be_whole_physics_steps():
     from mjfriction.errors import ConfigError
-    from mjfriction.loop import LoopSettings
+    from mjfriction.run.loop import LoopSettings
 
     with pytest.raises(ConfigError, match="input_delay"):
         LoopSettings(physics_dt=0.001, control_period=0.02, log_period=0.02, duration=1.0,
@@ -238,7 +238,7 @@ def test_aec2_gains_ten_points_from_100hz_as_p4(table1_short):
 
 def _benchmark_gains():
     from mjfriction.controllers import build_controller
-    from mjfriction.scenario import load_scenario
+    from mjfriction.run.scenario import load_scenario
 
     sc = load_scenario(Path(__file__).resolve().parents[2] / "scenarios" / "p4_pid.toml", [])
     plant = sc.build_plant()
@@ -279,7 +279,7 @@ def test_aec2_estimate_converges_to_the_best_coulomb_fit(rate):
     Craig's filtered error without the integral term (psi_integral = 0), whose estimate fell to 0.045 and
     0.012 N·m at 0.25 and 0.1 Hz against fits of ~0.06 N·m. With the calibrated ripple (0.073 N·m at
     60/rev) the estimate absorbs part of it and sits 6-18 % above the fit (estimates.md)."""
-    from mjfriction.runner import run_scenario
+    from mjfriction.run.runner import run_scenario
 
     root = Path(__file__).resolve().parents[2]
     for f in ALL_F:
@@ -327,7 +327,7 @@ def test_aec2_estimate_near_true_kinetic_friction_with_stiff_bristles(f, rate):
     24-29 % lower (test above; docs/p4-motor.md). At 0.1 Hz and 50 Hz the fit
     (and the estimate) is 19 % low even with stiff bristles: the error oscillation of the
     50 Hz loop flips the velocity sign near the slow reversals."""
-    from mjfriction.runner import run_scenario
+    from mjfriction.run.runner import run_scenario
 
     root = Path(__file__).resolve().parents[2]
     r = run_scenario(root / "scenarios" / "p4_pid.toml", ["observer.type=aec2", "friction.sigma0=50",

@@ -15,7 +15,7 @@ SHIPPED = ROOT / "models" / "dcmotor" / "calibration"
 
 
 def _shipped_candidate() -> dict:
-    from mjfriction.scenario import load_scenario
+    from mjfriction.run.scenario import load_scenario
 
     sc = load_scenario(ROOT / "scenarios" / "p4_pid.toml")
     return {"ripple_amplitude": sc.plant.ripple_amplitude, "ripple_periods": sc.plant.ripple_periods,

@@ -132,7 +132,7 @@ def test_quick_numbers_are_within_their_stated_tolerance_of_the_full_forms(repor
     g = 0.60 against 0.67; P2's 10 s runs an error ratio of 0.69 against 0.36; P3's 120 s FRF 1.8 dB against
     0.35 dB), a criterion renamed in one form only (no full value), the kept numbers gone stale."""
     from mjfriction import registry
-    from mjfriction.report import full_checks_file, quick_against_full, terminal_summary
+    from mjfriction.reporting.report import full_checks_file, quick_against_full, terminal_summary
 
     for name, (_title, module) in registry.reproductions().items():
         full = json.loads(full_checks_file(module).read_text())

@@ -17,7 +17,7 @@ from mjfriction.errors import ConfigError
 from mjfriction.friction import Classical, LuGre
 from mjfriction.paths import model_xml
 from mjfriction.plants import MjcfParams, MjcfPlant
-from mjfriction.scenario import load_scenario
+from mjfriction.run.scenario import load_scenario
 from mjfriction.sinks.mcap_sink import read_mcap
 
 ARM = "arm2_lugre_pd"
@@ -49,7 +49,7 @@ def test_friction_per_joint_tables(scenario_path):
     sh, el = sc.friction["shoulder"], sc.friction["elbow"]
     assert isinstance(sh, LuGre) and isinstance(el, LuGre)
     assert (sh.fc, el.fc, el.fs) == (0.5, 0.3, 0.45) and el.sigma0 == sh.sigma0 == 100.0  # inherits the rest
-    from mjfriction.scenario import validate_raw
+    from mjfriction.run.scenario import validate_raw
 
     base = load_scenario(scenario_path(ARM), ["run.duration=0.1", "analysis.tail=0.1"])
     raw = {**base.raw, "friction": {**base.raw["friction"], "elbow": {"law": "none"}}}
@@ -97,7 +97,7 @@ def test_arm_logs_in_joint_units_and_metrics_per_coordinate(scenario_path, tmp_p
 def test_pd_arm_at_rest_balances_gravity_and_friction(scenario_path):
     # Hold at 0 with the PD: once at rest, motor torque + gravity + friction = 0 on each hinge, and the
     # LuGre friction at rest is within its static level (|sigma0 z| <= fs): a closed-form equilibrium check.
-    from mjfriction.scenario import validate_raw
+    from mjfriction.run.scenario import validate_raw
 
     sc = load_scenario(scenario_path(ARM), ["run.duration=6.0"])
     raw = {**sc.raw, "reference": {"type": "hold", "value": 0.0}}

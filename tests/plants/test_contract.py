@@ -13,7 +13,7 @@ from mjfriction import run_scenario
 from mjfriction.cli import main
 from mjfriction.errors import ConfigError
 from mjfriction.friction import Tustin
-from mjfriction.scenario import load_scenario
+from mjfriction.run.scenario import load_scenario
 
 
 def test_mismatched_controller_exits_2_naming_both_sides(scenario_path, tmp_path, capsys):
@@ -46,7 +46,7 @@ def test_friction_table_of_one_joint(scenario_path):
     sc = load_scenario(scenario_path("p1_pid"), ["friction.wagon_slide.mu=5.0"])
     assert isinstance(sc.friction["wagon_slide"], Tustin) and sc.friction["wagon_slide"].mu == 5.0
     assert sc.friction["wagon_slide"].alpha0 == load_scenario(scenario_path("p1_pid")).friction["wagon_slide"].alpha0
-    from mjfriction.scenario import validate_raw
+    from mjfriction.run.scenario import validate_raw
 
     base = load_scenario(scenario_path("p1_pid"), ["run.duration=0.1"])
     sc = validate_raw({**base.raw, "friction": {"law": "none"}}, base.path)

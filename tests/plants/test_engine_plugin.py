@@ -345,7 +345,7 @@ def test_an_exported_scenario_runs_in_a_plain_mujoco_program(tmp_path, capsys):
     import sys
 
     from mjfriction.cli import main
-    from mjfriction.scenario import load_scenario
+    from mjfriction.run.scenario import load_scenario
 
     out = tmp_path / "rotor.xml"
     assert main(["export", "p3_move", "--out", str(out)]) == 0

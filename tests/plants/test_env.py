@@ -57,7 +57,7 @@ def test_scenario_env_holds_the_normalised_action_and_measures_through_the_senso
     the error is reference minus measured; the reward is exp(-(e/0.01)^2). Mutation caught: the action not
     scaled by the control range, the true state observed instead of the sensors'."""
     from mjfriction.envs import from_scenario
-    from mjfriction.scenario import load_scenario
+    from mjfriction.run.scenario import load_scenario
 
     sc = load_scenario("p4_pid")
     env = from_scenario("p4_pid", time_limit=0.2)

@@ -29,6 +29,23 @@ def test_every_model_has_a_plant_and_readme():
 
 
 @pytest.mark.parametrize("name", MODELS)
+def test_every_model_has_a_dated_changelog(name):
+    """Each model's CHANGELOG.md: versions newest first, each ``## X.Y.Z (YYYY-MM-DD)`` with what changed, the
+    dates not decreasing with the versions, not in the future. Mutation caught: an entry without its day, a
+    version out of order, a model without a changelog."""
+    import datetime
+    import re
+
+    text = (models_dir() / name / "CHANGELOG.md").read_text(encoding="utf-8")
+    heads = re.findall(r"^## (\d+)\.(\d+)\.(\d+) \((\d{4}-\d{2}-\d{2})\)\n\n- \S", text, flags=re.M)
+    assert heads and len(heads) == len(re.findall(r"^## ", text, flags=re.M)), f"{name}: every entry dated"
+    versions = [tuple(map(int, h[:3])) for h in heads]
+    days = [datetime.date.fromisoformat(h[3]) for h in heads]
+    assert versions == sorted(versions, reverse=True) and len(set(versions)) == len(versions)
+    assert days == sorted(days, reverse=True) and days[0] <= datetime.date.today()
+
+
+@pytest.mark.parametrize("name", MODELS)
 def test_model_runs_one_second_without_warnings(name):
     """Every command at a third of its range for 1 s: the model moves (friction broken away), no MuJoCo
     warning, a finite state. (Mutation caught: a drive that does not reach its joint, a friction that

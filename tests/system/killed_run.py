@@ -8,7 +8,7 @@ import os
 import signal
 import sys
 
-from mjfriction.runner import run_scenario
+from mjfriction.run.runner import run_scenario
 from mjfriction.sinks import recorder
 from mjfriction.sinks.file_worker import FileWorker
 

@@ -189,12 +189,12 @@ def test_docs_tables_quoting_the_reproductions_are_current(tmp_path):
     sections are refreshed by ``mjfriction report --update-docs``, not here), and so does every criterion
     kept in its full_checks.json. Mutation caught: a reproduced number changed without the docs (any cell)
     or without the kept criteria, a marked table losing a row."""
-    from mjfriction.report import MARKER, build_report, docs_section
+    from mjfriction.reporting.report import MARKER, build_report, docs_section
 
     names = ["p1-report", "p2-report", "p3-report", "p4-report"]
     build_report(tmp_path, quick=False, only=names, progress=lambda m: None)
     from mjfriction import registry
-    from mjfriction.report import QUICK_SAME, full_checks_file, quick_against_full
+    from mjfriction.reporting.report import QUICK_SAME, full_checks_file, quick_against_full
 
     for name in names:  # the full numbers kept for the quick form's check (full_checks.json) are current too
         kept = json.loads(full_checks_file(registry.reproductions()[name][1]).read_text())
@@ -313,3 +313,27 @@ def test_extend_page_is_a_newcomers_first_hour_that_runs(tmp_path, monkeypatch):
             reg.update(old)
     assert files == ["my_parts.py", "hinge.xml", "my_hinge.toml", "my_sweep.toml"] and ran >= 4
     assert (tmp_path / "runs" / "my_sweep" / "results.csv").exists()
+
+
+def test_architecture_page_is_held_to_the_tree():
+    """docs/architecture.md has a row for every package (a folder of Python modules) and every root module of
+    src/mjfriction, and every path it names exists. Mutation caught: a module or package added, moved or
+    removed without the page (the page had drifted: identification/, live, columns, errors, progress, ...)."""
+    page = (DOCS / "architecture.md").read_text(encoding="utf-8")
+    src = ROOT / "src" / "mjfriction"
+    named = set(re.findall(r"`((?:src|models|scenarios|benchmarks|docs)/[\w./-]*)`", page))
+    for path in named:
+        assert (ROOT / path.rstrip("/")).exists(), f"docs/architecture.md names {path}, which does not exist"
+    rows = [ln for ln in page.splitlines() if ln.startswith("| `src/")]
+    heads = {ln.split("|")[1].strip() for ln in rows}
+    for d in sorted({p.parent for p in src.rglob("*.py")} - {src}):
+        key = f"`src/{d.relative_to(ROOT / 'src').as_posix()}/`"
+        assert key in heads, f"docs/architecture.md has no row for {key}"
+    for m in sorted(src.glob("*.py")):
+        assert any(m.name in h for h in heads), f"docs/architecture.md has no row naming src/mjfriction/{m.name}"
+    for d in sorted({p.parent for p in src.rglob("*.py")} - {src}):
+        row = next(ln for ln in rows if ln.split("|")[1].strip() == f"`src/{d.relative_to(ROOT / 'src').as_posix()}/`")
+        for m in d.glob("*.py"):
+            if m.name != "__init__.py" and d.name not in ("p0", "p1", "p2", "p3", "p4", "controllers", "observers",
+                                                              "friction", "reproduction"):
+                assert m.name in row or m.stem in row, f"docs/architecture.md's row of {d.name}/ lacks {m.name}"

@@ -162,7 +162,7 @@ def test_without_a_worker_the_files_are_written_side_by_side_and_an_error_is_rai
     """A run without a worker writes its files after the loop in threads (``run_jobs``), and a job that failed
     there is done again, alone, so that its error is the run's; the others are written. Mutation caught: a
     failed job left out silently (a run reported ok without its plot)."""
-    from mjfriction.runner import _write
+    from mjfriction.run.runner import _write
 
     data = run_scenario("p1_pid", set={"run.duration": 0.2}).data
     jobs = {"plot": (tmp_path / "missing" / "plot.png", "t", None), "rerun": (tmp_path / "run.rrd",)}

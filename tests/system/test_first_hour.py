@@ -203,7 +203,7 @@ def test_progress_in_a_pipe_prints_each_line_once(total):
     caught: a line printed per tenth crossed in one step."""
     import io
 
-    from mjfriction.progress import Progress
+    from mjfriction.run.progress import Progress
 
     out = io.StringIO()
     with Progress(total, "job", unit="runs", stream=out, clock=iter(range(10_000)).__next__) as p:

@@ -56,7 +56,7 @@ def test_sigterm_leaves_readable_mcap(tmp_path, scenario_path):
 def _run_poisoned(poison, from_t: float):
     """p1_pid for 1 s with ``poison(data)`` applied by the plant after its own inputs (Plant.prescribe, after
     MuJoCo checked the step) from ``from_t`` on; its result."""
-    from mjfriction.scenario import load_scenario
+    from mjfriction.run.scenario import load_scenario
 
     sc = load_scenario("p1_pid", set={"run.duration": 1.0, "outputs.rerun": False, "outputs.plots": False})
     plant = sc.build_plant()
@@ -111,7 +111,7 @@ def test_recorder_columns_grow_and_blocks_cover_the_record(scenario_path, monkey
     blocks handed to a sink are ``batch`` rows each (the last one shorter), in order, and together the whole
     record. Mutations caught: a growth that drops or repeats rows; a block boundary off by one; a last
     partial block never handed over (what a stopped run would lose from its MCAP)."""
-    import mjfriction.runner as runner
+    import mjfriction.run.runner as runner
     from mjfriction.sinks.recorder import Recorder
 
     ref = run_scenario(scenario_path("p1_observer"), ["run.duration=1.0"], write=False).data

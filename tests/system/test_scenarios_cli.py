@@ -11,8 +11,8 @@ import pytest
 from mjfriction.cli import main
 from mjfriction.errors import ConfigError
 from mjfriction.paths import scenarios_dir
-from mjfriction.scenario import load_scenario
-from mjfriction.schema_doc import schema_text
+from mjfriction.reporting.schema_doc import schema_text
+from mjfriction.run.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -114,12 +114,13 @@ def test_schema_types_an_array_by_its_elements():
 
 
 def test_docs_contracts_are_generated_from_code():
-    from mjfriction.schema_doc import contracts_text
+    from mjfriction.reporting.schema_doc import contracts_text
 
     page = (ROOT / "docs" / "plants.md").read_text(encoding="utf-8")
     m = re.search(r"<!-- contracts:start -->\n(.*?)<!-- contracts:end -->", page, re.S)
     assert m, "docs/plants.md lacks the generated contracts section"
-    assert m.group(1) == contracts_text(), "docs/plants.md is stale: paste mjfriction.schema_doc.contracts_text()"
+    assert m.group(1) == contracts_text(), \
+        "docs/plants.md is stale: paste mjfriction.reporting.schema_doc.contracts_text()"
 
 
 def test_names_not_paths_run_init_and_list(tmp_path, monkeypatch, capsys):
@@ -169,7 +170,7 @@ def test_a_run_compiles_its_model_once_and_checks_its_folder_once(tmp_path, monk
     build_plant compiling a new model beside the validation's; the runner checking a checked folder again; the
     sweep validating its base twice."""
     import mjfriction.paths as paths
-    import mjfriction.runner as runner
+    import mjfriction.run.runner as runner
     from mjfriction.plants.base import Plant
     from mjfriction.sweep import load_sweep
 

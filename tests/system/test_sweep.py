@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 from mjfriction.errors import ConfigError
-from mjfriction.runner import run_scenario
-from mjfriction.scenario import apply_override, validate_raw
+from mjfriction.run.runner import run_scenario
+from mjfriction.run.scenario import apply_override, validate_raw
 from mjfriction.sweep import load_sweep, read_results, run_sweep
 from mjfriction.sweep.results import ResultsFile, columns
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from mjfriction.cli import main
-from mjfriction.runner import read_run, run_scenario
+from mjfriction.run.runner import read_run, run_scenario
 
 
 def _slider(tmp_path, kp: float, ctrlrange: str = 'ctrlrange="-40 40"'):
@@ -298,7 +298,7 @@ def test_report_only_adds_a_section_and_keeps_the_others(tmp_path, monkeypatch, 
     import types
 
     from mjfriction import registry
-    from mjfriction.report import build_report
+    from mjfriction.reporting.report import build_report
 
     def fake(name):
         mod = types.ModuleType(f"fake_repro_{name}")
@@ -321,7 +321,7 @@ def test_report_only_adds_a_section_and_keeps_the_others(tmp_path, monkeypatch, 
     page = (tmp_path / "index.html").read_text()
     assert "Section A" in page and "Section B" in page and page.index("Section A") < page.index("Section B")
     assert "Section C" not in page and "table of b" in (tmp_path / "report.md").read_text()
-    from mjfriction.report import terminal_summary
+    from mjfriction.reporting.report import terminal_summary
 
     lines = terminal_summary(tmp_path, "quick").splitlines()  # the terminal's short form, not the tables
     assert [ln.split(":")[0] for ln in lines] == ["a-report", "b-report"]
@@ -342,7 +342,7 @@ def test_quick_report_is_checked_against_the_full_forms_numbers(tmp_path, monkey
     import sys
 
     from mjfriction import registry
-    from mjfriction.report import (
+    from mjfriction.reporting.report import (
         build_report,
         quick_against_full,
         terminal_summary,
@@ -357,7 +357,7 @@ def test_quick_report_is_checked_against_the_full_forms_numbers(tmp_path, monkey
     (pkg / "fake_quick_repro.py").write_text(
         "G = {'full': 0.67, 'quick': 0.67}\n"
         "def reproduce(out, quick=False, progress=print):\n"
-        "    from mjfriction.report import write_checks\n"
+        "    from mjfriction.reporting.report import write_checks\n"
         "    checks = [('retuned g', G['quick' if quick else 'full'], 'near 0.66', True, {'abs': 0.005}),\n"
         "              ('energy ratio', 2.0, '>= 4', False)]\n"
         "    if quick:\n"

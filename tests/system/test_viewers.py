@@ -17,7 +17,7 @@ import pytest
 from mcap.reader import make_reader
 
 from mjfriction.cli import main
-from mjfriction.runner import run_scenario
+from mjfriction.run.runner import run_scenario
 from mjfriction.sinks.mcap_sink import read_mcap
 
 pytestmark = pytest.mark.slow  # the whole module (see pyproject's markers)

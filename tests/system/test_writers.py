@@ -132,7 +132,7 @@ def test_plants_write_their_friction_and_poses_into_the_row_as_they_report_them(
     registered (-1: the last actuator's force for every joint), states and modes interleaved, a pose's
     quaternion order changed."""
     from mjfriction.paths import scenarios_dir
-    from mjfriction.scenario import load_scenario
+    from mjfriction.run.scenario import load_scenario
 
     names = sorted(p.stem for p in scenarios_dir().glob("*.toml") if "[sweep]" not in p.read_text())
     multi = 0

@@ -88,6 +88,19 @@ def test_no_import_circle():
     assert _circles() == []
 
 
+def test_no_import_circle_even_for_annotations():
+    """Imports for annotations only (``if TYPE_CHECKING:``) close no circle either: the stick solve types its
+    laws by a protocol (``friction.modes.StickLaw``), not by importing the base class that calls it. Mutation
+    caught: ``friction/stick.py`` importing ``friction.base`` under TYPE_CHECKING again."""
+    global _executed
+    saved = _executed
+    _executed = ast.walk
+    try:
+        assert _circles() == []
+    finally:
+        _executed = saved
+
+
 def test_the_circle_finder_sees_a_deferred_import(tmp_path):
     pkg = tmp_path / "mjfriction"
     pkg.mkdir()

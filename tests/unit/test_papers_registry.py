@@ -30,8 +30,8 @@ def test_generic_layers_name_no_paper():
     assert not {k: v for k, v in offenders.items() if v}
     # and the two imports that ran against the layering are gone: of analysis the scenario reads only its
     # [analysis] settings (analysis/settings.py, which owns them), none of the tools
-    assert all(m in (".analysis.settings", ".analysis.settings.AnalysisSettings") for m in _imports(SRC / "scenario.py")
-               if m == ".analysis" or m.startswith(".analysis."))
+    assert all(m in ("..analysis.settings", "..analysis.settings.AnalysisSettings")
+               for m in _imports(SRC / "run" / "scenario.py") if m == "..analysis" or m.startswith("..analysis."))
 
 
 def test_papers_register_their_reports_metrics_and_commands():
@@ -77,3 +77,23 @@ def test_cli_lists_subcommands_without_importing_the_papers():
     help_text = subprocess.run([sys.executable, "-m", "mjfriction", "--help"], capture_output=True, text=True,
                                timeout=120, check=True).stdout
     assert all(name in help_text for name in registry.command_index())
+
+
+def test_a_taken_report_or_subcommand_name_is_refused_naming_both_owners():
+    """One clash rule for every kind: a sweep report or a subcommand under a taken name is refused, naming the
+    part that has it and the one that asked (were: overwritten silently). Mutation caught: the name
+    overwritten."""
+    import pytest
+
+    registry.load()
+    taken = sorted(registry.reports())[0]
+
+    def mine(rows, sweep, out):
+        return {}
+
+    with pytest.raises(ValueError, match=rf"'{taken}' is taken by .*; .*mine needs another"):
+        registry.report(taken)(mine)
+    assert registry.reports()[taken] is not mine
+    with pytest.raises(ValueError, match=r"'crosscheck' is taken by mjfriction\.papers\.p4"):
+        registry.command("crosscheck", "h", "d", lambda p: None)(mine)
+    assert registry.commands()["crosscheck"].run is not mine

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from mjfriction.sensors import SensorParams, Sensors
+from mjfriction.run.sensors import SensorParams, Sensors
 
 
 def _measure(params, values, seed=0):
@@ -40,7 +40,7 @@ def test_noise_drawn_ahead_is_the_scalar_draws_stream():
     signal sharing the first one's draw."""
     import numpy as np
 
-    from mjfriction.sensors import SensorParams, Sensors
+    from mjfriction.run.sensors import SensorParams, Sensors
 
     params = {"x": SensorParams(noise_std=0.5), "v": SensorParams(noise_std=2.0), "f": SensorParams()}
     s = Sensors(params, np.random.default_rng(7))

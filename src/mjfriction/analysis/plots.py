@@ -65,12 +65,11 @@ def _by_unit(names: list[str], units: dict[str, str]) -> dict[str, list[str]]:
 def plot_run(data, path: str | Path | None = None, title: str = "", contract=None):
     """Position and velocity of every tracked coordinate (with the reference), friction and commands.
 
-    ``contract`` (the plant's :class:`~mjfriction.plants.contract.Contract`, default: the scenario's, read
-    from the run's metadata) gives the coordinates, their signals and units; every axis is labelled with
-    the unit the log carries. Returns the ``matplotlib.figure.Figure`` (``path=None``) or the PNG written.
+    ``contract`` (the plant's :class:`~mjfriction.plants.contract.Contract`; a recorded run's:
+    :func:`mjfriction.run.runner.run_contract`) gives the coordinates, their signals and units (without one,
+    the friction and the commands alone); every axis is labelled with the unit the log carries. Returns the
+    ``matplotlib.figure.Figure`` (``path=None``) or the PNG written.
     """
-    if contract is None:
-        contract = _contract_of(data)
     st = data["/state/true"]
     su = data.units.get("/state/true", {})
     t = st["t"]
@@ -123,26 +122,6 @@ def plot_run(data, path: str | Path | None = None, title: str = "", contract=Non
     path = Path(path)
     fig.savefig(path, dpi=110, metadata={"Title": title or "mjfriction run"})
     return path
-
-
-def _contract_of(data):
-    """The plant contract of a run, from the resolved scenario in its metadata (None if it has none)."""
-    import json
-
-    resolved = data.metadata.get("scenario", {}).get("resolved_json")
-    if not resolved:
-        return None
-    try:
-        from ..scenario import validate_raw
-
-        return validate_raw(_toml_ready(json.loads(resolved)), "run metadata").contract
-    except Exception:  # noqa: BLE001 - an older or foreign log: plot without the coordinates
-        return None
-
-
-def _toml_ready(d: dict) -> dict:
-    """The resolved scenario without the keys a scenario file does not take (``null`` values)."""
-    return {k: (_toml_ready(v) if isinstance(v, dict) else v) for k, v in d.items() if v is not None}
 
 
 def plot_study(datas, labels, path: str | Path, title: str = "", contract=None) -> Path:

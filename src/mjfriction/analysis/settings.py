@@ -1,6 +1,6 @@
 """The ``[analysis]`` table of a scenario: windows and thresholds of the summary metrics.
 
-Beside :class:`~mjfriction.loop.LoopSettings` (the ``[run]`` table), so that
+Beside :class:`~mjfriction.run.loop.LoopSettings` (the ``[run]`` table), so that
 loading a scenario needs nothing of :mod:`mjfriction.analysis`.
 """
 

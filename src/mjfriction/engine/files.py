@@ -20,7 +20,7 @@ def export_scenario(path, overrides=(), out=None, plugins=(), native: bool = Fal
     controller, sensors and references are the testbed's Python). Writes ``out`` when given (whole or not at
     all). Raises ConfigError naming the law without a kernel (or, ``native``, without an equivalent)."""
     from ..errors import ConfigError
-    from ..scenario import load_scenario
+    from ..run.scenario import load_scenario
 
     sc = load_scenario(path, overrides, plugins=plugins)
     notes = []

@@ -22,7 +22,7 @@ __all__ = ["register_scenarios", "episode_steps"]
 def episode_steps(raw: dict) -> int:
     """Control periods in a scenario's episode, from its TOML table (the run settings' defaults where it is
     silent)."""
-    from ..loop import LoopSettings
+    from ..run.loop import LoopSettings
 
     run = {**{k: getattr(LoopSettings(), k) for k in ("duration", "control_period")}, **raw.get("run", {})}
     return max(1, round(float(run["duration"]) / float(run["control_period"])))

@@ -32,7 +32,7 @@ from dm_control.rl import control
 from dm_control.suite import base
 from dm_env import specs
 
-from ..sensors import Sensors
+from ..run.sensors import Sensors
 from .episode import PlantPhysics, start_episode
 
 __all__ = ["ScenarioPhysics", "ScenarioTask", "from_scenario"]
@@ -160,7 +160,7 @@ def from_scenario(scenario, set=None, *, time_limit: float | None = None, action
     overrides as in :func:`mjfriction.run_scenario`). ``task``: a :class:`ScenarioTask` subclass with its
     own observation or reward (the testbeds' tasks, :mod:`.tasks`). Close it with ``env.close()`` (releases
     the plant)."""
-    from ..scenario import Scenario, load_scenario
+    from ..run.scenario import Scenario, load_scenario
 
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario, (), set)
     plant = sc.build_plant()

@@ -44,7 +44,7 @@ FALLEN = 0.5
 
 def _scenario(name: str, params, friction: dict, control_period: float):
     """The shipped scenario ``name`` at ``control_period`` (logged at it) with these plant parameters and laws."""
-    from ..scenario import load_scenario
+    from ..run.scenario import load_scenario
 
     sc = load_scenario(name, set={"run.control_period": control_period, "run.log_period": control_period})
     return dataclasses.replace(sc, plant=params, friction=friction)

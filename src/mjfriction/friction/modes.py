@@ -5,8 +5,9 @@ them from here, so the two modules do not import each other)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol
 
-__all__ = ["StickContext", "STICK", "SLIP", "FREE", "HELD", "SLIDING", "sgn"]
+__all__ = ["StickContext", "StickLaw", "STICK", "SLIP", "FREE", "HELD", "SLIDING", "sgn"]
 
 STICK = 1.0
 """Mode value of a static law while the contact sticks."""
@@ -47,3 +48,20 @@ class StickContext:
     a_free: float
     minv: float
     h: float
+
+
+class StickLaw(Protocol):
+    """What the stick solve (:func:`~.stick.solve_stick`) asks of a law: every
+    :class:`~.base.FrictionLaw` is one (declared here so that the solve needs no import of the base class)."""
+
+    def step(self, v: float, state, ctx, h: float) -> tuple[float, tuple[float, ...]]: ...
+
+    def role(self, v: float, state) -> str: ...
+
+    def hold_limit(self, s: float) -> float: ...
+
+    def breakaway_force(self, s: float) -> tuple[float, tuple[float, ...]]: ...
+
+    def slide(self, v: float) -> tuple[float, tuple[float, ...]]: ...
+
+    def held_state(self) -> tuple[float, ...]: ...

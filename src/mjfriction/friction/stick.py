@@ -43,19 +43,15 @@ bit for bit.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .modes import FREE, HELD, SLIDING, StickContext, sgn
-
-if TYPE_CHECKING:
-    from .base import FrictionLaw
+from .modes import FREE, HELD, SLIDING, StickContext, StickLaw, sgn
 
 __all__ = ["solve_stick"]
 
 
-def solve_stick(laws: Sequence[FrictionLaw], v: Sequence[float], states: Sequence[tuple], a: Sequence[float],
+def solve_stick(laws: Sequence[StickLaw], v: Sequence[float], states: Sequence[tuple], a: Sequence[float],
                 W, h: float, *, general: bool = False) -> tuple[list[float], list[tuple]]:
     """Friction forces of one step and the laws' states at its end (see the module docstring).
 
@@ -134,7 +130,7 @@ def solve_stick(laws: Sequence[FrictionLaw], v: Sequence[float], states: Sequenc
     return f, new
 
 
-def _one(law: FrictionLaw, v: float, state: tuple, a: float, w: float, h: float) -> tuple[list[float], list[tuple]]:
+def _one(law: StickLaw, v: float, state: tuple, a: float, w: float, h: float) -> tuple[list[float], list[tuple]]:
     """:func:`solve_stick` for one joint: the same decisions and floating-point operations, without the
     bookkeeping of the general search (the hot path of every single-joint plant; a test keeps both equal)."""
     role = law.role(v, state)

@@ -190,7 +190,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _bar(total: int, desc: str):
-    from ..progress import Progress
+    from ..run.progress import Progress
     return Progress(total, desc, unit="evaluations")
 
 

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..tables import write_table
+from ..reporting.tables import write_table
 from .evaluate import Evaluator
 from .logs import MeasuredLog
 from .model import BenchModel

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..tables import write_table
+from ..reporting.tables import write_table
 from .bench import simulate_log
 from .logs import MeasuredLog
 from .model import BenchModel

@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from ..actuators.description import Description
-from ..tables import write_table
+from ..reporting.tables import write_table
 from .evaluate import Evaluator
 from .fit import fit, space_for
 from .logs import MeasuredLog

@@ -220,7 +220,7 @@ def _read_csv(path: Path) -> MeasuredLog:
 
 
 def _read_run(path: Path) -> MeasuredLog:
-    from ..runner import read_run
+    from ..run.runner import read_run
 
     folder = path if path.is_dir() else path.parent
     mcap = path / "run.mcap" if path.is_dir() else path

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..tables import write_table
+from ..reporting.tables import write_table
 from .bench import log_mae
 from .evaluate import Evaluator, summarize
 from .logs import MeasuredLog

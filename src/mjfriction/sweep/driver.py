@@ -24,7 +24,7 @@ from .. import registry
 from ..analysis.sweep_plots import plot_line, plot_map
 from ..errors import ConfigError
 from ..paths import check_output_dir, output_lock
-from ..stopping import StopFlag
+from ..run.stopping import StopFlag
 from .executors import check_executor_args, make_executor
 from .results import ResultsFile, columns, recorded_rows, write_parquet, write_summary
 from .spec import Sweep
@@ -95,7 +95,7 @@ def run_sweep(sweep: Sweep, *, executor: str = "local", workers: int | None = No
 
 def _run_locked(sweep: Sweep, out: Path, executor: str, workers: int | None, address: str | None, progress: bool,
                 max_runs: int | None) -> SweepResult:
-    from ..runner import versions
+    from ..run.runner import versions
 
     cols = columns(sweep)
     done = {r["run_id"] for r in recorded_rows(out / "results.csv", cols)}
@@ -127,7 +127,7 @@ def _run_locked(sweep: Sweep, out: Path, executor: str, workers: int | None, add
             if todo and results is not None:
                 nfail = sum(r["status"] != "ok" for r in results.rows)
                 if progress:  # a bar on a terminal, a line per tenth of the sweep elsewhere
-                    from ..progress import Progress
+                    from ..run.progress import Progress
                     bar = Progress(len(sweep.tasks), sweep.name, unit="runs", initial=skipped)
                 for row in ex.run(todo, stop):
                     if row["status"] == "interrupted":

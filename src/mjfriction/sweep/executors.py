@@ -39,7 +39,7 @@ class Executor:
     """Runs tasks; ``run(tasks, stop)`` yields result rows in completion order.
 
     ``stop`` is read every :data:`POLL_S` seconds while the executor waits for
-    results (a :class:`~mjfriction.stopping.StopFlag`, or anything whose
+    results (a :class:`~mjfriction.run.stopping.StopFlag`, or anything whose
     truth says "stop"): once it is set, ``run`` returns without yielding the
     runs still in flight (they are redone on resume).
     """
@@ -266,7 +266,7 @@ class RayConnection:
         cpus = int(ray.cluster_resources().get("CPU", 1))
         self.workers = max(1, min(workers or cpus, cpus))
         theirs = ray.get(ray.remote(num_cpus=1)(worker_versions).remote())
-        from ..runner import versions
+        from ..run.runner import versions
 
         ours = versions()
         if theirs != ours:

@@ -61,7 +61,7 @@ from ..analysis.metrics import metric_base, metric_names
 from ..errors import ConfigError
 from ..params import build, param
 from ..paths import check_name, resolve_file, shipped
-from ..scenario import Scenario, flatten, parse_overrides, read_toml, scenario_from, window_problem, with_plugins
+from ..run.scenario import Scenario, flatten, parse_overrides, read_toml, scenario_from, window_problem, with_plugins
 
 __all__ = ["SweepInfo", "Axis", "PlotSpec", "Sweep", "Task", "load_sweep", "AUTO_LOG_LIMIT"]
 
@@ -447,7 +447,7 @@ _WINDOW_KEYS = ("run.duration", "analysis.tail", "analysis.rms_start", "analysis
 
 
 def _check_windows(base: Scenario, axes: tuple[Axis, ...], tasks: tuple[Task, ...]) -> None:
-    """Every run's analysis windows lie within it (:func:`~mjfriction.scenario.window_problem`), checked before
+    """Every run's analysis windows lie within it (:func:`~mjfriction.run.scenario.window_problem`), checked before
     the first run: an axis of the duration or of a window that leaves one outside is refused, naming it."""
     moving = [i for i, a in enumerate(axes) if set(a.names) & set(_WINDOW_KEYS)]
     if not moving:

@@ -13,7 +13,7 @@ import traceback
 from pathlib import Path
 
 from ..errors import ConfigError
-from ..scenario import apply_override, validate_raw
+from ..run.scenario import apply_override, validate_raw
 from .spec import Task
 
 __all__ = ["STATUSES", "execute", "task_row", "worker_versions"]
@@ -45,7 +45,7 @@ def execute(task: Task, base_raw: dict, base_path: str, metrics: tuple[str, ...]
         except ConfigError as e:
             row.update(status="invalid", message=f"{task.label()}: {e}")
         else:
-            from ..runner import run_scenario
+            from ..run.runner import run_scenario
 
             out = Path(log_root) / f"{task.index:06d}_{task.run_id}" if (task.log and log_root) else None
             try:
@@ -75,6 +75,6 @@ def _scalar(v):
 
 def worker_versions() -> dict[str, str]:
     """Versions seen by a worker (the driver refuses a cluster whose versions differ)."""
-    from ..runner import versions
+    from ..run.runner import versions
 
     return versions()

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from ...paths import models_dir, repo_data_dir
-from ...tables import write_table
+from ...reporting.tables import write_table
 from ..bench import log_mae, simulate_logs
 from ..evaluate import Evaluator
 from ..logs import read_log, read_logs
@@ -142,7 +142,7 @@ def _sts3215(out: Path, progress) -> tuple[list[list], list[list], list[tuple], 
 def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str, Path]:
     """Write ``actuators.md``/``.csv``, ``sts3215.md``/``.csv``, ``sts3215_laws.md``/``.csv``, the two figures,
     ``checks.json`` and ``identification.json`` into ``out`` (``quick``: the same, it takes seconds)."""
-    from ...report import write_checks
+    from ...reporting.report import write_checks
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ...paths import scenarios_dir
-from ...tables import write_table
+from ...reporting.tables import write_table
 
 __all__ = ["reproduce", "DESIGN2_CASES"]
 
@@ -76,7 +76,7 @@ def _tail_amplitudes(res) -> tuple[float, float]:
 
 def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str, Path]:
     """Run P0's reproductions into ``out`` (module docstring)."""
-    from ...runner import run_scenario
+    from ...run.runner import run_scenario
     from .retune import CASES, response, search
 
     out = Path(out)
@@ -164,7 +164,7 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
     files["nyquist"] = plot_nyquist(out / "nyquist.png", [("g = 1", 4.0, 6.0, 1.0), ("g = 0.8", 4.0, 6.0, 0.8),
                                                           ("g = 0.66", 4.0, 6.0, 0.66)],
                                     "P0 section 3: Nyquist diagram of design 1 and -1/N (over-compensation)")
-    from ...report import write_checks
+    from ...reporting.report import write_checks
 
     d1 = [r for r in rows3 if r[0].startswith("design 1") and r[3] > 0.05]  # the cycles large enough to measure
 

@@ -31,7 +31,7 @@ ERROR_BOUND = 0.01  # of the step (assumed: 20 mm on 2 m)
 
 def response(case: str, g: float, overrides=()) -> dict:
     """Tail amplitude, final error (m) and whether both bounds hold, for ``case`` at compensator gain ``g``."""
-    from ...runner import run_scenario
+    from ...run.runner import run_scenario
 
     res = run_scenario(scenarios_dir() / "p0_design1.toml", [*CASES[case], f"observer.g={g!r}", *overrides],
                        write=False)

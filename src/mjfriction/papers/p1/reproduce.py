@@ -20,8 +20,8 @@ import numpy as np
 
 from ...analysis.intervals import stick_intervals
 from ...paths import scenarios_dir
-from ...runner import run_scenario
-from ...tables import write_table
+from ...reporting.tables import write_table
+from ...run.runner import run_scenario
 
 __all__ = ["reproduce", "stairs", "READINGS"]
 
@@ -57,7 +57,7 @@ def _reading(friction):
     """The p1_pid run with another [friction] table (a shipped scenario's name runs that scenario)."""
     import tomllib
 
-    from ...scenario import validate_raw
+    from ...run.scenario import validate_raw
 
     if friction is None or isinstance(friction, str):
         return run_scenario(scenarios_dir() / f"{friction or 'p1_pid'}.toml")
@@ -69,7 +69,7 @@ def _reading(friction):
 
 def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str, Path]:
     from ...analysis.plots import plot_run
-    from ...report import write_checks
+    from ...reporting.report import write_checks
     from .closed_form import closed_form
 
     out = Path(out)

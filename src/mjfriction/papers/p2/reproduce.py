@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from ...paths import scenarios_dir
-from ...tables import write_table
+from ...reporting.tables import write_table
 
 __all__ = ["reproduce", "regulation_metrics", "ratio_metrics", "seed_stats", "CLAIMS", "SEEDS"]
 
@@ -50,7 +50,7 @@ anecdote (and round-off of another machine is a different anecdote); the table g
 
 
 def _run(name: str, overrides=()):
-    from ...runner import run_scenario
+    from ...run.runner import run_scenario
 
     return run_scenario(scenarios_dir() / f"{name}.toml", list(overrides), write=False)
 
@@ -255,7 +255,7 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
     files["fig6_7"] = _traces([("no compensation (Fig. 6)", d0), ("MD compensation (Fig. 7)", d1)],
                               out / "fig6_7.png", "P2 Figs. 6-7: response to an upper-link impulse of 0.03 N·s at "
                               "t = 4 s, without and with friction compensation")
-    from ...report import write_captions, write_checks
+    from ...reporting.report import write_captions, write_checks
 
     write_captions(out, {
         "fig2.png": "One seed of the 12-bit, noisy regulation without compensation: the cart and both links settle "

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from ...paths import scenarios_dir
-from ...tables import markdown_table, write_table
+from ...reporting.tables import markdown_table, write_table
 
 __all__ = ["reproduce", "K_PRINTED", "SPR_POINTS", "chattering_metrics"]
 
@@ -35,7 +35,7 @@ SPR_POINTS = ((100.0, 100.0), (-2.5, 0.0), (-3.5, 0.0), (-2.833, 2.0), (-3.833, 
 
 
 def _run(name: str, overrides=()):
-    from ...runner import run_scenario
+    from ...run.runner import run_scenario
 
     return run_scenario(scenarios_dir() / f"{name}.toml", list(overrides), write=False)
 
@@ -215,7 +215,7 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
                                       "last 2 s.")
     files["fig4_3"] = _plot_runs([(label.split(" (")[0], res) for label, res in cases[::2]], out / "fig4_3.png",
                                  "P3 Fig. 4.3: practical results, smooth move 0 -> 1 rad (with the fix)")
-    from ...report import write_checks
+    from ...reporting.report import write_checks
 
     fix = dict(chat)["full-order observer + 0.02 rad/s band (the fix)"]
     red = dict(chat)["reduced-order observer (P3)"]

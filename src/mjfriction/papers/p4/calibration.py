@@ -74,7 +74,7 @@ def _overrides(cand: dict, period: float = 0.02) -> dict:
 def evaluate(cand: dict, scenario: str = "p4_pid") -> dict:
     """The six targets simulated for one candidate (``ripple_amplitude``, ``ripple_periods``, ``ripple_phase``,
     ``delay_ms``), their log residuals and the cost."""
-    from ...runner import run_scenario
+    from ...run.runner import run_scenario
 
     base = _overrides(cand)
     sim = {}
@@ -140,7 +140,7 @@ def _label(c: dict) -> str:
 
 
 def _write(out: Path, best: dict, history: list[dict], settings: dict) -> None:
-    from ...tables import write_table
+    from ...reporting.tables import write_table
 
     (out / "calibration.json").write_text(json.dumps({"best": best, "search": settings,
                                                        "targets": targets()}, indent=2) + "\n")

@@ -26,7 +26,7 @@ def configure(cc) -> None:
                   configure=configure)
 def run(args) -> int:
     from ...paths import scenarios_dir
-    from ...scenario import load_scenario
+    from ...run.scenario import load_scenario
     from .crosscheck import crosscheck, write_crosscheck
 
     sc = load_scenario(args.scenario or scenarios_dir() / "p4_pid.toml", args.set)

@@ -86,7 +86,7 @@ def _open_loop(name: str, params, law, u, substeps, physics_dt) -> CrossCheck:
 
 
 def _closed_loop(name: str, sc) -> CrossCheck:
-    from ...runner import run_scenario  # the runner loads the paper packages: import it late
+    from ...run.runner import run_scenario  # the runner loads the paper packages: import it late
     out, rms = [], []
     for plant in (None, NativeDCMotor(sc.plant, sc.friction, physics_dt=sc.run.physics_dt)):
         res = run_scenario(sc, write=False, handle_signals=False, plant=plant)
@@ -107,7 +107,7 @@ def crosscheck(scenario="scenarios/p4_pid.toml", overrides=(), *, duration: floa
     ``duration`` shortens the runs; the log period is set to the control
     period so that every applied voltage is kept.
     """
-    from ...scenario import Scenario, load_scenario
+    from ...run.scenario import Scenario, load_scenario
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario, overrides)
     law = sc.friction.get("rotor_hinge")
     if sc.info.model == "dcmotor" and not isinstance(law, LuGre):

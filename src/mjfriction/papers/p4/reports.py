@@ -15,7 +15,7 @@ import numpy as np
 
 from ...analysis.plots import subplots
 from ...paths import models_dir
-from ...tables import write_table
+from ...reporting.tables import write_table
 
 __all__ = ["REPORTS", "p4_variant", "p4_table1", "p4_table2", "p4_fig5"]
 

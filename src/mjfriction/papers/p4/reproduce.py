@@ -14,14 +14,14 @@ from __future__ import annotations
 from pathlib import Path
 
 from ...paths import scenarios_dir
-from ...runner import run_scenario
+from ...run.runner import run_scenario
 
 __all__ = ["reproduce"]
 
 
 def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str, Path]:
     from ...analysis.plots import plot_run
-    from ...report import write_checks
+    from ...reporting.report import write_checks
     from .crosscheck import crosscheck, write_crosscheck
 
     out = Path(out)

@@ -18,8 +18,8 @@ import math
 from dataclasses import dataclass
 from typing import ClassVar
 
-from .errors import ConfigError
-from .params import build, param
+from ..errors import ConfigError
+from ..params import build, param
 
 __all__ = ["Reference", "References", "Ramp", "Hold", "Sine", "Step", "Move", "make_reference", "make_references",
            "REFERENCES"]

@@ -18,8 +18,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from .errors import ConfigError, DivergenceError
-from .params import param, whole_multiple
+from ..errors import ConfigError, DivergenceError
+from ..params import param, whole_multiple
 
 __all__ = ["DisturbanceParams", "Disturbance", "check_limits", "build_limits"]
 

@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ConfigError
-from .params import build, param
+from ..errors import ConfigError
+from ..params import build, param
 
 __all__ = ["SensorParams", "Sensors"]
 

@@ -44,16 +44,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .analysis.settings import AnalysisSettings
-from .controllers import CONTROLLERS
+from ..analysis.settings import AnalysisSettings
+from ..controllers import CONTROLLERS
+from ..errors import ConfigError
+from ..friction import FrictionLaw, friction_table, make_friction
+from ..observers import OBSERVERS
+from ..params import as_dict, build, param
+from ..paths import check_name
+from ..plants import Contract, check_pairing, resolve_model
 from .disturbance import Disturbance, DisturbanceParams, build_limits
-from .errors import ConfigError
-from .friction import FrictionLaw, friction_table, make_friction
 from .loop import LoopSettings
-from .observers import OBSERVERS
-from .params import as_dict, build, param
-from .paths import check_name
-from .plants import Contract, check_pairing, resolve_model
 from .references import References, make_references
 from .sensors import SensorParams
 
@@ -313,7 +313,7 @@ def _table(raw: dict, name: str) -> dict:
 def read_toml(path: Path, expected: str) -> dict:
     """A TOML file's tables, or a ConfigError naming the file (missing, not TOML, not UTF-8)."""
     if not path.is_file():
-        from .paths import did_you_mean
+        from ..paths import did_you_mean
 
         raise ConfigError("", expected + did_you_mean(str(path)), file=str(path))
     try:
@@ -346,7 +346,7 @@ def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = (),
     ConfigError
         Naming the file (or ``--set``), the key and what was expected.
     """
-    from .paths import resolve_file
+    from ..paths import resolve_file
 
     path = resolve_file(path)
     raw = read_toml(path, "an existing scenario file, or the name of a shipped one (mjfriction list)")
@@ -378,7 +378,7 @@ def scenario_from(raw: dict, path: str, layers=()) -> Scenario:
 def load_plugins(raw: dict, path: str) -> None:
     """Import the files of ``[plugins] files`` (paths relative to the scenario file ``path``; absolute ones, e.g.
     ``--plugin``'s, as they are) in this process: a sweep's and a Ray worker's validate the same table."""
-    from .registry import load_plugin_file
+    from ..registry import load_plugin_file
 
     tab = _table(raw, "plugins")
     for k in tab:
@@ -431,7 +431,7 @@ _FRICTION_OPTIONS = tuple(f.name for f in dataclasses.fields(FrictionOptions))
 
 
 def _validate(raw: dict, path: str) -> Scenario:
-    from .plugins import load_entry_points
+    from ..plugins import load_entry_points
 
     load_entry_points()  # installed plugins' laws, controllers and observers (once per process)
     load_plugins(raw, path)  # the scenario's own plugin files ([plugins] files), before any type is looked up

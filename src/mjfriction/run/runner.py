@@ -20,22 +20,22 @@ from pathlib import Path
 
 import numpy as np
 
-from . import registry
-from .analysis.metrics import rounded, summarize
-from .controllers import build_controller
+from .. import registry
+from ..analysis.metrics import rounded, summarize
+from ..controllers import build_controller
+from ..errors import ConfigError, DivergenceError
+from ..observers import build_observer
+from ..paths import OutputFolder
+from ..sinks.mcap_sink import McapSink
+from ..sinks.recorder import Recorder, RunData
 from .disturbance import Disturbance
-from .errors import ConfigError, DivergenceError
 from .loop import run_loop
-from .observers import build_observer
-from .paths import OutputFolder
-from .scenario import Scenario, load_scenario, variant
+from .scenario import Scenario, load_scenario, validate_raw, variant
 from .sensors import Sensors
-from .sinks.mcap_sink import McapSink
-from .sinks.recorder import Recorder, RunData
 from .stopping import StopFlag
 
-__all__ = ["RunResult", "run_scenario", "run_study", "read_run", "versions", "RUN_FILES", "SUMMARY_SCHEMA_VERSION",
-           "plant_constants"]
+__all__ = ["RunResult", "run_scenario", "run_study", "read_run", "run_contract", "versions", "RUN_FILES",
+           "SUMMARY_SCHEMA_VERSION", "plant_constants"]
 
 SUMMARY_SCHEMA_VERSION = 1
 """Version of ``summary.json``'s layout (docs/logging.md lists its keys and units)."""
@@ -72,7 +72,7 @@ class RunResult:
     def plot(self, path: str | Path | None = None):
         """The run's standard plot: a ``matplotlib.figure.Figure`` (no pyplot, no backend touched), or the PNG
         written to ``path``."""
-        from .analysis.plots import plot_run
+        from ..analysis.plots import plot_run
 
         return plot_run(self.data, path, self.scenario.info.figure or self.scenario.info.name, self.scenario.contract)
 
@@ -83,8 +83,8 @@ def read_run(path: str | Path) -> RunData:
     scenario, versions, status); ``data.to_dataframe()``. Where the run's column sidecar ``run.npz`` lies
     beside the MCAP and matches it, it is read instead (milliseconds against seconds;
     :mod:`mjfriction.sinks.columns`)."""
-    from .sinks.columns import read_columns
-    from .sinks.mcap_sink import read_mcap
+    from ..sinks.columns import read_columns
+    from ..sinks.mcap_sink import read_mcap
 
     p = Path(path)
     if p.is_dir():
@@ -93,6 +93,24 @@ def read_run(path: str | Path) -> RunData:
         raise FileNotFoundError(f"{path}: expected a run folder holding run.mcap, or an .mcap file")
     fast = read_columns(p)  # the column sidecar run.npz, where it matches this MCAP (sinks/columns.py)
     return fast if fast is not None else read_mcap(p)
+
+
+def run_contract(data: RunData):
+    """The plant contract of a recorded run, rebuilt from the resolved scenario in its metadata (what
+    :func:`mjfriction.analysis.plots.plot_run` labels its coordinates by); None where the log has none, or
+    one this version cannot validate (an older or foreign log)."""
+    resolved = data.metadata.get("scenario", {}).get("resolved_json")
+    if not resolved:
+        return None
+    try:
+        return validate_raw(_without_nulls(json.loads(resolved)), "run metadata").contract
+    except (ConfigError, ValueError):
+        return None
+
+
+def _without_nulls(d: dict) -> dict:
+    """The resolved scenario without the keys a scenario file does not take (``null`` values)."""
+    return {k: (_without_nulls(v) if isinstance(v, dict) else v) for k, v in d.items() if v is not None}
 
 
 def versions() -> dict[str, str]:
@@ -122,7 +140,7 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # 
     ----------
     scenario
         Name of a shipped scenario (see ``mjfriction list``), path of a TOML scenario, or a
-        loaded :class:`~mjfriction.scenario.Scenario`.
+        loaded :class:`~mjfriction.run.scenario.Scenario`.
     overrides
         ``key.path=value`` strings (as ``mjfriction run --set``).
     set
@@ -207,7 +225,7 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # 
             sinks.append(sink or McapSink(files.get("mcap"), flush_every=sc.outputs.flush_every,
                                           attachments=attachments, server=live))
             if live is not None:
-                from .sinks.live import live_batch
+                from ..sinks.live import live_batch
 
                 batch = live_batch(sc.outputs.flush_every, sc.run.control_period * sc.run.log_every)
         rec = Recorder(plant, run.sensors, run.controller, run.observer, sinks, metadata=run.metadata,
@@ -270,7 +288,7 @@ def _simulate(run: _Run, rec: Recorder, stop: StopFlag, progress: bool) -> tuple
     """Run the sampled-data loop into ``rec`` and finish it: ``(status, message, wall time of the loop in s)``."""
     sc, plant = run.sc, run.plant
     bar = prog = None
-    if progress:  # a bar on a terminal, a line per tenth of the run elsewhere (mjfriction.progress)
+    if progress:  # a bar on a terminal, a line per tenth of the run elsewhere (mjfriction.run.progress)
         from .progress import Progress
         bar = Progress(sc.run.n_control, sc.info.name, unit="s simulated", scale=sc.run.control_period)
         step_every = max(1, sc.run.n_control // 200)
@@ -354,7 +372,7 @@ def _write(out: Path, data: RunData, summary: dict, jobs: dict[str, tuple], work
     worker's :func:`~mjfriction.sinks.file_worker.run_jobs`); any not done is done again here, one after the
     other, so that its error is raised. Rerun and Matplotlib are imported only where they are used (0.7 s of
     start-up)."""
-    from .sinks.file_worker import JOBS, run_jobs
+    from ..sinks.file_worker import JOBS, run_jobs
 
     files = {"summary": out / "summary.json"}
     files["summary"].write_text(json.dumps(summary, indent=2) + "\n")
@@ -401,7 +419,7 @@ def run_study(scenario: str | Path | Scenario, overrides=(), *, out_dir: str | P
             if results[-1].stopped_by or results[-1].status == "interrupted":  # the first signal stops the study
                 return results
         if folder is not None and sc.outputs.plots:
-            from .analysis.plots import plot_study
+            from ..analysis.plots import plot_study
             labels = [(sc.study.label or (sc.study.key + " = {}")).replace("{}", f"{v:g}") for v in sc.study.values]
             plot_study([r.data for r in results], labels, folder.path / "study.png", sc.info.figure or sc.info.name,
                        sc.contract)

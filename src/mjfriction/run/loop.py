@@ -25,9 +25,9 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from ..errors import ConfigError, DivergenceError
+from ..params import param, whole_multiple
 from .disturbance import check_limits
-from .errors import ConfigError, DivergenceError
-from .params import param, whole_multiple
 
 __all__ = ["LoopSettings", "run_loop", "whole_multiple"]
 
@@ -128,9 +128,9 @@ def run_loop(plant, controller, observer, sensors, reference, settings: LoopSett
              progress=None, stop=None, disturbance=None, limits=None) -> None:
     """Run the sampled-data loop (see the module docstring).
 
-    ``stop`` (a :class:`~mjfriction.stopping.StopFlag`) ends the loop after the
+    ``stop`` (a :class:`~mjfriction.run.stopping.StopFlag`) ends the loop after the
     period in which it is set, without the final sample. ``disturbance`` (a
-    :class:`~mjfriction.disturbance.Disturbance`) is set or cleared at the start
+    :class:`~mjfriction.run.disturbance.Disturbance`) is set or cleared at the start
     of every period; ``limits`` (signal -> bound) stop the run as diverged when a
     true signal leaves its bound.
 

@@ -6,17 +6,17 @@ contracts" section is :func:`contracts_text`; a test keeps them equal.
 
 from __future__ import annotations
 
-from .analysis.settings import AnalysisSettings
-from .controllers import CONTROLLERS
-from .friction import LAWS
-from .loop import LoopSettings
-from .observers import OBSERVERS
-from .params import schema_markdown
-from .paths import model_xml, models_dir
-from .plants import PLANTS, MjcfParams, MjcfPlant
-from .references import REFERENCES
-from .scenario import FrictionOptions, Outputs, ScenarioInfo, Study
-from .sensors import SensorParams
+from ..analysis.settings import AnalysisSettings
+from ..controllers import CONTROLLERS
+from ..friction import LAWS
+from ..observers import OBSERVERS
+from ..params import schema_markdown
+from ..paths import model_xml, models_dir
+from ..plants import PLANTS, MjcfParams, MjcfPlant
+from ..run.loop import LoopSettings
+from ..run.references import REFERENCES
+from ..run.scenario import FrictionOptions, Outputs, ScenarioInfo, Study
+from ..run.sensors import SensorParams
 
 __all__ = ["schema_text", "contracts_text"]
 

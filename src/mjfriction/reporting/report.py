@@ -102,7 +102,7 @@ def full_checks_file(module: str) -> Path:
 def write_full_checks(report_dir: str | Path) -> list[Path]:
     """Store the full form's criteria of every reproduction done in full mode in ``report_dir`` (see
     :func:`full_checks_file`); returns the files written."""
-    from . import registry
+    from .. import registry
 
     written = []
     for name, (_title, module) in registry.reproductions().items():
@@ -216,8 +216,8 @@ def build_report(out: str | Path, quick: bool = False, force: bool = False, only
     progress bar per reproduction (its stages; default: when stderr is a terminal), else the stages' lines."""
     import importlib
 
-    from . import registry
-    from .runner import versions
+    from .. import registry
+    from ..run.runner import versions
 
     progress = progress or (lambda m: print(m, file=sys.stderr, flush=True))
     out = Path(out)
@@ -227,7 +227,7 @@ def build_report(out: str | Path, quick: bool = False, force: bool = False, only
     if only:
         unknown = [n for n in only if n not in every]
         if unknown:
-            from .errors import ConfigError
+            from ..errors import ConfigError
             raise ConfigError("--only", "one of " + ", ".join(every), got=unknown[0], has_got=True)
         repros = {n: every[n] for n in only}
     mode = "quick" if quick else "full"
@@ -278,7 +278,7 @@ class _StageBar:
         self.name, self.total, self.lines, self.count = name, total, lines, 0
         self._bar = None
         if bar if bar is not None else sys.stderr.isatty():
-            from .progress import Progress
+            from ..run.progress import Progress
             self._bar = Progress(total or 1, name, unit="stages")
 
     def __call__(self, message: str) -> None:
@@ -300,7 +300,7 @@ class _StageBar:
 def render(out: Path, sections, vers: dict, mode: str, wall: float) -> dict[str, Path]:
     """Write ``index.html`` and ``report.md`` from the reproductions' folders."""
     body, md = [], [f"# mjfriction: the papers reproduced ({mode})", ""]
-    from . import registry
+    from .. import registry
 
     toc = []
     n_pass = n_fail = q_in = q_total = 0
@@ -384,7 +384,7 @@ def render(out: Path, sections, vers: dict, mode: str, wall: float) -> dict[str,
 def terminal_summary(out: str | Path, mode: str) -> str:
     """One line per reproduction done in ``mode`` ("quick" or "full"): its shape criteria passed and failed,
     the failing ones named, its wall time (what ``mjfriction report`` prints instead of the tables)."""
-    from . import registry
+    from .. import registry
 
     lines = []
     for name, (_title, module) in registry.reproductions().items():
