@@ -31,6 +31,7 @@ def test_transfer_function_of_the_compiled_model_is_eq_1_2(linearization):
                                np.concatenate([np.zeros(len(den) - len(num)), num]) / den[0], rtol=1e-9, atol=1e-9)
 
 
+@pytest.mark.slow
 def test_simulated_frf_matches_the_transfer_function():
     """The FRF measured on the simulated rotor as P3 measured its own (closed loop with a PD, a random input,
     S = u/d, H = (1/S - 1)/C; 240 s, Welch segments of 32.8 s) against the ZOH-sampled model over 0.5-20 Hz:
@@ -43,6 +44,7 @@ def test_simulated_frf_matches_the_transfer_function():
     assert c["max_abs_db"] < 1.0 and c["max_abs_deg"] < 5.0 and c["min_coherence"] > 0.95
 
 
+@pytest.mark.slow
 def test_spr_closed_form_equals_the_numeric_test(linearization):
     """The Hurwitz conditions of P3 (3.11)-(3.12) give the same region as python-control's numerical SPR test
     (Re G(jw) > 0 on a grid, the limit at infinity) on a grid of gains around the boundary."""

@@ -197,6 +197,7 @@ def _logs_named(tmp_path, motor, n=2):
     return src
 
 
+@pytest.mark.slow
 def test_the_actuator_comes_from_the_logs_and_files_never_a_default(tmp_path, capsys):
     """identify evaluate: logs naming mx64 with an STS3215 params file is refused in one line naming both (exit
     2); an unknown motor lists the known ones and how to add one; logs naming none with no file naming one are
@@ -221,6 +222,7 @@ def test_the_actuator_comes_from_the_logs_and_files_never_a_default(tmp_path, ca
     assert code == 0 and "overrides mx106" in o and "on sts3215" in o
 
 
+@pytest.mark.slow
 def test_a_user_s_own_servo_is_a_description_file(tmp_path, capsys):
     """The worked example of docs/your-own-servo.md: a copy of the MX-64's description renamed myservo, logs
     that name myservo, `--actuator myservo.toml`: the fit runs on it and its params.json names the file, which
@@ -240,6 +242,7 @@ def test_a_user_s_own_servo_is_a_description_file(tmp_path, capsys):
                  str(tmp_path / "ev")]) == 0
 
 
+@pytest.mark.slow
 def test_a_fit_starts_from_every_constant_of_its_start(tmp_path):
     """The start's firmware constants (goal rate 3 rad/s, error-gain ratio 1.2: not free) are the fit's, and a
     start outside a free range is refused rather than clipped. Mutation caught: --start resetting the firmware
@@ -275,6 +278,7 @@ def test_every_candidate_of_an_ordered_law_is_one_the_law_accepts():
             m.law.validate("friction")
 
 
+@pytest.mark.slow
 def test_crossval_by_kp_holds_each_gain_out(tmp_path, capsys):
     """crossval --by kp: one fold per firmware gain, each fit's logs of the other gains only. Mutation caught:
     folds keyed by another condition."""
@@ -296,6 +300,7 @@ def test_crossval_by_kp_holds_each_gain_out(tmp_path, capsys):
         assert {read_log(src / f"{n}.json.gz").kp for n in trained} == ({8.0, 32.0} - {float(r["fold"])})
 
 
+@pytest.mark.slow
 def test_crossval_folds_deal_the_gains_into_halves(tmp_path, capsys):
     """crossval --by kp --folds 2: the sorted gains dealt in turn into two folds (8 and 32 against 16), each fit
     on the other fold's logs only; more folds than gains is one line. Mutation caught: folds of one value each,

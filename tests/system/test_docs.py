@@ -279,6 +279,7 @@ def test_every_subcommand_the_docs_name_exists():
     assert not missing, f"subcommands named in the docs that the CLI lacks: {missing}"
 
 
+@pytest.mark.slow
 def test_extend_page_is_a_newcomers_first_hour_that_runs(tmp_path, monkeypatch):
     """docs/extend.md, block by block in a fresh folder: the files it shows (its own law and controller, its
     MJCF hinge, its scenario and sweep) written as named, every ``python`` block run in order in one namespace

@@ -33,6 +33,7 @@ def _without_wall_time(summary: dict) -> dict:
     return {k: v for k, v in summary.items() if k not in ("wall_time_s", "realtime_factor")}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["p1_observer", "p2_md"])
 def test_the_worker_writes_the_files_one_process_writes(tmp_path, worker, name, monkeypatch):
     """A run with the worker and one without: the same MCAP records (channels, schemas, every message and its
@@ -79,6 +80,7 @@ def test_a_worker_that_did_not_start_leaves_the_files_to_the_run(tmp_path):
         dead.close()
 
 
+@pytest.mark.slow
 def test_an_error_in_the_worker_is_the_runs(tmp_path, worker):
     """The MCAP's error (its folder missing) is raised in the run at the next block, with its own type; a job
     the worker fails is missing from its results (the run then writes that file itself and reports its

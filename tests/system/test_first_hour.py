@@ -28,6 +28,7 @@ def _sweep(tmp_path, metrics: str, body: str = "") -> str:
     return str(sw)
 
 
+@pytest.mark.slow
 def test_a_sweep_metric_the_runs_do_not_report_is_refused_before_the_sweep(tmp_path, capsys):
     """``saturation_fraction`` (the runs report ``saturation_fraction.push``) came back as an empty column; it is
     refused with one line naming the key and the names the runs report, before any run. Mutation caught: the
@@ -65,6 +66,7 @@ def _cli(*args, cwd=None):
                           cwd=cwd)
 
 
+@pytest.mark.slow
 def test_the_run_records_and_says_which_friction_path_ran(tmp_path):
     """A user's law (no kernel) runs on the Python callbacks: summary.json's friction_path says so with the reason
     (the law named), and the run's line says it; a shipped law says the engine plugin. Mutation caught: the
@@ -120,6 +122,7 @@ BAD_CONTROLLER = ("from dataclasses import dataclass\nfrom mjfriction import reg
                   "    def step(self, t, y, r, estimate):\n        return {'u': 1.0}\n")
 
 
+@pytest.mark.slow
 def test_a_controller_returning_a_command_the_plant_lacks_is_one_line_and_no_file(tmp_path):
     """A user's controller returning ``{"u": ...}`` on a plant whose command is ``push``: one line naming the
     controller, the key and the plant's commands, exit 2, and no run.mcap (was: a KeyError traceback from

@@ -66,6 +66,7 @@ def _as_csv(lg, path: Path) -> Path:
     return path
 
 
+@pytest.mark.slow
 def test_csv_log_is_the_same_log_and_bad_files_name_file_and_field(tmp_path):
     """The documented CSV carries the same log (bit for bit); a bad file raises one ConfigError naming the
     file and the field, and the CLI exits 2 with one line. Mutation caught: a CSV column read by position,
@@ -176,6 +177,7 @@ def test_the_evaluator_gives_the_same_errors_on_any_executor():
     np.testing.assert_array_equal(alone, ray)
 
 
+@pytest.mark.slow
 def test_retune_refuses_a_compiled_parameter():
     """ServoPendulum.retune changes the firmware and the initial state only. Mutation caught: a new mass
     taken silently on a model compiled for the old one."""
@@ -191,6 +193,7 @@ def test_retune_refuses_a_compiled_parameter():
             plant.retune(dataclasses.replace(p, mass=p.mass + 0.1))
 
 
+@pytest.mark.slow
 def test_a_diverging_candidate_scores_half_a_turn_quietly(capfd):
     """Constants that make the explicit step unstable (kt^2/R far above the bench's inertia over dt): the log's
     error is DIVERGED_MAE, and MuJoCo prints nothing. Mutation caught: divergence scored as a small error
@@ -205,6 +208,7 @@ def test_a_diverging_candidate_scores_half_a_turn_quietly(capfd):
     assert "QACC" not in capfd.readouterr().err
 
 
+@pytest.mark.slow
 def test_evaluate_writes_per_log_csv_and_summary(tmp_path):
     """`identify evaluate` on three logs: <name>.csv with timestamp,measured,simulated at every sample (the
     measured column the log's position) and summary.json's mae, mae_by_trajectory, mae_by_log; the same
@@ -272,6 +276,7 @@ def test_synthetic_logs_identify_back_within_two_percent(tmp_path):
     assert again["training"]["mae"] == got.training["mae"] < 0.001
 
 
+@pytest.mark.slow
 def test_fit_resumes_and_repeats_with_its_seed(tmp_path):
     """A fit stopped after 2 generations and started again with a larger budget goes on (the history numbers
     continue, the state is kept); the same seed from scratch gives the same best model. Mutation caught: a
@@ -288,6 +293,7 @@ def test_fit_resumes_and_repeats_with_its_seed(tmp_path):
     assert c.law == b.law and c.actuator == b.actuator
 
 
+@pytest.mark.slow
 def test_friction_feed_forward_in_the_loop_cuts_the_tracking_error():
     """On the bench of the published M1, the identified Coulomb-viscous friction fed forward on the voltage
     cuts the tracking error of the logs' goals against the firmware's P loop alone, on every trajectory type
@@ -332,6 +338,7 @@ def test_a_wrong_law_scores_clearly_worse_on_held_out_logs(tmp_path):
     assert scores["m1"] > 1.3 * scores["lugre"], scores
 
 
+@pytest.mark.slow
 def test_a_fit_from_a_start_never_ends_worse_than_it(tmp_path):
     """With --start, the start itself is the first candidate, so the written model scores at most what the
     start scores on the training logs. Mutation caught: the start used only as CMA-ES's mean (never
@@ -365,6 +372,7 @@ def test_a_run_of_the_identified_bench_is_a_log_identify_reads(tmp_path):
     assert log_mae(lg, simulate_log(lg, m.law, m.actuator)) < 0.5 * 2 * np.pi / 4096
 
 
+@pytest.mark.slow
 def test_crossval_holds_each_mass_out_and_scores_on_it_only(tmp_path, capsys):
     """`identify crossval` on four logs of two masses, M1 then M3 chained, BAM's M1 as the baseline: one fold
     per mass; each fold's fits name only the other mass's logs; the baseline's held-out MAE is its error on
@@ -402,6 +410,7 @@ def test_crossval_holds_each_mass_out_and_scores_on_it_only(tmp_path, capsys):
     assert "held out" in (out / "crossval.md").read_text()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["m1", "m6"])
 def test_the_logs_as_one_rollout_are_the_replay_s_doubles(name):
     """The logs replayed by mujoco.rollout on two threads, the firmware and the friction as engine plugins

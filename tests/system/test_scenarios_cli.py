@@ -76,6 +76,7 @@ def test_override_errors_name_set(scenario_path):
     assert sc.plant.stiffness == 3.0 and sc.friction["wagon_slide"].mu == 5.0 and sc.info.name == "x"
 
 
+@pytest.mark.slow
 def test_cli_exit_codes_and_nothing_written_on_bad_input(tmp_path, scenario_path, capsys):
     out = tmp_path / "o"
     assert main(["run", str(scenario_path("p1_pid")), "--set", "plant.mass=0", "--out", str(out)]) == 2

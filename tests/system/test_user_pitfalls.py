@@ -67,6 +67,7 @@ def _pd(tmp_path, kd: float):
     return sc
 
 
+@pytest.mark.slow
 def test_a_chattering_sampled_pd_is_named_in_the_summary_and_warned(tmp_path, capsys):
     """kd T / m = 3 > 2: the sampled PD's velocity loop is unstable and the command flips every period against
     its range (100 sign changes per second at 100 Hz), the velocity swings 0.2 m/s about a step's zero reference
@@ -131,6 +132,7 @@ def _user_project(tmp_path, name: str = "pd_coulomb_ff"):
     return sc
 
 
+@pytest.mark.slow
 def test_a_controller_in_the_users_own_file_runs_by_its_name(tmp_path, capsys):
     """`run --plugin my_controllers.py --set controller.type="pd_coulomb_ff"` and a scenario's [plugins] files
     (relative to the scenario) both run the user's controller and record the file; without it the unknown type
@@ -179,6 +181,7 @@ def _sweep_users_controller(tmp_path, capsys, name: str, values: str, *executor:
     return (tmp_path / "o" / "results.csv").read_text().strip().splitlines()
 
 
+@pytest.mark.slow
 def test_a_sweep_of_the_users_controller_runs_in_worker_processes(tmp_path, capsys):
     """`sweep --plugin FILE --workers 2`: the spawned workers import the file too (every run ok), and the
     controller's own parameter is an axis. Mutation caught: the plugin loaded in the driver only."""
@@ -228,6 +231,7 @@ def _run_with_stderr_on(tmp_path, tty: bool) -> str:
     return b"".join(chunks).decode(errors="replace")
 
 
+@pytest.mark.slow
 def test_a_run_shows_a_bar_on_a_terminal_and_plain_lines_in_a_pipe(tmp_path):
     """On a pseudo-terminal the run draws a bar in place (carriage returns, simulated seconds, a rate and an
     ETA); into a pipe it writes one plain line per tenth of the run and no carriage return. Mutations caught:

@@ -3,7 +3,10 @@
 import subprocess
 import sys
 
+import pytest
 
+
+@pytest.mark.slow
 def test_no_module_switches_the_matplotlib_backend():
     """Every module of mjfriction imported (pkgutil.walk_packages), a run plotted through the API: the
     backend chosen before (svg) is still the backend (python-control imports pyplot itself, which leaves
