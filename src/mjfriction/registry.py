@@ -282,6 +282,7 @@ def metric_units(names, contract) -> dict[str, tuple[str, str]]:
 
 
 def reports() -> dict[str, Callable]:
+    """The registered sweep reports: ``name -> function(rows, sweep, out)`` (every plugin loaded)."""
     load()
     return dict(_REPORTS)
 
@@ -368,15 +369,32 @@ def _register_typed(registry: dict, what: str, name: str | None, params: type | 
 
 
 def register_controller(name: str | None = None, params: type | None = None):
-    """Decorator: register a :class:`~mjfriction.controllers.base.Controller` subclass as ``[controller] type =
-    name`` (default: the class's ``name``) with its parameter dataclass (default: the class's ``Params``).
-    It is constructed as ``cls(params, constants, period, resolutions, input_delay, contract=...)``."""
+    """Decorator: register a :class:`~mjfriction.controllers.base.Controller` subclass as ``[controller] type``.
+
+    It is constructed as ``cls(params, constants, period, resolutions, input_delay, contract=...)``.
+
+    Parameters
+    ----------
+    name
+        The scenario's ``type`` (default: the class's ``name``); a taken name is refused.
+    params
+        Its parameter dataclass (default: the class's ``Params``), validated from the ``[controller]`` table.
+    """
     return _register_typed(CONTROLLERS, "controller", name, params)
 
 
 def register_observer(name: str | None = None, params: type | None = None):
-    """Decorator: register an :class:`~mjfriction.observers.base.Observer` subclass as ``[observer] type = name``;
-    it is constructed as ``cls(params, constants, period)``."""
+    """Decorator: register an :class:`~mjfriction.observers.base.Observer` subclass as ``[observer] type``.
+
+    It is constructed as ``cls(params, constants, period)``.
+
+    Parameters
+    ----------
+    name
+        The scenario's ``type`` (default: the class's ``name``); a taken name is refused.
+    params
+        Its parameter dataclass (default: the class's ``Params``), validated from the ``[observer]`` table.
+    """
     return _register_typed(OBSERVERS, "observer", name, params)
 
 

@@ -36,6 +36,25 @@ class Controller:
 
     def step(self, t: float, y: Mapping[str, float], r: Mapping[str, float],
              estimate: Mapping[str, float] | None) -> dict[str, float]:
+        """The commands of this control period, held (zero-order hold) until the next call.
+
+        Parameters
+        ----------
+        t
+            Time of the sample (s).
+        y
+            The measured signals (the scenario's sensors: quantised, noisy), by name, in their units.
+        r
+            The reference at ``t``: ``<position>_d``, ``<velocity>_d``, ``<acceleration>_d`` of every tracked
+            coordinate.
+        estimate
+            The observer's output of this period (e.g. ``{"F_hat": ...}``), or None without an observer.
+
+        Returns
+        -------
+        dict
+            One value per command of the plant it writes (``command_units``), in the command's unit.
+        """
         raise NotImplementedError
 
 
@@ -49,4 +68,5 @@ class OpenLoop(Controller):
         self.command_units = dict(commands)
 
     def step(self, t, y, r, estimate):
+        """Zero on every command."""
         return {k: 0.0 for k in self.command_units}

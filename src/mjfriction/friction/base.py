@@ -132,33 +132,54 @@ class StaticFrictionLaw(FrictionLaw):
     state_units: ClassVar[tuple[str, ...]] = ("1=stick,0=slip",)
 
     def initial_state(self) -> tuple[float, ...]:
+        """At rest the mode is stick."""
         return (STICK,)
 
     def slip_force(self, v: float, s: float) -> float:
-        """Sliding friction at velocity ``v``; ``s`` (±1) is the direction used when ``v = 0``."""
+        """Sliding friction (N or N·m, the sign of the motion).
+
+        Parameters
+        ----------
+        v
+            Joint velocity (m/s or rad/s).
+        s
+            The direction of sliding (±1): ``sgn(v)``, or at ``v = 0`` the direction the joint breaks away in.
+        """
         raise NotImplementedError
 
     def breakaway(self, s: float) -> float:
-        """Static level (magnitude) for an applied force of direction ``s`` (±1)."""
+        """Static level (magnitude, N or N·m): the largest force that holds the joint at rest.
+
+        Parameters
+        ----------
+        s
+            The direction (±1) of the force applied to the joint at rest.
+        """
         raise NotImplementedError
 
     def role(self, v, state):
+        """``HELD`` in stick mode or at zero velocity, else ``SLIDING``."""
         mode = state[0] if len(state) else SLIP
         return HELD if (mode == STICK or v == 0.0) else SLIDING
 
     def hold_limit(self, s):
+        """The static level :meth:`breakaway`."""
         return self.breakaway(s)
 
     def breakaway_force(self, s):
+        """The sliding force at zero velocity in direction ``s``, and the slip mode."""
         return self.slip_force(0.0, s), (SLIP,)
 
     def slide(self, v):
+        """The sliding force at ``v``, and the slip mode."""
         return self.slip_force(v, sgn(v)), (SLIP,)
 
     def held_state(self):
+        """The stick mode."""
         return (STICK,)
 
     def step(self, v, state, ctx, h):
+        """The hybrid step of P4 eq. (1) (see :meth:`FrictionLaw.step`); a predictor (``ctx`` None) slides."""
         if ctx is None:  # predictor use: no information about the applied force
             return (self.slip_force(v, sgn(v)) if v != 0.0 else 0.0), (SLIP if v != 0.0 else STICK,)
         # one joint: the coupled solve is exactly this law's hybrid step
@@ -166,6 +187,7 @@ class StaticFrictionLaw(FrictionLaw):
         return f[0], new[0]
 
     def steady(self, v):
+        """The sliding curve :meth:`slip_force` in the direction of ``v``, 0 at rest (vectorised)."""
         v = np.asarray(v, dtype=float)
         out = np.zeros_like(v)
         flat_v, flat_o = v.reshape(-1), out.reshape(-1)

@@ -46,7 +46,35 @@ def crossvalidate(logs: list[MeasuredLog], models: list[str], out: str | Path, *
                   chain: bool = False, workers: int = 1, executor: str = "local", address: str | None = None,
                   progress: Callable[[str, int, int, float], None] | None = None) -> dict:
     """Fit ``models`` in every fold of ``by`` and score them held out (see the module docstring); returns
-    the ``crossval.json`` document."""
+    the ``crossval.json`` document (also written into ``out``).
+
+    Parameters
+    ----------
+    logs
+        Every log; each fold holds out the logs of one group and fits on the others.
+    models
+        The models fitted in each fold (``m1`` ... ``m6``, ``lugre``, ``stribeck``), in order.
+    out
+        The folder of the folds' fits and ``crossval.json``.
+    description
+        The servo's actuator description.
+    by
+        What a fold holds out: ``mass``, ``trajectory`` or ``kp`` (a firmware gain).
+    folds
+        With ``by = "kp"``: deal the gains into this many groups (default: one fold per gain).
+    free
+        Firmware constants searched beside the description's ``[fit] free``.
+    baselines
+        Models scored on every held-out fold beside the fitted ones (e.g. BAM's published files), by name.
+    budget, seed
+        :func:`.fit.fit`'s, for every fit.
+    chain
+        Start each model's fit from the previous model's fit of the same fold where they share a law.
+    workers, executor, address
+        :class:`.evaluate.Evaluator`'s.
+    progress
+        Called as ``progress(what, evaluations done, budget, best MAE in rad)``.
+    """
     key = fold_key(logs, by, folds)
     folds_ = sorted({key(lg) for lg in logs}, key=lambda f: (_number(f.split("+")[0]), f))
     if len(folds_) < 2:

@@ -55,8 +55,21 @@ class _Shard:
 
 
 class Evaluator:
-    """Simulate a set of logs for any number of models: ``workers`` processes (1: in this process), or, with
-    ``executor="ray"``, as many Ray actors (``address``: a cluster's; none: a local instance)."""
+    """Simulate a set of logs for any number of models, in worker processes or on Ray.
+
+    Parameters
+    ----------
+    logs
+        The logs, sent once to the workers and held there.
+    workers
+        Processes (1: in this process), or with ``executor="ray"`` Ray actors, one CPU each.
+    physics_dt
+        The bench's physics step (s); default: each log's sample period.
+    executor
+        ``"local"`` (worker processes, ``spawn``) or ``"ray"``.
+    address
+        A Ray cluster's address (default: a local Ray instance).
+    """
 
     def __init__(self, logs: list[MeasuredLog], workers: int = 1, physics_dt: float | None = None,
                  executor: str = "local", address: str | None = None):
@@ -110,6 +123,7 @@ class Evaluator:
         return out
 
     def close(self) -> None:
+        """Stop the worker processes or Ray actors."""
         if self._pool is not None:
             self._pool.shutdown(cancel_futures=True)
             self._pool = None

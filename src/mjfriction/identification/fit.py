@@ -175,12 +175,40 @@ def fit(logs: list[MeasuredLog], model: str, out: str | Path, *, description: De
         free: tuple[str, ...] = (), progress: Callable[[int, int, float], None] | None = None,
         physics_dt: float | None = None, actuator: Actuator | None = None, executor: str = "local",
         address: str | None = None) -> BenchModel:
-    """CMA-ES of ``model`` on ``logs`` of the servo ``description`` for ``budget`` evaluations; writes
-    ``params.json``, ``history.csv`` and the resumable state into ``out``; returns the best model (with its
-    training score). ``free``: firmware constants to search beside the description's ``[fit] free``;
-    ``actuator``: hold the servo at these constants and search the law alone; ``start``: start from this
-    model (its constants held where not searched). ``workers``, ``executor``, ``address``:
-    :class:`.evaluate.Evaluator`'s (the result does not depend on them)."""
+    """CMA-ES of ``model`` on ``logs``: writes ``params.json``, ``history.csv`` and the resumable state into
+    ``out``; returns the best model (with its training score).
+
+    Parameters
+    ----------
+    logs
+        The measured logs fitted (:func:`.logs.read_logs`).
+    model
+        The law and its parameters searched: ``m1`` ... ``m6`` (BAM's forms of the extended law), ``lugre``,
+        ``stribeck`` (:func:`space_for`).
+    out
+        The fit's folder; a folder of the same fit resumes it.
+    description
+        The servo's actuator description (its firmware, the search ranges of its motor constants).
+    budget
+        Evaluations (candidates) in all.
+    seed
+        CMA-ES's seed: the same seed, logs and budget give the same fit.
+    workers, executor, address
+        :class:`.evaluate.Evaluator`'s: processes or Ray actors, a cluster's address (the result does not
+        depend on them).
+    popsize
+        CMA-ES's population (default: its own rule for the dimension).
+    start
+        Start from this model (its constants held where not searched); default: the middle of the ranges.
+    free
+        Firmware constants searched beside the description's ``[fit] free`` (e.g. ``goal_rate``).
+    progress
+        Called as ``progress(evaluations done, budget, best MAE in rad)`` after each generation.
+    physics_dt
+        The bench's physics step (s); default: each log's sample period.
+    actuator
+        Hold the servo at these constants and search the law alone.
+    """
     import cma
 
     held = actuator is not None

@@ -68,10 +68,12 @@ class MeasuredLog:
 
     @property
     def n(self) -> int:
+        """Number of samples."""
         return len(self.t)
 
     @property
     def duration(self) -> float:
+        """Time of the last sample less the first (s)."""
         return float(self.t[-1] - self.t[0]) if self.n else 0.0
 
 
@@ -85,6 +87,7 @@ def log_name(path: Path) -> str:
 
 
 def finite_number(value, file: str, key: str, *, positive: bool = False) -> float:
+    """``value`` as a finite float (``positive``: above 0), or a ConfigError naming ``file`` and ``key``."""
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise ConfigError(key, "a finite number", got=value, has_got=True, file=file)
     if positive and value <= 0:
@@ -266,8 +269,13 @@ def read_log(path: str | Path) -> MeasuredLog:
 
 
 def read_logs(where: str | Path) -> list[MeasuredLog]:
-    """Every log of a folder (its ``.json``, ``.json.gz`` and ``.csv`` files and run folders, by name), or the
-    one log ``where`` names."""
+    """The measured logs of a folder, by name, or one log.
+
+    Parameters
+    ----------
+    where
+        A folder (its ``.json``, ``.json.gz`` and ``.csv`` files and run folders) or one log file or run folder.
+    """
     p = Path(where)
     if not p.is_dir() or (p / "run.mcap").is_file():
         return [read_log(p)]

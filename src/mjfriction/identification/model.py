@@ -68,9 +68,11 @@ class BenchModel:
     training: dict = field(default_factory=dict)
 
     def friction_table(self) -> dict:
+        """The friction law as a params file's ``friction`` table."""
         return {"law": self.law.name, **{k: v for k, v in as_dict(self.law).items()}}
 
     def plant_table(self) -> dict:
+        """The bench's constants as a params file's ``plant`` table."""
         return {k: getattr(self.actuator, k) for k in plant_keys(self.actuator.mode)
                 if k not in _OVERRIDES or getattr(self.actuator, k) is not None}
 
@@ -114,8 +116,15 @@ def _description(name, override: Description | None, file: str) -> Description:
 
 
 def read_model(path: str | Path, actuator: Description | None = None) -> BenchModel:
-    """A ``params.json`` of ours, or one of BAM's published parameter files; ``actuator`` (``--actuator``) in
-    place of the description the file names."""
+    """A ``params.json`` of ours, or one of BAM's published parameter files, as a bench model.
+
+    Parameters
+    ----------
+    path
+        The file; every field is read, or the file is refused naming the field (a ConfigError).
+    actuator
+        An actuator description in place of the one the file names (``--actuator``).
+    """
     p = Path(path)
     file = str(p)
     try:

@@ -28,6 +28,24 @@ class Observer:
 
     def update(self, t: float, y: Mapping[str, float], r: Mapping[str, float],
                u_prev: Mapping[str, float]) -> dict[str, float]:
+        """The estimate of this control period, from the measurements and the command held during the last one.
+
+        Parameters
+        ----------
+        t
+            Time of the sample (s).
+        y
+            The measured signals, by name, in their units.
+        r
+            The reference at ``t``.
+        u_prev
+            The commands held during the period that ended at ``t``, by name.
+
+        Returns
+        -------
+        dict
+            The estimate, one value per name of ``estimate_units`` (e.g. ``F_hat`` in the joint's force unit).
+        """
         raise NotImplementedError
 
     def applied(self, u: Mapping[str, float]) -> None:

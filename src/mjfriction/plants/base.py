@@ -34,9 +34,23 @@ class Plant:
     :meth:`initial_state`, :meth:`prescribe`, :meth:`true_state` and
     :meth:`constants`.
 
-    ``friction`` maps a frictional joint to its law; a joint left out (or
-    mapped to ``None``, the scenario's ``law = "none"``) has no friction: its
-    friction actuator is removed from the model.
+    Parameters
+    ----------
+    params
+        The plant's parameter dataclass (``Params``), the scenario's ``[plant]`` table.
+    friction
+        Frictional joint -> its law; a joint left out (or mapped to ``None``, the scenario's
+        ``law = "none"``) has no friction: its friction actuator is removed from the model.
+    physics_dt
+        The physics step (s); default: the model's own ``timestep``.
+    model
+        The MJCF file, where the contract comes from a file (:class:`~.mjcf.MjcfPlant`).
+    native
+        The friction on the engine plugin where every law has a kernel in it (otherwise, and with False,
+        MuJoCo's Python callbacks: ``run.injection``).
+    replace_model_friction
+        Zero the model's own joint ``frictionloss`` on the frictional joints (``[friction]
+        replace_model_friction``) instead of refusing it.
     """
 
     model_name: ClassVar[str]
@@ -247,6 +261,7 @@ class Plant:
 
     @property
     def time(self) -> float:
+        """Simulated time (s)."""
         return float(self.data.time)
 
     @property

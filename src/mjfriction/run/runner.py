@@ -59,6 +59,7 @@ class RunResult:
 
     @property
     def ok(self) -> bool:
+        """Whether the run ended with status ``"ok"``."""
         return self.status == "ok"
 
     def signal(self, topic: str, name: str) -> np.ndarray:
@@ -78,11 +79,16 @@ class RunResult:
 
 
 def read_run(path: str | Path) -> RunData:
-    """A recorded run back as arrays: a run folder (its ``run.mcap``) or an ``.mcap`` file (a truncated one
-    too: what was complete). ``data.signals[topic][name]``, ``data.units``, ``data.metadata`` (the resolved
-    scenario, versions, status); ``data.to_dataframe()``. Where the run's column sidecar ``run.npz`` lies
-    beside the MCAP and matches it, it is read instead (milliseconds against seconds;
-    :mod:`mjfriction.sinks.columns`)."""
+    """A recorded run back as arrays: ``data.signals[topic][name]``, ``data.units``, ``data.metadata`` (the
+    resolved scenario, versions, status); ``data.to_dataframe()``.
+
+    Parameters
+    ----------
+    path
+        A run folder (its ``run.mcap``) or an ``.mcap`` file (a truncated one too: what was complete). Where
+        the run's column sidecar ``run.npz`` lies beside the MCAP and matches it, it is read instead
+        (milliseconds against seconds; :mod:`mjfriction.sinks.columns`).
+    """
     from ..sinks.columns import read_columns
     from ..sinks.mcap_sink import read_mcap
 

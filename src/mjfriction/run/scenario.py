@@ -87,6 +87,7 @@ class ScenarioInfo:
     figure: str = param("", unit="", source="scenario", doc="title of the plots (the paper figure they stand for)")
 
     def validate(self, prefix: str) -> None:
+        """Cross-field checks of the table (a ConfigError naming ``prefix``'s key)."""
         if self.name:
             check_name(self.name, f"{prefix}.name")
 
@@ -112,6 +113,7 @@ class Outputs:
                              doc="run.mcap reaches the disk every this many samples: a killed run loses at most these")
 
     def validate(self, prefix: str) -> None:
+        """Cross-field checks of the table (a ConfigError naming ``prefix``'s key)."""
         if self.flush_every < 1:
             raise ConfigError(f"{prefix}.flush_every", "an integer of at least 1 (samples)", got=self.flush_every,
                               has_got=True)
@@ -194,6 +196,7 @@ class Scenario:
         return out
 
     def resolved_json(self) -> str:
+        """The scenario with every default filled in, as JSON (the run's ``scenario.resolved.json``)."""
         return json.dumps(self.resolved(), indent=2, ensure_ascii=False)
 
     def build_plant(self):

@@ -34,6 +34,7 @@ __all__ = ["SweepResult", "run_sweep"]
 
 @dataclass
 class SweepResult:
+    """What :func:`run_sweep` returns: the rows recorded, the status, what this call ran, the files."""
     sweep: Sweep
     out_dir: Path
     status: str  # "complete" | "interrupted"
@@ -46,6 +47,7 @@ class SweepResult:
 
     @property
     def failed(self) -> list[dict]:
+        """The rows whose run did not end ``"ok"``."""
         return [r for r in self.rows if r["status"] != "ok"]
 
 
@@ -70,6 +72,8 @@ def run_sweep(sweep: Sweep, *, executor: str = "local", workers: int | None = No
 
     Parameters
     ----------
+    sweep
+        The sweep (:func:`~mjfriction.sweep.spec.load_sweep`).
     executor
         ``"local"`` (worker processes on this machine) or ``"ray"``.
     workers
@@ -81,6 +85,8 @@ def run_sweep(sweep: Sweep, *, executor: str = "local", workers: int | None = No
         folder resumes: recorded runs are neither lost nor redone.
     max_runs
         Stop after this many new runs (status ``"interrupted"``), as if killed.
+    progress
+        Show progress on stderr: a bar on a terminal, a line per tenth of the sweep elsewhere.
 
     A run that fails (diverged, invalid value, error) is recorded with its
     status and message and the sweep goes on. Ctrl-C or SIGTERM stops the

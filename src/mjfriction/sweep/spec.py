@@ -98,6 +98,7 @@ class SweepInfo:
                             "one of the reports the paper packages register")
 
     def validate(self, prefix: str) -> None:
+        """Cross-field checks of ``[sweep]`` (a ConfigError naming ``prefix``'s key)."""
         if self.name:
             check_name(self.name, f"{prefix}.name")
         if not self.scenario:
@@ -138,6 +139,7 @@ class Axis:
     std: float = param(math.nan, unit="unit of the key", source="sweep", doc="standard deviation (normal)")
 
     def validate(self, prefix: str) -> None:
+        """Cross-field checks of the axis (a ConfigError naming ``prefix``'s key)."""
         if self.keys:
             if self.key:
                 raise ConfigError(f"{prefix}.keys", "either key or keys, not both")
@@ -183,6 +185,7 @@ class Axis:
 
     @property
     def random(self) -> bool:
+        """Whether the axis draws its values at random."""
         return bool(self.sample)
 
     @property
@@ -235,6 +238,7 @@ class Task:
     log: bool
 
     def label(self) -> str:
+        """The run's label: its axis values, ``key=value`` joined."""
         return ", ".join(f"{k}={v!r}" for k, v in self.overrides) + f", seed={self.seed}"
 
 
@@ -255,10 +259,12 @@ class Sweep:
 
     @property
     def name(self) -> str:
+        """The sweep's name (``[sweep] name``, or the file's)."""
         return self.info.name
 
     @property
     def axis_keys(self) -> list[str]:
+        """Every key an axis sweeps, in the axes' order."""
         return [k for a in self.axes for k in a.names]
 
     def unit(self, key: str) -> str:
