@@ -45,7 +45,7 @@ def _overhead() -> float:
 def main(argv=None) -> None:
     argv = sys.argv[1:] if argv is None else argv
     duration = float(argv[0]) if argv else 100.0
-    from mjfriction import loop as loop_mod
+    from mjfriction.run import loop as loop_mod
     from mjfriction.run.runner import run_scenario
 
 
