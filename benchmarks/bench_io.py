@@ -60,7 +60,6 @@ class Bare:
     def window(self, seconds: float) -> tuple[float, float, float]:
         """``(simulated s, wall s, fastest call's rate)`` of 10 s calls for at least ``seconds`` of wall time
         (3 calls at least)."""
-        mujoco.mj_resetCallbacks()
         sim = wall = best = 0.0
         calls = 0
         while wall < seconds or calls < 3:

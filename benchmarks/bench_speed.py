@@ -61,7 +61,6 @@ def _bare(name: str, actuator: str) -> float:
     spec.delete(spec.actuator(actuator))
     m = spec.compile()
     d = mujoco.MjData(m)
-    mujoco.mj_resetCallbacks()
     n = int(SIM / m.opt.timestep)
 
     def run():
@@ -76,7 +75,6 @@ def _frictionloss() -> tuple[float, float]:
     spec.joint("wagon_slide").frictionloss = Tustin().alpha0
     m = spec.compile()
     d = mujoco.MjData(m)
-    mujoco.mj_resetCallbacks()
 
     def start():
         mujoco.mj_resetData(m, d)
@@ -199,45 +197,54 @@ def main():
     from mjfriction import load_plugin
 
     load_plugin()  # the engine plugin loaded (or built) before anything is timed
+    # every row against a bare timing of its model taken right before it (side by side: this host's speed
+    # changes from one second to the next)
     wb = _bare("wagon", "wagon_friction")
-    fl, fl_creep = _frictionloss()
-    py, py_per, py_creep = _plant(Wagon, WagonParams(preload=PRELOAD), {"wagon_slide": Tustin()}, native=False)
-    nat, nat_per, nat_creep = _plant(Wagon, WagonParams(preload=PRELOAD), {"wagon_slide": Tustin()}, native=True)
-    stages = {d: [(name, _scenario(d, extra, write)) for name, extra, write in SCENARIO_STAGES] for d in (SIM, 100.0)}
-    ls, ls_creep = _lsoda()
+    b_fl, (fl, fl_creep) = _bare("wagon", "wagon_friction"), _frictionloss()
+    b_py, (py, _, py_creep) = _bare("wagon", "wagon_friction"), _plant(
+        Wagon, WagonParams(preload=PRELOAD), {"wagon_slide": Tustin()}, native=False)
+    b_nat, (nat, nat_per, nat_creep) = _bare("wagon", "wagon_friction"), _plant(
+        Wagon, WagonParams(preload=PRELOAD), {"wagon_slide": Tustin()}, native=True)
+    stages = {d: [(name, _bare("wagon", "wagon_friction"), _scenario(d, extra, write))
+                  for name, extra, write in SCENARIO_STAGES] for d in (SIM, 100.0)}
+    b_ls, (ls, ls_creep) = _bare("wagon", "wagon_friction"), _lsoda()
     mb = _bare("dcmotor", "rotor_friction")
-    mpy, mpy_per, _ = _plant(DCMotor, DCMotorParams(), {"rotor_hinge": LuGre()}, native=False, period=20)
-    mnat, mnat_per, _ = _plant(DCMotor, DCMotorParams(), {"rotor_hinge": LuGre()}, native=True, period=20)
+    b_mpy, (mpy, _, _) = _bare("dcmotor", "rotor_friction"), _plant(
+        DCMotor, DCMotorParams(), {"rotor_hinge": LuGre()}, native=False, period=20)
+    b_mnat, (mnat, mnat_per, _) = _bare("dcmotor", "rotor_friction"), _plant(
+        DCMotor, DCMotorParams(), {"rotor_hinge": LuGre()}, native=True, period=20)
     cold, warm = _startup()
-    print(f"{SIM:g} s simulated at a 1 ms step; ratios against bare MuJoCo measured in this run\n")
+    print(f"{SIM:g} s simulated at a 1 ms step; each ratio against bare MuJoCo (the same model without its friction "
+          "actuator) timed right before it\n")
     print("| wagon (Tustin, P1) | simulated s / wall s | ratio to bare | creep in 0.5 s at 1 N (m) |")
     print("|---|---|---|---|")
-    for name, v, cr in [("bare MuJoCo, no friction", wb, None),
-                        ("MuJoCo frictionloss = 8 N (reference)", fl, fl_creep),
-                        ("injected Tustin, Python callbacks", py, py_creep),
-                        ("injected Tustin, engine plugin", nat, nat_creep),
-                        ("  the same, plant.step once per 10 ms control period", nat_per, None),
-                        ("SciPy LSODA, tanh-regularised Tustin (reference)", ls, ls_creep)]:
-        print(f"| {name} | {v:,.0f} | {v / wb:.3f} | {'' if cr is None else f'{cr:.2e}'} |")
+    for name, v, b, cr in [("bare MuJoCo, no friction", wb, wb, None),
+                           ("MuJoCo frictionloss = 8 N (reference)", fl, b_fl, fl_creep),
+                           ("injected Tustin, Python callbacks", py, b_py, py_creep),
+                           ("injected Tustin, engine plugin", nat, b_nat, nat_creep),
+                           ("  the same, plant.step once per 10 ms control period", nat_per, b_nat, None),
+                           ("SciPy LSODA, tanh-regularised Tustin (reference)", ls, b_ls, ls_creep)]:
+        print(f"| {name} | {v:,.0f} | {v / b:.3f} | {'' if cr is None else f'{cr:.2e}'} |")
     print("\n| DC motor (LuGre, P4) | simulated s / wall s | ratio to bare |")
     print("|---|---|---|")
-    for name, v in [("bare MuJoCo, no friction", mb), ("injected LuGre + ripple, Python callbacks", mpy),
-                    ("injected LuGre + ripple, engine plugin", mnat),
-                    ("  the same, plant.step once per 20 ms control period (P4)", mnat_per)]:
-        print(f"| {name} | {v:,.0f} | {v / mb:.3f} |")
+    for name, v, b in [("bare MuJoCo, no friction", mb, mb),
+                       ("injected LuGre + ripple, Python callbacks", mpy, b_mpy),
+                       ("injected LuGre + ripple, engine plugin", mnat, b_mnat),
+                       ("  the same, plant.step once per 20 ms control period (P4)", mnat_per, b_mnat)]:
+        print(f"| {name} | {v:,.0f} | {v / b:.3f} |")
     print("\n| p1_observer scenario (whole run: build, loop, files) | simulated s / wall s | ratio to bare |")
     print("|---|---|---|")
     for d, rows in stages.items():
-        for name, v in rows:
-            print(f"| {d:g} s simulated, {name} | {v:,.0f} | {v / wb:.3f} |")
+        for name, b, v in rows:
+            print(f"| {d:g} s simulated, {name} | {v:,.0f} | {v / b:.3f} |")
     print(f"\nengine plugin start-up: {cold:.2f} s in a first process, {warm:.2f} s in a later one")
     builds = _p4_build()
     print("P4 run start (PID tuning, gains cache off) in 2 processes at once: "
           + ", ".join(f"{b:.1f} s" for b in builds))
     if "--sweep" in sys.argv:
         before, after = _sweep(True), _sweep(False)
-        print(f"P4 Table 1 sweep (40 runs, 2 workers): {before:.0f} s before (Python callbacks, no gains cache), "
-              f"{after:.0f} s after (compiled, gains cache empty at the start): {before / after:.2f}x")
+        print(f"P4 Table 1 sweep (40 runs, 2 workers): {before:.0f} s on the Python callbacks without a gains "
+              f"cache, {after:.0f} s on the engine plugin with an empty one: {before / after:.2f}x")
 
 
 if __name__ == "__main__":

@@ -85,6 +85,8 @@ def _plant_models(name):
             spec = p._spec.copy()
         laws = dict(p.friction)
         names = dict(p._friction_actuators)
+        ripples = {j: p.ripple_of(j) for j in laws}  # the motor's torque ripple, on both friction paths
+        periodic = tuple(p._periodic)
 
     def bare():
         s = spec.copy()
@@ -97,14 +99,15 @@ def _plant_models(name):
         with dispatcher.compiling():
             m = spec.compile()
         d = mujoco.MjData(m)
-        dispatcher.register(m, [FrictionBinding(names[j], j, law) for j, law in laws.items()], data=d)
+        dispatcher.register(m, [FrictionBinding(names[j], j, law) for j, law in laws.items()], data=d,
+                            periodic=periodic)
         assert dispatcher.mode == "python"
         return m, d, lambda: dispatcher.unregister(m)
 
     def plugin():
         s = spec.copy()
         for j, law in laws.items():
-            attach_law(s, j, law, names[j])
+            attach_law(s, j, law, names[j], ripple=ripples[j])
         m = s.compile()
         return m, mujoco.MjData(m), lambda: None
     return bare, callback, plugin

@@ -30,9 +30,11 @@ on (measured, see docs/injection.md):
   returns the rate already there);
 * compiling a model with user actuators fails while a Python callback is
   installed: use :meth:`Dispatcher.compiling` around ``MjSpec.compile``;
-* installed callbacks turn on profiling timers that halve the speed of tiny
-  models; :meth:`Dispatcher.unregister` of the last model calls
-  ``mj_resetCallbacks``.
+* the dispatcher sets and clears only its own two callbacks: the user's
+  (``mjcb_control``, ...) and the timer MuJoCo's Python bindings install at
+  import (``mjcb_time``, which ``d.timer`` counts with and which costs about
+  40 % of a bare step on a tiny model) are left as they were; an actuator
+  callback another part of the process set is refused, not replaced.
 
 Constraint forces (joint limits, contacts, equality constraints) are not in
 the stick computation: a stuck joint that also presses on a limit or a
