@@ -27,7 +27,8 @@ __all__ = ["param", "build", "describe", "schema_markdown", "as_dict", "whole_mu
 
 
 def param(default: Any, *, unit: str = "-", source: str, doc: str, min: float | None = None,
-          max: float | None = None, exclusive_min: bool = False, choices: tuple | None = None) -> Any:
+          max: float | None = None, exclusive_min: bool = False, choices: tuple | None = None,
+          search: tuple[float, float] | None = None) -> Any:
     """Declare a documented dataclass field.
 
     Parameters
@@ -44,9 +45,13 @@ def param(default: Any, *, unit: str = "-", source: str, doc: str, min: float | 
         Admissible range (inclusive unless ``exclusive_min``).
     choices
         Admissible values for a string parameter.
+    search
+        ``(low, high)``: the range an identification searches by default (``mjfriction identify fit``), where
+        it is narrower than ``[min, max]`` (a law's levels on a hobby servo's shaft, say); an actuator
+        description's ``[search.friction]`` replaces it by name.
     """
     meta = dict(unit=unit, source=source, doc=doc, min=min, max=max,
-                exclusive_min=exclusive_min, choices=choices)
+                exclusive_min=exclusive_min, choices=choices, search=search)
     return dataclasses.field(default=default, metadata={"mjf": meta})
 
 

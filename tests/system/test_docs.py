@@ -338,3 +338,14 @@ def test_architecture_page_is_held_to_the_tree():
             if m.name != "__init__.py" and d.name not in ("p0", "p1", "p2", "p3", "p4", "controllers", "observers",
                                                               "friction", "reproduction"):
                 assert m.name in row or m.stem in row, f"docs/architecture.md's row of {d.name}/ lacks {m.name}"
+
+
+def test_friction_laws_page_lists_every_registered_law():
+    """docs/friction-laws.md's table of laws is :func:`mjfriction.friction.law_table`, made from the registered
+    classes (name, ``summary``, ``source``, states). Mutation caught: a law added or its states changed without
+    the page (the table was kept by hand beside the classes)."""
+    from mjfriction.friction import law_table
+
+    page = (DOCS / "friction-laws.md").read_text(encoding="utf-8")
+    got = page.split("<!-- law-table: mjfriction.friction.law_table() -->\n", 1)[1].split("<!-- /law-table -->")[0]
+    assert got == law_table()

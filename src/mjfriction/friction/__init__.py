@@ -1,18 +1,7 @@
 """Friction laws, one per module, and the registry that builds them from a scenario.
 
-=================  ==========================================  ======================
-``law =``          class                                       source
-=================  ==========================================  ======================
-``classical``      :class:`~.classical.Classical`              P4 eqs. (1), (6), (9)
-``stribeck``       :class:`~.stribeck.Stribeck`                P4 eq. (4)
-``karnopp``        :class:`~.karnopp.Karnopp`                  P0, Karnopp 1985
-``tustin``         :class:`~.tustin.Tustin`                    P1 eqs. (17)-(18)
-``dahl``           :class:`~.dahl.Dahl`                        P4 eqs. (2)-(3)
-``walrath``        :class:`~.walrath.Walrath`                  P4 eqs. (12)-(13)
-``modified_dahl``  :class:`~.modified_dahl.ModifiedDahl`       P2 eqs. (7)-(9)
-``lugre``          :class:`~.lugre.LuGre`                      Canudas de Wit 1995
-``extended``       :class:`~.extended.ExtendedFriction`        Duclusaud & Passault (BAM M1-M6)
-=================  ==========================================  ======================
+Each law class says what it is (``summary``) and where it comes from (``source``); :func:`law_table` is the
+table of every registered law (``docs/friction-laws.md``, tested against it).
 """
 
 from __future__ import annotations
@@ -34,7 +23,7 @@ from .tustin import Tustin
 from .walrath import Walrath
 
 __all__ = ["FrictionLaw", "StaticFrictionLaw", "StickContext", "STICK", "SLIP", "LAWS", "make_law", "make_friction",
-           "friction_table",
+           "friction_table", "law_table",
            "Classical", "Stribeck", "Karnopp", "Tustin", "Dahl", "Walrath", "ModifiedDahl", "LuGre",
            "ExtendedFriction"]
 
@@ -134,3 +123,13 @@ def friction_table(laws: Mapping[str, FrictionLaw | None], common: FrictionLaw |
     if per_joint:
         out.update({j: tab(law) for j, law in laws.items()})
     return out
+
+
+def law_table() -> str:
+    """The Markdown table of every registered law: its ``law`` name, what it is, its source, its internal
+    state (``docs/friction-laws.md``)."""
+    lines = ["| `law` | what | source | internal state |", "|---|---|---|---|"]
+    for name, cls in LAWS.items():
+        state = ("stick/slip mode" if cls.state_names == ("mode",) else ", ".join(cls.state_names) or "none")
+        lines.append(f"| `{name}` | {cls.summary} | {cls.source} | {state} |")
+    return "\n".join(lines) + "\n"

@@ -40,6 +40,8 @@ class FrictionLaw:
     """Base class of all friction laws (see the module docstring)."""
 
     name: ClassVar[str] = ""
+    summary: ClassVar[str] = ""  # what it is, in a few words (the docs' table of laws)
+    source: ClassVar[str] = ""  # the paper and equations it comes from
     n_state: ClassVar[int] = 0
     state_names: ClassVar[tuple[str, ...]] = ()
     state_units: ClassVar[tuple[str, ...]] = ()

@@ -32,18 +32,26 @@ class Classical(StaticFrictionLaw):
     """
 
     name: ClassVar[str] = "classical"
+    summary: ClassVar[str] = "static + kinetic + viscous, asymmetric"
+    source: ClassVar[str] = "P4 eqs. 1, 6, 9"
     # (low, high) pairs validate() wants ordered, low <= high (a fit searches the high one as an excess)
     ordered: ClassVar[tuple[tuple[str, str], ...]] = (("fk_pos", "fs_pos"), ("fk_neg", "fs_neg"))
     fs_pos: float = param(
-        1.0, unit="N or N·m", source=_SRC, doc="static (breakaway) level, positive direction", min=0.0
+        1.0, unit="N or N·m", source=_SRC, doc="static (breakaway) level, positive direction", min=0.0,
+        search=(0.0, 0.5)
     )
-    fs_neg: float = param(1.0, unit="N or N·m", source=_SRC, doc="static level magnitude, negative direction", min=0.0)
-    fk_pos: float = param(0.5, unit="N or N·m", source=_SRC, doc="kinetic (Coulomb) level, positive direction", min=0.0)
-    fk_neg: float = param(0.5, unit="N or N·m", source=_SRC, doc="kinetic level magnitude, negative direction", min=0.0)
+    fs_neg: float = param(1.0, unit="N or N·m", source=_SRC, doc="static level magnitude, negative direction", min=0.0,
+                          search=(0.0, 0.5))
+    fk_pos: float = param(0.5, unit="N or N·m", source=_SRC, doc="kinetic (Coulomb) level, positive direction", min=0.0,
+                          search=(0.0, 0.3))
+    fk_neg: float = param(0.5, unit="N or N·m", source=_SRC, doc="kinetic level magnitude, negative direction", min=0.0,
+                          search=(0.0, 0.3))
     viscous_pos: float = param(
-        0.0, unit="N·s/m or N·m·s/rad", source=_SRC, doc="viscous coefficient (P4's mu), v > 0", min=0.0
+        0.0, unit="N·s/m or N·m·s/rad", source=_SRC, doc="viscous coefficient (P4's mu), v > 0", min=0.0,
+        search=(0.0, 1.0)
     )
-    viscous_neg: float = param(0.0, unit="N·s/m or N·m·s/rad", source=_SRC, doc="viscous coefficient, v < 0", min=0.0)
+    viscous_neg: float = param(0.0, unit="N·s/m or N·m·s/rad", source=_SRC, doc="viscous coefficient, v < 0", min=0.0,
+                               search=(0.0, 1.0))
 
     def validate(self, prefix: str) -> None:
         if self.fk_pos > self.fs_pos:

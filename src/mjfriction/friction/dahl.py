@@ -59,15 +59,20 @@ class Dahl(FrictionLaw):
     """
 
     name: ClassVar[str] = "dahl"
+    summary: ClassVar[str] = "Dahl with exponent i"
+    source: ClassVar[str] = "P4 eqs. 2-3"
     n_state: ClassVar[int] = 1
     state_names: ClassVar[tuple[str, ...]] = ("F",)
     state_units: ClassVar[tuple[str, ...]] = ("N or N·m",)
     sigma: float = param(
-        1.0e4, unit="N/m or N·m/rad", source=_SRC, doc="rest stiffness sigma", min=0.0, exclusive_min=True
+        1.0e4, unit="N/m or N·m/rad", source=_SRC, doc="rest stiffness sigma", min=0.0, exclusive_min=True,
+        search=(10.0, 2000.0)
     )
-    fc: float = param(1.0, unit="N or N·m", source=_SRC, doc="Coulomb level Fc", min=0.0, exclusive_min=True)
+    fc: float = param(1.0, unit="N or N·m", source=_SRC, doc="Coulomb level Fc", min=0.0, exclusive_min=True,
+                      search=(0.0, 0.3))
     exponent: float = param(
-        1.5, unit="-", source="P4 section 2 (i about 1.5)", doc="Dahl exponent i", min=0.0, exclusive_min=True
+        1.5, unit="-", source="P4 section 2 (i about 1.5)", doc="Dahl exponent i", min=0.0, exclusive_min=True,
+        search=(0.5, 3.0)
     )
 
     def initial_state(self):

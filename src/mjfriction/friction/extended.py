@@ -64,31 +64,38 @@ class ExtendedFriction(StaticFrictionLaw):
     """Load-dependent Stribeck friction of a servo's gearbox (see the module docstring)."""
 
     name: ClassVar[str] = "extended"
+    summary: ClassVar[str] = ("load-dependent Stribeck budget of a servo gearbox (BAM's M1-M6 as presets); sees the "
+                              "drive and external torques")
+    source: ClassVar[str] = "Duclusaud & Passault (BAM)"
     load_dependent: ClassVar[bool] = True
-    friction_base: float = param(0.05, unit=_T, source=_SRC, doc="f_b: Coulomb level", min=0.0)
-    friction_stribeck: float = param(0.0, unit=_T, source=_SRC, doc="f_s: Stribeck excess at rest", min=0.0)
+    friction_base: float = param(0.05, unit=_T, source=_SRC, doc="f_b: Coulomb level", min=0.0, search=(0.0, 0.2))
+    friction_stribeck: float = param(0.0, unit=_T, source=_SRC, doc="f_s: Stribeck excess at rest", min=0.0,
+                                     search=(0.0, 0.2))
     load_friction_base: float = param(0.0, unit="1", source=_SRC, doc="k_l: Coulomb level per N·m of |tau_e - tau_m|"
-                                      " (plain form)", min=0.0)
+                                      " (plain form)", min=0.0, search=(0.0, 0.5))
     load_friction_stribeck: float = param(0.0, unit="1", source=_SRC, doc="k_ls: Stribeck excess per N·m of "
-                                          "|tau_e - tau_m| (plain form)", min=0.0)
+                                          "|tau_e - tau_m| (plain form)", min=0.0, search=(0.0, 1.0))
     load_friction_motor: float = param(0.0, unit="1", source=_SRC, doc="k_m: weight of the drive torque "
-                                       "(directional form)", min=0.0)
+                                       "(directional form)", min=0.0, search=(0.0, 0.5))
     load_friction_external: float = param(0.0, unit="1", source=_SRC, doc="k_e: weight of the external torque "
-                                          "(directional form)", min=0.0)
+                                          "(directional form)", min=0.0, search=(0.0, 0.5))
     load_friction_motor_stribeck: float = param(0.0, unit="1", source=_SRC, doc="k_ms: the drive's weight in the "
-                                                "Stribeck excess (directional form)", min=0.0)
+                                                "Stribeck excess (directional form)", min=0.0, search=(0.0, 1.0))
     load_friction_external_stribeck: float = param(0.0, unit="1", source=_SRC, doc="k_es: the external torque's "
-                                                   "weight in the Stribeck excess (directional form)", min=0.0)
+                                                   "weight in the Stribeck excess (directional form)", min=0.0,
+                                                   search=(0.0, 1.0))
     load_friction_motor_quad: float = param(0.0, unit="1/(N·m)", source=_SRC, doc="q_m: quadratic term of the "
-                                            "drive torque (directional form)", min=0.0)
+                                            "drive torque (directional form)", min=0.0, search=(0.0, 0.01))
     load_friction_external_quad: float = param(0.0, unit="1/(N·m)", source=_SRC, doc="q_e: quadratic term of "
-                                               "the external torque (directional form)", min=0.0)
+                                               "the external torque (directional form)", min=0.0, search=(0.0, 0.01))
     dtheta_stribeck: float = param(0.2, unit="rad/s", source=_SRC + "; any positive velocity (BAM's fit searches "
                                    "0.1-3, its published XL330 files hold 4.17 and 3.19)", doc="v_s: Stribeck velocity",
-                                   min=0.0, exclusive_min=True)
+                                   min=0.0, exclusive_min=True, search=(0.01, 3.0))
     alpha: float = param(1.35, unit="1", source=_SRC + "; any positive exponent (BAM's fit searches 1-10, its "
-                         "published STS3215 M4 holds 0.87)", doc="Stribeck exponent", min=0.0, exclusive_min=True)
-    friction_viscous: float = param(0.1, unit="N·m·s/rad", source=_SRC, doc="f_v: viscous coefficient", min=0.0)
+                         "published STS3215 M4 holds 0.87)", doc="Stribeck exponent", min=0.0, exclusive_min=True,
+                         search=(0.5, 10.0))
+    friction_viscous: float = param(0.1, unit="N·m·s/rad", source=_SRC, doc="f_v: viscous coefficient", min=0.0,
+                                    search=(0.0, 1.0))
     directional: bool = param(False, unit="-", source=_SRC, doc="the directional form (M5, M6) instead of the "
                               "plain one")
     tau_drive: ClassVar[float] = 0.0  # the loads of a step (N·m): set on the copy loaded() returns, not parameters

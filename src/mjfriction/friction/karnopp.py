@@ -40,15 +40,19 @@ class Karnopp(FrictionLaw):
     """
 
     name: ClassVar[str] = "karnopp"
+    summary: ClassVar[str] = "Karnopp with stick band"
+    source: ClassVar[str] = "P0"
     # (low, high) pairs validate() wants ordered, low <= high (a fit searches the high one as an excess)
     ordered: ClassVar[tuple[tuple[str, str], ...]] = (("fc", "fs"),)
-    fc: float = param(6.0, unit="N or N·m", source=_SRC, doc="Coulomb level Fc", min=0.0)
-    fs: float = param(25.0, unit="N or N·m", source=_SRC, doc="maximum static level Fs", min=0.0)
+    fc: float = param(6.0, unit="N or N·m", source=_SRC, doc="Coulomb level Fc", min=0.0, search=(0.0, 0.3))
+    fs: float = param(25.0, unit="N or N·m", source=_SRC, doc="maximum static level Fs", min=0.0, search=(0.0, 0.5))
     dv: float = param(
-        0.02, unit="m/s or rad/s", source=_SRC, doc="half-width of the stick band", min=0.0, exclusive_min=True
+        0.02, unit="m/s or rad/s", source=_SRC, doc="half-width of the stick band", min=0.0, exclusive_min=True,
+        search=(0.001, 0.1)
     )
     viscous: float = param(
-        0.0, unit="N·s/m or N·m·s/rad", source="assumed: P0 has none; 0 disables", doc="viscous coefficient b", min=0.0
+        0.0, unit="N·s/m or N·m·s/rad", source="assumed: P0 has none; 0 disables", doc="viscous coefficient b", min=0.0,
+        search=(0.0, 1.0)
     )
     deadbeat: bool = param(
         True, unit="", source="departure from P0, see Notes", doc="cancel the residual velocity in the band"

@@ -37,26 +37,31 @@ class LuGre(FrictionLaw):
     """
 
     name: ClassVar[str] = "lugre"
+    summary: ClassVar[str] = "LuGre"
+    source: ClassVar[str] = "Canudas de Wit et al. 1995"
     # (low, high) pairs validate() wants ordered, low <= high (a fit searches the high one as an excess)
     ordered: ClassVar[tuple[tuple[str, str], ...]] = (("fc", "fs"),)
     n_state: ClassVar[int] = 1
     state_names: ClassVar[tuple[str, ...]] = ("z",)
     state_units: ClassVar[tuple[str, ...]] = ("m or rad",)
     sigma0: float = param(1e5, unit="N/m or N·m/rad", source=_SRC + " (value of their example)",
-                          doc="bristle stiffness", min=0.0, exclusive_min=True)
+                          doc="bristle stiffness", min=0.0, exclusive_min=True, search=(10.0, 2000.0))
     sigma1: float = param(
-        316.0, unit="N·s/m or N·m·s/rad", source=_SRC + " (sqrt(sigma0) for 1 kg)", doc="bristle damping", min=0.0
+        316.0, unit="N·s/m or N·m·s/rad", source=_SRC + " (sqrt(sigma0) for 1 kg)", doc="bristle damping", min=0.0,
+        search=(0.0, 20.0)
     )
     sigma2: float = param(
-        0.4, unit="N·s/m or N·m·s/rad", source=_SRC + " (value of their example)", doc="viscous coefficient", min=0.0
+        0.4, unit="N·s/m or N·m·s/rad", source=_SRC + " (value of their example)", doc="viscous coefficient", min=0.0,
+        search=(0.0, 1.0)
     )
     fc: float = param(1.0, unit="N or N·m", source=_SRC + " (value of their example)", doc="Coulomb level", min=0.0,
-                      exclusive_min=True)
+                      exclusive_min=True, search=(0.0, 0.3))
     fs: float = param(
-        1.5, unit="N or N·m", source=_SRC + " (value of their example)", doc="static level", min=0.0, exclusive_min=True
+        1.5, unit="N or N·m", source=_SRC + " (value of their example)", doc="static level", min=0.0,
+        exclusive_min=True, search=(0.0, 0.5)
     )
     vs: float = param(1e-3, unit="m/s or rad/s", source=_SRC + " (value of their example)", doc="Stribeck velocity",
-                      min=0.0, exclusive_min=True)
+                      min=0.0, exclusive_min=True, search=(0.01, 3.0))
 
     def validate(self, prefix: str) -> None:
         if self.fc > self.fs:

@@ -35,6 +35,8 @@ class ModifiedDahl(FrictionLaw):
     """
 
     name: ClassVar[str] = "modified_dahl"
+    summary: ClassVar[str] = "modified first-order Dahl (exact or the paper's eq. 9)"
+    source: ClassVar[str] = "P2 eqs. 7-9"
     n_state: ClassVar[int] = 1
     state_names: ClassVar[tuple[str, ...]] = ("z",)
     state_units: ClassVar[tuple[str, ...]] = ("N",)

@@ -27,16 +27,21 @@ class Stribeck(StaticFrictionLaw):
     """
 
     name: ClassVar[str] = "stribeck"
+    summary: ClassVar[str] = "Stribeck curve"
+    source: ClassVar[str] = "P4 eq. 4"
     # (low, high) pairs validate() wants ordered, low <= high (a fit searches the high one as an excess)
     ordered: ClassVar[tuple[tuple[str, str], ...]] = (("fk", "fs"),)
-    fs: float = param(1.0, unit="N or N·m", source=_SRC, doc="static (breakaway) level", min=0.0)
-    fk: float = param(0.5, unit="N or N·m", source=_SRC, doc="kinetic (Coulomb) level", min=0.0)
-    viscous: float = param(0.0, unit="N·s/m or N·m·s/rad", source=_SRC, doc="viscous coefficient (P4's mu)", min=0.0)
+    fs: float = param(1.0, unit="N or N·m", source=_SRC, doc="static (breakaway) level", min=0.0, search=(0.0, 0.5))
+    fk: float = param(0.5, unit="N or N·m", source=_SRC, doc="kinetic (Coulomb) level", min=0.0, search=(0.0, 0.3))
+    viscous: float = param(0.0, unit="N·s/m or N·m·s/rad", source=_SRC, doc="viscous coefficient (P4's mu)", min=0.0,
+                           search=(0.0, 1.0))
     v_stribeck: float = param(
-        0.01, unit="m/s or rad/s", source=_SRC, doc="Stribeck velocity Vstr", min=0.0, exclusive_min=True
+        0.01, unit="m/s or rad/s", source=_SRC, doc="Stribeck velocity Vstr", min=0.0, exclusive_min=True,
+        search=(0.01, 3.0)
     )
     shape: float = param(
-        2.0, unit="-", source="P4 eq. (4) (Gaussian)", doc="Stribeck exponent delta", min=0.0, exclusive_min=True
+        2.0, unit="-", source="P4 eq. (4) (Gaussian)", doc="Stribeck exponent delta", min=0.0, exclusive_min=True,
+        search=(0.5, 10.0)
     )
 
     def validate(self, prefix: str) -> None:

@@ -40,6 +40,8 @@ class Tustin(StaticFrictionLaw):
     """
 
     name: ClassVar[str] = "tustin"
+    summary: ClassVar[str] = "Tustin (reconstructed, see below)"
+    source: ClassVar[str] = "P1 eqs. 11, 15, 17-18"
     alpha0: float = param(8.0, unit="N", source="P1 section IV", doc="static friction level", min=0.0)
     mu: float = param(4.0, unit="N",
                       source="assumed: P1 gives no legible value; alpha0/2 keeps alpha0 > mu, the paper's stick-slip "

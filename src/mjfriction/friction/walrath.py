@@ -32,6 +32,8 @@ class Walrath(FrictionLaw):
     """
 
     name: ClassVar[str] = "walrath"
+    summary: ClassVar[str] = "first order, sigma- or fixed-omega form"
+    source: ClassVar[str] = "P4 eqs. 12-13"
     n_state: ClassVar[int] = 1
     state_names: ClassVar[tuple[str, ...]] = ("Tf",)
     state_units: ClassVar[tuple[str, ...]] = ("N·m or N",)

@@ -5,7 +5,7 @@ names; for another registered law, every numeric parameter with a search range) 
 its actuator description frees (``[fit] free``: the motor's kt, R, armature and q_offset, as BAM fits them) plus
 the firmware constants asked for (``free``, e.g. the STS3215's ``error_gain_ratio`` and ``goal_rate``, which BAM
 frees). Each is searched in its range, scaled to [0, 1]: the servo's from the description's ``[search]``, the
-law's from :data:`LAW_RANGES` (or its declared bounds) with the description's ``[search.friction]`` in place
+law's from :func:`law_ranges` (or its declared bounds) with the description's ``[search.friction]`` in place
 (an eRob's friction is N·m, a hobby servo's tenths of one); CMA-ES's own bound handling keeps candidates
 inside. A law whose ``ordered`` pairs must stay ordered (Stribeck's ``fk <= fs``) is searched in its low level
 and the excess of the high one over it, so that every candidate is a law the law accepts. The start is the
@@ -40,33 +40,23 @@ from .evaluate import Evaluator
 from .logs import MeasuredLog
 from .model import BenchModel, write_model
 
-__all__ = ["FitSpace", "space_for", "fit", "LAW_RANGES"]
+__all__ = ["FitSpace", "space_for", "fit", "law_ranges", "SEARCH_NOTE"]
 
-LAW_RANGES = {
-    "extended": {"friction_base": (0.0, 0.2), "friction_stribeck": (0.0, 0.2), "load_friction_base": (0.0, 0.5),
-                 "load_friction_stribeck": (0.0, 1.0), "load_friction_motor": (0.0, 0.5),
-                 "load_friction_external": (0.0, 0.5), "load_friction_motor_stribeck": (0.0, 1.0),
-                 "load_friction_external_stribeck": (0.0, 1.0), "load_friction_motor_quad": (0.0, 0.01),
-                 "load_friction_external_quad": (0.0, 0.01), "dtheta_stribeck": (0.01, 3.0), "alpha": (0.5, 10.0),
-                 "friction_viscous": (0.0, 1.0)},
-    "lugre": {"sigma0": (10.0, 2000.0), "sigma1": (0.0, 20.0), "sigma2": (0.0, 1.0), "fc": (0.0, 0.3),
-              "fs": (0.0, 0.5), "vs": (0.01, 3.0)},
-    "stribeck": {"fs": (0.0, 0.5), "fk": (0.0, 0.3), "viscous": (0.0, 1.0), "v_stribeck": (0.01, 3.0),
-                 "shape": (0.5, 10.0)},
-    "dahl": {"sigma": (10.0, 2000.0), "fc": (0.0, 0.3), "exponent": (0.5, 3.0)},
-    "karnopp": {"fc": (0.0, 0.3), "fs": (0.0, 0.5), "dv": (0.001, 0.1), "viscous": (0.0, 1.0)},
-    "classical": {"fs_pos": (0.0, 0.5), "fs_neg": (0.0, 0.5), "fk_pos": (0.0, 0.3), "fk_neg": (0.0, 0.3),
-                  "viscous_pos": (0.0, 1.0), "viscous_neg": (0.0, 1.0)},
-}
-"""Search ranges of the laws on a hobby servo's output shaft (an actuator description's ``[search.friction]``
-replaces them by name). ``extended``: BAM's (``bam/model.py``: max_friction_base 0.2, max_load_friction 0.5,
-the Stribeck loads 1, the quadratic 0.01, max_viscous_friction 1, alpha 1-10) but for the Stribeck velocity's
-0.01 floor (BAM's 0.1; its published STS3215 M5 and M6 hold 0.075) and alpha's 0.5 (its STS3215 M4 holds 0.87).
-The others (assumed:
-N·m levels around BAM's 0.05-0.1, viscous up to 1 N·m·s/rad against BAM's 0.05-0.08, a bristle stiffness
-whose 5 ms explicit step stays stable with the bench's 0.03 kg·m², Karnopp's stick band up to 0.1 rad/s).
-Not fitted: Tustin (P1's, its levels in N of a linear axis), Walrath and the modified Dahl (their papers'
-compensator forms)."""
+SEARCH_NOTE = """The default search ranges are declared with each law's parameters (``param(search=...)``,
+:func:`law_ranges`), for a hobby servo's output shaft; an actuator description's ``[search.friction]`` replaces
+them by name. ``extended``: BAM's (``bam/model.py``: max_friction_base 0.2, max_load_friction 0.5, the Stribeck
+loads 1, the quadratic 0.01, max_viscous_friction 1, alpha 1-10) but for the Stribeck velocity's 0.01 floor
+(BAM's 0.1; its published STS3215 M5 and M6 hold 0.075) and alpha's 0.5 (its STS3215 M4 holds 0.87). The others
+(assumed: N·m levels around BAM's 0.05-0.1, viscous up to 1 N·m·s/rad against BAM's 0.05-0.08, a bristle
+stiffness whose 5 ms explicit step stays stable with the bench's 0.03 kg·m², Karnopp's stick band up to 0.1
+rad/s). Not fitted: Tustin (P1's, its levels in N of a linear axis), Walrath and the modified Dahl (their
+papers' compensator forms)."""
+
+
+def law_ranges(cls: type) -> dict[str, tuple[float, float]]:
+    """The default search ranges a law class declares (``param(search=(low, high))``), by parameter."""
+    return {f.name: tuple(f.metadata["mjf"]["search"]) for f in dataclasses.fields(cls)
+            if f.metadata.get("mjf", {}).get("search") is not None}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -115,7 +105,7 @@ class FitSpace:
 
 def _fields(cls: type) -> dict[str, tuple[float | None, float | None]]:
     """The float parameters of a law class and their declared ``(min, max)`` (a law's search range where
-    :data:`LAW_RANGES` has none)."""
+    :func:`law_ranges` has none)."""
     hints = typing.get_type_hints(cls)
     out = {}
     for f in dataclasses.fields(cls):
@@ -140,9 +130,8 @@ def space_for(model: str, description: Description, free: tuple[str, ...] = (), 
     else:
         raise ConfigError("--model", "m1 ... m6 or a registered law (" + ", ".join(LAWS) + ")", got=model,
                           has_got=True)
-    law_name = cls.name
     bounds = {n: b for n, b in _fields(cls).items()}
-    bounds.update({n: b for n, b in LAW_RANGES.get(law_name, {}).items() if n in bounds})
+    bounds.update({n: b for n, b in law_ranges(cls).items() if n in bounds})
     bounds.update({n: b for n, b in description.friction_search.items() if n in bounds})
     if model not in MODELS:
         law_free = tuple(n for n, (lo, hi) in bounds.items() if lo is not None and hi is not None)
