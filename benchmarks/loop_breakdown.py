@@ -10,6 +10,7 @@ parts. Run ``python benchmarks/loop_breakdown.py [DURATION]`` (prints a Markdown
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 
@@ -54,9 +55,9 @@ def main(argv=None) -> None:
     calls = {k: 0 for k in PARTS}
     original = loop_mod.run_loop
 
-    def timed_loop(plant, controller, observer, sensors, reference, settings, recorder, *rest, **kw):
-        objs = {"plant": plant, "controller": controller, "observer": observer, "sensors": sensors,
-                "reference": reference, "recorder": recorder}
+    def timed_loop(parts, recorder, *rest, **kw):
+        objs = {"plant": parts.plant, "controller": parts.controller, "observer": parts.observer,
+                "sensors": parts.sensors, "reference": parts.reference, "recorder": recorder}
 
         def wrap(part, obj, meth):
             fn = getattr(obj, meth)
@@ -85,8 +86,9 @@ def main(argv=None) -> None:
                 objs[name] = Ref(wrap(part, obj, "__call__"))
             else:
                 setattr(obj, meth, wrap(part, obj, meth))
-        return original(objs["plant"], objs["controller"], objs["observer"], objs["sensors"], objs["reference"],
-                        settings, objs["recorder"], *rest, **kw)
+        timed = dataclasses.replace(parts, **{k: objs[k] for k in ("plant", "controller", "observer", "sensors",
+                                                                      "reference")})
+        return original(timed, objs["recorder"], *rest, **kw)
 
     import mjfriction.run.runner as runner_mod
 

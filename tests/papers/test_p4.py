@@ -75,7 +75,7 @@ class _Trace:
 @pytest.mark.parametrize("delay", [0.0, 0.5, 1.0])
 def test_computation_delay_shifts_the_command_by_d_periods(delay):
     """A constant command with computation delay d*T acts from d*T: thd(t) = (c3 u/c1)(1 - exp(-c1 (t - d T)))."""
-    from mjfriction.run.loop import LoopSettings, run_loop
+    from mjfriction.run.loop import LoopParts, LoopSettings, run_loop
     from mjfriction.run.sensors import Sensors
 
     p = DCMotor(DCMotorParams(ripple_amplitude=0.0), {"rotor_hinge": Classical(fs_pos=0, fs_neg=0, fk_pos=0, fk_neg=0)})
@@ -84,7 +84,7 @@ def test_computation_delay_shifts_the_command_by_d_periods(delay):
         T = 0.02
         st = LoopSettings(duration=0.2, physics_dt=0.001, control_period=T, log_period=T, input_delay=delay)
         rec = _Trace()
-        run_loop(p, _Constant(2.0), None, Sensors({}, np.random.default_rng(0)), lambda t: {}, st, rec)
+        run_loop(LoopParts(p, _Constant(2.0), None, Sensors({}, np.random.default_rng(0)), lambda t: {}, st), rec)
         for t, v in rec.rows[1:]:
             exact = c.c3 * 2.0 / c.c1 * (1 - math.exp(-c.c1 * max(0.0, t - delay * T)))
             assert v == pytest.approx(exact, rel=3e-3, abs=1e-9), (t, v, exact)

@@ -20,7 +20,9 @@ The loop knows nothing about any particular plant, controller or observer.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -29,7 +31,7 @@ from ..errors import ConfigError, DivergenceError
 from ..params import param, whole_multiple
 from .disturbance import check_limits
 
-__all__ = ["LoopSettings", "run_loop", "whole_multiple"]
+__all__ = ["LoopSettings", "LoopParts", "run_loop", "whole_multiple"]
 
 _BAD_STATE = tuple(int(w) for w in (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL,
                                     mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADCTRL))
@@ -124,15 +126,29 @@ def _check_commands(controller, u, plant) -> None:
                           "commands: docs/extend.md)")
 
 
-def run_loop(plant, controller, observer, sensors, reference, settings: LoopSettings, recorder,
-             progress=None, stop=None, disturbance=None, limits=None) -> None:
-    """Run the sampled-data loop (see the module docstring).
+@dataclass(frozen=True)
+class LoopParts:
+    """What one run's loop steps: the plant and what acts on it every control period.
 
-    ``stop`` (a :class:`~mjfriction.run.stopping.StopFlag`) ends the loop after the
-    period in which it is set, without the final sample. ``disturbance`` (a
-    :class:`~mjfriction.run.disturbance.Disturbance`) is set or cleared at the start
-    of every period; ``limits`` (signal -> bound) stop the run as diverged when a
-    true signal leaves its bound.
+    ``disturbance`` (a :class:`~mjfriction.run.disturbance.Disturbance`) is set or cleared at the start of
+    every period; ``limits`` (signal -> bound) stop the run as diverged when a true signal leaves its bound.
+    """
+
+    plant: Any
+    controller: Any
+    observer: Any  # None without one
+    sensors: Any
+    reference: Callable[[float], Mapping[str, float]]
+    settings: LoopSettings
+    disturbance: Any = None
+    limits: Mapping[str, float] | None = None
+
+
+def run_loop(parts: LoopParts, recorder, progress=None, stop=None) -> None:
+    """Run the sampled-data loop (see the module docstring) over ``parts`` into ``recorder``.
+
+    ``progress(k)`` is called after every period; ``stop`` (a :class:`~mjfriction.run.stopping.StopFlag`) ends
+    the loop after the period in which it is set, without the final sample.
 
     Raises
     ------
@@ -140,6 +156,8 @@ def run_loop(plant, controller, observer, sensors, reference, settings: LoopSett
         When the plant's state or the command becomes non-finite, or a signal
         leaves its limit; what was logged until then stays in ``recorder``.
     """
+    plant, controller, observer, sensors = parts.plant, parts.controller, parts.observer, parts.sensors
+    reference, settings, disturbance, limits = parts.reference, parts.settings, parts.disturbance, parts.limits
     n_sub, log_every, n_delay = settings.substeps, settings.log_every, settings.delay_steps
     T = settings.control_period
     d = plant.data

@@ -29,7 +29,7 @@ from ..paths import OutputFolder
 from ..sinks.mcap_sink import McapSink
 from ..sinks.recorder import Recorder, RunData
 from .disturbance import Disturbance
-from .loop import run_loop
+from .loop import LoopParts, run_loop
 from .scenario import Scenario, load_scenario, validate_raw, variant
 from .sensors import Sensors
 from .stopping import StopFlag
@@ -305,8 +305,8 @@ def _simulate(run: _Run, rec: Recorder, stop: StopFlag, progress: bool) -> tuple
     status, message = "ok", ""
     t0 = time.perf_counter()
     try:
-        run_loop(plant, run.controller, run.observer, run.sensors, sc.reference, sc.run, rec, prog, stop,
-                 run.disturbance, sc.limits)
+        run_loop(LoopParts(plant, run.controller, run.observer, run.sensors, sc.reference, sc.run, run.disturbance,
+                           sc.limits), rec, prog, stop)
         if stop:
             status, message = "interrupted", f"run interrupted by {stop.signal_name} at t = {plant.time:.6g} s"
     except DivergenceError as e:
