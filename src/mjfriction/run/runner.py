@@ -188,6 +188,29 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # 
     ConfigError
         For bad input (nothing is written then).
     """
+    sc, folder = _load(scenario, overrides, set, out, out_dir, write)
+    if plant is None:
+        plant = sc.build_plant()  # the model the scenario's validation compiled
+    else:
+        plant.reset()
+    with contextlib.ExitStack() as stack:
+        stack.callback(plant.close)
+        # From here to the end, SIGINT/SIGTERM only set a flag: the loop stops at the next period boundary and
+        # the files are finished; a second signal is deferred (stopping.StopFlag).
+        stop = stack.enter_context(StopFlag(handle_signals))
+        run = _build(sc, plant)
+        rec, files = _record(run, folder, stack, live, file_worker)
+        try:
+            status, message, wall = _simulate(run, rec, stop, progress)
+        except ConfigError:  # bad input seen at the first sample (a controller's commands): nothing is kept
+            for name in files.values():
+                Path(name).unlink(missing_ok=True)
+            raise
+        return _finish(run, rec, status, message, wall, folder, files, file_worker, stop)
+
+
+def _load(scenario, overrides, set, out, out_dir, write):  # noqa: A002 - the API's name
+    """The validated scenario and its output folder (None when nothing is written)."""
     if (
         out is not None
         and out_dir is not None
@@ -204,57 +227,53 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # 
     else:
         sc = load_scenario(scenario, overrides, set)
     folder = OutputFolder.of(out if out is not None else Path("runs") / sc.info.name) if write else None
-    if plant is None:
-        plant = sc.build_plant()  # the model the scenario's validation compiled
-    else:
-        plant.reset()
-    with contextlib.ExitStack() as stack:
-        stack.callback(plant.close)
-        # From here to the end, SIGINT/SIGTERM only set a flag: the loop stops at the next period boundary and
-        # the files are finished; a second signal is deferred (stopping.StopFlag).
-        stop = stack.enter_context(StopFlag(handle_signals))
-        run = _build(sc, plant)
-        files: dict[str, Path] = {}
-        sinks = []
-        if folder is not None:
-            stack.enter_context(folder.lock())  # a second writer of this folder is refused (exit 2)
-            for stale in RUN_FILES:  # a reused folder keeps nothing of the previous run
-                (folder.path / stale).unlink(missing_ok=True)
-            if sc.outputs.mcap:
-                files["mcap"] = folder.path / "run.mcap"
-        batch = sc.outputs.flush_every
-        if "mcap" in files or live is not None:  # the file and the live view share the writer's channels
-            attachments = _attachments(sc, plant)
-            # the MCAP written in the worker, beside the loop; here with a live view or where it did not start
-            sink = (file_worker.mcap_sink(files["mcap"], flush_every=sc.outputs.flush_every, attachments=attachments)
-                    if file_worker is not None and live is None else None)
-            sinks.append(sink or McapSink(files.get("mcap"), flush_every=sc.outputs.flush_every,
-                                          attachments=attachments, server=live))
-            if live is not None:
-                from ..sinks.live import live_batch
+    return sc, folder
 
-                batch = live_batch(sc.outputs.flush_every, sc.run.control_period * sc.run.log_every)
-        rec = Recorder(plant, run.sensors, run.controller, run.observer, sinks, metadata=run.metadata,
-                       capacity=sc.run.n_control // sc.run.log_every + 1, batch=batch)
-        try:
-            status, message, wall = _simulate(run, rec, stop, progress)
-        except ConfigError:  # bad input seen at the first sample (a controller's commands): nothing is kept
-            if folder is not None:
-                for name in files.values():
-                    Path(name).unlink(missing_ok=True)
-            raise
-        data = rec.data()
-        jobs = _file_jobs(sc, folder.path, data, plant.contract, files) if folder is not None else {}
-        # written there while this process goes on; here where this process has the libraries already (the
-        # worker's import would be waited for) or where it cannot take them
-        handed = (file_worker is not None and bool(jobs) and not file_worker.libraries_here()
-                  and file_worker.submit(data, jobs))
-        summary = with_units(_summarize(run, data, status, message, wall), plant.contract)
-        if folder is not None:
-            files.update(_write(folder.path, data, summary, jobs, file_worker if handed else None))
-        return RunResult(scenario=sc, out_dir=folder.path if folder is not None else None, data=data,
-                         summary=summary, status=status, message=message, files=files,
-                         stopped_by=stop.signal_name)
+
+def _record(run: _Run, folder, stack: contextlib.ExitStack, live, file_worker) -> tuple[Recorder, dict[str, Path]]:
+    """The run's recorder and its sinks: the folder locked and emptied of a previous run's files, the MCAP
+    written in the file worker (beside the loop), or here with a live view or where the worker did not start."""
+    sc, plant = run.sc, run.plant
+    files: dict[str, Path] = {}
+    sinks = []
+    if folder is not None:
+        stack.enter_context(folder.lock())  # a second writer of this folder is refused (exit 2)
+        for stale in RUN_FILES:  # a reused folder keeps nothing of the previous run
+            (folder.path / stale).unlink(missing_ok=True)
+        if sc.outputs.mcap:
+            files["mcap"] = folder.path / "run.mcap"
+    batch = sc.outputs.flush_every
+    if "mcap" in files or live is not None:  # the file and the live view share the writer's channels
+        attachments = _attachments(sc, plant)
+        sink = (file_worker.mcap_sink(files["mcap"], flush_every=sc.outputs.flush_every, attachments=attachments)
+                if file_worker is not None and live is None else None)
+        sinks.append(sink or McapSink(files.get("mcap"), flush_every=sc.outputs.flush_every,
+                                      attachments=attachments, server=live))
+        if live is not None:
+            from ..sinks.live import live_batch
+
+            batch = live_batch(sc.outputs.flush_every, sc.run.control_period * sc.run.log_every)
+    rec = Recorder(plant, run.sensors, run.controller, run.observer, sinks, metadata=run.metadata,
+                   capacity=sc.run.n_control // sc.run.log_every + 1, batch=batch)
+    return rec, files
+
+
+def _finish(run: _Run, rec: Recorder, status: str, message: str, wall: float, folder, files: dict[str, Path],
+            file_worker, stop: StopFlag) -> RunResult:
+    """The run's summary and files, written (the Rerun file and the plot by the worker where it can take
+    them while this process writes the summary), and the result."""
+    sc, plant = run.sc, run.plant
+    data = rec.data()
+    jobs = _file_jobs(sc, folder.path, data, plant.contract, files) if folder is not None else {}
+    # written there while this process goes on; here where this process has the libraries already (the
+    # worker's import would be waited for) or where it cannot take them
+    handed = (file_worker is not None and bool(jobs) and not file_worker.libraries_here()
+              and file_worker.submit(data, jobs))
+    summary = with_units(_summarize(run, data, status, message, wall), plant.contract)
+    if folder is not None:
+        files.update(_write(folder.path, data, summary, jobs, file_worker if handed else None))
+    return RunResult(scenario=sc, out_dir=folder.path if folder is not None else None, data=data,
+                     summary=summary, status=status, message=message, files=files, stopped_by=stop.signal_name)
 
 
 @dataclass
