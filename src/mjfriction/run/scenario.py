@@ -433,52 +433,67 @@ def validate_raw(raw: dict, path: str) -> Scenario:
 _FRICTION_OPTIONS = tuple(f.name for f in dataclasses.fields(FrictionOptions))
 
 
-def _validate(raw: dict, path: str) -> Scenario:
-    from ..plugins import load_entry_points
-
-    load_entry_points()  # installed plugins' laws, controllers and observers (once per process)
-    load_plugins(raw, path)  # the scenario's own plugin files ([plugins] files), before any type is looked up
-    if "sweep" in raw and "scenario" not in raw:
-        raise ConfigError("sweep", "a scenario file (this is a sweep file: run it with `mjfriction sweep`)")
-    for k in raw:
-        if k not in SECTIONS:
-            raise ConfigError(k, "one of the sections " + ", ".join(SECTIONS))
+def _info(raw: dict, path: str, v: dict) -> dict:
     info = build(ScenarioInfo, _table(raw, "scenario"), "scenario")
     if not info.name:
         info = ScenarioInfo(name=Path(path).stem, description=info.description, model=info.model, figure=info.figure)
         check_name(info.name, "scenario.name (from the file's name)")
-    run = build(LoopSettings, _table(raw, "run"), "run")
-    plant_cls, model_file = resolve_model(info.model, path)
+    return {"info": info}
+
+
+def _run_section(raw: dict, path: str, v: dict) -> dict:
+    return {"run": build(LoopSettings, _table(raw, "run"), "run")}
+
+
+def _plant_section(raw: dict, path: str, v: dict) -> dict:
+    plant_cls, model_file = resolve_model(v["info"].model, path)
     try:
         plant = build(plant_cls.Params, _table(raw, "plant"), "plant")
     except ConfigError:
         if model_file is not None:  # a model file that is not MJCF is the error to name (scenario.model)
             plant_cls.declare(plant_cls.Params(), model_file)
         raise
-    contract = plant_cls.declare(plant, model_file)
+    return {"plant_class": plant_cls, "model_file": model_file, "plant": plant,
+            "contract": plant_cls.declare(plant, model_file)}
+
+
+def _friction_section(raw: dict, path: str, v: dict) -> dict:
     ftab = dict(_table(raw, "friction"))
     options = build(FrictionOptions, {k: ftab.pop(k) for k in _FRICTION_OPTIONS if k in ftab}, "friction")
-    replace = options.replace_model_friction
-    friction, common = make_friction(ftab, contract.friction_joints, "friction")
-    per_joint = any(isinstance(v, dict) for v in ftab.values()) or len(contract.friction_joints) > 1
-    resolved_friction = friction_table(friction, common, "law" in ftab, per_joint)
-    if replace:
-        resolved_friction["replace_model_friction"] = True
-    reference = make_references(_table(raw, "reference"), contract.coordinates, "reference")
+    joints = v["contract"].friction_joints
+    friction, common = make_friction(ftab, joints, "friction")
+    per_joint = any(isinstance(x, dict) for x in ftab.values()) or len(joints) > 1
+    resolved = friction_table(friction, common, "law" in ftab, per_joint)
+    if options.replace_model_friction:
+        resolved["replace_model_friction"] = True
+    return {"friction": friction, "friction_resolved": resolved,
+            "replace_model_friction": options.replace_model_friction}
+
+
+def _reference_section(raw: dict, path: str, v: dict) -> dict:
+    return {"reference": make_references(_table(raw, "reference"), v["contract"].coordinates, "reference")}
+
+
+def _parts_section(raw: dict, path: str, v: dict) -> dict:
+    """The controller and the observer, each paired with the plant's contract."""
     ctype, controller = _typed(raw, "controller", CONTROLLERS)
     otype, observer = _typed(raw, "observer", OBSERVERS)
     for section, kind, params, registry in (("controller", ctype, controller, CONTROLLERS),
                                             ("observer", otype, observer, OBSERVERS)):
         cls = registry[kind][0]
         if cls is not None:
-            check_pairing(contract, cls, section, kind)
+            check_pairing(v["contract"], cls, section, kind)
             check = getattr(cls, "check_contract", None)
             if check is not None:
-                check(params, contract, section)
+                check(params, v["contract"], section)
     if getattr(controller, "velocities", None) == "observer" and otype == "none":
         raise ConfigError("controller.velocities", "an [observer] that estimates the velocities (type = "
                           "'reduced_order' or 'full_order') when velocities = 'observer'", got="observer", has_got=True)
-    available = contract.signal_units
+    return {"controller_type": ctype, "controller": controller, "observer_type": otype, "observer": observer}
+
+
+def _sensors_section(raw: dict, path: str, v: dict) -> dict:
+    available = v["contract"].signal_units
     sensors = {}
     for name, sub in _table(raw, "sensors").items():
         if name not in available:
@@ -486,23 +501,54 @@ def _validate(raw: dict, path: str) -> Scenario:
         if not isinstance(sub, dict):
             raise ConfigError(f"sensors.{name}", "a table", got=sub, has_got=True)
         sensors[name] = build(SensorParams, sub, f"sensors.{name}")
-    outputs = build(Outputs, _table(raw, "outputs"), "outputs")
+    return {"sensors": sensors}
+
+
+def _outputs_section(raw: dict, path: str, v: dict) -> dict:
+    return {"outputs": build(Outputs, _table(raw, "outputs"), "outputs")}
+
+
+def _analysis_section(raw: dict, path: str, v: dict) -> dict:
     analysis = build(AnalysisSettings, _table(raw, "analysis"), "analysis")
-    problem = window_problem(run.duration, analysis, "tail" in _table(raw, "analysis"))
+    problem = window_problem(v["run"].duration, analysis, "tail" in _table(raw, "analysis"))
     if problem:
         raise ConfigError(problem[0], problem[1], got=problem[2], has_got=True, also=("run.duration",))
-    study = build(Study, _table(raw, "study"), "study") if "study" in raw else None
-    disturbance = build(DisturbanceParams, _table(raw, "disturbance"), "disturbance") if "disturbance" in raw else None
-    limits = build_limits(_table(raw, "limits"), available)
-    sc = Scenario(path=path, info=info, run=run, plant=plant, friction=friction, reference=reference,
-                  controller_type=ctype, controller=controller, observer_type=otype, observer=observer,
-                  sensors=sensors, outputs=outputs, analysis=analysis, study=study, disturbance=disturbance,
-                  limits=limits, raw=raw,
-                  plant_class=plant_cls, model_file=model_file, contract=contract,
-                  friction_resolved=resolved_friction, replace_model_friction=replace)
+    return {"analysis": analysis}
+
+
+def _optional_sections(raw: dict, path: str, v: dict) -> dict:
+    """``[study]``, ``[disturbance]`` (present or not) and ``[limits]``."""
+    return {"study": build(Study, _table(raw, "study"), "study") if "study" in raw else None,
+            "disturbance": (build(DisturbanceParams, _table(raw, "disturbance"), "disturbance")
+                            if "disturbance" in raw else None),
+            "limits": build_limits(_table(raw, "limits"), v["contract"].signal_units)}
+
+
+VALIDATION = (_info, _run_section, _plant_section, _friction_section, _reference_section, _parts_section,
+              _sensors_section, _outputs_section, _analysis_section, _optional_sections)
+"""The scenario's sections, validated in this order, each from the file's tables and what the ones before it
+gave (the plant's contract for the friction, the reference, the parts and the sensors): the first error is
+the one reported."""
+
+
+def _validate(raw: dict, path: str) -> Scenario:
+    from ..plugins import load_entry_points
+
+    load_entry_points()  # installed plugins' laws, controllers and observers (once per process)
+    load_plugins(raw, path)  # the scenario's own plugin files ([plugins] files), before any type is looked up
+    if "sweep" in raw and "scenario" not in raw:
+        raise ConfigError("sweep", "a scenario file (this is a sweep file: run it with `mjfriction sweep`)")
+    for key in raw:
+        if key not in SECTIONS:
+            raise ConfigError(key, "one of the sections " + ", ".join(SECTIONS))
+    v: dict = {}
+    for section in VALIDATION:
+        v.update(section(raw, path, v))
+    sc = Scenario(path=path, raw=raw, **v)
+    run, study, disturbance = v["run"], v["study"], v["disturbance"]
     if study is not None:
-        for v in study.values:  # every variant must validate too
-            variant(sc, v)
+        for value in study.values:  # every variant must validate too
+            variant(sc, value)
     else:  # the model must compile with these parameters (MuJoCo's own checks: masses, inertias, ...)
         plant = sc.build_plant()
         try:
