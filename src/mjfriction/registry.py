@@ -324,8 +324,7 @@ def _check_name(name: Any, registry: dict, what: str, obj: Any) -> str:
     taken = registry.get(name)
     if isinstance(taken, tuple):  # controllers and observers: (class, parameters)
         taken = taken[0]
-    if name in registry and taken is not obj:  # registering the same class again is harmless
-        raise ValueError(f"the {what} name {name!r} is taken by {_owner(taken)}; {_owner(obj)} needs another")
+    _refuse_taken(name, what, taken, obj)
     return name
 
 

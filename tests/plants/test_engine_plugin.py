@@ -18,16 +18,13 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjfriction.engine import BuildError, laws, library, load_plugin, plugin_config
+from mjfriction.engine import laws, library, load_plugin, plugin_config
 from mjfriction.engine.export import attach_law, attach_servo, plugin_spec, servo_spec
 from mjfriction.friction import Classical, Dahl, Karnopp, LuGre, ModifiedDahl, Stribeck, Tustin, Walrath
 from mjfriction.friction.extended import ExtendedFriction
 from mjfriction.friction.stick import solve_stick
 
-try:
-    load_plugin()
-except BuildError as e:  # no C compiler here: the plugin cannot be tested (the Python paths still run)
-    pytest.skip(f"engine plugin not available: {e}", allow_module_level=True)
+load_plugin()  # a required part (tools/setup.sh installs a C compiler): a failed build fails here, naming why
 
 H = 1e-3
 LAWS = [

@@ -19,7 +19,7 @@ from pathlib import Path
 
 from .build import BuildError
 
-__all__ = ["load_plugin", "plugin_config", "library", "PLUGIN", "BuildError", "laws", "engine_serves"]
+__all__ = ["load_plugin", "plugin_config", "library", "PLUGIN", "BuildError", "laws", "engine_serves", "has_kernel"]
 
 PLUGIN = "mjfriction.friction"
 """The registered name of the friction actuator plugin."""
@@ -70,9 +70,13 @@ def engine_serves(friction_laws) -> bool:
             _available = False
     if not _available:
         return False
-    table = laws()
-    return all(law.name in table and type(law).__module__.startswith("mjfriction.friction.")
-               for law in friction_laws)
+    return all(has_kernel(law) for law in friction_laws)
+
+
+def has_kernel(law) -> bool:
+    """Whether ``law`` is a shipped law with a kernel in the library (a law written in Python, even one
+    deriving from a shipped class, is not)."""
+    return law.name in laws() and type(law).__module__.startswith("mjfriction.friction.")
 
 
 def _hand_over_lapack(lib: ctypes.CDLL) -> None:

@@ -129,15 +129,12 @@ class Plant:
         engine plugin (named), the plugin not loadable here, or the Python path asked for."""
         if self.friction_path != "python":
             return ""
-        from ..engine import BuildError
-        from ..engine import laws as engine_laws
+        from ..engine import BuildError, has_kernel
 
         try:
-            table = engine_laws()
+            own = [f"'{law.name}' on joint {j}" for j, law in self.friction.items() if not has_kernel(law)]
         except BuildError as e:  # the library neither loads nor builds here
             return f"the engine plugin is not available here ({e})"
-        own = [f"'{law.name}' on joint {j}" for j, law in self.friction.items()
-               if law.name not in table or not type(law).__module__.startswith("mjfriction.friction.")]
         if own:
             return f"law {', '.join(own)} has no kernel in the engine plugin (a law written in Python)"
         return 'run.injection = "python"'

@@ -367,7 +367,7 @@ def scenario_from(raw: dict, path: str, layers=()) -> Scenario:
     raw = copy.deepcopy(raw)
     try:
         for pairs, _ in layers:
-            for key, value in order_overrides(kv for pair in pairs for kv in flatten_overrides(dict([pair]))):
+            for key, value in order_overrides(kv for k, v in pairs for kv in flatten_overrides({k: v})):
                 apply_override(raw, key, value)
         return _validate(raw, path)
     except ConfigError as e:
