@@ -165,11 +165,16 @@ def test_run_line_says_what_its_times_count(tmp_path, capsys):
     assert m and float(m.group(1)) <= float(m.group(2)), line
 
 
-def test_a_run_compiles_its_model_once_and_checks_its_folder_once(tmp_path, monkeypatch):
-    """Loading and running a scenario (a sweep's base too) compiles the model once: the run takes the plant the
-    validation compiled; ``mjfriction run`` checks the output folder once, where it enters. Mutations caught:
-    build_plant compiling a new model beside the validation's; the runner checking a checked folder again; the
-    sweep validating its base twice."""
+def test_a_loaded_scenario_is_a_plain_value_and_a_run_checks_its_folder_once(tmp_path, monkeypatch):
+    """The validation compiles the model once to check it (MuJoCo's own checks) and keeps nothing: the
+    scenario is a plain value (equal to a copy, pickled whole), and each run builds its own plant (a compile is
+    1.3-2.2 ms on every shipped scenario); ``mjfriction run`` checks the output folder once, where it enters.
+    Mutations caught: the validation not compiling (a model MuJoCo refuses would pass the load); a plant kept
+    on the scenario (shared by two runs); the runner checking a checked folder again; the sweep validating its
+    base twice."""
+    import dataclasses
+    import pickle
+
     import mjfriction.paths as paths
     import mjfriction.run.runner as runner
     from mjfriction.plants.base import Plant
@@ -187,18 +192,24 @@ def test_a_run_compiles_its_model_once_and_checks_its_folder_once(tmp_path, monk
         return check(path, key)
     monkeypatch.setattr(Plant, "__init__", counting_init)
     monkeypatch.setattr(paths, "check_output_dir", counting_check)
-    res = runner.run_scenario("p1_pid", set={"run.duration": 0.2})
-    assert res.ok and built == ["Wagon"]
+    sc = runner.load_scenario("p1_pid", set={"run.duration": 0.2})
+    assert built == ["Wagon"]  # the validation's check
+    assert pickle.loads(pickle.dumps(sc)) == sc == dataclasses.replace(sc)
+    assert not any(isinstance(v, Plant) for v in vars(sc).values())
+    first, second = sc.build_plant(), sc.build_plant()
+    try:
+        assert first is not second and first.model is not second.model
+    finally:
+        first.close()
+        second.close()
+    built.clear()
+    assert runner.run_scenario(sc).ok and built == ["Wagon"]
     built.clear()
     assert main(["run", "p1_pid", "--set", "run.duration=0.2", "--out", str(tmp_path / "o"), "--no-progress"]) == 0
-    assert built == ["Wagon"] and checked == [str(tmp_path / "o")]
+    assert built == ["Wagon", "Wagon"] and checked == [str(tmp_path / "o")]  # the check, the run
     built.clear()
     load_sweep("p1_stickslip_map")
     assert built == ["Wagon"]
-    # a copy with other parameters compiles its own model (the kept plant is the original's only)
-    import dataclasses
-
-    sc = runner.load_scenario("p1_pid")
     heavier = dataclasses.replace(sc, plant=dataclasses.replace(sc.plant, mass=2.0))
     plant = heavier.build_plant()
     try:

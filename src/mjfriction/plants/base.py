@@ -202,8 +202,7 @@ class Plant:
 
     def open(self) -> None:
         r"""Serve this plant's friction from now on (the constructor calls it) and reset it: a plant
-        :meth:`close`\ d and opened again runs as one just built, without compiling its model again (a
-        scenario's validation hands the plant it compiled to the run this way)."""
+        :meth:`close`\ d and opened again runs as one just built, without compiling its model again."""
         if not self._open:
             dispatcher.register(self.model, self._bindings, self.data,
                                 periodic=() if self.engine else self._periodic, engine=self.engine)

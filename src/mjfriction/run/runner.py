@@ -190,7 +190,7 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # 
     """
     sc, folder = _load(scenario, overrides, set, out, out_dir, write)
     if plant is None:
-        plant = sc.build_plant()  # the model the scenario's validation compiled
+        plant = sc.build_plant()
     else:
         plant.reset()
     with contextlib.ExitStack() as stack:

@@ -144,7 +144,8 @@ class Study:
 
 @dataclass(frozen=True)
 class Scenario:
-    """A validated scenario (every part built; its model compiled once, kept for the first :meth:`build_plant`)."""
+    """A validated scenario: a plain value (every part built and checked; its model compiled once to check it,
+    not kept: :meth:`build_plant` compiles the plant of each run)."""
 
     path: str
     info: ScenarioInfo
@@ -168,14 +169,6 @@ class Scenario:
     contract: Contract | None = field(repr=False, default=None)
     friction_resolved: dict = field(repr=False, default_factory=dict)
     replace_model_friction: bool = False  # [friction] replace_model_friction: the model's own frictionloss zeroed
-    # The plant validation compiled (closed), handed to the first build_plant(): a scenario's model is
-    # compiled once. Not part of the value: not compared, not pickled, not copied (init=False: a
-    # dataclasses.replace() of the scenario, with other parameters, compiles its own).
-    _compiled: list = field(init=False, repr=False, compare=False, default_factory=list)
-
-    def __getstate__(self):
-        return {**self.__dict__, "_compiled": []}
-
     def resolved(self) -> dict[str, Any]:
         """The scenario with every default filled in (as written to the MCAP metadata)."""
         ref = self.reference.resolved()
@@ -200,12 +193,8 @@ class Scenario:
         return json.dumps(self.resolved(), indent=2, ensure_ascii=False)
 
     def build_plant(self):
-        """The scenario's plant, compiled, with its friction injected (the caller closes it). The first call
-        returns the plant the scenario's validation compiled (reset); later ones compile a new one."""
-        if self._compiled:
-            plant = self._compiled.pop()
-            plant.open()
-            return plant
+        """The scenario's plant, compiled, with its friction injected (the caller closes it). Each call compiles
+        its own (about 1.5 ms on every shipped scenario), so the scenario stays a plain value."""
         return self.plant_class(self.plant, self.friction, physics_dt=self.run.physics_dt, model=self.model_file,
                                 native=self.run.injection == "native",
                                 replace_model_friction=self.replace_model_friction)
@@ -556,7 +545,6 @@ def _validate(raw: dict, path: str) -> Scenario:
                 Disturbance(disturbance, plant, run.control_period)
         finally:
             plant.close()
-        sc._compiled.append(plant)  # the run takes this one (build_plant) instead of compiling again
     return sc
 
 
