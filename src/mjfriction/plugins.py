@@ -1,8 +1,8 @@
-"""Your own friction laws, controllers and observers, usable by name from scenarios, the CLI and sweeps.
+"""Your own friction laws, plants, controllers, observers and actuator descriptions, usable by name from
+scenarios, the CLI and sweeps.
 
-Three ways in, to the one registry (:mod:`mjfriction.registry`: :data:`~mjfriction.registry.LAWS`,
-:data:`~mjfriction.registry.CONTROLLERS`, :data:`~mjfriction.registry.OBSERVERS`), the way the shipped parts
-enter it too:
+Three ways in, to the one registry (:mod:`mjfriction.registry`, its table of kinds
+:data:`~mjfriction.registry.KINDS`), the way the shipped parts enter it too:
 
 * a decorator, for a script or notebook (the classes exist in that process and in the worker processes a
   local sweep forks from it)::
@@ -18,17 +18,27 @@ enter it too:
 
 * a Python entry point, for a package (found in every process, the CLI's and a Ray worker's included)::
 
-      [project.entry-points."mjfriction.laws"]          # or mjfriction.controllers, mjfriction.observers
+      [project.entry-points."mjfriction.laws"]   # or .plants, .controllers, .observers, .actuators
       my_law = "my_package.friction:MyLaw"
 
   Entry points are loaded the first time a scenario is validated (:func:`load_entry_points`). A controller
-  or observer entry point names the class; its parameter dataclass is the class's ``Params`` attribute.
+  or observer entry point names the class; its parameter dataclass is the class's ``Params`` attribute. An
+  actuator entry point names a :class:`~mjfriction.actuators.description.Description` or its file's path.
 
 A name already taken (a shipped one included) is refused, so a plugin cannot silently replace a law a
 reproduction depends on. A law of your own runs through the Python callbacks (the engine plugin,
 :mod:`mjfriction.engine`, has kernels for the shipped laws only).
 """
 
-from .registry import GROUPS, load_entry_points, register_controller, register_law, register_observer, register_plant
+from .registry import (
+    KINDS,
+    load_entry_points,
+    register_actuator,
+    register_controller,
+    register_law,
+    register_observer,
+    register_plant,
+)
 
-__all__ = ["register_law", "register_controller", "register_observer", "register_plant", "load_entry_points", "GROUPS"]
+__all__ = ["register_law", "register_controller", "register_observer", "register_plant", "register_actuator",
+           "load_entry_points", "KINDS"]

@@ -1,32 +1,42 @@
-"""The one registry: friction laws, plants, controllers, observers, metrics, sweep reports, CLI subcommands.
+"""The one registry: every kind of part in one table (:data:`KINDS`), one loader (:func:`load`), one lock,
+one clash rule.
 
-Shipped parts and users' parts enter the same way, by decorator: :func:`register_law`,
-:func:`register_plant`, :func:`register_controller`, :func:`register_observer` (a law's module decorates its
-class, as a user's script does; :mod:`mjfriction.plugins` is the user-facing name of the same functions),
-:func:`metrics`, :func:`report`, :func:`command` and :func:`report_command`. A name already taken is
-refused. Installed packages add parts through entry points: the groups ``mjfriction.laws``,
-``mjfriction.controllers``, ``mjfriction.observers`` (one class each, :func:`load_entry_points`) and
-``mjfriction.plugins`` (a package that registers whatever it has when imported, :func:`load`).
+The kinds: friction ``laws``, ``plants``, ``controllers``, ``observers``, paper ``metrics``, sweep ``reports``,
+CLI ``commands``, ``reproductions`` (the papers' ``mjfriction report`` entries) and servo ``actuators``
+(descriptions). Shipped parts and users' parts enter the same way, by decorator: :func:`register_law`,
+:func:`register_plant`, :func:`register_controller`, :func:`register_observer`, :func:`register_actuator`
+(a part's module decorates its class, as a user's script does; :mod:`mjfriction.plugins` is the user-facing
+name of the same functions), :func:`metrics`, :func:`report`, :func:`command` and :func:`report_command`. A
+name already taken is refused, naming both owners (:func:`_refuse_taken`, the one rule).
 
-A plugin is a package named in the entry-point group ``mjfriction.plugins`` (this project's own
-``pyproject.toml`` names the five paper packages, ``mjfriction.papers.p0`` ... ``p4``; a lab's package
-names itself the same way). It registers its parts here when imported; :func:`load` imports every
-plugin once, by its entry point, so the runner, the sweeps and the CLI use paper code through this
-registry without naming a paper (``tests/unit/test_layering.py`` holds that no module outside
-``mjfriction.papers`` imports it).
+Installed packages add parts through entry points: one part each in the groups ``mjfriction.laws``,
+``mjfriction.plants``, ``mjfriction.controllers``, ``mjfriction.observers`` and ``mjfriction.actuators`` (the
+:attr:`Kind.group` of each kind), or a whole package in ``mjfriction.plugins`` (:data:`PLUGIN_GROUP`) that
+registers whatever it has when imported. This project's built-in subcommands are such a package
+(:mod:`mjfriction.commands`, entry point ``core``), as are the five papers and the identification's
+reproduction: the CLI, the runner and the sweeps use them through this registry without naming them
+(``tests/unit/test_layering.py`` holds that no module outside ``mjfriction.papers`` imports a paper).
 
-* :func:`metrics` registers a function ``fn(data, settings, windows) -> dict``
-  and the names, units and meanings of the metrics it returns (they join the
-  summary of every run, and sweeps may collect them);
-* :func:`report` registers a sweep report ``fn(rows, sweep, out_dir) -> files``
-  under the name a sweep file gives as ``[sweep] report``;
-* :func:`command` registers a CLI subcommand: ``configure(parser)`` adds its
-  arguments, ``run(args) -> exit status`` runs it.
+A plugin package ships an index (:data:`INDEX`, ``index.toml`` beside its ``__init__.py``) of what it
+registers, generated from its registrations (``python -m mjfriction.registry``; a test holds it current), so
+that it is imported only when one of its parts is asked for: a subcommand that runs, a sweep's report, a
+reproduction, and its metrics when a run logged the signals they read (``needs``); a package without an
+index is imported whenever its kinds are looked up. Building the CLI's parser imports no plugin but the one
+whose subcommand runs; a run on the wagon imports P1's package only.
+
+* :func:`metrics` registers a function ``fn(data, settings, windows) -> dict``, the names, units and meanings
+  of the metrics it returns (they join the summary of every run that logged what it ``needs``, and sweeps
+  may collect them) and the signals it reads;
+* :func:`report` registers a sweep report ``fn(rows, sweep, out_dir) -> files`` under the name a sweep file
+  gives as ``[sweep] report``;
+* :func:`command` registers a CLI subcommand: ``configure(parser)`` adds its arguments, ``run(args) -> exit
+  status`` runs it.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import importlib
 import importlib.util
@@ -39,43 +49,13 @@ from pathlib import Path
 from typing import Any
 
 __all__ = [
-    "LAWS",
-    "PLANTS",
-    "CONTROLLERS",
-    "OBSERVERS",
-    "import_package_modules",
-    "register_law",
-    "register_plant",
-    "register_controller",
-    "register_observer",
-    "load_entry_points",
-    "load_plugin_file",
-    "metric_units",
-    "GROUPS",
-    "metrics",
-    "report",
-    "command",
-    "report_command",
-    "load",
-    "paper_metrics",
-    "all_metrics",
-    "reports",
-    "commands",
-    "reproductions",
-    "Subcommand",
-    "COMMAND_INDEX",
-    "command_index",
-    "command_index_text",
-    "load_plugin",
+    "KINDS", "Kind", "LAWS", "PLANTS", "CONTROLLERS", "OBSERVERS", "ACTUATORS", "PLUGIN_GROUP", "INDEX",
+    "load", "load_entry_points", "load_plugin", "load_plugin_file", "import_package_modules", "indexes",
+    "register_law", "register_plant", "register_controller", "register_observer", "register_actuator",
+    "metrics", "report", "command", "report_command", "Subcommand", "MetricFunction",
+    "paper_metrics", "all_metrics", "metric_units", "reports", "report_names", "find_report",
+    "commands", "find_command", "command_index", "reproductions", "index_text",
 ]
-
-_METRICS: dict[str, tuple[str, str]] = {}
-_METRIC_FNS: list[Callable] = []
-_REPORTS: dict[str, Callable] = {}
-_COMMANDS: dict[str, Subcommand] = {}
-_REPRODUCTIONS: dict[str, tuple[str, str]] = {}
-_loaded = False
-
 
 @dataclass(frozen=True)
 class Subcommand:
@@ -87,21 +67,80 @@ class Subcommand:
     configure: Callable  # (argparse.ArgumentParser) -> None
     run: Callable  # (argparse.Namespace) -> int
     owner: str = ""  # the module that registered it (its plugin's)
+    preload: tuple[str, ...] = ()  # modules imported while start-up signals are deferred (cli.main)
 
 
-def metrics(table: dict[str, tuple[str, str]]):
-    """Decorator: register a metric function and its metrics ``name -> (unit, meaning)``."""
-    def wrap(fn):
-        clash = set(table) & set(_METRICS)
-        if clash:
-            raise ValueError(f"metrics registered twice: {sorted(clash)}")
-        _METRICS.update(table)
-        _METRIC_FNS.append(fn)
-        return fn
-    return wrap
+@dataclass(frozen=True)
+class MetricFunction:
+    """A registered metric function: its metrics ``name -> (unit, meaning)`` and the signals it reads."""
+
+    fn: Callable  # (data, settings, windows) -> dict
+    names: dict[str, tuple[str, str]]
+    needs: tuple[str, ...]  # "topic:field" (or "topic"): the run is handed to it when one of them is logged
+
+    @property
+    def key(self) -> str:
+        """``module.function``: its name in the registry (and the order metrics are computed in)."""
+        return f"{self.fn.__module__}.{self.fn.__qualname__}"
+
+
+@dataclass(frozen=True)
+class Kind:
+    """One kind of registered part: its entries by name, the word its messages use, the entry-point group of
+    single parts of this kind (None: parts of this kind come only in plugin packages) and what registers the
+    shipped ones (the package whose modules decorate them; None: the plugin packages)."""
+
+    name: str
+    what: str
+    entries: dict
+    group: str | None = None
+    shipped: str | None = None  # what registers the shipped parts: a package to import, or "module:function"
+
+
+LAWS: dict[str, type] = {}
+"""``law`` -> friction law class (:class:`~mjfriction.friction.base.FrictionLaw` dataclass)."""
+PLANTS: dict[str, type] = {}
+"""The scenario's ``model`` -> plant class; other models run on :class:`~mjfriction.plants.mjcf.MjcfPlant`."""
+CONTROLLERS: dict[str, tuple[type, type | None]] = {}
+"""``controller.type`` -> (controller class, parameter dataclass)."""
+OBSERVERS: dict[str, tuple[type | None, type | None]] = {"none": (None, None)}
+"""``observer.type`` -> (observer class, parameter dataclass); ``"none"``: no observer."""
+ACTUATORS: dict[str, Any] = {}
+"""Actuator description name -> :class:`~mjfriction.actuators.description.Description` (the shipped ones,
+read from their folder on first use, and those registered)."""
+_METRICS: dict[str, MetricFunction] = {}  # metric function key -> its registration
+_REPORTS: dict[str, Callable] = {}
+_COMMANDS: dict[str, Subcommand] = {}
+_REPRODUCTIONS: dict[str, tuple[str, str]] = {}
+
+KINDS: dict[str, Kind] = {k.name: k for k in (
+    Kind("laws", "friction law", LAWS, "mjfriction.laws", "mjfriction.friction"),
+    Kind("plants", "plant", PLANTS, "mjfriction.plants", "mjfriction.plants"),
+    Kind("controllers", "controller", CONTROLLERS, "mjfriction.controllers", "mjfriction.controllers"),
+    Kind("observers", "observer", OBSERVERS, "mjfriction.observers", "mjfriction.observers"),
+    Kind("actuators", "actuator description", ACTUATORS, "mjfriction.actuators",
+         "mjfriction.actuators.description:register_shipped"),
+    Kind("metrics", "metric function", _METRICS),
+    Kind("reports", "sweep report", _REPORTS),
+    Kind("commands", "subcommand", _COMMANDS),
+    Kind("reproductions", "reproduction", _REPRODUCTIONS),
+)}
+"""Every kind of part, by the name the index files and :func:`load` use."""
+
+PLUGIN_GROUP = "mjfriction.plugins"
+"""The entry-point group of plugin packages (each registers whatever it has when imported)."""
+
+INDEX = "index.toml"
+"""The file in a plugin package listing what it registers (generated from its registrations by
+:func:`index_text`), so that the registry lists its parts without importing it."""
+
+_lock = threading.RLock()  # the one lock: every load, by any thread (a sweep's, a live view's)
+_loaded: set[str] = set()  # the sources loaded: "shipped:<package>", "group:<entry-point group>", "plugin:<name>"
 
 
 def _owner(obj: Any) -> str:
+    if not hasattr(obj, "__qualname__") and getattr(obj, "path", None):  # a part read from a file: the file
+        return str(obj.path)
     return f"{getattr(obj, '__module__', '?')}.{getattr(obj, '__qualname__', repr(obj))}"
 
 
@@ -110,6 +149,123 @@ def _refuse_taken(name: str, what: str, taken: Any, new: Any) -> None:
     as a module imported twice does, is harmless)."""
     if taken is not None and _owner(taken) != _owner(new):
         raise ValueError(f"the {what} name {name!r} is taken by {_owner(taken)}; {_owner(new)} needs another")
+
+
+# -- the loader ------------------------------------------------------------------------------------------------
+
+def _plugins() -> dict[str, str]:
+    """Plugin name -> its package, by the entry-point group :data:`PLUGIN_GROUP` (sorted by name)."""
+    return {ep.name: ep.value.split(":")[0] for ep in
+            sorted(metadata.entry_points(group=PLUGIN_GROUP), key=lambda e: e.name)}
+
+
+def _index_path(module: str) -> Path | None:
+    spec = importlib.util.find_spec(module)  # imports the parent packages only
+    for d in (spec.submodule_search_locations or []) if spec is not None else []:
+        if (Path(d) / INDEX).is_file():
+            return Path(d) / INDEX
+    return None
+
+
+@functools.lru_cache(maxsize=1)
+def indexes() -> dict[str, dict | None]:
+    """Plugin name -> its parsed :data:`INDEX` (None: it ships none), read once per process without importing
+    the plugins (treat it as read-only)."""
+    import tomllib
+
+    out = {}
+    for plugin, module in _plugins().items():
+        where = _index_path(module)
+        out[plugin] = tomllib.loads(where.read_text(encoding="utf-8")) if where is not None else None
+    return out
+
+
+def load(*kinds: str, plugin: str | None = None, all_plugins: bool = False) -> None:
+    """The one loader, once per source and process, under one lock: the shipped parts of ``kinds``, their
+    single-part entry points
+    (the names of :data:`KINDS`), the plugin packages that may register parts of ``kinds`` (those whose index
+    lists some, and those without an index), the plugin ``plugin``, or every plugin (``all_plugins``). A
+    broken entry point raises, naming itself."""
+    unknown = set(kinds) - set(KINDS)
+    if unknown:
+        raise ValueError(f"no registry kind {sorted(unknown)}; the kinds: {', '.join(KINDS)}")
+    with _lock:
+        for kind in kinds:
+            shipped = KINDS[kind].shipped
+            if shipped is not None and f"shipped:{shipped}" not in _loaded:
+                _loaded.add(f"shipped:{shipped}")
+                module, _, function = shipped.partition(":")
+                imported = importlib.import_module(module)
+                if function:
+                    getattr(imported, function)()
+            group = KINDS[kind].group
+            if group is not None and f"group:{group}" not in _loaded:
+                _loaded.add(f"group:{group}")
+                for ep in sorted(metadata.entry_points(group=group), key=lambda e: e.name):
+                    _add_entry_point(kind, ep)
+        wanted = []
+        if plugin is not None:
+            wanted.append(plugin)
+        if all_plugins or kinds:
+            for name, index in indexes().items():
+                if all_plugins or index is None or any(index.get(k) for k in kinds):
+                    wanted.append(name)
+        modules = _plugins()
+        for name in wanted:
+            if f"plugin:{name}" not in _loaded:
+                _loaded.add(f"plugin:{name}")
+                importlib.import_module(modules[name])
+
+
+def _add_entry_point(kind: str, ep) -> None:
+    try:
+        obj = ep.load()
+    except Exception as e:  # noqa: BLE001 - say which plugin failed, whatever it raised
+        raise ImportError(f"mjfriction plugin {ep.name!r} ({ep.group} = {ep.value!r}) failed to load: "
+                          f"{type(e).__name__}: {e}") from e
+    if kind == "laws":
+        register_law(obj)
+    elif kind == "plants":
+        register_plant(obj)
+    elif kind == "controllers":
+        register_controller(ep.name)(obj)
+    elif kind == "observers":
+        register_observer(ep.name)(obj)
+    else:
+        register_actuator(obj)
+
+
+def load_entry_points() -> None:
+    """Load the installed single parts (laws, plants, controllers, observers, actuators) and the plugin packages
+    that register such parts, once per process: what a scenario's validation needs."""
+    load("laws", "plants", "controllers", "observers", "actuators")
+
+
+def load_plugin(plugin: str) -> None:
+    """Import the plugin package named ``plugin`` in :data:`PLUGIN_GROUP` (its parts register themselves)."""
+    load(plugin=plugin)
+
+
+def _owner_of(kind: str, name: str) -> str | None:
+    """The plugin whose index lists ``name`` among its ``kind``."""
+    return next((p for p, index in indexes().items() if index is not None and name in index.get(kind, {})), None)
+
+
+# -- metrics, reports, subcommands, reproductions --------------------------------------------------------------
+
+def metrics(table: dict[str, tuple[str, str]], needs: tuple[str, ...] | list[str] = ()):
+    """Decorator: register a metric function, its metrics ``name -> (unit, meaning)`` and the signals it reads
+    (``needs``: ``"topic:field"`` or ``"topic"``; a run that logged none of them is not handed to it, and its
+    plugin is not imported for it). A metric name taken by another function is refused."""
+    def wrap(fn):
+        entry = MetricFunction(fn, dict(table), tuple(needs))
+        for other in _METRICS.values():
+            clash = set(table) & set(other.names)
+            if clash and other.key != entry.key:
+                _refuse_taken(sorted(clash)[0], "metric", other.fn, fn)
+        _METRICS[entry.key] = entry
+        return fn
+    return wrap
 
 
 def report(name: str):
@@ -121,78 +277,22 @@ def report(name: str):
     return wrap
 
 
-def command(name: str, help: str, description: str, configure: Callable, owner: str | None = None) -> Callable:
+def command(name: str, help: str, description: str, configure: Callable, owner: str | None = None,
+            preload: tuple[str, ...] = ()) -> Callable:
     """Decorator: register the run function of a CLI subcommand (``owner``: the registering module, by default
-    the run function's; a taken name is refused)."""
+    the run function's; ``preload``: modules to import before it runs, while a start-up signal is deferred; a
+    taken name is refused)."""
     def wrap(fn):
         taken = _COMMANDS.get(name)
         _refuse_taken(name, "subcommand", taken.run if taken is not None else None, fn)
-        _COMMANDS[name] = Subcommand(name, help, description, configure, fn, owner or fn.__module__)
+        _COMMANDS[name] = Subcommand(name, help, description, configure, fn, owner or fn.__module__, tuple(preload))
         return fn
     return wrap
-
-
-COMMAND_INDEX = "commands.toml"
-"""The file in a plugin package listing its subcommands' names, help and description (generated from its
-registrations by :func:`command_index_text`; ``tests/unit/test_papers_registry.py`` holds it current), so
-that the CLI lists them without importing the plugin."""
-
-
-def _plugins() -> dict[str, str]:
-    from importlib.metadata import entry_points
-
-    return {ep.name: ep.value.split(":")[0] for ep in sorted(entry_points(group=PLUGIN_GROUP), key=lambda e: e.name)}
-
-
-def command_index() -> dict[str, tuple[str, str, str]]:
-    """``name -> (help, description, plugin)`` of every plugin's subcommands, without importing a plugin that
-    ships a :data:`COMMAND_INDEX` (its package is located, not run); a plugin without one is imported and its
-    registered subcommands listed."""
-    import importlib.util
-    import tomllib
-    from pathlib import Path
-
-    out: dict[str, tuple[str, str, str]] = {}
-    for plugin, module in _plugins().items():
-        spec = importlib.util.find_spec(module)  # imports the parent packages only
-        where = list(spec.submodule_search_locations or []) if spec is not None else []
-        index = next((Path(d) / COMMAND_INDEX for d in where if (Path(d) / COMMAND_INDEX).is_file()), None)
-        if index is None:
-            before = set(_COMMANDS)
-            load_plugin(plugin)
-            out.update({n: (c.help, c.description, plugin) for n, c in _COMMANDS.items() if n not in before})
-            continue
-        for name, entry in tomllib.loads(index.read_text(encoding="utf-8")).items():
-            out[name] = (entry["help"], entry["description"], plugin)
-    return out
-
-
-def load_plugin(plugin: str) -> None:
-    """Import the plugin package named ``plugin`` in :data:`PLUGIN_GROUP` (its parts register themselves)."""
-    importlib.import_module(_plugins()[plugin])
-
-
-def command_index_text(plugin: str) -> str:
-    """The :data:`COMMAND_INDEX` of ``plugin``: its registered subcommands, in TOML."""
-    import json
-
-    module = _plugins()[plugin]
-    load_plugin(plugin)
-    lines = [f"# The subcommands {module} registers, for `mjfriction --help` without importing it.",
-             "# Generated from the registrations: python -m mjfriction.registry (do not edit).", ""]
-    for name, c in sorted(_COMMANDS.items()):
-        if c.owner == module or c.owner.startswith(module + "."):
-            lines += [f"[{json.dumps(name)}]", f"help = {json.dumps(c.help, ensure_ascii=False)}",
-                      f"description = {json.dumps(c.description, ensure_ascii=False)}", ""]
-    return "\n".join(lines)
 
 
 def report_command(name: str, help: str, description: str, module: str, quick_help: str) -> None:
     """Register ``mjfriction <name> [--quick] [--out DIR]``: ``reproduce(out, quick, progress)`` of ``module``
     (a paper's reproduction module, imported when the command runs), default folder ``runs/<name>``."""
-    import sys
-    from pathlib import Path
-
     def configure(p) -> None:
         p.add_argument("--out", help=f"output folder (default runs/{name.replace('-', '_')})")
         p.add_argument("--quick", action="store_true", help=quick_help)
@@ -207,54 +307,46 @@ def report_command(name: str, help: str, description: str, module: str, quick_he
     _REPRODUCTIONS[name] = (help, module)
 
 
-PLUGIN_GROUP = "mjfriction.plugins"
-"""The entry-point group of plugin packages (imported by :func:`load`)."""
-
-
-def load() -> None:
-    """Import every plugin package named in the entry-point group :data:`PLUGIN_GROUP` (once)."""
-    global _loaded
-    if _loaded:
-        return
-    _loaded = True
-    from importlib.metadata import entry_points
-
-    for ep in sorted(entry_points(group=PLUGIN_GROUP), key=lambda e: e.name):
-        importlib.import_module(ep.value.split(":")[0])
-
-
-def _write_command_indexes() -> None:
-    """Rewrite every plugin's :data:`COMMAND_INDEX` that has subcommands (``python -m mjfriction.registry``)."""
-    import importlib.util
-    from pathlib import Path
-
-    for plugin, module in _plugins().items():
-        text = command_index_text(plugin)
-        if "\n[" in text:
-            where = Path(importlib.util.find_spec(module).submodule_search_locations[0]) / COMMAND_INDEX
-            where.write_text(text, encoding="utf-8")
-            print(f"wrote {where}")
+def _has(data, need: str) -> bool:
+    topic, _, field = need.partition(":")
+    group = data.signals.get(topic)
+    return group is not None and (not field or field in group)
 
 
 def paper_metrics(data, settings, windows) -> dict:
-    """Every registered paper metric a run's signals allow (the functions skip what they cannot compute)."""
-    load()
+    """The registered metrics a run's signals allow: each function whose ``needs`` the run logged (its plugin
+    imported for it then), in the order of their names, so that the summary is the same in any process."""
     out: dict = {}
     if windows is None:
         return out
-    for fn in _METRIC_FNS:
-        got = fn(data, settings, windows)
-        unknown = set(got) - set(_METRICS)
-        assert not unknown, f"{fn.__module__}.{fn.__name__} returned unregistered metrics {unknown}"
+    for plugin, index in indexes().items():
+        declared = index.get("metrics") if index is not None else {}
+        if declared is not None and (not declared.get("needs") or any(_has(data, n) for n in declared["needs"])):
+            load(plugin=plugin)  # a plugin without an index, or one whose metrics read what this run logged
+    for key in sorted(_METRICS):
+        entry = _METRICS[key]
+        if entry.needs and not any(_has(data, n) for n in entry.needs):
+            continue
+        got = entry.fn(data, settings, windows)
+        unknown = set(got) - set(entry.names)
+        assert not unknown, f"{key} returned metrics it did not register: {unknown}"
         out.update(got)
     return out
 
 
 def all_metrics() -> dict[str, tuple[str, str]]:
-    """The generic metrics and the papers' (name -> (unit, meaning))."""
+    """The generic metrics and the papers' (name -> (unit, meaning)), the papers' read from their indexes."""
     from .analysis.metrics import METRICS
-    load()
-    return {**METRICS, **_METRICS}
+
+    out = {**METRICS}
+    for plugin, index in indexes().items():
+        if index is None:
+            load(plugin=plugin)
+        for name, (unit, meaning) in (index or {}).get("metrics", {}).get("names", {}).items():
+            out[name] = (unit, meaning)
+    for entry in _METRICS.values():
+        out.update(entry.names)
+    return out
 
 
 def metric_units(names, contract) -> dict[str, tuple[str, str]]:
@@ -282,41 +374,129 @@ def metric_units(names, contract) -> dict[str, tuple[str, str]]:
 
 
 def reports() -> dict[str, Callable]:
-    """The registered sweep reports: ``name -> function(rows, sweep, out)`` (every plugin loaded)."""
-    load()
+    """The registered sweep reports: ``name -> function(rows, sweep, out)`` (every plugin that has some loaded)."""
+    load("reports")
     return dict(_REPORTS)
 
 
-def commands(load: bool = True) -> dict[str, Subcommand]:
-    """The registered subcommands (``load``: of every plugin; otherwise of those imported so far)."""
-    if load:
-        globals()["load"]()
+def report_names() -> list[str]:
+    """The names of every sweep report, registered or listed in a plugin's index (none imported)."""
+    names = set(_REPORTS)
+    for index in indexes().values():
+        if index is None:
+            load("reports")
+            names |= set(_REPORTS)
+        else:
+            names |= set(index.get("reports", {}))
+    return sorted(names)
+
+
+def find_report(name: str) -> Callable | None:
+    """The sweep report ``name``, its plugin imported for it (None: no such report)."""
+    if name not in _REPORTS:
+        owner = _owner_of("reports", name)
+        if owner is not None:
+            load(plugin=owner)
+        else:
+            load("reports")
+    return _REPORTS.get(name)
+
+
+def commands(load_all: bool = True) -> dict[str, Subcommand]:
+    """The registered subcommands (``load_all``: of every plugin; otherwise of those imported so far)."""
+    if load_all:
+        load("commands")
     return dict(_COMMANDS)
 
 
+def find_command(name: str) -> Subcommand:
+    """The subcommand ``name``, its plugin imported for it (KeyError: no such subcommand)."""
+    if name not in _COMMANDS:
+        owner = _owner_of("commands", name)
+        load(plugin=owner) if owner is not None else load("commands")
+    return _COMMANDS[name]
+
+
+def command_index() -> dict[str, tuple[str, str, str]]:
+    """``name -> (help, description, plugin)`` of every plugin's subcommands, read from their indexes; a plugin
+    without one is imported and its registered subcommands listed."""
+    out: dict[str, tuple[str, str, str]] = {}
+    for plugin, index in indexes().items():
+        if index is None:
+            before = set(_COMMANDS)
+            load(plugin=plugin)
+            out.update({n: (c.help, c.description, plugin) for n, c in _COMMANDS.items() if n not in before})
+            continue
+        for name, entry in index.get("commands", {}).items():
+            out[name] = (entry["help"], entry["description"], plugin)
+    return out
+
+
 def reproductions() -> dict[str, tuple[str, str]]:
-    """``name -> (title, module)`` of every registered reproduction (``mjfriction report`` runs them all)."""
-    load()
-    return dict(sorted(_REPRODUCTIONS.items()))
+    """``name -> (title, module)`` of every reproduction (``mjfriction report`` runs them all), from the plugins'
+    indexes (none imported)."""
+    out = {}
+    for plugin, index in indexes().items():
+        if index is None:
+            load(plugin=plugin)
+        else:
+            out.update({n: (e["title"], e["module"]) for n, e in index.get("reproductions", {}).items()})
+    out.update(_REPRODUCTIONS)
+    return dict(sorted(out.items()))
 
 
-# -- parts by name: laws, plants, controllers, observers (shipped and users' alike) --------------------------
+def index_text(plugin: str) -> str:
+    """The :data:`INDEX` of ``plugin``: what it registers (subcommands, reports, reproductions, metrics and
+    the signals they read, and the names of its laws, plants, controllers, observers and actuators), in TOML."""
+    import json
 
-GROUPS = {"laws": "mjfriction.laws", "controllers": "mjfriction.controllers", "observers": "mjfriction.observers"}
-"""The entry-point groups."""
+    module = _plugins()[plugin]
+    load(plugin=plugin)
 
-_entry_points_loaded = False
-_lock = threading.Lock()
+    def mine(obj_module: str) -> bool:
+        return obj_module == module or obj_module.startswith(module + ".")
 
-LAWS: dict[str, type] = {}
-"""``law`` -> friction law class (:class:`~mjfriction.friction.base.FrictionLaw` dataclass)."""
-PLANTS: dict[str, type] = {}
-"""The scenario's ``model`` -> plant class; other models run on :class:`~mjfriction.plants.mjcf.MjcfPlant`."""
-CONTROLLERS: dict[str, tuple[type, type | None]] = {}
-"""``controller.type`` -> (controller class, parameter dataclass)."""
-OBSERVERS: dict[str, tuple[type | None, type | None]] = {"none": (None, None)}
-"""``observer.type`` -> (observer class, parameter dataclass); ``"none"``: no observer."""
+    def q(v) -> str:
+        return json.dumps(v, ensure_ascii=False)
 
+    lines = [f"# What {module} registers, for the registry to list it without importing it.",
+             "# Generated from the registrations: python -m mjfriction.registry (do not edit).", ""]
+    for name, c in sorted(_COMMANDS.items()):
+        if mine(c.owner):
+            lines += [f"[commands.{q(name)}]", f"help = {q(c.help)}", f"description = {q(c.description)}", ""]
+    for name, (title, where) in sorted(_REPRODUCTIONS.items()):
+        if mine(where):
+            lines += [f"[reproductions.{q(name)}]", f"title = {q(title)}", f"module = {q(where)}", ""]
+    reps = sorted(n for n, fn in _REPORTS.items() if mine(fn.__module__))
+    if reps:
+        lines += ["[reports]"] + [f"{q(n)} = {q(_summary_line(_REPORTS[n]))}" for n in reps] + [""]
+    fns = [e for k, e in sorted(_METRICS.items()) if mine(e.fn.__module__)]
+    if fns:
+        needs = sorted({n for e in fns for n in e.needs}) if all(e.needs for e in fns) else []
+        lines += ["[metrics]", f"needs = {q(needs)}", "", "[metrics.names]"]
+        lines += [f"{q(n)} = {q(list(v))}" for e in fns for n, v in sorted(e.names.items())] + [""]
+    for kind in ("laws", "plants", "controllers", "observers", "actuators"):
+        names = sorted(n for n, v in KINDS[kind].entries.items()
+                       if mine(getattr(v[0] if isinstance(v, tuple) else v, "__module__", "") or ""))
+        if names:
+            lines += [f"[{kind}]"] + [f"{q(n)} = true" for n in names] + [""]
+    return "\n".join(lines)
+
+
+def _summary_line(fn: Callable) -> str:
+    return ((fn.__doc__ or "").strip().splitlines() or [""])[0]
+
+
+def _write_indexes() -> None:
+    """Rewrite every plugin's :data:`INDEX` (``python -m mjfriction.registry``)."""
+    for plugin, module in _plugins().items():
+        where = Path(importlib.util.find_spec(module).submodule_search_locations[0]) / INDEX
+        where.write_text(index_text(plugin), encoding="utf-8")
+        print(f"wrote {where}")
+    indexes.cache_clear()
+
+
+# -- parts by name: laws, plants, controllers, observers, actuators (shipped and users' alike) ------------------
 
 def _check_name(name: Any, registry: dict, what: str, obj: Any) -> str:
     if not isinstance(name, str) or not name.isidentifier():
@@ -406,28 +586,16 @@ def register_plant(cls: type) -> type:
     return cls
 
 
-def load_entry_points() -> None:
-    """Load the installed plugins' entry points once per process (a broken one raises, naming itself)."""
-    global _entry_points_loaded
-    if _entry_points_loaded:
-        return
-    with _lock:
-        if _entry_points_loaded:
-            return
-        _entry_points_loaded = True
-        for kind, group in GROUPS.items():
-            for ep in metadata.entry_points(group=group):
-                try:
-                    obj = ep.load()
-                except Exception as e:  # noqa: BLE001 - say which plugin failed, whatever it raised
-                    raise ImportError(f"mjfriction plugin {ep.name!r} ({group} = {ep.value!r}) failed to load: "
-                                      f"{type(e).__name__}: {e}") from e
-                if kind == "laws":
-                    register_law(obj)
-                elif kind == "controllers":
-                    register_controller(ep.name)(obj)
-                else:
-                    register_observer(ep.name)(obj)
+def register_actuator(description: Any) -> Any:
+    """Register a servo's actuator description (a
+    :class:`~mjfriction.actuators.description.Description`, or the path of its TOML file, read and checked)
+    under its ``name``: ``motor``/``actuator`` and ``--actuator`` then take the name. Returns the description."""
+    if isinstance(description, (str, Path)):
+        description = importlib.import_module("mjfriction.actuators.description").load_description(description)
+    if not _derives(type(description), "mjfriction.actuators.description", "Description"):
+        raise TypeError(f"register_actuator takes a Description or the path of its file, got {description!r}")
+    ACTUATORS[_check_name(description.name, ACTUATORS, "actuator description", description)] = description
+    return description
 
 
 _plugin_files: dict[str, object] = {}
@@ -460,4 +628,4 @@ def load_plugin_file(path: str | Path, key: str = "--plugin", file: str | None =
 
 
 if __name__ == "__main__":  # run as a script this file is __main__, not the registry the plugins fill
-    importlib.import_module("mjfriction.registry")._write_command_indexes()
+    importlib.import_module("mjfriction.registry")._write_indexes()

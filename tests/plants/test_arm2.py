@@ -169,7 +169,7 @@ def test_sweep_addresses_friction_of_one_joint(tmp_path, scenario_path):
 
 
 def test_pd_reads_only_its_coordinates(scenario_path):
-    from test_contract import _Declared
+    from test_conformance import _Declared
 
     from mjfriction.controllers import build_controller
 

@@ -1,12 +1,11 @@
-"""The plant contract: pairing checked before a run, reads limited to what is declared, per-joint sweep keys.
+"""The plant contract: pairing checked before a run, per-joint sweep keys (reads limited to what is declared:
+tests/plants/test_conformance.py).
 
 Mutations caught: a controller built on a plant that lacks what it reads (the pairing check off: the run
-dies with a KeyError instead of exit 2); a controller or observer reading a signal, reference key or
-command it did not declare; a sweep that cannot reach friction.<joint>.<param>.
+dies with a KeyError instead of exit 2); a sweep that cannot reach friction.<joint>.<param>.
 """
 
 import mujoco
-import numpy as np
 import pytest
 
 from mjfriction import run_scenario
@@ -59,96 +58,3 @@ def test_friction_table_of_one_joint(scenario_path):
         plant.close()
     res = run_scenario(sc, write=False)
     assert res.ok and "/friction/true" not in res.data.signals
-
-
-class _Declared(dict):
-    """A mapping that refuses every key outside ``allowed`` (an undeclared read is a contract breach)."""
-
-    def __init__(self, values, allowed, what):
-        super().__init__(values)
-        self.allowed, self.what = set(allowed), what
-
-    def __getitem__(self, k):
-        if k not in self.allowed:
-            raise AssertionError(f"read undeclared {self.what} {k!r}")
-        return super().__getitem__(k)
-
-    def get(self, k, default=None):
-        return self[k] if k in self else default
-
-
-def _reads_only_declared(sc) -> None:
-    """Three control periods of ``sc``'s controller and observer on its plant, every mapping they get refusing
-    what they did not declare (as built: a part whose needs follow the plant, such as the state feedback's
-    positions, declares them on the instance); the commands are exactly the plant's."""
-    from mjfriction.controllers import CONTROLLERS, build_controller
-    from mjfriction.observers import build_observer
-
-    plant = sc.build_plant()
-    try:
-        ctl = build_controller(sc.controller_type, sc.controller, plant, sc.run.control_period)
-        obs = build_observer(sc.observer_type, sc.observer, plant, sc.run.control_period)
-        assert isinstance(ctl, CONTROLLERS[sc.controller_type][0])
-        ccls, ocls = ctl, obs  # the declarations as built
-        true = plant.true_state()
-        coords = [c for c in sc.contract.coordinates]
-        for t in (0.0, 0.02, 0.04):
-            r_all = sc.reference(t)
-            u_prev = {c.name: 0.0 for c in sc.contract.commands}
-            est = None
-            if obs is not None:
-                used = [c for c in coords if c.name in ocls.needs_coordinates]
-                est = obs.update(t, _Declared(true, ocls.needs_signals, "signal"),
-                                 _Declared(r_all, [k for c in used for k in c.keys], "reference key"),
-                                 _Declared(u_prev, ocls.needs_commands, "command"))
-            used = coords if ccls.needs_driven_coordinates else [c for c in coords if c.name in ccls.needs_coordinates]
-            signals = set(ccls.needs_signals) | ({s for c in used for s in (c.position, c.velocity)}
-                                                 if ccls.needs_driven_coordinates else set())
-            u = ctl.step(t, _Declared(true, signals, "signal"),
-                         _Declared(r_all, [k for c in used for k in c.keys], "reference key"), est)
-            assert set(u) == set(sc.contract.command_units)
-            assert all(np.isfinite(v) for v in u.values()), u
-            if obs is not None:
-                obs.applied(u)
-    finally:
-        plant.close()
-
-
-@pytest.mark.parametrize("scenario,overrides", [
-    ("p1_observer", []), ("p4_pid", []), ("p4_pid", ["observer.type=aec1"]), ("p4_pid", ["observer.type=aec2"]),
-    ("p4_pid", ["observer.type=aec3"])])
-def test_controllers_and_observers_read_only_what_they_declare(scenario_path, scenario, overrides):
-    _reads_only_declared(load_scenario(scenario_path(scenario), overrides))
-
-
-def _a_plant_that_offers(section: str, kind: str):
-    """The first shipped scenario that, with ``<section>.type = kind``, validates (its plant offers what the
-    part declares it needs, the scenario's contract check): the scenario as shipped first, then any."""
-    from mjfriction.errors import ConfigError
-    from mjfriction.paths import scenarios_dir
-
-    files = [f for f in sorted(scenarios_dir().glob("*.toml")) if "[sweep]" not in f.read_text()]
-    uses = [f for f in files if f'type = "{kind}"' in f.read_text()]
-    for f in uses + [f for f in files if f not in uses]:
-        try:
-            return load_scenario(f, [] if f in uses else [f'{section}.type="{kind}"'])
-        except ConfigError:
-            continue
-    return None
-
-
-def _registered(section: str) -> list[str]:
-    from mjfriction import registry
-
-    return [k for k in (registry.CONTROLLERS if section == "controller" else registry.OBSERVERS) if k != "none"]
-
-
-@pytest.mark.parametrize("section,kind", [(s, k) for s in ("controller", "observer") for k in _registered(s)])
-def test_every_registered_controller_and_observer_meets_its_contract_on_a_plant_that_offers_it(section, kind):
-    """The registry's conformance test, which every entry gets for free (a user's controller registered in
-    the process included): some shipped plant offers what it declares, and on it the part reads only what it
-    declares and commands exactly the plant's commands, finite. Mutation caught: a registered part no plant
-    can run, one that reads an undeclared signal or returns a command the plant lacks."""
-    sc = _a_plant_that_offers(section, kind)
-    assert sc is not None, f"no shipped plant offers what {section} {kind!r} declares it needs"
-    _reads_only_declared(sc)

@@ -99,31 +99,11 @@ def _solve(codes, params, v, states, a, W, h=H):
     return f, new
 
 
-def test_every_registered_law_is_held_to_its_kernel_or_runs_on_the_python_path():
-    """The registry's conformance test for laws: the library's table names every shipped law with its number of
-    states and its fields (the parameters, in the kernel's order, are the dataclass's), and each is among the laws
-    compared bit for bit below; a registered law without a kernel (a user's) is refused by name, so the plants
-    take the Python path for it. Mutation caught: a law left out of the library or of these tests, a parameter
-    out of order, a state count that differs."""
-    import dataclasses
-
-    from mjfriction import registry
-
-    table = laws()
-    covered = {type(x).name for x in LAWS}
-    for name, cls in registry.LAWS.items():
-        if name in table and cls.__module__.startswith("mjfriction.friction."):
-            _, nstate, names = table[name]
-            assert nstate == cls.n_state and names == tuple(f.name for f in dataclasses.fields(cls)), name
-            assert name in covered, f"law {name!r} has a kernel but no bit-for-bit test"
-        else:
-            try:
-                law = cls()
-            except TypeError:  # a user's law without defaults
-                continue
-            with pytest.raises(TypeError, match="no kernel"):
-                plugin_config(law)
-    assert covered == set(table)
+def test_every_shipped_law_with_a_kernel_has_a_bit_for_bit_test_here():
+    """Each law of the library's table is among the laws compared bit for bit below (the table itself is held
+    to the registered classes by tests/plants/test_conformance.py). Mutation caught: a kernel added without
+    its comparison."""
+    assert {type(x).name for x in LAWS} == set(laws())
 
 
 @pytest.mark.parametrize("law", LAWS, ids=lambda x: f"{x.name}")

@@ -21,8 +21,9 @@ def _plant(name, law=None):
     return cls(params, {j: law for j in joints}, model=xml)
 
 
-def test_every_model_has_a_plant_and_readme():
-    assert set(PLANTS) <= set(MODELS)
+def test_every_model_folder_has_a_readme_and_runs_on_its_plant_or_the_mjcf_plant():
+    """A model folder without a registered plant (arm2) runs on MjcfPlant (the registered plants' folders are
+    held by tests/plants/test_conformance.py)."""
     for m in MODELS:
         assert (models_dir() / m / "README.md").is_file()
         assert resolve_model(m, None)[0] is (PLANTS[m] if m in PLANTS else MjcfPlant)

@@ -92,12 +92,6 @@ def test_cli_exit_codes_and_nothing_written_on_bad_input(tmp_path, scenario_path
     assert {p.name for p in out.iterdir()} >= {"run.mcap", "run.rrd", "summary.json", "plot.png"}
 
 
-def test_help_on_every_command():
-    for cmd in ([], ["run"], ["init"], ["list"], ["replay"], ["schema"]):
-        r = subprocess.run([sys.executable, "-m", "mjfriction.cli", *cmd, "--help"], capture_output=True, text=True)
-        assert r.returncode == 0 and "usage" in r.stdout
-
-
 def test_docs_schema_is_generated_from_code():
     page = (ROOT / "docs" / "schema.md").read_text(encoding="utf-8")
     m = re.search(r"<!-- schema:start -->\n(.*?)<!-- schema:end -->", page, re.S)

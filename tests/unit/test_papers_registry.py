@@ -8,6 +8,8 @@ the registry's lazy report names drifting from the reports module.
 import ast
 from pathlib import Path
 
+import pytest
+
 from mjfriction import registry
 
 SRC = Path(__file__).resolve().parents[2] / "src" / "mjfriction"
@@ -45,20 +47,86 @@ def test_papers_register_their_reports_metrics_and_commands():
     assert {"crosscheck", "p0-report", "p2-report", "p3-report"} <= set(registry.commands())
 
 
-def test_command_indexes_are_current():
-    """Every plugin's commands.toml is what its registrations give (``python -m mjfriction.registry`` rewrites
-    them). Mutations caught: a subcommand added, renamed or reworded in code but not in the index the CLI lists."""
+def test_plugin_indexes_are_current():
+    """Every plugin's index.toml is what its registrations give (``python -m mjfriction.registry`` rewrites
+    them), and what the registry lists from the indexes is what the plugins register. Mutations caught: a
+    subcommand, report, reproduction or metric added, renamed or reworded in code but not in the index; a
+    metric function's ``needs`` dropped from the index (its plugin would never load for a run)."""
     import importlib.util
 
     for plugin, module in registry._plugins().items():
-        text = registry.command_index_text(plugin)
-        path = Path(importlib.util.find_spec(module).submodule_search_locations[0]) / registry.COMMAND_INDEX
-        if "\n[" in text:
-            assert path.is_file() and path.read_text(encoding="utf-8") == text, \
-                f"{path} is stale: python -m mjfriction.registry"
+        text = registry.index_text(plugin)
+        path = Path(importlib.util.find_spec(module).submodule_search_locations[0]) / registry.INDEX
+        assert path.is_file() and path.read_text(encoding="utf-8") == text, \
+            f"{path} is stale: python -m mjfriction.registry"
+    registry.load(all_plugins=True)
     listed = registry.command_index()
     assert set(listed) == set(registry.commands())
     assert all(listed[n][:2] == (c.help, c.description) for n, c in registry.commands().items())
+    assert registry.reproductions() == dict(sorted(registry._REPRODUCTIONS.items()))
+    assert registry.report_names() == sorted(registry.reports())
+    indexed = {n for i in registry.indexes().values() for n in (i or {}).get("metrics", {}).get("names", {})}
+    assert indexed == {n for e in registry._METRICS.values() for n in e.names}
+    assert registry.indexes()["p4"]["metrics"]["needs"] == ["/friction/estimate:fk_hat", "/friction/estimate:omega"]
+
+
+def test_one_table_of_kinds_and_one_clash_rule_for_each():
+    """Every kind of part is a row of registry.KINDS, its decorator fills that row's table, and a taken name
+    is refused naming both owners, for every kind (actuator descriptions included: a shipped name is not
+    replaced by a lab's file). Mutations caught: a kind's decorator writing to a side table; a kind without
+    the clash rule; an actuator description registered but not found by name."""
+    import shutil
+
+    import pytest
+
+    from mjfriction.actuators.description import descriptions_dir, find, known
+
+    assert set(registry.KINDS) == {"laws", "plants", "controllers", "observers", "actuators", "metrics", "reports",
+                                   "commands", "reproductions"}
+    assert registry.KINDS["laws"].entries is registry.LAWS and registry.KINDS["plants"].group == "mjfriction.plants"
+    registry.load("laws", "plants", "controllers", "observers")
+    assert "stribeck" in registry.LAWS and "wagon" in registry.PLANTS and "none" in registry.OBSERVERS
+    known()  # the shipped descriptions enter the registry
+    assert registry.ACTUATORS["sts3215"] is find("sts3215")
+    with pytest.raises(ValueError, match=r"'sts3215' is taken by .*sts3215\.toml; .*mine\.toml needs another"):
+        src = descriptions_dir() / "sts3215.toml"
+        import tempfile
+
+        with tempfile.TemporaryDirectory() as d:
+            shutil.copyfile(src, Path(d) / "mine.toml")
+            registry.register_actuator(Path(d) / "mine.toml")
+    with pytest.raises(ValueError, match="no registry kind"):
+        registry.load("lawz")
+
+
+def test_an_actuator_description_of_ones_own_registers_and_is_found_by_name(tmp_path):
+    """A lab's description (its own file, name and all) registered is taken by name like a shipped one.
+    Mutation caught: find() reading the shipped folder only."""
+    from mjfriction.actuators.description import descriptions_dir, find
+
+    text = (descriptions_dir() / "sts3215.toml").read_text(encoding="utf-8")
+    lines = [ln for ln in text.splitlines() if not ln.startswith(("name ", "name=", "aliases"))]
+    (tmp_path / "lab_servo.toml").write_text('name = "lab_servo"\n' + "\n".join(lines) + "\n", encoding="utf-8")
+    d = registry.register_actuator(tmp_path / "lab_servo.toml")
+    assert find("lab_servo") is d and find("lab-servo") is d and d.name == "lab_servo"
+
+
+@pytest.mark.slow
+def test_a_run_imports_only_the_plugins_whose_parts_it_uses():
+    """A run imports a paper package only when it logged what that paper's metrics read: P1's wagon imports
+    P1's package, P0's servo and the arm none; the metrics are those of the run before (the summary digests
+    of test_determinism hold them bit for bit). Mutation caught: every run importing every paper."""
+    import subprocess
+    import sys
+
+    probe = ("import sys; from mjfriction import run_scenario; r = run_scenario({name!r}); "
+             "print(sorted({{m.split('.')[2] for m in sys.modules if m.startswith('mjfriction.papers.')}})); "
+             "print(sorted(k for k in r.summary if k in ('spring_force_ptp_tail', 'mu_hat_final')))")
+    for name, papers, metrics in (("p0_design1", [], []), ("arm2_lugre_pd", [], []),
+                                  ("p1_observer", ["p1"], ["mu_hat_final", "spring_force_ptp_tail"])):
+        out = subprocess.run([sys.executable, "-c", probe.format(name=name)], capture_output=True, text=True,
+                             timeout=120, check=True).stdout.splitlines()
+        assert out[-2:] == [repr(papers), repr(metrics)], (name, out)
 
 
 def test_cli_lists_subcommands_without_importing_the_papers():
@@ -69,7 +137,7 @@ def test_cli_lists_subcommands_without_importing_the_papers():
 
     probe = ("import sys; from mjfriction.cli import build_parser; p = build_parser({argv!r}); "
              "print(sorted(m for m in sys.modules if m.startswith('mjfriction.papers.')))")
-    for argv, expected in ((["list"], []), (["p1-report", "--help"], ["p1"])):
+    for argv, expected in ((["list"], []), (["run", "--help"], []), (["p1-report", "--help"], ["p1"])):
         out = subprocess.run([sys.executable, "-c", probe.format(argv=argv)], capture_output=True, text=True,
                              timeout=120, check=True).stdout
         papers = sorted({m.split(".")[2] for m in eval(out)})  # noqa: S307 - our own printed list
@@ -85,7 +153,6 @@ def test_a_taken_report_or_subcommand_name_is_refused_naming_both_owners():
     overwritten."""
     import pytest
 
-    registry.load()
     taken = sorted(registry.reports())[0]
 
     def mine(rows, sweep, out):

@@ -251,8 +251,26 @@ def shipped() -> dict[str, Description]:
     return _SHIPPED
 
 
+def known() -> dict[str, Description]:
+    """Every description by name: the shipped ones and those registered (:func:`mjfriction.registry.register_actuator`,
+    or an installed package's entry point in the group ``mjfriction.actuators``: a Description or a file path)."""
+    from .. import registry
+
+    registry.load("actuators")
+    return dict(registry.ACTUATORS)
+
+
+def register_shipped() -> None:
+    """Register the shipped descriptions (the registry's loader calls it once)."""
+    from .. import registry
+
+    for d in shipped().values():
+        registry.register_actuator(d)
+
+
 def known_names() -> str:
-    return ", ".join(shipped())
+    """The names :func:`find` takes, for messages."""
+    return ", ".join(known())
 
 
 def _normal(name: str) -> str:
@@ -272,7 +290,7 @@ def find(name_or_file: str, key: str = "--actuator", file: str | None = None) ->
     s = str(name_or_file)
     if s.endswith(".toml") or "/" in s:
         return load_description(s)
-    for d in shipped().values():
+    for d in known().values():
         if same_name(s, d):
             return d
     raise ConfigError(key, f"a shipped actuator ({known_names()}) or a description file FILE.toml of your own "

@@ -109,8 +109,9 @@ class SweepInfo:
         for i, m in enumerate(self.metrics):
             if metric_base(m) not in known:
                 raise ConfigError(f"{prefix}.metrics[{i}]", "a metric name: " + ", ".join(known), got=m, has_got=True)
-        if self.report and self.report not in registry.reports():
-            raise ConfigError(f"{prefix}.report", "one of the registered reports: " + ", ".join(registry.reports()),
+        reports = registry.report_names() if self.report else ()
+        if self.report and self.report not in reports:
+            raise ConfigError(f"{prefix}.report", "one of the registered reports: " + ", ".join(reports),
                               got=self.report, has_got=True)
         if len(set(self.seeds)) != len(self.seeds):
             raise ConfigError(f"{prefix}.seeds", "distinct seeds", got=list(self.seeds), has_got=True)

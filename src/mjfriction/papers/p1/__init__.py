@@ -20,7 +20,7 @@ __all__ = ["p1_metrics"]
     "spring_force_ptp_tail": ("N", "peak-to-peak string force over the tail window (P1's stick-slip amplitude; "
                               "plants with a 'spring' signal)"),
     "mu_hat_final": ("N", "Friedland-Park observer's Coulomb estimate mu_hat at the end (P1 Fig. 7 left)"),
-})
+}, needs=("/state/true:spring", "/friction/estimate:mu_hat"))
 def p1_metrics(data, settings, windows) -> dict:
     """The string-force amplitude of the wagon and the observer's final mu_hat, where logged."""
     out = {}

@@ -18,8 +18,8 @@ from . import cli as _cli  # noqa: F401  (registers the crosscheck subcommand)
 __all__ = ["p4_metrics"]
 
 
-# matplotlib (the reports) is imported when first used, not when the paper packages are loaded: every run
-# loads them for their metrics.
+# matplotlib (the reports) is imported when first used, not when the package is loaded: a run that logged
+# an adaptive estimate loads it for its metrics.
 def _report(name: str):
     def run(rows, sweep, out):
         from .reports import REPORTS
@@ -38,7 +38,7 @@ for _name in ("p4_table1", "p4_table2", "p4_fig5"):
     "fk_fit_window": ("N·m", "least-squares fit c of the true friction to c*sgn(v) over the RMS window: "
                       "the kinetic level a Coulomb-regressor estimate (AEC I, II) can at best reach on this run"),
     "omega_mean_window": ("1/s", "mean predictor omega over the window (AEC III)"),
-})
+}, needs=("/friction/estimate:fk_hat", "/friction/estimate:omega"))
 def p4_metrics(data, settings, windows) -> dict:
     """AEC I/II kinetic estimates against the Coulomb fit of the true friction; AEC III's mean omega."""
     out = {}
