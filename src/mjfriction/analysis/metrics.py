@@ -20,7 +20,7 @@ from .limit_cycle import cycle_period
 from .settings import AnalysisSettings
 
 __all__ = ["AnalysisSettings", "METRICS", "PER_COORDINATE", "REGIMES", "Windows", "windows", "summarize", "regime",
-           "metric_base", "rounded", "metric_names"]
+           "metric_base", "rounded", "metric_names", "FAMILIES", "Family", "family"]
 
 
 REGIMES = ("stick-slip", "stuck", "steady sliding", "oscillating", "at rest")
@@ -78,12 +78,6 @@ ones) carry the coordinate's unit and are named ``<metric>`` when the plant trac
 ``<metric>.<coordinate>`` when it tracks several; ``friction_ptp_tail`` likewise per frictional
 joint. Paper-specific metrics are registered by the paper packages (:mod:`mjfriction.registry`)."""
 
-PER_COORDINATE = ("stick_intervals_over_1s", "longest_stick_s", "stick_intervals_in_tail", "max_abs_velocity",
-                  "stick_fraction_tail", "velocity_mean_tail", "velocity_ptp_tail", "regime",
-                  "command_sign_changes_per_s_tail", "reference_velocity_ptp_tail", "chatter", "rms_error",
-                  "max_abs_error_tail", "final_error", "rms_error_window", "rms_velocity_window",
-                  "cycle_amplitude_tail", "cycle_period_tail", "cycle_period_tail_unresolved")
-"""Metrics computed for every tracked coordinate."""
 
 
 @dataclass(frozen=True)
@@ -158,9 +152,180 @@ def windows(t: np.ndarray, settings: AnalysisSettings) -> Windows:
     return Windows(t=t, tail=tail, rms=rms if rms.any() else None)
 
 
+@dataclass(frozen=True)
+class _Logged:
+    """What each metric family reads: the logged groups, the settings and the windows."""
+
+    data: object  # RunData
+    s: AnalysisSettings
+    t: np.ndarray
+    win: Windows
+    st: dict
+    ref: dict | None
+    cmd: dict | None
+    coordinates: tuple
+    friction_joint: str | None
+
+
+@dataclass(frozen=True)
+class Family:
+    """A family of metrics: the function computing them and the names it may return (per tracked coordinate:
+    named ``<metric>.<coordinate>`` where the plant tracks several)."""
+
+    fn: object  # (logged[, coordinate]) -> dict
+    names: tuple[str, ...]
+    per_coordinate: bool
+
+
+FAMILIES: list[Family] = []
+"""The metric families, in the order their metrics are written (per coordinate first, coordinate by
+coordinate, then the run's): :func:`summarize` is their composition."""
+
+
+def family(*names: str, per_coordinate: bool = False):
+    """Decorator: register a metric family computing ``names`` (each in :data:`METRICS`)."""
+    def wrap(fn):
+        missing = set(names) - set(METRICS)
+        assert not missing, f"{fn.__name__}: metrics missing from METRICS: {missing}"
+        FAMILIES.append(Family(fn, names, per_coordinate))
+        return fn
+    return wrap
+
+
+@family("stick_intervals_over_1s", "longest_stick_s", "stick_intervals_in_tail", "max_abs_velocity",
+        "stick_fraction_tail", "velocity_mean_tail", "velocity_ptp_tail", "regime", per_coordinate=True)
+def _velocity(r: _Logged, c) -> dict:
+    """Sticking and the motion's regime, from the coordinate's velocity."""
+    if c.velocity not in r.st:
+        return {}
+    t, s, w = r.t, r.s, r.win.tail
+    v = r.st[c.velocity]
+    iv = stick_intervals(t, v, min_duration=1.0, tol=s.stick_tol)
+    return {"stick_intervals_over_1s": len(iv), "longest_stick_s": max((b - a for a, b in iv), default=0.0),
+            "stick_intervals_in_tail": len([(a, b) for a, b in iv if b > t[-1] - s.tail]),
+            "max_abs_velocity": float(np.max(np.abs(v))),
+            "stick_fraction_tail": float(np.mean(np.abs(v[w]) <= s.stick_tol)),
+            "velocity_mean_tail": float(np.mean(v[w])), "velocity_ptp_tail": float(np.ptp(v[w])),
+            "regime": regime(v[w], s)}
+
+
+@family("cycle_amplitude_tail", "cycle_period_tail", "cycle_period_tail_unresolved", per_coordinate=True)
+def _cycle(r: _Logged, c) -> dict:
+    """A limit cycle's amplitude and period, from the coordinate's position over the tail window."""
+    if c.position not in r.st:
+        return {}
+    w = r.win.tail
+    y = r.st[c.position][w]
+    period, why = cycle_period(r.t[w], y)
+    out = {"cycle_amplitude_tail": 0.5 * float(np.ptp(y)), "cycle_period_tail": None if why else period}
+    if why:
+        out["cycle_period_tail_unresolved"] = why
+    return out
+
+
+@family("command_sign_changes_per_s_tail", "reference_velocity_ptp_tail", "chatter", per_coordinate=True)
+def _chatter(r: _Logged, c) -> dict:
+    """Chattering: the coordinate's command's sign changes against its velocity's spread."""
+    st, s, w = r.st, r.s, r.win.tail
+    if not (c.velocity in st and c.command and r.cmd is not None and c.command in r.cmd and w.sum() > 1):
+        return {}
+    t = r.t
+    sg = np.sign(r.cmd[c.command][w])
+    sg = sg[sg != 0]
+    changes = int(np.count_nonzero(np.diff(sg)))
+    span = float(t[w][-1] - t[w][0])
+    vkey = c.keys[1]
+    ref_ptp = float(np.ptp(r.ref[vkey][w])) if r.ref is not None and vkey in r.ref else 0.0
+    v_ptp = float(np.ptp(st[c.velocity][w]))
+    return {"command_sign_changes_per_s_tail": changes / span if span > 0 else 0.0,
+            "reference_velocity_ptp_tail": ref_ptp,
+            "chatter": bool(changes > s.chatter_fraction * (int(w.sum()) - 1)
+                            and v_ptp > s.chatter_ratio * ref_ptp + s.stick_tol)}
+
+
+@family("rms_error", "max_abs_error_tail", "final_error", "rms_error_window", "rms_velocity_window",
+        per_coordinate=True)
+def _tracking(r: _Logged, c) -> dict:
+    """The tracking error of the coordinate against its reference, over the run, the tail and the RMS window."""
+    key, st, w = c.keys[0], r.st, r.win.tail
+    if not (r.ref is not None and key in r.ref and c.position in st):
+        return {}
+    e = r.ref[key] - st[c.position]
+    out = {"rms_error": float(np.sqrt(np.mean(e ** 2))), "max_abs_error_tail": float(np.max(np.abs(e[w]))),
+           "final_error": float(e[-1])}
+    if r.win.rms is not None:
+        out["rms_error_window"] = float(np.sqrt(np.mean(e[r.win.rms] ** 2)))
+        out["rms_velocity_window"] = (float(np.sqrt(np.mean(st[c.velocity][r.win.rms] ** 2)))
+                                      if c.velocity in st else None)
+    return out
+
+
+@family("control_energy", "command_rms_tail")
+def _commands(r: _Logged) -> dict:
+    """Each command's energy over the run (held between samples: a left Riemann sum at the logging period) and
+    its RMS over the tail window (every group has the same sample times: the recorder keeps whole samples)."""
+    cmd, w = r.cmd, r.win.tail
+    commands = [n for n in cmd if n != "t"] if cmd is not None else []
+    out = {}
+    for n in commands:
+        with np.errstate(over="ignore", invalid="ignore"):  # a diverged run's command may square to inf
+            energy = float(np.sum(cmd[n][:-1] ** 2 * np.diff(cmd["t"]))) if len(cmd["t"]) > 1 else 0.0
+            rms = float(np.sqrt(np.mean(cmd[n][w] ** 2)))
+        out[f"control_energy.{n}" if len(commands) > 1 else "control_energy"] = energy
+        out[f"command_rms_tail.{n}" if len(commands) > 1 else "command_rms_tail"] = rms
+    return out
+
+
+@family("saturation_fraction")
+def _saturation(r: _Logged) -> dict:
+    """The fraction of the logged periods each limited command sat at its actuator's range."""
+    limits = json.loads(r.data.metadata.get("plant", {}).get("command_limits_json", "{}"))
+    out = {}
+    for n, (lo, hi) in limits.items():
+        if r.cmd is not None and n in r.cmd:
+            u = r.cmd[n]
+            out[f"saturation_fraction.{n}"] = float(np.mean((u <= lo) | (u >= hi))) if len(u) else 0.0
+    return out
+
+
+def _friction_names(r: _Logged) -> list[str]:
+    fr = r.data.signals.get("/friction/true")
+    return [n for n in fr if n != "t"] if fr is not None else []
+
+
+@family("friction_ptp_tail")
+def _friction(r: _Logged) -> dict:
+    """The true friction's peak-to-peak over the tail window, per frictional joint."""
+    fr, names = r.data.signals.get("/friction/true"), _friction_names(r)
+    return {f"friction_ptp_tail.{n}" if len(names) > 1 else "friction_ptp_tail": float(np.ptp(fr[n][r.win.tail]))
+            for n in names}
+
+
+@family("friction_estimate_sign_changes_per_s_tail", "friction_estimate_rms_error_tail")
+def _estimate(r: _Logged) -> dict:
+    """The observer's friction estimate: its sign changes over the tail window and its error against the true
+    friction of the first tracked coordinate's joint (or ``friction_joint``)."""
+    est, t, w = r.data.signals.get("/friction/estimate"), r.t, r.win.tail
+    if est is None or "F_hat" not in est:
+        return {}
+    names = _friction_names(r)
+    out = {}
+    sg = np.sign(est["F_hat"][w])
+    sg = sg[sg != 0]
+    span = float(t[w][-1] - t[w][0]) if w.sum() > 1 else 0.0
+    out["friction_estimate_sign_changes_per_s_tail"] = (float(np.count_nonzero(np.diff(sg))) / span
+                                                        if span > 0 else 0.0)
+    joint = r.friction_joint or (r.coordinates[0].joint if r.coordinates else (names[0] if names else None))
+    if joint in names:
+        err = est["F_hat"] - r.data.signals["/friction/true"][joint]
+        out["friction_estimate_rms_error_tail"] = float(np.sqrt(np.nanmean(err[w] ** 2)))
+    return out
+
+
 def summarize(data, settings: AnalysisSettings | None = None, coordinates=(), *,
               friction_joint: str | None = None) -> tuple[dict, Windows | None]:
-    """Metrics of a run (a subset of :data:`METRICS`, by the signals logged), and their windows.
+    """Metrics of a run (a subset of :data:`METRICS`, by the signals logged), and their windows: the run's
+    extent, then each registered family (:data:`FAMILIES`), the per-coordinate ones for every coordinate.
 
     Parameters
     ----------
@@ -176,91 +341,22 @@ def summarize(data, settings: AnalysisSettings | None = None, coordinates=(), *,
         (default: the first tracked coordinate's).
     """
     s = settings or AnalysisSettings()
-    out: dict = {}
     st = data.signals.get("/state/true")
     if st is None or len(st["t"]) == 0:
-        return out, None
+        return {}, None
     t = st["t"]
     win = windows(t, s)
-    w = win.tail
-    out["samples"] = int(len(t))
-    out["t_end_s"] = float(t[-1])
-    out["tail_window_s"] = float(t[-1] - t[win.tail][0])
-    ref = data.signals.get("/reference")
+    logged = _Logged(data, s, t, win, st, data.signals.get("/reference"), data.signals.get("/command"),
+                     tuple(coordinates), friction_joint)
+    out: dict = {"samples": int(len(t)), "t_end_s": float(t[-1]), "tail_window_s": float(t[-1] - t[win.tail][0])}
     many = len(coordinates) > 1
     for c in coordinates:
-        def put(name, value, _c=c):
-            out[f"{name}.{_c.name}" if many else name] = value
-        if c.velocity in st:
-            v = st[c.velocity]
-            iv = stick_intervals(t, v, min_duration=1.0, tol=s.stick_tol)
-            put("stick_intervals_over_1s", len(iv))
-            put("longest_stick_s", max((b - a for a, b in iv), default=0.0))
-            put("stick_intervals_in_tail", len([(a, b) for a, b in iv if b > t[-1] - s.tail]))
-            put("max_abs_velocity", float(np.max(np.abs(v))))
-            put("stick_fraction_tail", float(np.mean(np.abs(v[w]) <= s.stick_tol)))
-            put("velocity_mean_tail", float(np.mean(v[w])))
-            put("velocity_ptp_tail", float(np.ptp(v[w])))
-            put("regime", regime(v[w], s))
-        if c.position in st:
-            y = st[c.position][w]
-            period, why = cycle_period(t[w], y)
-            put("cycle_amplitude_tail", 0.5 * float(np.ptp(y)))
-            put("cycle_period_tail", None if why else period)
-            if why:
-                put("cycle_period_tail_unresolved", why)
-        cmd = data.signals.get("/command")
-        if c.velocity in st and c.command and cmd is not None and c.command in cmd and w.sum() > 1:
-            sg = np.sign(cmd[c.command][w])
-            sg = sg[sg != 0]
-            changes = int(np.count_nonzero(np.diff(sg)))
-            span = float(t[w][-1] - t[w][0])
-            put("command_sign_changes_per_s_tail", changes / span if span > 0 else 0.0)
-            vkey = c.keys[1]
-            ref_ptp = float(np.ptp(ref[vkey][w])) if ref is not None and vkey in ref else 0.0
-            put("reference_velocity_ptp_tail", ref_ptp)
-            v_ptp = float(np.ptp(st[c.velocity][w]))
-            put("chatter", bool(changes > s.chatter_fraction * (int(w.sum()) - 1)
-                                and v_ptp > s.chatter_ratio * ref_ptp + s.stick_tol))
-        key = c.keys[0]
-        if ref is not None and key in ref and c.position in st:
-            e = ref[key] - st[c.position]
-            put("rms_error", float(np.sqrt(np.mean(e ** 2))))
-            put("max_abs_error_tail", float(np.max(np.abs(e[w]))))
-            put("final_error", float(e[-1]))
-            if win.rms is not None:
-                put("rms_error_window", float(np.sqrt(np.mean(e[win.rms] ** 2))))
-                put("rms_velocity_window", float(np.sqrt(np.mean(st[c.velocity][win.rms] ** 2)))
-                    if c.velocity in st else None)
-    # every group has the same sample times (the recorder keeps whole samples only)
-    cmd = data.signals.get("/command")
-    commands = [n for n in cmd if n != "t"] if cmd is not None else []
-    for n in commands:  # the command is held between samples: a left Riemann sum at the logging period
-        with np.errstate(over="ignore", invalid="ignore"):  # a diverged run's command may square to inf
-            energy = float(np.sum(cmd[n][:-1] ** 2 * np.diff(cmd["t"]))) if len(cmd["t"]) > 1 else 0.0
-            rms = float(np.sqrt(np.mean(cmd[n][w] ** 2)))
-        out[f"control_energy.{n}" if len(commands) > 1 else "control_energy"] = energy
-        out[f"command_rms_tail.{n}" if len(commands) > 1 else "command_rms_tail"] = rms
-    limits = json.loads(data.metadata.get("plant", {}).get("command_limits_json", "{}"))
-    for n, (lo, hi) in limits.items():
-        if cmd is not None and n in cmd:
-            u = cmd[n]
-            out[f"saturation_fraction.{n}"] = float(np.mean((u <= lo) | (u >= hi))) if len(u) else 0.0
-    fr = data.signals.get("/friction/true")
-    names = [n for n in fr if n != "t"] if fr is not None else []
-    for n in names:
-        out[f"friction_ptp_tail.{n}" if len(names) > 1 else "friction_ptp_tail"] = float(np.ptp(fr[n][w]))
-    est = data.signals.get("/friction/estimate")
-    joint = friction_joint or (coordinates[0].joint if coordinates else (names[0] if names else None))
-    if est is not None and "F_hat" in est:
-        sg = np.sign(est["F_hat"][w])
-        sg = sg[sg != 0]
-        span = float(t[w][-1] - t[w][0]) if w.sum() > 1 else 0.0
-        out["friction_estimate_sign_changes_per_s_tail"] = (float(np.count_nonzero(np.diff(sg))) / span
-                                                            if span > 0 else 0.0)
-    if est is not None and "F_hat" in est and joint in names:
-        err = est["F_hat"] - fr[joint]
-        out["friction_estimate_rms_error_tail"] = float(np.sqrt(np.nanmean(err[w] ** 2)))
+        for fam in FAMILIES:
+            if fam.per_coordinate:
+                out.update({f"{k}.{c.name}" if many else k: v for k, v in fam.fn(logged, c).items()})
+    for fam in FAMILIES:
+        if not fam.per_coordinate:
+            out.update(fam.fn(logged))
     unknown = {k for k in out if metric_base(k) not in METRICS}
     assert not unknown, f"metrics missing from METRICS: {unknown}"
     return rounded(out), win
@@ -269,3 +365,7 @@ def summarize(data, settings: AnalysisSettings | None = None, coordinates=(), *,
 def rounded(metrics: dict) -> dict:
     """Floats rounded to 12 significant decimals (the form written to summary.json)."""
     return {k: (round(v, 12) if isinstance(v, float) else v) for k, v in metrics.items()}
+
+
+PER_COORDINATE = tuple(n for f in FAMILIES if f.per_coordinate for n in f.names)
+"""Metrics computed for every tracked coordinate (the per-coordinate families')."""

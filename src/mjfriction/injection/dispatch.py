@@ -204,61 +204,14 @@ class Dispatcher:
         if model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4:
             raise ConfigError("physics.integrator", "Euler or implicitfast (RK4 would evaluate the "
                               "friction state update four times per step)")
-        A, J = mujoco.mjtObj.mjOBJ_ACTUATOR, mujoco.mjtObj.mjOBJ_JOINT
         for b in bindings:
-            aid = mujoco.mj_name2id(model, A, b.actuator)
-            jid = mujoco.mj_name2id(model, J, b.joint)
-            if aid < 0 or jid < 0:
-                raise ConfigError("model", f"an actuator '{b.actuator}' on joint '{b.joint}'")
-            where = f"actuator {b.actuator}"
-            if (
-                int(model.actuator_trntype[aid]) != int(mujoco.mjtTrn.mjTRN_JOINT)
-                or int(model.actuator_trnid[aid, 0]) != jid
-            ):
-                raise ConfigError(where, f"a joint transmission on joint '{b.joint}' (the friction is bound to it)")
-            if int(model.jnt_type[jid]) not in (int(mujoco.mjtJoint.mjJNT_SLIDE), int(mujoco.mjtJoint.mjJNT_HINGE)):
-                raise ConfigError(where, f"a slide or hinge joint (joint '{b.joint}' is a "
-                                  f"{mujoco.mjtJoint(int(model.jnt_type[jid])).name[6:].lower()} joint)")
-            if float(model.actuator_gear[aid, 0]) != 1.0:
-                raise ConfigError(where, "gear 1 (the friction force is in joint units)",
-                                  got=float(model.actuator_gear[aid, 0]), has_got=True)
-            if engine:
-                if int(model.actuator_plugin[aid]) < 0:
-                    raise ConfigError(where, "a mjfriction.friction plugin actuator (the engine path)")
-            elif model.actuator_biastype[aid] != mujoco.mjtBias.mjBIAS_USER:
-                raise ConfigError(where, "biastype 'user'")
-            if model.actuator_actnum[aid] != b.law.n_state:
-                raise ConfigError(where, f"actdim = {b.law.n_state} for law '{b.law.name}'")
-            b.actuator_id, b.dof = aid, int(model.jnt_dofadr[jid])
-            b.act_adr = int(model.actuator_actadr[aid])
+            _bind(model, b, engine)
         bindings = sorted(bindings, key=lambda b: b.actuator_id)
         if len({b.dof for b in bindings}) != len(bindings):
             raise ConfigError("model", "one friction actuator per joint")
         friction_ids = {b.actuator_id for b in bindings}
         first = min(friction_ids) if friction_ids else model.nactuator
-        drives, joint_drives, joint_dofs, joint_gears, other = [], [], [], [], []
-        for aid in range(model.nactuator):  # every actuator, passive ones (no control) included
-            if aid in friction_ids:
-                continue
-            if model.actuator_biastype[aid] == mujoco.mjtBias.mjBIAS_USER:
-                raise ConfigError(f"actuator {_name(model, A, aid)}", "a bias other than 'user' (only the friction "
-                                  "actuators have a user bias, computed by their laws)")
-            if aid > first and not engine:  # the plugin's solve runs after every built-in actuator's force
-                raise ConfigError(f"actuator {_name(model, A, aid)}",
-                                  "every drive actuator declared before the friction actuators")
-            drives.append(aid)
-            single = (int(model.actuator_trntype[aid]) == int(mujoco.mjtTrn.mjTRN_JOINT)
-                      and int(model.actuator_outnum[aid]) == 1
-                      and int(model.jnt_type[model.actuator_trnid[aid, 0]]) in (int(mujoco.mjtJoint.mjJNT_SLIDE),
-                                                                                 int(mujoco.mjtJoint.mjJNT_HINGE)))
-            start = int(model.actuator_outadr[aid])
-            for o in range(start, start + int(model.actuator_outnum[aid])):  # its force outputs, as the plugin
-                if single:  # a joint transmission's moment is its gear
-                    joint_drives.append(o)
-                    joint_dofs.append(int(model.jnt_dofadr[model.actuator_trnid[aid, 0]]))
-                    joint_gears.append(float(model.actuator_gear[o, 0]))
-                else:
-                    other.append(o)
+        joint_drives, joint_dofs, joint_gears, other = _drive_outputs(model, friction_ids, first, engine)
         entry = _Entry(model=model, bindings=bindings, first_id=first, joint_drives=np.array(joint_drives, int),
                        joint_dofs=np.array(joint_dofs, int), joint_gears=np.array(joint_gears),
                        other_drives=tuple(other), dofs=np.array([b.dof for b in bindings], int),
@@ -351,3 +304,63 @@ def periodic_torque(amp: float, periods: float, phase: float, q: float) -> float
 dispatcher = Dispatcher()
 """The process's single dispatcher."""
 atexit.register(dispatcher.close)
+
+
+_A, _J = mujoco.mjtObj.mjOBJ_ACTUATOR, mujoco.mjtObj.mjOBJ_JOINT
+_SLIDE_OR_HINGE = (int(mujoco.mjtJoint.mjJNT_SLIDE), int(mujoco.mjtJoint.mjJNT_HINGE))
+
+
+def _bind(model: mujoco.MjModel, b: FrictionBinding, engine: bool) -> None:
+    """Check that the friction actuator of binding ``b`` drives its joint as the laws assume (a joint
+    transmission, gear 1, a slide or hinge, the law's number of states, a user bias or the engine plugin) and
+    fill in its addresses."""
+    aid = mujoco.mj_name2id(model, _A, b.actuator)
+    jid = mujoco.mj_name2id(model, _J, b.joint)
+    if aid < 0 or jid < 0:
+        raise ConfigError("model", f"an actuator '{b.actuator}' on joint '{b.joint}'")
+    where = f"actuator {b.actuator}"
+    if int(model.actuator_trntype[aid]) != int(mujoco.mjtTrn.mjTRN_JOINT) or int(model.actuator_trnid[aid, 0]) != jid:
+        raise ConfigError(where, f"a joint transmission on joint '{b.joint}' (the friction is bound to it)")
+    if int(model.jnt_type[jid]) not in _SLIDE_OR_HINGE:
+        raise ConfigError(where, f"a slide or hinge joint (joint '{b.joint}' is a "
+                          f"{mujoco.mjtJoint(int(model.jnt_type[jid])).name[6:].lower()} joint)")
+    if float(model.actuator_gear[aid, 0]) != 1.0:
+        raise ConfigError(where, "gear 1 (the friction force is in joint units)",
+                          got=float(model.actuator_gear[aid, 0]), has_got=True)
+    if engine:
+        if int(model.actuator_plugin[aid]) < 0:
+            raise ConfigError(where, "a mjfriction.friction plugin actuator (the engine path)")
+    elif model.actuator_biastype[aid] != mujoco.mjtBias.mjBIAS_USER:
+        raise ConfigError(where, "biastype 'user'")
+    if model.actuator_actnum[aid] != b.law.n_state:
+        raise ConfigError(where, f"actdim = {b.law.n_state} for law '{b.law.name}'")
+    b.actuator_id, b.dof = aid, int(model.jnt_dofadr[jid])
+    b.act_adr = int(model.actuator_actadr[aid])
+
+
+def _drive_outputs(model: mujoco.MjModel, friction_ids: set[int], first: int, engine: bool):
+    """The force outputs of every other actuator (passive ones, with no control, included), as the plugin
+    reads them: ``(joint outputs, their dofs, their gears, other outputs)``. On the Python path every drive is
+    declared before the friction actuators; no other actuator has a user bias."""
+    joint_drives, joint_dofs, joint_gears, other = [], [], [], []
+    for aid in range(model.nactuator):
+        if aid in friction_ids:
+            continue
+        if model.actuator_biastype[aid] == mujoco.mjtBias.mjBIAS_USER:
+            raise ConfigError(f"actuator {_name(model, _A, aid)}", "a bias other than 'user' (only the friction "
+                              "actuators have a user bias, computed by their laws)")
+        if aid > first and not engine:  # the plugin's solve runs after every built-in actuator's force
+            raise ConfigError(f"actuator {_name(model, _A, aid)}",
+                              "every drive actuator declared before the friction actuators")
+        single = (int(model.actuator_trntype[aid]) == int(mujoco.mjtTrn.mjTRN_JOINT)
+                  and int(model.actuator_outnum[aid]) == 1
+                  and int(model.jnt_type[model.actuator_trnid[aid, 0]]) in _SLIDE_OR_HINGE)
+        start = int(model.actuator_outadr[aid])
+        for o in range(start, start + int(model.actuator_outnum[aid])):
+            if single:  # a joint transmission's moment is its gear
+                joint_drives.append(o)
+                joint_dofs.append(int(model.jnt_dofadr[model.actuator_trnid[aid, 0]]))
+                joint_gears.append(float(model.actuator_gear[o, 0]))
+            else:
+                other.append(o)
+    return joint_drives, joint_dofs, joint_gears, other

@@ -21,6 +21,7 @@ import json
 import re
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 __all__ = ["write_checks", "build_report", "render", "docs_section", "update_docs", "MARKER", "QUICK_SAME",
@@ -297,86 +298,137 @@ class _StageBar:
             self._bar.close()
 
 
-def render(out: Path, sections, vers: dict, mode: str, wall: float) -> dict[str, Path]:
-    """Write ``index.html`` and ``report.md`` from the reproductions' folders."""
-    body, md = [], [f"# mjfriction: the papers reproduced ({mode})", ""]
+@dataclass(frozen=True)
+class _Section:
+    """One reproduction's part of the page, independent of the format: its title line and its blocks, each
+    ``(kind, ...)``: ``("checks", rows)``, ``("no_full",)``, ``("quick", rows)``, ``("table", file, text,
+    has_csv)``, ``("figure", file, alt, caption)``."""
+
+    name: str
+    title: str
+    meta: str
+    blocks: tuple
+
+
+_VERDICT = {True: "within", False: "OUTSIDE", None: "no full value"}
+
+
+def _sections(sections, mode: str) -> tuple[list[_Section], dict]:
+    """The page's sections read from the reproductions' folders, and the counts its summary line gives."""
     from .. import registry
 
-    toc = []
-    n_pass = n_fail = q_in = q_total = 0
+    counts = {"pass": 0, "fail": 0, "q_in": 0, "q_total": 0}
+    out = []
     for name, title, sub, done in sections:
-        toc.append(f'<li><a href="#{name}">{html.escape(title)}</a></li>')
-        body.append(f'<section id="{name}"><h2>{html.escape(title)}</h2>'
-                    f'<p class="meta">{html.escape(name)}: {done.get("wall_time_s", 0):.1f} s, {done["mode"]} mode</p>')
-        md += [f"## {title}", "", f"{name}: {done.get('wall_time_s', 0):.1f} s, {done['mode']} mode", ""]
+        blocks = []
         checks_file = sub / "checks.json"
         if checks_file.is_file():
             checks = json.loads(checks_file.read_text())
-            n_pass += sum(c["passed"] for c in checks)
-            n_fail += sum(not c["passed"] for c in checks)
-            body.append("<h3>Shape criteria</h3><table class=\"checks\"><thead><tr><th>criterion</th><th>measured</th>"
-                        "<th>target</th><th>result</th></tr></thead><tbody>" + "".join(
-                            f'<tr class="{"pass" if c["passed"] else "fail"}"><td>{html.escape(c["criterion"])}</td>'
-                            f'<td>{html.escape(_fmt(c["measured"]))}</td><td>{html.escape(str(c["target"]))}</td>'
-                            f'<td>{"pass" if c["passed"] else "FAIL"}</td></tr>' for c in checks) + "</tbody></table>")
-            md += ["| criterion | measured | target | result |", "|---|---|---|---|"]
-            md += [f"| {c['criterion']} | {_fmt(c['measured'])} | {c['target']} | {'pass' if c['passed'] else 'FAIL'} |"
-                   for c in checks] + [""]
+            counts["pass"] += sum(c["passed"] for c in checks)
+            counts["fail"] += sum(not c["passed"] for c in checks)
+            blocks.append(("checks", checks))
             if mode == "quick":
                 full = _load_full_checks(registry.reproductions().get(name, (None, None))[1])
                 if full is None:
-                    body.append("<p class=\"meta\">No full-form numbers are kept for this reproduction.</p>")
-                    md += ["No full-form numbers are kept for this reproduction.", ""]
+                    blocks.append(("no_full",))
                 else:
                     cmp = quick_against_full(checks, full)
-                    q_total += len(cmp)
-                    q_in += sum(bool(r["within"]) for r in cmp)
-                    verdict = {True: "within", False: "OUTSIDE", None: "no full value"}
-                    body.append("<h3>Quick form against the full form</h3><table class=\"quick\"><thead><tr>"
-                                "<th>criterion</th><th>quick</th><th>full</th><th>tolerance</th><th>result</th>"
-                                "</tr></thead><tbody>" + "".join(
-                                    f'<tr class="{"pass" if r["within"] else "fail"}">'
-                                    f'<td>{html.escape(r["criterion"])}</td><td>{html.escape(_fmt(r["quick"]))}</td>'
-                                    f'<td>{html.escape(_fmt(r["full"]))}</td>'
-                                    f'<td>{html.escape(tolerance_text(r["tolerance"]))}</td>'
-                                    f'<td>{verdict[r["within"]]}</td></tr>' for r in cmp) + "</tbody></table>")
-                    md += ["Quick form against the full form (the full numbers as kept in the reproduction's "
-                           "full_checks.json):", "", "| criterion | quick | full | tolerance | result |",
-                           "|---|---|---|---|---|"]
-                    md += [f"| {r['criterion']} | {_fmt(r['quick'])} | {_fmt(r['full'])} | "
-                           f"{tolerance_text(r['tolerance'])} | {verdict[r['within']]} |" for r in cmp] + [""]
+                    counts["q_total"] += len(cmp)
+                    counts["q_in"] += sum(bool(r["within"]) for r in cmp)
+                    blocks.append(("quick", cmp))
         for f in sorted(sub.glob("*.md")):
-            text = f.read_text(encoding="utf-8")
-            body.append(
-                f'<div class="table">{_md_to_html(text)}<p class="files"><a href="{name}/{f.name}">{f.name}</a>'
-                + (f' · <a href="{name}/{f.stem}.csv">{f.stem}.csv</a>' if (sub / f"{f.stem}.csv").is_file() else "")
-                + "</p></div>"
-            )
-            md += [re.sub(r"^# ", "### ", text, flags=re.M).strip(), ""]
+            blocks.append(("table", f, f.read_text(encoding="utf-8"), (sub / f"{f.stem}.csv").is_file()))
         captions = json.loads((sub / "captions.json").read_text()) if (sub / "captions.json").is_file() else {}
         for png in sorted(sub.glob("*.png")):
             alt = _png_title(png) or png.stem.replace("_", " ")  # the figure's own title: its alt text only
-            cap = captions.get(png.name, "")  # a caption says what the title does not; none is better than a repeat
-            body.append(f'<figure><img src="{name}/{png.name}" alt="{html.escape(alt)}">'
-                        + (f"<figcaption>{html.escape(cap)}</figcaption>" if cap else "")
-                        + f'<p class="files"><a href="{name}/{png.name}">{png.name}</a></p></figure>')
-            md += [f"![{alt}]({name}/{png.name})", ""] + ([f"*{cap}*", ""] if cap else [])
-        body.append("</section>")
+            blocks.append(("figure", png, alt, captions.get(png.name, "")))  # a caption says what the title does not
+        out.append(_Section(name, title, f"{name}: {done.get('wall_time_s', 0):.1f} s, {done['mode']} mode",
+                            tuple(blocks)))
+    return out, counts
+
+
+def _section_html(sec: _Section) -> str:
+    name = sec.name
+    parts = [f'<section id="{name}"><h2>{html.escape(sec.title)}</h2><p class="meta">{html.escape(sec.meta)}</p>']
+    for kind, *b in sec.blocks:
+        if kind == "checks":
+            parts.append("<h3>Shape criteria</h3><table class=\"checks\"><thead><tr><th>criterion</th><th>measured</th>"
+                         "<th>target</th><th>result</th></tr></thead><tbody>" + "".join(
+                             f'<tr class="{"pass" if c["passed"] else "fail"}"><td>{html.escape(c["criterion"])}</td>'
+                             f'<td>{html.escape(_fmt(c["measured"]))}</td><td>{html.escape(str(c["target"]))}</td>'
+                             f'<td>{"pass" if c["passed"] else "FAIL"}</td></tr>' for c in b[0]) + "</tbody></table>")
+        elif kind == "no_full":
+            parts.append("<p class=\"meta\">No full-form numbers are kept for this reproduction.</p>")
+        elif kind == "quick":
+            parts.append("<h3>Quick form against the full form</h3><table class=\"quick\"><thead><tr>"
+                         "<th>criterion</th><th>quick</th><th>full</th><th>tolerance</th><th>result</th>"
+                         "</tr></thead><tbody>" + "".join(
+                             f'<tr class="{"pass" if r["within"] else "fail"}">'
+                             f'<td>{html.escape(r["criterion"])}</td><td>{html.escape(_fmt(r["quick"]))}</td>'
+                             f'<td>{html.escape(_fmt(r["full"]))}</td>'
+                             f'<td>{html.escape(tolerance_text(r["tolerance"]))}</td>'
+                             f'<td>{_VERDICT[r["within"]]}</td></tr>' for r in b[0]) + "</tbody></table>")
+        elif kind == "table":
+            f, text, has_csv = b
+            parts.append(f'<div class="table">{_md_to_html(text)}<p class="files">'
+                         f'<a href="{name}/{f.name}">{f.name}</a>'
+                         + (f' · <a href="{name}/{f.stem}.csv">{f.stem}.csv</a>' if has_csv else "") + "</p></div>")
+        else:
+            png, alt, cap = b
+            parts.append(f'<figure><img src="{name}/{png.name}" alt="{html.escape(alt)}">'
+                         + (f"<figcaption>{html.escape(cap)}</figcaption>" if cap else "")
+                         + f'<p class="files"><a href="{name}/{png.name}">{png.name}</a></p></figure>')
+    parts.append("</section>")
+    return "".join(parts)
+
+
+def _section_md(sec: _Section) -> list[str]:
+    md = [f"## {sec.title}", "", sec.meta, ""]
+    for kind, *b in sec.blocks:
+        if kind == "checks":
+            md += ["| criterion | measured | target | result |", "|---|---|---|---|"]
+            md += [f"| {c['criterion']} | {_fmt(c['measured'])} | {c['target']} | {'pass' if c['passed'] else 'FAIL'} |"
+                   for c in b[0]] + [""]
+        elif kind == "no_full":
+            md += ["No full-form numbers are kept for this reproduction.", ""]
+        elif kind == "quick":
+            md += ["Quick form against the full form (the full numbers as kept in the reproduction's "
+                   "full_checks.json):", "", "| criterion | quick | full | tolerance | result |",
+                   "|---|---|---|---|---|"]
+            md += [f"| {r['criterion']} | {_fmt(r['quick'])} | {_fmt(r['full'])} | "
+                   f"{tolerance_text(r['tolerance'])} | {_VERDICT[r['within']]} |" for r in b[0]] + [""]
+        elif kind == "table":
+            md += [re.sub(r"^# ", "### ", b[1], flags=re.M).strip(), ""]
+        else:
+            png, alt, cap = b
+            md += [f"![{alt}]({sec.name}/{png.name})", ""] + ([f"*{cap}*", ""] if cap else [])
+    return md
+
+
+_STYLE = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}"
+          "table{border-collapse:collapse;margin:.5em 0;font-size:.9em}td,th{border:1px solid #bbb;padding:2px 6px}"
+          "tr.pass td:last-child{color:#060}tr.fail td:last-child{color:#b00;font-weight:bold}"
+          "figure{margin:1em 0}img{max-width:100%}figcaption{font-style:italic}.meta,.files{color:#666}")
+
+
+def render(out: Path, sections, vers: dict, mode: str, wall: float) -> dict[str, Path]:
+    """Write ``index.html`` and ``report.md`` from the reproductions' folders: the sections read once
+    (:func:`_sections`), then written per format (:func:`_section_html`, :func:`_section_md`)."""
+    secs, n = _sections(sections, mode)
     ver = ", ".join(f"{k} {v}" for k, v in vers.items())
-    quick = (f" {q_in} of {q_total} quick numbers within their stated tolerance of the full form's."
-             if mode == "quick" and q_total else "")
-    summary = (f"{len(sections)} reproductions, {n_pass} shape criteria passed, {n_fail} failed; "
+    quick = (f" {n['q_in']} of {n['q_total']} quick numbers within their stated tolerance of the full form's."
+             if mode == "quick" and n["q_total"] else "")
+    summary = (f"{len(sections)} reproductions, {n['pass']} shape criteria passed, {n['fail']} failed; "
                f"{wall:.0f} s of wall time here ({mode} mode).{quick} Versions: {ver}.")
+    toc = "".join(f'<li><a href="#{sec.name}">{html.escape(sec.title)}</a></li>' for sec in secs)
     page = ("<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>mjfriction report</title><style>"
-            "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}"
-            "table{border-collapse:collapse;margin:.5em 0;font-size:.9em}td,th{border:1px solid #bbb;padding:2px 6px}"
-            "tr.pass td:last-child{color:#060}tr.fail td:last-child{color:#b00;font-weight:bold}"
-            "figure{margin:1em 0}img{max-width:100%}figcaption{font-style:italic}.meta,.files{color:#666}"
-            "</style></head><body>"
+            f"{_STYLE}</style></head><body>"
             f"<h1>mjfriction: the papers reproduced</h1><p id=\"summary\">{html.escape(summary)}</p>"
-            f"<ul id=\"toc\">{''.join(toc)}</ul>{''.join(body)}</body></html>\n")
+            f"<ul id=\"toc\">{toc}</ul>{''.join(_section_html(sec) for sec in secs)}</body></html>\n")
     (out / "index.html").write_text(page, encoding="utf-8")
-    md[1:1] = ["", summary]
+    md = [f"# mjfriction: the papers reproduced ({mode})", "", summary, ""]
+    for sec in secs:
+        md += _section_md(sec)
     (out / "report.md").write_text("\n".join(md) + "\n", encoding="utf-8")
     return {"html": out / "index.html", "md": out / "report.md"}
 
