@@ -15,19 +15,18 @@ the tools named; everything else is computed here.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 
 from ...paths import models_dir, repo_data_dir
-from ...reporting.tables import write_table
+from ...reporting.reproduction import Context, Part, Table, run_stages
 from ..bench import log_mae, simulate_logs
 from ..evaluate import Evaluator
 from ..logs import read_log, read_logs
 from ..model import read_model
 
-__all__ = ["reproduce", "SYNTH_MEAN_TOL", "SYNTH_LOG_TOL", "BAM_SCORES", "OURS_IN_BAM", "PUBLISHED_TOL"]
+__all__ = ["reproduce", "STAGES", "SYNTH_MEAN_TOL", "SYNTH_LOG_TOL", "BAM_SCORES", "OURS_IN_BAM", "PUBLISHED_TOL"]
 
 SYNTH_MEAN_TOL, SYNTH_LOG_TOL = 0.01, 0.04
 """rad: the bench against BAM's simulator, a mean over an actuator's logs of one model and a single log. Measured
@@ -139,37 +138,41 @@ def _sts3215(out: Path, progress) -> tuple[list[list], list[list], list[tuple], 
     return rows, law_rows, checks, {**scores, "laws": laws}, fig_path
 
 
-def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str, Path]:
-    """Write ``actuators.md``/``.csv``, ``sts3215.md``/``.csv``, ``sts3215_laws.md``/``.csv``, the two figures,
-    ``checks.json`` and ``identification.json`` into ``out`` (``quick``: the same, it takes seconds)."""
-    from ...reporting.report import write_checks
-
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    files: dict[str, Path] = {}
-    rows, synth_checks, files["actuators_figure"] = _synthetic(out, progress)
-    files["actuators"] = write_table(
-        out, "actuators", ["actuator", "firmware", "BAM model", "logs", "mean |q_ours - q_BAM| (rad)",
-                           "worst log (rad)", "worst log"], rows,
-        "Every actuator of BAM's table on the bench, against BAM's own simulator",
+def _actuators(ctx: Context) -> Part:
+    """Every actuator of BAM's table on the bench, against BAM's own simulator."""
+    rows, checks, figure = _synthetic(ctx.out, ctx.progress)
+    return Part(files={"actuators_figure": figure, "actuators": Table(
+        "actuators", "Every actuator of BAM's table on the bench, against BAM's own simulator",
         "Logs BAM's Simulator wrote from BAM's published files (tools/bam_synthetic_logs.py: lift_and_drop, "
         "sin_time_square, up_and_down, sin_sin, steps at two gains), replayed from the same files with no option. "
         f"Tolerance {SYNTH_MEAN_TOL} rad a mean, {SYNTH_LOG_TOL} rad a log; the difference by construction is the "
-        "position update (BAM's dq dt + a dt^2/2, MuJoCo's dq dt).")
-    sts_rows, law_rows, sts_checks, scores, files["sts3215_figure"] = _sts3215(out, progress)
-    files["sts3215"] = write_table(
-        out, "sts3215", ["model", "published, BAM's simulator (rad)", "published, our bench (rad)", "difference",
-                         "shipped fit, our bench (rad)", "shipped fit, BAM's simulator (rad)"], sts_rows,
-        "The STS3215's 180 measured logs: BAM's published fits and the shipped ones",
+        "position update (BAM's dq dt + a dt^2/2, MuJoCo's dq dt).",
+        ["actuator", "firmware", "BAM model", "logs", "mean |q_ours - q_BAM| (rad)", "worst log (rad)", "worst log"],
+        rows)}, checks=checks)
+
+
+def _sts3215_logs(ctx: Context) -> Part:
+    """The STS3215's 180 measured logs: BAM's published fits and the shipped ones."""
+    sts_rows, law_rows, checks, scores, figure = _sts3215(ctx.out, ctx.progress)
+    return Part(files={"sts3215_figure": figure, "sts3215": Table(
+        "sts3215", "The STS3215's 180 measured logs: BAM's published fits and the shipped ones",
         "MAE in BAM's convention (each log's mean |q_sim - q_log|, averaged over logs). BAM's simulator: "
         "tools/bam_score.py (the shipped fits converted by tools/to_bam.py). The shipped fits were fitted on these "
-        "logs (training scores); held-out scores: docs/identification.md.")
-    files["laws"] = write_table(out, "sts3215_laws", ["shipped fit", "our bench (rad)"], law_rows,
-                                "The STS3215's 180 logs: the other shipped fits",
-                                "models/servo_pendulum/identified/<name>.json on the bench: M1 and M3 with the "
-                                "firmware's goal rate and error-gain ratio freed (`--free error_gain_ratio "
-                                "goal_rate`, each from the one before), and the other laws.")
-    files["checks"] = write_checks(out, synth_checks + sts_checks)
-    (out / "identification.json").write_text(json.dumps(scores, indent=2) + "\n")
-    files["json"] = out / "identification.json"
-    return files
+        "logs (training scores); held-out scores: docs/identification.md.",
+        ["model", "published, BAM's simulator (rad)", "published, our bench (rad)", "difference",
+         "shipped fit, our bench (rad)", "shipped fit, BAM's simulator (rad)"], sts_rows),
+        "laws": Table("sts3215_laws", "The STS3215's 180 logs: the other shipped fits",
+                      "models/servo_pendulum/identified/<name>.json on the bench: M1 and M3 with the firmware's goal "
+                      "rate and error-gain ratio freed (`--free error_gain_ratio goal_rate`, each from the one "
+                      "before), and the other laws.", ["shipped fit", "our bench (rad)"], law_rows)},
+        checks=checks, summary=scores)
+
+
+STAGES = (_actuators, _sts3215_logs)
+"""The identification's reproduction, stage by stage (:mod:`mjfriction.reporting.reproduction`)."""
+
+
+def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str, Path]:
+    """Write ``actuators.md``/``.csv``, ``sts3215.md``/``.csv``, ``sts3215_laws.md``/``.csv``, the two figures,
+    ``checks.json`` and ``identification.json`` into ``out`` (``quick``: the same, it takes seconds)."""
+    return run_stages(out, STAGES, quick=quick, progress=progress, summary="identification")

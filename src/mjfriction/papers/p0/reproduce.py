@@ -11,16 +11,15 @@
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 import numpy as np
 
 from ...paths import scenarios_dir
-from ...reporting.tables import write_table
+from ...reporting.reproduction import Context, Part, Table, run_stages
 
-__all__ = ["reproduce", "DESIGN2_CASES"]
+__all__ = ["reproduce", "DESIGN2_CASES", "STAGES"]
 
 QUICK_START = (0.75, 1.20)
 """Where the quick form's scans of g start (the full form's start at g = 1): about 0.1 beyond P0's answers,
@@ -44,10 +43,6 @@ def _period(res) -> float:
     """The run's ``cycle_period_tail`` (s), ``nan`` where the tail window cannot resolve it (summary null)."""
     p = res.summary.get("cycle_period_tail")
     return math.nan if p is None else float(p)
-
-def _write(out: Path, stem: str, title: str, notes: str, header, rows) -> Path:
-    return write_table(out, stem, header, rows, title, notes)
-
 
 def _plot(runs, path, title):
     from ...analysis.plots import save_figure, subplots
@@ -74,17 +69,13 @@ def _tail_amplitudes(res) -> tuple[float, float]:
     return 0.5 * float(np.ptp(st["x"][w])), 0.5 * float(np.ptp(st["v"][w]))
 
 
-def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str, Path]:
-    """Run P0's reproductions into ``out`` (module docstring)."""
-    from ...run.runner import run_scenario
-    from .retune import CASES, response, search
+def _design1(ctx: Context) -> Part:
+    """Fig. 4: design 1 with exact, over- and under-compensation at g = 1 and at the retuned gains."""
+    from .retune import response, search
 
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    files: dict[str, Path] = {}
-    progress("P0: design 1, exact / over / under compensation; searching the retuned gains")
+    ctx.progress("P0: design 1, exact / over / under compensation; searching the retuned gains")
     # the 0.01 grid scanned from g = 1 (full) or from QUICK_START (quick) towards the answer (retune.search)
-    top, bottom = (1.0, 1.0) if not quick else QUICK_START
+    top, bottom = (1.0, 1.0) if not ctx.quick else QUICK_START
     found = {}
     for case, grid in (("over", np.round(np.arange(0.30, top + 1e-9, 0.01), 2)),
                        ("under", np.round(np.arange(bottom, 2.0 + 1e-9, 0.01), 2))):
@@ -102,35 +93,56 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
         rows.append([case, g, paper, r["amplitude"], r["final_error"], "yes" if r["restored"] else "no"])
         plots.append((f"{case}, g = {g:g}", r["result"]))
     del found
+    ctx.results.update(g_over=g_over, g_under=g_under)
     scan = (f"scanned on the 0.01 grid from g = {top:g} downwards and from g = {bottom:g} upwards to the first "
-            f"restoring g" + (" (quick form: it starts near P0's answers)" if quick else ""))
-    files["design1"] = _write(out, "design1", "P0 Fig. 4: design 1, exact, over- and under-compensation",
-                              f"True friction over: (4, 16.7) N, under: (8, 33.3) N, the compensator at (6, 25) N; "
-                              f"a 2 m step. Restored: oscillation amplitude < 1 mm and |final error| < 1 % of the step "
-                              f"(papers/p0/retune.py); the retuned g {scan}.",
-                              ["case", "g", "P0's g", "oscillation amplitude (m)", "final error (m)", "restored"], rows)
-    files["fig4"] = _plot(plots, out / "fig4.png", "P0 Fig. 4: first design, desired/exact (g = 1), over- and "
-                                                   "under-compensation, and the retuned gains")
+            f"restoring g" + (" (quick form: it starts near P0's answers)" if ctx.quick else ""))
+    table = Table("design1", "P0 Fig. 4: design 1, exact, over- and under-compensation",
+                  f"True friction over: (4, 16.7) N, under: (8, 33.3) N, the compensator at (6, 25) N; "
+                  f"a 2 m step. Restored: oscillation amplitude < 1 mm and |final error| < 1 % of the step "
+                  f"(papers/p0/retune.py); the retuned g {scan}.",
+                  ["case", "g", "P0's g", "oscillation amplitude (m)", "final error (m)", "restored"], rows)
+    return Part(files={"design1": table, "fig4": _plot(plots, ctx.out / "fig4.png", "P0 Fig. 4: first design, "
+                                                       "desired/exact (g = 1), over- and under-compensation, and "
+                                                       "the retuned gains")},
+                checks=[("retuned g removing the oscillation (P0: 0.66)", g_over, "within 10 % of 0.66",
+                         abs(g_over / 0.66 - 1) < 0.10, SAME_GRID_POINT),
+                        ("retuned g removing the steady-state error (P0: 1.3)", g_under, "within 10 % of 1.3",
+                         abs(g_under / 1.3 - 1) < 0.10, SAME_GRID_POINT)],
+                summary={"g_over": g_over, "g_under": g_under, "paper": {"g_over": 0.66, "g_under": 1.3}})
 
-    progress("P0: design 2 with k = 150, 180, 250, 750, 1500")
+
+def _design2(ctx: Context) -> Part:
+    """Figs. 6-8: design 2, the oscillation at the set-point against k."""
+    from ...run.runner import run_scenario
+
+    ctx.progress("P0: design 2 with k = 150, 180, 250, 750, 1500")
     rows2, runs2 = [], []
     for label, ov, paper_a in DESIGN2_CASES:
         res = run_scenario(scenarios_dir() / "p0_design2.toml", ov, write=False)
         ax, av = _tail_amplitudes(res)
-        rows2.append([label, ax, av, res.summary["final_error"],
-                      _period(res), paper_a])
+        rows2.append([label, ax, av, res.summary["final_error"], _period(res), paper_a])
         runs2.append((label, res))
-    files["design2"] = _write(out, "design2", "P0 Figs. 6-8: design 2, oscillation at the set-point against k",
-                              "Over the last 3 s of a 10 s run after a 2 m step. P0's 'a' is the limit cycle's "
-                              "amplitude; the text does not say of which signal (the describing function's input is "
-                              "the applied force, its output the velocity).",
-                              ["case", "position amplitude (m)", "velocity amplitude (m/s)", "final error (m)",
-                               "dominant period (s; - where the 3 s window cannot resolve it)", "P0's a"], rows2)
-    files["figs6_8"] = _plot(runs2, out / "figs6_8.png", "P0 Figs. 6-8: second design, k = 150 (exact) and "
-                                                         "k = 180 ... 1500 with over-compensation")
-    progress("P0: describing-function predictions against the simulated limit cycles")
-    from .df import plot_nyquist, predict_design1, predict_design1_exact, predict_design2
+    ctx.results["design2_runs"] = runs2
+    table = Table("design2", "P0 Figs. 6-8: design 2, oscillation at the set-point against k",
+                  "Over the last 3 s of a 10 s run after a 2 m step. P0's 'a' is the limit cycle's amplitude; the "
+                  "text does not say of which signal (the describing function's input is the applied force, its "
+                  "output the velocity).",
+                  ["case", "position amplitude (m)", "velocity amplitude (m/s)", "final error (m)",
+                   "dominant period (s; - where the 3 s window cannot resolve it)", "P0's a"], rows2)
+    return Part(files={"design2": table, "figs6_8": _plot(runs2, ctx.out / "figs6_8.png", "P0 Figs. 6-8: second "
+                                                         "design, k = 150 (exact) and k = 180 ... 1500 with "
+                                                         "over-compensation")},
+                summary={"design2": [dict(zip(["case", "x_amp", "v_amp", "final_error", "period", "paper_a"], r,
+                                              strict=True)) for r in rows2]})
 
+
+def _describing_function(ctx: Context) -> Part:
+    """Section 3: the describing function's (and the exact relay loop's) limit cycles against the simulated."""
+    from ...run.runner import run_scenario
+    from .df import plot_nyquist, predict_design1, predict_design1_exact, predict_design2
+    from .retune import CASES
+
+    ctx.progress("P0: describing-function predictions against the simulated limit cycles")
     rows3 = []
     for g in (1.0, 0.9, 0.8, 0.7):
         pred, exact = predict_design1(4.0, 6.0, g), predict_design1_exact(4.0, 6.0, g)
@@ -142,7 +154,8 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
         rows3.append([f"design 1, over, g = {g:g}", pred["x_amplitude"] if pred else 0.0,
                       exact["x_amplitude"] if exact else 0.0, sim_x, pred["period"] if pred else math.nan,
                       exact["period"] if exact else math.nan, sim_T])
-    for (label, ov, _a), (_label, res) in zip(DESIGN2_CASES[1:], runs2[1:], strict=True):  # the runs above
+    runs2 = ctx.results["design2_runs"]
+    for (label, ov, _a), (_label, res) in zip(DESIGN2_CASES[1:], runs2[1:], strict=True):  # design 2's runs
         k = float(ov[0].split("=")[1])
         fc = 4.0 if "friction.fc=4.0" in ov else 6.0
         pred = predict_design2(fc, 8.0, 1.0, k)
@@ -150,45 +163,37 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
         drift = float(np.mean(st["v"][st["t"] >= 7.0]))
         rows3.append([f"design 2, {label}: drift (m/s)", pred["drift"], math.nan, drift, math.inf, math.nan,
                       math.nan])
-    files["df"] = _write(out, "describing_function", "P0 section 3: describing-function predictions against the "
-                         "simulated response",
-                         "Design 1 (compensator at 6 N Coulomb, true 4 N): predicted (velocity form, papers/p0/df.py) "
-                         "and simulated limit cycle, position amplitude (m) and period (s); the DF predicts no cycle "
-                         "below g = 0.688 (Fc/Fc_hat = 0.667 plus the stick band). 'exact': Tsypkin's switching "
-                         "condition on the same relay loop (all harmonics, the band left out: "
-                         "analysis/relay_loop.py). Design 2 (G = k/wn^2, real): the DF predicts no cycle (w = 0) "
-                         "but a drift at (g Fc_hat - Fc)/(k/wn^2) while that lies outside the stick band; simulated: "
-                         "the mean velocity over 7-10 s.",
-                         ["case", "DF", "exact relay", "simulated", "DF period (s)", "exact relay period (s)",
-                          "simulated period (s)"], rows3)
-    files["nyquist"] = plot_nyquist(out / "nyquist.png", [("g = 1", 4.0, 6.0, 1.0), ("g = 0.8", 4.0, 6.0, 0.8),
-                                                          ("g = 0.66", 4.0, 6.0, 0.66)],
-                                    "P0 section 3: Nyquist diagram of design 1 and -1/N (over-compensation)")
-    from ...reporting.report import write_checks
-
+    table = Table("describing_function", "P0 section 3: describing-function predictions against the simulated "
+                  "response",
+                  "Design 1 (compensator at 6 N Coulomb, true 4 N): predicted (velocity form, papers/p0/df.py) "
+                  "and simulated limit cycle, position amplitude (m) and period (s); the DF predicts no cycle "
+                  "below g = 0.688 (Fc/Fc_hat = 0.667 plus the stick band). 'exact': Tsypkin's switching "
+                  "condition on the same relay loop (all harmonics, the band left out: "
+                  "analysis/relay_loop.py). Design 2 (G = k/wn^2, real): the DF predicts no cycle (w = 0) "
+                  "but a drift at (g Fc_hat - Fc)/(k/wn^2) while that lies outside the stick band; simulated: "
+                  "the mean velocity over 7-10 s.",
+                  ["case", "DF", "exact relay", "simulated", "DF period (s)", "exact relay period (s)",
+                   "simulated period (s)"], rows3)
+    nyquist = plot_nyquist(ctx.out / "nyquist.png", [("g = 1", 4.0, 6.0, 1.0), ("g = 0.8", 4.0, 6.0, 0.8),
+                                                     ("g = 0.66", 4.0, 6.0, 0.66)],
+                           "P0 section 3: Nyquist diagram of design 1 and -1/N (over-compensation)")
     d1 = [r for r in rows3 if r[0].startswith("design 1") and r[3] > 0.05]  # the cycles large enough to measure
 
     def worst(pred: int, sim: int) -> float:  # largest relative error of column pred against column sim
         return max(abs(r[pred] / r[sim] - 1) for r in d1)
     amp, f_df, f_exact = worst(1, 3), worst(4, 6), worst(5, 6)  # periods: the frequency ratio inverted
-    files["checks"] = write_checks(out, [
-        ("retuned g removing the oscillation (P0: 0.66)", g_over, "within 10 % of 0.66", abs(g_over / 0.66 - 1) < 0.10,
-         SAME_GRID_POINT),
-        ("retuned g removing the steady-state error (P0: 1.3)", g_under, "within 10 % of 1.3",
-         abs(g_under / 1.3 - 1) < 0.10, SAME_GRID_POINT),
-        ("DF amplitude of the design-1 cycles, worst", amp, "< 0.20", amp < 0.20),
-        ("DF frequency of the design-1 cycles, worst", f_df, "< 0.10", f_df < 0.10),
-        ("exact relay (Tsypkin) frequency of the design-1 cycles, worst", f_exact, "< 0.10", f_exact < 0.10),
-    ])
-    summary = {
-        "g_over": g_over,
-        "g_under": g_under,
-        "paper": {"g_over": 0.66, "g_under": 1.3},
-        "design2": [
-            dict(zip(["case", "x_amp", "v_amp", "final_error", "period", "paper_a"], r, strict=True)) for r in rows2
-        ],
-        "cases": list(CASES),
-    }
-    (out / "p0_report.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
-    files["json"] = out / "p0_report.json"
-    return files
+    return Part(files={"df": table, "nyquist": nyquist},
+                checks=[("DF amplitude of the design-1 cycles, worst", amp, "< 0.20", amp < 0.20),
+                        ("DF frequency of the design-1 cycles, worst", f_df, "< 0.10", f_df < 0.10),
+                        ("exact relay (Tsypkin) frequency of the design-1 cycles, worst", f_exact, "< 0.10",
+                         f_exact < 0.10)],
+                summary={"cases": list(CASES)})
+
+
+STAGES = (_design1, _design2, _describing_function)
+"""P0's reproduction, stage by stage (:mod:`mjfriction.reporting.reproduction`)."""
+
+
+def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str, Path]:
+    """Run P0's reproductions into ``out`` (module docstring)."""
+    return run_stages(out, STAGES, quick=quick, progress=progress, summary="p0_report")

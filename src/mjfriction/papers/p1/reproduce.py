@@ -13,17 +13,16 @@ the two figures, ``checks.json`` and ``p1_report.json``.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 
 from ...analysis.intervals import stick_intervals
 from ...paths import scenarios_dir
-from ...reporting.tables import write_table
+from ...reporting.reproduction import Context, Part, Table, run_stages
 from ...run.runner import run_scenario
 
-__all__ = ["reproduce", "stairs", "READINGS"]
+__all__ = ["reproduce", "stairs", "READINGS", "STAGES"]
 
 # The readings of P1's friction law tried against Fig. 5 (docs/p1-wagon.md, "Dead zones"): name, what it is,
 # and the [friction] table that replaces p1_pid's. P1 section IV prints alpha0 = 8 N, alpha2 = 12 N·s/m,
@@ -67,16 +66,11 @@ def _reading(friction):
     return run_scenario(validate_raw(raw, str(path)))
 
 
-def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str, Path]:
-    from ...analysis.plots import plot_run
-    from ...reporting.report import write_checks
+def _closed_form(ctx: Context) -> Part:
+    """Section II-A: the open-loop stick-slip's first slip against t2 = 2 t1 of eq. 10."""
     from .closed_form import closed_form
 
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    over: list[str] = []  # P1's 100 s runs take seconds: the quick form is the full one
-    files: dict[str, Path] = {}
-    progress("P1: open-loop stick-slip against the closed form (section II-A)")
+    ctx.progress("P1: open-loop stick-slip against the closed form (section II-A)")
     cf_run = run_scenario(scenarios_dir() / "p1_closed_form.toml")
     sc, law = cf_run.scenario, next(iter(cf_run.scenario.friction.values()))
     cf = closed_form(m=sc.plant.mass, k=sc.plant.stiffness, v1=sc.plant.drive_velocity, alpha0=law.fs_pos,
@@ -85,11 +79,19 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
     slip = np.flatnonzero(mode == 0)
     stop = t[np.flatnonzero((mode == 1) & (t > t[slip[0]]))[0]] if len(slip) else float("nan")
     first_slip = stop - t[slip[0]] if len(slip) else float("nan")  # the time origin of eq. 10: break-away
-    rows = []
-    results = {}
+    ctx.results["closed_form"] = (cf, first_slip)
+    return Part()
+
+
+def _figs5_7(ctx: Context) -> Part:
+    """Figs. 5-7: the PID without and with the Friedland-Park observer, beside P1's claims."""
+    from ...analysis.plots import plot_run
+
+    over: list[str] = []  # P1's 100 s runs take seconds: the quick form is the full one
+    part, rows, results = Part(), [], {}
     for name, fig in (("p1_pid", "P1 Fig. 5: PID + feed-forward, no friction compensation (stick-slip stairs)"),
                       ("p1_observer", "P1 Figs. 6-7 (left): PID + feed-forward + Friedland-Park observer")):
-        progress(f"P1: {name}")
+        ctx.progress(f"P1: {name}")
         res = run_scenario(scenarios_dir() / f"{name}.toml", over)
         t, v = res.signal("/state/true", "t"), res.signal("/state/true", "v")
         late = t > 20.0
@@ -98,42 +100,59 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
                          "stick_intervals_after_20s": len(stick_intervals(t[late], v[late], min_duration=1.0)),
                          "max_abs_error_tail": res.summary["max_abs_error_tail"],
                          "mu_hat_final": res.summary.get("mu_hat_final", float("nan"))}
-        files[name] = plot_run(res.data, out / f"{name}.png", fig, res.scenario.contract)
+        part.files[name] = plot_run(res.data, ctx.out / f"{name}.png", fig, res.scenario.contract)
         rows.append([name, *results[name].values()])
     hdr = ["scenario", "stick intervals > 1 s", "after 20 s", "max abs error in the tail (m)", "mu_hat final (N)"]
     rows.append(["P1's claim", "stairs without the observer", "none with it", "small with it", "4 (the true mu)"])
-    files["table"] = write_table(out, "p1", hdr, rows,
-                                 "P1 Figs. 5-7: stick-slip without compensation, none with the observer",
-                                 "P1's 100 s runs; stick = velocity zero for over 1 s.")
-    progress("P1: the friction law's readings against Fig. 5's dead zones")
+    part.files["table"] = Table("p1", "P1 Figs. 5-7: stick-slip without compensation, none with the observer",
+                                "P1's 100 s runs; stick = velocity zero for over 1 s.", hdr, rows)
+    part.summary.update(results)
+    ctx.results.update(results)
+    return part
+
+
+def _readings(ctx: Context) -> Part:
+    """Fig. 5 under each reading of the friction law (:data:`READINGS`): the dead zones in numbers."""
+    ctx.progress("P1: the friction law's readings against Fig. 5's dead zones")
     read_rows, readings = [], {}
     for name, law, friction in READINGS:
         st = stairs(_reading(friction))
         readings[name] = st
         read_rows.append([name, law, *st.values()])
     read_rows.append(["P1 Fig. 5", "-", "stairs", "about 5", "30 (to 35)", "-", "-"])
-    files["readings"] = write_table(
-        out, "p1_readings", ["reading", "law", "dead zones > 1 s", "median after the first (s)",
-                             "first after 30 s (s)", "largest jump (m)", "peak velocity (m/s)"], read_rows,
-        "P1 Fig. 5: the friction law's readings against the dead zones",
+    ctx.results["readings"] = readings
+    return Part(files={"readings": Table(
+        "p1_readings", "P1 Fig. 5: the friction law's readings against the dead zones",
         "p1_pid (PID + feed-forward, no compensation, 100 s) under each reading; P1's printed alpha0 = 8 N, "
-        "alpha2 = 12 N·s/m, x_stri = 5e-3 m/s unless said.")
-    results["readings"] = readings
-    pid, obs = results["p1_pid"], results["p1_observer"]
-    printed = readings[READINGS[0][0]]
-    checks = [("Fig. 5: stick-slip stairs without compensation (dead zones > 1 s)", pid["stick_intervals_over_1s"],
-               ">= 3", pid["stick_intervals_over_1s"] >= 3),
-              ("Fig. 5: median dead zone after the first, P1's printed law (s; P1 about 5)",
-               printed["median_dead_zone_s"], "3 to 10", 3.0 <= printed["median_dead_zone_s"] <= 10.0),
-              ("Fig. 6: no stick after the transient with the observer", obs["stick_intervals_after_20s"], "0",
-               obs["stick_intervals_after_20s"] == 0),
-              ("Fig. 6: tracking error in the tail with the observer (m)", obs["max_abs_error_tail"], "< 1e-3",
-               obs["max_abs_error_tail"] < 1e-3),
-              ("Fig. 7 left: the estimate of mu converges to 4 N", obs["mu_hat_final"], "within 0.1 %",
-               abs(obs["mu_hat_final"] / 4.0 - 1) < 1e-3)]
-    checks.append(("section II-A: the first slip's duration against t2 = 2 t1 of eq. 10 (s)", first_slip,
-                   f"within 0.1 % of {cf.t2:.5g}", abs(first_slip / cf.t2 - 1) < 1e-3))
-    files["checks"] = write_checks(out, checks)
-    (out / "p1_report.json").write_text(json.dumps(results, indent=2, default=float) + "\n")
-    files["json"] = out / "p1_report.json"
-    return files
+        "alpha2 = 12 N·s/m, x_stri = 5e-3 m/s unless said.",
+        ["reading", "law", "dead zones > 1 s", "median after the first (s)", "first after 30 s (s)",
+         "largest jump (m)", "peak velocity (m/s)"], read_rows)}, summary={"readings": readings})
+
+
+def _criteria(ctx: Context) -> Part:
+    """The shape criteria of Figs. 5-7 and section II-A."""
+    pid, obs = ctx.results["p1_pid"], ctx.results["p1_observer"]
+    printed = ctx.results["readings"][READINGS[0][0]]
+    cf, first_slip = ctx.results["closed_form"]
+    return Part(checks=[
+        ("Fig. 5: stick-slip stairs without compensation (dead zones > 1 s)", pid["stick_intervals_over_1s"],
+         ">= 3", pid["stick_intervals_over_1s"] >= 3),
+        ("Fig. 5: median dead zone after the first, P1's printed law (s; P1 about 5)",
+         printed["median_dead_zone_s"], "3 to 10", 3.0 <= printed["median_dead_zone_s"] <= 10.0),
+        ("Fig. 6: no stick after the transient with the observer", obs["stick_intervals_after_20s"], "0",
+         obs["stick_intervals_after_20s"] == 0),
+        ("Fig. 6: tracking error in the tail with the observer (m)", obs["max_abs_error_tail"], "< 1e-3",
+         obs["max_abs_error_tail"] < 1e-3),
+        ("Fig. 7 left: the estimate of mu converges to 4 N", obs["mu_hat_final"], "within 0.1 %",
+         abs(obs["mu_hat_final"] / 4.0 - 1) < 1e-3),
+        ("section II-A: the first slip's duration against t2 = 2 t1 of eq. 10 (s)", first_slip,
+         f"within 0.1 % of {cf.t2:.5g}", abs(first_slip / cf.t2 - 1) < 1e-3)])
+
+
+STAGES = (_closed_form, _figs5_7, _readings, _criteria)
+"""P1's reproduction, stage by stage (:mod:`mjfriction.reporting.reproduction`)."""
+
+
+def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str, Path]:
+    """Run P1's reproductions into ``out`` (module docstring; ``quick`` changes nothing)."""
+    return run_stages(out, STAGES, quick=quick, progress=progress, summary="p1_report")

@@ -22,16 +22,15 @@ The disturbance tolerance (the largest impulse survived) is a sweep:
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 import numpy as np
 
 from ...paths import scenarios_dir
-from ...reporting.tables import write_table
+from ...reporting.reproduction import Context, Part, Table, run_stages
 
-__all__ = ["reproduce", "regulation_metrics", "ratio_metrics", "seed_stats", "CLAIMS", "SEEDS"]
+__all__ = ["reproduce", "STAGES", "regulation_metrics", "ratio_metrics", "seed_stats", "CLAIMS", "SEEDS"]
 
 CLAIMS = {"error_ratio": 2.0, "energy_ratio": 4.0}
 """P2 section V: 'a factor of two improvement ... in maximum steady-state errors', 'the control energy has
@@ -144,26 +143,24 @@ def _fig4(res, path: Path, title: str) -> Path:
     return save_figure(fig, path, title)
 
 
-def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str, Path]:
-    """Run P2's reproductions into ``out`` (see the module docstring). ``quick`` is the full form: the 20 s
-    runs take about 12 s in all, and 10 s ones (tried) end before the steady state P2's ratios are about (the
-    error ratio 0.69 against 0.36 over 20 s)."""
+def _identification(ctx: Context) -> Part:
+    """The identification (fit, the compiled model's linearisation)."""
     from ...plants import Pendulum, PendulumParams
     from . import identification
+
+    ctx.progress("P2: identification (fit, compiled model's linearisation)")
+    identification.main(["--out", str(ctx.out), "--quiet"])
+    with Pendulum(PendulumParams(), {}) as p:  # closed: a plant left open keeps its callbacks installed
+        ctx.results["A"], ctx.results["B"] = p.linearization()
+    return Part(files={"identification": ctx.out / "identification.md"})
+
+
+def _gains(ctx: Context) -> Part:
+    """Eq. (5): the LQR gains beside the printed K."""
     from .design import report as design_report
 
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    files: dict[str, Path] = {}
-
-    progress("P2: identification (fit, compiled model's linearisation)")
-    identification.main(["--out", str(out), "--quiet"])
-    files["identification"] = out / "identification.md"
-    with Pendulum(PendulumParams(), {}) as p:  # closed: a plant left open keeps its callbacks installed
-        A, B = p.linearization()
-
-    progress("P2: LQR gains beside the printed K")
-    g = design_report(A, B)
+    ctx.progress("P2: LQR gains beside the printed K")
+    g = ctx.results["gains"] = design_report(ctx.results["A"], ctx.results["B"])
     names = ("x", "th1", "th2", "x_d", "th1_d", "th2_d")
     rows = [["P2 printed (eq. 5)", *g["K_printed"], g["radius_printed_K_on_model"]],
             ["dlqr(Q, R), compiled model", *g["K_dlqr_model"], g["radius_dlqr_on_model"]],
@@ -171,16 +168,22 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
             [f"dlqr(Q, R), B x gamma = {g['gamma']:.4f}", *g["K_dlqr_gamma"], math.nan],
             [f"printed K x gamma = {g['gamma']:.4f}", *(g["gamma"] * g["K_printed"]),
              g["radius_printed_K_scaled_on_model"]]]
-    write_table(out, "gains", ["gain", *[f"K_{n}" for n in names], "spectral radius (T = 8 ms, model)"], rows,
-                 "P2 eq. (5): the printed LQR gain beside the compiled model's",
-                 f"The printed K on the printed A, B: spectral radius {g['radius_printed_K_on_printed_model']:.4f} "
-                 f"(unstable). The input-unit factor gamma = {g['gamma']:.4f} fits dlqr(A, gamma B) to the printed K "
-                 f"(largest entry error {100 * g['K_gamma_max_rel_error']:.0f} %, at K_x_d); the printed K times gamma "
-                 "is stable on the model.")
-    files["gains"] = out / "gains.md"
+    table = Table("gains", "P2 eq. (5): the printed LQR gain beside the compiled model's",
+                  f"The printed K on the printed A, B: spectral radius {g['radius_printed_K_on_printed_model']:.4f} "
+                  f"(unstable). The input-unit factor gamma = {g['gamma']:.4f} fits dlqr(A, gamma B) to the printed "
+                  f"K (largest entry error {100 * g['K_gamma_max_rel_error']:.0f} %, at K_x_d); the printed K times "
+                  "gamma is stable on the model.",
+                  ["gain", *[f"K_{n}" for n in names], "spectral radius (T = 8 ms, model)"], rows)
+    return Part(files={"gains": table}, checks=[
+        ("printed K on its own model (P2 eq. 5): spectral radius", g["radius_printed_K_on_model"], "< 1 (stable)",
+         g["radius_printed_K_on_model"] < 1.0),
+        ("dlqr of the model: spectral radius", g["radius_dlqr_on_model"], "< 1", g["radius_dlqr_on_model"] < 1.0)])
 
-    progress(f"P2: regulation without and with the MD compensator (12-bit + noise over {len(SEEDS)} seeds, "
-             "12-bit, ideal sensors)")
+
+def _regulation(ctx: Context) -> Part:
+    """Figs. 2, 4 and 5: regulation without and with the MD compensator, over seeds with the noisy sensors."""
+    ctx.progress(f"P2: regulation without and with the MD compensator (12-bit + noise over {len(SEEDS)} seeds, "
+                 "12-bit, ideal sensors)")
     reg, table, spread = {}, [], {}
 
     def row(sensors, label, status, m):
@@ -214,24 +217,45 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
         table.append(row(f"{sensors} (std over {len(seeds)} seeds)", "none / MD", "", std))
     table.append(["P2 claim", "none / MD", "", math.nan, math.nan, math.nan, math.nan, math.nan, math.nan,
                   CLAIMS["error_ratio"], CLAIMS["error_ratio"], CLAIMS["error_ratio"], CLAIMS["energy_ratio"]])
-    write_table(out, "regulation",
-                 ["sensors", "compensation", "status", *[f"cycle amplitude {c}" for c in COORDS],
-                  *[f"cycle period {c} (s)" for c in COORDS], *[f"max steady error {c}" for c in COORDS],
-                  "control energy (V^2 s)"], table,
-                 "P2 Figs. 2 and 5: regulation from x(0) = [0.15 0 0 0 0 0], without and with the MD compensator",
-                 "Over the last half of each run (m for x, rad for th1, th2; a period the half cannot resolve is -). "
-                 f"With the noisy sensors one seed is an anecdote: mean and standard deviation over seeds "
-                 f"{SEEDS[0]}-{SEEDS[-1]} (the ratios are per seed, then averaged). P2 claims the compensator halves "
-                 "the maximum steady-state error and cuts the control energy four times (last row).")
-    files["regulation"] = out / "regulation.md"
+    regulation = Table(
+        "regulation", "P2 Figs. 2 and 5: regulation from x(0) = [0.15 0 0 0 0 0], without and with the MD compensator",
+        "Over the last half of each run (m for x, rad for th1, th2; a period the half cannot resolve is -). "
+        f"With the noisy sensors one seed is an anecdote: mean and standard deviation over seeds "
+        f"{SEEDS[0]}-{SEEDS[-1]} (the ratios are per seed, then averaged). P2 claims the compensator halves "
+        "the maximum steady-state error and cuts the control energy four times (last row).",
+        ["sensors", "compensation", "status", *[f"cycle amplitude {c}" for c in COORDS],
+         *[f"cycle period {c} (s)" for c in COORDS], *[f"max steady error {c}" for c in COORDS],
+         "control energy (V^2 s)"], table)
+    out = ctx.out
     res_lqr, res_md = reg[("12-bit + noise", "none")][0], reg[("12-bit + noise", "MD")][0]
-    files["fig2"] = _traces([("no compensation", res_lqr)], out / "fig2.png",
-                            "P2 Fig. 2: closed-loop behaviour with Coulomb and viscous friction (no compensation)")
-    files["fig4"] = _fig4(res_md, out / "fig4.png", "P2 Fig. 4: cart velocity and estimated friction, T = 8 ms")
-    files["fig5"] = _traces([("MD compensation", res_md)], out / "fig5.png",
-                            "P2 Fig. 5: regulation with friction compensation based on the MD model, T = 8 ms")
+    files = {"regulation": regulation,
+             "fig2": _traces([("no compensation", res_lqr)], out / "fig2.png",
+                             "P2 Fig. 2: closed-loop behaviour with Coulomb and viscous friction (no compensation)"),
+             "fig4": _fig4(res_md, out / "fig4.png", "P2 Fig. 4: cart velocity and estimated friction, T = 8 ms"),
+             "fig5": _traces([("MD compensation", res_md)], out / "fig5.png",
+                             "P2 Fig. 5: regulation with friction compensation based on the MD model, T = 8 ms")}
+    captions = {
+        "fig2.png": "One seed of the 12-bit, noisy regulation without compensation: the cart and both links settle "
+                    "into a friction-limited residual oscillation (compare the scale of fig5.png).",
+        "fig4.png": "The cart velocity and the MD observer's friction estimate on the same run: the estimate "
+                    "switches with the velocity's sign at the 8 ms control period.",
+        "fig5.png": "The same start with the MD compensator: the table above gives the steady errors and the "
+                    "control energy over seeds against P2's claims."}
+    err = min(spread["mean"][f"max_error_{c}"] for c in COORDS)
+    energy = spread["mean"]["control_energy"]
+    checks = [(f"MD compensation: max steady error ratio none/MD, worst coordinate, mean of {len(SEEDS)} seeds",
+               err, f">= {CLAIMS['error_ratio']:g} (P2's claim)", err >= CLAIMS["error_ratio"]),
+              (f"MD compensation: control energy ratio none/MD, mean of {len(SEEDS)} seeds", energy,
+               f">= {CLAIMS['energy_ratio']:g} (P2's claim)", energy >= CLAIMS["energy_ratio"])]
+    return Part(files=files, captions=captions, checks=checks,
+                summary={"regulation": {f"{s}/{c}": m for (s, c), (_r, m) in reg.items()}, "noisy_ratios": spread,
+                         "gamma": ctx.results["gains"]["gamma"]})
 
-    progress("P2: the printed K (as printed, with the amplifier limit, with the input-unit factor)")
+
+def _printed_k(ctx: Context) -> Part:
+    """Eq. (5)'s printed K on the identified pendulum: as printed, with the amplifier limit, scaled."""
+    g = ctx.results["gains"]
+    ctx.progress("P2: the printed K (as printed, with the amplifier limit, with the input-unit factor)")
     pk = _run("p2_printed_k", [])
     pk_sat = _run("p2_printed_k", ["plant.u_max=10.0"])
     pk_scaled = _run("p2_printed_k_scaled", [])
@@ -246,42 +270,31 @@ def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str,
              f"| printed K x gamma = {g['gamma']:.4f} | {pk_scaled.status} | largest steady error "
              f"x {pk_scaled.summary.get('max_abs_error_tail.x', math.nan):.3g} m, th2 "
              f"{pk_scaled.summary.get('max_abs_error_tail.th2', math.nan):.3g} rad |"]
-    (out / "printed_k.md").write_text("\n".join(lines) + "\n")
-    files["printed_k"] = out / "printed_k.md"
+    (ctx.out / "printed_k.md").write_text("\n".join(lines) + "\n")
+    return Part(files={"printed_k": ctx.out / "printed_k.md"},
+                summary={"printed_k": {"unlimited": pk.status, "saturated_fraction": sat, "scaled": pk_scaled.status}})
 
-    progress("P2: an upper-link impulse without and with compensation")
+
+def _disturbance(ctx: Context) -> Part:
+    """Figs. 6-7: an upper-link impulse without and with compensation."""
+    ctx.progress("P2: an upper-link impulse without and with compensation")
     d0 = _run("p2_disturbance", ["observer.type=none"])
     d1 = _run("p2_disturbance")
-    files["fig6_7"] = _traces([("no compensation (Fig. 6)", d0), ("MD compensation (Fig. 7)", d1)],
-                              out / "fig6_7.png", "P2 Figs. 6-7: response to an upper-link impulse of 0.03 N·s at "
-                              "t = 4 s, without and with friction compensation")
-    from ...reporting.report import write_captions, write_checks
+    fig = _traces([("no compensation (Fig. 6)", d0), ("MD compensation (Fig. 7)", d1)], ctx.out / "fig6_7.png",
+                  "P2 Figs. 6-7: response to an upper-link impulse of 0.03 N·s at t = 4 s, without and with "
+                  "friction compensation")
+    return Part(files={"fig6_7": fig},
+                captions={"fig6_7.png": "An upper-link impulse at t = 4 s: both loops recover; the compensated one "
+                                        "returns closer to the origin."},
+                summary={"disturbance_0.03": {"none": d0.status, "md_dahl": d1.status}})
 
-    write_captions(out, {
-        "fig2.png": "One seed of the 12-bit, noisy regulation without compensation: the cart and both links settle "
-                    "into a friction-limited residual oscillation (compare the scale of fig5.png).",
-        "fig4.png": "The cart velocity and the MD observer's friction estimate on the same run: the estimate "
-                    "switches with the velocity's sign at the 8 ms control period.",
-        "fig5.png": "The same start with the MD compensator: the table above gives the steady errors and the "
-                    "control energy over seeds against P2's claims.",
-        "fig6_7.png": "An upper-link impulse at t = 4 s: both loops recover; the compensated one returns closer "
-                      "to the origin.",
-    })
-    err = min(spread["mean"][f"max_error_{c}"] for c in COORDS)
-    energy = spread["mean"]["control_energy"]
-    files["checks"] = write_checks(out, [
-        ("printed K on its own model (P2 eq. 5): spectral radius", g["radius_printed_K_on_model"], "< 1 (stable)",
-         g["radius_printed_K_on_model"] < 1.0),
-        ("dlqr of the model: spectral radius", g["radius_dlqr_on_model"], "< 1", g["radius_dlqr_on_model"] < 1.0),
-        (f"MD compensation: max steady error ratio none/MD, worst coordinate, mean of {len(SEEDS)} seeds", err,
-         f">= {CLAIMS['error_ratio']:g} (P2's claim)", err >= CLAIMS["error_ratio"]),
-        (f"MD compensation: control energy ratio none/MD, mean of {len(SEEDS)} seeds", energy,
-         f">= {CLAIMS['energy_ratio']:g} (P2's claim)", energy >= CLAIMS["energy_ratio"]),
-    ])
-    summary = {"regulation": {f"{s}/{c}": m for (s, c), (_r, m) in reg.items()}, "noisy_ratios": spread,
-               "gamma": g["gamma"], "printed_k": {"unlimited": pk.status, "saturated_fraction": sat,
-                                                  "scaled": pk_scaled.status},
-               "disturbance_0.03": {"none": d0.status, "md_dahl": d1.status}}
-    (out / "p2_report.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
-    files["json"] = out / "p2_report.json"
-    return files
+
+STAGES = (_identification, _gains, _regulation, _printed_k, _disturbance)
+"""P2's reproduction, stage by stage (:mod:`mjfriction.reporting.reproduction`)."""
+
+
+def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str, Path]:
+    """Run P2's reproductions into ``out`` (see the module docstring). ``quick`` is the full form: the 20 s
+    runs take about 12 s in all, and 10 s ones (tried) end before the steady state P2's ratios are about (the
+    error ratio 0.69 against 0.36 over 20 s)."""
+    return run_stages(out, STAGES, quick=quick, progress=progress, summary="p2_report")

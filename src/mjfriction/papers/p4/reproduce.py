@@ -14,42 +14,46 @@ from __future__ import annotations
 from pathlib import Path
 
 from ...paths import scenarios_dir
+from ...reporting.reproduction import Context, Part, run_stages
 from ...run.runner import run_scenario
 
-__all__ = ["reproduce"]
+__all__ = ["reproduce", "STAGES"]
+
+
+def _pid(ctx: Context) -> Part:
+    """The PID benchmark, 0.5 Hz at 50 Hz (P4 Fig. 7's PID trace)."""
+    from ...analysis.plots import plot_run
+
+    ctx.progress("P4: the PID benchmark, 0.5 Hz at 50 Hz")
+    res = run_scenario(scenarios_dir() / "p4_pid.toml")
+    return Part(files={"pid": plot_run(res.data, ctx.out / "p4_pid.png", "P4 Fig. 7: PID benchmark, 0.5 Hz sine "
+                                       "at 50 Hz", res.scenario.contract)},
+                checks=[("PID benchmark runs to the end", res.status, "ok", res.ok)])
+
+
+def _crosscheck(ctx: Context) -> Part:
+    """The plant against MuJoCo's native dcmotor + lugre twin, on three voltages."""
+    from .crosscheck import crosscheck, write_crosscheck
+
+    ctx.progress("P4: the plant against MuJoCo's native dcmotor + lugre")
+    checks = crosscheck(scenarios_dir() / "p4_pid.toml", [])
+    files = {f"crosscheck_{k}": v for k, v in write_crosscheck(checks, ctx.out).items() if k != "csv"}
+    st = {c.case: c.stats() for c in checks}
+    cl = st["closed_loop_pid"]
+    return Part(files=files, checks=[
+        ("cross-check, closed loop: largest angle difference (rad)", cl["max_abs_dx_rad"],
+         "< 1 encoder count (0.00154 rad)", cl["max_abs_dx_rad"] < 0.00154),
+        ("cross-check, closed loop: RMS tracking error native / ours",
+         cl["rms_error_native_rad"] / cl["rms_error_ours_rad"], "within 2 %",
+         abs(cl["rms_error_native_rad"] / cl["rms_error_ours_rad"] - 1) < 0.02),
+        *[(f"cross-check, {case}: largest angle difference / range", st[case]["max_abs_dx_rel"], "< 1e-3",
+           st[case]["max_abs_dx_rel"] < 1e-3) for case in ("triangle", "no_friction")]])
+
+
+STAGES = (_pid, _crosscheck)
+"""P4's reproduction, stage by stage (:mod:`mjfriction.reporting.reproduction`)."""
 
 
 def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str, Path]:
-    from ...analysis.plots import plot_run
-    from ...reporting.report import write_checks
-    from .crosscheck import crosscheck, write_crosscheck
-
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    files: dict[str, Path] = {}
-    progress("P4: the PID benchmark, 0.5 Hz at 50 Hz")
-    res = run_scenario(scenarios_dir() / "p4_pid.toml")
-    files["pid"] = plot_run(res.data, out / "p4_pid.png", "P4 Fig. 7: PID benchmark, 0.5 Hz sine at 50 Hz",
-                            res.scenario.contract)
-    progress("P4: the plant against MuJoCo's native dcmotor + lugre")
-    checks = crosscheck(scenarios_dir() / "p4_pid.toml", [])
-    files.update({f"crosscheck_{k}": v for k, v in write_crosscheck(checks, out).items() if k != "csv"})
-    st = {c.case: c.stats() for c in checks}
-    cl = st["closed_loop_pid"]
-    files["checks"] = write_checks(
-        out,
-        [
-            ("PID benchmark runs to the end", res.status, "ok", res.ok),
-            ("cross-check, closed loop: largest angle difference (rad)", cl["max_abs_dx_rad"],
-             "< 1 encoder count (0.00154 rad)", cl["max_abs_dx_rad"] < 0.00154),
-            ("cross-check, closed loop: RMS tracking error native / ours",
-             cl["rms_error_native_rad"] / cl["rms_error_ours_rad"], "within 2 %",
-             abs(cl["rms_error_native_rad"] / cl["rms_error_ours_rad"] - 1) < 0.02),
-            *[
-                (f"cross-check, {case}: largest angle difference / range", st[case]["max_abs_dx_rel"], "< 1e-3",
-                 st[case]["max_abs_dx_rel"] < 1e-3)
-                for case in ("triangle", "no_friction")
-            ],
-        ],
-    )
-    return files
+    """Run P4's reproduction into ``out`` (module docstring; ``quick`` is the full form)."""
+    return run_stages(out, STAGES, quick=quick, progress=progress)
