@@ -1,7 +1,7 @@
-"""The public API is documented: every public function, class and method of its modules has a docstring
-(ruff's D1 rules on those files), and every parameter of the entry points a user calls is in its docstring's
-numpydoc ``Parameters`` section. Mutation caught: a parameter added to an entry point without its line in the
-docstring, a public method without a docstring."""
+"""The public API is documented: every public function, class and method of its modules has a docstring in
+numpydoc's form (ruff's D rules on those files, numpy convention), and every parameter of the entry points a
+user calls is in its docstring's numpydoc ``Parameters`` section. Mutation caught: a parameter added to an entry
+point without its line in the docstring, a public method without a docstring."""
 
 import importlib
 import inspect
@@ -17,7 +17,8 @@ ROOT = Path(__file__).resolve().parents[2]
 MODULES = ["run/runner.py", "run/scenario.py", "registry.py", "plugins.py", "engine/__init__.py", "plants/base.py",
            "controllers/base.py", "observers/base.py", "friction/base.py", "identification/logs.py",
            "identification/model.py", "identification/evaluate.py", "identification/fit.py",
-           "identification/crossval.py", "sweep/driver.py", "sweep/spec.py"]
+           "identification/crossval.py", "sweep/driver.py", "sweep/spec.py", "reporting/reproduction.py",
+           "analysis/metrics.py"]
 """The modules of the public API (docs/api.md, docs/extend.md, docs/identification.md)."""
 
 ENTRY_POINTS = [
@@ -34,10 +35,23 @@ ENTRY_POINTS = [
 """What a user calls or overrides: each parameter documented in a ``Parameters`` section."""
 
 
-def test_every_public_name_of_the_api_modules_has_a_docstring():
+RUFF_D_IGNORED = {
+    "D401": "summaries are descriptions ('The scenario's plant ...'), the house style, not imperatives",
+    "D205": "a summary may wrap over two lines before the blank line",
+    "D209": "the closing quotes close the last line of text",
+}
+"""Ruff's pydocstyle rules left out (numpy convention), each with why: every other D rule holds on the API."""
+
+
+def test_the_api_modules_pass_ruffs_docstring_rules_in_the_numpy_convention():
+    """Every public function, class and method of the API modules has a docstring (D1), and the docstrings keep
+    numpydoc's form (section names, underlines, blank lines, capitalised summaries ending with a period: D2-D4,
+    but the three house-style rules of :data:`RUFF_D_IGNORED`). Mutations caught: a public method without a
+    docstring; a ``Parameters`` section without its underline; a summary without its period."""
     files = [str(ROOT / "src" / "mjfriction" / m) for m in MODULES]
-    r = subprocess.run([sys.executable, "-m", "ruff", "check", "--select", "D100,D101,D102,D103,D106,D419",
-                        "--output-format", "concise", *files], capture_output=True, text=True)
+    r = subprocess.run([sys.executable, "-m", "ruff", "check", "--select", "D", "--ignore", ",".join(RUFF_D_IGNORED),
+                        "--config", "lint.pydocstyle.convention='numpy'", "--output-format", "concise", *files],
+                       capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr
 
 

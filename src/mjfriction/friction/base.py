@@ -52,7 +52,7 @@ class FrictionLaw:
     every step, before the stick solve."""
 
     def loaded(self, tau_drive: float, tau_ext: float) -> FrictionLaw:
-        """This law at the loads of one step (:attr:`load_dependent` laws; the others are themselves)."""
+        """The law at the loads of one step (:attr:`load_dependent` laws; the others are themselves)."""
         return self
 
     def initial_state(self) -> tuple[float, ...]:

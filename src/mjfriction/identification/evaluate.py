@@ -134,9 +134,11 @@ class Evaluator:
             self._ray = None
 
     def __enter__(self):
+        """The evaluator itself (its workers are closed on exit)."""
         return self
 
     def __exit__(self, *exc):
+        """Close the workers (:meth:`close`)."""
         self.close()
 
 

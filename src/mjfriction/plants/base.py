@@ -162,7 +162,7 @@ class Plant:
                 attach_law(spec, joint, law, name, self._ripple.get(joint))
 
     def _served_ripples(self) -> dict[str, tuple[float, float, float]]:
-        """joint -> (A, N, phi) of the periodic torques on frictional joints (their instances write them)."""
+        """Joint -> (A, N, phi) of the periodic torques on frictional joints (their instances write them)."""
         dofs = {int(self.model.jnt_dofadr[self._id(mujoco.mjtObj.mjOBJ_JOINT, j)]): j for j in self.friction}
         return {dofs[dof]: (amp, n, phi) for dof, _q, amp, n, phi in self._periodic if dof in dofs}
 
@@ -420,9 +420,11 @@ class Plant:
             self._open = False
 
     def __enter__(self):
+        """The plant itself (closed on exit)."""
         return self
 
     def __exit__(self, *exc):
+        """Release the plant's friction (:meth:`close`)."""
         self.close()
 
 

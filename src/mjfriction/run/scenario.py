@@ -551,7 +551,7 @@ def _validate(raw: dict, path: str) -> Scenario:
 def window_problem(duration: float, analysis: AnalysisSettings, tail_given: bool) -> tuple[str, str, float] | None:
     """``(key, expected, value)`` where an analysis window cannot lie within a run of ``duration`` s: a tail
     given explicitly (``tail_given``) longer than the run, an RMS window starting or ending after it; None
-    when they fit. (The default tail, 20 s, on a shorter run is the whole run: summary ``tail_window_s``.)"""
+    when they fit (the default tail, 20 s, on a shorter run is the whole run: summary ``tail_window_s``)."""
     eps = 1e-9 * max(1.0, duration)
     if tail_given and analysis.tail > duration + eps:
         return ("analysis.tail", f"a tail window no longer than the run (run.duration = {duration:g} s; shorten "

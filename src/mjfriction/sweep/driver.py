@@ -35,6 +35,7 @@ __all__ = ["SweepResult", "run_sweep"]
 @dataclass
 class SweepResult:
     """What :func:`run_sweep` returns: the rows recorded, the status, what this call ran, the files."""
+
     sweep: Sweep
     out_dir: Path
     status: str  # "complete" | "interrupted"
