@@ -159,13 +159,13 @@ def test_run_line_says_what_its_times_count(tmp_path, capsys):
     assert m and float(m.group(1)) <= float(m.group(2)), line
 
 
-def test_a_loaded_scenario_is_a_plain_value_and_a_run_checks_its_folder_once(tmp_path, monkeypatch):
-    """The validation compiles the model once to check it (MuJoCo's own checks) and keeps nothing: the
-    scenario is a plain value (equal to a copy, pickled whole), and each run builds its own plant (a compile is
-    1.3-2.2 ms on every shipped scenario); ``mjfriction run`` checks the output folder once, where it enters.
-    Mutations caught: the validation not compiling (a model MuJoCo refuses would pass the load); a plant kept
-    on the scenario (shared by two runs); the runner checking a checked folder again; the sweep validating its
-    base twice."""
+def test_a_run_compiles_its_model_once_and_the_scenario_is_a_plain_value(tmp_path, monkeypatch):
+    """Loading and running a scenario (the CLI's ``run``, a sweep's base) compiles the model once: the
+    validation's compile checks it (MuJoCo's own checks) and the run is handed that plant, which the scenario
+    does not keep (a plain value: equal to a copy, pickled whole; a run of a loaded Scenario compiles its own);
+    ``mjfriction run`` checks the output folder once, where it enters. Mutations caught: the run compiling a
+    model beside the validation's; a plant kept on the scenario; the runner checking a checked folder again;
+    the sweep validating its base twice."""
     import dataclasses
     import pickle
 
@@ -186,24 +186,21 @@ def test_a_loaded_scenario_is_a_plain_value_and_a_run_checks_its_folder_once(tmp
         return check(path, key)
     monkeypatch.setattr(Plant, "__init__", counting_init)
     monkeypatch.setattr(paths, "check_output_dir", counting_check)
-    sc = runner.load_scenario("p1_pid", set={"run.duration": 0.2})
-    assert built == ["Wagon"]  # the validation's check
-    assert pickle.loads(pickle.dumps(sc)) == sc == dataclasses.replace(sc)
-    assert not any(isinstance(v, Plant) for v in vars(sc).values())
-    first, second = sc.build_plant(), sc.build_plant()
-    try:
-        assert first is not second and first.model is not second.model
-    finally:
-        first.close()
-        second.close()
-    built.clear()
-    assert runner.run_scenario(sc).ok and built == ["Wagon"]
+    res = runner.run_scenario("p1_pid", set={"run.duration": 0.2})
+    assert res.ok and built == ["Wagon"]
     built.clear()
     assert main(["run", "p1_pid", "--set", "run.duration=0.2", "--out", str(tmp_path / "o"), "--no-progress"]) == 0
-    assert built == ["Wagon", "Wagon"] and checked == [str(tmp_path / "o")]  # the check, the run
+    assert built == ["Wagon"] and checked == [str(tmp_path / "o")]
     built.clear()
     load_sweep("p1_stickslip_map")
     assert built == ["Wagon"]
+    built.clear()
+    sc = runner.load_scenario("p1_pid", set={"run.duration": 0.2})
+    assert pickle.loads(pickle.dumps(sc)) == sc == dataclasses.replace(sc)
+    assert not any(isinstance(v, Plant) for v in vars(sc).values())
+    assert runner.run_scenario(sc).ok and built == ["Wagon", "Wagon"]  # the load's check, the run's own
+    assert runner.run_scenario(res.scenario).data.signals["/state/true"]["x"].tobytes() == \
+        res.data.signals["/state/true"]["x"].tobytes()  # a reopened plant runs as a fresh one
     heavier = dataclasses.replace(sc, plant=dataclasses.replace(sc.plant, mass=2.0))
     plant = heavier.build_plant()
     try:

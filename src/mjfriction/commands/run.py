@@ -85,7 +85,8 @@ def _cmd_run_with(args, worker) -> int:
     # a file, or the name of a shipped scenario (`mjfriction run NAME` from any folder); validate all, and
     # check all their folders, before the first run
     plugins = plugin_files(args.plugin)
-    scenarios = [load_scenario(p, args.set, plugins=plugins) for p in args.scenario]
+    loaded = [load_scenario(p, args.set, plugins=plugins, with_plant=True) for p in args.scenario]
+    scenarios = [sc for sc, _ in loaded]
     outs = [OutputFolder.of(Path(args.out) / sc.info.name if args.out and len(scenarios) > 1
                             else Path(args.out) if args.out else Path("runs") / sc.info.name) for sc in scenarios]
     live = stack = None
@@ -97,7 +98,7 @@ def _cmd_run_with(args, worker) -> int:
     elif args.realtime:
         raise ConfigError("--realtime", "--live too (it paces the live view to the wall clock)")
     try:
-        return _run_all(args, scenarios, outs, live, worker)
+        return _run_all(args, loaded, outs, live, worker)
     finally:
         if stack is not None:
             stack.close()
@@ -118,14 +119,15 @@ def _live_view(port: int, realtime: bool):
                           has_got=True) from None
 
 
-def _run_all(args, scenarios, outs, live, worker=None) -> int:
+def _run_all(args, loaded, outs, live, worker=None) -> int:
     from .. import _STARTED
     from ..run.runner import run_study
 
     failed = 0
     started = _STARTED  # the first scenario's time counts from the import: what the user waited for
-    for sc, out in zip(scenarios, outs, strict=True):
-        results = run_study(sc, out_dir=out, progress=not args.no_progress, live=live, file_worker=worker)
+    for (sc, plant), out in zip(loaded, outs, strict=True):  # each on the plant its validation compiled
+        results = run_study(sc, out_dir=out, progress=not args.no_progress, live=live, file_worker=worker,
+                            plant=plant)
         total = time.perf_counter() - started
         started = time.perf_counter()
         for r in results:

@@ -172,10 +172,10 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # 
         until the files are written); sweep workers pass ``False`` and leave
         signals to their executor.
     plant
-        Run on this plant instead of building the scenario's (it must take
-        the same commands and expose the same signals, e.g. a twin of the
-        plant built on another MuJoCo actuator); it is
-        reset first and closed at the end.
+        Run on this plant instead of building the scenario's: the one ``load_scenario(..., with_plant=True)``
+        returns (the model compiled once), or a twin that takes the same commands and exposes the same
+        signals (e.g. built on another MuJoCo actuator). It is opened (served, reset) first and closed at the
+        end.
 
     Returns
     -------
@@ -188,11 +188,9 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # 
     ConfigError
         For bad input (nothing is written then).
     """
-    sc, folder = _load(scenario, overrides, set, out, out_dir, write)
-    if plant is None:
-        plant = sc.build_plant()
-    else:
-        plant.reset()
+    sc, folder, compiled = _load(scenario, overrides, set, out, out_dir, write)
+    plant = plant if plant is not None else compiled if compiled is not None else sc.build_plant()
+    plant.open()  # served and reset (a plant the validation compiled and closed, or one given)
     with contextlib.ExitStack() as stack:
         stack.callback(plant.close)
         # From here to the end, SIGINT/SIGTERM only set a flag: the loop stops at the next period boundary and
@@ -210,7 +208,8 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # 
 
 
 def _load(scenario, overrides, set, out, out_dir, write):  # noqa: A002 - the API's name
-    """The validated scenario and its output folder (None when nothing is written)."""
+    """The validated scenario, its output folder (None when nothing is written) and the plant its validation
+    compiled (None for a loaded Scenario)."""
     if (
         out is not None
         and out_dir is not None
@@ -223,11 +222,11 @@ def _load(scenario, overrides, set, out, out_dir, write):  # noqa: A002 - the AP
     if isinstance(scenario, Scenario):
         if overrides or set:
             raise TypeError("run_scenario: overrides apply to a scenario file or name, not to a loaded Scenario")
-        sc = scenario
+        sc, plant = scenario, None
     else:
-        sc = load_scenario(scenario, overrides, set)
+        sc, plant = load_scenario(scenario, overrides, set, with_plant=True)
     folder = OutputFolder.of(out if out is not None else Path("runs") / sc.info.name) if write else None
-    return sc, folder
+    return sc, folder, plant
 
 
 def _record(run: _Run, folder, stack: contextlib.ExitStack, live, file_worker) -> tuple[Recorder, dict[str, Path]]:
@@ -423,13 +422,17 @@ def _attachments(sc: Scenario, plant) -> list[tuple[str, str, bytes]]:
 
 
 def run_study(scenario: str | Path | Scenario, overrides=(), *, out_dir: str | Path | OutputFolder | None = None,
-              write: bool = True, progress: bool = False, live=None, file_worker=None) -> list[RunResult]:
+              write: bool = True, progress: bool = False, live=None, file_worker=None, plant=None) -> list[RunResult]:
     """Run every variant of a scenario's ``[study]`` (one sub-folder each) and overlay them; the CLI's ``run``
-    (it writes by default, to ``runs/<scenario name>``; ``live``, ``file_worker``: as :func:`run_scenario`)."""
-    sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario, overrides)
+    (it writes by default, to ``runs/<scenario name>``; ``live``, ``file_worker``, ``plant`` of a scenario
+    without a study: as :func:`run_scenario`)."""
+    if isinstance(scenario, Scenario):
+        sc = scenario
+    else:
+        sc, plant = load_scenario(scenario, overrides, with_plant=True)
     if sc.study is None:
         return [run_scenario(sc, out_dir=out_dir, write=write, progress=progress, live=live,
-                             file_worker=file_worker)]
+                             file_worker=file_worker, plant=plant)]
     folder = OutputFolder.of(out_dir if out_dir is not None else Path("runs") / sc.info.name) if write else None
     results = []
     with contextlib.ExitStack() as lock:

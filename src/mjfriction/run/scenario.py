@@ -144,8 +144,8 @@ class Study:
 
 @dataclass(frozen=True)
 class Scenario:
-    """A validated scenario: a plain value (every part built and checked; its model compiled once to check it,
-    not kept: :meth:`build_plant` compiles the plant of each run)."""
+    """A validated scenario: a plain value (every part built and checked; the plant its validation compiled is
+    handed to the caller, ``load_scenario(..., with_plant=True)``, not kept: :meth:`build_plant` compiles one)."""
 
     path: str
     info: ScenarioInfo
@@ -317,7 +317,8 @@ def read_toml(path: Path, expected: str) -> dict:
 
 
 def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = (),
-                  set: Mapping[str, Any] | None = None, plugins=()) -> Scenario:  # noqa: A002 - the API's name
+                  set: Mapping[str, Any] | None = None, plugins=(), *,  # noqa: A002 - the API's name
+                  with_plant: bool = False) -> Scenario:
     """Load, override and validate a scenario file.
 
     Parameters
@@ -332,6 +333,9 @@ def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = (),
     plugins
         Python files of laws, controllers and observers to import first (``--plugin``): added to the
         scenario's ``[plugins] files``.
+    with_plant
+        Return ``(scenario, plant)``: the plant the validation compiled to check the model (closed, None for a
+        study), for :func:`~mjfriction.run.runner.run_scenario`'s ``plant`` (the model compiled once).
 
     Raises
     ------
@@ -343,22 +347,26 @@ def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = (),
     path = resolve_file(path)
     raw = read_toml(path, "an existing scenario file, or the name of a shipped one (mjfriction list)")
     pairs = parse_overrides(overrides) + _python_overrides(set or {})
-    return scenario_from(with_plugins(raw, plugins), str(path), [(pairs, lambda e: e.with_file("--set"))])
+    return scenario_from(with_plugins(raw, plugins), str(path), [(pairs, lambda e: e.with_file("--set"))],
+                         with_plant=with_plant)
 
 
-def scenario_from(raw: dict, path: str, layers=()) -> Scenario:
+def scenario_from(raw: dict, path: str, layers=(), *, with_plant: bool = False):
     """Validate the parsed scenario file ``raw`` (``path`` names it) with layers of overrides applied in order.
 
     ``layers`` are ``(pairs, relabel)``: ``pairs`` the ``(key, value)`` overrides of one source (``--set``, a
     sweep's ``[set]`` table), ``relabel(error)`` the error to raise when one of them caused it (the last
-    layer that set the key is the one in effect); other errors name ``path``. ``raw`` is not modified.
+    layer that set the key is the one in effect); other errors name ``path``. ``raw`` is not modified. With
+    ``with_plant``: ``(scenario, plant)``, the plant the validation compiled (closed; :meth:`Plant.open` serves
+    it again), so that a run compiles the model once.
     """
     raw = copy.deepcopy(raw)
     try:
         for pairs, _ in layers:
             for key, value in order_overrides(kv for k, v in pairs for kv in flatten_overrides({k: v})):
                 apply_override(raw, key, value)
-        return _validate(raw, path)
+        sc, plant = _validate(raw, path)
+        return (sc, plant) if with_plant else sc
     except ConfigError as e:
         for pairs, relabel in reversed(layers):
             if any(key == k or key.startswith(k + ".") or k.startswith(key + ".")
@@ -416,7 +424,7 @@ def _typed(raw: dict, section: str, registry: dict) -> tuple[str, Any]:
 
 def validate_raw(raw: dict, path: str) -> Scenario:
     """Validate a scenario given as a parsed TOML dict (``path`` is only for messages)."""
-    return _validate(copy.deepcopy(raw), path)
+    return _validate(copy.deepcopy(raw), path)[0]
 
 
 _FRICTION_OPTIONS = tuple(f.name for f in dataclasses.fields(FrictionOptions))
@@ -520,7 +528,9 @@ gave (the plant's contract for the friction, the reference, the parts and the se
 the one reported."""
 
 
-def _validate(raw: dict, path: str) -> Scenario:
+def _validate(raw: dict, path: str) -> tuple[Scenario, Any]:
+    """The validated scenario, and the plant its validation compiled to check the model (closed; None for a
+    study, whose variants each compile their own): handed to the caller, not kept on the scenario."""
     from ..plugins import load_entry_points
 
     load_entry_points()  # installed plugins' laws, controllers and observers (once per process)
@@ -535,6 +545,7 @@ def _validate(raw: dict, path: str) -> Scenario:
         v.update(section(raw, path, v))
     sc = Scenario(path=path, raw=raw, **v)
     run, study, disturbance = v["run"], v["study"], v["disturbance"]
+    plant = None
     if study is not None:
         for value in study.values:  # every variant must validate too
             variant(sc, value)
@@ -545,7 +556,7 @@ def _validate(raw: dict, path: str) -> Scenario:
                 Disturbance(disturbance, plant, run.control_period)
         finally:
             plant.close()
-    return sc
+    return sc, plant
 
 
 def window_problem(duration: float, analysis: AnalysisSettings, tail_given: bool) -> tuple[str, str, float] | None:
@@ -583,7 +594,7 @@ def variant(sc: Scenario, value: float) -> Scenario:
     raw.pop("study", None)
     apply_override(raw, sc.study.key, value)
     try:
-        return _validate(raw, sc.path)
+        return _validate(raw, sc.path)[0]
     except ConfigError as e:
         raise ConfigError(
             "study.values", f"values valid for {sc.study.key} ({e.expected})", got=value, has_got=True
