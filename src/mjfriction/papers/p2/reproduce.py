@@ -181,7 +181,8 @@ def _gains(ctx: Context) -> Part:
 
 
 def _regulation(ctx: Context) -> Part:
-    """Figs. 2, 4 and 5: regulation without and with the MD compensator, over seeds with the noisy sensors."""
+    """Figs. 2 and 5's numbers: regulation without and with the MD compensator, over seeds with the noisy
+    sensors, against P2's claims."""
     ctx.progress(f"P2: regulation without and with the MD compensator (12-bit + noise over {len(SEEDS)} seeds, "
                  "12-bit, ideal sensors)")
     reg, table, spread = {}, [], {}
@@ -226,10 +227,23 @@ def _regulation(ctx: Context) -> Part:
         ["sensors", "compensation", "status", *[f"cycle amplitude {c}" for c in COORDS],
          *[f"cycle period {c} (s)" for c in COORDS], *[f"max steady error {c}" for c in COORDS],
          "control energy (V^2 s)"], table)
-    out = ctx.out
+    ctx.results["regulation"] = reg
+    err = min(spread["mean"][f"max_error_{c}"] for c in COORDS)
+    energy = spread["mean"]["control_energy"]
+    checks = [(f"MD compensation: max steady error ratio none/MD, worst coordinate, mean of {len(SEEDS)} seeds",
+               err, f">= {CLAIMS['error_ratio']:g} (P2's claim)", err >= CLAIMS["error_ratio"]),
+              (f"MD compensation: control energy ratio none/MD, mean of {len(SEEDS)} seeds", energy,
+               f">= {CLAIMS['energy_ratio']:g} (P2's claim)", energy >= CLAIMS["energy_ratio"])]
+    return Part(files={"regulation": regulation}, checks=checks,
+                summary={"regulation": {f"{s}/{c}": m for (s, c), (_r, m) in reg.items()}, "noisy_ratios": spread,
+                         "gamma": ctx.results["gains"]["gamma"]})
+
+
+def _regulation_figures(ctx: Context) -> Part:
+    """Figs. 2, 4 and 5: seed 0's noisy regulation without and with the compensator."""
+    out, reg = ctx.out, ctx.results["regulation"]
     res_lqr, res_md = reg[("12-bit + noise", "none")][0], reg[("12-bit + noise", "MD")][0]
-    files = {"regulation": regulation,
-             "fig2": _traces([("no compensation", res_lqr)], out / "fig2.png",
+    files = {"fig2": _traces([("no compensation", res_lqr)], out / "fig2.png",
                              "P2 Fig. 2: closed-loop behaviour with Coulomb and viscous friction (no compensation)"),
              "fig4": _fig4(res_md, out / "fig4.png", "P2 Fig. 4: cart velocity and estimated friction, T = 8 ms"),
              "fig5": _traces([("MD compensation", res_md)], out / "fig5.png",
@@ -241,15 +255,7 @@ def _regulation(ctx: Context) -> Part:
                     "switches with the velocity's sign at the 8 ms control period.",
         "fig5.png": "The same start with the MD compensator: the table above gives the steady errors and the "
                     "control energy over seeds against P2's claims."}
-    err = min(spread["mean"][f"max_error_{c}"] for c in COORDS)
-    energy = spread["mean"]["control_energy"]
-    checks = [(f"MD compensation: max steady error ratio none/MD, worst coordinate, mean of {len(SEEDS)} seeds",
-               err, f">= {CLAIMS['error_ratio']:g} (P2's claim)", err >= CLAIMS["error_ratio"]),
-              (f"MD compensation: control energy ratio none/MD, mean of {len(SEEDS)} seeds", energy,
-               f">= {CLAIMS['energy_ratio']:g} (P2's claim)", energy >= CLAIMS["energy_ratio"])]
-    return Part(files=files, captions=captions, checks=checks,
-                summary={"regulation": {f"{s}/{c}": m for (s, c), (_r, m) in reg.items()}, "noisy_ratios": spread,
-                         "gamma": ctx.results["gains"]["gamma"]})
+    return Part(files=files, captions=captions)
 
 
 def _printed_k(ctx: Context) -> Part:
@@ -289,7 +295,7 @@ def _disturbance(ctx: Context) -> Part:
                 summary={"disturbance_0.03": {"none": d0.status, "md_dahl": d1.status}})
 
 
-STAGES = (_identification, _gains, _regulation, _printed_k, _disturbance)
+STAGES = (_identification, _gains, _regulation, _regulation_figures, _printed_k, _disturbance)
 """P2's reproduction, stage by stage (:mod:`mjfriction.reporting.reproduction`)."""
 
 
