@@ -8,8 +8,8 @@ import os
 import signal
 import sys
 
+from mjfriction.run import recorder
 from mjfriction.run.runner import run_scenario
-from mjfriction.sinks import recorder
 from mjfriction.sinks.file_worker import FileWorker
 
 _orig, _n = recorder.Recorder.sample, {"k": 0}

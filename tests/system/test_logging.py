@@ -112,7 +112,7 @@ def test_recorder_columns_grow_and_blocks_cover_the_record(scenario_path, monkey
     record. Mutations caught: a growth that drops or repeats rows; a block boundary off by one; a last
     partial block never handed over (what a stopped run would lose from its MCAP)."""
     import mjfriction.run.runner as runner
-    from mjfriction.sinks.recorder import Recorder
+    from mjfriction.run.recorder import Recorder
 
     ref = run_scenario(scenario_path("p1_observer"), ["run.duration=1.0"], write=False).data
     blocks = []

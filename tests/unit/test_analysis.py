@@ -85,7 +85,7 @@ def test_control_energy_is_the_integral_of_the_held_command_squared():
     """summarize's control_energy: a command held at 2 V for 1 s then 0 gives 4 V²·s (left Riemann sum of
     the zero-order hold)."""
     from mjfriction.analysis.metrics import summarize
-    from mjfriction.sinks.recorder import RunData
+    from mjfriction.sinks.record import RunData
 
     t = np.arange(0.0, 2.0 + 1e-9, 0.01)
     u = np.where(t < 1.0 - 1e-9, 2.0, 0.0)

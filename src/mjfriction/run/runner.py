@@ -27,9 +27,10 @@ from ..errors import ConfigError, DivergenceError
 from ..observers import build_observer
 from ..paths import OutputFolder
 from ..sinks.mcap_sink import McapSink
-from ..sinks.recorder import Recorder, RunData
+from ..sinks.record import RunData
 from .disturbance import Disturbance
 from .loop import LoopParts, run_loop
+from .recorder import Recorder
 from .scenario import Scenario, load_scenario, validate_raw, variant
 from .sensors import Sensors
 from .stopping import StopFlag
@@ -67,7 +68,7 @@ class RunResult:
         return self.data.signals[topic][name]
 
     def to_dataframe(self, topic: str | None = None):
-        """The logged signals as a ``pandas.DataFrame`` (:meth:`~mjfriction.sinks.recorder.RunData.to_dataframe`)."""
+        """The logged signals as a ``pandas.DataFrame`` (:meth:`~mjfriction.sinks.record.RunData.to_dataframe`)."""
         return self.data.to_dataframe(topic)
 
     def plot(self, path: str | Path | None = None):

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .recorder import RunData
+from .record import RunData
 
 __all__ = ["SIDECAR", "write_columns", "read_columns", "mcap_statistics"]
 

@@ -327,7 +327,7 @@ def _record(units, columns, metadata, blocks):
     """The run's record from the blocks of rows it was handed: what ``Recorder.data()`` returns in the run."""
     import numpy as np
 
-    from .recorder import record_of
+    from .record import record_of
 
     ncol = 1 + max((max(c) for c in columns.values()), default=0)
     return record_of(np.concatenate(blocks) if blocks else np.empty((0, ncol)), units, columns, metadata)
@@ -366,7 +366,7 @@ def _import_libraries() -> None:
 
     from ..analysis import plots
     from . import rerun_sink
-    from .recorder import RunData
+    from .record import RunData
 
     t = np.array([0.0, 0.01])
     tiny = RunData(signals={"/state/true": {"t": t, "x": t}, "/command": {"t": t, "u": t}},

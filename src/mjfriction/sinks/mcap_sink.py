@@ -54,7 +54,7 @@ from mcap.reader import make_reader
 from mcap.records import Channel, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 
-from .recorder import RunData
+from .record import RunData
 
 __all__ = ["McapSink", "read_mcap", "FRAME_TRANSFORMS_SCHEMA", "WRITERS", "default_writer"]
 

@@ -21,7 +21,7 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from .recorder import RunData
+from .record import RunData
 
 __all__ = ["write_rerun", "blueprint", "plot_layout"]
 

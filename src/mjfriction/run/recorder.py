@@ -1,18 +1,5 @@
-"""In-memory record of a run, grouped like the MCAP channels, handed to the file sinks in blocks.
-
-Groups (MCAP topic -> content):
-
-====================== ==================================================
-``/state/true``        the plant's true signals (its contract's ``signals``)
-``/state/measured``    the sensors' outputs
-``/reference``         desired trajectory of every tracked coordinate
-``/command``           controller outputs (held by ZOH)
-``/friction/true``     true friction force per frictional joint
-``/friction/estimate`` observer estimate (if an observer runs)
-``/friction/state``    internal friction states (Dahl/LuGre ``z``, ...)
-``/friction/mode``     stick (1) / slip (0) mode of static laws
-``/pose``              world poses of the bodies (position, quaternion)
-====================== ==================================================
+"""The recorder: a run's samples collected into one array and handed to the file sinks in blocks (the groups
+and their record: :mod:`mjfriction.sinks.record`).
 
 A sample is one row of a preallocated 2-D array (column 0 the time, then each
 group's signals in a fixed column range, the friction groups and the bodies'
@@ -38,79 +25,13 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field
 from operator import itemgetter
 
 import numpy as np
 
-__all__ = ["Recorder", "RunData", "GROUPS", "POSE_FIELDS", "record_of"]
+from ..sinks.record import GROUPS, PLANT_GROUPS, POSE_FIELDS, RunData, record_of
 
-GROUPS = ("/state/true", "/state/measured", "/reference", "/command", "/friction/true",
-          "/friction/estimate", "/friction/state", "/friction/mode", "/pose", "/command/applied")
-"""The logged groups, in column order. ``/command`` is the command as the controller asked it,
-``/command/applied`` (the commands whose actuator has a ``ctrlrange`` only) as MuJoCo applies it: clamped."""
-
-
-@dataclass
-class RunData:
-    """Logged signals of a run.
-
-    Attributes
-    ----------
-    signals : dict[str, dict[str, numpy.ndarray]]
-        ``signals[topic][name]``, each of shape ``(n_samples,)``; every group has ``"t"`` (s).
-    units : dict[str, dict[str, str]]
-        Unit of every signal.
-    metadata : dict[str, dict[str, str]]
-        MCAP metadata records (resolved scenario, versions, status), as MCAP stores them: text. Typed
-        values: :attr:`run` (the status and the wall time as a number), ``json.loads`` of the ``*_json``
-        entries.
-    """
-
-    signals: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)
-    units: dict[str, dict[str, str]] = field(default_factory=dict)
-    metadata: dict[str, dict[str, str]] = field(default_factory=dict)
-
-    def __getitem__(self, topic: str) -> dict[str, np.ndarray]:
-        return self.signals[topic]
-
-    @property
-    def run(self) -> dict:
-        """The ``run`` record typed: ``status`` and ``message`` (text), ``wall_time_s`` (s, a float; None when
-        not recorded). MCAP metadata values are strings by the format's definition, hence this view."""
-        rec = self.metadata.get("run", {})
-        wall = rec.get("wall_time_s")
-        return {"status": rec.get("status", ""), "message": rec.get("message", ""),
-                "wall_time_s": float(wall) if wall not in (None, "") else None}
-
-    def to_dataframe(self, topic: str | None = None):
-        """The signals as a ``pandas.DataFrame`` indexed by the time ``t`` (s): one topic's columns, or (``None``)
-        every topic's, with ``(topic, signal)`` column pairs (``df["/state/true", "x"]``). Units are in
-        ``df.attrs["units"]``. Needs pandas (``pip install 'mjfriction[dataframe]'``)."""
-        try:
-            import pandas as pd
-        except ImportError:
-            raise ImportError("RunData.to_dataframe needs pandas: pip install 'mjfriction[dataframe]'") from None
-        topics = [topic] if topic is not None else list(self.signals)
-        for tp in topics:
-            if tp not in self.signals:
-                raise KeyError(f"no topic {tp!r} in this run (it has {', '.join(self.signals)})")
-        frames = {tp: pd.DataFrame({n: v for n, v in self.signals[tp].items() if n != "t"},
-                                   index=pd.Index(self.signals[tp]["t"], name="t")) for tp in topics}
-        if topic is not None:
-            df = frames[topic]
-            df.attrs["units"] = {n: u for n, u in self.units.get(topic, {}).items() if n != "t"}
-            return df
-        df = pd.concat(frames, axis=1, names=["topic", "signal"])
-        df.attrs["units"] = {(tp, n): u for tp in topics for n, u in self.units.get(tp, {}).items() if n != "t"}
-        return df
-
-
-_WRITTEN = ("/friction/true", "/friction/state", "/friction/mode", "/pose")
-"""The groups the plant writes into the recorder's row itself (their columns last, in this order)."""
-
-POSE_FIELDS = ("x", "y", "z", "qw", "qx", "qy", "qz")
-"""Each body's fields in ``/pose``: world position (m) and orientation quaternion (MuJoCo's ``w, x, y, z``)."""
+__all__ = ["Recorder"]
 
 
 def _getter(names: list[str]):
@@ -169,15 +90,15 @@ class Recorder:
         self.columns: dict[str, list[int]] = {}
         self._getters = []
         col = 1
-        for g in (*(g for g in GROUPS if g not in _WRITTEN), *_WRITTEN):
+        for g in (*(g for g in GROUPS if g not in PLANT_GROUPS), *PLANT_GROUPS):
             names = list(units[g])
             if g in self.units:
                 self.columns[g] = [0, *range(col, col + len(names))]
                 col += len(names)
-            if g not in _WRITTEN:
+            if g not in PLANT_GROUPS:
                 self._getters.append(_getter(names) if g in self.units else (lambda src: ()))
         self.columns = {g: self.columns[g] for g in GROUPS if g in self.columns}  # the groups in GROUPS order
-        n_fr = sum(len(units[g]) for g in _WRITTEN[:3])
+        n_fr = sum(len(units[g]) for g in PLANT_GROUPS[:3])
         n_pose = len(units["/pose"])
         self._fr = slice(col - n_pose - n_fr, col - n_pose) if n_fr else None
         self._pose = slice(col - n_pose, col) if n_pose else None
@@ -246,12 +167,3 @@ class Recorder:
     def data(self) -> RunData:
         """The record: one array per signal (copies, the record's own array stays private) and the metadata."""
         return record_of(self._buf[:self._n], self.units, self.columns, self.metadata)
-
-
-def record_of(rows: np.ndarray, units: dict[str, dict[str, str]], columns: dict[str, list[int]],
-              metadata: dict[str, dict[str, str]]) -> RunData:
-    """The :class:`RunData` of recorder rows: each group's signals (``units[group]``'s names, in order) from
-    its ``columns`` (copies), and a copy of the metadata. :meth:`Recorder.data`, and the file worker's record
-    of the blocks it was handed."""
-    sig = {g: {n: rows[:, c].copy() for n, c in zip(units[g], cols, strict=True)} for g, cols in columns.items()}
-    return RunData(signals=sig, units=units, metadata={k: dict(v) for k, v in metadata.items()})
