@@ -35,11 +35,14 @@ def test_live_view_serves_the_channels_and_messages_of_the_file(tmp_path):
     from mjfriction.sinks.live import LiveView
     from mjfriction.sinks.mcap_sink import McapSink
 
-    subscribed = threading.Event()
+    subscribed, topics, lock = threading.Event(), set(), threading.Lock()
 
     class Listener(fws.ServerListener):
-        def on_subscribe(self, client, channel):
-            subscribed.set()
+        def on_subscribe(self, client, channel):  # once per channel: the event when every one is subscribed
+            with lock:
+                topics.add(channel.topic)
+                if topics == set(units):
+                    subscribed.set()
 
     units = {"/state/true": {"t": "s", "x": "m", "v": "m/s"}, "/command": {"t": "s", "u": "N"}}
     columns = {"/state/true": [0, 1, 2], "/command": [0, 3]}
