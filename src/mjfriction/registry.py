@@ -153,8 +153,10 @@ def _refuse_taken(name: str, what: str, taken: Any, new: Any) -> None:
 
 # -- the loader ------------------------------------------------------------------------------------------------
 
+@functools.lru_cache(maxsize=1)
 def _plugins() -> dict[str, str]:
-    """Plugin name -> its package, by the entry-point group :data:`PLUGIN_GROUP` (sorted by name)."""
+    """Plugin name -> its package, by the entry-point group :data:`PLUGIN_GROUP` (sorted by name; read once per
+    process: scanning the installed distributions costs about 5 ms, and every run's metrics ask)."""
     return {ep.name: ep.value.split(":")[0] for ep in
             sorted(metadata.entry_points(group=PLUGIN_GROUP), key=lambda e: e.name)}
 
@@ -181,11 +183,10 @@ def indexes() -> dict[str, dict | None]:
 
 
 def load(*kinds: str, plugin: str | None = None, all_plugins: bool = False) -> None:
-    """The one loader, once per source and process, under one lock: the shipped parts of ``kinds``, their
-    single-part entry points
-    (the names of :data:`KINDS`), the plugin packages that may register parts of ``kinds`` (those whose index
-    lists some, and those without an index), the plugin ``plugin``, or every plugin (``all_plugins``). A
-    broken entry point raises, naming itself."""
+    """The one loader, once per source and process, under one lock: for ``kinds`` (names of :data:`KINDS`) the
+    shipped parts, the single-part entry points and the plugin packages that may register such parts (those
+    whose index lists some, and those without an index); the plugin ``plugin``; or every plugin
+    (``all_plugins``). A broken entry point raises, naming itself."""
     unknown = set(kinds) - set(KINDS)
     if unknown:
         raise ValueError(f"no registry kind {sorted(unknown)}; the kinds: {', '.join(KINDS)}")
@@ -244,11 +245,6 @@ def load_entry_points() -> None:
 def load_plugin(plugin: str) -> None:
     """Import the plugin package named ``plugin`` in :data:`PLUGIN_GROUP` (its parts register themselves)."""
     load(plugin=plugin)
-
-
-def _owner_of(kind: str, name: str) -> str | None:
-    """The plugin whose index lists ``name`` among its ``kind``."""
-    return next((p for p, index in indexes().items() if index is not None and name in index.get(kind, {})), None)
 
 
 # -- metrics, reports, subcommands, reproductions --------------------------------------------------------------
@@ -391,14 +387,20 @@ def report_names() -> list[str]:
     return sorted(names)
 
 
+def _load_owner(kind: str, name: str) -> None:
+    """Import the plugin whose index lists ``name`` among its ``kind`` (every plugin of that kind where none
+    does: one without an index may register it)."""
+    owner = next((p for p, index in indexes().items() if index is not None and name in index.get(kind, {})), None)
+    if owner is not None:
+        load(plugin=owner)
+    else:
+        load(kind)
+
+
 def find_report(name: str) -> Callable | None:
     """The sweep report ``name``, its plugin imported for it (None: no such report)."""
     if name not in _REPORTS:
-        owner = _owner_of("reports", name)
-        if owner is not None:
-            load(plugin=owner)
-        else:
-            load("reports")
+        _load_owner("reports", name)
     return _REPORTS.get(name)
 
 
@@ -412,8 +414,7 @@ def commands(load_all: bool = True) -> dict[str, Subcommand]:
 def find_command(name: str) -> Subcommand:
     """The subcommand ``name``, its plugin imported for it (KeyError: no such subcommand)."""
     if name not in _COMMANDS:
-        owner = _owner_of("commands", name)
-        load(plugin=owner) if owner is not None else load("commands")
+        _load_owner("commands", name)
     return _COMMANDS[name]
 
 

@@ -41,8 +41,7 @@ def _entries() -> list[tuple[str, str]]:
     known()
     out = []
     for kind, k in registry.KINDS.items():
-        names = sorted(k.entries) if kind != "metrics" else sorted(k.entries)
-        out += [(kind, n) for n in names if not (kind == "observers" and n == "none")]
+        out += [(kind, n) for n in sorted(k.entries) if not (kind == "observers" and n == "none")]
     return out
 
 
@@ -221,11 +220,11 @@ def _command(name: str) -> None:
 
 
 def _reproduction(name: str) -> None:
+    from mjfriction.reporting.report import full_checks_file
+
     title, module = registry.reproductions()[name]
     assert title and callable(importlib.import_module(module).reproduce)
-    spec = importlib.util.find_spec(module.rsplit(".", 1)[0])
-    folder = Path(spec.submodule_search_locations[0])
-    assert (folder / "full_checks.json").is_file(), f"{name}: its full form's criteria ({folder}/full_checks.json)"
+    assert full_checks_file(module).is_file(), f"{name}: its full form's criteria ({full_checks_file(module)})"
     assert name in registry.commands(), f"{name}: its subcommand"
 
 

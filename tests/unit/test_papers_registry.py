@@ -88,12 +88,11 @@ def test_one_table_of_kinds_and_one_clash_rule_for_each():
     assert "stribeck" in registry.LAWS and "wagon" in registry.PLANTS and "none" in registry.OBSERVERS
     known()  # the shipped descriptions enter the registry
     assert registry.ACTUATORS["sts3215"] is find("sts3215")
-    with pytest.raises(ValueError, match=r"'sts3215' is taken by .*sts3215\.toml; .*mine\.toml needs another"):
-        src = descriptions_dir() / "sts3215.toml"
-        import tempfile
+    import tempfile
 
-        with tempfile.TemporaryDirectory() as d:
-            shutil.copyfile(src, Path(d) / "mine.toml")
+    with tempfile.TemporaryDirectory() as d:
+        shutil.copyfile(descriptions_dir() / "sts3215.toml", Path(d) / "mine.toml")
+        with pytest.raises(ValueError, match=r"'sts3215' is taken by .*sts3215\.toml; .*mine\.toml needs another"):
             registry.register_actuator(Path(d) / "mine.toml")
     with pytest.raises(ValueError, match="no registry kind"):
         registry.load("lawz")

@@ -318,7 +318,7 @@ def read_toml(path: Path, expected: str) -> dict:
 
 def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = (),
                   set: Mapping[str, Any] | None = None, plugins=(), *,  # noqa: A002 - the API's name
-                  with_plant: bool = False) -> Scenario:
+                  with_plant: bool = False) -> Scenario | tuple[Scenario, Any]:
     """Load, override and validate a scenario file.
 
     Parameters
@@ -351,7 +351,7 @@ def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = (),
                          with_plant=with_plant)
 
 
-def scenario_from(raw: dict, path: str, layers=(), *, with_plant: bool = False):
+def scenario_from(raw: dict, path: str, layers=(), *, with_plant: bool = False) -> Scenario | tuple[Scenario, Any]:
     """Validate the parsed scenario file ``raw`` (``path`` names it) with layers of overrides applied in order.
 
     ``layers`` are ``(pairs, relabel)``: ``pairs`` the ``(key, value)`` overrides of one source (``--set``, a
