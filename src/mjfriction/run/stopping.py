@@ -25,22 +25,43 @@ class Interrupted(KeyboardInterrupt):
         self.signal_name = signal_name
 
 
+RETRY_S = 0.01
+"""How long a signal that landed inside an import waits before it is delivered again (s)."""
+
+
+def _in_import(frame) -> bool:
+    """Whether ``frame`` runs inside Python's import system (a module's top level, or its lock's callbacks)."""
+    while frame is not None:
+        if frame.f_code.co_filename.startswith("<frozen importlib"):
+            return True
+        frame = frame.f_back
+    return False
+
+
 @contextlib.contextmanager
 def signals_raise():
-    """SIGTERM raises :class:`Interrupted` (as SIGINT raises KeyboardInterrupt) for the block: a command's
-    start-up, before a :class:`StopFlag` takes over, ends with one line instead of a silent death."""
+    """SIGINT and SIGTERM raise :class:`Interrupted` (a KeyboardInterrupt) for the block: a command's start-up,
+    before a :class:`StopFlag` takes over, ends with one line instead of a silent death.
+
+    A signal that lands inside an import is delivered again once the import is done (every :data:`RETRY_S`):
+    raised there, the exception may land in the import lock's weakref callback, where Python prints it as
+    ignored and drops it (the Ctrl-C lost, the command going on), or leave a module half imported."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
 
     def handler(signum, frame):
+        if _in_import(frame):
+            threading.Timer(RETRY_S, signal.raise_signal, (signum,)).start()
+            return
         raise Interrupted(signal.Signals(signum).name)
 
-    old = signal.signal(signal.SIGTERM, handler)
+    old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, old)
+        for s, h in old.items():
+            signal.signal(s, h)
 
 
 class StopFlag:
