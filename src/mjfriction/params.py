@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import sys
 import types
 import typing
 from collections.abc import Mapping
@@ -124,6 +125,10 @@ def _check_range(meta: dict, value: Any, key: str) -> None:
         if lo is not None and (v < lo or (meta["exclusive_min"] and v == lo)):
             op = ">" if meta["exclusive_min"] else ">="
             raise ConfigError(key, f"a value {op} {lo:g} {meta['unit']}".rstrip(), got=value, has_got=True)
+        if meta["exclusive_min"] and lo == 0.0 and 0.0 < v < sys.float_info.min:
+            # a subnormal: its reciprocal overflows (a LuGre sigma0 of 1e-320 makes the bristle's target inf)
+            raise ConfigError(key, f"a value > 0 {meta['unit']} that is a normal double (>= "
+                              f"{sys.float_info.min:g})", got=value, has_got=True)
         if hi is not None and v > hi:
             raise ConfigError(key, f"a value <= {hi:g} {meta['unit']}".rstrip(), got=value, has_got=True)
 

@@ -25,6 +25,8 @@ from pathlib import Path
 __all__ = ["SOURCE", "LIBRARY_NAME", "LIBRARY_DIR", "build", "ensure", "stamp", "BuildError"]
 
 SOURCE = Path(__file__).with_name("mjfriction_plugin.c")
+GENERATED = Path(__file__).with_name("generated") / "params.h"
+"""The tables the source includes, written from the Python declarations (:mod:`.tables`)."""
 LIBRARY_NAME = "libmjfriction_plugin" + (".dylib" if sys.platform == "darwin" else ".so")
 LIBRARY_DIR = Path(__file__).with_name("lib")
 """Where the install puts the library: a folder that is not a package, so no module walk takes the shared
@@ -53,7 +55,8 @@ def _libmujoco(mujoco) -> Path:
 def stamp() -> dict:
     """What a library must have been built from to be used here: this source's digest and this MuJoCo."""
     mujoco = _mujoco()
-    return {"source_sha256": hashlib.sha256(SOURCE.read_bytes()).hexdigest(), "mujoco": mujoco.__version__,
+    digest = hashlib.sha256(SOURCE.read_bytes() + GENERATED.read_bytes()).hexdigest()
+    return {"source_sha256": digest, "mujoco": mujoco.__version__,
             "libmujoco": _libmujoco(mujoco).name}
 
 
@@ -77,9 +80,9 @@ def build(out_dir: str | Path) -> Path:
     target = out_dir / LIBRARY_NAME
     fd, tmp = tempfile.mkstemp(prefix=".build-", suffix=LIBRARY_NAME, dir=out_dir)
     os.close(fd)
-    cmd = [*_compiler(), *FLAGS, f"-I{Path(mujoco.HEADERS_DIR).parent}", str(SOURCE), "-o", tmp,
+    cmd = [*_compiler(), *FLAGS, f"-I{Path(mujoco.HEADERS_DIR).parent}", f"-I{SOURCE.parent}", str(SOURCE), "-o", tmp,
            f"-L{lib.parent}", f"-l:{lib.name}" if sys.platform != "darwin" else f"{lib}",
-           f"-Wl,-rpath,$ORIGIN/../../mujoco:{lib.parent}", "-lm"]  # the installed wheel's layout, then here
+           f"-Wl,-rpath,$ORIGIN/../../mujoco:{lib.parent}", "-lm", "-lpthread"]  # the installed wheel's layout, then here
     try:
         r = subprocess.run(cmd, capture_output=True, text=True, check=False)
         if r.returncode != 0:

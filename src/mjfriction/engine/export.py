@@ -12,19 +12,20 @@ import mujoco
 
 from . import PLUGIN, load_plugin, plugin_config
 
-__all__ = ["attach_law", "instance_config", "attach_servo", "plugin_spec", "servo_spec", "SERVO", "SERVO_KEYS"]
+__all__ = ["attach_law", "instance_config", "attach_servo", "plugin_spec", "servo_spec", "SERVO", "servo_keys"]
 
 SERVO = "mjfriction.servo"
 """The registered name of the servo-firmware actuator plugin."""
 
-SERVO_KEYS = {
-    "voltage": ("kp", "vin", "error_gain", "error_gain_ratio", "max_duty", "goal_rate", "kt", "R", "current_limit",
-                "ff_coulomb", "ff_viscous"),
-    "current_pd": ("kp", "vin", "goal_rate", "kt", "R", "damping", "max_current"),
-    "torque_pd": ("kp", "goal_rate", "damping", "max_torque", "torque_ratio"),
-}
-"""The firmware constants each mode reads (:class:`~mjfriction.actuators.Firmware`), besides ``mode`` and ``period``;
-the library refuses a key its mode does not use."""
+
+
+def servo_keys() -> dict[str, tuple[str, ...]]:
+    """The firmware constants each mode reads (:func:`mjfriction.engine.tables.servo_keys`, from the actuator
+    descriptions' settings), besides ``mode``, ``period``, ``latency`` and ``start``; the library refuses a key
+    its mode does not use."""
+    from .tables import servo_keys as keys
+
+    return keys()
 
 
 def attach_law(spec: mujoco.MjSpec, joint: str, law, name: str,
@@ -75,17 +76,22 @@ def _plugin_actuator(spec: mujoco.MjSpec, name: str, joint: str, instance, actdi
 
 
 def attach_servo(spec: mujoco.MjSpec, joint: str, firmware, period: float, goal: str, enable: str | None,
-                 name: str = "servo") -> None:
+                 name: str = "servo", *, latency: float = 0.0, start: str = "position") -> None:
     """Make the actuators ``goal`` and ``enable`` of ``spec`` (added on ``joint`` where missing; ``enable`` None:
     none, the torque always on) the servo-firmware plugin's on ``joint``: the goal's control is the goal
     position and its force the motor's torque, the enable's control the torque enable and its force the back-EMF
     term. ``firmware``: an object with the fields of
     :class:`~mjfriction.plants.servo_pendulum.ServoPendulumParams` (mode and constants); ``period``: the firmware's
-    sample period (s, a whole number of physics steps). Call it before :func:`attach_law` on the same joint (the
-    friction must see the servo's torque of the same step)."""
+    sample period (s, a whole number of physics steps); ``latency``: the command latency (s, a whole number of
+    periods; the first goal held until it arrives); ``start``: after a reset, the rate-limited goal starts at the
+    joint's position (``"position"``: a keyframe reset holds the pose) or at 0 (``"zero"``: BAM's bench, what
+    the identification replays). Call it before :func:`attach_law` on the same joint (the friction must see the
+    servo's torque of the same step)."""
     load_plugin()
-    config = {"mode": firmware.mode, "period": repr(float(period))}
-    config.update({k: repr(float(getattr(firmware, k))) for k in SERVO_KEYS[firmware.mode]})
+    config = {"mode": firmware.mode, "period": repr(float(period)), "start": start}
+    if latency:
+        config["latency"] = repr(float(latency))
+    config.update({k: repr(float(getattr(firmware, k))) for k in servo_keys()[firmware.mode]})
     p = _instance(spec, SERVO, name, config)
     for actuator in (goal, enable):
         if actuator is not None:
@@ -100,7 +106,7 @@ def servo_spec(plant, period: float) -> mujoco.MjSpec:
     spec.option.timestep = plant.dt
     plant.edit_spec(spec)
     plant.attach_friction(spec)
-    attach_servo(spec, "shaft", plant.params, period, "motor", "emf", name="servo")
+    attach_servo(spec, "shaft", plant.params, period, "motor", "emf", name="servo", start="zero")
     for joint, law in plant.friction.items():
         if law is not None:
             attach_law(spec, joint, law, plant._friction_actuators[joint], plant.ripple_of(joint))

@@ -27,52 +27,127 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <float.h>
+#include <pthread.h>
+#include <stdarg.h>
+
 #include <mujoco/mujoco.h>
+
+#include "generated/params.h"  // the laws' and firmwares' parameters, written from the Python declarations
 
 #define NPARAM 16
 #define LOAD_DRIVE (NPARAM - 2)
 #define LOAD_EXT (NPARAM - 1)
-#define MAXNAMES 14
 
-enum { TUSTIN = 1, CLASSICAL, STRIBECK, KARNOPP, LUGRE, DAHL, MODIFIED_DAHL, WALRATH, EXTENDED };
+enum { TUSTIN = LAW_TUSTIN, CLASSICAL = LAW_CLASSICAL, STRIBECK = LAW_STRIBECK, KARNOPP = LAW_KARNOPP,
+       LUGRE = LAW_LUGRE, DAHL = LAW_DAHL, MODIFIED_DAHL = LAW_MODIFIED_DAHL, WALRATH = LAW_WALRATH,
+       EXTENDED = LAW_EXTENDED };
 enum { ROLE_FREE = 0, ROLE_HELD = 1, ROLE_SLIDING = 2 };
 static const double STICK = 1.0, SLIP = 0.0;
-
-// --------------------------------------------------------------------------------------------------------
-// The laws: name, code, number of states, parameters in the kernel's order (a test holds the table to the
-// Python laws' fields and numbers of states).
-
-typedef struct {
-  const char* name;
-  int code;
-  int nstate;
-  int nparam;
-  const char* params[MAXNAMES];
-} Law;
-
-static const Law LAWS[] = {
-  {"tustin", TUSTIN, 1, 4, {"alpha0", "mu", "alpha2", "x_stri"}},
-  {"classical", CLASSICAL, 1, 6, {"fs_pos", "fs_neg", "fk_pos", "fk_neg", "viscous_pos", "viscous_neg"}},
-  {"stribeck", STRIBECK, 1, 5, {"fs", "fk", "viscous", "v_stribeck", "shape"}},
-  {"karnopp", KARNOPP, 0, 5, {"fc", "fs", "dv", "viscous", "deadbeat"}},
-  {"lugre", LUGRE, 1, 6, {"sigma0", "sigma1", "sigma2", "fc", "fs", "vs"}},
-  {"dahl", DAHL, 1, 3, {"sigma", "fc", "exponent"}},
-  {"modified_dahl", MODIFIED_DAHL, 1, 7, {"alpha0", "alpha1", "alpha2", "eps", "v0", "discretisation",
-                                          "switch_ratio"}},
-  {"walrath", WALRATH, 1, 3, {"tc", "sigma", "omega"}},
-  {"extended", EXTENDED, 1, 14, {"friction_base", "friction_stribeck", "load_friction_base",
-                                 "load_friction_stribeck", "load_friction_motor", "load_friction_external",
-                                 "load_friction_motor_stribeck", "load_friction_external_stribeck",
-                                 "load_friction_motor_quad", "load_friction_external_quad", "dtheta_stribeck",
-                                 "alpha", "friction_viscous", "directional"}},
-};
-#define NLAWS ((int)(sizeof(LAWS) / sizeof(LAWS[0])))
 
 // every configuration attribute of the plugin: "law", the union of the laws' parameters and the optional
 // position-periodic torque on the joint (built at load)
 static const char* RIPPLE_KEYS[3] = {"ripple_amplitude", "ripple_periods", "ripple_phase"};
 static const char* ATTRIBUTES[1 + NLAWS * MAXNAMES + 3];
 static int NATTRIBUTES = 0;
+
+// --------------------------------------------------------------------------------------------------------
+// Messages, each once. A configuration the plugin refuses fails its `init` with MuJoCo's error (mju_error: the
+// compiler's or mj_makeData's one message, naming the key; a warning before a failed init would be repeated by
+// MuJoCo's "plugin->init failed" message). An edit at run time that cannot be honoured is refused with MuJoCo's
+// warning (mju_warning) the first time the data meets it.
+
+static _Thread_local char REASON[1024];  // why the last build failed
+
+static void say(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
+static void say(const char* fmt, ...) {
+  va_list args;
+  va_start(args, fmt);
+  vsnprintf(REASON, sizeof(REASON), fmt, args);
+  va_end(args);
+}
+
+// a run-time warning, the first time *seen lacks `bit`
+static void warn_once(int* seen, int bit, const char* fmt, ...) __attribute__((format(printf, 3, 4)));
+static void warn_once(int* seen, int bit, const char* fmt, ...) {
+  if (*seen & bit) return;
+  *seen |= bit;
+  char text[1024];
+  va_list args;
+  va_start(args, fmt);
+  vsnprintf(text, sizeof(text), fmt, args);
+  va_end(args);
+  mju_warning("%s", text);
+}
+
+enum { SEEN_RK4 = 1, SEEN_GEAR0 = 2, SEEN_TIMESTEP = 4 };
+
+// --------------------------------------------------------------------------------------------------------
+// The one configuration parser: a key's text read against its declaration (generated/params.h)
+
+// 0 and the value in *out; -1 after a message naming the key. `who` names the plugin and instance.
+static int parse_value(const mjModel* m, int instance, const char* who, const ParamSpec* ps, int required,
+                       double* out) {
+  const char* text = mj_getPluginConfig(m, instance, ps->name);
+  if (!text || !text[0]) {
+    if (required) {
+      say("%s: key '%s': expected a value", who, ps->name);
+      return -1;
+    }
+    *out = 0.0;
+    return 0;
+  }
+  if (ps->kind == 1) {
+    if (!strcmp(text, "true") || !strcmp(text, "1")) {
+      *out = 1.0;
+      return 0;
+    }
+    if (!strcmp(text, "false") || !strcmp(text, "0")) {
+      *out = 0.0;
+      return 0;
+    }
+    say("%s: key '%s': expected true or false (got '%s')", who, ps->name, text);
+    return -1;
+  }
+  if (ps->kind == 2) {
+    const char* c = ps->choices;
+    for (int index = 0; *c; index++) {
+      const char* bar = strchr(c, '|');
+      size_t n = bar ? (size_t)(bar - c) : strlen(c);
+      if (strlen(text) == n && !strncmp(text, c, n)) {
+        *out = index;
+        return 0;
+      }
+      c += n + (bar ? 1 : 0);
+    }
+    say("%s: key '%s': expected one of %s (got '%s')", who, ps->name, ps->choices, text);
+    return -1;
+  }
+  char* end = NULL;
+  double x = strtod(text, &end);
+  while (end && (*end == ' ' || *end == '\t')) end++;
+  if (!end || *end || !isfinite(x)) {
+    say("%s: key '%s': expected a finite number (got '%s')", who, ps->name, text);
+    return -1;
+  }
+  // the Python parameters' ranges (mjfriction.params._check_range), a positive value a normal double
+  if (ps->has_min && (x < ps->min || (ps->exclusive_min && x == ps->min))) {
+    say("%s: key '%s': expected a value %s %g (got %s)", who, ps->name, ps->exclusive_min ? ">" : ">=", ps->min,
+        text);
+    return -1;
+  }
+  if (ps->has_min && ps->exclusive_min && ps->min == 0.0 && x < DBL_MIN) {  // a subnormal: 1/x overflows
+    say("%s: key '%s': expected a value > 0 that is a normal double (>= %g) (got %s)", who, ps->name, DBL_MIN,
+        text);
+    return -1;
+  }
+  if (ps->has_max && x > ps->max) {
+    say("%s: key '%s': expected a value <= %g (got %s)", who, ps->name, ps->max, text);
+    return -1;
+  }
+  *out = x;
+  return 0;
+}
 
 static double sgn(double x) { return (double)((x > 0.0) - (x < 0.0)); }
 
@@ -461,6 +536,11 @@ typedef struct {
   int leader;       // this instance solves every friction of the step
   int k, nv;        // friction actuators, dofs
   int* actuators;   // friction actuators' force outputs, in actuator order
+  int* act_ids;     // ... and their actuator ids
+  char* on;         // ... which act this step
+  int* idx;         // the acting ones' indices
+  int* sub_codes;   // their codes and parameters, compacted, where some do not act
+  double* sub_params;
   int* codes;
   int* dofs;
   int* act_adr;     // -1: no state
@@ -468,8 +548,7 @@ typedef struct {
   int ndrive;       // every other actuator's force outputs: on a hinge or slide by gear, the others by moment rows
   int* drive_ids;   // output addresses
   int* drive_dofs;  // -1: not a joint transmission
-  double* drive_gears;
-  double h;
+  int seen;         // the run-time warnings given (SEEN_*)
   int nripple;      // position-periodic torques A sin(N q + phi) written into qfrc_applied before the solve
   int* ripple_dof;
   int* ripple_qadr;
@@ -492,49 +571,10 @@ static int is_friction_instance(const mjModel* m, int instance) {
   return m->plugin[instance] == FRICTION_SLOT;
 }
 
-static int config_number(const mjModel* m, int instance, const char* key, const Law* law, double* out) {
-  const char* text = mj_getPluginConfig(m, instance, key);
-  if (!text || !text[0]) {
-    mju_warning("mjfriction.friction (plugin instance %d): key '%s': expected a value for law '%s'", instance,
-                key, law->name);
-    return -1;
-  }
-  if (!strcmp(key, "deadbeat") || !strcmp(key, "directional")) {
-    if (!strcmp(text, "true") || !strcmp(text, "1")) {
-      *out = 1.0;
-      return 0;
-    }
-    if (!strcmp(text, "false") || !strcmp(text, "0")) {
-      *out = 0.0;
-      return 0;
-    }
-    mju_warning("mjfriction.friction (plugin instance %d): key '%s': expected true or false (got '%s')",
-                instance, key, text);
-    return -1;
-  }
-  if (!strcmp(key, "discretisation")) {
-    if (!strcmp(text, "paper") || !strcmp(text, "exact")) {
-      *out = strcmp(text, "paper") ? 0.0 : 1.0;
-      return 0;
-    }
-    mju_warning("mjfriction.friction (plugin instance %d): key '%s': expected paper or exact (got '%s')",
-                instance, key, text);
-    return -1;
-  }
-  char* end = NULL;
-  double x = strtod(text, &end);
-  while (end && (*end == ' ' || *end == '\t')) end++;
-  if (!end || *end || !isfinite(x)) {
-    mju_warning("mjfriction.friction (plugin instance %d): key '%s': expected a finite number (got '%s')",
-                instance, key, text);
-    return -1;
-  }
-  *out = x;
-  return 0;
-}
-
-// the law and parameters of one instance; -1 (and a warning naming the key) where the configuration is wrong
+// the law and parameters of one instance; -1 (and a message naming the key) where the configuration is wrong
 static int read_config(const mjModel* m, int instance, int* code, double* p, int* nstate) {
+  char who[96];
+  snprintf(who, sizeof(who), "mjfriction.friction (plugin instance %d)", instance);
   const char* name = mj_getPluginConfig(m, instance, "law");
   int q = name ? law_index(name) : -1;
   if (q < 0) {
@@ -543,22 +583,34 @@ static int read_config(const mjModel* m, int instance, int* code, double* p, int
       strncat(known, r ? ", " : "", sizeof(known) - strlen(known) - 1);
       strncat(known, LAWS[r].name, sizeof(known) - strlen(known) - 1);
     }
-    mju_warning("mjfriction.friction (plugin instance %d): key 'law': expected one of %s (got '%s')", instance,
-                known, name ? name : "");
+    say("%s: key 'law': expected one of %s (got '%s')", who, known, name ? name : "");
     return -1;
   }
-  const Law* law = &LAWS[q];
+  const LawSpec* law = &LAWS[q];
   memset(p, 0, NPARAM * sizeof(double));
   for (int j = 0; j < law->nparam; j++) {
-    if (config_number(m, instance, law->params[j], law, &p[j])) return -1;
+    if (parse_value(m, instance, who, &law->params[j], 1, &p[j])) return -1;
+  }
+  for (int r = 0; r < law->nordered; r++) {  // the law's ordered pairs (low <= high), as its validate()
+    int lo = law->ordered[r][0], hi = law->ordered[r][1];
+    if (p[lo] > p[hi]) {
+      say("%s: key '%s': expected a value <= %s = %g (got %g)", who, law->params[lo].name, law->params[hi].name,
+          p[hi], p[lo]);
+      return -1;
+    }
+  }
+  if (law->one_positive[0] >= 0 && (p[law->one_positive[0]] > 0.0) == (p[law->one_positive[1]] > 0.0)) {
+    say("%s: key '%s': expected exactly one of %s and %s to be positive", who,
+        law->params[law->one_positive[0]].name, law->params[law->one_positive[0]].name,
+        law->params[law->one_positive[1]].name);
+    return -1;
   }
   for (int a = 1; a < NATTRIBUTES - 3; a++) {  // a value the law does not use is refused, not ignored
     int used = 0;
-    for (int j = 0; j < law->nparam; j++) used |= !strcmp(ATTRIBUTES[a], law->params[j]);
+    for (int j = 0; j < law->nparam; j++) used |= !strcmp(ATTRIBUTES[a], law->params[j].name);
     const char* text = mj_getPluginConfig(m, instance, ATTRIBUTES[a]);
     if (!used && text && text[0]) {
-      mju_warning("mjfriction.friction (plugin instance %d): key '%s': expected only the keys of law '%s'",
-                  instance, ATTRIBUTES[a], law->name);
+      say("%s: key '%s': expected only the keys of law '%s'", who, ATTRIBUTES[a], law->name);
       return -1;
     }
   }
@@ -576,7 +628,11 @@ static void free_ctx(Ctx* c) {
   free(c->params);
   free(c->drive_ids);
   free(c->drive_dofs);
-  free(c->drive_gears);
+  free(c->act_ids);
+  free(c->on);
+  free(c->idx);
+  free(c->sub_codes);
+  free(c->sub_params);
   free(c->ripple_dof);
   free(c->ripple_qadr);
   free(c->ripple);
@@ -615,20 +671,16 @@ static int read_ripple(const mjModel* m, int instance, Ctx* c, int dof, int qadr
   }
   if (!given) return 0;
   if (given != 3) {
-    mju_warning("mjfriction.friction (plugin instance %d): key 'ripple_amplitude': expected ripple_amplitude, "
+    say("mjfriction.friction (plugin instance %d): key 'ripple_amplitude': expected ripple_amplitude, "
                 "ripple_periods and ripple_phase together", instance);
     return -1;
   }
   double* r = c->ripple + 3 * c->nripple;
+  char who[96];
+  snprintf(who, sizeof(who), "mjfriction.friction (plugin instance %d)", instance);
   for (int k = 0; k < 3; k++) {
-    char* end = NULL;
-    const char* text = mj_getPluginConfig(m, instance, RIPPLE_KEYS[k]);
-    r[k] = strtod(text, &end);
-    if (!end || *end || !isfinite(r[k])) {
-      mju_warning("mjfriction.friction (plugin instance %d): key '%s': expected a finite number (got '%s')",
-                  instance, RIPPLE_KEYS[k], text);
-      return -1;
-    }
+    ParamSpec spec = {RIPPLE_KEYS[k], 0, 0, 0.0, 0, 0, 0.0, ""};
+    if (parse_value(m, instance, who, &spec, 1, &r[k])) return -1;
   }
   c->ripple_dof[c->nripple] = dof;
   c->ripple_qadr[c->nripple] = qadr;
@@ -649,26 +701,26 @@ static Ctx* friction_build(const mjModel* m, int instance) {
     }
   }
   if (count != 1) {
-    mju_warning("mjfriction.friction (plugin instance %d): expected one actuator per instance (got %d)", instance,
+    say("mjfriction.friction (plugin instance %d): expected one actuator per instance (got %d)", instance,
                 count);
     return NULL;
   }
   if (m->actuator_trntype[mine] != mjTRN_JOINT ||
       (m->jnt_type[m->actuator_trnid[2 * mine]] != mjJNT_SLIDE &&
        m->jnt_type[m->actuator_trnid[2 * mine]] != mjJNT_HINGE)) {
-    mju_warning("mjfriction.friction (actuator %d): expected a joint transmission on a slide or hinge joint", mine);
+    say("mjfriction.friction (actuator %d): expected a joint transmission on a slide or hinge joint", mine);
     return NULL;
   }
   if (m->actuator_gear[6 * m->actuator_outadr[mine]] != 1.0) {
-    mju_warning("mjfriction.friction (actuator %d): expected gear 1 (the friction force is in joint units)", mine);
+    say("mjfriction.friction (actuator %d): expected gear 1 (the friction force is in joint units)", mine);
     return NULL;
   }
   if (m->actuator_actnum[mine] != nstate) {
-    mju_warning("mjfriction.friction (actuator %d): expected actdim=\"%d\" for its law", mine, nstate);
+    say("mjfriction.friction (actuator %d): expected actdim=\"%d\" for its law", mine, nstate);
     return NULL;
   }
   if (m->opt.integrator == mjINT_RK4) {
-    mju_warning("mjfriction.friction: expected the Euler or implicitfast integrator (RK4 would evaluate the "
+    say("mjfriction.friction: expected the Euler or implicitfast integrator (RK4 would evaluate the "
                 "friction state update four times per step)");
     return NULL;
   }
@@ -692,7 +744,6 @@ static Ctx* friction_build(const mjModel* m, int instance) {
   int nv = m->nv;
   c->k = k;
   c->nv = nv;
-  c->h = m->opt.timestep;
   c->actuators = (int*)calloc(k, sizeof(int));
   c->codes = (int*)calloc(k, sizeof(int));
   c->dofs = (int*)calloc(k, sizeof(int));
@@ -700,7 +751,11 @@ static Ctx* friction_build(const mjModel* m, int instance) {
   c->params = (double*)calloc(k * NPARAM, sizeof(double));
   c->drive_ids = (int*)calloc(m->nout ? m->nout : 1, sizeof(int));
   c->drive_dofs = (int*)calloc(m->nout ? m->nout : 1, sizeof(int));
-  c->drive_gears = (double*)calloc(m->nout ? m->nout : 1, sizeof(double));
+  c->act_ids = (int*)calloc(k, sizeof(int));
+  c->on = (char*)calloc(k, 1);
+  c->idx = (int*)calloc(k, sizeof(int));
+  c->sub_codes = (int*)calloc(k, sizeof(int));
+  c->sub_params = (double*)calloc(k * NPARAM, sizeof(double));
   c->rhs = (double*)calloc((k + 1) * nv, sizeof(double));
   c->sol = (double*)calloc((k + 1) * nv, sizeof(double));
   c->v = (double*)calloc(k, sizeof(double));
@@ -723,7 +778,7 @@ static Ctx* friction_build(const mjModel* m, int instance) {
   c->ripple_qadr = (int*)calloc(k, sizeof(int));
   c->ripple = (double*)calloc(3 * k, sizeof(double));
   if (!c->ripple_dof || !c->ripple_qadr || !c->ripple || !c->actuators || !c->codes || !c->dofs || !c->act_adr || !c->params || !c->drive_ids || !c->drive_dofs ||
-      !c->drive_gears || !c->rhs || !c->sol || !c->v || !c->states || !c->a || !c->W || !c->f || !c->next ||
+      !c->act_ids || !c->on || !c->idx || !c->sub_codes || !c->sub_params || !c->rhs || !c->sol || !c->v || !c->states || !c->a || !c->W || !c->f || !c->next ||
       !c->work.roles || !c->work.stuck || !c->work.caught_order || !c->work.catch_ || !c->work.held ||
       !c->work.is_caught || !c->work.released || !c->work.A || !c->work.rhs || !c->work.ipiv) {
     return fail(c);
@@ -735,11 +790,12 @@ static Ctx* friction_build(const mjModel* m, int instance) {
       int ns;
       if (read_config(m, inst, &c->codes[j], c->params + j * NPARAM, &ns)) return fail(c);
       c->actuators[j] = m->actuator_outadr[i];  // where its force goes
+      c->act_ids[j] = i;
       c->dofs[j] = m->jnt_dofadr[m->actuator_trnid[2 * i]];
       c->act_adr[j] = ns ? m->actuator_actadr[i] : -1;
       for (int q = 0; q < j; q++) {
         if (c->dofs[q] == c->dofs[j]) {
-          mju_warning("mjfriction.friction: expected one friction actuator per joint (actuators %d and %d)",
+          say("mjfriction.friction: expected one friction actuator per joint (actuators %d and %d)",
                       c->actuators[q], i);
           return fail(c);
         }
@@ -749,7 +805,7 @@ static Ctx* friction_build(const mjModel* m, int instance) {
       j++;
     } else {
       if (inst >= 0 && inst > instance) {  // its force would be computed after this solve: last step's
-        mju_warning("mjfriction.friction: expected every other plugin actuator (actuator %d) before the first "
+        say("mjfriction.friction: expected every other plugin actuator (actuator %d) before the first "
                     "friction actuator's plugin instance", i);
         return fail(c);
       }
@@ -759,7 +815,6 @@ static Ctx* friction_build(const mjModel* m, int instance) {
       for (int o = m->actuator_outadr[i]; o < m->actuator_outadr[i] + m->actuator_outnum[i]; o++) {
         c->drive_ids[c->ndrive] = o;  // a force output
         c->drive_dofs[c->ndrive] = single ? m->jnt_dofadr[m->actuator_trnid[2 * i]] : -1;
-        c->drive_gears[c->ndrive] = m->actuator_gear[6 * o];
         c->ndrive++;
       }
     }
@@ -768,8 +823,12 @@ static Ctx* friction_build(const mjModel* m, int instance) {
 }
 
 static int friction_init(const mjModel* m, mjData* d, int instance) {
+  REASON[0] = 0;
   Ctx* c = friction_build(m, instance);
-  if (!c) return -1;
+  if (!c) {
+    mju_error("%s", REASON[0] ? REASON : "mjfriction.friction: out of memory");
+    return -1;
+  }
   d->plugin_data[instance] = (uintptr_t)c;
   return 0;
 }
@@ -783,16 +842,55 @@ static int friction_nstate(const mjModel* m, int instance) { return 0; }
 
 static void friction_reset(const mjModel* m, mjtNum* plugin_state, void* plugin_data, int instance) {}
 
-// Dispatcher._solve (mjfriction.injection.dispatch) in C: every friction force of the step
+// every friction actuator's force 0 and its state unchanged (disabled, or refused)
+static void friction_off(const Ctx* c, mjData* d) {
+  for (int i = 0; i < c->k; i++) {
+    d->actuator_force[c->actuators[i]] = 0.0;
+    if (c->act_adr[i] >= 0) d->act_dot[c->act_adr[i]] = 0.0;
+  }
+}
+
+// Dispatcher._solve (mjfriction.injection.dispatch) in C: every friction force of the step. The model is read
+// here, at each step, for what a host may change between steps (the timestep, every gear, the integrator, the
+// disabled actuator groups): an edit is honoured, or refused with one message and no friction at all.
 static void friction_compute(const mjModel* m, mjData* d, int instance, int capability_bit) {
   Ctx* c = (Ctx*)d->plugin_data[instance];
   if (c && c->model != m) {  // the data is stepped with another model (mujoco.rollout over several): rebuild
     free_ctx(c);
+    REASON[0] = 0;
     c = friction_build(m, instance);
     d->plugin_data[instance] = (uintptr_t)c;
+    if (!c) {
+      mju_error("mjfriction.friction: the plugin could not be rebuilt for the model this data is stepped with: %s",
+                REASON);
+      return;
+    }
   }
   if (!c || !c->leader) return;  // the leader wrote this actuator's force
   int k = c->k, nv = c->nv;
+  if (m->opt.integrator == mjINT_RK4) {
+    warn_once(&c->seen, SEEN_RK4, "mjfriction.friction: expected the Euler or implicitfast integrator (RK4 "
+              "would evaluate the friction state update four times per step): no friction while it is RK4");
+    friction_off(c, d);
+    return;
+  }
+  double h = m->opt.timestep;
+  int kk = 0;  // the friction actuators that act this step (not in a disabled group, gear not 0)
+  int all_actuation = !(m->opt.disableflags & mjDSBL_ACTUATION);
+  for (int i = 0; i < k; i++) {
+    int id = c->act_ids[i];
+    double gear = m->actuator_gear[6 * c->actuators[i]];
+    int on = all_actuation && !mjACTUATORDISABLED(id);
+    if (on && gear == 0.0) {
+      warn_once(&c->seen, SEEN_GEAR0, "mjfriction.friction (actuator %d): expected a nonzero gear (the friction "
+                "force is in joint units, divided by the gear): no friction on its joint while it is 0", id);
+      on = 0;
+    }
+    c->on[i] = on;
+    kk += on;
+  }
+  if (kk < k) friction_off(c, d);
+  if (kk == 0) return;
   double* tau = c->rhs;
   for (int q = 0; q < c->nripple; q++) {  // position-periodic torques into qfrc_applied, before it is read
     const double* r = c->ripple + 3 * q;
@@ -810,7 +908,8 @@ static void friction_compute(const mjModel* m, mjData* d, int instance, int capa
   }
   // the drives: joint transmissions first (their moment is the gear), then the others by their moment rows
   for (int q = 0; q < c->ndrive; q++) {
-    if (c->drive_dofs[q] >= 0) tau[c->drive_dofs[q]] += c->drive_gears[q] * d->actuator_force[c->drive_ids[q]];
+    int o = c->drive_ids[q];
+    if (c->drive_dofs[q] >= 0) tau[c->drive_dofs[q]] += m->actuator_gear[6 * o] * d->actuator_force[o];
   }
   for (int q = 0; q < c->ndrive; q++) {
     if (c->drive_dofs[q] >= 0) continue;
@@ -824,16 +923,36 @@ static void friction_compute(const mjModel* m, mjData* d, int instance, int capa
     }
   }
   mj_solveM(m, d, c->sol, c->rhs, k + 1);
+  // the acting ones, compacted (all of them: the arrays themselves)
+  int* codes = c->codes;
+  double* params = c->params;
+  int n = 0;
   for (int i = 0; i < k; i++) {
-    c->a[i] = c->sol[c->dofs[i]];
-    for (int j = 0; j < k; j++) c->W[i * k + j] = c->sol[(1 + i) * nv + c->dofs[j]];
-    c->v[i] = d->qvel[c->dofs[i]];
-    c->states[i] = c->act_adr[i] >= 0 ? d->act[c->act_adr[i]] : 0.0;
+    if (!c->on[i]) continue;
+    c->idx[n++] = i;
   }
-  solve(k, c->codes, c->params, c->v, c->states, c->a, c->W, c->h, c->f, c->next, &c->work);
-  for (int i = 0; i < k; i++) {
-    d->actuator_force[c->actuators[i]] = -c->f[i] + 0.0;  // a general actuator's 0*ctrl + bias: +0 for -0
-    if (c->act_adr[i] >= 0) d->act_dot[c->act_adr[i]] = (c->next[i] - c->states[i]) / c->h;
+  if (kk < k) {
+    for (int q = 0; q < kk; q++) {
+      c->sub_codes[q] = c->codes[c->idx[q]];
+      memcpy(c->sub_params + q * NPARAM, c->params + c->idx[q] * NPARAM, NPARAM * sizeof(double));
+    }
+    codes = c->sub_codes;
+    params = c->sub_params;
+  }
+  for (int q = 0; q < kk; q++) {
+    int i = c->idx[q];
+    c->a[q] = c->sol[c->dofs[i]];
+    for (int r = 0; r < kk; r++) c->W[q * kk + r] = c->sol[(1 + i) * nv + c->dofs[c->idx[r]]];
+    c->v[q] = d->qvel[c->dofs[i]];
+    c->states[q] = c->act_adr[i] >= 0 ? d->act[c->act_adr[i]] : 0.0;
+  }
+  solve(kk, codes, params, c->v, c->states, c->a, c->W, h, c->f, c->next, &c->work);
+  for (int q = 0; q < kk; q++) {
+    int i = c->idx[q];
+    double gear = m->actuator_gear[6 * c->actuators[i]];
+    // a general actuator's 0*ctrl + bias: +0 for -0; the joint sees gear * force
+    d->actuator_force[c->actuators[i]] = (gear == 1.0 ? -c->f[q] : -c->f[q] / gear) + 0.0;
+    if (c->act_adr[i] >= 0) d->act_dot[c->act_adr[i]] = (c->next[q] - c->states[q]) / h;
   }
 }
 
@@ -845,26 +964,26 @@ static void friction_compute(const mjModel* m, mjData* d, int instance, int capa
 // optionally, the torque enable (ctrl: 1 on, 0 off; force: the back-EMF term in voltage mode, 0 otherwise):
 // the bench's `motor` and `emf` actuators with their forces computed as MuJoCo computes theirs
 // (gain * ctrl + bias). Its state (plugin_state): the rate-limited goal, the held motor command, the held
-// enable, the physics steps left until the next update.
+// enable, the physics steps left until the next update, whether it has started since the last reset, and the
+// goals in flight (the command latency: `latency` s, a whole number of periods, the first goal held before it
+// arrives). At the first step after a reset the rate-limited goal starts at the joint's position (start
+// "position", a robot's: a keyframe reset holds the pose) or at 0 (start "zero", BAM's bench).
 
-enum { MODE_VOLTAGE = 0, MODE_CURRENT_PD = 1, MODE_TORQUE_PD = 2 };
-enum { S_GOAL = 0, S_CMD, S_EMF, S_COUNT, S_N };
-
-static const char* SERVO_KEYS[] = {"mode", "period", "kp", "vin", "error_gain", "error_gain_ratio", "max_duty",
-                                   "goal_rate", "kt", "R", "current_limit", "damping", "max_current",
-                                   "max_torque", "torque_ratio", "ff_coulomb", "ff_viscous"};
-#define NSERVO ((int)(sizeof(SERVO_KEYS) / sizeof(SERVO_KEYS[0])))
+enum { S_GOAL = 0, S_CMD, S_EMF, S_COUNT, S_STARTED, S_N };
 
 typedef struct {
   const mjModel* model;  // the model it was built for
   int mode;
-  int nsteps;  // physics steps per firmware period
-  double period, kp, vin, error_gain, error_gain_ratio, max_duty, goal_rate, kt, R, current_limit, damping,
-      max_current, max_torque, torque_ratio, ff_coulomb, ff_viscous;
+  int start_zero;        // start "zero": the limiter from 0 after a reset (BAM's); else from the joint's position
+  int nsteps;            // physics steps per firmware period
+  int nlatency;          // firmware periods of command latency
+  double h;              // the physics step nsteps was found for
+  double v[NSERVO];      // the constants, SK_* (generated/params.h)
   double duty_gain, motor_gain, emf_gain;
   int goal_act, enable_act;  // actuator ids (-1: no enable actuator: always on)
   int qadr, dofadr;
-  int pending;               // compute found an update due: its results, committed by advance
+  int seen;              // the run-time warnings given (SEEN_*)
+  int pending;           // compute found an update due: its results, committed by advance
   double next[3];
 } Servo;
 
@@ -876,9 +995,10 @@ static double clip(double x, double lo, double hi) {  // Python's min(max(x, lo)
 // Firmware.update: the next (goal_smooth, motor command, emf command) from the held goal_smooth
 static void firmware_update(const Servo* s, double goal_smooth, double goal, double q, double dq, double period,
                             double enable, double* out) {
+  const double* v = s->v;
   double before = goal_smooth;
-  if (s->goal_rate > 0.0) {
-    double step = s->goal_rate * period;
+  if (v[SK_GOAL_RATE] > 0.0) {
+    double step = v[SK_GOAL_RATE] * period;
     double lo = goal_smooth - step, hi = goal_smooth + step;
     double y = lo > goal ? lo : goal;  // max(goal, gs - step): the first argument on a tie
     goal_smooth = hi < y ? hi : y;     // min(., gs + step)
@@ -889,117 +1009,107 @@ static void firmware_update(const Servo* s, double goal_smooth, double goal, dou
   out[0] = goal_smooth;
   if (s->mode == MODE_VOLTAGE) {
     double duty = (g - q) * s->duty_gain;
-    if (s->ff_coulomb != 0.0 || s->ff_viscous != 0.0) {
+    if (v[SK_FF_COULOMB] != 0.0 || v[SK_FF_VISCOUS] != 0.0) {
       double r = (g - before) / period;
       int sign = (r > 0.0) - (r < 0.0);
-      duty += s->R / s->kt * (s->ff_coulomb * sign + s->ff_viscous * r) / s->vin;
+      duty += v[SK_R] / v[SK_KT] * (v[SK_FF_COULOMB] * sign + v[SK_FF_VISCOUS] * r) / v[SK_VIN];
     }
-    if (s->current_limit > 0.0) {
-      double center = s->kt * dq / s->vin;
-      double span = s->R * s->current_limit / s->vin;
+    if (v[SK_CURRENT_LIMIT] > 0.0) {
+      double center = v[SK_KT] * dq / v[SK_VIN];
+      double span = v[SK_R] * v[SK_CURRENT_LIMIT] / v[SK_VIN];
       duty = clip(duty, center - span, center + span);
     }
-    duty = clip(duty, -s->max_duty, s->max_duty);
-    out[1] = s->vin * duty * enable;
+    duty = clip(duty, -v[SK_MAX_DUTY], v[SK_MAX_DUTY]);
+    out[1] = v[SK_VIN] * duty * enable;
     out[2] = enable;
     return;
   }
   if (s->mode == MODE_CURRENT_PD) {
-    double amps = (g - q) * s->kp - s->damping * sqrt(s->kp) * dq;
-    amps = clip(amps, -s->max_current, s->max_current) * enable;
-    double bound = s->kt / s->R * s->vin;
-    double emf = s->kt * s->kt * dq / s->R;
-    out[1] = clip(s->kt * amps, -bound - emf, bound - emf);
+    double amps = (g - q) * v[SK_KP] - v[SK_DAMPING] * sqrt(v[SK_KP]) * dq;
+    amps = clip(amps, -v[SK_MAX_CURRENT], v[SK_MAX_CURRENT]) * enable;
+    double bound = v[SK_KT] / v[SK_R] * v[SK_VIN];
+    double emf = v[SK_KT] * v[SK_KT] * dq / v[SK_R];
+    out[1] = clip(v[SK_KT] * amps, -bound - emf, bound - emf);
     out[2] = 0.0;
     return;
   }
-  double tau = (g - q) * s->kp * s->torque_ratio - s->damping * dq;
-  out[1] = clip(tau, -s->max_torque, s->max_torque) * enable;
+  double tau = (g - q) * v[SK_KP] * v[SK_TORQUE_RATIO] - v[SK_DAMPING] * dq;
+  out[1] = clip(tau, -v[SK_MAX_TORQUE], v[SK_MAX_TORQUE]) * enable;
   out[2] = 0.0;
 }
 
-static int servo_number(const mjModel* m, int instance, const char* key, double* out, int required) {
+// a choice key of the servo: its index in `choices`, -1 after a message
+static int servo_choice(const mjModel* m, int instance, const char* who, const char* key, const char* choices,
+                        int required) {
+  ParamSpec spec = {key, 2, 0, 0.0, 0, 0, 0.0, choices};
   const char* text = mj_getPluginConfig(m, instance, key);
-  if (!text || !text[0]) {
-    if (required) {
-      mju_warning("mjfriction.servo (plugin instance %d): key '%s': expected a value", instance, key);
-      return -1;
-    }
-    *out = 0.0;
-    return 0;
-  }
-  char* end = NULL;
-  double x = strtod(text, &end);
-  while (end && (*end == ' ' || *end == '\t')) end++;
-  if (!end || *end || !isfinite(x)) {
-    mju_warning("mjfriction.servo (plugin instance %d): key '%s': expected a finite number (got '%s')", instance,
-                key, text);
-    return -1;
-  }
-  *out = x;
-  return 0;
+  if (!required && (!text || !text[0])) return 0;
+  double index;
+  return parse_value(m, instance, who, &spec, 1, &index) ? -1 : (int)index;
+}
+
+// whole multiples: n steps of h make period (0 where they do not)
+static int whole_steps(double period, double h) {
+  int n = (int)floor(period / h + 0.5);
+  return (n >= 1 && fabs(n * h - period) <= 1e-9 * period) ? n : 0;
+}
+
+static int servo_nstate(const mjModel* m, int instance) {
+  // the latency's periods (read again, checked, at init: a wrong value fails there with its message)
+  const char* lat = mj_getPluginConfig(m, instance, "latency");
+  const char* per = mj_getPluginConfig(m, instance, "period");
+  double latency = lat && lat[0] ? strtod(lat, NULL) : 0.0, period = per && per[0] ? strtod(per, NULL) : 0.0;
+  int n = (latency > 0.0 && period > 0.0 && isfinite(latency / period)) ? whole_steps(latency, period) : 0;
+  return S_N + (n > 0 && n < 100000 ? n : 0);
 }
 
 static Servo* servo_build(const mjModel* m, int instance) {
   Servo* s = (Servo*)calloc(1, sizeof(Servo));
   if (!s) return NULL;
+  char who[96];
+  snprintf(who, sizeof(who), "mjfriction.servo (plugin instance %d)", instance);
   s->model = m;
+  s->mode = servo_choice(m, instance, who, "mode", SERVO_MODES, 1);
+  int start = servo_choice(m, instance, who, "start", SERVO_START, 0);
+  if (s->mode < 0 || start < 0) {
+    free(s);
+    return NULL;
+  }
+  s->start_zero = start == 1;
   const char* mode = mj_getPluginConfig(m, instance, "mode");
-  if (mode && !strcmp(mode, "voltage")) {
-    s->mode = MODE_VOLTAGE;
-  } else if (mode && !strcmp(mode, "current_pd")) {
-    s->mode = MODE_CURRENT_PD;
-  } else if (mode && !strcmp(mode, "torque_pd")) {
-    s->mode = MODE_TORQUE_PD;
-  } else {
-    mju_warning("mjfriction.servo (plugin instance %d): key 'mode': expected voltage, current_pd or torque_pd "
-                "(got '%s')", instance, mode ? mode : "");
-    free(s);
-    return NULL;
-  }
-  // the keys each mode reads (the others must be absent: a value the firmware would not use is refused)
-  static const char* NEEDS[3][16] = {
-    {"period", "kp", "vin", "error_gain", "error_gain_ratio", "max_duty", "goal_rate", "kt", "R", "current_limit",
-     "ff_coulomb", "ff_viscous", NULL},
-    {"period", "kp", "vin", "goal_rate", "kt", "R", "damping", "max_current", NULL},
-    {"period", "kp", "goal_rate", "damping", "max_torque", "torque_ratio", NULL},
-  };
-  double* fields[] = {&s->period, &s->kp, &s->vin, &s->error_gain, &s->error_gain_ratio, &s->max_duty,
-                      &s->goal_rate, &s->kt, &s->R, &s->current_limit, &s->damping, &s->max_current,
-                      &s->max_torque, &s->torque_ratio, &s->ff_coulomb, &s->ff_viscous};
-  for (int k = 1; k < NSERVO; k++) {
-    int needed = 0;
-    for (int j = 0; NEEDS[s->mode][j]; j++) needed |= !strcmp(NEEDS[s->mode][j], SERVO_KEYS[k]);
-    const char* text = mj_getPluginConfig(m, instance, SERVO_KEYS[k]);
+  // the keys its mode reads (the others must be absent: a value the firmware would not use is refused)
+  for (int k = 0; k < NSERVO; k++) {
+    const ServoKey* key = &SERVO_TABLE[k];
+    int needed = (key->modes >> s->mode) & 1;
+    const char* text = mj_getPluginConfig(m, instance, key->spec.name);
     if (!needed && text && text[0]) {
-      mju_warning("mjfriction.servo (plugin instance %d): key '%s': expected only the keys of mode '%s'",
-                  instance, SERVO_KEYS[k], mode);
+      say("%s: key '%s': expected only the keys of mode '%s'", who, key->spec.name, mode);
       free(s);
       return NULL;
     }
-    int optional = !strcmp(SERVO_KEYS[k], "ff_coulomb") || !strcmp(SERVO_KEYS[k], "ff_viscous");
-    if (needed && servo_number(m, instance, SERVO_KEYS[k], fields[k - 1], !optional)) {
+    if (needed && parse_value(m, instance, who, &key->spec, !key->optional, &s->v[k])) {
       free(s);
       return NULL;
     }
   }
-  double h = m->opt.timestep;
-  s->nsteps = (int)floor(s->period / h + 0.5);
-  if (s->nsteps < 1 || fabs(s->nsteps * h - s->period) > 1e-9 * s->period) {
-    mju_warning("mjfriction.servo (plugin instance %d): key 'period': expected a whole number of physics steps "
-                "of %g s (got %g s)", instance, h, s->period);
+  s->h = m->opt.timestep;
+  s->nsteps = whole_steps(s->v[SK_PERIOD], s->h);
+  if (!s->nsteps) {
+    say("%s: key 'period': expected a whole number of physics steps of %g s (got %g s)", who, s->h,
+        s->v[SK_PERIOD]);
     free(s);
     return NULL;
   }
-  if ((s->mode != MODE_TORQUE_PD && (s->kt <= 0.0 || s->R <= 0.0 || s->vin <= 0.0)) || s->kp < 0.0) {
-    mju_warning("mjfriction.servo (plugin instance %d): keys 'kt', 'R', 'vin': expected positive values, "
-                "'kp' non-negative", instance);
+  s->nlatency = s->v[SK_LATENCY] > 0.0 ? whole_steps(s->v[SK_LATENCY], s->v[SK_PERIOD]) : 0;
+  if (s->v[SK_LATENCY] > 0.0 && (!s->nlatency || s->nlatency >= 100000)) {
+    say("%s: key 'latency': expected a whole number of firmware periods of %g s (got %g s)", who,
+        s->v[SK_PERIOD], s->v[SK_LATENCY]);
     free(s);
     return NULL;
   }
-  s->duty_gain = s->kp * s->error_gain * s->error_gain_ratio;
-  s->motor_gain = s->mode == MODE_VOLTAGE ? s->kt / s->R : 1.0;        // the bench's motor gainprm[0]
-  s->emf_gain = s->mode == MODE_VOLTAGE ? -(s->kt * s->kt) / s->R : 0.0;  // the bench's emf gainprm[2]
+  s->duty_gain = s->v[SK_KP] * s->v[SK_ERROR_GAIN] * s->v[SK_ERROR_GAIN_RATIO];
+  s->motor_gain = s->mode == MODE_VOLTAGE ? s->v[SK_KT] / s->v[SK_R] : 1.0;        // the bench's motor gainprm[0]
+  s->emf_gain = s->mode == MODE_VOLTAGE ? -(s->v[SK_KT] * s->v[SK_KT]) / s->v[SK_R] : 0.0;  // its emf gainprm[2]
   s->goal_act = s->enable_act = -1;
   int n = 0;
   for (int i = 0; i < m->nactuator; i++) {
@@ -1009,8 +1119,7 @@ static Servo* servo_build(const mjModel* m, int instance) {
     n++;
   }
   if (n < 1 || n > 2) {
-    mju_warning("mjfriction.servo (plugin instance %d): expected one or two actuators (the goal, then the torque "
-                "enable; got %d)", instance, n);
+    say("%s: expected one or two actuators (the goal, then the torque enable; got %d)", who, n);
     free(s);
     return NULL;
   }
@@ -1020,8 +1129,8 @@ static Servo* servo_build(const mjModel* m, int instance) {
     if (m->actuator_trntype[a] != mjTRN_JOINT || m->actuator_gear[6 * m->actuator_outadr[a]] != 1.0 ||
         j != m->actuator_trnid[2 * s->goal_act] || (m->jnt_type[j] != mjJNT_HINGE && m->jnt_type[j] != mjJNT_SLIDE) ||
         m->actuator_actnum[a] != 0) {
-      mju_warning("mjfriction.servo (actuator %d): expected a joint transmission with gear 1 on the servo's slide or "
-                  "hinge joint, and no actdim", a);
+      say("mjfriction.servo (actuator %d): expected a joint transmission with gear 1 on the servo's slide or "
+          "hinge joint, and no actdim", a);
       free(s);
       return NULL;
     }
@@ -1032,19 +1141,25 @@ static Servo* servo_build(const mjModel* m, int instance) {
 }
 
 static int servo_init(const mjModel* m, mjData* d, int instance) {
+  REASON[0] = 0;
   Servo* s = servo_build(m, instance);
-  if (!s) return -1;
+  if (!s) {
+    mju_error("%s", REASON[0] ? REASON : "mjfriction.servo: out of memory");
+    return -1;
+  }
   d->plugin_data[instance] = (uintptr_t)s;
   return 0;
 }
 
-// the data's servo for model m (rebuilt where the data is stepped with another model)
+// the data's servo for model m (rebuilt where the data is stepped with another model; a failure is an error)
 static Servo* servo_of(const mjModel* m, mjData* d, int instance) {
   Servo* s = (Servo*)d->plugin_data[instance];
   if (s && s->model != m) {
     free(s);
+    REASON[0] = 0;
     s = servo_build(m, instance);
     d->plugin_data[instance] = (uintptr_t)s;
+    if (!s) mju_error("mjfriction.servo: the plugin could not be rebuilt for the model this data is stepped with: %s", REASON);
   }
   return s;
 }
@@ -1054,43 +1169,84 @@ static void servo_destroy(mjData* d, int instance) {
   d->plugin_data[instance] = 0;
 }
 
-static int servo_nstate(const mjModel* m, int instance) { return S_N; }
-
 static void servo_reset(const mjModel* m, mjtNum* plugin_state, void* plugin_data, int instance) {
-  for (int k = 0; k < S_N; k++) plugin_state[k] = 0.0;  // Firmware.reset: the limiter from 0; update at once
+  // not started: the first step takes the limiter from the joint's position (or 0) and fills the latency line
+  for (int k = 0; k < servo_nstate(m, instance); k++) plugin_state[k] = 0.0;
   if (plugin_data) ((Servo*)plugin_data)->pending = 0;
+}
+
+// the servo's physics-step count for the model's timestep now (0, after one message, where the period is not a
+// whole number of it: the servo is refused, its torque off, until the timestep fits again)
+static int servo_steps(const mjModel* m, Servo* s) {
+  if (m->opt.timestep != s->h) {
+    s->h = m->opt.timestep;
+    s->nsteps = whole_steps(s->v[SK_PERIOD], s->h);
+    if (!s->nsteps) {
+      warn_once(&s->seen, SEEN_TIMESTEP, "mjfriction.servo (actuator %d): expected a timestep that divides the "
+                "firmware period %g s (got %g s): torque off while it does not", s->goal_act, s->v[SK_PERIOD], s->h);
+    }
+  }
+  return s->nsteps;
 }
 
 static void servo_compute(const mjModel* m, mjData* d, int instance, int capability_bit) {
   Servo* s = servo_of(m, d, instance);
   if (!s) return;
+  int goal_out = m->actuator_outadr[s->goal_act];
+  int nsteps = servo_steps(m, s);
+  int actuation = !(m->opt.disableflags & mjDSBL_ACTUATION);
+  if (!nsteps) {
+    d->actuator_force[goal_out] = 0.0;
+    if (s->enable_act >= 0) d->actuator_force[m->actuator_outadr[s->enable_act]] = 0.0;
+    s->pending = 0;
+    return;
+  }
   mjtNum* state = d->plugin_state + m->plugin_stateadr[instance];
   double q = d->qpos[s->qadr], dq = d->qvel[s->dofadr];
   double cmd = state[S_CMD], emf = state[S_EMF];
   s->pending = state[S_COUNT] <= 0.0;
   if (s->pending) {  // a firmware sample: the drive from the angle and velocity now, held for the period
     double enable = s->enable_act < 0 ? 1.0 : (d->ctrl[m->actuator_ctrladr[s->enable_act]] != 0.0 ? 1.0 : 0.0);
-    firmware_update(s, state[S_GOAL], d->ctrl[m->actuator_ctrladr[s->goal_act]], q, dq, s->nsteps * m->opt.timestep, enable, s->next);
+    double goal = d->ctrl[m->actuator_ctrladr[s->goal_act]];
+    double smooth = state[S_GOAL];
+    if (state[S_STARTED] == 0.0) smooth = s->start_zero ? 0.0 : q;
+    if (s->nlatency) {  // the goal sent nlatency periods ago (the first one, before it arrives)
+      const mjtNum* line = state + S_N;
+      goal = state[S_STARTED] == 0.0 ? goal : line[0];
+    }
+    firmware_update(s, smooth, goal, q, dq, nsteps * m->opt.timestep, enable, s->next);
     cmd = s->next[1];
     emf = s->next[2];
   }
-  d->actuator_force[m->actuator_outadr[s->goal_act]] = s->motor_gain * cmd + 0.0;  // MuJoCo's fixed gain: gain * ctrl + bias
+  int goal_on = actuation && !mjACTUATORDISABLED(s->goal_act);
+  d->actuator_force[goal_out] = goal_on ? s->motor_gain * cmd + 0.0 : 0.0;  // MuJoCo's gain * ctrl + bias
   if (s->enable_act >= 0) {  // affine gain 0 + 0 * length + emf_gain * velocity, times ctrl, plus bias
     int o = m->actuator_outadr[s->enable_act];
     double gain = 0.0 + 0.0 * d->actuator_length[o] + s->emf_gain * d->actuator_velocity[o];
-    d->actuator_force[o] = gain * emf + 0.0;
+    d->actuator_force[o] = actuation && !mjACTUATORDISABLED(s->enable_act) ? gain * emf + 0.0 : 0.0;
   }
 }
 
 static void servo_advance(const mjModel* m, mjData* d, int instance) {
   Servo* s = servo_of(m, d, instance);
   if (!s) return;
+  if (!s->nsteps) return;
   mjtNum* state = d->plugin_state + m->plugin_stateadr[instance];
   if (state[S_COUNT] <= 0.0 && s->pending) {
+    if (s->nlatency) {  // the goal of this sample enters the line, the oldest leaves it
+      mjtNum* line = state + S_N;
+      double goal = d->ctrl[m->actuator_ctrladr[s->goal_act]];
+      if (state[S_STARTED] == 0.0) {
+        for (int q = 0; q < s->nlatency; q++) line[q] = goal;
+      }
+      for (int q = 0; q + 1 < s->nlatency; q++) line[q] = line[q + 1];
+      line[s->nlatency - 1] = goal;
+    }
     state[S_GOAL] = s->next[0];
     state[S_CMD] = s->next[1];
     state[S_EMF] = s->next[2];
     state[S_COUNT] = s->nsteps - 1;
+    state[S_STARTED] = 1.0;
   } else {
     state[S_COUNT] -= 1.0;
   }
@@ -1111,7 +1267,7 @@ int mjfriction_law_nstate(int q) { return (q >= 0 && q < NLAWS) ? LAWS[q].nstate
 int mjfriction_law_nparam(int q) { return (q >= 0 && q < NLAWS) ? LAWS[q].nparam : -1; }
 
 const char* mjfriction_law_param(int q, int j) {
-  return (q >= 0 && q < NLAWS && j >= 0 && j < LAWS[q].nparam) ? LAWS[q].params[j] : NULL;
+  return (q >= 0 && q < NLAWS && j >= 0 && j < LAWS[q].nparam) ? LAWS[q].params[j].name : NULL;
 }
 
 // the coupled solve on given arrays (tests compare it with the Python reference directly)
@@ -1168,19 +1324,24 @@ static int register_actuator_plugin(const char* name, int nattribute, const char
   return mjp_registerPlugin(&plugin);
 }
 
+static const char* SERVO_ATTRIBUTES[NSERVO + 2];
+
 mjPLUGIN_LIB_INIT(mjfriction) {
   NATTRIBUTES = 0;
   ATTRIBUTES[NATTRIBUTES++] = "law";
   for (int q = 0; q < NLAWS; q++) {
     for (int j = 0; j < LAWS[q].nparam; j++) {
       int seen = 0;
-      for (int a = 0; a < NATTRIBUTES; a++) seen |= !strcmp(ATTRIBUTES[a], LAWS[q].params[j]);
-      if (!seen) ATTRIBUTES[NATTRIBUTES++] = LAWS[q].params[j];
+      for (int a = 0; a < NATTRIBUTES; a++) seen |= !strcmp(ATTRIBUTES[a], LAWS[q].params[j].name);
+      if (!seen) ATTRIBUTES[NATTRIBUTES++] = LAWS[q].params[j].name;
     }
   }
   for (int k = 0; k < 3; k++) ATTRIBUTES[NATTRIBUTES++] = RIPPLE_KEYS[k];
   FRICTION_SLOT = register_actuator_plugin(PLUGIN_NAME, NATTRIBUTES, ATTRIBUTES, friction_nstate, friction_init,
                                            friction_destroy, friction_reset, friction_compute, NULL);
-  register_actuator_plugin("mjfriction.servo", NSERVO, SERVO_KEYS, servo_nstate, servo_init, servo_destroy,
+  SERVO_ATTRIBUTES[0] = "mode";
+  SERVO_ATTRIBUTES[1] = "start";
+  for (int k = 0; k < NSERVO; k++) SERVO_ATTRIBUTES[2 + k] = SERVO_TABLE[k].spec.name;
+  register_actuator_plugin("mjfriction.servo", NSERVO + 2, SERVO_ATTRIBUTES, servo_nstate, servo_init, servo_destroy,
                            servo_reset, servo_compute, servo_advance);
 }

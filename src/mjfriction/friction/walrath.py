@@ -37,6 +37,8 @@ class Walrath(FrictionLaw):
     n_state: ClassVar[int] = 1
     state_names: ClassVar[tuple[str, ...]] = ("Tf",)
     state_units: ClassVar[tuple[str, ...]] = ("N·m or N",)
+    # the pair of which exactly one must be positive (validate(); the engine plugin reads it too)
+    one_positive: ClassVar[tuple[str, str]] = ("sigma", "omega")
     tc: float = param(
         0.0813, unit="N·m or N", source="P4 section 5 (Fk = 0.72 lbf·in)", doc="Coulomb level Tc", min=0.0
     )
