@@ -24,7 +24,7 @@ from typing import Any
 
 from .errors import ConfigError
 
-__all__ = ["param", "build", "describe", "schema_markdown", "as_dict", "whole_multiple"]
+__all__ = ["param", "build", "check_field", "describe", "schema_markdown", "as_dict", "whole_multiple"]
 
 
 def param(default: Any, *, unit: str = "-", source: str, doc: str, min: float | None = None,
@@ -131,6 +131,14 @@ def _check_range(meta: dict, value: Any, key: str) -> None:
                               f"{sys.float_info.min:g})", got=value, has_got=True)
         if hi is not None and v > hi:
             raise ConfigError(key, f"a value <= {hi:g} {meta['unit']}".rstrip(), got=value, has_got=True)
+
+
+def check_field(cls: type, name: str, value: Any, key: str) -> None:
+    """Check ``value`` against the declared range of the field ``name`` of ``cls`` (a ConfigError naming ``key``
+    where it is outside); a field without a declaration passes."""
+    for f in dataclasses.fields(cls):
+        if f.name == name and f.metadata.get("mjf") is not None:
+            _check_range(f.metadata["mjf"], value, key)
 
 
 def build(cls: type, table: Mapping[str, Any] | None, prefix: str = "", *, ignore: tuple[str, ...] = ()) -> Any:

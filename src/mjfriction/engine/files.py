@@ -20,6 +20,7 @@ def export_scenario(path, overrides=(), out=None, plugins=(), native: bool = Fal
     controller, sensors and references are the testbed's Python). Writes ``out`` when given (whole or not at
     all). Raises ConfigError naming the law without a kernel (or, ``native``, without an equivalent)."""
     from ..errors import ConfigError
+    from ..plants.servo_pendulum import ServoPendulum
     from ..run.scenario import load_scenario
 
     sc = load_scenario(path, overrides, plugins=plugins)
@@ -36,8 +37,20 @@ def export_scenario(path, overrides=(), out=None, plugins=(), native: bool = Fal
                 raise ConfigError(f"friction.{joint}.law", "a law with a kernel in the engine plugin ("
                                   + ", ".join(sorted(_kernel_laws())) + "); a law written in Python runs in the "
                                   "testbed only", file=str(sc.path), got=law.name, has_got=True)
+        firmware = isinstance(plant, ServoPendulum)
         if native:
             spec = native_spec(plant, notes)
+        elif firmware:  # the servo bench: its firmware too (goal and enable the file's controls, BAM's start)
+            from .export import servo_spec
+
+            period = float(sc.run.control_period)
+            try:
+                spec = servo_spec(plant, period)
+            except ValueError as e:
+                raise ConfigError("run.control_period", str(e), file=str(sc.path)) from None
+            notes.append(f"the firmware ({plant.params.mode} mode, kp {plant.params.kp:g}) is the servo plugin's, "
+                         f"updating every {period:g} s: the control 'motor' is the goal (rad), 'emf' the torque "
+                         "enable (1/0); after a reset its goal limiter starts at 0 rad, as the testbed's bench")
         else:
             spec = plugin_spec(plant)
             if plant.unserved_periodic():
@@ -45,7 +58,7 @@ def export_scenario(path, overrides=(), out=None, plugins=(), native: bool = Fal
                              "file")
         xml = to_xml(spec, notes)
     notes.append("the controller, observer, sensors and reference are the testbed's (Python), not in the file: "
-                 "drive the model's own actuators from your program")
+                 "drive the model's controls from your program")
     if out is not None:
         _write(out, xml)
     return xml, notes
@@ -159,81 +172,37 @@ def _kernel_laws() -> set[str]:
     return set(laws())
 
 
-def _write(out, text: str) -> None:
+def _write(out, text: str, check: bool = False) -> None:
+    """``text`` into ``out``, whole or not at all (a temporary file beside it, renamed). ``check``: loaded by
+    MuJoCo from that folder first (a file whose assets do not load there is not kept: ConfigError)."""
     import os
     from pathlib import Path
 
+    from ..errors import ConfigError
+
     out = Path(out)
+    if out.is_dir():
+        raise ConfigError("--out", "a file to write, not a folder", got=str(out), has_got=True)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(f".{out.name}.tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, out)
+    try:
+        tmp.write_text(text, encoding="utf-8")
+        if check:
+            try:
+                mujoco.MjModel.from_xml_path(str(tmp))
+            except Exception as e:  # noqa: BLE001 - MuJoCo's loader: its first line is the reason
+                raise ConfigError("--out", f"a file MuJoCo loads from {out.parent} ({str(e).splitlines()[0]})",
+                                  got=str(out), has_got=True) from None
+        os.replace(tmp, out)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
 
 
 def export_servo(params, model, joint: str, *, kp: float, period: float, vin: float | None = None,
-                 actuator=None, out=None) -> tuple[str, list[str]]:
-    """The MJCF text of a user's ``model`` with an identified servo on ``joint``: the firmware of the params
-    file's actuator description (``mjfriction.servo``: controls ``<joint>_goal``, rad, and ``<joint>_enable``) at
-    gain ``kp`` updating every ``period`` s, the identified friction (``mjfriction.friction``) and the identified
-    rotor inertia as the joint's armature; and the notes to print. Writes ``out`` when given. Raises ConfigError
-    naming the option or the file's key."""
-    import types
+                 actuator=None, out=None, replace: bool = False) -> tuple[str, list[str]]:
+    """:func:`~mjfriction.engine.robot.export_robot` of one joint (``joint`` with the fit ``params``)."""
+    from .robot import export_robot
 
-    from ..errors import ConfigError
-    from ..identification.model import read_model
-
-    bench = read_model(params, actuator)
-    a = bench.actuator
-    if a.latency:
-        raise ConfigError("plant.latency", "no command latency (the engine plugin's firmware has none; it runs in "
-                          "the testbed's replay only)", file=str(params), got=a.latency, has_got=True)
-    if bench.law.name not in _kernel_laws():
-        raise ConfigError("friction.law", "a law with a kernel in the engine plugin", file=str(params),
-                          got=bench.law.name, has_got=True)
-    supply = vin if vin is not None else a.vin if a.vin is not None else a.default_vin
-    if supply is None and a.mode != "torque_pd":
-        raise ConfigError("--vin", f"the supply voltage (the description '{a.name}' gives none)")
-    if not kp >= 0.0:
-        raise ConfigError("--kp", "the firmware gain the servo runs at (>= 0)", got=kp, has_got=True)
-    try:
-        spec = mujoco.MjSpec.from_file(str(model))
-    except Exception as e:  # noqa: BLE001 - MuJoCo's parser: its message is the one line
-        raise ConfigError("--model", f"an MJCF model MuJoCo reads ({str(e).splitlines()[0]})", got=str(model),
-                          has_got=True) from None
-    j = spec.joint(joint) if joint in {x.name for x in spec.joints} else None
-    if j is None or j.type not in (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE):
-        raise ConfigError("--joint", "a hinge or slide joint of the model: " + ", ".join(
-            x.name for x in spec.joints if x.type in (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)),
-            got=joint, has_got=True)
-    h = float(spec.option.timestep)
-    steps = round(period / h)
-    if steps < 1 or abs(steps * h - period) > 1e-9 * period:
-        raise ConfigError("--period", f"a whole number of the model's physics steps of {h:g} s", got=period,
-                          has_got=True)
-    names = {x.name for x in spec.actuators}
-    mine = (f"{joint}_goal", f"{joint}_enable", f"{joint}_friction")
-    for n in mine:
-        if n in names:
-            raise ConfigError("--joint", f"a model without an actuator named '{n}' (the name of the actuator added)",
-                              got=joint, has_got=True)
-    damping = a.damping if a.damping is not None else a.default_damping
-    firmware = types.SimpleNamespace(**{k: getattr(a, k) for k in ("mode", "error_gain", "error_gain_ratio",
-                                                                    "max_duty", "goal_rate", "kt", "R",
-                                                                    "current_limit", "max_current", "max_torque",
-                                                                    "torque_ratio", "ff_coulomb", "ff_viscous")},
-                                     kp=kp, vin=supply or 0.0, damping=damping)
-    notes = [f"joint '{joint}': armature {a.armature:.6g} kg·m² (the identified rotor inertia; the model had "
-             f"{float(j.armature):.6g})",
-             f"controls: {mine[0]} (goal position, rad) and {mine[1]} (torque enable, 1/0); the firmware "
-             f"('{a.name}', {a.mode} mode, kp {kp:g}{f', {supply:g} V' if supply else ''}) updates every "
-             f"{period:g} s"]
-    j.armature = a.armature
-    attach_servo(spec, joint, firmware, steps * h, mine[0], mine[1], name=f"{joint}_servo")
-    attach_law(spec, joint, bench.law, mine[2])
-    if bench.actuator.q_offset:
-        notes.append(f"the fit's q_offset ({a.q_offset:.4g} rad, the bench arm's tilt) is the bench's, not in the "
-                     "file")
-    xml = to_xml(spec, notes)
-    if out is not None:
-        _write(out, xml)
-    return xml, notes
+    return export_robot(model, {joint: params}, kp=kp, period=period, vin=vin, actuator=actuator,
+                        replace=replace, out=out)

@@ -14,7 +14,7 @@
 // stuck joints are solved together bit for bit with LAPACK's dgesv handed over (mjfriction_set_gesv), to 1e-12
 // with the library's own LU.
 //
-// The first friction actuator's instance (in instance order) solves every friction force of the step
+// The last friction actuator's instance (in instance order) solves every friction force of the step
 // together in its `compute` (MuJoCo calls actuator plugins after every built-in actuator force): the
 // generalised force of everything but friction (passive, applied, Cartesian applied, bias and every other
 // actuator through its moment), M^-1 of it and of the friction dofs' unit vectors (mj_solveM), and the
@@ -162,7 +162,9 @@ static int is_static(int code) {
 // ExtendedFriction.level at the loads in p[LOAD_DRIVE], p[LOAD_EXT]
 static double extended_level(const double* p, double v) {
   double tm = p[LOAD_DRIVE], te = p[LOAD_EXT];
-  double stribeck = exp(-pow(fabs(v / p[10]), p[11]));
+  // at rest the Stribeck factor is exactly 1 (pow(0, alpha > 0) is +0, exp(-0) is 1): a held joint's limit
+  // without the two calls
+  double stribeck = (v == 0.0 && p[11] > 0.0) ? 1.0 : exp(-pow(fabs(v / p[10]), p[11]));
   if (p[13] != 0.0) {  // directional
     double f = p[0] + fabs(te * p[5] - tm * p[4]);
     f += stribeck * p[1];
@@ -529,7 +531,7 @@ static void solve(int k, const int* codes, const double* params, const double* v
 }
 
 // --------------------------------------------------------------------------------------------------------
-// The plugin instance: the configuration of one friction actuator; the first instance's context serves all.
+// The plugin instance: the configuration of one friction actuator; the last instance's context serves all.
 
 typedef struct {
   const mjModel* model;  // the model it was built for (a rollout may step one MjData with several models)
@@ -549,6 +551,8 @@ typedef struct {
   int* drive_ids;   // output addresses
   int* drive_dofs;  // -1: not a joint transmission
   int seen;         // the run-time warnings given (SEEN_*)
+  double* ld;       // the factor of M the columns of M^-1 in sol were solved with
+  int ld_valid;
   int nripple;      // position-periodic torques A sin(N q + phi) written into qfrc_applied before the solve
   int* ripple_dof;
   int* ripple_qadr;
@@ -629,6 +633,7 @@ static void free_ctx(Ctx* c) {
   free(c->drive_ids);
   free(c->drive_dofs);
   free(c->act_ids);
+  free(c->ld);
   free(c->on);
   free(c->idx);
   free(c->sub_codes);
@@ -724,12 +729,9 @@ static Ctx* friction_build(const mjModel* m, int instance) {
                 "friction state update four times per step)");
     return NULL;
   }
-  int leader = -1;
+  int leader = -1;  // the last friction instance: every other plugin actuator's force is computed before it
   for (int q = 0; q < m->nplugin; q++) {
-    if (is_friction_instance(m, q)) {
-      leader = q;
-      break;
-    }
+    if (is_friction_instance(m, q)) leader = q;
   }
   Ctx* c = (Ctx*)calloc(1, sizeof(Ctx));
   if (!c) return NULL;
@@ -752,6 +754,7 @@ static Ctx* friction_build(const mjModel* m, int instance) {
   c->drive_ids = (int*)calloc(m->nout ? m->nout : 1, sizeof(int));
   c->drive_dofs = (int*)calloc(m->nout ? m->nout : 1, sizeof(int));
   c->act_ids = (int*)calloc(k, sizeof(int));
+  c->ld = (double*)calloc(m->nC ? m->nC : 1, sizeof(double));
   c->on = (char*)calloc(k, 1);
   c->idx = (int*)calloc(k, sizeof(int));
   c->sub_codes = (int*)calloc(k, sizeof(int));
@@ -778,7 +781,7 @@ static Ctx* friction_build(const mjModel* m, int instance) {
   c->ripple_qadr = (int*)calloc(k, sizeof(int));
   c->ripple = (double*)calloc(3 * k, sizeof(double));
   if (!c->ripple_dof || !c->ripple_qadr || !c->ripple || !c->actuators || !c->codes || !c->dofs || !c->act_adr || !c->params || !c->drive_ids || !c->drive_dofs ||
-      !c->act_ids || !c->on || !c->idx || !c->sub_codes || !c->sub_params || !c->rhs || !c->sol || !c->v || !c->states || !c->a || !c->W || !c->f || !c->next ||
+      !c->act_ids || !c->ld || !c->on || !c->idx || !c->sub_codes || !c->sub_params || !c->rhs || !c->sol || !c->v || !c->states || !c->a || !c->W || !c->f || !c->next ||
       !c->work.roles || !c->work.stuck || !c->work.caught_order || !c->work.catch_ || !c->work.held ||
       !c->work.is_caught || !c->work.released || !c->work.A || !c->work.rhs || !c->work.ipiv) {
     return fail(c);
@@ -805,7 +808,7 @@ static Ctx* friction_build(const mjModel* m, int instance) {
       j++;
     } else {
       if (inst >= 0 && inst > instance) {  // its force would be computed after this solve: last step's
-        say("mjfriction.friction: expected every other plugin actuator (actuator %d) before the first "
+        say("mjfriction.friction: expected every other plugin actuator (actuator %d) before the last "
                     "friction actuator's plugin instance", i);
         return fail(c);
       }
@@ -922,7 +925,15 @@ static void friction_compute(const mjModel* m, mjData* d, int instance, int capa
       c->params[i * NPARAM + LOAD_DRIVE] = tau[c->dofs[i]] - c->params[i * NPARAM + LOAD_EXT];
     }
   }
-  mj_solveM(m, d, c->sol, c->rhs, k + 1);
+  // M^-1 of the friction dofs' unit vectors depends on the factor of M alone: solved again only where it changed
+  // (a held robot keeps its configuration, so its factor, bit for bit)
+  if (c->ld_valid && !memcmp(c->ld, d->qLD, m->nC * sizeof(mjtNum))) {
+    mj_solveM(m, d, c->sol, c->rhs, 1);
+  } else {
+    mj_solveM(m, d, c->sol, c->rhs, k + 1);
+    memcpy(c->ld, d->qLD, m->nC * sizeof(mjtNum));
+    c->ld_valid = 1;
+  }
   // the acting ones, compacted (all of them: the arrays themselves)
   int* codes = c->codes;
   double* params = c->params;

@@ -27,6 +27,7 @@ the description's value (BAM's starting value, as BAM's loader keeps it). Any ot
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -35,7 +36,8 @@ from ..actuators.description import SETTINGS, Description, find
 from ..errors import ConfigError
 from ..friction import FrictionLaw, make_law
 from ..friction.extended import MODELS, ExtendedFriction
-from ..params import as_dict, describe
+from ..params import as_dict, check_field, describe
+from ..plants.servo_pendulum import ServoPendulumParams
 from .bench import Actuator
 from .logs import finite_number
 
@@ -103,6 +105,10 @@ def _actuator(d: Description, table: dict, file: str, prefix: str, names: dict[s
             raise ConfigError(f"{prefix}{k}", f"a constant of the {d.name} firmware ({d.mode}: "
                               f"{', '.join(plant_keys(d.mode))})", file=file)
         kw[const] = finite_number(v, file, f"{prefix}{k}")
+        try:  # the bench's declared range (an armature < 0, a max_duty above 1, R = 0 are refused)
+            check_field(ServoPendulumParams, const, kw[const], f"{prefix}{k}")
+        except ConfigError as e:
+            raise e.with_file(file) from None
     return d.actuator(**kw)
 
 
@@ -151,6 +157,10 @@ def read_model(path: str | Path, actuator: Description | None = None) -> BenchMo
             law = make_law(doc["friction"], "friction")
         except ConfigError as e:
             raise e.with_file(file) from None
+        missing = [f.name for f in dataclasses.fields(law) if f.name not in doc["friction"]]
+        if missing:  # a fit gives every parameter of its law: a default would be another servo's value
+            raise ConfigError(f"friction.{missing[0]}", f"every parameter of the law '{law.name}' (a fit's file "
+                              "gives them all; a default would be no measured value)", file=file)
         if not isinstance(doc["plant"], dict):
             raise ConfigError("plant", "a table of the servo's constants", file=file)
         plant = dict(doc["plant"])
