@@ -100,7 +100,7 @@ def main(argv=None) -> None:
                  "servo only": _without(servo, "mjfriction.friction")}
     bare = _bare()
     ratios = {name: [] for name in cases}
-    for name, m in cases.items():  # warm-up
+    for m in cases.values():  # warm-up
         _time(m), _time(bare)
     for _ in range(args.repeats):
         for name, m in cases.items():

@@ -218,7 +218,8 @@ def test_bad_input_is_one_line_naming_the_option_or_key_and_nothing_is_written(t
     params, out, joints, extra = M6, tmp_path / "o" / "arm.xml", ["elbow_flex"], []
     edits = {"R=0": lambda d: d["plant"].update(R=0.0), "max_duty=-0.5": lambda d: d["plant"].update(max_duty=-0.5),
              "armature=-1": lambda d: d["plant"].update(armature=-1.0),
-             "no alpha": lambda d: d["friction"].pop("alpha"), "latency=0.007": lambda d: d["plant"].update(latency=0.007)}
+             "no alpha": lambda d: d["friction"].pop("alpha"),
+             "latency=0.007": lambda d: d["plant"].update(latency=0.007)}
     model = ARM
     if isinstance(case, str) and case in edits:
         params = _params(tmp_path, edits[case])

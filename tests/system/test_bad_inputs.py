@@ -19,7 +19,7 @@ MAP = str(ROOT / "scenarios" / "p1_stickslip_map.toml")
 # (argv after the command, key named in the message)
 RUN_SET = [
     (["run.duration=1e307"], "run.duration"),  # was: OverflowError traceback
-    (["run.physics_dt=1e-320"], "run.physics_dt"),  # a subnormal step (was: OverflowError traceback, then blamed on run.duration)
+    (["run.physics_dt=1e-320"], "run.physics_dt"),  # a subnormal (was: OverflowError traceback, then run.duration)
     (["run.physics_dt=1e-200"], "run.duration"),  # was: accepted, hangs
     (["run.duration=1e9"], "run.duration"),  # was: accepted, memory grows without bound
     (["run.log_period=1e-3", "run.control_period=1e-3", "run.duration=3000.0"], "run.log_period"),  # samples limit

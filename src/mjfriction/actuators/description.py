@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import ConfigError
+from .actuator import Actuator
 
 __all__ = ["Description", "MODES", "SETTINGS", "load_description", "shipped", "find", "known_names",
            "descriptions_dir"]
@@ -100,10 +101,8 @@ class Description:
         return key in SETTINGS and self.mode in SETTINGS[key][2]
 
     def actuator(self, **overrides):
-        """The bench's :class:`~mjfriction.identification.bench.Actuator` at this description's values, with
+        """The bench's :class:`~mjfriction.actuators.actuator.Actuator` at this description's values, with
         ``overrides`` (constants this firmware does not use are refused)."""
-        from ..identification.bench import Actuator
-
         bad = [k for k in overrides if k not in ("ff_coulomb", "ff_viscous") and not self.uses(k)]
         if bad:
             raise ConfigError(bad[0], f"a constant of the {self.name} firmware ({self.mode}: "

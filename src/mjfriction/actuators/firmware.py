@@ -28,10 +28,23 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["Firmware", "MODE_CODES"]
+from .description import MODES, SETTINGS
+
+__all__ = ["Firmware", "MODE_CODES", "MODE_KEYS", "FEED_FORWARD"]
 
 MODE_CODES = {"voltage": 0, "current_pd": 1, "torque_pd": 2}
 """The modes' numbers in the compiled replay."""
+
+_READS = ("kp", "vin", "error_gain", "error_gain_ratio", "max_duty", "goal_rate", "current_limit", "kt", "R", "damping",
+          "max_current", "max_torque", "torque_ratio")  # the settings update() reads (of its mode)
+FEED_FORWARD = ("ff_coulomb", "ff_viscous")
+"""The voltage loop's optional friction feed-forward (a compensator in the loop, not a firmware's)."""
+MODE_KEYS: dict[str, tuple[str, ...]] = {
+    mode: tuple(k for k in SETTINGS if k in _READS and mode in SETTINGS[k][2]) + (FEED_FORWARD if mode == "voltage"
+                                                                                   else ())
+    for mode in MODES}
+"""The constants :meth:`Firmware.update` reads in each mode (the description's settings of that mode): what the
+engine plugin's servo is configured with."""
 
 
 class Firmware:

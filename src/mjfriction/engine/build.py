@@ -82,7 +82,7 @@ def build(out_dir: str | Path) -> Path:
     os.close(fd)
     cmd = [*_compiler(), *FLAGS, f"-I{Path(mujoco.HEADERS_DIR).parent}", f"-I{SOURCE.parent}", str(SOURCE), "-o", tmp,
            f"-L{lib.parent}", f"-l:{lib.name}" if sys.platform != "darwin" else f"{lib}",
-           f"-Wl,-rpath,$ORIGIN/../../mujoco:{lib.parent}", "-lm", "-lpthread"]  # the installed wheel's layout, then here
+           f"-Wl,-rpath,$ORIGIN/../../mujoco:{lib.parent}", "-lm", "-lpthread"]  # the wheel's layout, then here
     try:
         r = subprocess.run(cmd, capture_output=True, text=True, check=False)
         if r.returncode != 0:

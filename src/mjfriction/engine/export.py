@@ -20,12 +20,12 @@ SERVO = "mjfriction.servo"
 
 
 def servo_keys() -> dict[str, tuple[str, ...]]:
-    """The firmware constants each mode reads (:func:`mjfriction.engine.tables.servo_keys`, from the actuator
+    """The firmware constants each mode reads (:data:`mjfriction.actuators.firmware.MODE_KEYS`, from the actuator
     descriptions' settings), besides ``mode``, ``period``, ``latency`` and ``start``; the library refuses a key
     its mode does not use."""
-    from .tables import servo_keys as keys
+    from ..actuators.firmware import MODE_KEYS
 
-    return keys()
+    return dict(MODE_KEYS)
 
 
 def attach_law(spec: mujoco.MjSpec, joint: str, law, name: str,

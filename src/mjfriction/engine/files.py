@@ -1,5 +1,6 @@
-"""The files ``mjfriction export`` writes: a scenario's model, or a user's model with an identified servo, with
-the friction and the firmware as engine-plugin elements (:mod:`.export` builds them), at full precision."""
+"""The files ``mjfriction export`` writes: a scenario's model with its friction (and a servo bench's firmware) as
+engine-plugin elements (:mod:`.export` builds them), or MuJoCo's native equivalents, at full precision; the
+writer every export uses (a user's robot with servos: :mod:`.robot`)."""
 
 from __future__ import annotations
 
@@ -8,9 +9,9 @@ from contextlib import contextmanager
 
 import mujoco
 
-from .export import attach_law, attach_servo, plugin_spec
+from .export import plugin_spec
 
-__all__ = ["export_scenario", "export_servo", "native_form", "native_spec", "NATIVE_FORMS", "full_precision",
+__all__ = ["export_scenario", "native_form", "native_spec", "NATIVE_FORMS", "full_precision",
            "to_xml"]
 
 
@@ -197,12 +198,3 @@ def _write(out, text: str, check: bool = False) -> None:
     finally:
         if tmp.exists():
             tmp.unlink()
-
-
-def export_servo(params, model, joint: str, *, kp: float, period: float, vin: float | None = None,
-                 actuator=None, out=None, replace: bool = False) -> tuple[str, list[str]]:
-    """:func:`~mjfriction.engine.robot.export_robot` of one joint (``joint`` with the fit ``params``)."""
-    from .robot import export_robot
-
-    return export_robot(model, {joint: params}, kp=kp, period=period, vin=vin, actuator=actuator,
-                        replace=replace, out=out)

@@ -252,7 +252,7 @@ def export_robot(model, joints: dict[str, str], *, kp: float, period: float, vin
             raise ConfigError("--out", "a file other than --model (the input is never overwritten)", got=str(out),
                               has_got=True)
     fits = {}
-    for joint, params in joints.items():
+    for params in joints.values():
         if params not in fits:
             fits[params] = read_servo(params, kp=kp, period=period, vin=vin, actuator=actuator)
     try:

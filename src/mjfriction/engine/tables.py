@@ -35,7 +35,6 @@ SERVO_ONLY = {
 """The servo plugin's keys that are not a bench parameter (:class:`~mjfriction.plants.servo_pendulum.
 ServoPendulumParams` declares the others)."""
 
-_FF = ("ff_coulomb", "ff_viscous")  # the testbed's feed-forward compensator in the voltage loop (optional)
 _POSITIVE_IN_PLUGIN = ("vin",)  # the firmware divides by it where its mode uses it (the bench's 0 is torque_pd's)
 START = ("position", "zero")
 """The servo's ``start``: after a reset its rate-limited goal starts at the joint's position (a robot's), or at 0
@@ -43,18 +42,11 @@ START = ("position", "zero")
 
 
 def servo_keys() -> dict[str, tuple[str, ...]]:
-    """The firmware constants each mode reads, besides ``mode``, ``period``, ``latency`` and ``start``: the
-    description's settings of that mode (:data:`mjfriction.actuators.description.SETTINGS`) that are the
-    firmware's, with the voltage loop's optional feed-forward."""
-    from ..actuators.description import MODES, SETTINGS
-    from ..plants.servo_pendulum import ServoPendulumParams
+    """The firmware constants each mode reads, besides ``mode``, ``period``, ``latency`` and ``start``
+    (:data:`mjfriction.actuators.firmware.MODE_KEYS`)."""
+    from ..actuators.firmware import MODE_KEYS
 
-    firmware = {f.name for f in dataclasses.fields(ServoPendulumParams)} - {"armature", "q_offset"}
-    out = {}
-    for mode in MODES:
-        keys = [k for k, (_, _, modes) in SETTINGS.items() if mode in modes and k in firmware]
-        out[mode] = tuple(keys) + (_FF if mode == "voltage" else ())
-    return out
+    return dict(MODE_KEYS)
 
 
 def _c(x) -> str:
@@ -77,6 +69,7 @@ def _spec(name: str, meta: dict, tp) -> str:
 def header_text() -> str:
     """The text of ``generated/params.h``."""
     from ..actuators.description import MODES
+    from ..actuators.firmware import FEED_FORWARD
     from ..plants.servo_pendulum import ServoPendulumParams
     from ..registry import LAWS, load
 
@@ -94,7 +87,7 @@ def header_text() -> str:
     for code, name in enumerate(KERNELS, 1):
         lines.append(f"#define LAW_{name.upper()} {code}")
     lines += ["", "static const LawSpec LAWS[] = {"]
-    for code, name in enumerate(KERNELS, 1):
+    for name in KERNELS:
         cls = LAWS[name]
         fields = dataclasses.fields(cls)
         hints = typing.get_type_hints(cls)
@@ -130,7 +123,7 @@ def header_text() -> str:
             if k in _POSITIVE_IN_PLUGIN:
                 m["min"], m["exclusive_min"] = 0.0, True
             bits = sum(1 << i for i, mode in enumerate(MODES) if k in keys[mode])
-        optional = int(k in _FF or k == "latency")
+        optional = int(k in FEED_FORWARD or k == "latency")
         lines.append(f"  {{{_spec(k, m, float)}, {bits}, {optional}}},")
     lines += ["};", "", f'static const char* SERVO_MODES = "{"|".join(MODES)}";',
               f'static const char* SERVO_START = "{"|".join(START)}";', "", "#endif", ""]
