@@ -8,7 +8,9 @@ Five models of the same arm, each stepped ``N`` times from its ``home`` keyframe
 * ``as shipped``: the file as it comes (six ``position`` actuators, frictionloss and damping on every joint);
 * ``servo + friction``: ``mjfriction export --params m6.json --joint ... --replace`` on all six joints
   (the firmware plugin and the identified friction on each);
-* ``servo only``: the same file without the friction actuators.
+* ``servo only``: the same file without the friction actuators;
+* ``idle layout``: the bare arm with the servo arm's 18 actuators doing nothing (zero-gain ``general``
+  actuators, six with an activation): MuJoCo's own cost of that layout, the floor of any plugin using it.
 
 Every case is timed in turn, ``--repeats`` rounds, each divided by the bare arm's time taken right before it
 (side by side, so a busy machine slows both alike); the table gives the median ratio of steps per second to the
@@ -49,6 +51,27 @@ def _bare() -> mujoco.MjModel:
         j.limited = mujoco.mjtLimited.mjLIMITED_FALSE
     for k in list(spec.keys):
         spec.delete(k)
+    spec.add_key(name="home", qpos=list(mujoco.MjModel.from_xml_path(str(ARM)).key_qpos[0]))
+    return spec.compile()
+
+
+def _idle_layout() -> mujoco.MjModel:
+    """The bare arm with the servo arm's actuator layout doing nothing: per joint two zero-gain ``general``
+    actuators and a third with an activation (``integrator`` dynamics), as the goal, the enable and the
+    friction: what MuJoCo itself costs for that layout, the floor of any plugin using it."""
+    spec = mujoco.MjSpec.from_file(str(ARM))
+    for a in list(spec.actuators):
+        spec.delete(a)
+    for k in list(spec.keys):
+        spec.delete(k)
+    for j in spec.joints:
+        j.frictionloss, j.damping = 0.0, [0.0] * len(j.damping)
+        j.limited = mujoco.mjtLimited.mjLIMITED_FALSE
+        for role in ("goal", "enable", "friction"):
+            a = spec.add_actuator(name=f"{j.name}_{role}", target=j.name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+            a.gainprm = [0.0] * 10
+            if role == "friction":
+                a.dyntype, a.actdim = mujoco.mjtDyn.mjDYN_INTEGRATOR, 1
     spec.add_key(name="home", qpos=list(mujoco.MjModel.from_xml_path(str(ARM)).key_qpos[0]))
     return spec.compile()
 
@@ -97,7 +120,8 @@ def main(argv=None) -> None:
         servo = _servo_file(Path(tmp))
         cases = {"as shipped (6 position actuators, frictionloss, damping)": mujoco.MjModel.from_xml_path(str(ARM)),
                  "servo + friction on 6 joints": mujoco.MjModel.from_xml_path(str(servo)),
-                 "servo only": _without(servo, "mjfriction.friction")}
+                 "servo only": _without(servo, "mjfriction.friction"),
+                 "the same 18 actuators idle (zero-gain general, 6 with an activation; no plugin)": _idle_layout()}
     bare = _bare()
     ratios = {name: [] for name in cases}
     for m in cases.values():  # warm-up

@@ -273,3 +273,34 @@ def test_plugin_config_round_trips_through_the_table():
         attach_law(spec, "x", LAWS[name](), "x_friction")
         mujoco.MjData(spec.compile())
         assert plugin_config(LAWS[name]())["law"] == name
+
+
+def test_a_friction_gear_edit_is_divided_out_and_a_disabled_servo_has_no_force():
+    """A friction actuator's gear set to 2 at run time: the joint still sees the law's force (the actuator's
+    force halves), the slide's trajectory unchanged bit for bit. A servo whose goal actuator is in a disabled
+    group drives nothing. Mutation caught: the friction doubled by a gear edit, a disabled servo's torque."""
+    def slide(gear):
+        spec = mujoco.MjSpec.from_string(SLIDE.format(h=1e-3))
+        attach_law(spec, "x", LuGre(), "x_friction")
+        m = spec.compile()
+        d = mujoco.MjData(m)
+        m.actuator_gear[1, 0] = gear
+        q = []
+        for i in range(300):
+            d.ctrl[0] = 2.0 * math.sin(0.02 * i)
+            mujoco.mj_step(m, d)
+            q.append(d.qpos[0])
+        return np.array(q), d.actuator_force[1]
+
+    (q1, f1), (q2, f2) = slide(1.0), slide(2.0)
+    np.testing.assert_array_equal(q1, q2)
+    assert f2 == f1 / 2.0
+    spec = _servo_spec(1e-3)
+    spec.actuators[0].group = 4
+    m = spec.compile()
+    m.opt.disableactuator = 1 << 4
+    d = mujoco.MjData(m)
+    d.ctrl[:] = [0.3, 1.0]
+    for _ in range(200):
+        mujoco.mj_step(m, d)
+    assert d.qpos[0] == 0.0 and d.actuator_force[0] == 0.0

@@ -259,12 +259,17 @@ def test_the_python_route_is_the_cli_s(tmp_path):
     fit = read_servo(M6, kp=32.0, period=0.005)
     with pytest.raises(Exception, match="--replace"):
         put_servo(spec, "elbow_flex", fit, period=0.005)
-    for j in JOINTS:
+    put_servo(spec, JOINTS[0], M1, kp=32.0, period=0.005, replace=True)  # a params file in one call
+    for j in JOINTS[1:]:
         put_servo(spec, j, fit, period=0.005, replace=True)
-    xml, _ = export_robot(ARM, dict.fromkeys(JOINTS, M6), kp=32.0, period=0.005, replace=True)
+    xml, _ = export_robot(ARM, {JOINTS[0]: M1, **dict.fromkeys(JOINTS[1:], M6)}, kp=32.0, period=0.005,
+                          replace=True)
     from mjfriction.engine.files import to_xml
 
     assert to_xml(spec, []) == xml
+    bad = _params(tmp_path, lambda d: d["plant"].update(max_duty=-0.5))
+    with pytest.raises(Exception, match="plant.max_duty"):
+        put_servo(mujoco.MjSpec.from_file(str(ARM)), "elbow_flex", bad, kp=32.0, period=0.005, replace=True)
 
 
 def test_a_fit_s_latency_is_carried_by_the_servo(tmp_path):
@@ -317,3 +322,19 @@ def test_a_scenario_s_own_firmware_exports(tmp_path):
         d.ctrl[m.actuator("motor").id], d.ctrl[m.actuator("emf").id] = goal[i], enable[i]
         mujoco.mj_step(m, d)
     np.testing.assert_array_equal(np.array(replay), q)
+
+
+def test_the_engine_plugin_page_s_robot_example_runs(monkeypatch):
+    """The Python block of docs/engine-plugin.md's "A whole robot" runs as written (from the repository root)
+    and leaves the arm holding ``home`` after its goal step. Mutation caught: the page's example out of step
+    with the API."""
+    import re
+
+    text = (ROOT / "docs" / "engine-plugin.md").read_text(encoding="utf-8")
+    block = next(b for b in re.findall(r"```python\n(.*?)```", text, flags=re.S) if "put_servo" in b)
+    monkeypatch.chdir(ROOT)
+    scope = {}
+    exec(compile(block, "docs/engine-plugin.md", "exec"), scope)  # noqa: S102 - the page's own example
+    m, d = scope["m"], scope["d"]
+    e = m.joint("elbow_flex").qposadr[0]
+    assert abs(d.qpos[e] - (1.57 + 0.2)) < 0.05 and np.all(np.isfinite(d.qpos))

@@ -136,9 +136,12 @@ def _rewrite_keys(spec: mujoco.MjSpec, keys: _Keys, gone: set[str], joint: str, 
             key.mpos, key.mquat = row["mpos"], row["mquat"]
 
 
-def put_servo(spec: mujoco.MjSpec, joint: str, fit: ServoFit, *, period: float, replace: bool = False,
-              start: str = "position") -> list[str]:
-    """Put the servo ``fit`` (:func:`read_servo`) on ``joint`` of ``spec``; returns the notes to print.
+def put_servo(spec: mujoco.MjSpec, joint: str, fit, *, period: float, kp: float | None = None,
+              vin: float | None = None, actuator=None, replace: bool = False, start: str = "position") -> list[str]:
+    """Put the servo ``fit`` on ``joint`` of ``spec``; returns the notes to print.
+
+    ``fit`` is a params file (its path; read and checked by :func:`read_servo` at gain ``kp``, supply ``vin``,
+    description ``actuator``) or a :class:`ServoFit` read once for several joints.
 
     Adds the actuators ``<joint>_goal`` (goal position, rad) and ``<joint>_enable`` (torque enable) of a
     ``mjfriction.servo`` instance updating every ``period`` s, then ``<joint>_friction`` (the identified law),
@@ -148,6 +151,10 @@ def put_servo(spec: mujoco.MjSpec, joint: str, fit: ServoFit, *, period: float, 
     so. Every keyframe's controls are rewritten: the goal at the key's joint position, the torque enabled, the
     model's other controls kept. Raises ConfigError (``--joint``, ``--period``) and leaves ``spec`` untouched
     where it does."""
+    if not isinstance(fit, ServoFit):
+        if kp is None:
+            raise ConfigError("--kp", "the firmware gain the servo runs at (kp=...) with a params file")
+        fit = read_servo(fit, kp=kp, period=period, vin=vin, actuator=actuator)
     j = _joint(spec, joint)
     h = float(spec.option.timestep)
     steps = round(period / h)
