@@ -1,4 +1,4 @@
-"""Hatch build hook: compiles the engine plugin library (src/mjfriction/engine/mjfriction_plugin.c) against the
+"""Hatch build hook: compiles the engine plugin library (the C files of src/mjfriction/engine/) against the
 MuJoCo wheel of the build environment, for ``pip install`` (the library goes into the wheel) and ``pip install
 -e`` (beside the source). Without a C compiler the install goes on and says so: ``mjfriction.load_plugin()``
 then builds on first use, or explains in one line why it cannot."""

@@ -1,6 +1,6 @@
 """mjfriction's friction laws as a native MuJoCo engine plugin, usable by any MuJoCo program.
 
-The library (``mjfriction_plugin.c``, built at install against the installed MuJoCo, :mod:`.build`) registers
+The library (the C files of this folder, built at install against the installed MuJoCo, :mod:`.build`) registers
 the actuator plugin ``mjfriction.friction``: one per frictional joint, its ``<config>`` the law and its
 parameters under the scenario's names and units, its internal state the actuator's activation. Documented in
 ``docs/engine-plugin.md``.

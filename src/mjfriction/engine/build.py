@@ -1,13 +1,16 @@
-"""Building the engine plugin library: one C file compiled against the installed MuJoCo wheel.
+"""Building the engine plugin library: its C files compiled against the installed MuJoCo wheel.
 
 The wheel ships what a plugin needs (``mujoco.HEADERS_DIR`` with ``mjplugin.h``, and ``libmujoco.so.*`` beside
-the bindings), so the build is one compiler call. It runs at install (the hatch build hook ``hatch_build.py``,
-for ``pip install`` and ``pip install -e``) and again, on first use, wherever the library found does not match
-this source and this MuJoCo (:func:`ensure`): the library is linked to one MuJoCo release by its soname, so a
-library built for another release would not load.
+the bindings), so the build is one compiler call over the files of :data:`SOURCES` (laid out as MuJoCo's own
+``plugin/actuator``: ``plugin.h`` says which file holds what). It runs at install (the hatch build hook
+``hatch_build.py``, for ``pip install`` and ``pip install -e``) and again, on first use, wherever the library
+found does not match these sources and this MuJoCo (:func:`ensure`): the library is linked to one MuJoCo release
+by its soname, so a library built for another release would not load.
 
 Flags: ``-O2`` without fast-math, and ``-ffp-contract=off`` so no compiler fuses a multiply and an add (the
-kernels must give the doubles of the Python reference, which rounds each operation).
+kernels must give the doubles of the Python reference, which rounds each operation); ``-fvisibility=hidden``, so
+that only the functions marked ``MJF_API`` leave the library (an internal ``solve`` or ``step`` can bind to no
+other library's symbol).
 """
 
 from __future__ import annotations
@@ -22,16 +25,19 @@ import sysconfig
 import tempfile
 from pathlib import Path
 
-__all__ = ["SOURCE", "LIBRARY_NAME", "LIBRARY_DIR", "build", "ensure", "stamp", "BuildError"]
+__all__ = ["SOURCES", "LIBRARY_NAME", "LIBRARY_DIR", "build", "ensure", "stamp", "BuildError"]
 
-SOURCE = Path(__file__).with_name("mjfriction_plugin.c")
-GENERATED = Path(__file__).with_name("generated") / "params.h"
-"""The tables the source includes, written from the Python declarations (:mod:`.tables`)."""
+HERE = Path(__file__).parent
+SOURCES = tuple(HERE / f for f in ("config.c", "laws.c", "stick.c", "friction.c", "servo.c", "register.c"))
+"""The library's C files, compiled in one call."""
+HEADERS = (HERE / "plugin.h", HERE / "generated" / "params.h")
+"""What they include: the internals' header and the tables written from the Python declarations (:mod:`.tables`)."""
 LIBRARY_NAME = "libmjfriction_plugin" + (".dylib" if sys.platform == "darwin" else ".so")
 LIBRARY_DIR = Path(__file__).with_name("lib")
 """Where the install puts the library: a folder that is not a package, so no module walk takes the shared
 library for an extension module."""
-FLAGS = ["-O2", "-std=c11", "-fPIC", "-shared", "-ffp-contract=off", "-fno-fast-math", "-Wall", "-Wno-unused-function"]
+FLAGS = ["-O2", "-std=c11", "-fPIC", "-shared", "-ffp-contract=off", "-fno-fast-math", "-fvisibility=hidden", "-Wall",
+         "-Wno-unused-function"]
 
 
 class BuildError(RuntimeError):
@@ -55,7 +61,7 @@ def _libmujoco(mujoco) -> Path:
 def stamp() -> dict:
     """What a library must have been built from to be used here: this source's digest and this MuJoCo."""
     mujoco = _mujoco()
-    digest = hashlib.sha256(SOURCE.read_bytes() + GENERATED.read_bytes()).hexdigest()
+    digest = hashlib.sha256(b"".join(f.read_bytes() for f in (*SOURCES, *HEADERS))).hexdigest()
     return {"source_sha256": digest, "mujoco": mujoco.__version__,
             "libmujoco": _libmujoco(mujoco).name}
 
@@ -80,13 +86,13 @@ def build(out_dir: str | Path) -> Path:
     target = out_dir / LIBRARY_NAME
     fd, tmp = tempfile.mkstemp(prefix=".build-", suffix=LIBRARY_NAME, dir=out_dir)
     os.close(fd)
-    cmd = [*_compiler(), *FLAGS, f"-I{Path(mujoco.HEADERS_DIR).parent}", f"-I{SOURCE.parent}", str(SOURCE), "-o", tmp,
+    cmd = [*_compiler(), *FLAGS, f"-I{Path(mujoco.HEADERS_DIR).parent}", f"-I{HERE}", *map(str, SOURCES), "-o", tmp,
            f"-L{lib.parent}", f"-l:{lib.name}" if sys.platform != "darwin" else f"{lib}",
            f"-Wl,-rpath,$ORIGIN/../../mujoco:{lib.parent}", "-lm", "-lpthread"]  # the wheel's layout, then here
     try:
         r = subprocess.run(cmd, capture_output=True, text=True, check=False)
         if r.returncode != 0:
-            raise BuildError(f"compiling {SOURCE.name} failed: {' '.join(cmd)}\n{r.stderr.strip()}")
+            raise BuildError(f"compiling the engine plugin failed: {' '.join(cmd)}\n{r.stderr.strip()}")
         os.replace(tmp, target)
     finally:
         if os.path.exists(tmp):

@@ -49,6 +49,10 @@ def servo_keys() -> dict[str, tuple[str, ...]]:
     return dict(MODE_KEYS)
 
 
+def _camel(name: str) -> str:
+    return "".join(w.capitalize() for w in name.split("_"))
+
+
 def _c(x) -> str:
     if x is None:
         return "0.0"
@@ -86,7 +90,18 @@ def header_text() -> str:
              "  int one_positive[2];  // exactly one of the two > 0 (-1: no such rule)", "} LawSpec;", ""]
     for code, name in enumerate(KERNELS, 1):
         lines.append(f"#define LAW_{name.upper()} {code}")
-    lines += ["", "static const LawSpec LAWS[] = {"]
+    nparam = max(len(dataclasses.fields(LAWS[n])) for n in KERNELS) + 2
+    lines += ["", "// each law's parameters by name, in its declaration's order (a true/false or a choice as a double:",
+              "// 1/0, the choice's index); the load-dependent law also carries the loads the solve writes each step",
+              f"#define NPARAM {nparam}"]
+    for name in KERNELS:
+        fields = [f.name for f in dataclasses.fields(LAWS[name])]
+        if name == "extended":
+            fields += ["load_drive", "load_external"]
+        lines.append(f"typedef struct {{ double {'; double '.join(fields)}; }} {_camel(name)}Params;")
+    lines += ["typedef union {", "  double raw[NPARAM];"] + [f"  {_camel(n)}Params {n};" for n in KERNELS] + \
+        ["} LawParams;", '_Static_assert(sizeof(LawParams) == NPARAM * sizeof(double), "NPARAM doubles");']
+    lines += ["", "static const LawSpec LAWS[] __attribute__((unused)) = {"]
     for name in KERNELS:
         cls = LAWS[name]
         fields = dataclasses.fields(cls)
@@ -112,7 +127,9 @@ def header_text() -> str:
     lines.append("")
     for i, k in enumerate(every):
         lines.append(f"#define SK_{k.upper()} {i}")
-    lines += [f"#define NSERVO {len(every)}", "", "static const ServoKey SERVO_TABLE[NSERVO] = {"]
+    lines += [f"#define NSERVO {len(every)}", "", "// the servo's constants by name (SK_* their indices)",
+              "typedef union {", "  double raw[NSERVO];", "  struct { double " + "; double ".join(every) + "; };",
+              "} ServoValues;", "", "static const ServoKey SERVO_TABLE[NSERVO] __attribute__((unused)) = {"]
     for k in every:
         if k in SERVO_ONLY:
             _, _, lo, excl, modes = SERVO_ONLY[k]
@@ -125,8 +142,8 @@ def header_text() -> str:
             bits = sum(1 << i for i, mode in enumerate(MODES) if k in keys[mode])
         optional = int(k in FEED_FORWARD or k == "latency")
         lines.append(f"  {{{_spec(k, m, float)}, {bits}, {optional}}},")
-    lines += ["};", "", f'static const char* SERVO_MODES = "{"|".join(MODES)}";',
-              f'static const char* SERVO_START = "{"|".join(START)}";', "", "#endif", ""]
+    lines += ["};", "", f'#define SERVO_MODES "{"|".join(MODES)}"', f'#define SERVO_START "{"|".join(START)}"', "",
+              "#endif", ""]
     return "\n".join(lines)
 
 

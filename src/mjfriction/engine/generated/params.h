@@ -38,7 +38,33 @@ typedef struct {
 #define LAW_WALRATH 8
 #define LAW_EXTENDED 9
 
-static const LawSpec LAWS[] = {
+// each law's parameters by name, in its declaration's order (a true/false or a choice as a double:
+// 1/0, the choice's index); the load-dependent law also carries the loads the solve writes each step
+#define NPARAM 16
+typedef struct { double alpha0; double mu; double alpha2; double x_stri; } TustinParams;
+typedef struct { double fs_pos; double fs_neg; double fk_pos; double fk_neg; double viscous_pos; double viscous_neg; } ClassicalParams;
+typedef struct { double fs; double fk; double viscous; double v_stribeck; double shape; } StribeckParams;
+typedef struct { double fc; double fs; double dv; double viscous; double deadbeat; } KarnoppParams;
+typedef struct { double sigma0; double sigma1; double sigma2; double fc; double fs; double vs; } LugreParams;
+typedef struct { double sigma; double fc; double exponent; } DahlParams;
+typedef struct { double alpha0; double alpha1; double alpha2; double eps; double v0; double discretisation; double switch_ratio; } ModifiedDahlParams;
+typedef struct { double tc; double sigma; double omega; } WalrathParams;
+typedef struct { double friction_base; double friction_stribeck; double load_friction_base; double load_friction_stribeck; double load_friction_motor; double load_friction_external; double load_friction_motor_stribeck; double load_friction_external_stribeck; double load_friction_motor_quad; double load_friction_external_quad; double dtheta_stribeck; double alpha; double friction_viscous; double directional; double load_drive; double load_external; } ExtendedParams;
+typedef union {
+  double raw[NPARAM];
+  TustinParams tustin;
+  ClassicalParams classical;
+  StribeckParams stribeck;
+  KarnoppParams karnopp;
+  LugreParams lugre;
+  DahlParams dahl;
+  ModifiedDahlParams modified_dahl;
+  WalrathParams walrath;
+  ExtendedParams extended;
+} LawParams;
+_Static_assert(sizeof(LawParams) == NPARAM * sizeof(double), "NPARAM doubles");
+
+static const LawSpec LAWS[] __attribute__((unused)) = {
   {"tustin", LAW_TUSTIN, 1, 4,
     {{"alpha0", 0, 1, 0.0, 0, 0, 0.0, ""},
      {"mu", 0, 1, 0.0, 0, 0, 0.0, ""},
@@ -144,7 +170,13 @@ typedef struct {
 #define SK_TORQUE_RATIO 16
 #define NSERVO 17
 
-static const ServoKey SERVO_TABLE[NSERVO] = {
+// the servo's constants by name (SK_* their indices)
+typedef union {
+  double raw[NSERVO];
+  struct { double period; double latency; double vin; double kp; double error_gain; double error_gain_ratio; double max_duty; double goal_rate; double current_limit; double kt; double R; double ff_coulomb; double ff_viscous; double damping; double max_current; double max_torque; double torque_ratio; };
+} ServoValues;
+
+static const ServoKey SERVO_TABLE[NSERVO] __attribute__((unused)) = {
   {{"period", 0, 1, 0.0, 1, 0, 0.0, ""}, 7, 0},
   {{"latency", 0, 1, 0.0, 0, 0, 0.0, ""}, 7, 1},
   {{"vin", 0, 1, 0.0, 1, 0, 0.0, ""}, 3, 0},
@@ -164,7 +196,7 @@ static const ServoKey SERVO_TABLE[NSERVO] = {
   {{"torque_ratio", 0, 1, 0.0, 0, 0, 0.0, ""}, 4, 0},
 };
 
-static const char* SERVO_MODES = "voltage|current_pd|torque_pd";
-static const char* SERVO_START = "position|zero";
+#define SERVO_MODES "voltage|current_pd|torque_pd"
+#define SERVO_START "position|zero"
 
 #endif

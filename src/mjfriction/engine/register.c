@@ -1,0 +1,50 @@
+// What MuJoCo and the Python side see: the two actuator plugins registered when the library is loaded
+// (mj_loadPluginLibrary, or mjfriction.load_plugin()), and the law table for mjfriction.engine (plugin.h).
+
+#include "plugin.h"
+
+// --------------------------------------------------------------------------------------------------------
+// Introspection for the Python side (mjfriction.engine): the laws' table and the kernels themselves
+
+MJF_API int mjfriction_law_count(void) { return NLAWS; }
+
+MJF_API const char* mjfriction_law_name(int q) { return (q >= 0 && q < NLAWS) ? LAWS[q].name : NULL; }
+
+MJF_API int mjfriction_law_code(int q) { return (q >= 0 && q < NLAWS) ? LAWS[q].code : -1; }
+
+MJF_API int mjfriction_law_nstate(int q) { return (q >= 0 && q < NLAWS) ? LAWS[q].nstate : -1; }
+
+MJF_API int mjfriction_law_nparam(int q) { return (q >= 0 && q < NLAWS) ? LAWS[q].nparam : -1; }
+
+MJF_API const char* mjfriction_law_param(int q, int j) {
+  return (q >= 0 && q < NLAWS && j >= 0 && j < LAWS[q].nparam) ? LAWS[q].params[j].name : NULL;
+}
+
+// --------------------------------------------------------------------------------------------------------
+// Registration
+
+int register_actuator_plugin(const char* name, int nattribute, const char* const* attributes,
+                                    int (*nstate)(const mjModel*, int), int (*init)(const mjModel*, mjData*, int),
+                                    void (*destroy)(mjData*, int),
+                                    void (*reset)(const mjModel*, mjtNum*, void*, int),
+                                    void (*compute)(const mjModel*, mjData*, int, int),
+                                    void (*advance)(const mjModel*, mjData*, int)) {
+  mjpPlugin plugin;
+  mjp_defaultPlugin(&plugin);
+  plugin.name = name;
+  plugin.capabilityflags |= mjPLUGIN_ACTUATOR;
+  plugin.nattribute = nattribute;
+  plugin.attributes = attributes;
+  plugin.nstate = nstate;
+  plugin.init = init;
+  plugin.destroy = destroy;
+  plugin.reset = reset;
+  plugin.compute = compute;
+  plugin.advance = advance;
+  return mjp_registerPlugin(&plugin);
+}
+
+mjPLUGIN_LIB_INIT(mjfriction) {
+  friction_register();
+  servo_register();
+}
