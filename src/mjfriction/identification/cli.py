@@ -4,6 +4,7 @@ from measured logs (docs/identification.md, docs/your-own-servo.md)."""
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -157,12 +158,19 @@ def run(args: argparse.Namespace) -> int:
         from .evaluate import Evaluator, write_evaluation
 
         model = models[0][1]
+        _check_physics_dt(args.physics_dt, logs)
         with Evaluator(logs, physics_dt=args.physics_dt, **pool) as ev:
             sims = ev.simulate(model)
         s = write_evaluation(out, logs, sims, model)
         by = ", ".join(f"{k} {v:.4f}" for k, v in s["mae_by_trajectory"].items())
         print(f"{model.model} on {d.name}: MAE {s['mae']:.4f} rad over {len(logs)} logs ({by}); wrote "
               f"{out / 'summary.json'}")
+        if s["diverged"]:  # each such log scored pi rad: the MAE above is no measure of the model
+            from .bench import DIVERGED_MAE
+
+            print(f"mjfriction: the simulation diverged on {len(s['diverged'])} of {len(logs)} logs (each scored "
+                  f"{DIVERGED_MAE:.4f} rad): {', '.join(s['diverged'])}", file=sys.stderr)
+            return 1
         return 0
     if args.identify_command == "crossval":
         return _crossval(args, logs, out, pool, d, dict(models))
@@ -187,6 +195,17 @@ def run(args: argparse.Namespace) -> int:
     print(f"{args.model} on {d.name}: training MAE {model.training['mae']:.4f} rad on {len(logs)} logs after "
           f"{model.training['evaluations']} evaluations; wrote {out / 'params.json'}", file=sys.stdout)
     return 0
+
+
+def _check_physics_dt(h: float | None, logs) -> None:
+    """``--physics-dt``: a finite step > 0 that divides every log's sample period (one line otherwise)."""
+    if h is None:
+        return
+    periods = sorted({float(lg.dt) for lg in logs})
+    if not (math.isfinite(h) and h > 0.0) or any(
+            abs(round(p / h) * h - p) > 1e-9 * p or round(p / h) < 1 for p in periods):
+        raise ConfigError("--physics-dt", "a physics step in s that divides every log's sample period ("
+                          + ", ".join(f"{p:g} s" for p in periods) + ")", got=h, has_got=True)
 
 
 def _bar(total: int, desc: str):

@@ -172,6 +172,8 @@ def write_evaluation(out: str | Path, logs: list[MeasuredLog], sims: list[np.nda
             w.writerows(zip(log.t.tolist(), log.position.tolist(), q.tolist(), strict=True))
     maes = np.array([log_mae(log, q) for log, q in zip(logs, sims, strict=True)])
     summary = summarize(logs, maes, model)
+    # a log whose simulation diverged (NaN from some sample on) is scored DIVERGED_MAE: named, not hidden in a mean
+    summary["diverged"] = [log.name for log, q in zip(logs, sims, strict=True) if np.isnan(q).any()]
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
     lines = [f"# {model.model} on {len(logs)} logs", "", f"{model.source}", "",
              "| trajectory | logs | MAE (rad) |", "|---|---|---|"]

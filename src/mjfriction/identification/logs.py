@@ -284,4 +284,11 @@ def read_logs(where: str | Path) -> list[MeasuredLog]:
     if not paths:
         raise ConfigError("--logs", "a folder of logs (.json, .json.gz, .csv or run folders)", got=str(p),
                           has_got=True)
+    seen: dict[str, Path] = {}
+    for q in paths:  # log.json beside log.json.gz: one log's name twice, one of them would be lost
+        name = log_name(q) if q.is_file() else q.name
+        if name in seen:
+            raise ConfigError("--logs", f"one file per log name: '{seen[name].name}' and '{q.name}' are both "
+                              f"log '{name}'", got=str(p), has_got=True)
+        seen[name] = q
     return [read_log(q) for q in paths]

@@ -28,6 +28,7 @@ the description's value (BAM's starting value, as BAM's loader keeps it). Any ot
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -178,13 +179,15 @@ def read_model(path: str | Path, actuator: Description | None = None) -> BenchMo
                           has_got="model" in doc, file=file)
     d = _description(doc.get("actuator"), actuator, file)
     terms = MODELS[model]
+    for k in doc:  # an unknown field first: a misspelt key is named as it is written, with what it may mean
+        if k not in terms and k not in BAM_KEYS and k not in ("model", "actuator"):
+            close = difflib.get_close_matches(k, [*terms, *BAM_KEYS], n=1)
+            hint = f"; did you mean '{close[0]}'?" if close else ""
+            raise ConfigError(k, f"a field of BAM's {model} ({', '.join(terms)}) or of its actuator "
+                              f"({', '.join(BAM_KEYS)}){hint}", file=file)
     missing = [k for k in terms if k not in doc]
     if missing:
         raise ConfigError(missing[0], f"a parameter of BAM's {model}", file=file)
-    for k in doc:
-        if k not in terms and k not in BAM_KEYS and k not in ("model", "actuator"):
-            raise ConfigError(k, f"a field of BAM's {model} ({', '.join(terms)}) or of its actuator "
-                              f"({', '.join(BAM_KEYS)})", file=file)
     try:  # through the law's declared limits, as a scenario's [friction] table
         law = make_law({"law": ExtendedFriction.name, **{k: doc[k] for k in terms},
                         "directional": model in ("m5", "m6")}, "")
