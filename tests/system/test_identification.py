@@ -285,12 +285,44 @@ def test_fit_resumes_and_repeats_with_its_seed(tmp_path):
 
     logs = [lg for lg in read_logs(LOGS) if lg.kp == 32.0 and lg.length == 0.1][:2]
     a = fit(logs, "m1", description=STS, out=tmp_path / "a", budget=16, seed=3, popsize=8)
-    b = fit(logs, "m1", description=STS, out=tmp_path / "a", budget=24, seed=3, popsize=8)
+    done = []
+    b = fit(logs, "m1", description=STS, out=tmp_path / "a", budget=24, seed=3, popsize=8,
+            progress=lambda n, total, best: done.append(n))
+    assert done[0] == 17  # the first evaluation of the second call is the 17th: the 16 before were replayed
     rows = (tmp_path / "a" / "history.csv").read_text().strip().splitlines()
     assert [int(r.split(",")[0]) for r in rows[1:]] == list(range(1, 25))
     assert b.training["mae"] <= a.training["mae"]
     c = fit(logs, "m1", description=STS, out=tmp_path / "c", budget=24, seed=3, popsize=8)
     assert c.law == b.law and c.actuator == b.actuator
+
+
+@pytest.mark.slow
+def test_a_fit_folder_holds_data_only(tmp_path):
+    """The resume state is JSON (the settings key and the evaluations) and the optimiser is replayed from
+    history.csv: a crafted ``fit_state.pkl`` in the folder is never unpickled, and a history edited by hand is
+    refused in one line naming it. Mutation caught: the state unpickled from --out (a crafted file ran code)."""
+    import pickle
+
+    from mjfriction.errors import ConfigError
+    from mjfriction.identification.fit import fit
+
+    class Boom:
+        def __reduce__(self):
+            return (exec, ("raise SystemExit('unpickled')",))
+
+    logs = [lg for lg in read_logs(LOGS) if lg.kp == 32.0 and lg.length == 0.1][:1]
+    out = tmp_path / "f"
+    out.mkdir()
+    (out / "fit_state.pkl").write_bytes(pickle.dumps(Boom()))
+    fit(logs, "m1", description=STS, out=out, budget=8, seed=3, popsize=4)
+    state = json.loads((out / "fit_state.json").read_text())
+    assert state["evaluations"] == 8 and set(state) == {"format", "key", "evaluations"}
+    lines = (out / "history.csv").read_text().splitlines()
+    cells = lines[3].split(",")
+    cells[2] = repr(float(cells[2]) * 1.001)  # a point moved
+    (out / "history.csv").write_text("\n".join(lines[:3] + [",".join(cells)] + lines[4:]) + "\n")
+    with pytest.raises(ConfigError, match="history.csv"):
+        fit(logs, "m1", description=STS, out=out, budget=12, seed=3, popsize=4)
 
 
 @pytest.mark.slow

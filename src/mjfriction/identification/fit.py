@@ -24,7 +24,6 @@ import dataclasses
 import hashlib
 import json
 import math
-import pickle
 import typing
 from collections.abc import Callable
 from pathlib import Path
@@ -214,24 +213,22 @@ def fit(logs: list[MeasuredLog], model: str, out: str | Path, *, description: De
     out.mkdir(parents=True, exist_ok=True)
     span = space.upper - space.lower
     x0 = (space.point(start) - space.lower) / span if start is not None else np.full(len(space.names), 0.5)
-    settings = {"model": model, "seed": seed, "popsize": popsize, "budget": budget, "physics_dt": physics_dt,
+    settings = {"model": model, "seed": seed, "popsize": popsize, "physics_dt": physics_dt,
                 "logs": [log.name for log in logs], "x0": x0.round(12).tolist(), "names": list(space.names),
                 "base": dataclasses.asdict(space.actuator), "held": held,
                 "lower": space.lower.tolist(), "upper": space.upper.tolist()}
     key = hashlib.sha1(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:16]
-    state_file, hist_file = out / "fit_state.pkl", out / "history.csv"
-    es, best, n_done = None, (math.inf, None), 0
-    if state_file.is_file():
-        saved = pickle.loads(state_file.read_bytes())
-        if saved.get("key") == key:
-            es, best, n_done = saved["es"], saved["best"], saved["evaluations"]
-    fresh = es is None
+    state_file, hist_file = out / "fit_state.json", out / "history.csv"
+    opts = {"bounds": [0.0, 1.0], "seed": seed, "verbose": -9, "CMA_stds": None}
+    if popsize:
+        opts["popsize"] = popsize
+    # from a given model, a narrower search around it (0.1 of every range) than from the middle (0.25)
+    es = cma.CMAEvolutionStrategy(x0.tolist(), 0.1 if start is not None else 0.25, opts)
+    best, n_done = (math.inf, None), 0
+    if _state_key(state_file) == key and hist_file.is_file():  # resume: the optimiser replayed from the history
+        best, n_done = _replay(es, hist_file, space, span, start is not None)
+    fresh = n_done == 0
     if fresh:
-        opts = {"bounds": [0.0, 1.0], "seed": seed, "verbose": -9, "CMA_stds": None}
-        if popsize:
-            opts["popsize"] = popsize
-        # from a given model, a narrower search around it (0.1 of every range) than from the middle (0.25)
-        es = cma.CMAEvolutionStrategy(x0.tolist(), 0.1 if start is not None else 0.25, opts)
         with open(hist_file, "w", newline="", encoding="utf-8") as f:
             csv.writer(f).writerow(["evaluation", "mae_rad", *space.names])
     with Evaluator(logs, workers=workers, physics_dt=physics_dt, executor=executor, address=address) as ev:
@@ -241,6 +238,7 @@ def fit(logs: list[MeasuredLog], model: str, out: str | Path, *, description: De
             n_done, best = 1, (e, x)
             with open(hist_file, "a", newline="", encoding="utf-8") as f:
                 csv.writer(f).writerow([1, repr(e), *[repr(float(v)) for v in x]])
+            _write_state(state_file, key, n_done)
         while n_done < budget:
             xs = es.ask()
             scores, rows = [], []
@@ -257,9 +255,7 @@ def fit(logs: list[MeasuredLog], model: str, out: str | Path, *, description: De
             es.tell(xs, scores)
             with open(hist_file, "a", newline="", encoding="utf-8") as f:
                 csv.writer(f).writerows(rows)
-            tmp = state_file.with_suffix(".tmp")
-            tmp.write_bytes(pickle.dumps({"key": key, "es": es, "best": best, "evaluations": n_done}))
-            tmp.replace(state_file)
+            _write_state(state_file, key, n_done)
     m = space.build(best[1])
     extra = f" --free {' '.join(free)}" if free else ""
     m = dataclasses.replace(m, source=f"mjfriction identify fit --model {model} --actuator {description.name} --seed "
@@ -270,3 +266,54 @@ def fit(logs: list[MeasuredLog], model: str, out: str | Path, *, description: De
     write_model(out / "params.json", m)
     return m
 
+
+STATE_FORMAT = 1
+"""``fit_state.json``'s format: the fit's settings key and its evaluations; the optimiser itself is not stored but
+replayed from ``history.csv`` (CMA-ES is deterministic in its seed and the scores it is told), so the folder
+holds data only: nothing in it is run."""
+
+
+def _state_key(path: Path) -> str | None:
+    """The settings key of a fit folder's state (None where there is none, or it is not this format)."""
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    return doc.get("key") if isinstance(doc, dict) and doc.get("format") == STATE_FORMAT else None
+
+
+def _write_state(path: Path, key: str, evaluations: int) -> None:
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps({"format": STATE_FORMAT, "key": key, "evaluations": evaluations}) + "\n",
+                   encoding="utf-8")
+    tmp.replace(path)
+
+
+def _replay(es, hist_file: Path, space, span, started: bool) -> tuple[tuple[float, np.ndarray | None], int]:
+    """Tell ``es`` the recorded generations of ``hist_file`` again (each asked point checked against the
+    recorded one, to the last bit); returns the best (score, point) and the evaluations replayed. A history
+    that does not replay (edited, or cut inside a generation) is refused naming the file."""
+    with open(hist_file, newline="", encoding="utf-8") as f:
+        rows = list(csv.reader(f))[1:]
+    try:
+        scores = [float(r[1]) for r in rows]
+        points = [np.array([float(v) for v in r[2:]]) for r in rows]
+    except (IndexError, ValueError):
+        raise ConfigError("", "a history.csv of this fit (a row is not numbers); remove the folder to start over",
+                          file=str(hist_file)) from None
+    best, n = (math.inf, None), 0
+    if started and rows:
+        best, n = (scores[0], points[0]), 1
+    while n < len(rows):
+        xs = es.ask()
+        chunk = range(n, n + len(xs))
+        if chunk.stop > len(rows) or any(not np.array_equal(space.lower + np.asarray(z) * span, points[i])
+                                         for z, i in zip(xs, chunk, strict=True)):
+            raise ConfigError("", "a history.csv this fit's optimiser replays (the folder holds another run's "
+                              "points); remove the folder to start over", file=str(hist_file))
+        es.tell(xs, [scores[i] for i in chunk])
+        for i in chunk:
+            if scores[i] < best[0]:
+                best = (scores[i], points[i])
+        n = chunk.stop
+    return best, n
