@@ -91,3 +91,21 @@ def test_a_diverged_replay_is_named_and_exits_non_zero(capsys, one_log):
     assert code == 1 and "diverged on 1 of 1 logs" in out.err and first.name.removesuffix(".json.gz") in out.err
     summary = json.loads((one_log.parent / "out" / "summary.json").read_text())
     assert summary["diverged"] == [first.name.removesuffix(".json.gz")]
+
+
+def test_a_log_without_its_supply_is_refused_or_takes_the_file_s_and_says_so(capsys, one_log, tmp_path):
+    """An STS3215 log without ``vin``: refused naming the log and the key (it ran at the description's 12 V,
+    0.065 rad off on average where BAM's STS3215 is 7.4 V, exit 0); with ``plant.vin`` in the params file it
+    runs at that supply and says so. Mutation caught: another servo's default supply used silently."""
+    first = next(one_log.iterdir())
+    doc = json.loads(gzip.decompress(first.read_bytes()))
+    del doc["vin"]
+    first.write_bytes(gzip.compress(json.dumps(doc).encode()))
+    code, out = _evaluate(capsys, one_log, M1)
+    assert code == 2 and "key 'vin'" in out.err and first.name in out.err and "12 V" in out.err
+    fit = json.loads(M1.read_text())
+    fit["plant"]["vin"] = 7.4
+    with_vin = tmp_path / "with_vin.json"
+    with_vin.write_text(json.dumps(fit))
+    code, out = _evaluate(capsys, one_log, with_vin)
+    assert code == 0 and "1 of 1 logs give no supply" in out.err and "7.4 V" in out.err

@@ -38,7 +38,8 @@ MODES = ("voltage", "current_pd", "torque_pd")
 
 SETTINGS: dict[str, tuple[str, str, tuple[str, ...]]] = {
     # name: (unit, meaning, modes that use it)
-    "vin": ("V", "supply voltage (a log's vin overrides; current_pd: the maximum voltage)", ("voltage", "current_pd")),
+    "vin": ("V", "supply voltage (voltage mode: a log's own, or a params file's; current_pd: the maximum voltage; "
+            "an exported servo's supply)", ("voltage", "current_pd")),
     "kp": ("1", "firmware P gain where a log declares none (voltage: firmware units; current_pd: A/rad; "
            "torque_pd: N·m/rad)", MODES),
     "error_gain": ("1/rad", "duty cycle per rad of error and per unit of kp", ("voltage",)),

@@ -18,6 +18,7 @@ import mujoco
 import numpy as np
 
 from ..actuators.actuator import Actuator
+from ..errors import ConfigError
 from ..friction import FrictionLaw
 from ..plants.servo_pendulum import ServoPendulum, ServoPendulumParams
 from .logs import MeasuredLog
@@ -28,12 +29,20 @@ __all__ = ["Actuator", "bench_params", "simulate_log", "simulate_logs", "log_mae
 
 def bench_params(log: MeasuredLog, actuator: Actuator) -> ServoPendulumParams:
     """The bench of ``log`` (mass, arm mass, length, kp, supply, damping, first sample) with ``actuator``."""
-    from_log = log.vin if actuator.mode == "voltage" else None  # BAM's PD firmwares take their own supply
-    vin = actuator.vin if actuator.vin is not None else from_log if from_log is not None else actuator.default_vin
-    if vin is None:
-        if actuator.mode != "torque_pd":
-            raise ValueError(f"{log.path}: the log has no vin; give the actuator's supply voltage")
-        vin = 0.0
+    if actuator.mode == "voltage":  # the supply the log ran at, or the params file's: never another servo's default
+        vin = actuator.vin if actuator.vin is not None else log.vin
+        if vin is None:
+            default = f" (the description's {actuator.default_vin:g} V is no measured supply of this log)" \
+                if actuator.default_vin else ""
+            raise ConfigError("vin", "the supply the log ran at (its vin field), or plant.vin in the params file"
+                              + default, file=str(log.path))
+    else:  # BAM's PD firmwares take their own supply (the description's, where the file gives none)
+        vin = actuator.vin if actuator.vin is not None else actuator.default_vin
+        if vin is None:
+            if actuator.mode != "torque_pd":
+                raise ConfigError("vin", "the actuator's supply voltage (plant.vin in the params file)",
+                                  file=str(log.path))
+            vin = 0.0
     damping = actuator.damping if actuator.damping is not None else \
         log.damping if log.damping is not None else actuator.default_damping
     return ServoPendulumParams(

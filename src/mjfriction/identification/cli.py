@@ -159,6 +159,10 @@ def run(args: argparse.Namespace) -> int:
 
         model = models[0][1]
         _check_physics_dt(args.physics_dt, logs)
+        unsupplied = [lg.name for lg in logs if lg.vin is None]
+        if unsupplied and model.actuator.mode == "voltage" and model.actuator.vin is not None:
+            print(f"note: {len(unsupplied)} of {len(logs)} logs give no supply: they run at the params file's "
+                  f"plant.vin, {model.actuator.vin:g} V", file=sys.stderr)
         with Evaluator(logs, physics_dt=args.physics_dt, **pool) as ev:
             sims = ev.simulate(model)
         s = write_evaluation(out, logs, sims, model)
