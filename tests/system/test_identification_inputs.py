@@ -109,3 +109,21 @@ def test_a_log_without_its_supply_is_refused_or_takes_the_file_s_and_says_so(cap
     with_vin.write_text(json.dumps(fit))
     code, out = _evaluate(capsys, one_log, with_vin)
     assert code == 0 and "1 of 1 logs give no supply" in out.err and "7.4 V" in out.err
+
+
+@pytest.mark.parametrize("field", ["error_gain_ratio", "max_velocity"])
+def test_a_bam_field_bam_ignores_for_that_actuator_is_refused(capsys, one_log, tmp_path, field):
+    """BAM's published MX-64 M1 with ``error_gain_ratio`` or ``max_velocity`` added: BAM's loader skips a field
+    its MXActuator has no parameter for, so the file's model in BAM has none; ours refuses it in one line
+    naming the field and what BAM's MX-64 reads (it applied it: 0.164 rad mean off BAM). Every published file
+    of BAM's table still reads. Mutation caught: a field applied that BAM ignores."""
+    from mjfriction.identification.model import read_model
+
+    doc = json.loads((ROOT / "data" / "bam_published" / "mx64" / "m1.json").read_text())
+    doc[field] = 2.0
+    bad = tmp_path / "mx64_m1.json"
+    bad.write_text(json.dumps(doc))
+    code, out = _evaluate(capsys, one_log, bad)
+    assert code == 2 and f"key '{field}'" in out.err and "kt, R, armature, q_offset" in out.err
+    for published in sorted((ROOT / "data" / "bam_published").glob("*/m*.json")):
+        read_model(published)

@@ -88,6 +88,7 @@ class Description:
     aliases: tuple[str, ...] = ()
     path: str = ""
     derivation: dict[str, float] = field(default_factory=dict)
+    bam_parameters: tuple[str, ...] | None = None  # the constants BAM's actuator class reads from a BAM file
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -208,12 +209,20 @@ def load_description(path: str | Path) -> Description:
         if f not in search:
             raise ConfigError("fit.free", f"constants with a [search] range ({', '.join(search)})", got=f,
                               has_got=True, file=file)
+    bam = fit.get("bam_parameters")
+    if bam is not None:
+        if not isinstance(bam, list) or not all(isinstance(f, str) and f in SETTINGS and mode in SETTINGS[f][2]
+                                                for f in bam):
+            raise ConfigError("fit.bam_parameters", f"a list of constants the {mode} firmware uses (those BAM's "
+                              "actuator class has as parameters)", got=bam, has_got=True, file=file)
+        bam = tuple(bam)
     sources = doc["sources"]
     if not isinstance(sources, dict) or not all(isinstance(v, str) and v for v in sources.values()):
         raise ConfigError("sources", "a table of non-empty strings", file=file)
     needed = [f"{'motor' if k in _MOTOR else 'firmware'}.{k}" for k in values] + ["firmware.mode"]  # source_of's
     needed += [f"search.{k}" for k in search] + [f"derivation.{k}" for k in derivation]
     needed += ["search.friction"] if friction_search else []
+    needed += ["fit.bam_parameters"] if bam is not None else []
     for key in needed:
         if key not in sources:
             raise ConfigError(f"sources.\"{key}\"", "where the value comes from (a paper, a manual, a measurement, "
@@ -224,7 +233,7 @@ def load_description(path: str | Path) -> Description:
     return Description(name=name, title=str(doc.get("title", name)), family=str(doc.get("family", "")), mode=mode,
                        values=values, search=search, friction_search=friction_search, free=tuple(free),
                        sources=dict(sources), source=str(doc.get("source", "")), aliases=tuple(aliases), path=file,
-                       derivation=derivation)
+                       derivation=derivation, bam_parameters=bam)
 
 
 def descriptions_dir() -> Path:

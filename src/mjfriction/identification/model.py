@@ -193,6 +193,12 @@ def read_model(path: str | Path, actuator: Description | None = None) -> BenchMo
                         "directional": model in ("m5", "m6")}, "")
     except ConfigError as e:
         raise e.with_file(file) from None
+    if d.bam_parameters is not None:  # BAM's loader skips a field its actuator has no parameter for: not silently
+        reads = [k for k in BAM_KEYS if BAM_KEYS[k] in d.bam_parameters]
+        for k in doc:
+            if k in BAM_KEYS and k not in reads:
+                raise ConfigError(k, f"a field BAM's {d.title} reads ({', '.join(reads)}): BAM's loader skips "
+                                  f"'{k}' for this actuator, so the file's model in BAM has none", file=file)
     act = _actuator(d, {k: v for k, v in doc.items() if k in BAM_KEYS}, file, "", names=BAM_KEYS)
     return BenchModel(model=model, law=law, actuator=act,
                       source=f"BAM published file {p.name} (actuator {doc.get('actuator', '?')})")
