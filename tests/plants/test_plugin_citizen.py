@@ -18,9 +18,10 @@ import numpy as np
 import pytest
 
 from mjfriction import params as params_mod
+from mjfriction.actuators.firmware import MODE_KEYS
 from mjfriction.engine import load_plugin, plugin_config
 from mjfriction.engine.export import attach_law, attach_servo
-from mjfriction.engine.tables import HEADER, KERNELS, header_text, servo_keys
+from mjfriction.engine.tables import HEADER, KERNELS, header_text
 from mjfriction.errors import ConfigError
 from mjfriction.friction import Classical, LuGre
 from mjfriction.plants.servo_pendulum import ServoPendulumParams
@@ -101,7 +102,7 @@ def _servo_spec(h, period=0.005, **changes):
 
 
 def _servo_cases():
-    keys = servo_keys()["voltage"]
+    keys = MODE_KEYS["voltage"]
     for f in dataclasses.fields(ServoPendulumParams):
         if f.name in keys and f.name not in ("vin",) and _past(f.metadata["mjf"]) is not None:
             yield f.name, _past(f.metadata["mjf"])

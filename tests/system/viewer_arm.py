@@ -20,6 +20,24 @@ from PIL import ImageGrab
 import mjfriction
 
 
+def _yellow(image) -> int:
+    """The pixels of the arm's links (rgba 0.95 0.75 0.2) in a screenshot."""
+    p = np.asarray(image.convert("RGB"), dtype=int)
+    return int(((p[..., 0] > 150) & (p[..., 1] > 100) & (p[..., 2] < 90)).sum())
+
+
+def _drawn(viewer, deadline_s: float = 60.0):
+    """A screenshot once the viewer's render thread has drawn the arm (synced and grabbed again until its links
+    show, or the deadline passes: the test then fails on the picture)."""
+    end = time.monotonic() + deadline_s
+    while True:
+        viewer.sync()
+        image = ImageGrab.grab(xdisplay=None)
+        if _yellow(image) > 200 or time.monotonic() > end:
+            return image
+        time.sleep(0.05)
+
+
 def main(path: str, shot: str) -> None:
     mjfriction.load_plugin()
     m = mujoco.MjModel.from_xml_path(path)
@@ -41,10 +59,7 @@ def main(path: str, shot: str) -> None:
                 worst = max(worst, float(np.abs(d.qpos - q0).max()))
             viewer.sync()
             frames += 1
-        time.sleep(0.5)
-        viewer.sync()
-        time.sleep(0.5)
-        image = ImageGrab.grab(xdisplay=None)
+        image = _drawn(viewer)
         image.crop(image.getbbox()).save(shot)  # the drawn part of the window (the sky is black)
         print(json.dumps({"time": d.time, "worst": worst, "steps": steps, "frames": frames,
                           "finite": bool(np.all(np.isfinite(d.qpos)))}), flush=True)

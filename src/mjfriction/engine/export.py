@@ -10,22 +10,14 @@ from __future__ import annotations
 
 import mujoco
 
+from ..actuators.firmware import MODE_KEYS
 from . import PLUGIN, load_plugin, plugin_config
 
-__all__ = ["attach_law", "instance_config", "attach_servo", "plugin_spec", "servo_spec", "SERVO", "servo_keys"]
+__all__ = ["attach_law", "instance_config", "attach_servo", "plugin_spec", "servo_spec", "SERVO"]
 
 SERVO = "mjfriction.servo"
 """The registered name of the servo-firmware actuator plugin."""
 
-
-
-def servo_keys() -> dict[str, tuple[str, ...]]:
-    """The firmware constants each mode reads (:data:`mjfriction.actuators.firmware.MODE_KEYS`, from the actuator
-    descriptions' settings), besides ``mode``, ``period``, ``latency`` and ``start``; the library refuses a key
-    its mode does not use."""
-    from ..actuators.firmware import MODE_KEYS
-
-    return dict(MODE_KEYS)
 
 
 def attach_law(spec: mujoco.MjSpec, joint: str, law, name: str,
@@ -91,7 +83,7 @@ def attach_servo(spec: mujoco.MjSpec, joint: str, firmware, period: float, goal:
     config = {"mode": firmware.mode, "period": repr(float(period)), "start": start}
     if latency:
         config["latency"] = repr(float(latency))
-    config.update({k: repr(float(getattr(firmware, k))) for k in servo_keys()[firmware.mode]})
+    config.update({k: repr(float(getattr(firmware, k))) for k in MODE_KEYS[firmware.mode]})
     p = _instance(spec, SERVO, name, config)
     for actuator in (goal, enable):
         if actuator is not None:

@@ -45,10 +45,7 @@ def export_scenario(path, overrides=(), out=None, plugins=(), native: bool = Fal
             from .export import servo_spec
 
             period = float(sc.run.control_period)
-            try:
-                spec = servo_spec(plant, period)
-            except ValueError as e:
-                raise ConfigError("run.control_period", str(e), file=str(sc.path)) from None
+            spec = servo_spec(plant, period)
             notes.append(f"the firmware ({plant.params.mode} mode, kp {plant.params.kp:g}) is the servo plugin's, "
                          f"updating every {period:g} s: the control 'motor' is the goal (rad), 'emf' the torque "
                          "enable (1/0); after a reset its goal limiter starts at 0 rad, as the testbed's bench")

@@ -21,17 +21,13 @@ from pathlib import Path
 
 import mujoco
 
+from ..actuators.firmware import MODE_KEYS
 from ..errors import ConfigError
 from .export import attach_law, attach_servo
 
-__all__ = ["ServoFit", "read_servo", "put_servo", "export_robot", "SERVO_CONTROLS"]
+__all__ = ["ServoFit", "read_servo", "put_servo", "export_robot"]
 
-SERVO_CONTROLS = ("goal", "enable")
-"""The controls a servo adds on joint J, in this order: ``J_goal`` (rad) and ``J_enable`` (1 on, 0 off); its
-friction actuator ``J_friction`` follows them."""
-
-_FIRMWARE_FIELDS = ("mode", "error_gain", "error_gain_ratio", "max_duty", "goal_rate", "kt", "R", "current_limit",
-                    "max_current", "max_torque", "torque_ratio", "ff_coulomb", "ff_viscous")
+_ROBOT_SETS = ("kp", "vin", "damping")  # the firmware constants a robot's servo takes from the call, not the fit
 
 
 @dataclass(frozen=True)
@@ -83,8 +79,8 @@ def read_servo(params, *, kp: float, period: float, vin: float | None = None, ac
         raise ConfigError("plant.latency", f"a whole number of firmware periods of {period:g} s (or give --period "
                           "a divisor of it)", file=str(params), got=a.latency, has_got=True)
     damping = a.damping if a.damping is not None else a.default_damping
-    firmware = types.SimpleNamespace(**{k: getattr(a, k) for k in _FIRMWARE_FIELDS}, kp=kp, vin=supply or 0.0,
-                                     damping=damping)
+    fit = {k: getattr(a, k) for k in MODE_KEYS[a.mode] if k not in _ROBOT_SETS}
+    firmware = types.SimpleNamespace(mode=a.mode, **fit, kp=kp, vin=supply or 0.0, damping=damping)
     return ServoFit(path=str(params), law=bench.law, firmware=firmware, armature=float(a.armature),
                     latency=float(a.latency), description=a.name, q_offset=float(a.q_offset))
 

@@ -19,7 +19,7 @@ import sys
 import typing
 from pathlib import Path
 
-__all__ = ["KERNELS", "SERVO_ONLY", "servo_keys", "header_text", "HEADER", "write"]
+__all__ = ["KERNELS", "SERVO_ONLY", "header_text", "HEADER", "write"]
 
 HEADER = Path(__file__).with_name("generated") / "params.h"
 
@@ -27,10 +27,10 @@ KERNELS = ("tustin", "classical", "stribeck", "karnopp", "lugre", "dahl", "modif
 """The laws with a kernel in the library, in the order of their codes (1, 2, ...)."""
 
 SERVO_ONLY = {
-    # key: (unit, meaning, min, exclusive_min, modes; None: every mode)
-    "period": ("s", "the firmware's sample period (a whole number of physics steps)", 0.0, True, None),
+    # key: (unit, meaning, min, exclusive_min); every mode reads it
+    "period": ("s", "the firmware's sample period (a whole number of physics steps)", 0.0, True),
     "latency": ("s", "command latency: the goal reaches the loop this long after it was sent (a whole number of "
-                "periods)", 0.0, False, None),
+                "periods)", 0.0, False),
 }
 """The servo plugin's keys that are not a bench parameter (:class:`~mjfriction.plants.servo_pendulum.
 ServoPendulumParams` declares the others)."""
@@ -39,14 +39,6 @@ _POSITIVE_IN_PLUGIN = ("vin",)  # the firmware divides by it where its mode uses
 START = ("position", "zero")
 """The servo's ``start``: after a reset its rate-limited goal starts at the joint's position (a robot's), or at 0
 (BAM's bench, what the identification replays)."""
-
-
-def servo_keys() -> dict[str, tuple[str, ...]]:
-    """The firmware constants each mode reads, besides ``mode``, ``period``, ``latency`` and ``start``
-    (:data:`mjfriction.actuators.firmware.MODE_KEYS`)."""
-    from ..actuators.firmware import MODE_KEYS
-
-    return dict(MODE_KEYS)
 
 
 def _camel(name: str) -> str:
@@ -73,7 +65,7 @@ def _spec(name: str, meta: dict, tp) -> str:
 def header_text() -> str:
     """The text of ``generated/params.h``."""
     from ..actuators.description import MODES
-    from ..actuators.firmware import FEED_FORWARD
+    from ..actuators.firmware import FEED_FORWARD, MODE_KEYS
     from ..plants.servo_pendulum import ServoPendulumParams
     from ..registry import LAWS, load
 
@@ -116,7 +108,7 @@ def header_text() -> str:
         lines.append(f'  {{"{name}", LAW_{name.upper()}, {cls.n_state}, {len(fields)},\n    {{{specs}}},\n'
                      f"    {len(ordered)}, {{{pairs}}}, {one_c}}},")
     lines += ["};", "#define NLAWS ((int)(sizeof(LAWS) / sizeof(LAWS[0])))", ""]
-    keys = servo_keys()
+    keys = MODE_KEYS
     meta = {f.name: f.metadata.get("mjf", {}) for f in dataclasses.fields(ServoPendulumParams)}
     every = ["period", "latency"] + [k for k in dict.fromkeys(k for m in MODES for k in keys[m])]
     lines += ["// the servo's numeric keys; modes: bit i set where mode i (voltage, current_pd, torque_pd) reads it;",
@@ -132,7 +124,7 @@ def header_text() -> str:
               "} ServoValues;", "", "static const ServoKey SERVO_TABLE[NSERVO] __attribute__((unused)) = {"]
     for k in every:
         if k in SERVO_ONLY:
-            _, _, lo, excl, modes = SERVO_ONLY[k]
+            _, _, lo, excl = SERVO_ONLY[k]
             m = dict(min=lo, exclusive_min=excl)
             bits = (1 << len(MODES)) - 1
         else:
