@@ -116,21 +116,24 @@ def test_another_servo_s_firmware_is_measurably_wrong_on_bam_s_logs():
 
 @pytest.mark.parametrize("actuator", ["erob80_50", "mx64"])
 def test_the_compiled_replay_equals_the_python_firmware_for_every_mode(actuator):
-    """The compiled replay and the Python reference (Firmware.update, one mj_step loop) give the same doubles
+    """The C bench and the Python reference (Firmware.update, one mj_step loop) give the same angles to round-off
     on the current-PD eRob, the voltage MX-64, the torque-PD Go1 and the voltage mode with a current limit.
     Mutation caught: an operation reordered in the kernel, the PD damping's sqrt(kp) dropped in one path."""
     logs, m = _synthetic(actuator, "m1")
     lg = logs[3]
-    np.testing.assert_array_equal(simulate_log(lg, m.law, m.actuator), simulate_log(lg, m.law, m.actuator,
-                                                                                    compiled=False))
+
+    def same(actuator):
+        np.testing.assert_allclose(simulate_log(lg, m.law, actuator), simulate_log(lg, m.law, actuator,
+                                                                                   compiled=False),
+                                   rtol=0, atol=1e-12)  # test_identification.ROUND_OFF: the gravity's last bit
+    same(m.actuator)
     other = find("unitree_go1").actuator(armature=0.01) if actuator == "mx64" else \
         dataclasses.replace(m.actuator, current_limit=0.0)
     if actuator == "mx64":
         limited = dataclasses.replace(m.actuator, current_limit=0.5)
-        np.testing.assert_array_equal(simulate_log(lg, m.law, limited), simulate_log(lg, m.law, limited,
-                                                                                     compiled=False))
-        assert not np.array_equal(simulate_log(lg, m.law, limited), simulate_log(lg, m.law, m.actuator))
-    np.testing.assert_array_equal(simulate_log(lg, m.law, other), simulate_log(lg, m.law, other, compiled=False))
+        same(limited)
+        assert np.max(np.abs(simulate_log(lg, m.law, limited) - simulate_log(lg, m.law, m.actuator))) > 1e-6
+    same(other)
 
 
 def test_every_file_bam_publishes_reads_field_by_field():

@@ -118,42 +118,53 @@ def test_published_files_read_as_our_laws_and_roundtrip_through_params_json(tmp_
     assert doc["friction"]["law"] == "extended" and doc["units"]["plant.kt"] == "N·m/A"
 
 
-def test_compiled_bench_equals_the_python_bench_bit_for_bit():
-    """The load-dependent law through the compiled callback and through the Python reference: the same
-    simulated angles on measured logs of every trajectory type. Mutation caught: the drive and external
-    torques swapped or taken after the friction in either path."""
+def test_compiled_friction_equals_the_python_law_bit_for_bit():
+    """The load-dependent law through the engine plugin and through the Python law, both stepped by MuJoCo (the
+    reference loop): the same simulated angles on measured logs of every trajectory type. Mutation caught: the
+    drive and external torques swapped or taken after the friction in either path."""
     logs = {lg.trajectory: lg for lg in read_logs(LOGS)}
     m = read_model(PUBLISHED / "m6.json")
     for lg in logs.values():
-        a = simulate_log(lg, m.law, m.actuator, native=True)
+        a = simulate_log(lg, m.law, m.actuator, native=True, compiled=False)
         b = simulate_log(lg, m.law, m.actuator, native=False)
         np.testing.assert_array_equal(a, b)
 
 
-def test_the_compiled_replay_equals_the_python_loop_bit_for_bit():
-    """:mod:`mjfriction.identification.replay` (firmware and mj_step in one compiled loop) against
-    simulate_log's Python loop, both on the compiled friction: every trajectory type; with the compensator's
-    feed-forward and four physics steps per sample; on a diverging candidate (the same NaN from the same
-    sample); and through simulate_logs, whose logs of one bench share a compiled model (retuned between
-    them). Mutations caught: the limiter's min/max swapped, the enable not applied to the motor, the
-    feed-forward's sign, the voltage held for one sub-step only, a stale limiter state or friction state left
-    from the previous log of a shared model."""
+ROUND_OFF = 1e-12
+"""rad: how far the C bench may be from MuJoCo stepping the bench. Only the gravity torque differs: MuJoCo's
+RNE gives it through the body's rotation and the subtree's centre of mass, the bench as G sin(q + q_offset), one
+ulp apart at about two probes in three (tests/system/test_bench.py measures it); over a log that stays near
+1e-16 rad unless a stick or slip decision flips, which this bound would catch."""
+
+
+def test_the_c_bench_equals_the_reference_loop():
+    """The C bench (identification/replay.py: firmware, friction and MuJoCo's Euler step of the 1-dof bench in
+    one library call) against simulate_log's loop over mj_step: every trajectory type, to round-off; with the
+    compensator's feed-forward and four physics steps per sample; on a diverging candidate (NaN from the same
+    sample); and through simulate_logs, whose logs of one bench share a compiled model in the reference. Mutations
+    caught: the limiter's min/max swapped, the enable not applied to the motor, the feed-forward's sign, the
+    voltage held for one sub-step only, the law's state at rest not the law's (M1 starting in slip), a stale
+    limiter or friction state left from the previous log."""
     from mjfriction.identification.bench import simulate_logs
 
     logs = list({lg.trajectory: lg for lg in read_logs(LOGS)}.values())
-    m = read_model(PUBLISHED / "m6.json")
-    shared = simulate_logs(logs + logs[::-1], m.law, m.actuator)
-    for lg, q in zip(logs + logs[::-1], shared, strict=True):
-        np.testing.assert_array_equal(q, simulate_log(lg, m.law, m.actuator, compiled=False))
+    for name in ("m1", "m6"):
+        m = read_model(PUBLISHED / f"{name}.json")
+        got = simulate_logs(logs + logs[::-1], m.law, m.actuator)
+        ref = simulate_logs(logs + logs[::-1], m.law, m.actuator, compiled=False)
+        for lg, a, b in zip(logs + logs[::-1], got, ref, strict=True):
+            np.testing.assert_allclose(a, b, rtol=0, atol=ROUND_OFF, err_msg=f"{name} {lg.name}")
     ff = dataclasses.replace(m.actuator, ff_coulomb=0.12, ff_viscous=0.03)
     for lg in logs[:2]:
-        np.testing.assert_array_equal(simulate_log(lg, m.law, ff, physics_dt=lg.dt / 4),
-                                      simulate_log(lg, m.law, ff, physics_dt=lg.dt / 4, compiled=False))
+        np.testing.assert_allclose(simulate_log(lg, m.law, ff, physics_dt=lg.dt / 4),
+                                   simulate_log(lg, m.law, ff, physics_dt=lg.dt / 4, compiled=False),
+                                   rtol=0, atol=ROUND_OFF)
     unstable = find("sts3215").actuator(kt=6.0, R=1.0, armature=1e-4)
     a = simulate_log(logs[0], m.law, unstable)
     b = simulate_log(logs[0], m.law, unstable, compiled=False)
     assert np.isnan(a).any() and not np.isnan(a[0])
-    np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(np.isnan(a), np.isnan(b))
+    np.testing.assert_allclose(a, b, rtol=1e-9, atol=ROUND_OFF)  # growing 8x a sample: the last bit grows too
 
 
 @pytest.mark.slow
@@ -288,7 +299,7 @@ def test_fit_resumes_and_repeats_with_its_seed(tmp_path):
     done = []
     b = fit(logs, "m1", description=STS, out=tmp_path / "a", budget=24, seed=3, popsize=8,
             progress=lambda n, total, best: done.append(n))
-    assert done[0] == 17  # the first evaluation of the second call is the 17th: the 16 before were replayed
+    assert done[0] == 24  # the second call's first generation ends at the 24th: the 16 before were replayed
     rows = (tmp_path / "a" / "history.csv").read_text().strip().splitlines()
     assert [int(r.split(",")[0]) for r in rows[1:]] == list(range(1, 25))
     assert b.training["mae"] <= a.training["mae"]
@@ -457,7 +468,7 @@ def test_the_logs_as_one_rollout_are_the_replay_s_doubles(name):
     pick = [lg for lg in logs if lg.mass == 0.535 and lg.length == 0.15] + [logs[0], logs[-1]]
     assert len({lg.n for lg in pick}) >= 3 and len({lg.kp for lg in pick}) >= 4 and len(pick) >= 30
     model = read_model(PUBLISHED / f"{name}.json")
-    ref = simulate_logs(pick, model.law, model.actuator)
+    ref = simulate_logs(pick, model.law, model.actuator, compiled=False)
     got = rollout_logs(pick, model.law, model.actuator, nthread=2)
     for lg, a, b in zip(pick, ref, got, strict=True):
         np.testing.assert_array_equal(b, a, err_msg=lg.name)

@@ -80,8 +80,8 @@ def has_kernel(law) -> bool:
 
 
 def _hand_over_lapack(lib: ctypes.CDLL) -> None:
-    """Give the library SciPy's LAPACK ``dgesv`` (``scipy.linalg.cython_lapack``, the function Numba's and the
-    compiled kernels' ``np.linalg.solve`` call) for the stuck set's linear system, so that the testbed's coupled
+    """Give the library SciPy's LAPACK ``dgesv`` (``scipy.linalg.cython_lapack``, the routine the Python
+    reference's ``np.linalg.solve`` calls) for the stuck set's linear system, so that the testbed's coupled
     runs keep their numbers to the last bit; without SciPy the library's own LU serves (about 1e-15 apart)."""
     try:
         from scipy.linalg import cython_lapack
@@ -100,6 +100,7 @@ def library() -> ctypes.CDLL:
     lib = ctypes.CDLL(load_plugin())
     lib.mjfriction_law_name.restype = ctypes.c_char_p
     lib.mjfriction_law_param.restype = ctypes.c_char_p
+    lib.mjfriction_servo_key.restype = ctypes.c_char_p
     return lib
 
 

@@ -28,7 +28,8 @@ from pathlib import Path
 __all__ = ["SOURCES", "LIBRARY_NAME", "LIBRARY_DIR", "build", "ensure", "stamp", "BuildError"]
 
 HERE = Path(__file__).parent
-SOURCES = tuple(HERE / f for f in ("config.c", "laws.c", "stick.c", "friction.c", "servo.c", "register.c"))
+SOURCES = tuple(HERE / f for f in ("config.c", "laws.c", "stick.c", "friction.c", "firmware.c", "servo.c", "bench.c",
+                                   "register.c"))
 """The library's C files, compiled in one call."""
 HEADERS = (HERE / "plugin.h", HERE / "generated" / "params.h")
 """What they include: the internals' header and the tables written from the Python declarations (:mod:`.tables`)."""
@@ -61,7 +62,8 @@ def _libmujoco(mujoco) -> Path:
 def stamp() -> dict:
     """What a library must have been built from to be used here: this source's digest and this MuJoCo."""
     mujoco = _mujoco()
-    digest = hashlib.sha256(b"".join(f.read_bytes() for f in (*SOURCES, *HEADERS))).hexdigest()
+    sources = b"".join(f.read_bytes() for f in (*SOURCES, *HEADERS))
+    digest = hashlib.sha256(sources + " ".join(FLAGS).encode()).hexdigest()
     return {"source_sha256": digest, "mujoco": mujoco.__version__,
             "libmujoco": _libmujoco(mujoco).name}
 

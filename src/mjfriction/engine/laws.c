@@ -16,9 +16,15 @@ int is_static(int code) {
 // ExtendedFriction.level at the loads the solve wrote (load_drive, load_external)
 static double extended_level(const ExtendedParams* p, double v) {
   double tm = p->load_drive, te = p->load_external;
-  // at rest the Stribeck factor is exactly 1 (pow(0, alpha > 0) is +0, exp(-0) is 1): a held joint's limit
-  // without the two calls
-  double stribeck = (v == 0.0 && p->alpha > 0.0) ? 1.0 : exp(-pow(fabs(v / p->dtheta_stribeck), p->alpha));
+  // the Stribeck factor without its two calls where its value cannot matter: at rest it is exactly 1 (pow(0,
+  // alpha > 0) is +0, exp(-0) is 1: a held joint's limit), and where it multiplies only zero coefficients (M1,
+  // M2: every product is +0 whatever the factor in [0, 1], the same doubles)
+  int unused = p->friction_stribeck == 0.0 && (p->directional != 0.0
+      ? p->load_friction_external_stribeck == 0.0 && p->load_friction_motor_stribeck == 0.0 &&
+        p->load_friction_external_quad == 0.0 && p->load_friction_motor_quad == 0.0
+      : p->load_friction_stribeck == 0.0);
+  double stribeck = ((v == 0.0 && p->alpha > 0.0) || unused) ? 1.0
+                                                             : exp(-pow(fabs(v / p->dtheta_stribeck), p->alpha));
   if (p->directional != 0.0) {
     double f = p->friction_base + fabs(te * p->load_friction_external - tm * p->load_friction_motor);
     f += stribeck * p->friction_stribeck;

@@ -26,7 +26,9 @@
 //   laws.c      the laws: each law's force and state update, named parameter structs
 //   stick.c     the stick solve: the friction of one or of coupled joints in a step
 //   friction.c  the friction actuator plugin ("mjfriction.friction")
+//   firmware.c  the servo firmwares: each mode's update from its constants
 //   servo.c     the servo firmware actuator plugin ("mjfriction.servo")
+//   bench.c     the identification's bench: lanes of (candidate, log) replayed in one call, on every core
 //   register.c  what MuJoCo and the Python side see (registration, introspection)
 // generated/params.h: the laws' and firmwares' parameters (names, ranges, modes), written from the Python
 // declarations (python -m mjfriction.engine.tables). Only the functions marked MJF_API leave the library.
@@ -89,6 +91,17 @@ typedef struct {
 } Work;
 void solve(int k, const int* codes, const LawParams* params, const double* v, const double* states,
            const double* a, const double* W, double h, double* f, double* next, Work* w);
+
+// firmware.c: one servo firmware (mode, constants, the gains they give)
+typedef struct {
+  int mode;        // MODE_VOLTAGE, MODE_CURRENT_PD, MODE_TORQUE_PD
+  ServoValues v;   // the constants by name (generated/params.h)
+  double duty_gain, motor_gain, emf_gain;
+} Firmware;
+double clip(double x, double lo, double hi);
+void firmware_init(Firmware* s);
+void firmware_update(const Firmware* s, double goal_smooth, double goal, double q, double dq, double period,
+                     double enable, double* out);
 
 // register.c
 int register_actuator_plugin(const char* name, int nattribute, const char* const* attributes,

@@ -20,6 +20,12 @@ MJF_API const char* mjfriction_law_param(int q, int j) {
   return (q >= 0 && q < NLAWS && j >= 0 && j < LAWS[q].nparam) ? LAWS[q].params[j].name : NULL;
 }
 
+MJF_API int mjfriction_servo_count(void) { return NSERVO; }
+
+MJF_API const char* mjfriction_servo_key(int k) { return (k >= 0 && k < NSERVO) ? SERVO_TABLE[k].spec.name : NULL; }
+
+MJF_API int mjfriction_law_width(void) { return NPARAM; }
+
 // --------------------------------------------------------------------------------------------------------
 // Registration
 

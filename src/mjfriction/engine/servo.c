@@ -17,70 +17,17 @@ enum { S_GOAL = 0, S_CMD, S_EMF, S_COUNT, S_STARTED, S_N };
 
 typedef struct {
   const mjModel* model;  // the model it was built for
-  int mode;
   int start_zero;        // start "zero": the limiter from 0 after a reset (BAM's); else from the joint's position
   int nsteps;            // physics steps per firmware period
   int nlatency;          // firmware periods of command latency
   double h;              // the physics step nsteps was found for
-  ServoValues v;         // the constants by name (generated/params.h)
-  double duty_gain, motor_gain, emf_gain;
+  Firmware fw;           // the firmware: its mode and constants (firmware.c)
   int goal_act, enable_act;  // actuator ids (-1: no enable actuator: always on)
   int qadr, dofadr;
   int seen;              // the run-time warnings given (SEEN_*)
   int pending;           // compute found an update due: its results, committed by advance
   double next[3];
 } Servo;
-
-static double clip(double x, double lo, double hi) {  // Python's min(max(x, lo), hi)
-  double y = lo > x ? lo : x;
-  return hi < y ? hi : y;
-}
-
-// Firmware.update: the next (goal_smooth, motor command, emf command) from the held goal_smooth
-static void firmware_update(const Servo* s, double goal_smooth, double goal, double q, double dq, double period,
-                            double enable, double* out) {
-  const ServoValues* v = &s->v;
-  double before = goal_smooth;
-  if (v->goal_rate > 0.0) {
-    double step = v->goal_rate * period;
-    double lo = goal_smooth - step, hi = goal_smooth + step;
-    double y = lo > goal ? lo : goal;  // max(goal, gs - step): the first argument on a tie
-    goal_smooth = hi < y ? hi : y;     // min(., gs + step)
-  } else {
-    goal_smooth = goal;
-  }
-  double g = goal_smooth;
-  out[0] = goal_smooth;
-  if (s->mode == MODE_VOLTAGE) {
-    double duty = (g - q) * s->duty_gain;
-    if (v->ff_coulomb != 0.0 || v->ff_viscous != 0.0) {
-      double r = (g - before) / period;
-      int sign = (r > 0.0) - (r < 0.0);
-      duty += v->R / v->kt * (v->ff_coulomb * sign + v->ff_viscous * r) / v->vin;
-    }
-    if (v->current_limit > 0.0) {
-      double center = v->kt * dq / v->vin;
-      double span = v->R * v->current_limit / v->vin;
-      duty = clip(duty, center - span, center + span);
-    }
-    duty = clip(duty, -v->max_duty, v->max_duty);
-    out[1] = v->vin * duty * enable;
-    out[2] = enable;
-    return;
-  }
-  if (s->mode == MODE_CURRENT_PD) {
-    double amps = (g - q) * v->kp - v->damping * sqrt(v->kp) * dq;
-    amps = clip(amps, -v->max_current, v->max_current) * enable;
-    double bound = v->kt / v->R * v->vin;
-    double emf = v->kt * v->kt * dq / v->R;
-    out[1] = clip(v->kt * amps, -bound - emf, bound - emf);
-    out[2] = 0.0;
-    return;
-  }
-  double tau = (g - q) * v->kp * v->torque_ratio - v->damping * dq;
-  out[1] = clip(tau, -v->max_torque, v->max_torque) * enable;
-  out[2] = 0.0;
-}
 
 // a choice key of the servo: its index in `choices`, -1 after a message
 static int servo_choice(const mjModel* m, int instance, const char* who, const char* key, const char* choices,
@@ -99,11 +46,12 @@ static int whole_steps(double period, double h) {
 }
 
 static int servo_nstate(const mjModel* m, int instance) {
-  // the latency's periods (read again, checked, at init: a wrong value fails there with its message)
-  const char* lat = mj_getPluginConfig(m, instance, "latency");
-  const char* per = mj_getPluginConfig(m, instance, "period");
-  double latency = lat && lat[0] ? strtod(lat, NULL) : 0.0, period = per && per[0] ? strtod(per, NULL) : 0.0;
-  int n = (latency > 0.0 && period > 0.0 && isfinite(latency / period)) ? whole_steps(latency, period) : 0;
+  // the latency's periods (read with the one parser; a wrong value fails at init with its message)
+  double latency = 0.0, period = 0.0;
+  if (parse_value(m, instance, "", &SERVO_TABLE[SK_LATENCY].spec, 0, &latency) ||
+      parse_value(m, instance, "", &SERVO_TABLE[SK_PERIOD].spec, 1, &period))
+    return S_N;
+  int n = (latency > 0.0 && isfinite(latency / period)) ? whole_steps(latency, period) : 0;
   return S_N + (n > 0 && n < 100000 ? n : 0);
 }
 
@@ -113,9 +61,9 @@ static Servo* servo_build(const mjModel* m, int instance) {
   char who[96];
   snprintf(who, sizeof(who), "mjfriction.servo (plugin instance %d)", instance);
   s->model = m;
-  s->mode = servo_choice(m, instance, who, "mode", SERVO_MODES, 1);
+  s->fw.mode = servo_choice(m, instance, who, "mode", SERVO_MODES, 1);
   int start = servo_choice(m, instance, who, "start", SERVO_START, 0);
-  if (s->mode < 0 || start < 0) {
+  if (s->fw.mode < 0 || start < 0) {
     free(s);
     return NULL;
   }
@@ -124,36 +72,34 @@ static Servo* servo_build(const mjModel* m, int instance) {
   // the keys its mode reads (the others must be absent: a value the firmware would not use is refused)
   for (int k = 0; k < NSERVO; k++) {
     const ServoKey* key = &SERVO_TABLE[k];
-    int needed = (key->modes >> s->mode) & 1;
+    int needed = (key->modes >> s->fw.mode) & 1;
     const char* text = mj_getPluginConfig(m, instance, key->spec.name);
     if (!needed && text && text[0]) {
       say("%s: key '%s': expected only the keys of mode '%s'", who, key->spec.name, mode);
       free(s);
       return NULL;
     }
-    if (needed && parse_value(m, instance, who, &key->spec, !key->optional, &s->v.raw[k])) {
+    if (needed && parse_value(m, instance, who, &key->spec, !key->optional, &s->fw.v.raw[k])) {
       free(s);
       return NULL;
     }
   }
   s->h = m->opt.timestep;
-  s->nsteps = whole_steps(s->v.period, s->h);
+  s->nsteps = whole_steps(s->fw.v.period, s->h);
   if (!s->nsteps) {
     say("%s: key 'period': expected a whole number of physics steps of %g s (got %g s)", who, s->h,
-        s->v.period);
+        s->fw.v.period);
     free(s);
     return NULL;
   }
-  s->nlatency = s->v.latency > 0.0 ? whole_steps(s->v.latency, s->v.period) : 0;
-  if (s->v.latency > 0.0 && (!s->nlatency || s->nlatency >= 100000)) {
+  s->nlatency = s->fw.v.latency > 0.0 ? whole_steps(s->fw.v.latency, s->fw.v.period) : 0;
+  if (s->fw.v.latency > 0.0 && (!s->nlatency || s->nlatency >= 100000)) {
     say("%s: key 'latency': expected a whole number of firmware periods of %g s (got %g s)", who,
-        s->v.period, s->v.latency);
+        s->fw.v.period, s->fw.v.latency);
     free(s);
     return NULL;
   }
-  s->duty_gain = s->v.kp * s->v.error_gain * s->v.error_gain_ratio;
-  s->motor_gain = s->mode == MODE_VOLTAGE ? s->v.kt / s->v.R : 1.0;        // the bench's motor gainprm[0]
-  s->emf_gain = s->mode == MODE_VOLTAGE ? -(s->v.kt * s->v.kt) / s->v.R : 0.0;  // its emf gainprm[2]
+  firmware_init(&s->fw);
   s->goal_act = s->enable_act = -1;
   int n = 0;
   for (int i = 0; i < m->nactuator; i++) {
@@ -224,10 +170,10 @@ static void servo_reset(const mjModel* m, mjtNum* plugin_state, void* plugin_dat
 static int servo_steps(const mjModel* m, Servo* s) {
   if (m->opt.timestep != s->h) {
     s->h = m->opt.timestep;
-    s->nsteps = whole_steps(s->v.period, s->h);
+    s->nsteps = whole_steps(s->fw.v.period, s->h);
     if (!s->nsteps) {
       warn_once(&s->seen, SEEN_TIMESTEP, "mjfriction.servo (actuator %d): expected a timestep that divides the "
-                "firmware period %g s (got %g s): torque off while it does not", s->goal_act, s->v.period, s->h);
+                "firmware period %g s (got %g s): torque off while it does not", s->goal_act, s->fw.v.period, s->h);
     }
   }
   return s->nsteps;
@@ -258,15 +204,15 @@ static void servo_compute(const mjModel* m, mjData* d, int instance, int capabil
       const mjtNum* line = state + S_N;
       goal = state[S_STARTED] == 0.0 ? goal : line[0];
     }
-    firmware_update(s, smooth, goal, q, dq, nsteps * m->opt.timestep, enable, s->next);
+    firmware_update(&s->fw, smooth, goal, q, dq, nsteps * m->opt.timestep, enable, s->next);
     cmd = s->next[1];
     emf = s->next[2];
   }
   int goal_on = actuation && !mjACTUATORDISABLED(s->goal_act);
-  d->actuator_force[goal_out] = goal_on ? s->motor_gain * cmd + 0.0 : 0.0;  // MuJoCo's gain * ctrl + bias
+  d->actuator_force[goal_out] = goal_on ? s->fw.motor_gain * cmd + 0.0 : 0.0;  // MuJoCo's gain * ctrl + bias
   if (s->enable_act >= 0) {  // affine gain 0 + 0 * length + emf_gain * velocity, times ctrl, plus bias
     int o = m->actuator_outadr[s->enable_act];
-    double gain = 0.0 + 0.0 * d->actuator_length[o] + s->emf_gain * d->actuator_velocity[o];
+    double gain = 0.0 + 0.0 * d->actuator_length[o] + s->fw.emf_gain * d->actuator_velocity[o];
     d->actuator_force[o] = actuation && !mjACTUATORDISABLED(s->enable_act) ? gain * emf + 0.0 : 0.0;
   }
 }

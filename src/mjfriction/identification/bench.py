@@ -13,57 +13,32 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from types import SimpleNamespace
 
 import mujoco
 import numpy as np
 
 from ..actuators.actuator import Actuator
-from ..errors import ConfigError
 from ..friction import FrictionLaw
 from ..plants.servo_pendulum import ServoPendulum, ServoPendulumParams
+from . import replay
+from .conventions import DIVERGED_MAE, damping, delayed_goal, log_mae, substeps, supply
 from .logs import MeasuredLog
 
-__all__ = ["Actuator", "bench_params", "simulate_log", "simulate_logs", "log_mae", "DIVERGED_MAE", "synthesize",
-           "ENCODER_QUANTUM"]
+__all__ = ["Actuator", "bench_params", "supply", "damping", "delayed_goal", "substeps", "simulate_log", "simulate_logs",
+           "log_mae", "DIVERGED_MAE", "synthesize", "ENCODER_QUANTUM"]
 
 
 def bench_params(log: MeasuredLog, actuator: Actuator) -> ServoPendulumParams:
     """The bench of ``log`` (mass, arm mass, length, kp, supply, damping, first sample) with ``actuator``."""
-    if actuator.mode == "voltage":  # the supply the log ran at, or the params file's: never another servo's default
-        vin = actuator.vin if actuator.vin is not None else log.vin
-        if vin is None:
-            default = f" (the description's {actuator.default_vin:g} V is no measured supply of this log)" \
-                if actuator.default_vin else ""
-            raise ConfigError("vin", "the supply the log ran at (its vin field), or plant.vin in the params file"
-                              + default, file=str(log.path))
-    else:  # BAM's PD firmwares take their own supply (the description's, where the file gives none)
-        vin = actuator.vin if actuator.vin is not None else actuator.default_vin
-        if vin is None:
-            if actuator.mode != "torque_pd":
-                raise ConfigError("vin", "the actuator's supply voltage (plant.vin in the params file)",
-                                  file=str(log.path))
-            vin = 0.0
-    damping = actuator.damping if actuator.damping is not None else \
-        log.damping if log.damping is not None else actuator.default_damping
     return ServoPendulumParams(
-        mass=log.mass, length=log.length, arm_mass=log.arm_mass, kp=log.kp, vin=vin, mode=actuator.mode,
-        error_gain=actuator.error_gain, error_gain_ratio=actuator.error_gain_ratio, max_duty=actuator.max_duty,
-        kt=actuator.kt, R=actuator.R, armature=actuator.armature, q_offset=actuator.q_offset,
-        goal_rate=actuator.goal_rate, current_limit=actuator.current_limit, damping=damping,
-        max_current=actuator.max_current, max_torque=actuator.max_torque, torque_ratio=actuator.torque_ratio,
-        ff_coulomb=actuator.ff_coulomb, ff_viscous=actuator.ff_viscous, q0=float(log.position[0]),
-        dq0=float(log.speed[0]) if log.speed is not None else 0.0)
-
-
-def delayed_goal(log: MeasuredLog, latency: float) -> np.ndarray:
-    """The goals as the loop sees them after ``latency`` s (a whole number of samples; the first goal held
-    before the first one arrives)."""
-    n = int(round(latency / log.dt))
-    if abs(n * log.dt - latency) > 1e-9 + 1e-6 * latency:
-        raise ValueError(f"{log.path}: latency {latency:g} s is not a whole number of samples of {log.dt:g} s")
-    if n == 0:
-        return log.goal
-    return np.concatenate([np.full(min(n, log.n), log.goal[0]), log.goal[: max(log.n - n, 0)]])
+        mass=log.mass, length=log.length, arm_mass=log.arm_mass, kp=log.kp, vin=supply(log, actuator),
+        mode=actuator.mode, error_gain=actuator.error_gain, error_gain_ratio=actuator.error_gain_ratio,
+        max_duty=actuator.max_duty, kt=actuator.kt, R=actuator.R, armature=actuator.armature,
+        q_offset=actuator.q_offset, goal_rate=actuator.goal_rate, current_limit=actuator.current_limit,
+        damping=damping(log, actuator), max_current=actuator.max_current, max_torque=actuator.max_torque,
+        torque_ratio=actuator.torque_ratio, ff_coulomb=actuator.ff_coulomb, ff_viscous=actuator.ff_viscous,
+        q0=float(log.position[0]), dq0=float(log.speed[0]) if log.speed is not None else 0.0)
 
 
 def simulate_log(log: MeasuredLog, law: FrictionLaw | None, actuator: Actuator, *,
@@ -71,23 +46,26 @@ def simulate_log(log: MeasuredLog, law: FrictionLaw | None, actuator: Actuator, 
     """Simulated angles (rad) at every sample of ``log`` (see the module docstring); NaN from the sample where
     the simulation diverged on. ``physics_dt``: the physics step (default the log's ``dt``: one step per
     sample, as BAM integrates); it must divide ``dt``. ``native``: the compiled friction callback;
-    ``compiled``: the whole replay in compiled code (:mod:`.replay`, the same doubles), else this
-    function's Python loop, the reference."""
+    ``compiled``: the C bench (:mod:`.replay`; the reference's angles to round-off, see
+    ``tests/system/test_bench.py``), else this module's loop over ``mj_step``, the reference."""
     return simulate_logs([log], law, actuator, physics_dt=physics_dt, native=native, compiled=compiled)[0]
 
 
 def simulate_logs(logs: list[MeasuredLog], law: FrictionLaw | None, actuator: Actuator, *,
                   physics_dt: float | None = None, native: bool = True, compiled: bool = True) -> list[np.ndarray]:
-    """:func:`simulate_log` of each log; the logs of one bench (mass, length, step) share one compiled model
-    (:meth:`ServoPendulum.retune` between them: the same doubles as a plant built for each)."""
+    """:func:`simulate_log` of each log. ``compiled`` (a law the plugin library knows, or none): the C bench
+    (:func:`.replay.replay`); else the reference, in which the logs of one bench (mass, length, step) share one
+    compiled model (:meth:`ServoPendulum.retune` between them: the same doubles as a plant built for each)."""
+    if compiled and native and replay.kernel_law(law):
+        bench = replay.Logs(logs, physics_dt)
+        out, _ = replay.replay([SimpleNamespace(law=law, actuator=actuator)], bench)
+        return replay.angles(out, bench, 0)
     plants: dict[tuple, ServoPendulum] = {}
     try:
         out = []
         for log in logs:
             h = log.dt if physics_dt is None else physics_dt
-            n_sub = int(round(log.dt / h))
-            if n_sub < 1 or abs(n_sub * h - log.dt) > 1e-9 * log.dt:
-                raise ValueError(f"physics_dt {h:g} s does not divide the log's dt {log.dt:g} s")
+            n_sub = substeps(h, [log.dt])
             params = bench_params(log, actuator)
             key = (h, *(getattr(params, f) for f in ServoPendulum.COMPILED_FIELDS))
             plant = plants.get(key)
@@ -95,18 +73,15 @@ def simulate_logs(logs: list[MeasuredLog], law: FrictionLaw | None, actuator: Ac
                 plant = plants[key] = ServoPendulum(params, {"shaft": law}, physics_dt=h, native=native)
             else:
                 plant.retune(params)
-            out.append(_replay(plant, log, delayed_goal(log, actuator.latency), n_sub, compiled=compiled and native))
+            out.append(_replay(plant, log, delayed_goal(log, actuator.latency), n_sub))
         return out
     finally:
         for plant in plants.values():
             plant.close()
 
 
-def _replay(plant: ServoPendulum, log: MeasuredLog, goal: np.ndarray, n_sub: int, *, compiled: bool) -> np.ndarray:
+def _replay(plant: ServoPendulum, log: MeasuredLog, goal: np.ndarray, n_sub: int) -> np.ndarray:
     """The angles of ``log`` replayed on ``plant`` (open and reset for it), the loop seeing ``goal``."""
-    if compiled:
-        from .replay import replay
-        return replay(plant, goal, log.enable, n_sub)
     out = np.full(log.n, np.nan)
     qadr = plant._q
     m, d = plant.model, plant.data
@@ -135,17 +110,6 @@ _DIVERGED = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
 
 def _quiet(message: str) -> None:
     """MuJoCo's warning handler while a log is replayed (divergence shows as NaN samples instead)."""
-
-
-DIVERGED_MAE = math.pi
-"""rad: the error of a log whose simulation diverged (worse than any run that does not: half a turn)."""
-
-
-def log_mae(log: MeasuredLog, simulated: np.ndarray) -> float:
-    """Mean absolute position error of one log (rad), every sample counted; :data:`DIVERGED_MAE` where the
-    simulation diverged (NaN samples)."""
-    err = np.abs(simulated - log.position)
-    return DIVERGED_MAE if np.isnan(err).any() else float(np.mean(err))
 
 
 ENCODER_QUANTUM = 2 * math.pi / 4096

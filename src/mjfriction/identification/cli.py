@@ -4,7 +4,6 @@ from measured logs (docs/identification.md, docs/your-own-servo.md)."""
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 
@@ -203,13 +202,10 @@ def run(args: argparse.Namespace) -> int:
 
 def _check_physics_dt(h: float | None, logs) -> None:
     """``--physics-dt``: a finite step > 0 that divides every log's sample period (one line otherwise)."""
-    if h is None:
-        return
-    periods = sorted({float(lg.dt) for lg in logs})
-    if not (math.isfinite(h) and h > 0.0) or any(
-            abs(round(p / h) * h - p) > 1e-9 * p or round(p / h) < 1 for p in periods):
-        raise ConfigError("--physics-dt", "a physics step in s that divides every log's sample period ("
-                          + ", ".join(f"{p:g} s" for p in periods) + ")", got=h, has_got=True)
+    if h is not None:
+        from .bench import substeps
+
+        substeps(h, [lg.dt for lg in logs])
 
 
 def _bar(total: int, desc: str):

@@ -1,10 +1,13 @@
-"""Score a model on measured logs: every log replayed on the bench (:mod:`.bench`), in worker processes.
+"""Score models on measured logs: every log replayed on the bench, many models in one call.
 
-:class:`Evaluator` keeps its logs in its workers (sent once), so that a fit evaluates thousands of
-candidates without sending a log twice: local worker processes (``spawn``) or Ray actors, one CPU each, on
-this machine or a cluster. Each log is simulated on its own, so the doubles depend neither on the number
-of workers nor on the executor. :func:`write_evaluation` writes what ``mjfriction identify evaluate`` promises:
-``<name>.csv`` per log (``timestamp,measured,simulated``, rad, every sample) and ``summary.json``.
+:class:`Evaluator` holds its logs (on Ray, each actor its share, sent once), so that a fit evaluates thousands of
+candidates without sending a log twice. A law the plugin library implements runs on the C bench
+(:mod:`.replay`): a whole CMA-ES generation in one call, its lanes (candidate x log) on ``workers`` threads of this
+process, or on Ray actors (one CPU each, this machine or a cluster), each its share of the logs. A user's Python
+law runs on the reference (:func:`.bench.simulate_logs`), in ``workers`` processes (``spawn``). Each lane is
+computed on its own, so the doubles depend neither on the number of workers nor on the executor.
+:func:`write_evaluation` writes what ``mjfriction identify evaluate`` promises: ``<name>.csv`` per log
+(``timestamp,measured,simulated``, rad, every sample) and ``summary.json``.
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import replay
 from .bench import DIVERGED_MAE, log_mae, simulate_logs
 from .logs import MeasuredLog
 from .model import BenchModel
@@ -26,47 +30,82 @@ __all__ = ["Evaluator", "write_evaluation", "summarize", "SUMMARY_SCHEMA_VERSION
 
 SUMMARY_SCHEMA_VERSION = 1
 
-_LOGS: list[MeasuredLog] = []
+_BATCH = 32
+"""Models per C bench call (their angles, models x samples doubles, held at once: 46 MB for the STS3215 set)."""
 
 
-def _init(logs: list[MeasuredLog]) -> None:
+class _Held:
+    """A share of the logs and what replays them: in this process, a worker process or a Ray actor."""
+
+    def __init__(self, logs: list[MeasuredLog], physics_dt: float | None):
+        self.logs, self.physics_dt = list(logs), physics_dt
+        self._bench: replay.Logs | None = None
+
+    @property
+    def bench(self) -> replay.Logs:
+        if self._bench is None:
+            self._bench = replay.Logs(self.logs, self.physics_dt)
+        return self._bench
+
+    def simulate(self, models: list[BenchModel], threads: int = 1) -> list[list[np.ndarray]]:
+        """Per model, the simulated angles of every held log."""
+        if all(replay.kernel_law(m.law) for m in models):
+            rows = []
+            for b in range(0, len(models), _BATCH):
+                out, _ = replay.replay(models[b:b + _BATCH], self.bench, threads)
+                rows += [replay.angles(out, self.bench, i) for i in range(len(models[b:b + _BATCH]))]
+            return rows
+        return [simulate_logs(self.logs, m.law, m.actuator, physics_dt=self.physics_dt) for m in models]
+
+    def maes(self, models: list[BenchModel], threads: int = 1) -> np.ndarray:
+        """Per model, each held log's error (rad, ``len(models) x len(logs)``; :func:`.bench.log_mae`)."""
+        if all(replay.kernel_law(m.law) for m in models):
+            rows = [np.zeros((0, len(self.logs)))]
+            for b in range(0, len(models), _BATCH):
+                out, _ = replay.replay(models[b:b + _BATCH], self.bench, threads)
+                rows.append(replay.maes(out, self.bench, len(models[b:b + _BATCH])))
+            return np.concatenate(rows)
+        return np.array([[log_mae(lg, q) for lg, q in zip(self.logs, qs, strict=True)]
+                         for qs in self.simulate(models)]).reshape(len(models), len(self.logs))
+
+
+_WORKER: dict = {}
+
+
+def _init(logs: list[MeasuredLog], physics_dt: float | None) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent stops the pool; a worker does not print a traceback
-    _LOGS[:] = logs
+    _WORKER.clear()
+    _WORKER.update(logs=logs, physics_dt=physics_dt)
 
 
-def _run(indices: list[int], model: BenchModel, physics_dt: float | None) -> list[tuple[int, np.ndarray]]:
-    qs = simulate_logs([_LOGS[i] for i in indices], model.law, model.actuator, physics_dt=physics_dt)
-    return list(zip(indices, qs, strict=True))
+def _call(method: str, models: list[BenchModel], chunk: list[int]):
+    """A worker process's share: ``_Held.simulate`` or ``_Held.maes`` of the logs of ``chunk``."""
+    key = tuple(chunk)
+    if key not in _WORKER:
+        _WORKER[key] = _Held([_WORKER["logs"][i] for i in chunk], _WORKER["physics_dt"])
+    return getattr(_WORKER[key], method)(models)
 
 
-def _run_maes(indices: list[int], model: BenchModel, physics_dt: float | None) -> list[tuple[int, float]]:
-    """:func:`_run` scored in the worker: only the errors travel back (a fit's evaluations)."""
-    return [(i, log_mae(_LOGS[i], q)) for i, q in _run(indices, model, physics_dt)]
-
-
-class _Shard:
+class _Shard(_Held):
     """A Ray actor's share of the logs (held for the evaluator's life)."""
 
-    def __init__(self, logs: list[MeasuredLog]):
-        _init(logs)
-
-    def run(self, fn, indices: list[int], model: BenchModel, physics_dt: float | None) -> list:
-        return fn(indices, model, physics_dt)
+    def run(self, method: str, models: list[BenchModel]):
+        return getattr(self, method)(models)
 
 
 class Evaluator:
-    """Simulate a set of logs for any number of models, in worker processes or on Ray.
+    """Simulate a set of logs for any number of models: threads of this process, worker processes or Ray.
 
     Parameters
     ----------
     logs
-        The logs, sent once to the workers and held there.
+        The logs, held for the evaluator's life (on Ray: sent once, each actor its share).
     workers
-        Processes (1: in this process), or with ``executor="ray"`` Ray actors, one CPU each.
+        Threads of the C bench (a Python law: processes), or with ``executor="ray"`` Ray actors, one CPU each.
     physics_dt
         The bench's physics step (s); default: each log's sample period.
     executor
-        ``"local"`` (worker processes, ``spawn``) or ``"ray"``.
+        ``"local"`` (this process; processes for a Python law) or ``"ray"``.
     address
         A Ray cluster's address (default: a local Ray instance).
     """
@@ -75,50 +114,53 @@ class Evaluator:
                  executor: str = "local", address: str | None = None):
         if workers < 1:
             raise ValueError("workers must be at least 1")
+        if executor not in ("local", "ray"):
+            raise ValueError(f"executor must be 'local' or 'ray', not {executor!r}")
         self.logs = list(logs)
         self.physics_dt = physics_dt
         self.workers = min(int(workers), max(1, len(self.logs)))
+        self._held = _Held(self.logs, physics_dt)
         self._pool = self._ray = None
         self._chunks = [list(range(w, len(self.logs), self.workers)) for w in range(self.workers)]
         if executor == "ray":
             from ..sweep.executors import RayConnection
 
             self._ray = RayConnection(self.workers, address)
-            ray = self._ray.ray
-            shard = ray.remote(num_cpus=1)(_Shard)
-            self._shards = [shard.remote([self.logs[i] for i in c]) for c in self._chunks]
-            # each actor holds its chunk's logs: its indices are positions in that chunk
-        elif executor != "local":
-            raise ValueError(f"executor must be 'local' or 'ray', not {executor!r}")
-        elif self.workers > 1:
-            self._pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"),
-                                             initializer=_init, initargs=(self.logs,))
+            shard = self._ray.ray.remote(num_cpus=1)(_Shard)
+            self._shards = [shard.remote([self.logs[i] for i in c], physics_dt) for c in self._chunks]
 
     def simulate(self, model: BenchModel) -> list[np.ndarray]:
         """Simulated angles of every log (in the logs' order)."""
-        if self._pool is None and self._ray is None:
-            return simulate_logs(self.logs, model.law, model.actuator, physics_dt=self.physics_dt)
-        return self._gather(_run, model)
+        return self._gather("simulate", [model], lambda per_model, c: per_model[0])
 
     def maes(self, model: BenchModel) -> np.ndarray:
         """Each log's mean absolute error (rad; :func:`.bench.log_mae`)."""
-        if self._pool is None and self._ray is None:
-            return np.array([log_mae(log, q) for log, q in zip(self.logs, self.simulate(model), strict=True)])
-        return np.array(self._gather(_run_maes, model), float)
+        return self.maes_many([model])[0]
 
-    def _gather(self, fn, model: BenchModel) -> list:
-        out: list = [None] * len(self.logs)
+    def maes_many(self, models: list[BenchModel]) -> np.ndarray:
+        """Each model's error on each log (rad, ``len(models) x len(logs)``): a CMA-ES generation in one call."""
+        if not models:
+            return np.zeros((0, len(self.logs)))
+        per_log = self._gather("maes", list(models), lambda rows, c: list(np.asarray(rows).T))
+        return np.array(per_log).T.reshape(len(models), len(self.logs))
+
+    def _gather(self, method: str, models: list[BenchModel], per_log) -> list:
+        """``method`` of every log in the logs' order; ``per_log(result, chunk)``: a share's result as one item
+        per log of its chunk."""
+        kernel = all(replay.kernel_law(m.law) for m in models)
+        if self._ray is None and (kernel or self.workers == 1):
+            return per_log(getattr(self._held, method)(models, self.workers), list(range(len(self.logs))))
         if self._ray is not None:
-            ray = self._ray.ray
-            refs = [s.run.remote(fn, list(range(len(c))), model, self.physics_dt)
-                    for s, c in zip(self._shards, self._chunks, strict=True)]
-            for c, rows in zip(self._chunks, ray.get(refs), strict=True):
-                for j, value in rows:
-                    out[c[j]] = value
-            return out
-        futures = [self._pool.submit(fn, c, model, self.physics_dt) for c in self._chunks if c]
-        for f in futures:
-            for i, value in f.result():
+            results = self._ray.ray.get([s.run.remote(method, models) for s in self._shards])
+        else:
+            if self._pool is None:
+                self._pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"),
+                                                 initializer=_init, initargs=(self.logs, self.physics_dt))
+            futures = [self._pool.submit(_call, method, models, c) for c in self._chunks]
+            results = [f.result() for f in futures]
+        out: list = [None] * len(self.logs)
+        for c, r in zip(self._chunks, results, strict=True):
+            for i, value in zip(c, per_log(r, c), strict=True):
                 out[i] = value
         return out
 

@@ -241,17 +241,16 @@ def fit(logs: list[MeasuredLog], model: str, out: str | Path, *, description: De
             _write_state(state_file, key, n_done)
         while n_done < budget:
             xs = es.ask()
-            scores, rows = [], []
-            for z in xs:
-                x = space.lower + np.asarray(z) * span
-                e = float(np.mean(ev.maes(space.build(x))))
-                scores.append(e)
+            points = [space.lower + np.asarray(z) * span for z in xs]
+            scores = [float(np.mean(row)) for row in ev.maes_many([space.build(x) for x in points])]  # one call
+            rows = []
+            for x, e in zip(points, scores, strict=True):
                 n_done += 1
                 rows.append([n_done, repr(e), *[repr(float(v)) for v in x]])
                 if e < best[0]:
                     best = (e, x)
-                if progress is not None:
-                    progress(n_done, budget, best[0])
+            if progress is not None:
+                progress(n_done, budget, best[0])
             es.tell(xs, scores)
             with open(hist_file, "a", newline="", encoding="utf-8") as f:
                 csv.writer(f).writerows(rows)

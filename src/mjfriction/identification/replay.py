@@ -1,120 +1,157 @@
-"""A log replayed in compiled code: the firmware's loop and the physics of every sample without the interpreter.
+"""Logs replayed in C: lanes of (candidate model, log) stepped by the plugin library in one call, on every core.
 
-:func:`mjfriction.identification.bench.simulate_log` is the readable reference (one Python iteration per
-sample: record the angle, :meth:`ServoPendulum.firmware`, ``mj_step``); :func:`replay` does the same in one
-Numba loop that calls ``mj_step`` itself (:func:`mjfriction.injection.native.memory.step`), so the friction
-callback, the firmware and the integrator run without a Python call per physics step. The firmware's
-arithmetic is :meth:`ServoPendulum.firmware`'s, in the same order of floating-point operations (Python's
-``min``/``max`` written as their comparisons), and ``tests/system/test_identification.py`` checks that the
-two paths give the same doubles, sample for sample, on real logs, with the compensator's feed-forward, with
-sub-steps, and on a diverging candidate.
+:func:`mjfriction.identification.bench.simulate_logs` is the readable reference: a
+:class:`~mjfriction.plants.servo_pendulum.ServoPendulum` per bench, the firmware in Python, ``mj_step``.
+:func:`replay` does the same for many models at once: each lane is one model on one log, the firmware
+(``firmware.c``), the law and its stick solve (``laws.c``, ``stick.c``) and MuJoCo's Euler step of the 1-dof
+bench (``bench.c``), the lanes shared among threads with the GIL released (ctypes). Each lane is computed on its
+own, so the doubles depend neither on the number of threads nor on which models share a call.
+``tests/system/test_bench.py`` holds it to MuJoCo stepping the bench for every law and firmware mode.
 """
 
 from __future__ import annotations
 
-from pathlib import Path
+import ctypes
+import dataclasses
 
 import numpy as np
 
 from ..actuators.firmware import MODE_CODES
-from ..injection import native
-from ..plants.servo_pendulum import ServoPendulum
+from ..engine import laws, library
+from .conventions import DIVERGED_MAE, damping, delayed_goal, substeps, supply
+from .logs import MeasuredLog
 
-native.drop_stale_cache(Path(__file__).parent, depends_on=Path(native.__file__).parent)  # before the kernel loads
+__all__ = ["Logs", "replay", "angles", "maes", "lane_law", "kernel_law", "body"]
 
-from numba import njit  # noqa: E402
-
-from ..injection.native.memory import counting_warnings, step  # noqa: E402
-
-__all__ = ["replay"]
-
-# firmware parameters, in this order, in the kernel's float vector
-(_RATE, _GAIN, _VIN, _MAX_DUTY, _FF_C, _FF_V, _PERIOD, _R, _KT, _HAS_FF, _MODE, _I_LIM, _KP, _DAMPING, _MAX_I,
- _MAX_TAU, _RATIO) = range(17)
+_GRAVITY = 9.80665  # m/s²: models/servo_pendulum's option gravity
+_MASS_INERTIA = 1e-10  # kg·m²: the point mass's own inertia about the shaft (its diaginertia in the model)
 
 
-@njit(cache=True)
-def _replay(model_address, data_address, qpos, qvel, ctrl, qadr, dadr, motor, emf, goal, enable, prm, n_sub,
-            warnings, out):
-    """Fill ``out`` (angles at each sample); return the number of samples simulated before MuJoCo warned.
-    The firmware is :class:`mjfriction.actuators.Firmware`'s, operation for operation."""
-    goal_rate, duty_gain, vin, max_duty = prm[_RATE], prm[_GAIN], prm[_VIN], prm[_MAX_DUTY]
-    ff_c, ff_v, period, r_res, kt = prm[_FF_C], prm[_FF_V], prm[_PERIOD], prm[_R], prm[_KT]
-    has_ff = prm[_HAS_FF] != 0.0
-    mode = int(prm[_MODE])
-    i_lim, kp, damping, max_i, max_tau, ratio = prm[_I_LIM], prm[_KP], prm[_DAMPING], prm[_MAX_I], prm[_MAX_TAU], \
-        prm[_RATIO]
-    g = 0.0  # the limiter's state starts at 0 (Firmware.reset)
-    for k in range(out.shape[0]):
-        q = qpos[qadr]
-        out[k] = q
-        before = g
-        if goal_rate > 0.0:  # min(max(goal, g - s), g + s), as Python's min and max pick
-            s = goal_rate * period
-            lo = g - s
-            hi = g + s
-            x = lo if lo > goal[k] else goal[k]
-            g = hi if hi < x else x
-        else:
-            g = goal[k]
-        on = 1.0 if enable[k] != 0.0 else 0.0
-        if mode == 0:
-            duty = (g - q) * duty_gain
-            if has_ff:
-                r = (g - before) / period
-                sign = float((r > 0.0) - (r < 0.0))
-                duty += r_res / kt * (ff_c * sign + ff_v * r) / vin
-            if i_lim > 0.0:
-                center = kt * qvel[dadr] / vin
-                span = r_res * i_lim / vin
-                lo = center - span
-                x = lo if lo > duty else duty
-                hi = center + span
-                duty = hi if hi < x else x
-            lo = -max_duty
-            x = lo if lo > duty else duty
-            duty = max_duty if max_duty < x else x
-            ctrl[motor] = vin * duty * on
-            ctrl[emf] = on
-        elif mode == 1:
-            dq = qvel[dadr]
-            amps = (g - q) * kp - damping * np.sqrt(kp) * dq
-            lo = -max_i
-            x = lo if lo > amps else amps
-            amps = (max_i if max_i < x else x) * on
-            bound = kt / r_res * vin
-            back = kt * kt * dq / r_res
-            tau = kt * amps
-            lo = -bound - back
-            x = lo if lo > tau else tau
-            hi = bound - back
-            ctrl[motor] = hi if hi < x else x
-            ctrl[emf] = 0.0
-        else:
-            tau = (g - q) * kp * ratio - damping * qvel[dadr]
-            lo = -max_tau
-            x = lo if lo > tau else tau
-            ctrl[motor] = (max_tau if max_tau < x else x) * on
-            ctrl[emf] = 0.0
-        step(model_address, data_address, n_sub)
-        if warnings[0] != 0:
-            return k + 1
-    return out.shape[0]
+def kernel_law(law) -> bool:
+    """Whether the C bench runs ``law``: no friction, or a law the plugin library implements (a user's Python law
+    runs on the reference, :func:`.bench.simulate_logs` with ``compiled=False``)."""
+    return law is None or law.name in laws()
 
 
-def replay(plant: ServoPendulum, goal: np.ndarray, enable: np.ndarray, n_sub: int) -> np.ndarray:
-    """Angles (rad) of an open, reset ``plant`` at each of ``len(goal)`` samples, the firmware updating once
-    per sample and holding its drive over ``n_sub`` physics steps; NaN from the sample where the
-    simulation diverged (MuJoCo warned and reset the data) on."""
-    p = plant.params
-    prm = np.array([p.goal_rate, plant._firmware.duty_gain, p.vin, p.max_duty, p.ff_coulomb, p.ff_viscous,
-                    n_sub * plant.dt, p.R, p.kt, 1.0 if (p.ff_coulomb or p.ff_viscous) else 0.0,
-                    float(MODE_CODES[p.mode]), p.current_limit, p.kp, p.damping, p.max_current, p.max_torque,
-                    p.torque_ratio])
-    m, d = plant.model, plant.data
-    out = np.full(len(goal), np.nan)
-    with counting_warnings() as warnings:  # a diverging candidate is scored, not printed
-        _replay(m._address, d._address, d.qpos, d.qvel, d.ctrl, plant._q, plant._d, plant._motor, plant._emf,
-                np.ascontiguousarray(goal, float), np.ascontiguousarray(enable, float), prm, int(n_sub),
-                warnings, out)
-    return out  # the samples after a divergence keep their NaN (the kernel returns before writing them)
+def lane_law(law) -> tuple[int, np.ndarray]:
+    """The library's code of ``law`` (0: no friction) and its parameters as the kernel reads them (declaration
+    order; a flag 1/0, a choice its index)."""
+    width = library().mjfriction_law_width()
+    raw = np.zeros(width)
+    if law is None:
+        return 0, raw
+    code, _, names = laws()[law.name]
+    fields = {f.name: f for f in dataclasses.fields(law)}
+    for j, n in enumerate(names):
+        v = getattr(law, n)
+        if isinstance(v, str):
+            v = fields[n].metadata["mjf"]["choices"].index(v)
+        raw[j] = float(v)
+    return code, raw
+
+
+class Logs:
+    """Logs as the library reads them: their goals and enables in one array each, their benches' columns.
+
+    ``physics_dt``: the physics step (s; default each log's sample period), a divisor of every log's period."""
+
+    def __init__(self, logs: list[MeasuredLog], physics_dt: float | None = None):
+        self.logs = list(logs)
+        self.n = np.array([lg.n for lg in self.logs], np.int64)
+        self.h = np.array([lg.dt if physics_dt is None else physics_dt for lg in self.logs])
+        self.n_sub = np.array([substeps(h, [lg.dt]) for h, lg in zip(self.h, self.logs, strict=True)], np.int32)
+        self.start = np.concatenate([[0], np.cumsum(self.n)[:-1]]).astype(np.int64)
+        self.enable = np.ascontiguousarray(np.concatenate([lg.enable for lg in self.logs]), float)
+        self.mass = np.array([lg.mass for lg in self.logs])
+        self.length = np.array([lg.length for lg in self.logs])
+        self.arm_mass = np.array([lg.arm_mass for lg in self.logs])
+        self.kp = np.array([lg.kp for lg in self.logs])
+        self.q0 = np.array([float(lg.position[0]) for lg in self.logs])
+        self.dq0 = np.array([float(lg.speed[0]) if lg.speed is not None else 0.0 for lg in self.logs])
+        self.measured = np.concatenate([lg.position for lg in self.logs]) if self.logs else np.zeros(0)
+        self._goals: dict[float, np.ndarray] = {}
+
+    def goal(self, latency: float) -> np.ndarray:
+        """Every log's goals as the loop sees them after ``latency`` s (:func:`.bench.delayed_goal`), one array."""
+        if latency not in self._goals:
+            self._goals[latency] = np.ascontiguousarray(
+                np.concatenate([delayed_goal(lg, latency) for lg in self.logs]), float)
+        return self._goals[latency]
+
+
+def body(logs: Logs, actuator) -> tuple[np.ndarray, np.ndarray]:
+    """Per log, the bench's inertia about the shaft ``M`` (kg·m²: the point mass at ``l`` with its own 1e-10, the
+    arm a uniform rod, the armature) and its gravity torque's amplitude ``G`` (N·m: ``(m + m_a/2) g l``), as
+    ``models/servo_pendulum`` compiles them (plants/servo_pendulum.py's module docstring)."""
+    inertia = logs.mass * logs.length ** 2 + _MASS_INERTIA + logs.arm_mass * logs.length ** 2 / 3.0
+    return inertia + actuator.armature, (logs.mass + logs.arm_mass / 2.0) * _GRAVITY * logs.length
+
+
+def _firmware(keys: tuple[str, ...], actuator, logs: Logs) -> np.ndarray:
+    """Per log, the firmware constants in the library's order (``period`` and ``latency`` 0: the period is the
+    sample's, the latency in the goals)."""
+    per_log = {"kp": logs.kp, "vin": np.array([supply(lg, actuator) for lg in logs.logs]),
+               "damping": np.array([damping(lg, actuator) for lg in logs.logs])}
+    out = np.zeros((len(logs.logs), len(keys)))
+    for j, k in enumerate(keys):
+        if k in per_log:
+            out[:, j] = per_log[k]
+        elif k not in ("period", "latency"):
+            out[:, j] = float(getattr(actuator, k))
+    return out
+
+
+def replay(models, logs: Logs, threads: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """The angles (rad) of every model on every log: ``(angles, simulated)``, ``angles`` one array of
+    ``len(models) x sum(n)`` (model ``i``'s log ``j`` from ``i * sum(n) + logs.start[j]``: :func:`angles`),
+    ``simulated[i, j]`` the samples simulated (fewer than the log's: it diverged, MuJoCo's bound on a finite state
+    passed, the rest NaN). ``models``: objects with ``law`` and ``actuator`` (:class:`.model.BenchModel`)."""
+    lib = library()
+    keys = tuple(lib.mjfriction_servo_key(k).decode() for k in range(lib.mjfriction_servo_count()))
+    nm, nlog, total = len(models), len(logs.logs), int(logs.n.sum())
+    latencies = list(dict.fromkeys(m.actuator.latency for m in models))  # each latency's goals: one block
+    goal = np.concatenate([logs.goal(x) for x in latencies]) if nm else np.zeros(0)
+    lane_int = np.empty((nm, nlog, 6), np.int64)
+    lane_law_ = np.empty((nm, nlog, lib.mjfriction_law_width()))
+    lane_fw = np.empty((nm, nlog, len(keys)))
+    lane_body = np.empty((nm, nlog, 7))
+    for i, m in enumerate(models):
+        a = m.actuator
+        inertia, grav = body(logs, a)
+        code, raw = lane_law(m.law)
+        lane_int[i] = np.column_stack([np.arange(nlog), np.full(nlog, code), np.full(nlog, MODE_CODES[a.mode]),
+                                       logs.n_sub, logs.n, latencies.index(a.latency) * total + logs.start])
+        lane_law_[i] = raw
+        lane_fw[i] = _firmware(keys, a, logs)
+        rest = m.law.initial_state() if m.law is not None else ()
+        lane_body[i] = np.column_stack([inertia, grav, np.full(nlog, a.q_offset), logs.q0, logs.dq0,
+                                        np.full(nlog, rest[0] if rest else 0.0), logs.h])
+    out = np.empty(nm * total)
+    nsim = np.zeros(nm * nlog, np.int64)
+
+    def ptr(x, t=ctypes.c_double):
+        return np.ascontiguousarray(x).ctypes.data_as(ctypes.POINTER(t))
+
+    lib.mjfriction_bench(ctypes.c_int(nm * nlog), ptr(lane_int, ctypes.c_int64), ptr(lane_law_), ptr(lane_fw),
+                         ptr(lane_body), ptr(goal), ptr(logs.enable), ctypes.c_int(nlog),
+                         ptr(logs.start, ctypes.c_int64), ptr(out), ptr(nsim, ctypes.c_int64),
+                         ctypes.c_int(max(1, int(threads))))
+    return out, nsim.reshape(nm, nlog)
+
+
+def angles(out: np.ndarray, logs: Logs, i: int) -> list[np.ndarray]:
+    """Model ``i``'s angles on each log, from :func:`replay`'s ``angles``."""
+    total = int(logs.n.sum())
+    return [out[i * total + s: i * total + s + n] for s, n in zip(logs.start, logs.n, strict=True)]
+
+
+def maes(out: np.ndarray, logs: Logs, nm: int) -> np.ndarray:
+    """Each model's error on each log (rad, ``nm x len(logs)``): :func:`.conventions.log_mae`'s doubles (NumPy's
+    mean of each log's row), :data:`.conventions.DIVERGED_MAE` where it diverged."""
+    err = np.abs(out.reshape(nm, -1) - logs.measured)
+    scores = np.empty((nm, len(logs.logs)))
+    for j, (s, n) in enumerate(zip(logs.start.tolist(), logs.n.tolist(), strict=True)):
+        scores[:, j] = np.mean(err[:, s:s + n], axis=1)
+    scores[np.isnan(scores)] = DIVERGED_MAE
+    return scores
+
