@@ -11,20 +11,12 @@ Python API (docs/api.md)::
 
 __version__ = "0.1.0"
 
-import os as _os
 import sys as _sys
 import time as _time
 
 _STARTED = _time.perf_counter()
 """When this package was first imported: a command's line counts its time from here (what the user waited for,
 imports, model builds and any one-time compile included)."""
-
-if "numba" not in _sys.modules:
-    # The compiled kernels that remain (the identification's replay loop, P4's tuner) for a generic CPU, not this
-    # host's: the same machine code, so the same doubles, on any machine of the architecture (docs/injection.md).
-    # NUMBA_CPU_NAME set to an LLVM CPU name overrides it (this host's: python -c "import llvmlite.binding as b;
-    # print(b.get_host_cpu_name())"); a process that imported Numba before mjfriction keeps its own setting.
-    _os.environ.setdefault("NUMBA_CPU_NAME", "generic")
 
 from .errors import ConfigError, DivergenceError  # noqa: E402
 

@@ -59,7 +59,7 @@ def main(argv: list[str] | None = None) -> int:
             for module in getattr(args, "preload", ()):
                 try:
                     importlib.import_module(module)
-                except ImportError:  # an optional part (the compiled path without Numba): used without it
+                except ImportError:  # an optional part: the command runs without it
                     pass
         if startup:
             raise KeyboardInterrupt(startup.signal_name)

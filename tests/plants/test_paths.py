@@ -1,6 +1,5 @@
 """The two friction paths of the plants, the engine plugin (the default) and the Python reference (MuJoCo's user
-callbacks, for a law written in Python or ``run.injection = "python"``), and the compiled helpers that remain
-(the P4 tuner's step response, Numba's cache check).
+callbacks, for a law written in Python or ``run.injection = "python"``).
 
 * whole runs of every shipped plant kind, engine against ``run.injection = "python"``, bit for bit;
 * a law without a kernel takes the Python path for its model while the others stay on the engine;
@@ -96,38 +95,6 @@ def test_tuned_gains_are_cached_on_disk_and_reported(tmp_path, monkeypatch, scen
     assert gains["gains"] == "tuned" and gains["kp"] > 0 and gains["kp"] == r.summary["controller"]["kp"]
     assert float(read_mcap(tmp_path / "run" / "run.mcap").metadata["controller"]["kp"]) == gains["kp"]
     assert len(list((tmp_path / "cache" / "p4_benchmark_gains").glob("*.json"))) == 1
-
-
-def test_compiled_step_response_is_the_interpreted_one_bit_for_bit():
-    """The P4 tuner's design-model step response runs compiled by Numba; its interpreted twin (the same
-    source, ``py_func``) gives the same doubles for random gains, with and without quantisation, delay and
-    saturation. Mutation caught: a rounding that differs (floor(x + 0.5) for Python's half-to-even round),
-    a stuck test on |drive| < (not <=) c2*fk."""
-    from mjfriction.design.step_kernel import _step_response
-
-    rng = np.random.default_rng(4)
-    for i in range(60):
-        args = (rng.uniform(10, 2000), rng.uniform(1, 100), rng.uniform(0, 5000), 1.875, 125.0, 12.5,
-                [10.0, 0.5][i % 2], 0.0813, [0.0, 0.02][i % 2], [0.02, 0.01][i % 2], [0.00154, 0.0, 1e-3][i % 3],
-                [0.012, 0.0, 0.1][i % 3], 0.25, 1.5, 1e-3, [0.0, 0.5, 1.0][i % 3])
-        np.testing.assert_array_equal(_step_response(*args), _step_response.py_func(*args))
-
-
-def test_stale_kernel_cache_is_dropped_when_a_source_changes(tmp_path):
-    """Numba would keep a caller's cached code after an edit of a callee's file; the package's digest
-    check empties the cache then. Mutation caught: a digest of one file only, or no check at all."""
-    from mjfriction.injection.native import drop_stale_cache
-
-    (tmp_path / "a.py").write_text("x = 1\n")
-    (tmp_path / "b.py").write_text("y = 1\n")
-    cache = tmp_path / "__pycache__"
-    cache.mkdir()
-    (cache / "a.f-1.py311.nbi").write_text("index")
-    assert drop_stale_cache(tmp_path)  # first sight: no digest yet
-    (cache / "a.f-1.py311.nbi").write_text("index")
-    assert not drop_stale_cache(tmp_path) and (cache / "a.f-1.py311.nbi").exists()  # unchanged sources
-    (tmp_path / "b.py").write_text("y = 2\n")  # the callee's file changes
-    assert drop_stale_cache(tmp_path) and not (cache / "a.f-1.py311.nbi").exists()
 
 
 def test_the_model_attachment_is_written_on_the_python_path_too(tmp_path):

@@ -240,7 +240,7 @@ def test_installed_packages_are_the_pinned_ones_the_numbers_were_measured_with()
 
     pins = [ln.split("==") for ln in (ROOT / "constraints.txt").read_text().splitlines()
             if ln.strip() and not ln.startswith("#")]
-    assert {n.lower() for n, _ in pins} >= {"mujoco", "numpy", "scipy", "numba", "llvmlite", "control"}
+    assert {n.lower() for n, _ in pins} >= {"mujoco", "numpy", "scipy", "control"}
     wrong = []
     for name, want in pins:
         try:

@@ -96,7 +96,7 @@ class ComputedTorque(Controller):
                               "of the control period", got=params.dither_frequency, has_got=True)
         res = resolutions or {}
         if params.gains == "tuned":
-            from ..design.pid_tuning import tune_benchmark  # Numba and SciPy: imported when a design is asked for
+            from ..design.pid_tuning import tune_benchmark  # SciPy: imported when a design is asked for
 
             self.design = tune_benchmark(c1=constants.c1, c2=constants.c2, c3=constants.c3,
                                               u_max=constants.u_max, fk=params.design_fk, viscous=0.0,

@@ -32,7 +32,6 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 from scipy.optimize import differential_evolution, minimize
@@ -100,15 +99,36 @@ def step_response(kp: float, kd: float, ki: float, *, c1: float, c2: float, c3: 
     """Angle (rad) at every control instant of the design-model step response (see the module docstring).
 
     ``delay``: computation delay as a fraction of the period (the previous
-    command acts for the first ``round(delay*period/dt)`` sub-steps). Runs compiled by Numba
-    (:func:`.step_kernel._step_response`, cached on disk; its ``py_func`` is the same code interpreted, tested
-    bit for bit against it): the optimiser calls it about 4 000 times, 10 of the 12 s a tuning took.
+    command acts for the first ``round(delay*period/dt)`` sub-steps). Plain Python: the optimiser calls it about
+    4 000 times, about a tenth of a tuning's time (the rest is SciPy's).
     """
-    from .step_kernel import _step_response  # Numba: imported only where a tuning runs (a cache miss)
-
-    return _step_response(float(kp), float(kd), float(ki), float(c1), float(c2), float(c3), float(u_max),
-                          float(fk), float(viscous), float(period), float(q_pos), float(q_vel), float(amplitude),
-                          float(duration), float(dt), float(delay))
+    n_sub = max(1, int(round(period / dt)))
+    h = period / n_sub
+    n = int(round(duration / period))
+    n_delay = min(n_sub, int(round(delay * n_sub)))
+    th = w = integ = u_old = 0.0
+    out = np.empty(n + 1)
+    for k in range(n + 1):
+        out[k] = th
+        y = round(th / q_pos) * q_pos if q_pos > 0 else th
+        yv = round(w / q_vel) * q_vel if q_vel > 0 else w
+        e = amplitude - y
+        u = (kp * e + kd * (0.0 - yv) + ki * integ + c1 * yv) / c3
+        if abs(u) < u_max or u * e < 0:  # anti-windup: integrate only while not pushing into the limit
+            integ += period * e
+        u = min(max(u, -u_max), u_max)
+        for i in range(n_sub):
+            drive = c3 * (u_old if i < n_delay else u) - c1 * w
+            if w == 0.0 and abs(drive) <= c2 * fk:
+                continue  # stuck: friction balances the drive
+            a = drive - c2 * (fk * math.copysign(1.0, w if w != 0.0 else drive) + viscous * w)
+            w_new = w + h * a
+            if w != 0.0 and w_new * w < 0.0:  # crossed zero within the step: stop there
+                w_new = 0.0
+            w = w_new
+            th += h * w
+        u_old = u
+    return out
 
 
 def _crossing(y: np.ndarray, level: float, period: float) -> float:
@@ -159,8 +179,7 @@ def tune_benchmark(*, c1: float, c2: float, c3: float, u_max: float, fk: float, 
         with threadpool_limits(limits=1):
             return _tune(**args).__dict__
 
-    kernel = Path(__file__).with_name("step_kernel.py")  # its source keys the cache; not imported on a hit
-    value, _, _ = cached_json("p4_benchmark_gains", args, compute, sources=(__file__, kernel),
+    value, _, _ = cached_json("p4_benchmark_gains", args, compute, sources=(__file__,),
                               versions={"numpy": np.__version__, "scipy": scipy.__version__})
     return StepDesign(**value)
 
