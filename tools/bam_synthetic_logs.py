@@ -5,6 +5,7 @@ Runs *inside BAM's source* (Rhoban/bam, Apache-2.0; not vendored here): fetch it
 numpy and colorama (BAM runs on Python 3.12)::
 
     python tools/bam_synthetic_logs.py --bam PATH/TO/bam-checkout --out data/bam_synthetic
+    python tools/bam_synthetic_logs.py --bam PATH/TO/bam-checkout --out data/bam_synthetic_euler --integrator mujoco
 
 For each actuator folder of ``bam/params`` (its M1 and M6 files), on BAM's five trajectories (lift_and_drop,
 sin_time_square, up_and_down, sin_sin, steps), at the conditions of :data:`CONDITIONS`, it builds the goal
@@ -15,6 +16,11 @@ log (``<actuator>/logs/<model>_<trajectory>_kp<kp>.json.gz``: the conditions, ``
 (``<actuator>/published/<model>.json``, as published). The positions are BAM's doubles, not quantised: the
 bench replaying the same goals from the same parameters should give the same angles but for what the two simulators do
 differently by construction.
+
+``--integrator mujoco``: BAM's ``Simulator.step`` as it is (its firmware, motor, friction budget clipped to the
+stopping torque, ``dq += a dt``, the clip of ``dq`` at 100 rad/s), then the position advanced as MuJoCo's
+semi-implicit Euler advances it, ``q = q_before + dq_new dt`` (BAM: ``+ a dt^2 / 2`` too). On these logs the only
+difference left by construction is the stick solve's (tests/system/test_bam_euler.py).
 """
 
 from __future__ import annotations
@@ -45,10 +51,24 @@ TRAJECTORIES = ("lift_and_drop", "sin_time_square", "up_and_down", "sin_sin", "s
 DT = 0.005
 
 
+def _mujoco_position_update(sim) -> None:
+    """``sim.step`` as BAM's, but for the position: ``q_before + dq_new dt`` (MuJoCo's semi-implicit Euler)."""
+    bam_step = type(sim).step
+
+    def step(control, torque_enable, dt):
+        q = sim.q
+        bam_step(sim, control, torque_enable, dt)
+        sim.q = q + sim.dq * dt
+    sim.step = step
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--bam", required=True, help="a checkout of Rhoban/bam (its folder holding bam/)")
     ap.add_argument("--out", required=True, help="output folder (data/bam_synthetic)")
+    ap.add_argument("--integrator", choices=("bam", "mujoco"), default="bam",
+                    help="the position update: BAM's own, or MuJoCo's semi-implicit Euler (q += dq_new dt)")
+    ap.add_argument("--models", default="m1,m6", help="the published files rolled out (comma-separated)")
     args = ap.parse_args()
     sys.path.insert(0, str(Path(args.bam).resolve()))
     from bam.model import load_model_from_dict
@@ -58,7 +78,7 @@ def main() -> int:
     out = Path(args.out)
     for actuator, (mass, arm_mass, length, gains, vin, damping) in CONDITIONS.items():
         folder = Path(args.bam) / "bam" / "params" / FOLDERS.get(actuator, actuator)
-        for model in ("m1", "m6"):
+        for model in args.models.split(","):
             src = folder / f"{model}.json"
             if not src.is_file():
                 continue
@@ -82,13 +102,16 @@ def main() -> int:
                     if damping is not None:
                         log["damping"] = damping
                     sim = Simulator(load_model_from_dict(dict(params)))
+                    if args.integrator == "mujoco":
+                        _mujoco_position_update(sim)
                     positions, _, _ = sim.rollout_log(log, simulate_control=True)
                     for e, q in zip(entries, positions, strict=True):
                         e["position"] = float(q)
                         if not math.isfinite(e["position"]):
                             raise SystemExit(f"{actuator} {model} {name}: BAM's simulation diverged")
                     folder_name = FOLDERS.get(actuator, actuator)
-                    log["source"] = (f"BAM's Simulator (Rhoban/bam) from {folder_name}/{model}.json, "
+                    update = ", MuJoCo's position update" if args.integrator == "mujoco" else ""
+                    log["source"] = (f"BAM's Simulator (Rhoban/bam) from {folder_name}/{model}.json{update}, "
                                      "tools/bam_synthetic_logs.py")
                     path = out / actuator / "logs" / f"{model}_{name}_kp{kp}.json.gz"
                     path.write_bytes(gzip.compress((json.dumps(log) + "\n").encode(), mtime=0))

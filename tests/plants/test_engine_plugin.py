@@ -425,7 +425,7 @@ def test_the_servo_firmware_plugin_steps_as_the_bench_bit_for_bit(actuator, extr
             ref.append([*p.data.qpos, *p.data.qvel, *p.data.act, *p.data.actuator_force])
             got.append([*d.qpos, *d.qvel, *d.act, *d.actuator_force])
     ref, got = np.array(ref), np.array(got)
-    assert np.ptp(ref[:, 0]) > 0.3  # the servo moved the arm
+    assert np.ptp(ref[:, 0]) > 0.2  # the servo moved the arm (the eRob 80 100:1: 0.29 rad)
     np.testing.assert_array_equal(got, ref)
 
 

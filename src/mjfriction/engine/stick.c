@@ -28,11 +28,22 @@ static void solve_one(int code, const LawParams* p, double v, double state, doub
   if ((v + h * (a - w * *f)) * sgn(v) <= 0.0) {  // the velocity reaches or crosses zero in this step
     double f_hold = (v / h + a) / w;
     double s = sgn(f_hold);
-    if (s == 0.0 || fabs(f_hold) <= hold_limit(code, p, s)) {
+    double level = fabs(*f);
+    if (s == 0.0 || fabs(f_hold) <= fmax(hold_limit(code, p, s), level)) {
       *f = f_hold;
       *next = held_state(code);
+    } else {
+      *f = s * level;  // an unheld reversal: the friction opposes the end-of-step motion
     }
   }
+}
+
+// the most a sliding joint caught at rest in this step is held with: the larger of its static level and its
+// friction at the step's speed (a friction that could stop the joint never reverses it)
+static double catch_limit(int code, const LawParams* p, double s, double v) {
+  double f, state;
+  slide(code, p, v, &f, &state);
+  return fmax(hold_limit(code, p, s), fabs(f));
 }
 
 static double a_eff(int i, int k, const double* a, const double* W, const double* f) {
@@ -164,7 +175,7 @@ void solve(int k, const int* codes, const LawParams* params, const double* v, co
       int i = w->stuck[q];
       double s = sgn(f[i]);
       if (s == 0.0) continue;
-      double level = hold_limit(codes[i], params + i, s);
+      double level = w->held[i] ? hold_limit(codes[i], params + i, s) : catch_limit(codes[i], params + i, s, v[i]);
       if (fabs(f[i]) > level) {
         double ratio = level > 0 ? fabs(f[i]) / level : INFINITY;
         if (worst < 0 || ratio > worst_ratio) {
@@ -185,7 +196,9 @@ void solve(int k, const int* codes, const LawParams* params, const double* v, co
         }
         n_caught = m;
         w->is_caught[worst] = 0;
+        double s = sgn(f[worst]);  // it cannot be stopped: its friction at its speed opposes the new motion
         slide(codes[worst], params + worst, v[worst], &f[worst], &next[worst]);
+        f[worst] = s * fabs(f[worst]);
       }
       continue;
     }

@@ -29,10 +29,20 @@ Which joints stick is an active-set search (:func:`solve_stick`):
    away (it slides in the direction of its required force, with the law's
    breakaway force), and the rest are solved again;
 3. a sliding joint whose velocity would reach or cross zero in this step
-   with the forces found joins ``S`` (it is *caught*); if it cannot be held,
-   it keeps its sliding force;
+   with the forces found joins ``S`` (it is *caught*), held up to the larger
+   of its static level and its friction at the step's speed; if it cannot be
+   held, it reverses: its friction at that speed opposes the end-of-step
+   motion;
 4. repeat until nothing changes (at most ``2k + 1`` rounds: every round
    releases or catches a joint, and no joint is released twice).
+
+The friction is thus set-valued in the end-of-step velocity (the implicit, Moreau, step of the discrete
+problem): held where the joint can end the step at rest, else opposing its end-of-step motion, its sliding
+level taken at the step's speed. This is the clip of the stopping torque of BAM's simulator (Rhoban/bam,
+``bam/simulate.py``) for every law continuous at rest, but where the law's static level exceeds its friction at
+the step's speed (a Stribeck drop, a static level above the kinetic one): a joint arriving at rest is held up to
+the static level, where BAM's clip lets it reverse for one step at the friction of its speed
+(``tests/unit/test_reversal.py`` measures both).
 
 For one joint this is exactly the hybrid model of
 :class:`~.base.StaticFrictionLaw` (P4 eq. 1 with the dead-beat stick force),
@@ -106,7 +116,7 @@ def solve_stick(laws: Sequence[StickLaw], v: Sequence[float], states: Sequence[t
             s = sgn(f[i])
             if s == 0.0:
                 continue
-            level = laws[i].hold_limit(s)
+            level = laws[i].hold_limit(s) if i in held else _catch_limit(laws[i], s, v[i])
             if abs(f[i]) > level:
                 ratio = abs(f[i]) / level if level > 0 else np.inf
                 if worst < 0 or ratio > worst_ratio:
@@ -116,9 +126,11 @@ def solve_stick(laws: Sequence[StickLaw], v: Sequence[float], states: Sequence[t
             if worst in held:  # breakaway in the direction of the required force
                 held.remove(worst)
                 f[worst], new[worst] = laws[worst].breakaway_force(sgn(f[worst]))
-            else:  # a sliding joint that cannot be stopped keeps sliding
+            else:  # a sliding joint that cannot be stopped reverses: its friction opposes the new motion
                 caught.remove(worst)
-                f[worst], new[worst] = laws[worst].slide(v[worst])
+                s = sgn(f[worst])
+                f_slide, new[worst] = laws[worst].slide(v[worst])
+                f[worst] = s * abs(f_slide)
             continue
         catch = [j for j in range(k) if role[j] == SLIDING and j not in caught and j not in released
                  and (v[j] + h * (a[j] - _coupled(j, W, f))) * sgn(v[j]) <= 0.0]
@@ -148,9 +160,16 @@ def _one(law: StickLaw, v: float, state: tuple, a: float, w: float, h: float) ->
     if (v + h * (a - w * f)) * sgn(v) <= 0.0:  # the velocity reaches or crosses zero in this step
         f_hold = (v / h + a) / w
         s = sgn(f_hold)
-        if s == 0.0 or abs(f_hold) <= law.hold_limit(s):
+        if s == 0.0 or abs(f_hold) <= max(law.hold_limit(s), abs(f)):
             return [f_hold], [law.held_state()]
+        return [s * abs(f)], [new]  # an unheld reversal: the friction opposes the end-of-step motion
     return [f], [new]
+
+
+def _catch_limit(law: StickLaw, s: float, v: float) -> float:
+    """The most a sliding joint caught at rest in this step is held with: the larger of its static level and its
+    friction at the step's speed (a friction that could stop the joint never reverses it)."""
+    return max(law.hold_limit(s), abs(law.slide(v)[0]))
 
 
 def _coupled(j: int, W: list[list[float]], f: list[float]) -> float:
