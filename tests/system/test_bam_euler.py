@@ -18,8 +18,6 @@ Before the implicit step (the old direction's friction kept through an unheld re
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 

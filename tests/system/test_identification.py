@@ -289,21 +289,24 @@ def test_synthetic_logs_identify_back_within_two_percent(tmp_path):
 
 @pytest.mark.slow
 def test_fit_resumes_and_repeats_with_its_seed(tmp_path):
-    """A fit stopped after 2 generations and started again with a larger budget goes on (the history numbers
-    continue, the state is kept); the same seed from scratch gives the same best model. Mutation caught: a
-    resume that restarts the optimiser, a fit whose result depends on anything but its seed and logs."""
+    """A fit of two CMA-ES runs (one restart, the population doubled) stopped and started again with a larger
+    budget goes on in each run (the history numbers continue, each run's generations replayed to the last bit);
+    the same seed from scratch gives the same best model. Mutation caught: a resume that restarts the optimiser,
+    a restart replayed with the first run's population or seed, a fit whose result depends on anything but its
+    seed and logs."""
     from mjfriction.identification.fit import fit
 
     logs = [lg for lg in read_logs(LOGS) if lg.kp == 32.0 and lg.length == 0.1][:2]
-    a = fit(logs, "m1", description=STS, out=tmp_path / "a", budget=16, seed=3, popsize=8)
+    a = fit(logs, "m1", description=STS, out=tmp_path / "a", budget=16, seed=3, popsize=8, restarts=1)
     done = []
-    b = fit(logs, "m1", description=STS, out=tmp_path / "a", budget=24, seed=3, popsize=8,
-            progress=lambda n, total, best: done.append(n))
-    assert done[0] == 24  # the second call's first generation ends at the 24th: the 16 before were replayed
-    rows = (tmp_path / "a" / "history.csv").read_text().strip().splitlines()
-    assert [int(r.split(",")[0]) for r in rows[1:]] == list(range(1, 25))
+    b = fit(logs, "m1", description=STS, out=tmp_path / "a", budget=24, seed=3, popsize=8, restarts=1,
+            progress=lambda n, total, best: done.append((n, total)))
+    assert done[-1] == (56, 48)  # run 0: 16 replayed + 8; run 1 (16 a generation): 16 replayed + 16
+    rows = [r.split(",") for r in (tmp_path / "a" / "history.csv").read_text().strip().splitlines()[1:]]
+    assert [int(r[0]) for r in rows] == list(range(1, 57))
+    assert [int(r[1]) for r in rows] == [0] * 16 + [1] * 16 + [0] * 8 + [1] * 16
     assert b.training["mae"] <= a.training["mae"]
-    c = fit(logs, "m1", description=STS, out=tmp_path / "c", budget=24, seed=3, popsize=8)
+    c = fit(logs, "m1", description=STS, out=tmp_path / "c", budget=24, seed=3, popsize=8, restarts=1)
     assert c.law == b.law and c.actuator == b.actuator
 
 
@@ -325,15 +328,15 @@ def test_a_fit_folder_holds_data_only(tmp_path):
     out = tmp_path / "f"
     out.mkdir()
     (out / "fit_state.pkl").write_bytes(pickle.dumps(Boom()))
-    fit(logs, "m1", description=STS, out=out, budget=8, seed=3, popsize=4)
+    fit(logs, "m1", description=STS, out=out, budget=8, seed=3, popsize=4, restarts=0)
     state = json.loads((out / "fit_state.json").read_text())
     assert state["evaluations"] == 8 and set(state) == {"format", "key", "evaluations"}
     lines = (out / "history.csv").read_text().splitlines()
     cells = lines[3].split(",")
-    cells[2] = repr(float(cells[2]) * 1.001)  # a point moved
+    cells[3] = repr(float(cells[3]) * 1.001)  # a point moved
     (out / "history.csv").write_text("\n".join(lines[:3] + [",".join(cells)] + lines[4:]) + "\n")
     with pytest.raises(ConfigError, match="history.csv"):
-        fit(logs, "m1", description=STS, out=out, budget=12, seed=3, popsize=4)
+        fit(logs, "m1", description=STS, out=out, budget=12, seed=3, popsize=4, restarts=0)
 
 
 @pytest.mark.slow
@@ -357,8 +360,8 @@ def test_friction_feed_forward_in_the_loop_cuts_the_tracking_error():
 def test_a_wrong_law_scores_clearly_worse_on_held_out_logs(tmp_path):
     """Synthetic logs from LuGre friction with a strong Stribeck peak (fs = 3 fc) on the published M1's servo:
     Coulomb-viscous (M1) fitted on two masses scores clearly worse on the third mass than LuGre fitted on the
-    same logs (measured with budgets 150 and 1200: held-out 0.00381 rad against 0.00192, 1.98x; here with
-    500 for LuGre: at least 1.3x). Both fits hold the servo's constants at the truth. Mutation caught: a
+    same logs (budgets 150 and 1200 a run, two restarts each: measured held-out 0.00263 rad against 0.00042,
+    6.2x; asserted at least 2x). Both fits hold the servo's constants at the truth. Mutation caught: a
     held-out score computed on the training logs, a LuGre kernel whose Stribeck peak is lost."""
     from mjfriction.friction import LuGre
     from mjfriction.identification.bench import synthesize
@@ -375,10 +378,10 @@ def test_a_wrong_law_scores_clearly_worse_on_held_out_logs(tmp_path):
     held = [lg for lg in logs if lg.mass == 0.969][::2]
     assert train and held and not {lg.name for lg in train} & {lg.name for lg in held}
     scores = {}
-    for model, budget in (("m1", 150), ("lugre", 500)):
+    for model, budget in (("m1", 150), ("lugre", 1200)):
         m = fit(train, model, description=STS, out=tmp_path / model, budget=budget, workers=2, actuator=act)
         scores[model] = float(np.mean([log_mae(lg, simulate_log(lg, m.law, m.actuator)) for lg in held]))
-    assert scores["m1"] > 1.3 * scores["lugre"], scores
+    assert scores["m1"] > 2.0 * scores["lugre"], scores
 
 
 @pytest.mark.slow
@@ -396,7 +399,7 @@ def test_a_fit_from_a_start_never_ends_worse_than_it(tmp_path):
     got = fit(logs, "m6", description=STS, out=tmp_path, budget=6, seed=2, popsize=5, start=start)
     assert got.training["mae"] <= before
     first = (tmp_path / "history.csv").read_text().splitlines()[1].split(",")
-    assert first[0] == "1" and float(first[1]) == before
+    assert first[0] == "1" and first[1] == "0" and float(first[2]) == before  # evaluation 1 of run 0
 
 
 def test_a_run_of_the_identified_bench_is_a_log_identify_reads(tmp_path):
@@ -449,7 +452,7 @@ def test_crossval_holds_each_mass_out_and_scores_on_it_only(tmp_path, capsys):
             trained = json.loads((out / model / r["fold"] / "params.json").read_text())["training"]["logs"]
             assert trained and not set(trained) & {lg.name for lg in held}
         first = (out / "m3" / r["fold"] / "history.csv").read_text().splitlines()[1].split(",")
-        assert float(first[1]) == r["train_mae"]["m1"]
+        assert float(first[2]) == r["train_mae"]["m1"]
     assert "held out" in (out / "crossval.md").read_text()
 
 

@@ -63,14 +63,20 @@ def configure(p: argparse.ArgumentParser) -> None:
     cv.add_argument("--free", nargs="*", default=[], metavar="NAME",
                     help="firmware constants to fit beside the description's (e.g. error_gain_ratio goal_rate)")
     cv.add_argument("--baseline", nargs="*", default=[], help="fixed parameter files scored on the same folds")
-    cv.add_argument("--budget", type=int, default=1000, help="evaluations per fit (default 1000)")
+    cv.add_argument("--budget", type=int, default=1000, help="evaluations per CMA-ES run of a fit (default 1000)")
+    cv.add_argument("--restarts", type=int, default=None, help="CMA-ES runs after the first in each fit, the "
+                    "population doubled each time (IPOP; default 2, fit.RESTARTS)")
     cv.add_argument("--seed", type=int, default=1, help="CMA-ES seed (default 1)")
     cv.add_argument("--chain", action="store_true",
                     help="start each model from the one before it in the same fold (BAM's M1 -> M3 -> M6)")
     cv.add_argument("--no-progress", action="store_true", help="no progress bar")
     _common(ft)
     ft.add_argument("--model", required=True, help="m1 ... m6 (BAM's models), or a registered law's name")
-    ft.add_argument("--budget", type=int, default=1000, help="evaluations of all the logs (default 1000)")
+    ft.add_argument("--budget", type=int, default=1000, help="evaluations of all the logs per CMA-ES run (default "
+                    "1000)")
+    ft.add_argument("--restarts", type=int, default=None, help="CMA-ES runs after the first, from the same start "
+                    "with the population doubled each time and the next seed (IPOP; default 2, fit.RESTARTS): "
+                    "budget x (1 + restarts) evaluations in all")
     ft.add_argument("--seed", type=int, default=1, help="CMA-ES seed (default 1)")
     ft.add_argument("--start", help="a params.json (or BAM file) to start from: every constant it gives, fixed or "
                     "free, is the start (default: the middle of the search ranges, the description's values)")
@@ -116,6 +122,8 @@ def run(args: argparse.Namespace) -> int:
     for key in ("workers",) + (("budget",) if args.identify_command in ("fit", "crossval") else ()):
         if getattr(args, key) < 1:
             raise ConfigError(f"--{key}", "a positive whole number", got=getattr(args, key), has_got=True)
+    if getattr(args, "restarts", None) is not None and args.restarts < 0:
+        raise ConfigError("--restarts", "a whole number of runs, 0 or more", got=args.restarts, has_got=True)
     from ..sweep.executors import check_executor_args
 
     check_executor_args(args.executor, args.workers, args.address)
@@ -183,13 +191,17 @@ def run(args: argparse.Namespace) -> int:
     logs = _select(logs, args.exclude_mass, args.exclude_trajectory)
     start = models[0][1] if args.start else None
     space_for(args.model, d, tuple(args.free))  # an unknown model or constant: one line, before anything runs
-    bar = None if args.no_progress else _bar(args.budget, f"fit {args.model} ({d.name})")
+    from .fit import RESTARTS
+
+    restarts = RESTARTS if args.restarts is None else args.restarts
+    bar = None if args.no_progress else _bar(args.budget * (1 + restarts), f"fit {args.model} ({d.name})")
 
     def progress(n, total, best):
         if bar is not None:
             bar.set(n, postfix=f"best {best:.5f} rad")
     try:
         model = fit(logs, args.model, out, description=d, budget=args.budget, seed=args.seed, start=start,
+                    restarts=restarts,
                     free=tuple(args.free), progress=progress, **pool)
     finally:
         if bar is not None:
@@ -247,6 +259,7 @@ def _crossval(args: argparse.Namespace, logs, out: Path, pool: dict, d, read: di
         doc = crossvalidate(logs, args.model, out, description=d, by=args.by, folds=args.folds,
                             baselines=baselines,
                             budget=args.budget, seed=args.seed, chain=args.chain, free=tuple(args.free),
+                            **({} if args.restarts is None else {"restarts": args.restarts}),
                             progress=progress, **pool)
     finally:
         if state["bar"] is not None:

@@ -44,7 +44,8 @@ def crossvalidate(logs: list[MeasuredLog], models: list[str], out: str | Path, *
                   by: str = "mass", folds: int | None = None, free: tuple[str, ...] = (),
                   baselines: dict[str, BenchModel] | None = None, budget: int = 1000, seed: int = 1,
                   chain: bool = False, workers: int = 1, executor: str = "local", address: str | None = None,
-                  progress: Callable[[str, int, int, float], None] | None = None) -> dict:
+                  progress: Callable[[str, int, int, float], None] | None = None,
+                  restarts: int | None = None) -> dict:
     """Fit ``models`` in every fold of ``by`` and score them held out (see the module docstring); returns
     the ``crossval.json`` document (also written into ``out``).
 
@@ -66,8 +67,8 @@ def crossvalidate(logs: list[MeasuredLog], models: list[str], out: str | Path, *
         Firmware constants searched beside the description's ``[fit] free``.
     baselines
         Models scored on every held-out fold beside the fitted ones (e.g. BAM's published files), by name.
-    budget, seed
-        :func:`.fit.fit`'s, for every fit.
+    budget, seed, restarts
+        :func:`.fit.fit`'s, for every fit (``restarts``: its default where None).
     chain
         Start each model's fit from the previous model's fit of the same fold where they share a law.
     workers, executor, address
@@ -95,8 +96,8 @@ def crossvalidate(logs: list[MeasuredLog], models: list[str], out: str | Path, *
             start = previous if chain and previous is not None and _shares(previous, name, description) else None
             cb = None if progress is None else (lambda n, t, b, _d=f"{name} without {fold}": progress(_d, n, t, b))
             m = fit(train, name, out / name / _safe(fold), description=description, budget=budget, seed=seed,
-                    start=start, free=free, workers=workers,
-                    executor=executor, address=address, progress=cb)
+                    start=start, free=free, workers=workers, executor=executor, address=address, progress=cb,
+                    **({} if restarts is None else {"restarts": restarts}))
             fitted[name] = previous = m
             row["train_mae"][name] = m.training["mae"]
         with Evaluator(held, workers=workers, executor=executor, address=address) as ev:

@@ -39,7 +39,11 @@ from .evaluate import Evaluator
 from .logs import MeasuredLog
 from .model import BenchModel, write_model
 
-__all__ = ["FitSpace", "space_for", "fit", "law_ranges", "SEARCH_NOTE"]
+__all__ = ["FitSpace", "space_for", "fit", "law_ranges", "SEARCH_NOTE", "RESTARTS"]
+
+RESTARTS = 2
+"""CMA-ES runs after the first in a fit (IPOP): a 1000-evaluation run of M6 costs about 6 s on 2 cores
+(benchmarks/fit_speed.py), so the default spends three."""
 
 SEARCH_NOTE = """The default search ranges are declared with each law's parameters (``param(search=...)``,
 :func:`law_ranges`), for a hobby servo's output shaft; an actuator description's ``[search.friction]`` replaces
@@ -162,7 +166,7 @@ def fit(logs: list[MeasuredLog], model: str, out: str | Path, *, description: De
         seed: int = 1, workers: int = 1, popsize: int | None = None, start: BenchModel | None = None,
         free: tuple[str, ...] = (), progress: Callable[[int, int, float], None] | None = None,
         physics_dt: float | None = None, actuator: Actuator | None = None, executor: str = "local",
-        address: str | None = None) -> BenchModel:
+        address: str | None = None, restarts: int = RESTARTS) -> BenchModel:
     """CMA-ES of ``model`` on ``logs``: writes ``params.json``, ``history.csv`` and the resumable state into
     ``out``; returns the best model (with its training score).
 
@@ -178,7 +182,7 @@ def fit(logs: list[MeasuredLog], model: str, out: str | Path, *, description: De
     description
         The servo's actuator description (its firmware, the search ranges of its motor constants).
     budget
-        Evaluations (candidates) in all.
+        Evaluations (candidates) of each CMA-ES run.
     seed
         CMA-ES's seed: the same seed, logs and budget give the same fit.
     workers, executor, address
@@ -196,6 +200,10 @@ def fit(logs: list[MeasuredLog], model: str, out: str | Path, *, description: De
         The bench's physics step (s); default: each log's sample period.
     actuator
         Hold the servo at these constants and search the law alone.
+    restarts
+        CMA-ES runs after the first, from the same start with the population doubled each time (IPOP-CMA-ES,
+        Auger and Hansen 2005) and the next seed; the best of all runs is the fit (``budget * (1 + restarts)``
+        evaluations in all).
     """
     import cma
 
@@ -216,60 +224,79 @@ def fit(logs: list[MeasuredLog], model: str, out: str | Path, *, description: De
     settings = {"model": model, "seed": seed, "popsize": popsize, "physics_dt": physics_dt,
                 "logs": [log.name for log in logs], "x0": x0.round(12).tolist(), "names": list(space.names),
                 "base": dataclasses.asdict(space.actuator), "held": held,
-                "lower": space.lower.tolist(), "upper": space.upper.tolist()}
+                "lower": space.lower.tolist(), "upper": space.upper.tolist(), "restarts": restarts}
     key = hashlib.sha1(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:16]
     state_file, hist_file = out / "fit_state.json", out / "history.csv"
-    opts = {"bounds": [0.0, 1.0], "seed": seed, "verbose": -9, "CMA_stds": None}
-    if popsize:
-        opts["popsize"] = popsize
-    # from a given model, a narrower search around it (0.1 of every range) than from the middle (0.25)
-    es = cma.CMAEvolutionStrategy(x0.tolist(), 0.1 if start is not None else 0.25, opts)
-    best, n_done = (math.inf, None), 0
-    if _state_key(state_file) == key and hist_file.is_file():  # resume: the optimiser replayed from the history
-        best, n_done = _replay(es, hist_file, space, span, start is not None)
-    fresh = n_done == 0
-    if fresh:
+    resumed = _read_history(hist_file) if _state_key(state_file) == key and hist_file.is_file() else []
+    if not resumed:
         with open(hist_file, "w", newline="", encoding="utf-8") as f:
-            csv.writer(f).writerow(["evaluation", "mae_rad", *space.names])
+            csv.writer(f).writerow(["evaluation", "run", "mae_rad", *space.names])
+    best, n_done = (math.inf, None), 0
+    total, n_rows = budget * (1 + restarts), len(resumed)  # n_rows: the history's rows (a larger budget appends)
     with Evaluator(logs, workers=workers, physics_dt=physics_dt, executor=executor, address=address) as ev:
-        if fresh and start is not None:  # the start itself is the first candidate: the fit never ends worse
-            x = space.lower + x0 * span
-            e = float(np.mean(ev.maes(space.build(x))))
+        if start is not None:  # the start itself is the first candidate: the fit never ends worse
+            if resumed:
+                _, e, x = resumed.pop(0)
+            else:
+                x = space.lower + x0 * span
+                e = float(np.mean(ev.maes(space.build(x))))
+                _append(hist_file, [[1, 0, repr(e), *[repr(float(v)) for v in x]]])
+                _write_state(state_file, key, 1)
+                n_rows = 1
             n_done, best = 1, (e, x)
-            with open(hist_file, "a", newline="", encoding="utf-8") as f:
-                csv.writer(f).writerow([1, repr(e), *[repr(float(v)) for v in x]])
-            _write_state(state_file, key, n_done)
-        while n_done < budget:
-            xs = es.ask()
-            points = [space.lower + np.asarray(z) * span for z in xs]
-            scores = [float(np.mean(row)) for row in ev.maes_many([space.build(x) for x in points])]  # one call
-            rows = []
-            for x, e in zip(points, scores, strict=True):
-                n_done += 1
-                rows.append([n_done, repr(e), *[repr(float(v)) for v in x]])
-                if e < best[0]:
-                    best = (e, x)
-            if progress is not None:
-                progress(n_done, budget, best[0])
-            es.tell(xs, scores)
-            with open(hist_file, "a", newline="", encoding="utf-8") as f:
-                csv.writer(f).writerows(rows)
-            _write_state(state_file, key, n_done)
+        base_pop = None
+        for run in range(1 + restarts):
+            opts = {"bounds": [0.0, 1.0], "seed": seed + run, "verbose": -9, "CMA_stds": None}
+            if popsize or base_pop:
+                opts["popsize"] = (popsize or base_pop) * 2 ** run
+            # from a given model, a narrower search around it (0.1 of every range) than from the middle (0.25)
+            es = cma.CMAEvolutionStrategy(x0.tolist(), 0.1 if start is not None else 0.25, opts)
+            base_pop = base_pop or es.popsize
+            done_run = 0
+            mine = [r for r in resumed if r[0] == run]
+            while done_run < budget:
+                xs = es.ask()
+                points = [space.lower + np.asarray(z) * span for z in xs]
+                if mine:  # resume: the optimiser told the recorded generation again, checked to the last bit
+                    got, mine = mine[:len(xs)], mine[len(xs):]
+                    if len(got) < len(xs) or any(not np.array_equal(x, r[2]) for x, r in zip(points, got,
+                                                                                            strict=True)):
+                        raise ConfigError("", "a history.csv this fit's optimiser replays (the folder holds "
+                                          "another run's points); remove the folder to start over",
+                                          file=str(hist_file))
+                    scores = [r[1] for r in got]
+                    rows = []
+                else:
+                    scores = [float(np.mean(r)) for r in ev.maes_many([space.build(x) for x in points])]
+                    rows = [[n_rows + i + 1, run, repr(e), *[repr(float(v)) for v in x]]
+                            for i, (x, e) in enumerate(zip(points, scores, strict=True))]
+                    n_rows += len(rows)
+                for x, e in zip(points, scores, strict=True):
+                    if e < best[0]:
+                        best = (e, x)
+                n_done += len(xs)
+                done_run += len(xs)
+                es.tell(xs, scores)
+                if rows:
+                    _append(hist_file, rows)
+                    _write_state(state_file, key, n_done)
+                if progress is not None:
+                    progress(n_done, total, best[0])
     m = space.build(best[1])
     extra = f" --free {' '.join(free)}" if free else ""
     m = dataclasses.replace(m, source=f"mjfriction identify fit --model {model} --actuator {description.name} --seed "
-                                      f"{seed} --budget {budget}{extra}",
+                                      f"{seed} --budget {budget} --restarts {restarts}{extra}",
                             training={"logs": [log.name for log in logs], "mae": best[0], "evaluations": n_done,
-                                      "seed": seed, "physics_dt": physics_dt,
+                                      "seed": seed, "restarts": restarts, "physics_dt": physics_dt,
                                       "free": list(space.names)})
     write_model(out / "params.json", m)
     return m
 
 
-STATE_FORMAT = 1
+STATE_FORMAT = 2
 """``fit_state.json``'s format: the fit's settings key and its evaluations; the optimiser itself is not stored but
-replayed from ``history.csv`` (CMA-ES is deterministic in its seed and the scores it is told), so the folder
-holds data only: nothing in it is run."""
+replayed from ``history.csv`` (``evaluation,run,mae_rad,<names>``, a row a candidate; CMA-ES is deterministic in
+its seed and the scores it is told), so the folder holds data only: nothing in it is run."""
 
 
 def _state_key(path: Path) -> str | None:
@@ -288,31 +315,18 @@ def _write_state(path: Path, key: str, evaluations: int) -> None:
     tmp.replace(path)
 
 
-def _replay(es, hist_file: Path, space, span, started: bool) -> tuple[tuple[float, np.ndarray | None], int]:
-    """Tell ``es`` the recorded generations of ``hist_file`` again (each asked point checked against the
-    recorded one, to the last bit); returns the best (score, point) and the evaluations replayed. A history
-    that does not replay (edited, or cut inside a generation) is refused naming the file."""
+def _read_history(hist_file: Path) -> list[tuple[int, float, np.ndarray]]:
+    """The recorded evaluations of a fit folder, ``(run, score, point)`` in order; a history that is not this
+    format's numbers is refused naming the file."""
     with open(hist_file, newline="", encoding="utf-8") as f:
         rows = list(csv.reader(f))[1:]
     try:
-        scores = [float(r[1]) for r in rows]
-        points = [np.array([float(v) for v in r[2:]]) for r in rows]
+        return [(int(r[1]), float(r[2]), np.array([float(v) for v in r[3:]])) for r in rows]
     except (IndexError, ValueError):
         raise ConfigError("", "a history.csv of this fit (a row is not numbers); remove the folder to start over",
                           file=str(hist_file)) from None
-    best, n = (math.inf, None), 0
-    if started and rows:
-        best, n = (scores[0], points[0]), 1
-    while n < len(rows):
-        xs = es.ask()
-        chunk = range(n, n + len(xs))
-        if chunk.stop > len(rows) or any(not np.array_equal(space.lower + np.asarray(z) * span, points[i])
-                                         for z, i in zip(xs, chunk, strict=True)):
-            raise ConfigError("", "a history.csv this fit's optimiser replays (the folder holds another run's "
-                              "points); remove the folder to start over", file=str(hist_file))
-        es.tell(xs, [scores[i] for i in chunk])
-        for i in chunk:
-            if scores[i] < best[0]:
-                best = (scores[i], points[i])
-        n = chunk.stop
-    return best, n
+
+
+def _append(hist_file: Path, rows: list[list]) -> None:
+    with open(hist_file, "a", newline="", encoding="utf-8") as f:
+        csv.writer(f).writerows(rows)
