@@ -168,7 +168,7 @@ def main() -> None:
         description = shipped()["sts3215"]
         with tempfile.TemporaryDirectory() as tmp:
             t0 = time.perf_counter()
-            m = fit(logs, "m6", tmp, description=description, budget=1000, seed=1, workers=args.threads)
+            m = fit(logs, "m6", tmp, description=description, budget=1000, seed=1, workers=args.threads, restarts=0)
             wall = time.perf_counter() - t0
         print(f"fit m6, budget 1000 ({m.training['evaluations']} evaluations), {args.threads} threads: {wall:.1f} s, "
               f"training MAE {m.training['mae']:.4f} rad", flush=True)

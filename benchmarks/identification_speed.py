@@ -3,8 +3,9 @@ same logs as one ``mujoco.rollout`` per log length (identification/rollout.py), 
 
 Measured side by side in one process (ratios, never absolute times in tests):
 
-* ``evaluate``: one evaluation of every log (the published m1 and m6) by :class:`Evaluator` with
-  ``--workers`` processes, warm (the workers hold the logs, Numba's kernels are loaded);
+* ``evaluate``: one evaluation of every log (the published m1 and m6) by :class:`Evaluator` on the C bench with
+  ``--workers`` threads, warm (the library loaded, the goals cached; against BAM's own evaluation:
+  ``benchmarks/fit_speed.py``);
 * ``bare``: the same model (the bench of each log, no friction actuator, so no callback) stepped the same
   number of physics steps by MuJoCo alone, one ``mj_step(m, d, n)`` call per log, in this process (the
   models compiled and their data made before the clock starts: stepping only);

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Reproduces the shipped identified models of the STS3215 bench (models/servo_pendulum/identified/*.json)
 # and the cross-validation tables of docs/identification.md, from the 180 logs of data/sts3215/logs.
-#   bash tools/identify_sts3215.sh            everything (about 2 hours with 2 workers on 2 cores)
+#   bash tools/identify_sts3215.sh            everything (about 11 minutes with 2 workers on 2 cores)
 #   STEP=fits bash tools/identify_sts3215.sh  one step only: fits (M1-M6 on all logs), laws (the other laws on
 #                                             all logs), mass (CV of M1, M3, M6 by mass), laws_mass (CV of
 #                                             Stribeck, LuGre, classical by mass), trajectory (CV of M1, M3 by
@@ -37,6 +37,7 @@ if [ "$STEP" = all ] || [ "$STEP" = fits ]; then
   # the firmware's goal rate and error-gain ratio freed, each from the fit with them held
   fit --model m1 --free error_gain_ratio goal_rate --start "$OUT/m1/params.json" --out "$OUT/m1_firmware"
   fit --model m3 --free error_gain_ratio goal_rate --start "$OUT/m1_firmware/params.json" --out "$OUT/m3_firmware"
+  fit --model m4 --free error_gain_ratio goal_rate --start "$OUT/m3_firmware/params.json" --out "$OUT/m4_firmware" --budget 2000
   "$MJ" identify compare --logs "$LOGS" --workers "$W" --out "$OUT/compare" \
     --params "$PUB"/m{1,2,3,4,5,6}.json "$OUT"/m{1,2,3,4,5,6}/params.json
 fi
@@ -78,12 +79,13 @@ PY
   fitv --model m1 --out "$V/m1"
   fitv --model m1 --free error_gain_ratio goal_rate --start "$V/m1/params.json" --out "$V/m1_free"
   fitv --model m3 --free error_gain_ratio goal_rate --start "$V/m1_free/params.json" --out "$V/m3_free"
+  fitv --model m4 --free error_gain_ratio goal_rate --start "$V/m3_free/params.json" --out "$V/m4_free" --budget 2000
   (cd "$BAM" && "$BAM_PY" -m bam.fit --logdir "$OLDPWD/$V/train" --actuator sts3215 --model m1 --trials 4300 \
      --output "$OLDPWD/$V/bam/bam_m1.json" > /dev/null)
   (cd "$BAM" && "$BAM_PY" -m bam.fit --logdir "$OLDPWD/$V/train" --actuator sts3215 --model m6 --trials 4000 \
      --output "$OLDPWD/$V/bam/bam_m6.json" > /dev/null)
-  for f in m1 m1_free m3_free; do "${MJ%mjfriction}python" tools/to_bam.py "$V/$f/params.json" --out "$V/bam/ours_$f.json"; done
+  for f in m1 m1_free m3_free m4_free; do "${MJ%mjfriction}python" tools/to_bam.py "$V/$f/params.json" --out "$V/bam/ours_$f.json"; done
   "$BAM_PY" tools/bam_score.py --bam "$BAM" --logs "$V/held" "$V"/bam/*.json
   "$MJ" identify compare --logs "$V/held" --out "$V/compare" --params "$V"/bam/bam_m{1,6}.json \
-    "$V"/{m1,m1_free,m3_free}/params.json
+    "$V"/{m1,m1_free,m3_free,m4_free}/params.json
 fi

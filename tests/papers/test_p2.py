@@ -172,8 +172,8 @@ def test_md_compensation_reduces_the_limit_cycle(scenario_path):
 
 @pytest.mark.xfail(strict=True, reason="P2: the MD compensator halves the maximum steady-state error and cuts the "
                    "control energy four times; measured (none/MD, x th1 th2 energy; cart break-away 3.25 N): 12-bit "
-                   "+ noise, mean of 10 seeds 0.36 1.07 0.97 1.21 (std 0.15 0.16 0.19 0.14); 12-bit 0.58 1.30 1.15 "
-                   "1.30; ideal 2.17 1.40 1.65 1.10 (docs/p2-pendulum.md)")
+                   "+ noise, mean of 10 seeds 0.41 1.14 1.00 1.17 (std 0.06 0.19 0.21 0.12); 12-bit 0.43 1.15 1.36 "
+                   "0.90; ideal 2.40 1.44 1.78 1.10 (docs/p2-pendulum.md)")
 @pytest.mark.slow
 @pytest.mark.parametrize("sensors", ["12-bit + noise", "12-bit, no noise", "ideal"])
 def test_paper_claim_error_halves_and_energy_quarters(scenario_path, sensors):
@@ -196,7 +196,7 @@ def test_paper_claim_error_halves_and_energy_quarters(scenario_path, sensors):
 @pytest.mark.slow
 def test_noisy_regulation_ratios_are_stable_over_seeds(scenario_path):
     """The noisy rows' spread is what the docs' tolerance rests on: over seeds 0-4 the energy ratio none/MD
-    stays within 0.9-1.6 and the compensator never halves the cart's error (mean of 10 seeds 0.36). Mutation
+    stays within 0.9-1.6 and the compensator never halves the cart's error (mean of 10 seeds 0.41). Mutation
     caught: the seed not reaching the sensors' noise (every seed the same run: std 0)."""
     from mjfriction.papers.p2.reproduce import ratio_metrics, regulation_metrics, seed_stats
 

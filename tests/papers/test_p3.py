@@ -105,9 +105,9 @@ def test_pole_placement_against_the_printed_gain(linearization):
 @pytest.mark.slow
 def test_chattering_at_rest_and_the_fix_at_least_halves_it(scenario_path):
     """P3 Fig. 4.3: after the smooth move, with 8000-count encoders and 0.5 count of noise, the reduced-order
-    observer's velocity estimate flips the compensation's sign (measured 418 per second); the fix (full-order
-    observer + a 0.02 rad/s band) at least halves it (measured 0) and the RMS of the control at rest (0.082 ->
-    0.042 V); the full-order observer alone cuts the sign changes 11x but not the RMS (0.100 V). Mutation
+    observer's velocity estimate flips the compensation's sign (measured 433 per second); the fix (full-order
+    observer + a 0.02 rad/s band) at least halves it (measured 0) and the RMS of the control at rest (0.083 ->
+    0.042 V); the full-order observer alone cuts the sign changes 8x but not the RMS (0.100 V). Mutation
     caught: the band ignored (the sign function everywhere), the full-order observer's gain on the wrong
     output."""
     from mjfriction.papers.p3.reproduce import chattering_metrics

@@ -24,14 +24,11 @@ import pytest
 from mjfriction.identification import replay
 from mjfriction.identification.logs import read_log
 from mjfriction.identification.model import read_model
+from mjfriction.identification.reproduction.reproduce import EULER_HOLD_TOL, EULER_M1_TOL
 from mjfriction.paths import repo_data_dir
 
 EULER = repo_data_dir() / "bam_synthetic_euler"
 CASES = [(p.parent.parent.name, p.stem) for p in sorted(EULER.glob("*/published/m*.json"))]
-INERTIA_ROUND_OFF = 1e-7
-"""rad: the largest difference the point mass's 1e-10 kg·m² leaves over a log (measured 7.5e-8)."""
-HOLD = 1e-3
-"""rad: the bound on what the hold at the static level moves (measured up to 5.2e-4 rad)."""
 
 
 def _replayed(actuator: str, model: str) -> list[np.ndarray]:
@@ -53,12 +50,13 @@ def test_every_actuator_and_model_has_its_logs():
 
 @pytest.mark.parametrize(("actuator", "model"), CASES, ids=[f"{a}-{m}" for a, m in CASES])
 def test_the_bench_is_bam_s_simulator_with_mujoco_s_integrator(actuator, model):
-    """M1 (Coulomb-viscous: BAM's clip is our implicit step exactly) within the inertia's round-off on every
-    log; M2-M6 within it but where the hold at the static level acts, bounded by HOLD. Mutations caught: the
-    old direction's friction through an unheld reversal (worst 0.005-0.049 rad), a hold at the static level
-    alone (the viscous part of the budget not holding), the friction budget at the end-of-step speed."""
+    """M1 (Coulomb-viscous: BAM's clip is our implicit step exactly) within the inertia's round-off
+    (EULER_M1_TOL) on every log; M2-M6 within it but where the hold at the static level acts (EULER_HOLD_TOL).
+    Mutations caught: the old direction's friction through an unheld reversal (worst 0.005-0.049 rad), a hold
+    at the static level alone (the viscous part of the budget not holding), the friction budget at the
+    end-of-step speed."""
     gaps = _replayed(actuator, model)
     worst = max(float(g.max()) for g in gaps)
-    bound = INERTIA_ROUND_OFF if model == "m1" else HOLD
+    bound = EULER_M1_TOL if model == "m1" else EULER_HOLD_TOL
     assert worst <= bound, (actuator, model, worst)
     assert float(np.mean([g.mean() for g in gaps])) <= (1e-8 if model == "m1" else 1e-5)

@@ -265,8 +265,8 @@ def test_bench_reproduces_bams_scores_of_the_published_files_within_5_percent():
 def test_synthetic_logs_identify_back_within_two_percent(tmp_path):
     """Logs our simulator writes from BAM's published M1 (the real logs' conditions, goals, torque enables;
     the encoder's 2*pi/4096 quantisation at the source's 100 Hz, interpolated to 200 Hz) are identified back
-    from the middle of the search ranges: every free parameter within 2 % (measured with 10 logs and 1500
-    evaluations: 0.8 % at most). Mutation caught: a fit that scores a different log than it simulates, bounds
+    from the middle of the search ranges: every free parameter within 2 % (measured with 10 logs and 3 x 1500
+    evaluations: 0.9 % at most). Mutation caught: a fit that scores a different log than it simulates, bounds
     scaled wrongly, the best candidate not the one written. (Not free, and not identifiable from these logs:
     the supply apart from kt/R, the product being what the motor torque sees; error_gain_ratio is fixed at 1
     as in the published files.)"""

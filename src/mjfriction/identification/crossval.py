@@ -29,7 +29,7 @@ import numpy as np
 from ..actuators.description import Description
 from ..reporting.tables import write_table
 from .evaluate import Evaluator
-from .fit import fit, space_for
+from .fit import RESTARTS, fit, space_for
 from .logs import MeasuredLog
 from .model import BenchModel
 
@@ -109,6 +109,7 @@ def crossvalidate(logs: list[MeasuredLog], models: list[str], out: str | Path, *
     doc["held_mae_all"] = {n: float(np.mean(v)) for n, v in held_all.items()}
     (out / "crossval.json").write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
     names = [*models, *baselines]
+    runs = 1 + (RESTARTS if restarts is None else restarts)
     header = ["held out", "logs", *[f"{n} train (rad)" for n in models], *[f"{n} held out (rad)" for n in names]]
     rows = [[f"{by} {r['fold']}", r["held_logs"], *[f"{r['train_mae'][n]:.4f}" for n in models],
              *[f"{r['held_mae'][n]:.4f}" for n in names]] for r in doc["folds"]]
@@ -116,7 +117,8 @@ def crossvalidate(logs: list[MeasuredLog], models: list[str], out: str | Path, *
     write_table(out, "crossval", header, rows,
                 title=f"Cross-validation by {by}: each model fitted without the fold, scored on it",
                 notes=f"MAE in BAM's convention (each log's mean |q_sim - q_log|, averaged over logs). Fits: CMA-ES, "
-                      f"{budget} evaluations, seed {seed}{', chained' if chain else ''}. Baselines ("
+                      f"{budget} evaluations a run, {runs} run{'s' if runs > 1 else ''} (IPOP), seed {seed}"
+                      f"{', chained' if chain else ''}. Baselines ("
                       f"{', '.join(baselines) or 'none'}) are fixed files scored on the same held-out logs. The "
                       "last row averages over every held-out log of every fold.")
     return doc

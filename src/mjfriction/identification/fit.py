@@ -42,7 +42,7 @@ from .model import BenchModel, write_model
 __all__ = ["FitSpace", "space_for", "fit", "law_ranges", "SEARCH_NOTE", "RESTARTS"]
 
 RESTARTS = 2
-"""CMA-ES runs after the first in a fit (IPOP): a 1000-evaluation run of M6 costs about 6 s on 2 cores
+"""CMA-ES runs after the first in a fit (IPOP): a 1000-evaluation run of M6 costs 6-10 s on 2 cores
 (benchmarks/fit_speed.py), so the default spends three."""
 
 SEARCH_NOTE = """The default search ranges are declared with each law's parameters (``param(search=...)``,

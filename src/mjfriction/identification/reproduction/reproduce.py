@@ -5,6 +5,9 @@
    ``tools/bam_synthetic_logs.py``) replayed on the bench from the same files, no option: the mean and worst
    |q_ours - q_BAM| per actuator and model, within :data:`SYNTH_MEAN_TOL` and :data:`SYNTH_LOG_TOL` (their
    derivation: ``docs/your-own-servo.md``, "Validation").
+   The same with BAM's position update made MuJoCo's (``data/bam_synthetic_euler``, M1-M6): what is left is the
+   bench's point-mass inertia and, for the Stribeck laws, the stick solve's hold at the static level
+   (:data:`EULER_M1_TOL`, :data:`EULER_HOLD_TOL`).
 2. **The STS3215 on its 180 measured logs.** BAM's published M1-M6 on the bench against BAM's own scores
    (:data:`BAM_SCORES`, within 5 %), and the shipped fits (``models/servo_pendulum/identified``) on the bench
    and, as measured with ``tools/bam_score.py`` in BAM's simulator, :data:`OURS_IN_BAM`.
@@ -26,29 +29,36 @@ from ..evaluate import Evaluator
 from ..logs import read_log, read_logs
 from ..model import read_model
 
-__all__ = ["reproduce", "STAGES", "SYNTH_MEAN_TOL", "SYNTH_LOG_TOL", "BAM_SCORES", "OURS_IN_BAM", "PUBLISHED_TOL"]
+__all__ = ["reproduce", "STAGES", "SYNTH_MEAN_TOL", "SYNTH_LOG_TOL", "EULER_M1_TOL", "EULER_HOLD_TOL", "BAM_SCORES",
+           "OURS_IN_BAM", "PUBLISHED_TOL"]
 
 SYNTH_MEAN_TOL, SYNTH_LOG_TOL = 0.01, 0.04
 """rad: the bench against BAM's simulator, a mean over an actuator's logs of one model and a single log. Measured
-1.4e-3 (erob80_100) ... 5.6e-3 (mx64 M6) a mean, 0.022 the worst log (a free swing after the torque is released).
+1.4e-3 (erob80_100) ... 5.7e-3 (mx64 M6) a mean, 0.023 the worst log (a free swing after the torque is released).
 By construction BAM advances q by dq dt + a dt^2/2 after the velocity update, MuJoCo's Euler by dq dt; with
-BAM's step patched to MuJoCo's the means fall to 1.1e-4 ... 1.1e-3 rad. The tolerance is 1.8x the worst mean
-measured and a third of the best score on real logs; a log 0.04."""
+BAM's position update made MuJoCo's the means fall to 1e-12 ... 7e-7 rad (the next stage). The tolerance is 1.8x
+the worst mean measured and a third of the best score on real logs; a log 0.04."""
+
+EULER_M1_TOL, EULER_HOLD_TOL = 1e-7, 1e-3
+"""rad: the bench against BAM's simulator with MuJoCo's position update, the worst sample of an actuator's logs:
+M1 (Coulomb-viscous: BAM's clip is the stick solve exactly) within the 1e-10 kg·m² of the bench's point mass
+(measured 7.5e-8); M2-M6 within the hold at the static level where a Stribeck drop lies between the torque and
+the friction at speed (measured 5.2e-4, MX-106 M5). ``tests/system/test_bam_euler.py`` holds the same bounds."""
 
 BAM_SCORES = {"m1": 0.0342, "m2": 0.0332, "m3": 0.0328, "m4": 0.0317, "m5": 0.0314, "m6": 0.0313}
 """rad: BAM's published STS3215 files in BAM's own simulator on the 180 logs (``tools/bam_score.py``, which
 reproduces ``shared/reference/sts3215/README.md``'s numbers: M1 0.03420, M6 0.03129)."""
 
-OURS_IN_BAM = {"m1": 0.03261, "m2": 0.03157, "m3": 0.03087, "m4": 0.03009, "m5": 0.03008, "m6": 0.03009}
+OURS_IN_BAM = {"m1": 0.03259, "m2": 0.03160, "m3": 0.03092, "m4": 0.03005, "m5": 0.03046, "m6": 0.02990}
 """rad: the shipped fits converted to BAM's format (``tools/to_bam.py``) and scored in BAM's own simulator on the
-same logs (``tools/bam_score.py``, 2026-12-22)."""
+same logs (``tools/bam_score.py``, 2026-12-24; m1_firmware 0.03105, m3_firmware 0.02938, m4_firmware 0.02840)."""
 
 PUBLISHED_TOL = 0.05
 """BAM's published files on the bench: within 5 % of BAM's own scores (the issue's criterion)."""
 
 _MODELS = ("m1", "m2", "m3", "m4", "m5", "m6")
-_LAWS = ("m1_firmware", "m3_firmware", "stribeck", "lugre", "classical", "dahl", "karnopp")
-"""The other shipped fits: M1 and M3 with the firmware's goal rate and error-gain ratio freed, the other laws."""
+_LAWS = ("m1_firmware", "m3_firmware", "m4_firmware", "stribeck", "lugre", "classical", "dahl", "karnopp")
+"""The other shipped fits: M1, M3 and M4 with the firmware's goal rate and error-gain ratio freed, the other laws."""
 
 
 def _data() -> Path:
@@ -59,30 +69,35 @@ def _data() -> Path:
     return data
 
 
-def _synthetic(out: Path, progress) -> tuple[list[list], list[tuple], Path]:
-    from ...analysis.plots import save_figure, subplots
-
-    root = _data() / "bam_synthetic"
-    rows, checks, shown = [], [], []
+def _replayed(data: str, what: str, progress):
+    """Each (actuator folder, model, logs, model file read, our angles) of a folder of BAM-simulated logs."""
+    root = _data() / data
     for folder in sorted(p for p in root.iterdir() if p.is_dir()):
         for model in _MODELS:
             params = folder / "published" / f"{model}.json"
             if not params.is_file():
                 continue
-            progress(f"identification: {folder.name} {model} against BAM's simulator")
+            progress(f"identification: {folder.name} {model} against BAM's simulator{what}")
             logs = [read_log(p) for p in sorted((folder / "logs").glob(f"{model}_*.json.gz"))]
             m = read_model(params)
-            sims = simulate_logs(logs, m.law, m.actuator)
-            e = np.array([log_mae(lg, q) for lg, q in zip(logs, sims, strict=True)])
-            worst = int(np.argmax(e))
-            rows.append([folder.name, m.actuator.mode, model, len(logs), f"{e.mean():.2e}", f"{e[worst]:.2e}",
-                         logs[worst].name])
-            checks.append((f"{folder.name} {model}: mean |q_ours - q_BAM| over {len(logs)} logs (rad)",
-                           float(e.mean()), f"< {SYNTH_MEAN_TOL} (each log < {SYNTH_LOG_TOL})",
-                           e.mean() < SYNTH_MEAN_TOL and e.max() < SYNTH_LOG_TOL))
-            if model == "m1":
-                pick = next(i for i, lg in enumerate(logs) if lg.trajectory == "sin_time_square")
-                shown.append((folder.name, logs[pick], sims[pick]))
+            yield folder, model, logs, m, simulate_logs(logs, m.law, m.actuator)
+
+
+def _synthetic(out: Path, progress) -> tuple[list[list], list[tuple], Path]:
+    from ...analysis.plots import save_figure, subplots
+
+    rows, checks, shown = [], [], []
+    for folder, model, logs, m, sims in _replayed("bam_synthetic", "", progress):
+        e = np.array([log_mae(lg, q) for lg, q in zip(logs, sims, strict=True)])
+        worst = int(np.argmax(e))
+        rows.append([folder.name, m.actuator.mode, model, len(logs), f"{e.mean():.2e}", f"{e[worst]:.2e}",
+                     logs[worst].name])
+        checks.append((f"{folder.name} {model}: mean |q_ours - q_BAM| over {len(logs)} logs (rad)",
+                       float(e.mean()), f"< {SYNTH_MEAN_TOL} (each log < {SYNTH_LOG_TOL})",
+                       e.mean() < SYNTH_MEAN_TOL and e.max() < SYNTH_LOG_TOL))
+        if model == "m1":
+            pick = next(i for i, lg in enumerate(logs) if lg.trajectory == "sin_time_square")
+            shown.append((folder.name, logs[pick], sims[pick]))
     fig, axes = subplots(len(shown), 1, figsize=(9, 1.9 * len(shown) + 0.6), squeeze=False, sharex=True)
     for ax, (name, lg, q) in zip(axes[:, 0], shown, strict=True):
         t = lg.t - lg.t[0]
@@ -97,6 +112,32 @@ def _synthetic(out: Path, progress) -> tuple[list[list], list[tuple], Path]:
     fig_path = save_figure(fig, out / "actuators_vs_bam.png",
                            "Every actuator's bench against BAM's own simulator (the chirp, BAM's M1)")
     return rows, checks, fig_path
+
+
+def _euler(progress) -> tuple[list[list], list[tuple]]:
+    rows, checks = [], []
+    for folder, model, logs, _, sims in _replayed("bam_synthetic_euler", " with MuJoCo's integrator", progress):
+        gaps = [np.abs(q - lg.position) for lg, q in zip(logs, sims, strict=True)]
+        worst = max(float(g.max()) for g in gaps)
+        bound = EULER_M1_TOL if model == "m1" else EULER_HOLD_TOL
+        rows.append([folder.name, model, len(logs), f"{np.mean([g.mean() for g in gaps]):.1e}", f"{worst:.1e}"])
+        checks.append((f"{folder.name} {model}: worst |q_ours - q_BAM| with MuJoCo's position update (rad)",
+                       worst, f"< {bound:g}", worst < bound))
+    return rows, checks
+
+
+def _euler_part(ctx: Context) -> Part:
+    """Every actuator against BAM's simulator with MuJoCo's position update."""
+    rows, checks = _euler(ctx.progress)
+    return Part(files={"actuators_euler": Table(
+        "actuators_euler", "Every actuator against BAM's simulator with MuJoCo's position update",
+        "Logs BAM's Simulator wrote with its position update made MuJoCo's semi-implicit Euler (q + dq_new dt; "
+        "tools/bam_synthetic_logs.py --integrator mujoco, data/bam_synthetic_euler), replayed from the same "
+        f"files. What is left: the bench's point-mass inertia (1e-10 kg·m², M1 within {EULER_M1_TOL:g} rad) and, "
+        "where a Stribeck drop lies between the torque and the friction at speed, the stick solve's hold at the "
+        f"static level where BAM's clip reverses for a step (within {EULER_HOLD_TOL:g} rad).",
+        ["actuator", "BAM model", "logs", "mean |q_ours - q_BAM| (rad)", "worst sample (rad)"], rows)},
+        checks=checks)
 
 
 def _sts3215(out: Path, progress) -> tuple[list[list], list[list], list[tuple], dict, Path]:
@@ -162,17 +203,18 @@ def _sts3215_logs(ctx: Context) -> Part:
         ["model", "published, BAM's simulator (rad)", "published, our bench (rad)", "difference",
          "shipped fit, our bench (rad)", "shipped fit, BAM's simulator (rad)"], sts_rows),
         "laws": Table("sts3215_laws", "The STS3215's 180 logs: the other shipped fits",
-                      "models/servo_pendulum/identified/<name>.json on the bench: M1 and M3 with the firmware's goal "
-                      "rate and error-gain ratio freed (`--free error_gain_ratio goal_rate`, each from the one "
+                      "models/servo_pendulum/identified/<name>.json on the bench: M1, M3 and M4 with the firmware's "
+                      "goal rate and error-gain ratio freed (`--free error_gain_ratio goal_rate`, each from the one "
                       "before), and the other laws.", ["shipped fit", "our bench (rad)"], law_rows)},
         checks=checks, summary=scores)
 
 
-STAGES = (_actuators, _sts3215_logs)
+STAGES = (_actuators, _euler_part, _sts3215_logs)
 """The identification's reproduction, stage by stage (:mod:`mjfriction.reporting.reproduction`)."""
 
 
 def reproduce(out: str | Path, quick: bool = False, progress=print) -> dict[str, Path]:
-    """Write ``actuators.md``/``.csv``, ``sts3215.md``/``.csv``, ``sts3215_laws.md``/``.csv``, the two figures,
+    """Write ``actuators.md``/``.csv``, ``actuators_euler.md``/``.csv``, ``sts3215.md``/``.csv``,
+    ``sts3215_laws.md``/``.csv``, the two figures,
     ``checks.json`` and ``identification.json`` into ``out`` (``quick``: the same, it takes seconds)."""
     return run_stages(out, STAGES, quick=quick, progress=progress, summary="identification")
