@@ -90,33 +90,52 @@ def output_lock(path: Path, key: str = "--out"):
     """Hold ``path``'s lock while the block writes the folder; a second writer gets a ConfigError.
 
     The lock is an advisory ``flock`` on ``<path>/.mjfriction.lock``; the kernel releases it when the
-    process ends, however it ends (kill -9 included), so a stale lock file never blocks a later run.
+    process ends, however it ends (kill -9 included), so a stale lock file never blocks a later run. The file
+    is removed when the block ends (a folder a run finished holds the run's files only); a writer that locked
+    a file removed meanwhile locks the new one instead.
     """
     created = not path.exists()
     try:
         path.mkdir(parents=True, exist_ok=True)
     except OSError as e:  # a path the checks could not rule out (/proc/x: writable for root, yet no folder)
         raise ConfigError(key, f"a folder that can be created ({e.strerror})", got=str(path), has_got=True) from None
-    fd = os.open(path / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o644)
+    lock = path / LOCK_NAME
+    fd = _locked(lock, key, path)
     try:
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            holder = os.pread(fd, 64, 0).decode(errors="replace").strip() or "?"
-            raise ConfigError(key, f"a folder no other run or sweep is writing (process {holder} holds it)",
-                              got=str(path), has_got=True) from None
         os.ftruncate(fd, 0)
         os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
         try:
             yield path
         except BaseException:  # refused before writing anything (e.g. a Ray cluster not joined): leave no trace
             if [p.name for p in path.iterdir()] == [LOCK_NAME]:
-                (path / LOCK_NAME).unlink(missing_ok=True)
+                lock.unlink(missing_ok=True)
                 if created:
                     path.rmdir()
             raise
+        lock.unlink(missing_ok=True)  # still held: a writer waiting on this file retries on the new one
     finally:
         os.close(fd)  # closing the descriptor releases the lock
+
+
+def _locked(lock: Path, key: str, path: Path) -> int:
+    """A descriptor of ``lock`` holding its ``flock``, the file still the one at that path (not one a finished
+    writer removed after this process opened it); a ConfigError where another process holds it."""
+    while True:
+        fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 64, 0).decode(errors="replace").strip() or "?"
+            os.close(fd)
+            raise ConfigError(key, f"a folder no other run or sweep is writing (process {holder} holds it)",
+                              got=str(path), has_got=True) from None
+        try:
+            same = os.fstat(fd).st_ino == os.stat(lock).st_ino
+        except FileNotFoundError:
+            same = False
+        if same:
+            return fd
+        os.close(fd)
 
 
 def models_dir() -> Path:

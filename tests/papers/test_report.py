@@ -4,6 +4,7 @@ system's Chromium, driven by selenium through the system's chromedriver; tools/s
 import functools
 import http.server
 import json
+import re
 import shutil
 import threading
 import urllib.request
@@ -151,3 +152,42 @@ def test_quick_numbers_are_within_their_stated_tolerance_of_the_full_forms(repor
     m = re.search(r"(\d+) of (\d+) quick numbers within their stated tolerance of the full form", page)
     assert m and m.group(1) == m.group(2) == str(sum(len(json.loads((report / n / "checks.json").read_text()))
                                                      for n in registry.reproductions())), m
+
+
+def test_every_table_of_the_report_has_the_columns_it_declares(report):
+    """Each table of index.html has as many cells in every row as in its header, and report.md's pipe tables
+    split into as many cells as their header (a `|` inside a cell escaped). Was: "Every actuator of BAM's table"
+    had 9 header cells over 7-cell rows (an unescaped `|` in "mean |q_ours - q_BAM|"). Mutation caught: the
+    escape dropped from the table writer or from the criteria rows."""
+    from html.parser import HTMLParser
+
+    class Tables(HTMLParser):
+        def __init__(self):
+            super().__init__()
+            self.tables, self.row = [], None
+
+        def handle_starttag(self, tag, attrs):
+            if tag == "table":
+                self.tables.append([])
+            elif tag == "tr":
+                self.row = 0
+            elif tag in ("td", "th") and self.row is not None:
+                self.row += 1
+
+        def handle_endtag(self, tag):
+            if tag == "tr":
+                self.tables[-1].append(self.row)
+                self.row = None
+
+    parser = Tables()
+    parser.feed((report / "index.html").read_text(encoding="utf-8"))
+    assert len(parser.tables) > 20
+    for i, rows in enumerate(parser.tables):
+        assert len(set(rows)) == 1, (i, rows)
+    block: list[int] = []
+    for line in (report / "report.md").read_text(encoding="utf-8").splitlines() + [""]:
+        if line.startswith("|"):
+            block.append(len(re.split(r"(?<!\\)\|", line.strip())) - 2)
+        elif block:
+            assert len(set(block)) == 1, block
+            block = []

@@ -5,6 +5,7 @@ Each case is one class of what a hostile or careless user tried; a regression of
 traceback (the test errors), another exit code, a message without the key, or a file written.
 """
 
+import json
 import os
 from pathlib import Path
 
@@ -184,8 +185,9 @@ def test_second_writer_of_an_out_folder_is_refused(tmp_path, capsys):
                      "--out")
         assert f"process {os.getpid()} holds it" in err
         _check(capsys, main(["sweep", MAP, "--out", str(out), "--no-progress"]), "--out")
-    assert sorted(p.name for p in out.iterdir()) == [LOCK_NAME]
+    assert sorted(p.name for p in out.iterdir()) == []  # the lock's file goes with the lock (was: left behind)
     assert main(["run", P1, "--set", "run.duration=0.1", "--out", str(out), "--no-progress"]) == 0  # released
+    assert not (out / LOCK_NAME).exists() and (out / "run.mcap").exists()
 
 
 def test_reused_out_keeps_nothing_of_the_previous_run(tmp_path):
@@ -222,3 +224,60 @@ def test_list_into_a_closed_pipe_is_quiet(tmp_path):
         p.stdout.close()  # the reader leaves (after one line, as `head -1` does)
         err = p.stderr.read().decode()
         assert p.wait(timeout=60) == 1 and err == "", err
+
+
+MINIMAL = """[scenario]
+name = "my_servo"
+model = "servo"
+[run]
+duration = 10.0
+control_period = 1e-3
+[friction]
+law = "karnopp"
+fc = 4.0
+fs = 16.7
+dv = 0.02
+[reference]
+type = "step"
+amplitude = 2.0
+[controller]
+type = "servo"
+design = "pd"
+[observer]
+type = "karnopp_compensator"
+fc = 6.0
+"""
+
+
+def test_the_default_tail_is_a_window_the_run_has_in_run_and_sweep(tmp_path, capsys):
+    """A 10 s scenario without [analysis] tail (the default 20 s): run and each sweep run summarise their last
+    half (tail_window_s 5 s; was: the window cut to the whole run without a word, the step itself summarised
+    as max_abs_error_tail 2.0 m and regime stick-slip, while a sweep refused it); a tail given longer than the
+    run is still refused. Mutations caught: the default tail not fitted to a run's own duration, the fitted
+    tail taken from the base scenario in a sweep."""
+    f = tmp_path / "my_servo.toml"
+    f.write_text(MINIMAL)
+    assert main(["run", str(f), "--out", str(tmp_path / "r"), "--no-progress"]) == 0
+    s = json.loads((tmp_path / "r" / "summary.json").read_text())
+    assert s["tail_window_s"] == pytest.approx(5.0, abs=2e-3) and s["max_abs_error_tail"] < 1.0
+    assert s["max_abs_error_run"] == pytest.approx(2.0)
+    sw = tmp_path / "s.toml"
+    sw.write_text(f'[sweep]\nscenario = "{f}"\nmetrics = ["tail_window_s"]\n[[axis]]\nkey = "run.duration"\n'
+                  'values = [4.0, 60.0]\n')
+    assert main(["sweep", str(sw), "--out", str(tmp_path / "o"), "--no-progress"]) == 0
+    rows = (tmp_path / "o" / "results.csv").read_text()
+    assert ",2.0" in rows and ",20.0" in rows, rows  # each run's own: half of 4 s, 20 s of 60 s
+    capsys.readouterr()
+    _check(capsys, main(["run", str(f), "--set", "analysis.tail=12.0", "--out", str(tmp_path / "x"),
+                         "--no-progress"]), "analysis.tail")
+
+
+def test_a_model_without_a_joint_is_refused(tmp_path, capsys):
+    """An MJCF with no slide or hinge joint (``<mujoco/>``): one line naming scenario.model (was: the run went on
+    with no coordinate and ended in a sink's traceback, 'zip() argument 2 is shorter than argument 1')."""
+    (tmp_path / "m.xml").write_text("<mujoco/>")
+    f = tmp_path / "s.toml"
+    f.write_text('[scenario]\nname = "s"\nmodel = "m.xml"\n[run]\nduration = 1.0\ncontrol_period = 0.01\n'
+                 '[friction]\nlaw = "stribeck"\n')
+    _check(capsys, main(["run", str(f), "--out", str(tmp_path / "o"), "--no-progress"]), "scenario.model")
+    assert not (tmp_path / "o").exists()

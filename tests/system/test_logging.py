@@ -296,3 +296,52 @@ def test_summary_has_its_schema_version_the_plant_and_the_friction(tmp_path):
     back = read_mcap(tmp_path / "r" / "run.mcap")
     constants = json.loads(back.metadata["plant"]["constants_json"])
     assert constants == s["plant_constants"] == res.summary["plant_constants"]
+
+
+def test_read_run_refuses_what_holds_no_run_and_says_when_it_reads_less(tmp_path, scenario_path):
+    """read_run of an empty, random or magic-only run.mcap: a ConfigError naming the file (was: a RunData with 0
+    channels and status ''); a truncated MCAP: what it holds, an IncompleteRunWarning with the samples read and
+    the status 'incomplete' (was: a shorter run with status '', without a word); a damaged run.npz beside a good
+    MCAP: the MCAP's data (was: BadZipFile). Mutations caught: the empty check dropped, the sidecar's zip error
+    not caught, the warning given on a whole file."""
+    import warnings
+
+    from mjfriction.errors import ConfigError
+    from mjfriction.run.runner import read_run
+    from mjfriction.sinks.mcap_sink import IncompleteRunWarning
+
+    out = tmp_path / "run"
+    run_scenario(scenario_path("p1_pid"), ["run.duration=2.0", "outputs.rerun=false", "outputs.plots=false"],
+                 out_dir=out)
+    whole = read_mcap(out / "run.mcap")
+    n = len(whole["/state/true"]["t"])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", IncompleteRunWarning)
+        assert len(read_run(out)["/state/true"]["t"]) == n  # a whole file: no warning
+    (out / "run.npz").write_bytes((out / "run.npz").read_bytes()[:100])
+    np.testing.assert_array_equal(read_run(out)["/state/true"]["x"], whole["/state/true"]["x"])
+    for name, data in (("empty", b""), ("random", bytes(range(256)) * 40), ("magic", b"\x89MCAP0\r\n")):
+        bad = tmp_path / name / "run.mcap"
+        bad.parent.mkdir()
+        bad.write_bytes(data)
+        with pytest.raises(ConfigError, match=str(bad)):
+            read_run(bad.parent)
+    cut = tmp_path / "cut" / "run.mcap"
+    cut.parent.mkdir()
+    cut.write_bytes((out / "run.mcap").read_bytes()[: (out / "run.mcap").stat().st_size // 2])
+    with pytest.warns(IncompleteRunWarning, match="samples read"):
+        d = read_run(cut.parent)
+    assert 0 < len(d["/state/true"]["t"]) < n and d.run["status"] == "incomplete"
+
+
+def test_mujoco_s_warnings_go_to_logging_not_to_a_file_in_the_working_folder(tmp_path):
+    """A state MuJoCo finds non-finite, in a fresh program that imported the testbed: the warning is a record of
+    the ``mujoco`` logger (on stderr) and no MUJOCO_LOG.TXT appears in the working folder (was: MuJoCo's default
+    handler wrote one beside the user's files). Mutation caught: the handler not installed."""
+    code = ("import mujoco, numpy as np, mjfriction.plants\n"
+            "m = mujoco.MjModel.from_xml_string('<mujoco><worldbody><body><joint type=\"hinge\"/>"
+            "<geom size=\"0.1\"/></body></worldbody></mujoco>')\n"
+            "d = mujoco.MjData(m); d.qvel[0] = np.nan; mujoco.mj_step(m, d)\n")
+    r = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert "QVEL" in r.stderr and not (tmp_path / "MUJOCO_LOG.TXT").exists()

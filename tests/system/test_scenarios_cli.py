@@ -99,6 +99,18 @@ def test_docs_schema_is_generated_from_code():
     assert m.group(1) == schema_text(), "docs/schema.md is stale: run `mjfriction schema` and paste it"
 
 
+def test_docs_metrics_page_is_generated_from_the_registry():
+    """docs/metrics.md lists every metric a run can report (the generic and the papers'), with its unit and
+    window, as the registry has them. Mutation caught: a metric added without its page row, a stale page."""
+    from mjfriction import registry
+    from mjfriction.reporting.schema_doc import metrics_text
+
+    page = (ROOT / "docs" / "metrics.md").read_text(encoding="utf-8")
+    m = re.search(r"<!-- metrics:start -->\n(.*?)<!-- metrics:end -->", page, re.S)
+    assert m and m.group(1) == metrics_text(), "docs/metrics.md is stale: python tools/paste_generated_docs.py"
+    assert all(f"| `{name}` |" in m.group(1) for name in registry.all_metrics())
+
+
 def test_schema_types_an_array_by_its_elements():
     """[plant] track takes joint names: the schema says strings, numbers stay numbers (run.*, controller gains).
     Mutation caught: every array typed "array of numbers" (the issue's report)."""

@@ -152,6 +152,9 @@ def test_outputs_parquet_summary_plots(tmp_path):
     out = tmp_path / "out"
     rows = read_results(out / "results.csv")
     assert strip(rows) == strip(res.rows) and len(rows) == 8
+    assert read_results(out) == rows  # the folder too (was: IsADirectoryError)
+    with pytest.raises(ConfigError, match="results.csv"):
+        read_results(tmp_path)
     assert (Path(rows[0]["log_dir"]) / "run.mcap").is_file() and rows[1]["log_dir"] == ""
     pa = pytest.importorskip("pyarrow.parquet")
     table = pa.read_table(out / "results.parquet").to_pylist()
@@ -474,3 +477,25 @@ def test_random_signals_never_corrupt_a_sweep(tmp_path):
     rows = read_results(out / "results.csv")
     ref = run_sweep(load_sweep(p), workers=2, out_dir=tmp_path / "ref", progress=False)
     assert len(rows) == 8 and strip(rows) == strip(ref.rows)
+
+
+def test_seeds_on_a_scenario_with_no_random_part_are_said(tmp_path, capsys):
+    """Two seeds of the noise-free stick-slip wagon: the sweep says on stderr and in summary.md that they give
+    the same run (was: identical rows, std 0, silently); with a sensor's noise on, it says nothing. A study of
+    run.seed on a noise-free scenario is refused naming study.key. Mutation caught: the note given whatever the
+    sensors, a study of seeds run as if they differed."""
+    from mjfriction.cli import main
+    from mjfriction.run.scenario import load_scenario
+
+    sw = load_sweep(small(tmp_path, stiffness="[3.0]", extra="seeds = [4, 5]"))
+    assert len(sw.notes) == 1 and "same run" in sw.notes[0]
+    noisy = tmp_path / "noisy.toml"
+    noisy.write_text(SMALL.format(stiffness="[3.0]", extra="seeds = [4, 5]", duration=4.0).replace(
+        '"analysis.tail" = 2.0', '"analysis.tail" = 2.0\n"sensors.x.noise_std" = 1e-4'))
+    assert load_sweep(noisy).notes == ()
+    assert main(["sweep", str(tmp_path / "small.toml"), "--out", str(tmp_path / "o"), "--no-progress"]) == 0
+    assert "same run" in capsys.readouterr().err
+    assert "same run" in (tmp_path / "o" / "summary.md").read_text()
+    with pytest.raises(ConfigError, match="study.key"):
+        load_scenario(str(ROOT / "scenarios" / "p1_pid.toml"), ['study.key="run.seed"', "study.values=[1.0, 2.0]",
+                                                              'sensors.x.noise_std=0.0'])

@@ -160,3 +160,19 @@ def test_a_long_lines_envelope_draws_as_the_whole_line():
     assert a.shape == b.shape
     diff = np.abs(a - b).max(axis=2)
     assert (diff > 0.5).mean() < 5e-4 and (diff > 0.1).mean() < 5e-3
+
+
+def test_whole_run_metrics_see_the_start_up_and_a_ramp_is_no_cycle():
+    """The README's minimal servo (a 2 m step, 10 s, tail 5 s): the largest error over the run is the step
+    (max_abs_error_run 2.0 m) while the tail's is the cycle's; the run's stick fraction and chatter are over
+    the whole run. On p1_observer (a 0.05 m/s ramp tracked) the tail's cycle amplitude is taken about the
+    moving reference, not the ramp's travel (was 0.49996 m, half the peak-to-peak position). Mutations caught:
+    the whole-run error computed on the tail, the amplitude of the position under a moving reference."""
+    from mjfriction import run_scenario
+
+    s = run_scenario("p0_design1", ["run.duration=10.0", "analysis.tail=5.0", "reference.amplitude=2.0"],
+                     write=False).summary
+    assert s["max_abs_error_run"] == pytest.approx(2.0, abs=1e-9) and s["max_abs_error_tail"] < 1.0
+    assert 0.0 <= s["stick_fraction_run"] <= 1.0 and isinstance(s["chatter_run"], bool)
+    p1 = run_scenario("p1_observer", ["run.duration=40.0", "analysis.tail=20.0"], write=False).summary
+    assert p1["cycle_amplitude_tail"] < 0.05, p1["cycle_amplitude_tail"]  # the ramp travels 0.5 m in 20 s

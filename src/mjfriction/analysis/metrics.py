@@ -29,8 +29,8 @@ REGIMES = ("stick-slip", "stuck", "steady sliding", "oscillating", "at rest")
 METRICS: dict[str, tuple[str, str]] = {
     "samples": ("-", "logged samples"),
     "t_end_s": ("s", "last logged time"),
-    "tail_window_s": ("s", "length of the window of the *_tail metrics: analysis.tail, or the whole logged run "
-                      "where that is shorter (only the default tail may be; a longer one given is refused)"),
+    "tail_window_s": ("s", "length of the window of the *_tail metrics: analysis.tail, or the logged run where "
+                      "a run stopped early (a tail longer than run.duration is refused at load)"),
     "simulated_s": ("s", "simulated time"),
     "wall_time_s": ("s", "wall-clock time of the simulation loop"),
     "realtime_factor": ("-", "simulated / wall-clock time"),
@@ -40,16 +40,21 @@ METRICS: dict[str, tuple[str, str]] = {
     "stick_intervals_in_tail": ("-", "stick intervals (>= 1 s) ending in the tail window"),
     "max_abs_velocity": ("coordinate unit/s", "max |v| over the run"),
     "stick_fraction_tail": ("-", "fraction of the tail window with |v| <= stick_tol"),
+    "stick_fraction_run": ("-", "fraction of the whole run with |v| <= stick_tol (a start-up that sticks shows "
+                           "here)"),
     "velocity_mean_tail": ("coordinate unit/s", "mean velocity over the tail window"),
     "velocity_ptp_tail": ("coordinate unit/s", "peak-to-peak velocity over the tail window"),
     "regime": ("-", "stick-slip | stuck | steady sliding | oscillating | at rest, over the tail window"),
     "rms_error": ("coordinate unit", "RMS tracking error over the run"),
     "max_abs_error_tail": ("coordinate unit", "max |q_d - q| over the tail window"),
+    "max_abs_error_run": ("coordinate unit", "max |q_d - q| over the whole run (a step's size, a start-up's "
+                          "overshoot)"),
     "final_error": ("coordinate unit", "q_d - q at the end"),
     "rms_error_window": ("coordinate unit", "RMS tracking error over [rms_start, rms_start + rms_length] (P4 Table 1)"),
     "rms_velocity_window": ("coordinate unit/s", "RMS velocity over the same window (P4 Fig. 5b abscissa)"),
-    "cycle_amplitude_tail": ("coordinate unit", "half the peak-to-peak position over the tail window (a limit "
-                             "cycle's amplitude; analysis.limit_cycle)"),
+    "cycle_amplitude_tail": ("coordinate unit", "a limit cycle's amplitude over the tail window: half the "
+                             "peak-to-peak position, about the reference where the reference moves in the window "
+                             "(a ramp's travel is no cycle); analysis.limit_cycle"),
     "cycle_period_tail": ("s", "period of the dominant oscillation of the position over the tail window (highest "
                           "periodogram peak; analysis.limit_cycle); null where the window cannot resolve it"),
     "cycle_period_tail_unresolved": ("-", "why cycle_period_tail is null (present only then)"),
@@ -62,11 +67,13 @@ METRICS: dict[str, tuple[str, str]] = {
                             "the run's line warns above analysis.saturation_warn"),
     "command_sign_changes_per_s_tail": ("1/s", "sign changes per second of the coordinate's command over the tail "
                                         "window (logged samples)"),
+    "command_sign_changes_per_s_run": ("1/s", "the same over the whole run (a start-up that chatters shows here)"),
     "reference_velocity_ptp_tail": ("coordinate unit/s", "peak-to-peak of the reference velocity over the tail "
                                     "window (what velocity_ptp_tail is compared with)"),
     "chatter": ("-", "true when, over the tail window, the coordinate's command changes sign in more than "
                 "analysis.chatter_fraction of the logged periods and its velocity's peak-to-peak exceeds "
                 "analysis.chatter_ratio times the reference velocity's (plus stick_tol); the run's line warns"),
+    "chatter_run": ("-", "chatter judged the same way over the whole run"),
     "friction_estimate_sign_changes_per_s_tail": ("1/s", "sign changes per second of the observer's F_hat over the "
                                                   "tail window (a compensation chattering at rest, P3 Fig. 4.3)"),
     "friction_ptp_tail": ("joint force unit (N, N·m)", "peak-to-peak true friction over the tail window"),
@@ -193,7 +200,8 @@ def family(*names: str, per_coordinate: bool = False):
 
 
 @family("stick_intervals_over_1s", "longest_stick_s", "stick_intervals_in_tail", "max_abs_velocity",
-        "stick_fraction_tail", "velocity_mean_tail", "velocity_ptp_tail", "regime", per_coordinate=True)
+        "stick_fraction_tail", "stick_fraction_run", "velocity_mean_tail", "velocity_ptp_tail", "regime",
+        per_coordinate=True)
 def _velocity(r: _Logged, c) -> dict:
     """Sticking and the motion's regime, from the coordinate's velocity."""
     if c.velocity not in r.st:
@@ -205,6 +213,7 @@ def _velocity(r: _Logged, c) -> dict:
             "stick_intervals_in_tail": len([(a, b) for a, b in iv if b > t[-1] - s.tail]),
             "max_abs_velocity": float(np.max(np.abs(v))),
             "stick_fraction_tail": float(np.mean(np.abs(v[w]) <= s.stick_tol)),
+            "stick_fraction_run": float(np.mean(np.abs(v) <= s.stick_tol)),
             "velocity_mean_tail": float(np.mean(v[w])), "velocity_ptp_tail": float(np.ptp(v[w])),
             "regime": regime(v[w], s)}
 
@@ -217,19 +226,31 @@ def _cycle(r: _Logged, c) -> dict:
     w = r.win.tail
     y = r.st[c.position][w]
     period, why = cycle_period(r.t[w], y)
-    out = {"cycle_amplitude_tail": 0.5 * float(np.ptp(y)), "cycle_period_tail": None if why else period}
+    ref = r.ref[c.keys[0]][w] if r.ref is not None and c.keys and c.keys[0] in r.ref else None
+    about = y - ref if ref is not None and np.ptp(ref) > 0 else y  # a moving reference: the cycle about it
+    out = {"cycle_amplitude_tail": 0.5 * float(np.ptp(about)), "cycle_period_tail": None if why else period}
     if why:
         out["cycle_period_tail_unresolved"] = why
     return out
 
 
-@family("command_sign_changes_per_s_tail", "reference_velocity_ptp_tail", "chatter", per_coordinate=True)
+@family("command_sign_changes_per_s_tail", "reference_velocity_ptp_tail", "chatter", "command_sign_changes_per_s_run",
+        "chatter_run", per_coordinate=True)
 def _chatter(r: _Logged, c) -> dict:
-    """Chattering: the coordinate's command's sign changes against its velocity's spread."""
-    st, s, w = r.st, r.s, r.win.tail
+    """Chattering: the coordinate's command's sign changes against its velocity's spread, over the tail window
+    and over the whole run."""
+    st, w = r.st, r.win.tail
     if not (c.velocity in st and c.command and r.cmd is not None and c.command in r.cmd and w.sum() > 1):
         return {}
-    t = r.t
+    rate, ref_ptp, chatter = _chatter_in(r, c, w)
+    rate_run, _, chatter_run = _chatter_in(r, c, np.ones_like(w))
+    return {"command_sign_changes_per_s_tail": rate, "reference_velocity_ptp_tail": ref_ptp, "chatter": chatter,
+            "command_sign_changes_per_s_run": rate_run, "chatter_run": chatter_run}
+
+
+def _chatter_in(r: _Logged, c, w: np.ndarray) -> tuple[float, float, bool]:
+    """(sign changes per s of the command, the reference velocity's peak-to-peak, chatter) over the window ``w``."""
+    st, s, t = r.st, r.s, r.t
     sg = np.sign(r.cmd[c.command][w])
     sg = sg[sg != 0]
     changes = int(np.count_nonzero(np.diff(sg)))
@@ -237,14 +258,12 @@ def _chatter(r: _Logged, c) -> dict:
     vkey = c.keys[1]
     ref_ptp = float(np.ptp(r.ref[vkey][w])) if r.ref is not None and vkey in r.ref else 0.0
     v_ptp = float(np.ptp(st[c.velocity][w]))
-    return {"command_sign_changes_per_s_tail": changes / span if span > 0 else 0.0,
-            "reference_velocity_ptp_tail": ref_ptp,
-            "chatter": bool(changes > s.chatter_fraction * (int(w.sum()) - 1)
-                            and v_ptp > s.chatter_ratio * ref_ptp + s.stick_tol)}
+    return (changes / span if span > 0 else 0.0, ref_ptp,
+            bool(changes > s.chatter_fraction * (int(w.sum()) - 1) and v_ptp > s.chatter_ratio * ref_ptp + s.stick_tol))
 
 
-@family("rms_error", "max_abs_error_tail", "final_error", "rms_error_window", "rms_velocity_window",
-        per_coordinate=True)
+@family("rms_error", "max_abs_error_tail", "max_abs_error_run", "final_error", "rms_error_window",
+        "rms_velocity_window", per_coordinate=True)
 def _tracking(r: _Logged, c) -> dict:
     """The tracking error of the coordinate against its reference, over the run, the tail and the RMS window."""
     key, st, w = c.keys[0], r.st, r.win.tail
@@ -252,7 +271,7 @@ def _tracking(r: _Logged, c) -> dict:
         return {}
     e = r.ref[key] - st[c.position]
     out = {"rms_error": float(np.sqrt(np.mean(e ** 2))), "max_abs_error_tail": float(np.max(np.abs(e[w]))),
-           "final_error": float(e[-1])}
+           "max_abs_error_run": float(np.max(np.abs(e))), "final_error": float(e[-1])}
     if r.win.rms is not None:
         out["rms_error_window"] = float(np.sqrt(np.mean(e[r.win.rms] ** 2)))
         out["rms_velocity_window"] = (float(np.sqrt(np.mean(st[c.velocity][r.win.rms] ** 2)))

@@ -13,12 +13,20 @@ from ..params import param
 __all__ = ["AnalysisSettings"]
 
 
+DEFAULT_TAIL_SHARE = 0.5
+"""The share of a run the default tail covers at most (a 10 s run without ``analysis.tail`` is summarised over its
+last 5 s, never over its start-up)."""
+
+
 @dataclass(frozen=True)
 class AnalysisSettings:
     """The ``[analysis]`` table: windows and thresholds of the summary metrics."""
 
-    tail: float = param(20.0, unit="s", source="assumed: long enough for a few stick-slip cycles of P1 (period 5-25 s)",
-                        doc="final window of the steady-state metrics (*_tail)", min=0.0, exclusive_min=True)
+    tail: float = param(20.0, unit="s",
+                        source="assumed: long enough for a few stick-slip cycles of P1 (period 5-25 s); not given, "
+                        "half the run where that is shorter (DEFAULT_TAIL_SHARE: a window the run has)",
+                        doc="final window of the steady-state metrics (*_tail); a tail given longer than the run is "
+                        "refused", min=0.0, exclusive_min=True)
     stick_tol: float = param(1e-9, unit="m/s or rad/s",
                              source="assumed: injected static laws stick exactly (creep < 1e-12)",
                              doc="|v| at or below which the joint counts as stuck", min=0.0)

@@ -41,6 +41,8 @@ def cmd_sweep(args) -> int:
 
     sw = load_sweep(resolve_file(args.sweep), args.set, plugins=plugin_files(args.plugin), axes_override=args.axis,
                     limit=args.limit)
+    for note in sw.notes:
+        print(f"{sw.name}: note: {note}", file=sys.stderr)
     res = run_sweep(sw, executor=args.executor, workers=args.workers, address=args.address, out_dir=args.out,
                     progress=not args.no_progress)
     counts: dict[str, int] = {}

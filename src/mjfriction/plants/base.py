@@ -7,6 +7,7 @@ exposes.  It knows nothing of controllers, observers or sensors.
 
 from __future__ import annotations
 
+import logging
 import math
 from typing import Any, ClassVar
 
@@ -21,6 +22,19 @@ from ..paths import model_xml
 from .contract import Command, Contract, Coordinate, Joint, SignalSpec
 
 __all__ = ["Plant"]
+
+_MUJOCO_LOG = logging.getLogger("mujoco")
+
+
+def _mujoco_warning(message: str) -> None:
+    """MuJoCo's warnings (a diverging state, a full contact buffer) as records of the ``mujoco`` logger: printed
+    on stderr unless the program configures logging, and never a ``MUJOCO_LOG.TXT`` in the working folder, which
+    MuJoCo's default handler writes. The run reads MuJoCo's warning counters itself (``mujoco_warnings``)."""
+    _MUJOCO_LOG.warning("%s", message)
+
+
+if mujoco.get_mju_user_warning() is None:  # a host program's own handler stays
+    mujoco.set_mju_user_warning(_mujoco_warning)
 
 
 class Plant:

@@ -130,6 +130,9 @@ class MjcfPlant(Plant):
                 raise ConfigError("scenario.model", f"a name on every slide and hinge joint (joint #{j} has none)",
                                   file=str(model))
             joints.append(Joint(name, kind))
+        if not joints:
+            raise ConfigError("scenario.model", "a model with a slide or hinge joint (the plant's coordinates are its "
+                              "joints; this one has none)", file=str(model))
         by_name = {j.name: j for j in joints}
         commands, drives = [], {}
         for a in range(m.nu):

@@ -24,6 +24,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from .tables import md_cell
+
 __all__ = ["write_checks", "build_report", "render", "docs_section", "update_docs", "MARKER", "QUICK_SAME",
            "full_checks_file", "write_full_checks", "within_tolerance", "quick_against_full", "tolerance_text"]
 
@@ -387,15 +389,15 @@ def _section_md(sec: _Section) -> list[str]:
     for kind, *b in sec.blocks:
         if kind == "checks":
             md += ["| criterion | measured | target | result |", "|---|---|---|---|"]
-            md += [f"| {c['criterion']} | {_fmt(c['measured'])} | {c['target']} | {'pass' if c['passed'] else 'FAIL'} |"
-                   for c in b[0]] + [""]
+            md += [f"| {md_cell(c['criterion'])} | {_fmt(c['measured'])} | {md_cell(c['target'])} | "
+                   f"{'pass' if c['passed'] else 'FAIL'} |" for c in b[0]] + [""]
         elif kind == "no_full":
             md += ["No full-form numbers are kept for this reproduction.", ""]
         elif kind == "quick":
             md += ["Quick form against the full form (the full numbers as kept in the reproduction's "
                    "full_checks.json):", "", "| criterion | quick | full | tolerance | result |",
                    "|---|---|---|---|---|"]
-            md += [f"| {r['criterion']} | {_fmt(r['quick'])} | {_fmt(r['full'])} | "
+            md += [f"| {md_cell(r['criterion'])} | {_fmt(r['quick'])} | {_fmt(r['full'])} | "
                    f"{tolerance_text(r['tolerance'])} | {_VERDICT[r['within']]} |" for r in b[0]] + [""]
         elif kind == "table":
             md += [re.sub(r"^# ", "### ", b[1], flags=re.M).strip(), ""]

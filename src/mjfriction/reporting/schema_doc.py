@@ -18,7 +18,7 @@ from ..run.references import REFERENCES
 from ..run.scenario import FrictionOptions, Outputs, ScenarioInfo, Study
 from ..run.sensors import SensorParams
 
-__all__ = ["schema_text", "contracts_text"]
+__all__ = ["schema_text", "contracts_text", "metrics_text"]
 
 
 def schema_text() -> str:
@@ -78,3 +78,38 @@ def contracts_text() -> str:
         "**What controllers and observers need** (checked when a scenario is loaded)\n\n" + "\n".join(rows) + "\n"
     )
     return "\n".join(parts)
+
+
+def _window(name: str) -> str:
+    """The window a metric summarises, from its name (the convention of analysis/metrics.py)."""
+    if name.endswith("_tail") or "_tail_" in name or name in ("regime", "chatter", "tail_window_s"):
+        return "the tail (`analysis.tail`)"
+    if name.endswith("_window"):
+        return "`analysis.rms_start` + `rms_length`"
+    if name.endswith("_run") or name in ("rms_error", "control_energy", "max_abs_velocity", "saturation_fraction",
+                                         "stick_intervals_over_1s", "longest_stick_s", "samples", "t_end_s",
+                                         "simulated_s", "wall_time_s", "realtime_factor", "mujoco_warnings"):
+        return "the whole run"
+    if name.endswith("_final") or name == "final_error":
+        return "the last sample"
+    return "-"
+
+
+def metrics_text() -> str:
+    """Every metric a run can report (``registry.all_metrics()``: the generic ones and the paper packages'), as
+    a Markdown table: name, unit, the window it summarises, who reports it and what it means (docs/metrics.md)."""
+    from .. import registry
+    from ..analysis.metrics import FAMILIES, METRICS
+
+    per_coordinate = {n for f in FAMILIES if f.per_coordinate for n in f.names}
+    owners = {}
+    for plugin, index in registry.indexes().items():
+        for name in (index or {}).get("metrics", {}).get("names", {}):
+            owners[name] = f"`{plugin}` (its plant's runs)"
+    rows = ["| metric | unit | window | reported by | meaning |", "|---|---|---|---|---|"]
+    for name, (unit, meaning) in sorted(registry.all_metrics().items()):
+        who = owners.get(name) or ("every run, per tracked coordinate" if name in per_coordinate
+                                   else "every run" if name in METRICS else "a registered metric function")
+        rows.append(f"| `{name}` | {unit} | {_window(name)} | {who} | {meaning.replace('|', chr(92) + '|')} |")
+    return "\n".join(rows) + "\n"
+

@@ -9,20 +9,27 @@ from __future__ import annotations
 
 import csv
 import math
+import re
 from pathlib import Path
 
-__all__ = ["markdown_table", "write_table"]
+__all__ = ["markdown_table", "write_table", "md_cell"]
+
+
+def md_cell(text) -> str:
+    """``text`` as one cell of a Markdown pipe table: a ``|`` in it escaped (``mean |q| (rad)`` would split the
+    cell in two and shift every column after it)."""
+    return re.sub(r"(?<!\\)\|", r"\\|", str(text))
 
 
 def _cell(c) -> str:
     if c is None or (isinstance(c, float) and math.isnan(c)):
         return "-"
-    return f"{c:.4g}" if isinstance(c, float) else str(c)
+    return f"{c:.4g}" if isinstance(c, float) else md_cell(c)
 
 
 def markdown_table(header, rows) -> list[str]:
-    """The lines of a Markdown pipe table."""
-    return ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)] + [
+    """The lines of a Markdown pipe table (every ``|`` inside a cell escaped: :func:`md_cell`)."""
+    return ["| " + " | ".join(md_cell(h) for h in header) + " |", "|" + "---|" * len(header)] + [
         "| " + " | ".join(_cell(c) for c in r) + " |" for r in rows]
 
 

@@ -44,7 +44,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..analysis.settings import AnalysisSettings
+from ..analysis.settings import DEFAULT_TAIL_SHARE, AnalysisSettings
 from ..controllers import CONTROLLERS
 from ..errors import ConfigError
 from ..friction import FrictionLaw, friction_table, make_friction
@@ -198,6 +198,12 @@ class Scenario:
         return self.plant_class(self.plant, self.friction, physics_dt=self.run.physics_dt, model=self.model_file,
                                 native=self.run.injection == "native",
                                 replace_model_friction=self.replace_model_friction)
+
+    @property
+    def random(self) -> bool:
+        """Whether the run has a random part: ``run.seed`` seeds the sensors' noise, the only randomness of a
+        scenario's run, so a scenario none of whose sensors has ``noise_std > 0`` runs the same for any seed."""
+        return any(sp.noise_std > 0 for sp in self.sensors.values())
 
     def knows(self, key: str) -> bool:
         """Whether the dotted ``key`` names a value of this scenario (for sweep axes)."""
@@ -507,7 +513,10 @@ def _outputs_section(raw: dict, path: str, v: dict) -> dict:
 
 def _analysis_section(raw: dict, path: str, v: dict) -> dict:
     analysis = build(AnalysisSettings, _table(raw, "analysis"), "analysis")
-    problem = window_problem(v["run"].duration, analysis, "tail" in _table(raw, "analysis"))
+    given = "tail" in _table(raw, "analysis")
+    if not given:
+        analysis = fitted_tail(analysis, v["run"].duration)
+    problem = window_problem(v["run"].duration, analysis, given)
     if problem:
         raise ConfigError(problem[0], problem[1], got=problem[2], has_got=True, also=("run.duration",))
     return {"analysis": analysis}
@@ -545,6 +554,10 @@ def _validate(raw: dict, path: str) -> tuple[Scenario, Any]:
         v.update(section(raw, path, v))
     sc = Scenario(path=path, raw=raw, **v)
     run, study, disturbance = v["run"], v["study"], v["disturbance"]
+    if study is not None and study.key == "run.seed" and not sc.random:
+        raise ConfigError("study.key", "a key other than run.seed for a scenario with no random part (run.seed "
+                          "feeds the sensors' noise alone, and no sensor here has noise_std > 0: every seed would "
+                          "give the same run)", got=study.key, has_got=True)
     plant = None
     if study is not None:
         for value in study.values:  # every variant must validate too
@@ -559,14 +572,20 @@ def _validate(raw: dict, path: str) -> tuple[Scenario, Any]:
     return sc, plant
 
 
+def fitted_tail(analysis: AnalysisSettings, duration: float) -> AnalysisSettings:
+    """The default tail on a run of ``duration`` s: ``analysis.tail``, or the run's last ``DEFAULT_TAIL_SHARE``
+    where that is shorter (the default 20 s of a 10 s run would be its start-up)."""
+    return dataclasses.replace(analysis, tail=min(analysis.tail, DEFAULT_TAIL_SHARE * duration))
+
+
 def window_problem(duration: float, analysis: AnalysisSettings, tail_given: bool) -> tuple[str, str, float] | None:
     """``(key, expected, value)`` where an analysis window cannot lie within a run of ``duration`` s: a tail
-    given explicitly (``tail_given``) longer than the run, an RMS window starting or ending after it; None
-    when they fit (the default tail, 20 s, on a shorter run is the whole run: summary ``tail_window_s``)."""
+    given (``tail_given``) longer than the run, an RMS window starting or ending after it; None when they fit.
+    A tail not given fits by construction (:func:`fitted_tail`)."""
     eps = 1e-9 * max(1.0, duration)
     if tail_given and analysis.tail > duration + eps:
         return ("analysis.tail", f"a tail window no longer than the run (run.duration = {duration:g} s; shorten "
-                "analysis.tail with the run)", analysis.tail)
+                "analysis.tail with the run: the *_tail metrics summarise the run's end)", analysis.tail)
     if analysis.rms_start > duration + eps:
         return ("analysis.rms_start", f"an RMS window starting within the run (run.duration = {duration:g} s)",
                 analysis.rms_start)

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import json
 import os
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -96,7 +97,7 @@ def read_columns(mcap_path: Path) -> RunData | None:
             n_expected = {t: c for t, c in stats["messages"].items() if t in info["order"]}
             signals = {topic: {name: z[f"{topic}|{name}"] for name in names}
                        for topic, names in info["order"].items()}
-    except (OSError, ValueError, KeyError, TypeError):
+    except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile):  # a bad sidecar: the MCAP
         return None
     if n_expected != {t: len(s["t"]) for t, s in signals.items()}:
         return None

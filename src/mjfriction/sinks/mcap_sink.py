@@ -56,7 +56,7 @@ from mcap.stream_reader import StreamReader
 
 from .record import RunData
 
-__all__ = ["McapSink", "read_mcap", "FRAME_TRANSFORMS_SCHEMA", "WRITERS", "default_writer"]
+__all__ = ["McapSink", "read_mcap", "IncompleteRunWarning", "FRAME_TRANSFORMS_SCHEMA", "WRITERS", "default_writer"]
 
 _VEC3 = {"type": "object", "title": "foxglove.Vector3", "properties": {a: {"type": "number"} for a in "xyz"}}
 FRAME_TRANSFORMS_SCHEMA = {
@@ -378,12 +378,39 @@ def _flat(m):
     return out
 
 
+class IncompleteRunWarning(UserWarning):
+    """A run's MCAP read back with less than the run logged (a truncated or damaged file)."""
+
+
+def _say_incomplete(path: Path, rows: dict, metadata: dict) -> None:
+    """Warn that ``path`` gave less than its run logged, and mark the status lost where it was."""
+    import warnings
+
+    from .columns import mcap_statistics
+
+    stats = mcap_statistics(path)
+    state = rows.get("/state/true", next(iter(rows.values()), []))
+    logged = (stats or {}).get("messages", {}).get("/state/true")
+    of = f" of the {logged} it logged" if logged else " (its end is lost: the file has no summary)"
+    status = metadata.get("run", {}).get("status")
+    if not status:
+        metadata.setdefault("run", {})["status"] = "incomplete"
+    warnings.warn(f"{path}: a truncated or damaged MCAP: {len(state)} samples read{of}; the run's status "
+                  f"{status or 'was not recorded (incomplete)'}", IncompleteRunWarning, stacklevel=3)
+
+
 def read_mcap(path: str | Path) -> RunData:
-    """Read a run's MCAP back into :class:`RunData` (works on a truncated file too)."""
+    """Read a run's MCAP back into :class:`RunData`. A truncated or damaged file gives what could be read, with
+    an :class:`IncompleteRunWarning` saying how much (against the file's own counts where its summary
+    survives) and the run's status ``"incomplete"`` where it was lost; a file with nothing of a run in it
+    (empty, not MCAP, the magic alone) is refused: a ConfigError naming it."""
+    from ..errors import ConfigError
+
     path = Path(path)
     rows: dict[str, list[dict]] = {}
     units: dict[str, dict[str, str]] = {}
     metadata: dict[str, dict[str, str]] = {}
+    damaged = False
     try:
         with open(path, "rb") as f:
             reader = make_reader(f)
@@ -395,7 +422,7 @@ def read_mcap(path: str | Path) -> RunData:
             for md in reader.iter_metadata():
                 metadata[md.name] = dict(md.metadata)
     except Exception:  # noqa: BLE001 - a truncated file fails in the reader in many ways: stream its whole records
-        rows, units, metadata = {}, {}, {}
+        rows, units, metadata, damaged = {}, {}, {}, True
         channels: dict[int, Channel] = {}
         with open(path, "rb") as f:
             try:
@@ -412,6 +439,11 @@ def read_mcap(path: str | Path) -> RunData:
                         pass
             except Exception:  # noqa: BLE001 - the incomplete tail, whatever the reader makes of it
                 pass
+    if not rows and not metadata:
+        raise ConfigError("", "an MCAP file a run wrote (nothing of a run could be read: empty, damaged at its start "
+                          "or not MCAP)", file=str(path))
+    if damaged:
+        _say_incomplete(path, rows, metadata)
     signals = {}
     for topic, msgs in rows.items():
         if not all(isinstance(m, dict) for m in msgs):

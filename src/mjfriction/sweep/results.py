@@ -132,8 +132,29 @@ class ResultsFile:
 
 
 def read_results(path: str | Path) -> list[dict]:
-    """Rows of a results.csv (cells decoded with :func:`parse_cell`), sorted by run index."""
-    rows = _lines(Path(path).read_bytes())
+    """The rows of a sweep's results, sorted by run index, each cell decoded (:func:`parse_cell`).
+
+    Parameters
+    ----------
+    path
+        A sweep's output folder (its ``results.csv``) or the ``results.csv`` itself.
+
+    Returns
+    -------
+    list of dict
+        One row per recorded run: ``index``, ``run_id``, the axes' keys, ``seed``, ``status``, ``message``,
+        ``log_dir`` and the sweep's metrics (numbers, text, or None where a run did not report one).
+    """
+    from ..errors import ConfigError
+
+    p = Path(path)
+    if p.is_dir():
+        p = p / "results.csv"
+    if not p.is_file():
+        raise ConfigError("", "a sweep's output folder holding results.csv, or a results.csv", file=str(path))
+    rows = _lines(p.read_bytes())
+    if not rows:
+        raise ConfigError("", "a sweep's results.csv (this one is empty)", file=str(p))
     head = rows[0]
     out = [_decode(head, r) for r in rows[1:] if len(r) == len(head)]
     return sorted(out, key=lambda r: r["index"])
@@ -213,6 +234,7 @@ def write_summary(rows: list[dict], sweep: Sweep, out: Path) -> tuple[Path, Path
             w.writerow([_cell(a.get(c)) for c in cols])
     lines = [f"# {sweep.info.figure or sweep.name}", "",
              f"{len(rows)} of {len(sweep.tasks)} runs recorded; mean (and std over seeds) per sweep point.", "",
+             *[f"Note: {n}." for n in sweep.notes], *([""] if sweep.notes else []),
              "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     lines += ["| " + " | ".join(_fmt(a.get(c)) for c in cols) + " |" for a in agg]
     md_path.write_text("\n".join(lines) + "\n", encoding="utf-8")

@@ -259,6 +259,17 @@ class Sweep:
     axis_overrides: tuple[str, ...] = ()  # --axis KEY=v1,v2,... as given (the axes hold the values)
 
     @property
+    def notes(self) -> tuple[str, ...]:
+        """What a reader of the results must know that no row says: several seeds on a scenario with no random
+        part (:attr:`Scenario.random`; the sensors' noise, here or on an axis) give the same run each."""
+        noise_axis = any(k.startswith("sensors.") and k.endswith(".noise_std") for a in self.axes for k in a.names)
+        seeds = sorted({t.seed for t in self.tasks})
+        if len(seeds) > 1 and not self.base.random and not noise_axis:
+            return (f"its {len(seeds)} seeds give the same run: run.seed feeds the sensors' noise alone, and no "
+                    "sensor of this scenario has noise_std > 0 (the std over seeds is 0 by construction)",)
+        return ()
+
+    @property
     def name(self) -> str:
         """The sweep's name (``[sweep] name``, or the file's)."""
         return self.info.name
