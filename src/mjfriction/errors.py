@@ -9,7 +9,9 @@ stops being finite; the run's log is kept.
 
 from __future__ import annotations
 
-__all__ = ["ConfigError", "DivergenceError", "RunInterrupted"]
+from pathlib import Path
+
+__all__ = ["ConfigError", "DivergenceError", "RunInterrupted", "RunFailed", "where_raised"]
 
 
 class ConfigError(ValueError):
@@ -61,3 +63,25 @@ class RunInterrupted(RuntimeError):
         self.time = time
         self.signal_name = signal_name
         super().__init__(f"run interrupted by {signal_name} at t = {time:.6g} s")
+
+
+def where_raised(e: BaseException) -> str:
+    """``file:line`` of the innermost frame an exception was raised in (the user's part, typically)."""
+    import traceback
+
+    frames = traceback.extract_tb(e.__traceback__)
+    return f"{Path(frames[-1].filename).name}:{frames[-1].lineno}" if frames else "?"
+
+
+class RunFailed(RuntimeError):
+    """A run that ended in an error of one of its parts (a controller, observer, law or plugin raising or calling
+    ``sys.exit``): its log and ``summary.json`` were finished first. ``result`` is the run's
+    :class:`~mjfriction.run.runner.RunResult` (status ``"error"``), ``log_dir`` its folder (None when nothing was
+    written); the part's exception is the ``__cause__``."""
+
+    def __init__(self, message: str, result):
+        self.result = result
+        self.log_dir = result.out_dir
+        where = f"; log kept in {self.log_dir}" if self.log_dir is not None else ""
+        super().__init__(f"{message}{where}")
+

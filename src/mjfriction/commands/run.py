@@ -9,7 +9,7 @@ import time
 from pathlib import Path
 
 from .. import registry
-from ..errors import ConfigError
+from ..errors import ConfigError, RunFailed
 from ._common import plugin_files
 
 
@@ -126,8 +126,11 @@ def _run_all(args, loaded, outs, live, worker=None) -> int:
     failed = 0
     started = _STARTED  # the first scenario's time counts from the import: what the user waited for
     for (sc, plant), out in zip(loaded, outs, strict=True):  # each on the plant its validation compiled
-        results = run_study(sc, out_dir=out, progress=not args.no_progress, live=live, file_worker=worker,
-                            plant=plant)
+        try:
+            results = run_study(sc, out_dir=out, progress=not args.no_progress, live=live, file_worker=worker,
+                                plant=plant)
+        except RunFailed as e:  # a part raised: the same line as any other failure, the traceback in the summary
+            results = [e.result]
         total = time.perf_counter() - started
         started = time.perf_counter()
         for r in results:
@@ -141,7 +144,9 @@ def _run_all(args, loaded, outs, live, worker=None) -> int:
                     print(f"{r.scenario.info.name}: warning: {line}", file=sys.stderr)
             else:
                 failed += 1
-                print(f"{r.scenario.info.name}: {r.status}: {r.message}; log kept in {where}", file=sys.stderr)
+                kept = f"log kept in {where}" if where is not None else "nothing written"
+                tb = " (its traceback in summary.json)" if r.status == "error" and r.out_dir is not None else ""
+                print(f"{r.scenario.info.name}: {r.status}: {r.message}; {kept}{tb}", file=sys.stderr)
         if any(r.stopped_by or r.status == "interrupted" for r in results):  # the first signal stops the command
             if not failed:
                 print("mjfriction: stopped by a signal after a complete run; nothing further started", file=sys.stderr)

@@ -23,7 +23,7 @@ import numpy as np
 from .. import registry
 from ..analysis.metrics import rounded, summarize
 from ..controllers import build_controller
-from ..errors import ConfigError, DivergenceError
+from ..errors import ConfigError, DivergenceError, RunFailed, where_raised
 from ..observers import build_observer
 from ..paths import OutputFolder
 from ..sinks.mcap_sink import McapSink
@@ -188,6 +188,10 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # 
     ------
     ConfigError
         For bad input (nothing is written then).
+    RunFailed
+        A part raised (or called ``sys.exit``) during the run: the log, ``summary.json`` (status ``"error"``, the
+        exception, its ``file:line`` and traceback) and the files were finished first; ``.result`` and
+        ``.log_dir`` give them, the part's exception is the ``__cause__``.
     """
     sc, folder, compiled = _load(scenario, overrides, set, out, out_dir, write)
     plant = plant if plant is not None else compiled if compiled is not None else sc.build_plant()
@@ -205,7 +209,10 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # 
             for name in files.values():
                 Path(name).unlink(missing_ok=True)
             raise
-        return _finish(run, rec, status, message, wall, folder, files, file_worker, stop)
+        result = _finish(run, rec, status, message, wall, folder, files, file_worker, stop)
+        if status == "error":  # every part of the failure path done: the log, the summary, then the raise
+            raise RunFailed(message, result) from run.error
+        return result
 
 
 def _load(scenario, overrides, set, out, out_dir, write):  # noqa: A002 - the API's name
@@ -288,6 +295,7 @@ class _Run:
     disturbance: Disturbance | None
     built: dict  # what the controller designed itself (gains), for the summary
     metadata: dict  # the MCAP's metadata records
+    error: BaseException | None = None  # the part's exception of a run that ended in "error"
 
 
 def _build(sc: Scenario, plant) -> _Run:
@@ -332,15 +340,23 @@ def _simulate(run: _Run, rec: Recorder, stop: StopFlag, progress: bool) -> tuple
         status, message = "diverged", str(e)
     except KeyboardInterrupt:  # signals not handled here (handle_signals=False): the caller's choice
         status, message = "interrupted", f"run interrupted by SIGINT at t = {plant.time:.6g} s"
-    except Exception as e:  # a defect: the log says so, and the error goes on up
-        status, message = "error", f"{type(e).__name__}: {e} at t = {plant.time:.6g} s"
-        raise
+    except (Exception, SystemExit) as e:  # noqa: BLE001 - a part's defect (its sys.exit too): logged, then raised
+        run.error = e
+        status, message = "error", f"{type(e).__name__}: {e} ({where_raised(e)}) at t = {plant.time:.6g} s"
     finally:
         wall = time.perf_counter() - t0
         if bar is not None:
             bar.close()
         rec.finish(status, message, wall)
     return status, message, wall
+
+
+def _error_record(e: BaseException) -> dict:
+    """``summary.json``'s ``error`` of a run that ended in one: the exception, where it was raised, its traceback."""
+    import traceback
+
+    return {"type": type(e).__name__, "message": str(e), "where": where_raised(e),
+            "traceback": "".join(traceback.format_exception(type(e), e, e.__traceback__))}
 
 
 def _summarize(run: _Run, data: RunData, status: str, message: str, wall: float) -> dict:
@@ -354,6 +370,7 @@ def _summarize(run: _Run, data: RunData, status: str, message: str, wall: float)
             "mujoco_warnings": plant.warnings(), "friction_path": plant.friction_path,
             **({"friction_path_reason": plant.python_path_reason} if plant.python_path_reason else {}),
             **({"controller": run.built} if run.built else {}),
+            **({"error": _error_record(run.error)} if run.error is not None else {}),
             "plant": resolved["plant"], "friction": resolved["friction"], "plant_constants": plant_constants(plant),
             **({"model_friction_removed": plant.model_friction_removed} if plant.model_friction_removed else {}),
             **metrics, **rounded(registry.paper_metrics(data, sc.analysis, windows))}

@@ -12,7 +12,7 @@ import time
 import traceback
 from pathlib import Path
 
-from ..errors import ConfigError
+from ..errors import ConfigError, RunFailed, where_raised
 from ..run.scenario import apply_override, validate_raw
 from .spec import Task
 
@@ -52,6 +52,12 @@ def execute(task: Task, base_raw: dict, base_path: str, metrics: tuple[str, ...]
                 res = run_scenario(sc, out_dir=out, write=out is not None, progress=False, handle_signals=False)
             except ConfigError as e:  # refused when built (e.g. parameters MuJoCo cannot compile)
                 row.update(status="invalid", message=f"{task.label()}: {e}")
+            except RunFailed as e:  # a part raised: its message has the file:line, the log is kept
+                res = e.result
+                row.update(status=res.status, message=f"{task.label()}: {res.message}",
+                           log_dir=str(out) if out is not None else "")
+                for m in metrics:
+                    values[m] = _scalar(res.summary.get(m))
             else:
                 row.update(status=res.status, message=res.message, log_dir=str(out) if out is not None else "")
                 for m in metrics:
@@ -60,7 +66,7 @@ def execute(task: Task, base_raw: dict, base_path: str, metrics: tuple[str, ...]
         row.update(status="interrupted", message="interrupted")
     except Exception as e:  # noqa: BLE001 - a sweep records every failure and goes on
         tb = traceback.format_exception_only(type(e), e)[-1].strip()
-        row.update(status="error", message=f"{task.label()}: {tb}")
+        row.update(status="error", message=f"{task.label()}: {tb} ({where_raised(e)})")
     row["run_wall_s"] = round(time.perf_counter() - t0, 6)
     row.update(values)
     return row
