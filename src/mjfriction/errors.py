@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["ConfigError", "DivergenceError", "RunInterrupted", "RunFailed", "where_raised"]
+__all__ = ["ConfigError", "DivergenceError", "RunInterrupted", "RunFailed", "where_raised", "close_names"]
 
 
 class ConfigError(ValueError):
@@ -84,4 +84,15 @@ class RunFailed(RuntimeError):
         self.log_dir = result.out_dir
         where = f"; log kept in {self.log_dir}" if self.log_dir is not None else ""
         super().__init__(f"{message}{where}")
+
+
+def close_names(name, names) -> str:
+    """``"; did you mean 'x' or 'y'?"`` for a misspelt ``name`` among ``names`` (``""`` where none is close): the
+    one hint every unknown-name error gives (a key, a law, a part's type, a metric, a scenario)."""
+    import difflib
+
+    if not isinstance(name, str):
+        return ""
+    close = difflib.get_close_matches(name, [str(n) for n in names], n=2, cutoff=0.7)
+    return "; did you mean " + " or ".join(f"'{c}'" for c in close) + "?" if close else ""
 

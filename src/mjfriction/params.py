@@ -22,7 +22,7 @@ import typing
 from collections.abc import Mapping
 from typing import Any
 
-from .errors import ConfigError
+from .errors import ConfigError, close_names
 
 __all__ = ["param", "build", "check_field", "describe", "schema_markdown", "as_dict", "whole_multiple"]
 
@@ -168,7 +168,7 @@ def build(cls: type, table: Mapping[str, Any] | None, prefix: str = "", *, ignor
     for k in table:
         if k not in fields:
             allowed = ", ".join(sorted(fields)) or "no keys"
-            raise ConfigError(_join(prefix, k), f"one of the known keys ({allowed})")
+            raise ConfigError(_join(prefix, k), f"one of the known keys ({allowed}){close_names(k, fields)}")
     kwargs = {}
     for name, f in fields.items():
         if name not in table:

@@ -9,7 +9,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from .errors import ConfigError
+from .errors import ConfigError, close_names
 
 __all__ = ["models_dir", "scenarios_dir", "model_xml", "check_name", "check_output_dir", "output_lock", "OutputFolder",
            "LOCK_NAME",
@@ -162,13 +162,9 @@ def shipped(name: str) -> Path | None:
 
 
 def did_you_mean(arg: str) -> str:
-    """``"; did you mean p1_observer?"`` for a misspelt shipped name (``""`` when nothing is close)."""
-    import difflib
-
+    """``"; did you mean 'p1_observer'?"`` for a misspelt shipped name (``""`` when nothing is close)."""
     name = Path(arg).name.removesuffix(".toml")
-    names = sorted(p.stem for p in scenarios_dir().glob("*.toml"))
-    close = difflib.get_close_matches(name, names, n=3, cutoff=0.75)
-    return f"; did you mean {' or '.join(close)}?" if close else ""
+    return close_names(name, sorted(p.stem for p in scenarios_dir().glob("*.toml")))
 
 
 def resolve_file(arg: str | Path) -> Path:

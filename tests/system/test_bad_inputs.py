@@ -23,7 +23,9 @@ RUN_SET = [
     (["run.physics_dt=1e-320"], "run.physics_dt"),  # a subnormal (was: OverflowError traceback, then run.duration)
     (["run.physics_dt=1e-200"], "run.duration"),  # was: accepted, hangs
     (["run.duration=1e9"], "run.duration"),  # was: accepted, memory grows without bound
-    (["run.log_period=1e-3", "run.control_period=1e-3", "run.duration=3000.0"], "run.log_period"),  # samples limit
+    (["run.log_period=1e-3", "run.control_period=1e-3", "run.duration=3000.0"], "run.duration"),  # samples limit
+    (["run.duration=100000.0"], "run.duration"),  # was: blamed on run.log_period, which the user had not touched
+    (["friction.mu=9.0"], "friction.mu"),  # Tustin's dynamic level above its static alpha0 = 8 (was: accepted)
     (["plant.mass=1e-300"], "plant"),  # was: MuJoCo compile ValueError traceback
     (['scenario.name="a\\u0000b"'], "scenario.name"),  # was: "embedded null byte"
     (['scenario.name="../../x"'], "scenario.name"),  # was: output folder outside runs/
@@ -281,3 +283,20 @@ def test_a_model_without_a_joint_is_refused(tmp_path, capsys):
                  '[friction]\nlaw = "stribeck"\n')
     _check(capsys, main(["run", str(f), "--out", str(tmp_path / "o"), "--no-progress"]), "scenario.model")
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("sets,key,close", [
+    (['controller.type="wagon_pdi"'], "controller.type", "'wagon_pid'"),
+    (['observer.type="friedland_prak"'], "observer.type", "'friedland_park'"),
+    (["plant.stifness=1.0"], "plant.stifness", "'stiffness'"),
+    (['reference.type="stepp"'], "reference.type", "'step'"),
+    (['friction.law="tustn"'], "friction.law", "'tustin'"),
+])
+def test_an_unknown_name_offers_the_close_ones(tmp_path, capsys, sets, key, close):
+    """Every unknown-name error names the close shipped names (was: a law's only; a controller, observer or
+    reference type, a key listed every choice without one). Mutation caught: the hint dropped from one kind."""
+    argv = ["run", P1, "--out", str(tmp_path / "o"), "--no-progress"]
+    for s in sets:
+        argv += ["--set", s]
+    err = _check(capsys, main(argv), key)
+    assert f"did you mean {close}" in err

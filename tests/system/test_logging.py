@@ -25,6 +25,7 @@ def test_mcap_channels_units_and_metadata(tmp_path, scenario_path):
     assert resolved["friction"]["law"] == "tustin" and "mujoco" in d.metadata["versions"]
     assert d.metadata["run"]["status"] == "ok"
     np.testing.assert_array_equal(d["/state/true"]["x"], r.signal("/state/true", "x"))  # lossless JSON floats
+    assert d.metadata["scenario"]["file"] == "p1_observer.toml"  # its name: no local path in a shared file
 
 
 def test_replay_from_mcap_alone(tmp_path, scenario_path):

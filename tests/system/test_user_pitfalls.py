@@ -271,7 +271,7 @@ def test_small_breakages_out_under_proc_broken_mjcf_misspelt_name(tmp_path, caps
                                     '<geom type="box" size="0.1 0.1 0.1"\n</body></worldbody></mujoco>\n')
     (tmp_path / "sc.toml").write_text('[scenario]\nmodel = "m.xml"\n[friction]\nlaw = "none"\n')
     assert "at line 5" in one_line(main(["run", str(tmp_path / "sc.toml"), "--out", str(tmp_path / "o")]))
-    assert "did you mean p1_observer?" in one_line(main(["run", "p1_observr"]))
+    assert "did you mean 'p1_observer'?" in one_line(main(["run", "p1_observr"]))
     assert not (tmp_path / "o").exists()
 
 

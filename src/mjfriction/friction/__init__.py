@@ -9,7 +9,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from ..errors import ConfigError
+from ..errors import ConfigError, close_names
 from ..params import as_dict, build
 from .base import SLIP, STICK, FrictionLaw, StaticFrictionLaw, StickContext
 from .classical import Classical
@@ -47,11 +47,8 @@ def make_law(table: Mapping[str, Any], prefix: str = "friction") -> FrictionLaw:
     """Build a law from a table with a ``law`` key and the law's parameters."""
     name = table.get("law")
     if name not in LAWS:
-        import difflib
-
         hint = f"; '{name}' is {COMMON_NAMES[name]}" if isinstance(name, str) and name in COMMON_NAMES else ""
-        close = difflib.get_close_matches(name, list(LAWS), n=1) if isinstance(name, str) and not hint else []
-        hint += f"; did you mean '{close[0]}'" if close else ""
+        hint = hint or close_names(name, LAWS)
         raise ConfigError(
             f"{prefix}.law", "one of " + ", ".join(repr(n) for n in LAWS) + hint + "; a law of your own: register "
             "it in a Python file and pass it with --plugin FILE or [plugins] files (docs/extend.md)",

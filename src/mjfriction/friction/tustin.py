@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass
 from typing import ClassVar
 
+from ..errors import ConfigError
 from ..params import param
 from ..registry import register_law
 from .base import StaticFrictionLaw
@@ -42,6 +43,8 @@ class Tustin(StaticFrictionLaw):
     name: ClassVar[str] = "tustin"
     summary: ClassVar[str] = "Tustin (reconstructed, see below)"
     source: ClassVar[str] = "P1 eqs. 11, 15, 17-18"
+    # (low, high): the dynamic level below the static one (P1's stick-slip premise; validate() and the plugin)
+    ordered: ClassVar[tuple[tuple[str, str], ...]] = (("mu", "alpha0"),)
     alpha0: float = param(8.0, unit="N", source="P1 section IV", doc="static friction level", min=0.0)
     mu: float = param(4.0, unit="N",
                       source="assumed: P1 gives no legible value; alpha0/2 keeps alpha0 > mu, the paper's stick-slip "
@@ -51,6 +54,12 @@ class Tustin(StaticFrictionLaw):
     x_stri: float = param(
         5e-3, unit="m/s", source="P1 section IV", doc="Stribeck velocity", min=0.0, exclusive_min=True
     )
+
+    def validate(self, prefix: str) -> None:
+        if self.mu > self.alpha0:
+            raise ConfigError(f"{prefix}.mu", f"a dynamic level <= alpha0 = {self.alpha0:g} (the static level: a law "
+                              "whose friction rises as the joint breaks away has no stick-slip)", got=self.mu,
+                              has_got=True)
 
     def sigma(self, v: float) -> float:
         """Regressor of ``mu``: ``(1 - exp(-|v|/x_stri))*sgn(v)``."""

@@ -81,9 +81,11 @@ class LoopSettings:
                               got=self.duration, has_got=True, also=(f"{prefix}.physics_dt", f"{prefix}.max_steps"))
         samples = self.duration / self.log_period
         if not math.isfinite(samples) or samples > self.max_samples:
-            raise ConfigError(f"{prefix}.log_period", f"at most {prefix}.max_samples = {self.max_samples} logged "
-                              f"samples (duration/log_period = {samples:.3g}; raise {prefix}.max_samples to log more)",
-                              got=self.log_period, has_got=True, also=(f"{prefix}.duration", f"{prefix}.max_samples"))
+            raise ConfigError(f"{prefix}.duration", f"a run of at most {prefix}.max_samples = {self.max_samples} "
+                              f"logged samples ({prefix}.duration / {prefix}.log_period = {self.duration:g} s / "
+                              f"{self.log_period:g} s = {samples:.3g}: shorten the run, log less often with "
+                              f"{prefix}.log_period, or raise {prefix}.max_samples)",
+                              got=self.duration, has_got=True, also=(f"{prefix}.log_period", f"{prefix}.max_samples"))
         whole_multiple(self.control_period, self.physics_dt, f"{prefix}.control_period", "physics_dt")
         if self.input_delay > 0:
             whole_multiple(self.input_delay * self.control_period, self.physics_dt, f"{prefix}.input_delay",

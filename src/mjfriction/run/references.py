@@ -18,7 +18,7 @@ import math
 from dataclasses import dataclass
 from typing import ClassVar
 
-from ..errors import ConfigError
+from ..errors import ConfigError, close_names
 from ..params import build, param
 
 __all__ = ["Reference", "References", "Ramp", "Hold", "Sine", "Step", "Move", "make_reference", "make_references",
@@ -123,7 +123,8 @@ def make_reference(table, prefix: str = "reference") -> Reference:
     table = dict(table or {"type": "hold"})
     kind = table.get("type", "hold")
     if kind not in REFERENCES:
-        raise ConfigError(f"{prefix}.type", "one of " + ", ".join(repr(k) for k in REFERENCES), got=kind, has_got=True)
+        raise ConfigError(f"{prefix}.type", "one of " + ", ".join(repr(k) for k in REFERENCES)
+                          + close_names(kind, REFERENCES), got=kind, has_got=True)
     return build(REFERENCES[kind], table, prefix, ignore=("type",))
 
 

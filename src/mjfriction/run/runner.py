@@ -306,7 +306,7 @@ def _build(sc: Scenario, plant) -> _Run:
                                   {n: sp.quantization for n, sp in sensor_params.items()}, sc.run.input_delay)
     observer = build_observer(sc.observer_type, sc.observer, plant, T)
     sensors = Sensors(sensor_params, np.random.default_rng(sc.run.seed))
-    metadata = {"scenario": {"file": sc.path, "resolved_json": sc.resolved_json()}, "versions": versions(),
+    metadata = {"scenario": {"file": Path(sc.path).name, "resolved_json": sc.resolved_json()}, "versions": versions(),
                 "plant": {"constants_json": json.dumps(plant_constants(plant))}}
     if plant.model_friction_removed:  # [friction] replace_model_friction: what the model had
         metadata["plant"]["model_friction_removed_json"] = json.dumps(plant.model_friction_removed)
@@ -340,6 +340,9 @@ def _simulate(run: _Run, rec: Recorder, stop: StopFlag, progress: bool) -> tuple
         status, message = "diverged", str(e)
     except KeyboardInterrupt:  # signals not handled here (handle_signals=False): the caller's choice
         status, message = "interrupted", f"run interrupted by SIGINT at t = {plant.time:.6g} s"
+    except ConfigError:  # bad input seen at the first sample (a controller's commands): refused, nothing kept
+        status, message = "invalid", ""
+        raise
     except (Exception, SystemExit) as e:  # noqa: BLE001 - a part's defect (its sys.exit too): logged, then raised
         run.error = e
         status, message = "error", f"{type(e).__name__}: {e} ({where_raised(e)}) at t = {plant.time:.6g} s"

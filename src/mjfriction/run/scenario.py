@@ -46,7 +46,7 @@ from typing import Any
 
 from ..analysis.settings import DEFAULT_TAIL_SHARE, AnalysisSettings
 from ..controllers import CONTROLLERS
-from ..errors import ConfigError
+from ..errors import ConfigError, close_names
 from ..friction import FrictionLaw, friction_table, make_friction
 from ..observers import OBSERVERS
 from ..params import as_dict, build, param
@@ -416,7 +416,8 @@ def _typed(raw: dict, section: str, registry: dict) -> tuple[str, Any]:
     tab = dict(_table(raw, section) or {"type": "none"})
     kind = tab.get("type", "none")
     if kind not in registry:
-        raise ConfigError(f"{section}.type", "one of " + ", ".join(repr(k) for k in registry) + " (a type of your own: "
+        raise ConfigError(f"{section}.type", "one of " + ", ".join(repr(k) for k in registry)
+                          + close_names(kind, registry) + " (a type of your own: "
                           "register it in a Python file given with --plugin FILE or [plugins] files = [...], or as "
                           "an entry point; docs/api.md)", got=kind, has_got=True)
     if kind == "none":

@@ -58,7 +58,7 @@ import numpy as np
 
 from .. import registry
 from ..analysis.metrics import metric_base, metric_names
-from ..errors import ConfigError
+from ..errors import ConfigError, close_names
 from ..params import build, param
 from ..paths import check_name, resolve_file, shipped
 from ..run.scenario import Scenario, flatten, parse_overrides, read_toml, scenario_from, window_problem, with_plugins
@@ -108,7 +108,8 @@ class SweepInfo:
         known = registry.all_metrics()
         for i, m in enumerate(self.metrics):
             if metric_base(m) not in known:
-                raise ConfigError(f"{prefix}.metrics[{i}]", "a metric name: " + ", ".join(known), got=m, has_got=True)
+                raise ConfigError(f"{prefix}.metrics[{i}]", "a metric name (docs/metrics.md)" + close_names(m, known)
+                                  + ": " + ", ".join(known), got=m, has_got=True)
         reports = registry.report_names() if self.report else ()
         if self.report and self.report not in reports:
             raise ConfigError(f"{prefix}.report", "one of the registered reports: " + ", ".join(reports),
@@ -354,13 +355,15 @@ def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = (), pl
         for i, a in enumerate(axes):
             for k in a.names:
                 if not base.knows(k):
-                    raise ConfigError(f"axis[{i}].key", "a key of the base scenario (see `mjfriction schema`)",
+                    raise ConfigError(f"axis[{i}].key", "a key of the base scenario (see `mjfriction schema`)"
+                                      + close_names(k, [key for key, _ in flatten(base.resolved())]),
                                       got=k, has_got=True)
         for i, m in enumerate(info.metrics):  # a name the runs will not report would give an empty column
             names = metric_names(metric_base(m), base.contract)
             if names is not None and m not in names:
-                raise ConfigError(f"sweep.metrics[{i}]", f"a metric the runs of this plant report: "
-                                  f"{' or '.join(names) or 'none (no such command or coordinate)'}",
+                raise ConfigError(f"sweep.metrics[{i}]", "a metric the runs of this plant report"
+                                  + close_names(m, names) + ": "
+                                  + (" or ".join(names) or "none (no such command or coordinate)"),
                                   got=m, has_got=True)
         for i, p in enumerate(plots):
             _check_plot(p, f"plot[{i}]", keys, info.metrics)
