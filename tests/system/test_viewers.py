@@ -6,6 +6,7 @@ import math
 import os
 import shutil
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -115,11 +116,22 @@ def test_blueprint_overlays_reference_true_and_measured_per_coordinate():
                                                     "friction/estimate/mu_hat"]
     assert plots["command"] == ["command/U"]
     assert blueprint(res.data) is not None
+    from mjfriction.sinks.rerun_sink import body_half_size, series_colors
+
+    colors = series_colors(res.data)  # no two series of a plot alike (was: F_hat and mu_hat the same colour)
+    for contents in plots.values():
+        assert len({colors[e] for e in contents}) == len(contents), contents
+    pose = res.data.signals["/pose"]
+    xyz = np.stack([np.stack([pose[f"{b}.{a}"] for a in "xyz"], axis=1)
+                    for b in dict.fromkeys(n.rsplit(".", 1)[0] for n in pose if n != "t")], axis=1)
+    assert body_half_size(xyz) >= 0.02 * float(np.max(np.ptp(xyz.reshape(-1, 3), axis=0)))
 
 
 def test_replay_on_a_headless_machine_errors_in_one_line_or_serves_the_web_viewer(tmp_path, monkeypatch, capsys):
     """Without a display: exit 2 and one line naming --save, --serve-web and --connect; --connect to nothing:
-    exit 2 in one line; --serve-web serves the viewer over HTTP until SIGTERM, then exits 0."""
+    exit 2 in one line; --serve-web serves the viewer over HTTP until SIGTERM, then exits 0, its printed address
+    carrying ?url= of the recording's gRPC server, which stays up while it serves (was: the recording dropped,
+    the server closed, the page Rerun's empty welcome)."""
     res = run_scenario("p1_pid", set={"run.duration": 0.2, "outputs.rerun": False, "outputs.plots": False},
                        out=tmp_path / "run")
     monkeypatch.delenv("DISPLAY", raising=False)
@@ -131,11 +143,17 @@ def test_replay_on_a_headless_machine_errors_in_one_line_or_serves_the_web_viewe
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "running Rerun viewer" in err
     port = 9300 + os.getpid() % 500
+    grpc = port + 500
     proc = subprocess.Popen([sys.executable, "-m", "mjfriction", "replay", str(res.out_dir), "--serve-web",
-                             "--web-port", str(port)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                             "--web-port", str(port), "--grpc-port", str(grpc)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
     try:
         line = proc.stdout.readline()
-        assert f"http://127.0.0.1:{port}" in line, (line, proc.stderr.read() if proc.poll() is not None else "")
+        assert f"http://127.0.0.1:{port}/?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A{grpc}%2Fproxy" in line, (
+            line, proc.stderr.read() if proc.poll() is not None else "")  # the page opens on the run
+        time.sleep(1.0)
+        with socket.create_connection(("127.0.0.1", grpc), timeout=5):  # was: refused, the recording dropped
+            pass
         for _ in range(50):
             try:
                 with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=2) as r:
@@ -177,3 +195,58 @@ def test_link_strips_are_built_as_rerun_would_build_them():
     points = np.random.default_rng(1).standard_normal((50, 3, 3))
     fast = LineStrip3DBatch(_strips(points)).as_arrow_array()
     assert fast.equals(LineStrip3DBatch(list(points)).as_arrow_array()) and len(fast) == 50
+
+
+@pytest.mark.slow
+def test_replay_serve_web_shows_the_run_in_a_real_browser(tmp_path):
+    """`replay --serve-web`'s printed address opened in headless Chromium (SwiftShader's WebGL): the page draws
+    the run's plots (colored series and legends right of the plant's panel, in a screenshot), where Rerun's
+    empty welcome page has none (was: the recording dropped, the page empty; the test checked only an HTTP
+    200). Mutation caught: the address without ?url=, the recording not held while serving."""
+    import io
+    import re
+
+    from PIL import Image
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+
+    chromium, chromedriver = shutil.which("chromium"), shutil.which("chromedriver")
+    assert chromium and chromedriver, "needs Debian's chromium and chromium-driver (bash tools/setup.sh --test)"
+    res = run_scenario("p1_pid", set={"run.duration": 2.0, "outputs.rerun": False, "outputs.plots": False},
+                       out=tmp_path / "run")
+    port = 9800 + os.getpid() % 100
+    proc = subprocess.Popen([sys.executable, "-m", "mjfriction", "replay", str(res.out_dir), "--serve-web",
+                             "--web-port", str(port), "--grpc-port", str(port + 100)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    opts = webdriver.ChromeOptions()
+    opts.binary_location = chromium
+    for flag in ("--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+                 "--window-size=1400,900", "--disable-dev-shm-usage", "--no-first-run"):
+        opts.add_argument(flag)
+    driver = None
+    try:
+        url = re.search(r"(http\S+)", proc.stdout.readline()).group(1)
+        driver = webdriver.Chrome(service=Service(chromedriver), options=opts)
+
+        def colored(u: str, wait: float) -> int:
+            driver.get(u)
+            deadline, best = time.monotonic() + wait, 0
+            while time.monotonic() < deadline:
+                time.sleep(2.0)
+                png = driver.get_screenshot_as_png()
+                a = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)[60:700, 470:]
+                best = max(best, int(((a.max(axis=2) - a.min(axis=2)) > 60).sum()))
+                if best > 1000:
+                    (tmp_path / "served.png").write_bytes(png)
+                    break
+            return best
+        assert colored(url, 90.0) > 1000  # measured 3059 colored pixels of plot lines and legend dots
+        assert colored(url.split("?")[0], 15.0) < 100  # the welcome page: measured 0
+    finally:
+        if driver is not None:
+            driver.quit()
+        proc.send_signal(signal.SIGTERM)
+        try:
+            proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            proc.kill()

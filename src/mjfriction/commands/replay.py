@@ -21,6 +21,8 @@ def configure_replay(p: argparse.ArgumentParser) -> None:
     way.add_argument("--connect", nargs="?", const="", metavar="URL",
                      help="send the run to a viewer already running (default rerun+http://127.0.0.1:9876/proxy)")
     p.add_argument("--web-port", type=int, default=9090, help="port of --serve-web's viewer (default 9090)")
+    p.add_argument("--grpc-port", type=int, default=9876,
+                   help="port of --serve-web's recording server, which the viewer's page reads (default 9876)")
 
 
 @registry.command("replay", help="open a recorded run in Rerun",
@@ -51,9 +53,10 @@ def cmd_replay(args) -> int:
         write_rerun(data, args.save)
         print(f"wrote {args.save}")
     elif args.serve_web:
-        if not 1 <= args.web_port <= 65535:
-            raise ConfigError("--web-port", "a TCP port from 1 to 65535", got=str(args.web_port), has_got=True)
-        return _serve_web(data, args.web_port)
+        for key, port in (("--web-port", args.web_port), ("--grpc-port", args.grpc_port)):
+            if not 1 <= port <= 65535:
+                raise ConfigError(key, "a TCP port from 1 to 65535", got=str(port), has_got=True)
+        return _serve_web(data, args.web_port, args.grpc_port)
     elif args.connect is not None:
         url = args.connect or "rerun+http://127.0.0.1:9876/proxy"
         _check_listening(url)
@@ -89,21 +92,22 @@ def _check_listening(url: str) -> None:
                           got=url, has_got=True) from None
 
 
-def _serve_web(data, port: int) -> int:
+def _serve_web(data, port: int, grpc_port: int = 9876) -> int:
     """Serve the run to a web viewer until Ctrl-C or SIGTERM (exit 0)."""
     import signal
     import threading
 
-    from ..sinks.rerun_sink import write_rerun
+    from ..sinks.rerun_sink import serve_web
 
     done = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: done.set())
     try:
-        write_rerun(data, serve_web=True, web_port=port)
+        rec, url = serve_web(data, web_port=port, grpc_port=grpc_port)
     except Exception as e:  # noqa: BLE001 - a port in use, a missing web viewer build: one line
         raise ConfigError("--serve-web", f"a free port for the web viewer ({type(e).__name__}: {e})",
                           got=str(port), has_got=True) from None
-    print(f"serving the run at http://127.0.0.1:{port} (Ctrl-C to stop)", flush=True)
-    done.wait()
+    print(f"serving the run at {url} (Ctrl-C to stop)", flush=True)
+    done.wait()  # the recording held: its gRPC server serves the page until here
+    del rec
     return 0

@@ -23,7 +23,11 @@ import rerun.blueprint as rrb
 
 from .record import RunData
 
-__all__ = ["write_rerun", "blueprint", "plot_layout"]
+__all__ = ["write_rerun", "serve_web", "blueprint", "plot_layout", "series_colors", "body_half_size"]
+
+PALETTE = ((31, 119, 180), (214, 39, 40), (44, 160, 44), (255, 127, 14), (148, 103, 189), (140, 86, 75),
+           (227, 119, 194), (23, 190, 207))
+"""Matplotlib's tab10 without its grey and olive: the series of one plot drawn in these, in order."""
 
 _SOURCE = {"/state/true": "true", "/state/measured": "measured", "/reference": "reference",
            "/command": "command", "/friction/true": "true", "/friction/estimate": "estimate"}
@@ -51,6 +55,24 @@ def plot_layout(run: RunData) -> list[tuple[str, list[str]]]:
     if "/command" in sig:
         plots.append(("command", [_entity("/command", n) for n in sig["/command"] if n != "t"]))
     return plots
+
+
+def series_colors(run: RunData) -> dict[str, tuple[int, int, int]]:
+    """Entity path -> colour: the series of each plot of :func:`plot_layout` in :data:`PALETTE`'s order, so
+    that no two series of a plot share a colour (Rerun's default hashes the path: F_hat and mu_hat came out
+    alike)."""
+    out: dict[str, tuple[int, int, int]] = {}
+    for _, contents in plot_layout(run):
+        for i, entity in enumerate(contents):
+            out.setdefault(entity, PALETTE[i % len(PALETTE)])
+    return out
+
+
+def body_half_size(positions: np.ndarray) -> float:
+    """Half the side (m) of the boxes drawn for the bodies: 2 % of the scene's extent, the bodies' positions
+    over the run (samples, bodies, 3), at least 3 cm (6 cm boxes 8.5 m apart were lost in the view)."""
+    extent = float(np.max(np.ptp(positions.reshape(-1, 3), axis=0))) if positions.size else 0.0
+    return max(0.03, 0.02 * extent)
 
 
 def blueprint(run: RunData) -> rrb.Blueprint:
@@ -88,16 +110,19 @@ def _send(rec: rr.RecordingStream, run: RunData) -> None:
     if run.metadata.get("versions"):
         rec.send_property("versions", rr.AnyValues(**{k.replace("-", "_"): v
                                                       for k, v in run.metadata["versions"].items()}))
+    colors = series_colors(run)
     for topic, sig in run.signals.items():
         t = sig["t"]
         times = [rr.TimeColumn("sim_time", duration=t)]
         if topic == "/pose":
             bodies = list(dict.fromkeys(n.rsplit(".", 1)[0] for n in sig if n != "t"))  # the plant's order
             path = []
+            half = body_half_size(np.stack([np.stack([sig[f"{b}.{ax}"] for ax in "xyz"], axis=1) for b in bodies],
+                                           axis=1))
             for b in bodies:
                 xyz = np.stack([sig[f"{b}.{ax}"] for ax in "xyz"], axis=1)
                 path.append(xyz)
-                rec.log(f"world/{b}", rr.Boxes3D(half_sizes=[[0.03, 0.03, 0.03]]), static=True)
+                rec.log(f"world/{b}", rr.Boxes3D(half_sizes=[[half, half, half]]), static=True)
                 if all(f"{b}.q{a}" in sig for a in "wxyz"):  # MuJoCo's (w, x, y, z) to Rerun's (x, y, z, w)
                     q = np.stack([sig[f"{b}.q{a}"] for a in "xyzw"], axis=1)
                     cols = rr.Transform3D.columns(translation=xyz, quaternion=q)
@@ -118,30 +143,43 @@ def _send(rec: rr.RecordingStream, run: RunData) -> None:
             unit = units.get(name, "")
             # the legend names the source and the unit (rad for a hinge, N·m for its friction, V for a motor)
             label = f"{name} {source}" + (f" [{unit}]" if unit else "")
-            rec.log(_entity(topic, name), rr.SeriesLines(names=label), static=True)
+            color = colors.get(_entity(topic, name))
+            rec.log(_entity(topic, name), rr.SeriesLines(names=label, **({"colors": [color]} if color else {})),
+                    static=True)
             rr.send_columns(_entity(topic, name), indexes=times, columns=rr.Scalars.columns(scalars=values),
                             recording=rec)
 
 
-def write_rerun(run: RunData, path: str | Path | None = None, *, spawn: bool = False, serve_web: bool = False,
-                web_port: int = 9090, connect: str | None = None,
+def write_rerun(run: RunData, path: str | Path | None = None, *, spawn: bool = False, connect: str | None = None,
                 application_id: str = "mjfriction") -> rr.RecordingStream:
-    """Write ``run`` to the ``.rrd`` file ``path``, or show it: in a spawned viewer (``spawn``), through a web
-    viewer this process serves (``serve_web``: the caller keeps the process alive), or in a viewer already
-    running at the gRPC address ``connect`` (``rerun+http://host:9876/proxy``)."""
+    """Write ``run`` to the ``.rrd`` file ``path``, or show it: in a spawned viewer (``spawn``) or in a viewer
+    already running at the gRPC address ``connect`` (``rerun+http://host:9876/proxy``); :func:`serve_web` serves
+    it to a browser."""
     rec = rr.RecordingStream(application_id)
     bp = blueprint(run)
     if spawn:
         rr.spawn(recording=rec, default_blueprint=bp)
-    elif serve_web:
-        uri = rec.serve_grpc(default_blueprint=bp)
-        rr.serve_web_viewer(web_port=web_port, connect_to=uri, open_browser=False)
     elif connect is not None:
         rec.connect_grpc(connect, default_blueprint=bp)
     else:
         rec.save(str(path), default_blueprint=bp)
     _send(rec, run)
     rec.flush()
-    if not serve_web:
-        rec.disconnect()
+    rec.disconnect()
     return rec
+
+
+def serve_web(run: RunData, web_port: int = 9090, grpc_port: int = 9876,
+              application_id: str = "mjfriction") -> tuple[rr.RecordingStream, str]:
+    """Serve ``run`` to a browser: the recording on a gRPC server of this process (``grpc_port``) and Rerun's
+    web viewer on ``web_port``. Returns the recording and the viewer's address (with ``?url=`` of the gRPC
+    server, so the page opens on the run); the caller holds the recording while the page is to work (the
+    server closes with it)."""
+    from urllib.parse import quote
+
+    rec = rr.RecordingStream(application_id)
+    uri = rec.serve_grpc(grpc_port=grpc_port, default_blueprint=blueprint(run))
+    rr.serve_web_viewer(web_port=web_port, connect_to=uri, open_browser=False)
+    _send(rec, run)
+    rec.flush()
+    return rec, f"http://127.0.0.1:{web_port}/?url={quote(uri, safe='')}"
