@@ -45,13 +45,22 @@ def test_fig5_variant_reading_gives_dead_zones_of_fig5(scenario_path):
 
 
 def test_fig6_with_observer_no_stick_and_converges(scenario_path):
+    """P1's claim with the observer: the wagon never stops once it has left rest (the whole run, its start-up
+    included: was stuck 17 % of its first 10 s, the estimate jumping between 8 N and -0.22 N every period), the
+    estimate has no jump above 4 N, the position error converges and mu_hat reaches the true 4 N; the first
+    reading of the observer (mu_hat(0) = 0, l = 20, p = 2) kept as the measured contrast. Mutation caught:
+    the initial estimate at 0, the gain vanishing at slow sliding."""
     r = run_scenario(scenario_path("p1_observer"), write=False)
-    t, v = r.signal("/state/true", "t"), r.signal("/state/true", "v")
-    late = t > 20.0  # after the transient
-    assert stick_intervals(t[late], v[late], min_duration=1.0) == []
-    assert np.min(v[late]) > 0.0  # the wagon never stops
+    v = r.signal("/state/true", "v")
+    f_hat = r.signal("/friction/estimate", "F_hat")
+    assert np.min(v[1:]) > 0.0  # never stops after t = 0 (at rest there, before the first command)
+    assert np.max(np.abs(np.diff(f_hat))) < 4.0 and not r.summary["chatter_run"]
+    assert np.max(v) < 0.06  # no start-up overshoot (was 0.31 m/s at 6 s)
     assert r.summary["max_abs_error_tail"] < 1e-3  # |position error| over the last 20 s
     assert r.summary["mu_hat_final"] == pytest.approx(4.0, rel=1e-3)  # Fig. 7 left: estimate converges
+    first = run_scenario(scenario_path("p1_observer"), ["run.duration=10.0", "observer.mu0=0.0", "observer.gain=20.0",
+                                                        "observer.power=2.0"], write=False)
+    assert first.summary["stick_fraction_run"] > 0.1  # the first reading sticks at the start (measured 0.17)
 
 
 def test_routh_conditions_match_closed_loop_poles():

@@ -16,14 +16,19 @@ __all__ = ["FriedlandParkParams", "FriedlandPark"]
 class FriedlandParkParams:
     """Gains and known friction parameters of the observer."""
 
-    gain: float = param(20.0, unit="N/(m/s)^p",
-                        source="assumed: P1 gives no legible value; time constant m/(l*p*|v|) = 0.5 s at 0.05 m/s",
+    gain: float = param(100.0, unit="N/(m/s)^p",
+                        source="assumed: P1 gives no legible value; with p = 1 the estimate's time constant m/(l*p) "
+                        "= 10 ms, one control period (docs/p1-wagon.md, 'The observer's start')",
                         doc="observer gain l", min=0.0, exclusive_min=True)
-    power: float = param(2.0, unit="-",
-                         source="assumed: P1 gives no legible value; p = 2 makes the gain vanish continuously at v = 0",
+    power: float = param(1.0, unit="-",
+                         source="assumed: P1 gives no legible value; p = 1 keeps the gain at the slow sliding just "
+                         "after a breakaway (p = 2 vanishes there: the wagon stuck 17 % of its first 10 s)",
                          doc="exponent p of |v|^p", min=1.0)
     mu0: float = param(
-        0.0, unit="N", source="assumed: no prior knowledge of the dynamic level", doc="initial estimate of mu"
+        8.0, unit="N", source="assumed: P1 gives no initial value; the known static level alpha0, the dynamic "
+        "level's upper bound (mu <= alpha0): the estimate then leaves rest as the law does, from alpha0, where "
+        "mu0 = 0 dropped the compensation from 8 N to -0.1 N at every breakaway (352 jumps above 4 N in 10 s)",
+        doc="initial estimate of mu"
     )
     alpha0: float = param(8.0, unit="N", source="P1 section IV", doc="known static level alpha0")
     alpha2: float = param(12.0, unit="N·s/m", source="P1 section IV", doc="known velocity-weakening slope alpha2")
