@@ -59,3 +59,30 @@ def test_a_sweep_gives_the_same_results_with_one_and_two_workers(tmp_path):
     assert len(a) == 42 and a == b
     for name in ("tolerance.md", "summary.csv"):
         assert (outs[0] / name).read_text() == (outs[1] / name).read_text(), name
+
+
+def test_runs_in_threads_give_the_same_logs_as_one_after_another():
+    """Four runs at once on a thread pool, on the engine plugin (every shipped law's path), give every logged
+    double of the same runs one after another: what docs/injection.md says is supported (the Python path, MuJoCo's
+    process-wide callbacks, is for one thread at a time: processes). Mutation caught: a plugin instance's state
+    shared between models (a thread's friction computed with another's law or state)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    import numpy as np
+
+    from mjfriction import run_scenario
+
+    cases = [("p1_pid", []), ("p1_observer", []), ("p2_lqr", []),
+             ("p4_pid", ["analysis.rms_start=0.0", "analysis.rms_length=0.0"])]
+
+    def one(case):
+        name, extra = case
+        return run_scenario(name, ["run.duration=3.0", "analysis.tail=1.0", *extra], write=False).data
+
+    serial = [one(c) for c in cases]
+    with ThreadPoolExecutor(4) as pool:
+        threaded = list(pool.map(one, cases))
+    for a, b in zip(serial, threaded, strict=True):
+        for topic, sig in a.signals.items():
+            for name, v in sig.items():
+                np.testing.assert_array_equal(v, b.signals[topic][name], err_msg=f"{topic}.{name}")

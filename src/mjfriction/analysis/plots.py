@@ -99,10 +99,11 @@ def plot_run(data, path: str | Path | None = None, title: str = "", contract=Non
     est = data.signals.get("/friction/estimate")
     est_units = data.units.get("/friction/estimate", {})
     for unit, names in fr_units.items():
-        for n in names:
-            ax[k].plot(*envelope(fr["t"], fr[n]), lw=1.0, label=f"true friction ({n})")
+        for n in names:  # the true friction wide and pale under the estimate, so both stay readable
+            ax[k].plot(*envelope(fr["t"], fr[n]), lw=3.0, alpha=0.45, color="C0", label=f"true friction ({n})")
         if est is not None and "F_hat" in est and est_units.get("F_hat") == unit:
-            ax[k].plot(*envelope(est["t"], est["F_hat"]), lw=1.0, label="estimated friction F_hat")
+            ax[k].plot(*envelope(est["t"], est["F_hat"]), lw=1.0, ls="--", color="C3",
+                       label="estimated friction F_hat")
         ax[k].set_ylabel(f"friction ({unit})")
         k += 1
     for unit, names in cmd_units.items():
