@@ -179,8 +179,11 @@ def test_every_table_of_the_report_has_the_columns_it_declares(report):
                 self.tables[-1].append(self.row)
                 self.row = None
 
+    page = (report / "index.html").read_text(encoding="utf-8")
+    assert "`" not in re.sub(r"<[^>]+>", "", page.split("</style>", 1)[1])  # code spans as <code> (were literal)
+    assert ".table{overflow-x:auto" in page  # a table wider than the column scrolls in it (P4's was 1572 px)
     parser = Tables()
-    parser.feed((report / "index.html").read_text(encoding="utf-8"))
+    parser.feed(page)
     assert len(parser.tables) > 20
     for i, rows in enumerate(parser.tables):
         assert len(set(rows)) == 1, (i, rows)

@@ -26,6 +26,12 @@ def test_mcap_channels_units_and_metadata(tmp_path, scenario_path):
     assert d.metadata["run"]["status"] == "ok"
     np.testing.assert_array_equal(d["/state/true"]["x"], r.signal("/state/true", "x"))  # lossless JSON floats
     assert d.metadata["scenario"]["file"] == "p1_observer.toml"  # its name: no local path in a shared file
+    from mcap.reader import make_reader
+
+    with open(tmp_path / "run.mcap", "rb") as f:  # every field a schema declares is required (was: none)
+        schemas = {s.name: json.loads(s.data) for s in make_reader(f).get_summary().schemas.values()}
+    state = schemas["/state/true"]
+    assert state["required"] == list(state["properties"]) and "x" in state["required"]
 
 
 def test_replay_from_mcap_alone(tmp_path, scenario_path):

@@ -185,6 +185,14 @@ def _png_title(path: Path) -> str:
         return ""
 
 
+def _inline(text: str) -> str:
+    """One line of the reproductions' Markdown as HTML: escaped, its `code` spans as <code> (they showed their
+    backticks), its **bold** as <b>."""
+    t = html.escape(text)
+    t = re.sub(r"`([^`]+)`", r"<code>\1</code>", t)
+    return re.sub(r"\*\*([^*]+)\*\*", r"<b>\1</b>", t)
+
+
 def _md_to_html(md: str) -> str:
     """The Markdown the reproductions write (headings, paragraphs, pipe tables) as HTML."""
     out, table = [], []
@@ -195,8 +203,8 @@ def _md_to_html(md: str) -> str:
         rows = [[c.strip().replace("\x00", "|") for c in r.replace("\\|", "\x00").strip().strip("|").split("|")]
                 for r in table if not re.match(r"^\|[-| :]+\|$", r.strip())]
         head, body = rows[0], rows[1:]
-        out.append("<table><thead><tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in head) + "</tr></thead><tbody>"
-                   + "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in body)
+        out.append("<table><thead><tr>" + "".join(f"<th>{_inline(c)}</th>" for c in head) + "</tr></thead><tbody>"
+                   + "".join("<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in r) + "</tr>" for r in body)
                    + "</tbody></table>")
         table.clear()
     for line in md.splitlines():
@@ -206,9 +214,9 @@ def _md_to_html(md: str) -> str:
         flush_table()
         if line.startswith("#"):
             level = min(len(line) - len(line.lstrip("#")) + 2, 6)
-            out.append(f"<h{level}>{html.escape(line.lstrip('#').strip())}</h{level}>")
+            out.append(f"<h{level}>{_inline(line.lstrip('#').strip())}</h{level}>")
         elif line.strip():
-            out.append(f"<p>{html.escape(line.strip())}</p>")
+            out.append(f"<p>{_inline(line.strip())}</p>")
     flush_table()
     return "\n".join(out)
 
@@ -409,6 +417,7 @@ def _section_md(sec: _Section) -> list[str]:
 
 _STYLE = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}"
           "table{border-collapse:collapse;margin:.5em 0;font-size:.9em}td,th{border:1px solid #bbb;padding:2px 6px}"
+          ".table{overflow-x:auto;max-width:100%}code{font-size:.95em;background:#f3f3f3;padding:0 2px}"
           "tr.pass td:last-child{color:#060}tr.fail td:last-child{color:#b00;font-weight:bold}"
           "figure{margin:1em 0}img{max-width:100%}figcaption{font-style:italic}.meta,.files{color:#666}")
 

@@ -97,7 +97,8 @@ def _nested(units: dict[str, str], value: str = "%r") -> tuple[list[int], str, d
             inner = ", ".join(json.dumps(t).replace("%", "%%") + ": " + value for _, t in members)
             parts.append(f"{key}: {{{inner}}}")
             props[head] = {"type": "object", "properties": {
-                t: {"type": "number", "description": f"unit: {units[f'{head}.{t}']}"} for _, t in members}}
+                t: {"type": "number", "description": f"unit: {units[f'{head}.{t}']}"} for _, t in members},
+                "required": [t for _, t in members]}
     return order, "{" + ", ".join(parts) + "}", props
 
 
@@ -300,7 +301,7 @@ class McapSink:
         for topic, u in units.items():
             names = list(u)
             order, template, props = _nested(u)
-            schema = {"type": "object", "title": topic, "properties": props}
+            schema = {"type": "object", "title": topic, "properties": props, "required": list(props)}
             log = self._w.channel(topic, topic, json.dumps(schema).encode(),
                                   {"units": json.dumps(u, ensure_ascii=False)})
             self._plan.append((log, [columns[topic][i] for i in order], [names[i] for i in order], template,
