@@ -17,7 +17,7 @@ import os
 import sys
 
 from .commands._common import err as _err
-from .errors import ConfigError
+from .errors import ConfigError, disk_full
 
 __all__ = ["main", "build_parser"]
 
@@ -75,6 +75,11 @@ def main(argv: list[str] | None = None) -> int:
         os.dup2(devnull, sys.stdout.fileno())
         return 1
     except Exception as e:  # a signal inside a C extension's import surfaces as its ImportError, caused by it
+        full = disk_full(e)
+        if full is not None:  # a full disk or quota: one line, whatever was writing
+            _err(f"{full.filename or 'a file'}: no space left to write it ({full.strerror}); free some and run the "
+                 "same command again")
+            return 1
         name = _interrupting_signal(e)
         if name is None:
             raise

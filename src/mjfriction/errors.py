@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["ConfigError", "DivergenceError", "RunInterrupted", "RunFailed", "where_raised", "close_names"]
+__all__ = ["ConfigError", "DivergenceError", "RunInterrupted", "RunFailed", "where_raised", "close_names", "disk_full"]
 
 
 class ConfigError(ValueError):
@@ -95,4 +95,17 @@ def close_names(name, names) -> str:
         return ""
     close = difflib.get_close_matches(name, [str(n) for n in names], n=2, cutoff=0.7)
     return "; did you mean " + " or ".join(f"'{c}'" for c in close) + "?" if close else ""
+
+
+def disk_full(e: BaseException | None) -> OSError | None:
+    """The ENOSPC or EDQUOT OSError behind ``e`` (itself or one of its causes), or None: a full disk or quota."""
+    import errno
+
+    seen = set()
+    while e is not None and id(e) not in seen:
+        if isinstance(e, OSError) and e.errno in (errno.ENOSPC, errno.EDQUOT):
+            return e
+        seen.add(id(e))
+        e = e.__cause__ or e.__context__
+    return None
 

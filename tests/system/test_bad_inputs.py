@@ -300,3 +300,34 @@ def test_an_unknown_name_offers_the_close_ones(tmp_path, capsys, sets, key, clos
         argv += ["--set", s]
     err = _check(capsys, main(argv), key)
     assert f"did you mean {close}" in err
+
+
+def test_a_full_disk_ends_a_run_and_identify_in_one_line_with_nothing_half_written(tmp_path, capsys, monkeypatch):
+    """ENOSPC injected where the run writes its files (one process, --no-worker): exit 1, one line naming the
+    file and the full disk, and none of the run's files left in its folder (was: a traceback, a truncated MCAP
+    that read_run took for a shorter run with status ''); `identify evaluate` likewise one line. Mutation
+    caught: the partial files kept, the OSError's traceback printed."""
+    import errno
+
+    from mjfriction.run import runner
+
+    def full(out, *a, **k):
+        raise OSError(errno.ENOSPC, "No space left on device", str(out / "summary.json"))
+
+    monkeypatch.setattr(runner, "_write", full)
+    out = tmp_path / "o"
+    code = main(["run", P1, "--set", "run.duration=0.5", "--out", str(out), "--no-progress", "--no-worker"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 1 and len(err) == 1 and "no space left" in err[0] and "summary.json" in err[0], err
+    assert not any((out / f).exists() for f in runner.RUN_FILES)
+    from mjfriction.identification import evaluate
+
+    def full_eval(out, *a, **k):
+        raise OSError(errno.ENOSPC, "No space left on device", str(out))
+
+    monkeypatch.setattr(evaluate, "write_evaluation", full_eval)
+    logs = ROOT / "data" / "sts3215" / "logs" / "sysid_sts3215_brutal_2025-03-17_164922.json.gz"
+    code = main(["identify", "evaluate", "--logs", str(logs), "--params",
+                 str(ROOT / "data" / "sts3215" / "published" / "m1.json"), "--out", str(tmp_path / "e")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 1 and len(err) == 1 and "no space left" in err[0], err

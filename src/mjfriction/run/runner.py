@@ -23,7 +23,7 @@ import numpy as np
 from .. import registry
 from ..analysis.metrics import rounded, summarize
 from ..controllers import build_controller
-from ..errors import ConfigError, DivergenceError, RunFailed, where_raised
+from ..errors import ConfigError, DivergenceError, RunFailed, disk_full, where_raised
 from ..observers import build_observer
 from ..paths import OutputFolder
 from ..sinks.mcap_sink import McapSink
@@ -209,10 +209,26 @@ def run_scenario(scenario: str | Path | Scenario, overrides=(), *, set=None,  # 
             for name in files.values():
                 Path(name).unlink(missing_ok=True)
             raise
-        result = _finish(run, rec, status, message, wall, folder, files, file_worker, stop)
+        try:
+            result = _finish(run, rec, status, message, wall, folder, files, file_worker, stop)
+        except OSError as e:
+            _drop_if_disk_full(e, folder)
+            raise
         if status == "error":  # every part of the failure path done: the log, the summary, then the raise
+            _drop_if_disk_full(run.error, folder)
             raise RunFailed(message, result) from run.error
         return result
+
+
+def _drop_if_disk_full(e: BaseException | None, folder) -> None:
+    """A full disk while the run wrote its files: remove them (nothing half-written), then raise its OSError."""
+    full = disk_full(e)
+    if full is None:
+        return
+    if folder is not None:
+        for name in RUN_FILES:
+            (folder.path / name).unlink(missing_ok=True)
+    raise full
 
 
 def _load(scenario, overrides, set, out, out_dir, write):  # noqa: A002 - the API's name
