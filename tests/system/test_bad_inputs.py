@@ -251,6 +251,7 @@ fc = 6.0
 """
 
 
+@pytest.mark.slow
 def test_the_default_tail_is_a_window_the_run_has_in_run_and_sweep(tmp_path, capsys):
     """A 10 s scenario without [analysis] tail (the default 20 s): run and each sweep run summarise their last
     half (tail_window_s 5 s; was: the window cut to the whole run without a word, the step itself summarised

@@ -70,8 +70,12 @@ def test_every_library_law_is_covered():
     assert set(laws()) == set(SERVO_SCALE) | {"extended"}
 
 
-@pytest.mark.parametrize("mode", sorted(FIRMWARES))
-@pytest.mark.parametrize("name", sorted(set(SERVO_SCALE) | {"extended"}))
+CASES = [pytest.param(name, mode, marks=() if name == "extended" else pytest.mark.slow)
+         for name in sorted(set(SERVO_SCALE) | {"extended"}) for mode in sorted(FIRMWARES)]
+"""Every law with every firmware mode; the fast tier runs the extended law's three (BAM's), the rest are slow."""
+
+
+@pytest.mark.parametrize("name,mode", CASES)
 def test_the_c_bench_is_the_exported_bench_stepped_by_mujoco(name, mode):
     """Each law with each firmware mode: the C bench's angles are MuJoCo's (the exported servo and friction
     plugins rolled out) to round-off on logs of four trajectory types, and the replay moves (friction neither

@@ -109,6 +109,7 @@ def test_the_cli_finishes_the_log_and_says_it_in_one_line(tmp_path, scenario, ca
     assert data.run["status"] == "error" and 0.25 < data["/state/true"]["t"][-1] < 0.35
 
 
+@pytest.mark.slow
 def test_the_api_raises_with_the_log_and_a_sweep_row_carries_it(tmp_path, scenario):
     """run_scenario raises RunFailed, the part's exception as its cause, the result and log folder attached; a
     sweep over the scenario records each run's error with the file:line and the kept log's folder (was: the

@@ -479,6 +479,7 @@ def test_random_signals_never_corrupt_a_sweep(tmp_path):
     assert len(rows) == 8 and strip(rows) == strip(ref.rows)
 
 
+@pytest.mark.slow
 def test_seeds_on_a_scenario_with_no_random_part_are_said(tmp_path, capsys):
     """Two seeds of the noise-free stick-slip wagon: the sweep says on stderr and in summary.md that they give
     the same run (was: identical rows, std 0, silently); with a sensor's noise on, it says nothing. A study of
