@@ -332,3 +332,31 @@ def test_a_full_disk_ends_a_run_and_identify_in_one_line_with_nothing_half_writt
                  str(ROOT / "data" / "sts3215" / "published" / "m1.json"), "--out", str(tmp_path / "e")])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 1 and len(err) == 1 and "no space left" in err[0], err
+
+
+def test_a_full_disk_while_identify_writes_leaves_none_of_its_files(tmp_path, monkeypatch):
+    """ENOSPC at the third of a log's CSVs: write_evaluation removes the CSVs it had written and raises (was:
+    partial CSVs left for a reader to take for the evaluation). Mutation caught: the clean-up dropped."""
+    import builtins
+    import errno
+
+    from mjfriction.identification.evaluate import write_evaluation
+    from mjfriction.identification.logs import read_logs
+    from mjfriction.identification.model import read_model
+
+    logs = read_logs(ROOT / "data" / "sts3215" / "logs")[:4]
+    model = read_model(ROOT / "data" / "sts3215" / "published" / "m1.json")
+    real_open, opened = builtins.open, []
+
+    def full_open(path, mode="r", *a, **k):
+        if "w" in mode and str(path).endswith(".csv"):
+            opened.append(path)
+            if len(opened) == 3:
+                raise OSError(errno.ENOSPC, "No space left on device", str(path))
+        return real_open(path, mode, *a, **k)
+
+    monkeypatch.setattr(builtins, "open", full_open)
+    with pytest.raises(OSError):
+        write_evaluation(tmp_path / "e", logs, [lg.position for lg in logs], model)
+    monkeypatch.undo()
+    assert list((tmp_path / "e").iterdir()) == []

@@ -204,9 +204,19 @@ def summarize(logs: list[MeasuredLog], maes: np.ndarray, model: BenchModel) -> d
 
 
 def write_evaluation(out: str | Path, logs: list[MeasuredLog], sims: list[np.ndarray], model: BenchModel) -> dict:
-    """``<name>.csv`` per log and ``summary.json`` (and ``summary.md``) into ``out``; returns the summary."""
+    """``<name>.csv`` per log and ``summary.json`` (and ``summary.md``) into ``out``; returns the summary. A write
+    that fails (a full disk) removes what it had written of them, then raises: nothing half-written."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    try:
+        return _write_evaluation(out, logs, sims, model)
+    except OSError:
+        for name in [f"{log.name}.csv" for log in logs] + ["summary.json", "summary.md"]:
+            (out / name).unlink(missing_ok=True)
+        raise
+
+
+def _write_evaluation(out: Path, logs: list[MeasuredLog], sims: list[np.ndarray], model: BenchModel) -> dict:
     for log, q in zip(logs, sims, strict=True):
         with open(out / f"{log.name}.csv", "w", newline="", encoding="utf-8") as f:
             w = csv.writer(f)
