@@ -450,9 +450,10 @@ def test_random_signals_never_corrupt_a_sweep(tmp_path):
         out_text, err = proc.communicate(timeout=120)
         assert "Traceback" not in err, err
         finished = "8 of 8 runs recorded" in out_text
-        # a SIGTERM that lands after the command returned (the interpreter's exit) ends it by the default
-        # action, -15: allowed only when the sweep had finished and said so
-        assert proc.returncode in (0, 1) or (proc.returncode == -signal.SIGTERM and finished), \
+        # a signal that lands after the command returned (the interpreter's exit, the handlers restored) ends it
+        # by the default action, -15 or -2: allowed only when the sweep had finished and said so (seen once in a
+        # fresh-clone CI run: SIGINT to the group just after "8 of 8 runs recorded")
+        assert proc.returncode in (0, 1) or (proc.returncode in (-signal.SIGTERM, -signal.SIGINT) and finished), \
             (proc.returncode, out_text, err)
         if proc.returncode == 1 and not finished:
             stopped += 1
