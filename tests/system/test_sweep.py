@@ -501,3 +501,13 @@ def test_seeds_on_a_scenario_with_no_random_part_are_said(tmp_path, capsys):
     with pytest.raises(ConfigError, match="study.key"):
         load_scenario(str(ROOT / "scenarios" / "p1_pid.toml"), ['study.key="run.seed"', "study.values=[1.0, 2.0]",
                                                               'sensors.x.noise_std=0.0'])
+
+
+def test_the_same_point_of_two_sweeps_has_two_run_ids(tmp_path):
+    """A run's id hashes its base scenario too: the same axis point and seed under two different [set] tables
+    has two ids (was: equal across sweeps), and the same sweep loaded twice the same ids (resume). Mutation
+    caught: the base left out of the hash."""
+    a = load_sweep(small(tmp_path, stiffness="[3.0]"))
+    b = load_sweep(small(tmp_path, stiffness="[3.0]", duration=5.0, name="other.toml"))
+    assert [t.run_id for t in a.tasks] == [t.run_id for t in load_sweep(small(tmp_path, stiffness="[3.0]")).tasks]
+    assert not {t.run_id for t in a.tasks} & {t.run_id for t in b.tasks}

@@ -38,7 +38,7 @@
 The runs are the Cartesian product of the grid axes, times ``samples``
 draws of the random axes (drawn once, in the driver, from ``sample_seed``),
 times the seeds. Every run has an index (its place in that order) and a
-``run_id`` (a hash of its overrides and seed) by which a restarted sweep
+``run_id`` (a hash of its base scenario, overrides and seed) by which a restarted sweep
 knows what is done.
 """
 
@@ -302,9 +302,10 @@ class Sweep:
                 "sample_seed": self.info.sample_seed, "metrics": list(self.info.metrics)}
 
 
-def run_id(overrides, seed: int) -> str:
-    """Stable identity of a run: hash of its overrides and seed."""
-    text = json.dumps([[k, v] for k, v in overrides] + [["run.seed", seed]], sort_keys=False)
+def run_id(overrides, seed: int, base: str = "") -> str:
+    """Stable identity of a run: hash of its base scenario (``base``, a digest of the resolved scenario the sweep
+    varies), its overrides and seed, so that the same point of two different sweeps has two ids."""
+    text = json.dumps([["base", base]] + [[k, v] for k, v in overrides] + [["run.seed", seed]], sort_keys=False)
     return hashlib.sha1(text.encode()).hexdigest()[:12]
 
 
@@ -367,7 +368,8 @@ def load_sweep(path: str | Path, overrides: list[str] | tuple[str, ...] = (), pl
                                   got=m, has_got=True)
         for i, p in enumerate(plots):
             _check_plot(p, f"plot[{i}]", keys, info.metrics)
-        tasks = _tasks(info, axes, list(info.seeds) or [base.run.seed])
+        salt = hashlib.sha1(json.dumps(base.resolved(), sort_keys=True, default=str).encode()).hexdigest()
+        tasks = _tasks(info, axes, list(info.seeds) or [base.run.seed], salt)
         _check_windows(base, axes, tasks)
     except ConfigError as e:
         raise e.with_file(fname) from None
@@ -486,8 +488,9 @@ def _check_windows(base: Scenario, axes: tuple[Axis, ...], tasks: tuple[Task, ..
                               f"expected {expected}", got=axes[moving[0]].key, has_got=True)
 
 
-def _tasks(info: SweepInfo, axes: tuple[Axis, ...], seeds: list[int]) -> tuple[Task, ...]:
-    """One task per grid point (or random draw) and seed, in a fixed order, each with its run id."""
+def _tasks(info: SweepInfo, axes: tuple[Axis, ...], seeds: list[int], salt: str = "") -> tuple[Task, ...]:
+    """One task per grid point (or random draw) and seed, in a fixed order, each with its run id (``salt``: the
+    base scenario's digest, :func:`run_id`)."""
     n_runs = math.prod(len(a.values) if a.values else a.num for a in axes if not a.random) \
         * max(info.samples, 1) * len(seeds)
     if n_runs > info.max_runs:
@@ -510,7 +513,7 @@ def _tasks(info: SweepInfo, axes: tuple[Axis, ...], seeds: list[int]) -> tuple[T
     tasks, seen = [], set()
     for p in points:
         for s in seeds:
-            rid = run_id(p, s)
+            rid = run_id(p, s, salt)
             if rid in seen:
                 raise ConfigError("axis", "distinct runs (two axis points coincide)", got=dict(p), has_got=True)
             seen.add(rid)
