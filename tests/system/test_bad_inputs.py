@@ -360,3 +360,22 @@ def test_a_full_disk_while_identify_writes_leaves_none_of_its_files(tmp_path, mo
         write_evaluation(tmp_path / "e", logs, [lg.position for lg in logs], model)
     monkeypatch.undo()
     assert list((tmp_path / "e").iterdir()) == []
+
+
+def test_a_full_disk_ends_a_sweep_in_one_line(tmp_path, capsys, monkeypatch):
+    """ENOSPC when a sweep appends a run's row (one worker, in this process): exit 1, one line naming
+    results.csv and the full disk (was: a traceback). Mutation caught: the one-line handler dropped."""
+    import errno
+
+    from mjfriction.sweep import results
+
+    def full(self, row):
+        raise OSError(errno.ENOSPC, "No space left on device", str(self.path))
+
+    monkeypatch.setattr(results.ResultsFile, "append", full)
+    f = tmp_path / "s.toml"
+    f.write_text(f'[sweep]\nscenario = "{P1}"\nmetrics = ["rms_error"]\n[set]\n"run.duration" = 0.2\n'
+                 '[[axis]]\nkey = "plant.damping"\nvalues = [1.0, 2.0]\n')
+    code = main(["sweep", str(f), "--out", str(tmp_path / "o"), "--workers", "1", "--no-progress"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 1 and len(err) == 1 and "results.csv" in err[0] and "no space left" in err[0], err

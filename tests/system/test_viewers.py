@@ -125,6 +125,14 @@ def test_blueprint_overlays_reference_true_and_measured_per_coordinate():
     xyz = np.stack([np.stack([pose[f"{b}.{a}"] for a in "xyz"], axis=1)
                     for b in dict.fromkeys(n.rsplit(".", 1)[0] for n in pose if n != "t")], axis=1)
     assert body_half_size(xyz) >= 0.02 * float(np.max(np.ptp(xyz.reshape(-1, 3), axis=0)))
+    from mjfriction.sinks.rerun_sink import _eye
+
+    eye = _eye(pose)  # the camera looks at the middle of where the bodies go, from in front, far enough
+    pts = xyz.reshape(-1, 3)
+    target = np.asarray(eye.look_target.as_arrow_array().to_pylist()[0])
+    position = np.asarray(eye.position.as_arrow_array().to_pylist()[0])
+    np.testing.assert_allclose(target, 0.5 * (pts.min(axis=0) + pts.max(axis=0)), atol=1e-6)
+    assert np.linalg.norm(position - target) >= np.max(np.ptp(pts, axis=0))
 
 
 def test_replay_on_a_headless_machine_errors_in_one_line_or_serves_the_web_viewer(tmp_path, monkeypatch, capsys):

@@ -80,9 +80,21 @@ def blueprint(run: RunData) -> rrb.Blueprint:
     plots = [rrb.TimeSeriesView(name=name, origin="/", contents=contents) for name, contents in plot_layout(run)]
     views = [rrb.Grid(*plots)] if plots else []
     if "/pose" in run.signals:
-        views.insert(0, rrb.Spatial3DView(name="plant", origin="/world"))
-    return rrb.Blueprint(rrb.Horizontal(*views, column_shares=[1, 2] if len(views) == 2 else None),
+        views.insert(0, rrb.Spatial3DView(name="plant", origin="/world", eye_controls=_eye(run.signals["/pose"])))
+    return rrb.Blueprint(rrb.Horizontal(*views, column_shares=[1, 1] if len(views) == 2 else None),
                          collapse_panels=True)
+
+
+def _eye(pose: dict) -> rrb.EyeControls3D:
+    """The 3-D view's camera: in front of the bodies (along -y, a little above, as MuJoCo's default view),
+    looking at the middle of where they go over the run, far enough to see all of it."""
+    pts = np.stack([np.stack([pose[f"{b}.{a}"] for a in "xyz"], axis=1)
+                    for b in dict.fromkeys(n.rsplit(".", 1)[0] for n in pose if n != "t")], axis=1).reshape(-1, 3)
+    lo, hi = np.nanmin(pts, axis=0), np.nanmax(pts, axis=0)
+    center = 0.5 * (lo + hi)
+    d = 1.2 * max(float(np.max(hi - lo)), 0.5)
+    return rrb.EyeControls3D(kind=rrb.Eye3DKind.Orbital, position=(center + np.array([0.0, -d, 0.35 * d])).tolist(),
+                             look_target=center.tolist(), eye_up=[0.0, 0.0, 1.0])
 
 
 def _strips(points: np.ndarray):
