@@ -125,7 +125,14 @@ def test_blueprint_overlays_reference_true_and_measured_per_coordinate():
     xyz = np.stack([np.stack([pose[f"{b}.{a}"] for a in "xyz"], axis=1)
                     for b in dict.fromkeys(n.rsplit(".", 1)[0] for n in pose if n != "t")], axis=1)
     assert body_half_size(xyz) >= 0.02 * float(np.max(np.ptp(xyz.reshape(-1, 3), axis=0)))
-    from mjfriction.sinks.rerun_sink import _eye
+    from mjfriction.sinks.record import RunData
+    from mjfriction.sinks.rerun_sink import _eye, legend_corner
+
+    t = np.linspace(0.0, 10.0, 101)  # the legend where the curves are not (was Rerun's corner, over the friction)
+    ramp = RunData(signals={"/state/true": {"t": t, "x": t}})
+    low = RunData(signals={"/friction/true": {"t": t, "f": np.where(t < 0.5, 8.0, 3.4)}})
+    assert legend_corner(ramp, ["state/true/x"]) in ("LeftTop", "RightBottom")
+    assert legend_corner(low, ["friction/true/f"]).endswith("Top")
 
     eye = _eye(pose)  # the camera looks at the middle of where the bodies go, from in front, far enough
     pts = xyz.reshape(-1, 3)

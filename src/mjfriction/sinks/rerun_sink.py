@@ -23,7 +23,8 @@ import rerun.blueprint as rrb
 
 from .record import RunData
 
-__all__ = ["write_rerun", "serve_web", "blueprint", "plot_layout", "series_colors", "body_half_size"]
+__all__ = ["write_rerun", "serve_web", "blueprint", "plot_layout", "series_colors", "body_half_size",
+           "legend_corner"]
 
 PALETTE = ((31, 119, 180), (214, 39, 40), (44, 160, 44), (255, 127, 14), (148, 103, 189), (140, 86, 75),
            (227, 119, 194), (23, 190, 207))
@@ -75,9 +76,32 @@ def body_half_size(positions: np.ndarray) -> float:
     return max(0.03, 0.02 * extent)
 
 
+def legend_corner(run: RunData, contents: list[str]) -> str:
+    """The corner of a plot its curves cross least (``"LeftTop"``, ``"RightTop"``, ``"LeftBottom"``,
+    ``"RightBottom"``): the series' samples, scaled to the plot's time and value ranges, counted in a quarter of
+    the plot at each corner (Rerun's own corner covered the true friction)."""
+    by_entity = {_entity(t, n): (sig["t"], v) for t, sig in run.signals.items() for n, v in sig.items() if n != "t"}
+    series = [by_entity[e] for e in contents if e in by_entity]
+    if not series:
+        return "RightBottom"
+    t = np.concatenate([x for x, _ in series])
+    y = np.concatenate([v for _, v in series])
+    ok = np.isfinite(y)
+    t, y = t[ok], y[ok]
+    if not len(t):
+        return "RightBottom"
+    u = (t - t.min()) / (np.ptp(t) or 1.0)
+    w = (y - y.min()) / (np.ptp(y) or 1.0)
+    counts = {"LeftTop": np.sum((u < 0.4) & (w > 0.6)), "RightTop": np.sum((u > 0.6) & (w > 0.6)),
+              "LeftBottom": np.sum((u < 0.4) & (w < 0.4)), "RightBottom": np.sum((u > 0.6) & (w < 0.4))}
+    return min(counts, key=lambda k: (counts[k], k))
+
+
 def blueprint(run: RunData) -> rrb.Blueprint:
     """The layout (module docstring): the 3-D view beside a grid of :func:`plot_layout`'s plots."""
-    plots = [rrb.TimeSeriesView(name=name, origin="/", contents=contents) for name, contents in plot_layout(run)]
+    plots = [rrb.TimeSeriesView(name=name, origin="/", contents=contents,
+                                plot_legend=rrb.PlotLegend(corner=legend_corner(run, contents)))
+             for name, contents in plot_layout(run)]
     views = [rrb.Grid(*plots)] if plots else []
     if "/pose" in run.signals:
         views.insert(0, rrb.Spatial3DView(name="plant", origin="/world", eye_controls=_eye(run.signals["/pose"])))
