@@ -205,7 +205,7 @@ def test_reused_out_keeps_nothing_of_the_previous_run(tmp_path):
 @pytest.mark.parametrize("address", ["127.0.0.1:1", "no-port", "ray://127.0.0.1:99999"])
 def test_sweep_on_a_ray_address_that_does_not_answer(tmp_path, capsys, address):
     # was: --address 127.0.0.1:1 hung > 120 s after writing sweep.json and results.csv
-    pytest.importorskip("ray")
+    import ray  # noqa: F401 - installed with the tests (.[test,ray]): an import that fails fails the test
     out = tmp_path / "o"
     err = _check(capsys, main(["sweep", MAP, "--executor", "ray", "--address", address, "--out", str(out),
                                "--no-progress"]), "--address")

@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+import foxglove  # noqa: E402, F401 - a core dependency: an import that fails fails the tests
 import numpy as np
 import pytest
 from test_writers import contents  # the sibling module (tests/system is on the path)
@@ -17,8 +18,6 @@ from test_writers import contents  # the sibling module (tests/system is on the 
 from mjfriction import run_scenario
 from mjfriction.sinks.file_worker import FileWorker, cores
 from mjfriction.sinks.mcap_sink import read_mcap
-
-pytest.importorskip("foxglove")
 
 
 @pytest.fixture

@@ -172,7 +172,8 @@ def test_the_evaluator_gives_the_same_errors_on_any_executor():
     """Six logs scored in this process, by two worker processes and by two Ray actors (a local instance):
     the same doubles. Mutations caught: a shard's results written to the wrong logs (the actors hold their
     chunk, indexed from 0), the logs interleaved differently in one backend."""
-    pytest.importorskip("ray")
+    import ray  # noqa: F401 - installed with the tests (.[test,ray]): an import that fails fails the test
+
     from mjfriction.identification.evaluate import Evaluator
 
     logs = read_logs(LOGS)[:6]

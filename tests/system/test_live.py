@@ -8,12 +8,11 @@ import subprocess
 import sys
 import threading
 
+import foxglove  # noqa: E402, F401 - a core dependency: an import that fails fails the tests
 import numpy as np
 import pytest
+import websockets.sync.client as websockets_sync  # noqa: E402 - the test extra's client
 from mcap.reader import make_reader
-
-pytest.importorskip("foxglove")
-websockets_sync = pytest.importorskip("websockets.sync.client")
 
 TIMEOUT = 60.0  # s: every wait is for an event, this only bounds a hang
 

@@ -156,7 +156,7 @@ def test_outputs_parquet_summary_plots(tmp_path):
     with pytest.raises(ConfigError, match="results.csv"):
         read_results(tmp_path)
     assert (Path(rows[0]["log_dir"]) / "run.mcap").is_file() and rows[1]["log_dir"] == ""
-    pa = pytest.importorskip("pyarrow.parquet")
+    import pyarrow.parquet as pa  # installed with the tests (.[test,ray])
     table = pa.read_table(out / "results.parquet").to_pylist()
     assert strip(table) == strip(rows)
     for key in ("plot_0", "plot_1"):
@@ -236,7 +236,7 @@ def test_sigterm_then_same_command_resumes(tmp_path):
 
 @pytest.mark.slow
 def test_ray_matches_local_bit_for_bit(tmp_path):
-    pytest.importorskip("ray")
+    import ray as _ray  # noqa: F401 - installed with the tests (.[test,ray]): an import that fails fails the test
     p = small(tmp_path, stiffness="[3.0, -1.0, 30.0]", extra='logs = "none"')
     local = run_sweep(load_sweep(p), executor="local", workers=2, out_dir=tmp_path / "local", progress=False)
     ray = run_sweep(load_sweep(p), executor="ray", workers=2, out_dir=tmp_path / "ray", progress=False)
@@ -390,7 +390,7 @@ def test_ray_workers_and_raylet_die_with_a_killed_driver(tmp_path):
     end within 30 s (Ray fate-shares them with the driver). Ray's two per-node agents (dashboard and
     runtime-env) are not checked here: they exit on their own about 60-90 s later, when their raylet watch
     gives up reporting to the dead GCS (measured with Ray 2.61)."""
-    pytest.importorskip("ray")
+    import ray  # noqa: F401 - installed with the tests (.[test,ray]): an import that fails fails the test
     p = small(tmp_path, stiffness="[3.0, 5.0, 10.0, 30.0]", extra='logs = "none"', duration=400.0)
     cmd = [sys.executable, "-m", "mjfriction", "sweep", str(p), "--executor", "ray", "--workers", "2",
            "--out", str(tmp_path / "out"), "--no-progress"]

@@ -193,7 +193,7 @@ def test_a_sweep_of_the_users_controller_runs_in_worker_processes(tmp_path, caps
 def test_a_sweep_of_the_users_controller_runs_on_ray_workers(tmp_path, capsys):
     """The same sweep on Ray (a local instance): its workers import the plugin file from the resolved scenario.
     Mutation caught: --plugin handed to the local executor only."""
-    pytest.importorskip("ray")
+    import ray  # noqa: F401 - installed with the tests (.[test,ray]): an import that fails fails the test
     rows = _sweep_users_controller(tmp_path, capsys, "pd_coulomb_ff_ray", "0.0, 2.0", "--executor", "ray")
     assert len(rows) == 3 and all(",ok," in r for r in rows[1:])
 

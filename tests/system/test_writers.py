@@ -4,6 +4,7 @@ independent reference), and the column sidecar run.npz that read_run takes where
 import json
 import os
 
+import foxglove  # noqa: E402, F401 - a core dependency: an import that fails fails the tests
 import numpy as np
 import pytest
 from mcap.reader import make_reader
@@ -12,8 +13,6 @@ from mjfriction import read_run, run_scenario
 from mjfriction.sinks import mcap_sink
 from mjfriction.sinks.columns import SIDECAR, read_columns
 from mjfriction.sinks.mcap_sink import McapSink, read_mcap
-
-pytest.importorskip("foxglove")
 
 SHORT = ["outputs.rerun=false", "outputs.plots=false"]
 
