@@ -21,21 +21,31 @@ from ..run.sensors import SensorParams
 __all__ = ["schema_text", "contracts_text", "metrics_text"]
 
 
+def _shipped(obj) -> bool:
+    """Whether a registered part ships with the testbed (the generated pages describe those: a user's plugin,
+    registered in the same process, is not part of them)."""
+    return obj is None or getattr(obj, "__module__", "").startswith("mjfriction.")
+
+
 def schema_text() -> str:
     parts = [schema_markdown(ScenarioInfo, "[scenario]"), schema_markdown(LoopSettings, "[run]")]
     for name, cls in PLANTS.items():
+        if not _shipped(cls):
+            continue
         parts.append(schema_markdown(cls.Params, f"[plant] (model = \"{name}\")"))
     parts.append(schema_markdown(MjcfParams, "[plant] (any other model: a folder under models/ or an MJCF file)"))
     parts.append(schema_markdown(FrictionOptions, "[friction] (beside the law)"))
     for name, cls in LAWS.items():
-        parts.append(schema_markdown(cls, f"[friction] or [friction.<joint>] law = \"{name}\""))
+        if _shipped(cls):
+            parts.append(schema_markdown(cls, f"[friction] or [friction.<joint>] law = \"{name}\""))
     for name, cls in REFERENCES.items():
-        parts.append(schema_markdown(cls, f"[reference] type = \"{name}\""))
-    for name, (_c, params) in CONTROLLERS.items():
-        if params is not None:
+        if _shipped(cls):
+            parts.append(schema_markdown(cls, f"[reference] type = \"{name}\""))
+    for name, (c, params) in CONTROLLERS.items():
+        if params is not None and _shipped(c):
             parts.append(schema_markdown(params, f"[controller] type = \"{name}\""))
-    for name, (_c, params) in OBSERVERS.items():
-        if params is not None:
+    for name, (c, params) in OBSERVERS.items():
+        if params is not None and _shipped(c):
             parts.append(schema_markdown(params, f"[observer] type = \"{name}\""))
     parts.append(schema_markdown(SensorParams, "[sensors.<signal>]"))
     parts.append(schema_markdown(Outputs, "[outputs]"))
@@ -62,13 +72,13 @@ def _contract_markdown(c) -> str:
 def contracts_text() -> str:
     """The contract of every registered plant and of every other shipped model (on MjcfPlant), and what
     each controller and observer needs of one."""
-    parts = [_contract_markdown(cls.declare(cls.Params())) for cls in PLANTS.values()]
+    parts = [_contract_markdown(cls.declare(cls.Params())) for cls in PLANTS.values() if _shipped(cls)]
     for folder in sorted(p for p in models_dir().iterdir() if p.is_dir() and p.name not in PLANTS):
         parts.append(_contract_markdown(MjcfPlant.declare(MjcfParams(), str(model_xml(folder.name)))))
     rows = ["| section | type | constants | signals | commands | coordinates |", "|---|---|---|---|---|---|"]
     for section, registry in (("controller", CONTROLLERS), ("observer", OBSERVERS)):
         for name, (cls, _p) in registry.items():
-            if cls is None or name == "none":
+            if cls is None or name == "none" or not _shipped(cls):
                 continue
             coords = "every tracked one (each driven)" if getattr(cls, "needs_driven_coordinates", False) \
                 else ", ".join(cls.needs_coordinates) or "-"
