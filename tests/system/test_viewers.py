@@ -166,9 +166,15 @@ def test_replay_on_a_headless_machine_errors_in_one_line_or_serves_the_web_viewe
         line = proc.stdout.readline()
         assert f"http://127.0.0.1:{port}/?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A{grpc}%2Fproxy" in line, (
             line, proc.stderr.read() if proc.poll() is not None else "")  # the page opens on the run
-        time.sleep(1.0)
-        with socket.create_connection(("127.0.0.1", grpc), timeout=5):  # was: refused, the recording dropped
-            pass
+        deadline = time.monotonic() + 30.0  # was: refused for good, the recording dropped before the line printed
+        while True:
+            try:
+                with socket.create_connection(("127.0.0.1", grpc), timeout=5):
+                    break
+            except OSError:
+                if time.monotonic() > deadline:
+                    raise
+                time.sleep(0.1)
         for _ in range(50):
             try:
                 with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=2) as r:

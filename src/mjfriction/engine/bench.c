@@ -46,6 +46,12 @@ typedef struct {
 
 static int bad(double x) { return !(fabs(x) <= MAXVAL); }
 
+// a lane that diverged in sample k: the samples after it NaN; the samples simulated (k + 1)
+static int64_t diverged(double* out, int64_t k, int64_t n) {
+  for (int64_t j = k + 1; j < n; j++) out[j] = NAN;
+  return k + 1;
+}
+
 // one lane: out[0..n) the angle at each sample (NaN from the sample after the one where it diverged); returns
 // the samples simulated (n, or the sample of the divergence + 1, as the Python replay counts them)
 static int64_t lane(const Job* job, int i) {
@@ -66,7 +72,6 @@ static int64_t lane(const Job* job, int i) {
   double period = n_sub * h;
   double q = body[LB_Q0], dq = body[LB_DQ0], act = body[LB_ACT0], smooth = 0.0;
   double next_fw[3];
-  for (int64_t k = 0; k < n; k++) out[k] = NAN;
   for (int64_t k = 0; k < n; k++) {
     out[k] = q;
     double on = enable[k] != 0.0 ? 1.0 : 0.0;
@@ -74,7 +79,7 @@ static int64_t lane(const Job* job, int i) {
     smooth = next_fw[0];
     double cmd = next_fw[1], emf_cmd = next_fw[2];
     for (int s = 0; s < n_sub; s++) {
-      if (bad(q) || bad(dq)) return k + 1;
+      if (bad(q) || bad(dq)) return diverged(out, k, n);
       double bias = grav * sin(q + offset);
       double motor = fw.motor_gain * cmd + 0.0;
       double emf = (0.0 + 0.0 * q + fw.emf_gain * dq) * emf_cmd + 0.0;
@@ -96,7 +101,7 @@ static int64_t lane(const Job* job, int i) {
       smooth_force += 0.0;
       smooth_force += actuator;
       double qacc = smooth_force * inv_m;
-      if (bad(qacc)) return k + 1;
+      if (bad(qacc)) return diverged(out, k, n);
       if (code) act = act + ((next - act) / h) * h;
       dq = dq + qacc * h;
       q = q + dq * h;

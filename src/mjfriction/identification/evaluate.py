@@ -47,24 +47,23 @@ class _Held:
             self._bench = replay.Logs(self.logs, self.physics_dt)
         return self._bench
 
+    def _replayed(self, models: list[BenchModel], threads: int):
+        """``(angles, n)`` of the C bench for ``models`` in batches of :data:`_BATCH`."""
+        for b in range(0, len(models), _BATCH):
+            batch = models[b:b + _BATCH]
+            yield replay.replay(batch, self.bench, threads)[0], len(batch)
+
     def simulate(self, models: list[BenchModel], threads: int = 1) -> list[list[np.ndarray]]:
         """Per model, the simulated angles of every held log."""
         if all(replay.kernel_law(m.law) for m in models):
-            rows = []
-            for b in range(0, len(models), _BATCH):
-                out, _ = replay.replay(models[b:b + _BATCH], self.bench, threads)
-                rows += [replay.angles(out, self.bench, i) for i in range(len(models[b:b + _BATCH]))]
-            return rows
+            return [replay.angles(out, self.bench, i) for out, n in self._replayed(models, threads) for i in range(n)]
         return [simulate_logs(self.logs, m.law, m.actuator, physics_dt=self.physics_dt) for m in models]
 
     def maes(self, models: list[BenchModel], threads: int = 1) -> np.ndarray:
         """Per model, each held log's error (rad, ``len(models) x len(logs)``; :func:`.bench.log_mae`)."""
         if all(replay.kernel_law(m.law) for m in models):
-            rows = [np.zeros((0, len(self.logs)))]
-            for b in range(0, len(models), _BATCH):
-                out, _ = replay.replay(models[b:b + _BATCH], self.bench, threads)
-                rows.append(replay.maes(out, self.bench, len(models[b:b + _BATCH])))
-            return np.concatenate(rows)
+            return np.concatenate([np.zeros((0, len(self.logs)))]
+                                  + [replay.maes(out, self.bench, n) for out, n in self._replayed(models, threads)])
         return np.array([[log_mae(lg, q) for lg, q in zip(self.logs, qs, strict=True)]
                          for qs in self.simulate(models)]).reshape(len(models), len(self.logs))
 

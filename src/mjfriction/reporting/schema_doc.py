@@ -6,6 +6,8 @@ contracts" section is :func:`contracts_text`; a test keeps them equal.
 
 from __future__ import annotations
 
+from .. import registry
+from ..analysis.metrics import FAMILIES, METRICS
 from ..analysis.settings import AnalysisSettings
 from ..controllers import CONTROLLERS
 from ..friction import LAWS
@@ -76,8 +78,8 @@ def contracts_text() -> str:
     for folder in sorted(p for p in models_dir().iterdir() if p.is_dir() and p.name not in PLANTS):
         parts.append(_contract_markdown(MjcfPlant.declare(MjcfParams(), str(model_xml(folder.name)))))
     rows = ["| section | type | constants | signals | commands | coordinates |", "|---|---|---|---|---|---|"]
-    for section, registry in (("controller", CONTROLLERS), ("observer", OBSERVERS)):
-        for name, (cls, _p) in registry.items():
+    for section, parts_of in (("controller", CONTROLLERS), ("observer", OBSERVERS)):
+        for name, (cls, _p) in parts_of.items():
             if cls is None or name == "none" or not _shipped(cls):
                 continue
             coords = "every tracked one (each driven)" if getattr(cls, "needs_driven_coordinates", False) \
@@ -108,9 +110,6 @@ def _window(name: str) -> str:
 def metrics_text() -> str:
     """Every metric a run can report (``registry.all_metrics()``: the generic ones and the paper packages'), as
     a Markdown table: name, unit, the window it summarises, who reports it and what it means (docs/metrics.md)."""
-    from .. import registry
-    from ..analysis.metrics import FAMILIES, METRICS
-
     per_coordinate = {n for f in FAMILIES if f.per_coordinate for n in f.names}
     owners = {}
     for plugin, index in registry.indexes().items():

@@ -54,6 +54,8 @@ from mcap.reader import make_reader
 from mcap.records import Channel, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 
+from ..errors import ConfigError
+from .columns import mcap_statistics
 from .record import RunData
 
 __all__ = ["McapSink", "read_mcap", "IncompleteRunWarning", "FRAME_TRANSFORMS_SCHEMA", "WRITERS", "default_writer"]
@@ -387,8 +389,6 @@ def _say_incomplete(path: Path, rows: dict, metadata: dict) -> None:
     """Warn that ``path`` gave less than its run logged, and mark the status lost where it was."""
     import warnings
 
-    from .columns import mcap_statistics
-
     stats = mcap_statistics(path)
     state = rows.get("/state/true", next(iter(rows.values()), []))
     logged = (stats or {}).get("messages", {}).get("/state/true")
@@ -405,8 +405,6 @@ def read_mcap(path: str | Path) -> RunData:
     an :class:`IncompleteRunWarning` saying how much (against the file's own counts where its summary
     survives) and the run's status ``"incomplete"`` where it was lost; a file with nothing of a run in it
     (empty, not MCAP, the magic alone) is refused: a ConfigError naming it."""
-    from ..errors import ConfigError
-
     path = Path(path)
     rows: dict[str, list[dict]] = {}
     units: dict[str, dict[str, str]] = {}

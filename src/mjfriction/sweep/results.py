@@ -145,8 +145,6 @@ def read_results(path: str | Path) -> list[dict]:
         One row per recorded run: ``index``, ``run_id``, the axes' keys, ``seed``, ``status``, ``message``,
         ``log_dir`` and the sweep's metrics (numbers, text, or None where a run did not report one).
     """
-    from ..errors import ConfigError
-
     p = Path(path)
     if p.is_dir():
         p = p / "results.csv"
