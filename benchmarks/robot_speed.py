@@ -33,7 +33,7 @@ import numpy as np
 from mujoco import rollout
 
 from mjfriction.engine import load_plugin
-from mjfriction.engine.robot import export_robot
+from mjfriction.export.robot import export_robot
 from mjfriction.paths import models_dir
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -22,8 +22,7 @@ from .errors import ConfigError, DivergenceError  # noqa: E402
 
 _LAZY = {"run_scenario": "run.runner", "RunResult": "run.runner", "read_run": "run.runner",
          "load_scenario": "run.scenario", "Scenario": "run.scenario", "scenarios_dir": "paths",
-         "register_law": "plugins",
-         "register_controller": "plugins", "register_observer": "plugins", "load_plugin": "engine"}
+         "load_plugin": "engine"}
 
 
 def __getattr__(name: str):
@@ -34,8 +33,8 @@ def __getattr__(name: str):
         return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
-__all__ = ["run_scenario", "read_run", "load_scenario", "RunResult", "Scenario", "scenarios_dir", "register_law",
-           "register_controller", "register_observer", "load_plugin", "ConfigError", "DivergenceError", "__version__"]
+__all__ = ["run_scenario", "read_run", "load_scenario", "RunResult", "Scenario", "scenarios_dir", "load_plugin",
+           "ConfigError", "DivergenceError", "__version__"]
 
 
 if "gymnasium" in _sys.modules:  # Gymnasium in use: the shipped scenarios as its ids (envs/registration.py)

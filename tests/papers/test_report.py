@@ -135,12 +135,12 @@ def test_quick_numbers_are_within_their_stated_tolerance_of_the_full_forms(repor
     from mjfriction import registry
     from mjfriction.reporting.report import full_checks_file, quick_against_full, terminal_summary
 
-    for name, (_title, module) in registry.reproductions().items():
+    for name, (_title, module) in registry.reproduction_index().items():
         full = json.loads(full_checks_file(module).read_text())
         rows = quick_against_full(json.loads((report / name / "checks.json").read_text()), full)
         assert len(rows) == len(full) >= 4, name
         assert all(r["within"] for r in rows), (name, [r for r in rows if not r["within"]])
-    n = len(registry.reproductions())
+    n = len(registry.reproduction_index())
     assert n == 6  # P0-P4 and the identification's
     lines = terminal_summary(report, "quick").splitlines()
     assert len(lines) == n and all("within tolerance of the full form" in ln and "outside" not in ln
@@ -151,7 +151,7 @@ def test_quick_numbers_are_within_their_stated_tolerance_of_the_full_forms(repor
 
     m = re.search(r"(\d+) of (\d+) quick numbers within their stated tolerance of the full form", page)
     assert m and m.group(1) == m.group(2) == str(sum(len(json.loads((report / n / "checks.json").read_text()))
-                                                     for n in registry.reproductions())), m
+                                                     for n in registry.reproduction_index())), m
 
 
 def test_every_table_of_the_report_has_the_columns_it_declares(report):

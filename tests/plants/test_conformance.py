@@ -24,6 +24,7 @@ import argparse
 import dataclasses
 import importlib
 import importlib.util
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -68,8 +69,9 @@ def _reads_only_declared(sc) -> None:
     """Three control periods of ``sc``'s controller and observer on its plant, every mapping they get refusing
     what they did not declare (as built: a part whose needs follow the plant, such as the state feedback's
     positions, declares them on the instance); the commands are exactly the plant's."""
-    from mjfriction.controllers import CONTROLLERS, build_controller
+    from mjfriction.controllers import build_controller
     from mjfriction.observers import build_observer
+    from mjfriction.registry import controllers as CONTROLLERS
 
     plant = sc.build_plant()
     try:
@@ -142,7 +144,7 @@ def _documented_params(cls) -> None:
 def _law(name: str) -> None:
     from mjfriction.engine import laws, plugin_config
 
-    cls = registry.LAWS[name]
+    cls = registry.laws[name]
     _documented_params(cls)
     assert cls.summary and cls.source, f"law {name!r}: its summary and source (the docs' table of laws)"
     table = laws()
@@ -163,7 +165,7 @@ def _plant(name: str) -> None:
     from mjfriction.plants.base import Plant
     from mjfriction.run.scenario import resolve_model
 
-    cls = registry.PLANTS[name]
+    cls = registry.plants[name]
     assert issubclass(cls, Plant) and dataclasses.is_dataclass(cls.Params)
     _documented_params(cls.Params)
     folder = models_dir() / name
@@ -173,7 +175,7 @@ def _plant(name: str) -> None:
 
 def _controller_or_observer(section: str):
     def check(name: str) -> None:
-        cls, params = (registry.CONTROLLERS if section == "controller" else registry.OBSERVERS)[name]
+        cls, params = (registry.controllers if section == "controller" else registry.observers)[name]
         if params is not None:
             _documented_params(params)
         assert cls.__doc__, f"{section} {name!r}: a docstring"
@@ -186,25 +188,42 @@ def _controller_or_observer(section: str):
 def _actuator(name: str) -> None:
     from mjfriction.actuators.description import SETTINGS, find
 
-    d = registry.ACTUATORS[name]
+    d = registry.actuators[name]
     assert find(name) is d and d.title and d.source and Path(d.path).is_file()
     for key in SETTINGS:
         if d.uses(key):
             assert d.source_of(key), f"actuator {name!r}: the source of {key}"
 
 
-def _metric_function(key: str) -> None:
+def _metric_function(name: str) -> None:
     from mjfriction.analysis.metrics import METRICS
 
-    entry = registry._METRICS[key]
-    assert entry.fn.__doc__ and entry.names, key
+    entry = registry.metrics.get(name)
+    key = entry.key
+    assert entry.fn.__doc__ and name in entry.names, key
     assert all(unit and meaning for unit, meaning in entry.names.values()), f"{key}: each metric's unit and meaning"
     assert not set(entry.names) & set(METRICS), f"{key}: a generic metric's name"
     assert entry.needs and all(n.startswith("/") for n in entry.needs), f"{key}: needs = ('/topic:field', ...)"
 
 
+def _metric_family(name: str) -> None:
+    from mjfriction.analysis.metrics import METRICS
+
+    fam = registry.metric_families.get(name)
+    assert fam.names[name] == METRICS[name] and all(fam.names[name]), f"{name}: its unit and meaning"
+    assert fam in registry.metric_families.values() and callable(fam.fn)
+
+
+def _gym_id(name: str) -> None:
+    from mjfriction.envs.registration import episode_steps
+
+    entry = registry.gym_ids.get(name)
+    assert entry.id == f"mjfriction/{name}-v0" and Path(entry.scenario).stem == name
+    assert entry.max_episode_steps == episode_steps(tomllib.loads(Path(entry.scenario).read_text("utf-8")))
+
+
 def _report(name: str) -> None:
-    fn = registry.find_report(name)
+    fn = registry.reports.get(name)
     assert callable(fn) and fn.__doc__, f"sweep report {name!r}: documented"
     assert name in registry.report_names()
 
@@ -222,15 +241,16 @@ def _command(name: str) -> None:
 def _reproduction(name: str) -> None:
     from mjfriction.reporting.report import full_checks_file
 
-    title, module = registry.reproductions()[name]
+    title, module = registry.reproduction_index()[name]
     assert title and callable(importlib.import_module(module).reproduce)
     assert full_checks_file(module).is_file(), f"{name}: its full form's criteria ({full_checks_file(module)})"
-    assert name in registry.commands(), f"{name}: its subcommand"
+    assert registry.find_command(name).name == name, f"{name}: its subcommand"
 
 
 CONTRACTS = {"laws": _law, "plants": _plant, "controllers": _controller_or_observer("controller"),
              "observers": _controller_or_observer("observer"), "actuators": _actuator,
-             "metrics": _metric_function, "reports": _report, "commands": _command, "reproductions": _reproduction}
+             "metrics": _metric_function, "metric_families": _metric_family, "reports": _report,
+             "commands": _command, "reproductions": _reproduction, "gym_ids": _gym_id}
 
 
 def test_every_kind_of_the_registry_has_a_contract():

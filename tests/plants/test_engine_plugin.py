@@ -356,9 +356,9 @@ def test_export_of_a_law_written_in_python_is_one_line(tmp_path):
 
     plugin = tmp_path / "mylaw.py"
     plugin.write_text(
-        "from dataclasses import dataclass\nfrom typing import ClassVar\nfrom mjfriction import register_law\n"
+        "from dataclasses import dataclass\nfrom typing import ClassVar\nfrom mjfriction.plugins import laws\n"
         "from mjfriction.friction.base import StaticFrictionLaw\nfrom mjfriction.params import param\n\n"
-        "@register_law\n@dataclass(frozen=True)\nclass CV(StaticFrictionLaw):\n"
+        "@laws.register\n@dataclass(frozen=True)\nclass CV(StaticFrictionLaw):\n"
         "    name: ClassVar[str] = 'export_test_coulomb'\n"
         "    fc: float = param(5.0, unit='N', source='assumed: an example', doc='Coulomb level', min=0.0)\n"
         "    def slip_force(self, v, s):\n        return self.fc * s\n"

@@ -157,16 +157,3 @@ def test_gymnasium_make_finds_a_shipped_scenario_in_a_fresh_interpreter(code):
             "o, _ = e.reset(seed=1)\nprint('ok', sorted(o))\n")
     r = subprocess.run([sys.executable, "-c", full], capture_output=True, text=True, timeout=600)
     assert r.returncode == 0 and r.stdout.startswith("ok ['error', 'measured', 'reference']"), r.stderr
-
-
-def test_gymnasium_page_lists_every_registered_environment():
-    """docs/gymnasium.md's table is :func:`mjfriction.envs.gym.markdown_table` (every id's action span,
-    observation, reward and episode). Mutation caught: a scenario added, or its command's range changed,
-    without the page."""
-    from pathlib import Path
-
-    from mjfriction.envs.gym import markdown_table
-
-    page = (Path(__file__).parents[2] / "docs" / "gymnasium.md").read_text(encoding="utf-8")
-    got = page.split("<!-- gym-table -->\n", 1)[1].split("<!-- /gym-table -->", 1)[0]
-    assert got == markdown_table(), "regenerate docs/gymnasium.md's table with mjfriction.envs.gym.markdown_table()"

@@ -7,7 +7,8 @@ import pytest
 from mjfriction import run_scenario
 from mjfriction.friction import Classical
 from mjfriction.paths import models_dir
-from mjfriction.plants import PLANTS, MjcfPlant, resolve_model
+from mjfriction.plants import MjcfPlant, resolve_model
+from mjfriction.registry import plants as PLANTS
 
 MODELS = sorted(p.name for p in models_dir().iterdir() if p.is_dir())
 

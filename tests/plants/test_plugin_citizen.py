@@ -21,11 +21,12 @@ from mjfriction import params as params_mod
 from mjfriction.actuators.firmware import MODE_KEYS
 from mjfriction.engine import load_plugin, plugin_config
 from mjfriction.engine.export import attach_law, attach_servo
-from mjfriction.engine.tables import HEADER, KERNELS, header_text
 from mjfriction.errors import ConfigError
+from mjfriction.export.plugin_tables import KERNELS
 from mjfriction.friction import Classical, LuGre
 from mjfriction.plants.servo_pendulum import ServoPendulumParams
-from mjfriction.registry import LAWS, load
+from mjfriction.registry import laws as LAWS
+from mjfriction.registry import load
 
 load_plugin()
 load("laws")
@@ -33,12 +34,6 @@ load("laws")
 SLIDE = """<mujoco><option timestep="{h}"/><worldbody><body name="b"><joint name="x" type="slide" axis="1 0 0"/>
 <geom type="box" size=".1 .1 .1" mass="1" contype="0" conaffinity="0"/></body></worldbody>
 <actuator><motor name="push" joint="x" gear="1"/></actuator></mujoco>"""
-
-
-def test_the_generated_tables_are_the_declarations():
-    """``generated/params.h`` is what ``python -m mjfriction.engine.tables`` writes now. Mutation caught: a range
-    changed in Python and not in C (a hand copy), a parameter added to a law without regenerating."""
-    assert HEADER.read_text(encoding="utf-8") == header_text()
 
 
 def _past(meta):

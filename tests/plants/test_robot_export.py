@@ -1,4 +1,4 @@
-"""Identified servos on a whole robot (mjfriction.engine.robot, ``mjfriction export --params ... --joint A --joint B``)
+"""Identified servos on a whole robot (mjfriction.export.robot, ``mjfriction export --params ... --joint A --joint B``)
 on ``examples/arm6``: a 6-joint STS3215 arm written as a lab writes one (classes with frictionloss and damping,
 position actuators, keyframes, meshes in a meshdir, an included defaults file).
 
@@ -17,7 +17,7 @@ import pytest
 
 from mjfriction.cli import main
 from mjfriction.engine import load_plugin
-from mjfriction.engine.robot import export_robot, put_servo, read_servo
+from mjfriction.export.robot import export_robot, put_servo, read_servo
 from mjfriction.paths import models_dir
 
 load_plugin()
@@ -264,7 +264,7 @@ def test_the_python_route_is_the_cli_s(tmp_path):
         put_servo(spec, j, fit, period=0.005, replace=True)
     xml, _ = export_robot(ARM, {JOINTS[0]: M1, **dict.fromkeys(JOINTS[1:], M6)}, kp=32.0, period=0.005,
                           replace=True)
-    from mjfriction.engine.files import to_xml
+    from mjfriction.export.scenario import to_xml
 
     assert to_xml(spec, []) == xml
     bad = _params(tmp_path, lambda d: d["plant"].update(max_duty=-0.5))

@@ -61,7 +61,7 @@ def _law(name):
     if name == "extended":
         return read_model(DATA / "published" / "m6.json").law
     registry.load("laws")
-    return registry.LAWS[name](**SERVO_SCALE[name])
+    return registry.laws[name](**SERVO_SCALE[name])
 
 
 def test_every_library_law_is_covered():

@@ -17,14 +17,14 @@ def _python_blocks(md: Path) -> list[str]:
 def test_api_page_examples_run_in_order(tmp_path, monkeypatch):
     """Every ``python`` block of docs/api.md, in order, in one namespace, in a fresh folder (the page's
     assertions are part of it: a block whose claim does not hold fails here)."""
-    from mjfriction.controllers import CONTROLLERS
-    from mjfriction.friction import LAWS
-    from mjfriction.observers import OBSERVERS
+    from mjfriction.registry import controllers as CONTROLLERS
+    from mjfriction.registry import laws as LAWS
+    from mjfriction.registry import observers as OBSERVERS
 
     blocks = _python_blocks(DOCS / "api.md")
     assert len(blocks) >= 6
     monkeypatch.chdir(tmp_path)
-    saved = (dict(LAWS), dict(CONTROLLERS), dict(OBSERVERS))
+    saved = (dict(LAWS.entries), dict(CONTROLLERS.entries), dict(OBSERVERS.entries))
     ns: dict = {"__name__": "docs_api"}
     try:
         for i, code in enumerate(blocks):
@@ -34,8 +34,8 @@ def test_api_page_examples_run_in_order(tmp_path, monkeypatch):
                 raise AssertionError(f"docs/api.md block {i + 1} failed: {type(e).__name__}: {e}\n{code}") from e
     finally:
         for reg, old in zip((LAWS, CONTROLLERS, OBSERVERS), saved, strict=True):
-            reg.clear()
-            reg.update(old)
+            reg.entries.clear()
+            reg.entries.update(old)
     assert (tmp_path / "runs" / "pid_short" / "run.mcap").exists() and (tmp_path / "wagon.png").exists()
 
 
@@ -43,15 +43,15 @@ def test_a_taken_plugin_name_is_refused():
     from dataclasses import dataclass
     from typing import ClassVar
 
-    from mjfriction import register_law
     from mjfriction.friction.base import StaticFrictionLaw
+    from mjfriction.plugins import laws
 
     @dataclass(frozen=True)
     class Fake(StaticFrictionLaw):
         name: ClassVar[str] = "karnopp"
 
     with pytest.raises(ValueError, match="taken"):
-        register_law(Fake)
+        laws.register(Fake)
 
 
 def test_readme_is_a_front_door():
@@ -184,12 +184,13 @@ def _seed_cells_match(fresh: str, quoted: str, std: str | None, n: int) -> bool:
 
 @pytest.mark.slow
 def test_docs_tables_quoting_the_reproductions_are_current(tmp_path):
-    """Every ``<!-- report:NAME/FILE.md -->`` section of the docs pages for P1-P4 equals, cell by cell, what
+    """Every ``<!-- generated: report NAME/FILE.md -->`` section of the docs pages for P1-P4 equals, cell by cell, what
     the reproduction writes now in its full form (about 35 s; P0's full form takes a minute more and its
     sections are refreshed by ``mjfriction report --update-docs``, not here), and so does every criterion
     kept in its full_checks.json. Mutation caught: a reproduced number changed without the docs (any cell)
     or without the kept criteria, a marked table losing a row."""
-    from mjfriction.reporting.report import MARKER, build_report, docs_section
+    from mjfriction.commands.docs import MARKER, docs_section
+    from mjfriction.reporting.report import build_report
 
     names = ["p1-report", "p2-report", "p3-report", "p4-report"]
     build_report(tmp_path, quick=False, only=names, progress=lambda m: None)
@@ -197,24 +198,27 @@ def test_docs_tables_quoting_the_reproductions_are_current(tmp_path):
     from mjfriction.reporting.report import QUICK_SAME, full_checks_file, quick_against_full
 
     for name in names:  # the full numbers kept for the quick form's check (full_checks.json) are current too
-        kept = json.loads(full_checks_file(registry.reproductions()[name][1]).read_text())
+        kept = json.loads(full_checks_file(registry.reproduction_index()[name][1]).read_text())
         fresh = [dict(c, quick_tolerance=QUICK_SAME) for c in json.loads((tmp_path / name / "checks.json").read_text())]
         rows = quick_against_full(fresh, kept)
         assert len(rows) == len(kept) and all(r["within"] for r in rows), (name, rows)
     seen = set()
     for page in DOCS.glob("*.md"):
         for m in MARKER.finditer(page.read_text(encoding="utf-8")):
-            name = m.group("src").split("/")[0]
+            if not m.group("key").startswith("report "):
+                continue
+            src = m.group("key").split(" ", 1)[1]
+            name = src.split("/")[0]
             if name not in names:
                 continue
-            seen.add(m.group("src"))
-            fresh = docs_section((tmp_path / m.group("src")).read_text(encoding="utf-8")).strip().splitlines()
+            seen.add(src)
+            fresh = docs_section((tmp_path / src).read_text(encoding="utf-8")).strip().splitlines()
             quoted = m.group("body").strip().splitlines()
-            assert len(fresh) == len(quoted), (page.name, m.group("src"))
+            assert len(fresh) == len(quoted), (page.name, src)
             rows_q = [ln.strip("|").split("|") for ln in quoted]
             for i, (lf, lq) in enumerate(zip(fresh, quoted, strict=True)):
                 cf, cq = lf.strip("|").split("|"), rows_q[i]
-                assert len(cf) == len(cq), (page.name, m.group("src"), lq, lf)
+                assert len(cf) == len(cq), (page.name, src, lq, lf)
                 mean, sd = SEED_MEAN.search(cq[0]), SEED_STD.search(cq[0])
                 if mean:  # its std row follows it (same compensation)
                     std_row = next(r for r in rows_q[i + 1:] if SEED_STD.search(r[0]) and r[1] == cq[1])
@@ -227,7 +231,7 @@ def test_docs_tables_quoting_the_reproductions_are_current(tmp_path):
                     )
                 else:
                     ok = all(_cells_match(x.strip(), y.strip()) for x, y in zip(cf, cq, strict=True))
-                assert ok, (page.name, m.group("src"), lq, lf)
+                assert ok, (page.name, src, lq, lf)
     assert {s.split("/")[0] for s in seen} == set(names)
 
 
@@ -285,14 +289,14 @@ def test_extend_page_is_a_newcomers_first_hour_that_runs(tmp_path, monkeypatch):
     MJCF hinge, its scenario and sweep) written as named, every ``python`` block run in order in one namespace
     (a user's law on the Python path, a PI holding a step, a sweep of its gain in worker processes, Gymnasium's
     make and check_env). The page's assertions are part of it: a claim that does not hold fails here."""
-    from mjfriction.controllers import CONTROLLERS
-    from mjfriction.friction import LAWS
-    from mjfriction.observers import OBSERVERS
+    from mjfriction.registry import controllers as CONTROLLERS
+    from mjfriction.registry import laws as LAWS
+    from mjfriction.registry import observers as OBSERVERS
 
     text = (DOCS / "extend.md").read_text(encoding="utf-8")
     blocks = re.findall(r"```(python|toml|xml)\n(.*?)```", text, flags=re.S)
     monkeypatch.chdir(tmp_path)
-    saved = (dict(LAWS), dict(CONTROLLERS), dict(OBSERVERS))
+    saved = (dict(LAWS.entries), dict(CONTROLLERS.entries), dict(OBSERVERS.entries))
     ns: dict = {"__name__": "docs_extend"}
     files, ran = [], 0
     try:
@@ -310,8 +314,8 @@ def test_extend_page_is_a_newcomers_first_hour_that_runs(tmp_path, monkeypatch):
             ran += 1
     finally:
         for reg, old in zip((LAWS, CONTROLLERS, OBSERVERS), saved, strict=True):
-            reg.clear()
-            reg.update(old)
+            reg.entries.clear()
+            reg.entries.update(old)
     assert files == ["my_parts.py", "hinge.xml", "my_hinge.toml", "my_sweep.toml"] and ran >= 4
     assert (tmp_path / "runs" / "my_sweep" / "results.csv").exists()
 
@@ -338,14 +342,3 @@ def test_architecture_page_is_held_to_the_tree():
             if m.name != "__init__.py" and d.name not in ("p0", "p1", "p2", "p3", "p4", "controllers", "observers",
                                                               "friction", "reproduction"):
                 assert m.name in row or m.stem in row, f"docs/architecture.md's row of {d.name}/ lacks {m.name}"
-
-
-def test_friction_laws_page_lists_every_registered_law():
-    """docs/friction-laws.md's table of laws is :func:`mjfriction.friction.law_table`, made from the registered
-    classes (name, ``summary``, ``source``, states). Mutation caught: a law added or its states changed without
-    the page (the table was kept by hand beside the classes)."""
-    from mjfriction.friction import law_table
-
-    page = (DOCS / "friction-laws.md").read_text(encoding="utf-8")
-    got = page.split("<!-- law-table: mjfriction.friction.law_table() -->\n", 1)[1].split("<!-- /law-table -->")[0]
-    assert got == law_table()

@@ -22,7 +22,7 @@ PLUGIN = '''
 import sys
 from dataclasses import dataclass
 
-from mjfriction import register_controller
+from mjfriction.plugins import controllers
 from mjfriction.controllers.base import Controller
 from mjfriction.params import param
 
@@ -33,7 +33,7 @@ class FailingParams:
     how: str = param("raise", unit="-", source="test", doc="raise or exit", choices=("raise", "exit"))
 
 
-@register_controller("failing", FailingParams)
+@controllers.register(name="failing", params=FailingParams)
 class Failing(Controller):
     def __init__(self, params, constants, period, resolutions=None, input_delay=0.0, contract=None):
         self.p, self.c = params, contract.coordinates[0]

@@ -49,9 +49,9 @@ def test_a_sweep_metric_the_runs_do_not_report_is_refused_before_the_sweep(tmp_p
     assert len(rows) == 2 and all(r["saturation_fraction.push"] != "" and r["rms_error"] != "" for r in rows)
 
 
-MY_LAW = ("from dataclasses import dataclass\nfrom typing import ClassVar\nfrom mjfriction import register_law\n"
+MY_LAW = ("from dataclasses import dataclass\nfrom typing import ClassVar\nfrom mjfriction.plugins import laws\n"
           "from mjfriction.friction.base import StaticFrictionLaw\nfrom mjfriction.params import param\n\n"
-          "@register_law\n@dataclass(frozen=True)\nclass TanhCV(StaticFrictionLaw):\n"
+          "@laws.register\n@dataclass(frozen=True)\nclass TanhCV(StaticFrictionLaw):\n"
           "    name: ClassVar[str] = 'first_hour_cv'\n"
           "    fc: float = param(3.0, unit='N', source='assumed: an example', doc='Coulomb level', min=0.0)\n"
           "    def slip_force(self, v, s):\n        return self.fc * s + 2.0 * v\n"
@@ -113,10 +113,10 @@ def test_a_logged_friction_is_paired_with_the_velocity_it_was_computed_from(tmp_
     assert np.max(np.abs(fr["s"][same] - 2.0 * np.sign(st["s_vel"][same]))) == pytest.approx(4.0)
 
 
-BAD_CONTROLLER = ("from dataclasses import dataclass\nfrom mjfriction import register_controller\n"
+BAD_CONTROLLER = ("from dataclasses import dataclass\nfrom mjfriction.plugins import controllers\n"
                   "from mjfriction.controllers.base import Controller\n\n"
                   "@dataclass(frozen=True)\nclass P:\n    pass\n\n"
-                  "@register_controller('first_hour_bad', P)\nclass Bad(Controller):\n"
+                  "@controllers.register('first_hour_bad', P)\nclass Bad(Controller):\n"
                   "    def __init__(self, params, constants, period, resolutions=None, input_delay=0.0,\n"
                   "                 contract=None):\n        pass\n"
                   "    def step(self, t, y, r, estimate):\n        return {'u': 1.0}\n")

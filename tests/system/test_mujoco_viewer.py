@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from mjfriction.engine.robot import export_robot
+from mjfriction.export.robot import export_robot
 from mjfriction.paths import models_dir
 
 pytestmark = pytest.mark.slow

@@ -92,23 +92,15 @@ def test_cli_exit_codes_and_nothing_written_on_bad_input(tmp_path, scenario_path
     assert {p.name for p in out.iterdir()} >= {"run.mcap", "run.rrd", "summary.json", "plot.png"}
 
 
-def test_docs_schema_is_generated_from_code():
-    page = (ROOT / "docs" / "schema.md").read_text(encoding="utf-8")
-    m = re.search(r"<!-- schema:start -->\n(.*?)<!-- schema:end -->", page, re.S)
-    assert m, "docs/schema.md lacks the generated schema section"
-    assert m.group(1) == schema_text(), "docs/schema.md is stale: run `mjfriction schema` and paste it"
-
-
 def test_docs_metrics_page_is_generated_from_the_registry():
     """docs/metrics.md lists every metric a run can report (the generic and the papers'), with its unit and
     window, as the registry has them. Mutation caught: a metric added without its page row, a stale page."""
     from mjfriction import registry
     from mjfriction.reporting.schema_doc import metrics_text
 
-    page = (ROOT / "docs" / "metrics.md").read_text(encoding="utf-8")
-    m = re.search(r"<!-- metrics:start -->\n(.*?)<!-- metrics:end -->", page, re.S)
-    assert m and m.group(1) == metrics_text(), "docs/metrics.md is stale: python tools/paste_generated_docs.py"
-    assert all(f"| `{name}` |" in m.group(1) for name in registry.all_metrics())
+    text = metrics_text()  # the page's section (tests/system/test_generated.py holds it to this)
+    assert all(f"| `{name}` |" in text for name in registry.all_metrics())
+    assert "| `rms_error` | coordinate unit |" in text and "| `mu_hat_final` | N |" in text
 
 
 def test_schema_types_an_array_by_its_elements():
@@ -118,16 +110,6 @@ def test_schema_types_an_array_by_its_elements():
     assert "| `track` | array of strings |" in text
     assert "| `kp` | array of numbers | `[20.0]` |" in text
     assert "| `replace_model_friction` | true or false |" in text
-
-
-def test_docs_contracts_are_generated_from_code():
-    from mjfriction.reporting.schema_doc import contracts_text
-
-    page = (ROOT / "docs" / "plants.md").read_text(encoding="utf-8")
-    m = re.search(r"<!-- contracts:start -->\n(.*?)<!-- contracts:end -->", page, re.S)
-    assert m, "docs/plants.md lacks the generated contracts section"
-    assert m.group(1) == contracts_text(), \
-        "docs/plants.md is stale: paste mjfriction.reporting.schema_doc.contracts_text()"
 
 
 def test_names_not_paths_run_init_and_list(tmp_path, monkeypatch, capsys):

@@ -91,7 +91,7 @@ from dataclasses import dataclass
 
 from mjfriction.controllers.joint_pd import JointPD, JointPDParams
 from mjfriction.params import param
-from mjfriction.plugins import register_controller
+from mjfriction.plugins import controllers
 
 
 @dataclass(frozen=True)
@@ -99,7 +99,7 @@ class PDCoulombFFParams(JointPDParams):
     fc: float = param(2.0, unit="N", source="the user's estimate", doc="Coulomb feed-forward", min=0.0)
 
 
-@register_controller(params=PDCoulombFFParams)
+@controllers.register(params=PDCoulombFFParams)
 class PDCoulombFF(JointPD):
     name = "pd_coulomb_ff"
 
@@ -317,7 +317,7 @@ def test_report_only_adds_a_section_and_keeps_the_others(tmp_path, monkeypatch, 
         return mod.__name__
     repros = {"a-report": ("Section A", fake("a")), "b-report": ("Section B", fake("b")),
               "c-report": ("Section C", fake("c"))}
-    monkeypatch.setattr(registry, "reproductions", lambda: repros)
+    monkeypatch.setattr(registry, "reproduction_index", lambda: repros)
     quiet = lambda m: None  # noqa: E731
     build_report(tmp_path, quick=False, only=["c-report"], progress=quiet)  # full mode: not on the quick page
     build_report(tmp_path, quick=True, only=["b-report"], progress=quiet)
@@ -369,7 +369,7 @@ def test_quick_report_is_checked_against_the_full_forms_numbers(tmp_path, monkey
         "    return {'checks': write_checks(out, checks)}\n")
     monkeypatch.syspath_prepend(str(pkg))
     mod = importlib.import_module("fake_quick_repro")
-    monkeypatch.setattr(registry, "reproductions", lambda: {"q-report": ("Section Q", "fake_quick_repro")})
+    monkeypatch.setattr(registry, "reproduction_index", lambda: {"q-report": ("Section Q", "fake_quick_repro")})
     quiet = lambda m: None  # noqa: E731
     out = tmp_path / "report"
     build_report(out, quick=False, progress=quiet)

@@ -8,7 +8,6 @@ from scipy.integrate import solve_ivp
 
 from mjfriction.errors import ConfigError
 from mjfriction.friction import (
-    LAWS,
     SLIP,
     STICK,
     Classical,
@@ -22,6 +21,7 @@ from mjfriction.friction import (
     Walrath,
     make_law,
 )
+from mjfriction.registry import laws as LAWS
 
 
 def test_classical_asymmetric_curve_and_limits():

@@ -1,9 +1,15 @@
-"""The layers: nothing outside ``mjfriction.papers`` imports it (the papers are plugins, reached through
-:mod:`mjfriction.registry` and the entry-point group ``mjfriction.plugins``), and no import circle, deferred
-imports inside functions included (they hid two: ``loop`` and ``disturbance``, ``friction.base`` and
-``friction.stick``)."""
+"""The layers: every import of the package (module level, inside a function, for annotations only, or by
+``importlib.import_module`` of a fixed name; importing ``a.b.c`` counts as importing the package ``a.b``, whose
+``__init__`` Python runs first) goes from a room to a room of a layer above it in docs/architecture.md's
+table; nothing outside ``mjfriction.papers`` imports it (the papers are plugins, reached through
+:mod:`mjfriction.registry`); no import circle (deferred imports hid three: ``loop`` and ``disturbance``,
+``friction.base`` and ``friction.stick``, and 46 files through ``actuators/__init__``).
+
+The package's own ``__init__`` is every module's parent and the top of the house: the one edge not counted.
+"""
 
 import ast
+import re
 from pathlib import Path
 
 PKG = Path(__file__).resolve().parents[2] / "src" / "mjfriction"
@@ -11,8 +17,11 @@ PKG = Path(__file__).resolve().parents[2] / "src" / "mjfriction"
 
 def _imports(path: Path, root: Path = PKG) -> list[str]:
     """Every module a file of the package at ``root`` imports, relative imports resolved against its package
-    (module level or not)."""
-    package = list(path.relative_to(root.parent).parts[:-1])
+    (module level or not; ``importlib.import_module("...")`` of a fixed name too), and the packages above each
+    (their ``__init__`` runs first) that do not hold the file itself (those are already running)."""
+    parts = path.relative_to(root.parent).with_suffix("").parts
+    package = list(parts[:-1])
+    me = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
     out = []
     for node in _executed(ast.parse(path.read_text(encoding="utf-8"))):
         if isinstance(node, ast.Import):
@@ -22,7 +31,16 @@ def _imports(path: Path, root: Path = PKG) -> list[str]:
             mod = ".".join([*base, node.module] if node.module else base)
             out.append(mod)
             out += [f"{mod}.{a.name}" for a in node.names]  # from . import papers
-    return out
+        elif (isinstance(node, ast.Call) and getattr(node.func, "attr", getattr(node.func, "id", "")) == "import_module"
+              and node.args and isinstance(node.args[0], ast.Constant) and isinstance(node.args[0].value, str)
+              and not node.args[0].value.startswith(".")):
+            out.append(node.args[0].value)
+    parents = []
+    for mod in out:
+        pieces = mod.split(".")
+        parents += [p for p in (".".join(pieces[:i]) for i in range(2, len(pieces)))
+                    if not (me + ".").startswith(p + ".")]
+    return [m for m in out if m != root.name] + parents
 
 
 def _executed(tree: ast.AST):
@@ -80,6 +98,66 @@ def _circles(root: Path = PKG) -> list[list[str]]:
         if v not in index:
             visit(v)
     return out
+
+
+ARCHITECTURE = PKG.parents[1] / "docs" / "architecture.md"
+
+
+def _layer_table(page: str) -> dict[str, int]:
+    """Room -> layer, from the table of docs/architecture.md's section "The layers" (``mjfriction``: the
+    package's own ``__init__``)."""
+    section = page.split("## The layers", 1)[1].split("\n## ", 1)[0]
+    out = {}
+    for line in section.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) >= 2 and cells[0].isdigit():
+            for room in re.findall(r"`([^`]+)`", cells[1]):
+                out[room] = int(cells[0])
+    return out
+
+
+def _room(module: str, root: str = "mjfriction") -> str:
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else root
+
+
+def _climbs(root: Path = PKG, layers: dict[str, int] | None = None) -> list[str]:
+    """Every import that does not go to a room of a higher layer (its own room excepted), as
+    ``module imports target (layer a -> layer b)``; and every room the table lacks."""
+    layers = _layer_table(ARCHITECTURE.read_text(encoding="utf-8")) if layers is None else layers
+    mods = _modules(root)
+    bad = [f"{room} has no layer in the table" for room in sorted({_room(m) for m in mods} - set(layers))]
+    for m, path in sorted(mods.items()):
+        for t in sorted(set(_imports(path, root))):
+            if t not in mods or _room(t) == _room(m) or _room(t) not in layers or _room(m) not in layers:
+                continue
+            if layers[_room(t)] >= layers[_room(m)]:
+                bad.append(f"{m} imports {t} (layer {layers[_room(m)]} -> {layers[_room(t)]})")
+    return bad
+
+
+def test_every_import_goes_up_the_layer_table():
+    """docs/architecture.md's layer table is what the code does. Mutation caught: a deferred import of a
+    higher layer (``actuators/description.py`` importing ``identification.bench``, the export inside
+    ``engine/`` importing ``run.scenario``), a new room without a row, an import of a package's module that
+    runs the package's ``__init__`` of a higher layer."""
+    layers = _layer_table(ARCHITECTURE.read_text(encoding="utf-8"))
+    assert {"errors", "registry", "plants", "run", "export", "mjfriction"} <= set(layers), layers
+    assert _climbs(layers=layers) == []
+
+
+def test_the_layer_checker_sees_a_deferred_climb_and_the_parent_package(tmp_path):
+    pkg = tmp_path / "mjfriction"
+    (pkg / "low").mkdir(parents=True)
+    (pkg / "high").mkdir()
+    (pkg / "low" / "__init__.py").write_text("")
+    (pkg / "low" / "a.py").write_text("def f():\n    from ..high.b import x\n")
+    (pkg / "high" / "__init__.py").write_text("")
+    (pkg / "high" / "b.py").write_text("import importlib\nimportlib.import_module('mjfriction.low.a')\n")
+    layers = {"low": 1, "high": 2, "mjfriction": 3}
+    assert _climbs(pkg, layers) == ["mjfriction.low.a imports mjfriction.high (layer 1 -> 2)",
+                                    "mjfriction.low.a imports mjfriction.high.b (layer 1 -> 2)"]
+    assert _climbs(pkg, {"low": 1}) == ["high has no layer in the table"]
 
 
 def test_no_import_circle():
@@ -149,13 +227,13 @@ def test_a_module_added_to_a_parts_package_registers_itself(tmp_path, monkeypatc
                                      "import_package_modules(__name__, __path__)\n")
     (pkg / "my_pd.py").write_text(
         "from mjfriction.controllers.base import Controller\n"
-        "from mjfriction.registry import register_controller\n"
-        "@register_controller()\nclass LabPD(Controller):\n    name = 'lab_pd_for_the_layering_test'\n")
+        "from mjfriction.registry import controllers\n"
+        "@controllers.register()\nclass LabPD(Controller):\n    name = 'lab_pd_for_the_layering_test'\n")
     monkeypatch.syspath_prepend(str(tmp_path))
     try:
         __import__("labparts")
-        assert registry.CONTROLLERS["lab_pd_for_the_layering_test"][0].__name__ == "LabPD"
+        assert registry.controllers["lab_pd_for_the_layering_test"][0].__name__ == "LabPD"
     finally:
-        registry.CONTROLLERS.pop("lab_pd_for_the_layering_test", None)
+        registry.controllers.entries.pop("lab_pd_for_the_layering_test", None)
         for m in [m for m in sys.modules if m == "labparts" or m.startswith("labparts.")]:
             del sys.modules[m]

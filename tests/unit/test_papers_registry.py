@@ -39,61 +39,69 @@ def test_generic_layers_name_no_paper():
 def test_papers_register_their_reports_metrics_and_commands():
     from mjfriction.papers.p4.reports import REPORTS
 
-    assert set(registry.reports()) == set(REPORTS) | {"p2_tolerance", "p0_map", "p0_map_k"}
+    assert set(registry.reports.names()) == set(REPORTS) | {"p2_tolerance", "p0_map", "p0_map_k"}
     metrics = registry.all_metrics()
     assert {"spring_force_ptp_tail", "mu_hat_final", "fk_hat_final", "fk_fit_window", "omega_mean_window"} <= set(
         metrics
     )
-    assert {"crosscheck", "p0-report", "p2-report", "p3-report"} <= set(registry.commands())
+    assert {"crosscheck", "p4-calibrate"} <= set(registry.commands.names())
+    assert {"p0-report", "p2-report", "p3-report"} <= set(registry.reproductions.names())
 
 
 def test_plugin_indexes_are_current():
-    """Every plugin's index.toml is what its registrations give (``python -m mjfriction.registry`` rewrites
-    them), and what the registry lists from the indexes is what the plugins register. Mutations caught: a
+    """What the registry lists from the plugins' indexes is what the plugins register. Mutations caught: a
     subcommand, report, reproduction or metric added, renamed or reworded in code but not in the index; a
     metric function's ``needs`` dropped from the index (its plugin would never load for a run)."""
-    import importlib.util
-
-    for plugin, module in registry._plugins().items():
-        text = registry.index_text(plugin)
-        path = Path(importlib.util.find_spec(module).submodule_search_locations[0]) / registry.INDEX
-        assert path.is_file() and path.read_text(encoding="utf-8") == text, \
-            f"{path} is stale: python -m mjfriction.registry"
+    # each index file is its index_text: tests/system/test_generated.py
     registry.load(all_plugins=True)
     listed = registry.command_index()
-    assert set(listed) == set(registry.commands())
-    assert all(listed[n][:2] == (c.help, c.description) for n, c in registry.commands().items())
-    assert registry.reproductions() == dict(sorted(registry._REPRODUCTIONS.items()))
-    assert registry.report_names() == sorted(registry.reports())
+    assert set(listed) == set(registry.commands) | set(registry.reproductions)
+    assert all(listed[n][:2] == (c.help, c.description) for n, c in registry.commands.items())
+    assert all(listed[n][:2] == (r.title, r.description) for n, r in registry.reproductions.items())
+    assert registry.reproduction_index() == {n: (r.title, r.module) for n, r in sorted(registry.reproductions.items())}
+    assert registry.report_names() == sorted(registry.reports)
     indexed = {n for i in registry.indexes().values() for n in (i or {}).get("metrics", {}).get("names", {})}
-    assert indexed == {n for e in registry._METRICS.values() for n in e.names}
+    assert indexed == set(registry.metrics)
     assert registry.indexes()["p4"]["metrics"]["needs"] == ["/friction/estimate:fk_hat", "/friction/estimate:omega"]
 
 
-def test_one_table_of_kinds_and_one_clash_rule_for_each():
-    """Every kind of part is a row of registry.KINDS, its decorator fills that row's table, and a taken name
-    is refused naming both owners, for every kind (actuator descriptions included: a shipped name is not
-    replaced by a lab's file). Mutations caught: a kind's decorator writing to a side table; a kind without
-    the clash rule; an actuator description registered but not found by name."""
+def test_one_door_per_kind_and_one_clash_rule_for_each():
+    """Every kind of part is a :class:`~mjfriction.registry.Kind` of registry.KINDS with the same doors
+    (``register`` as a call and as a decorator, ``get``, ``names``), one naming rule, and a taken name (an
+    alias included, case and '-'/'_' folded for actuators) refused naming both owners (a shipped name is not
+    replaced by a lab's file). Mutations caught: a kind's register writing to a side table; a kind without the
+    clash rule; an alias not clash-checked; a name outside the rule accepted."""
     import shutil
 
     import pytest
 
     from mjfriction.actuators.description import descriptions_dir, find, known
 
-    assert set(registry.KINDS) == {"laws", "plants", "controllers", "observers", "actuators", "metrics", "reports",
-                                   "commands", "reproductions"}
-    assert registry.KINDS["laws"].entries is registry.LAWS and registry.KINDS["plants"].group == "mjfriction.plants"
-    registry.load("laws", "plants", "controllers", "observers")
-    assert "stribeck" in registry.LAWS and "wagon" in registry.PLANTS and "none" in registry.OBSERVERS
+    assert set(registry.KINDS) == {"laws", "plants", "controllers", "observers", "actuators", "metric_families",
+                                   "metrics", "reports", "commands", "reproductions", "gym_ids"}
+    assert all(isinstance(k, registry.Kind) and registry.KINDS[k.name] is k for k in registry.KINDS.values())
+    assert registry.plants.group == "mjfriction.plants" and registry.metrics.group is None
+    assert "stribeck" in registry.laws.names() and registry.plants.get("wagon").model_name == "wagon"
+    assert "none" in registry.observers and "p1_observer" in registry.gym_ids.names()
+    assert "rms_error" in registry.metric_families.names() and "mu_hat_final" in registry.metrics.names()
     known()  # the shipped descriptions enter the registry
-    assert registry.ACTUATORS["sts3215"] is find("sts3215")
+    assert registry.actuators.get("sts3215") is find("sts3215") is registry.actuators.get("sts3215v12")
+    with pytest.raises(KeyError, match="no friction law 'stribek'; the friction laws: .*stribeck"):
+        registry.laws.get("stribek")
     import tempfile
 
     with tempfile.TemporaryDirectory() as d:
         shutil.copyfile(descriptions_dir() / "sts3215.toml", Path(d) / "mine.toml")
         with pytest.raises(ValueError, match=r"'sts3215' is taken by .*sts3215\.toml; .*mine\.toml needs another"):
-            registry.register_actuator(Path(d) / "mine.toml")
+            registry.actuators.register(Path(d) / "mine.toml")
+        text = (descriptions_dir() / "sts3215.toml").read_text(encoding="utf-8").replace(
+            'name = "sts3215"', 'name = "lab_alias_probe"').replace('aliases = ["sts3215v12"]', 'aliases = ["MX-64"]')
+        (Path(d) / "alias.toml").write_text(text, encoding="utf-8")
+        with pytest.raises(ValueError, match=r"'MX-64' is taken by .*mx64\.toml"):
+            registry.actuators.register(Path(d) / "alias.toml")
+        assert "lab_alias_probe" not in registry.actuators  # refused whole: no name of it kept
+    with pytest.raises(ValueError, match="a report needs a name|a sweep report needs a name"):
+        registry.reports.register(lambda rows, sweep, out: {}, name="2bad name")
     with pytest.raises(ValueError, match="no registry kind"):
         registry.load("lawz")
 
@@ -106,7 +114,7 @@ def test_an_actuator_description_of_ones_own_registers_and_is_found_by_name(tmp_
     text = (descriptions_dir() / "sts3215.toml").read_text(encoding="utf-8")
     lines = [ln for ln in text.splitlines() if not ln.startswith(("name ", "name=", "aliases"))]
     (tmp_path / "lab_servo.toml").write_text('name = "lab_servo"\n' + "\n".join(lines) + "\n", encoding="utf-8")
-    d = registry.register_actuator(tmp_path / "lab_servo.toml")
+    d = registry.actuators.register(tmp_path / "lab_servo.toml")
     assert find("lab_servo") is d and find("lab-servo") is d and d.name == "lab_servo"
 
 
@@ -152,14 +160,14 @@ def test_a_taken_report_or_subcommand_name_is_refused_naming_both_owners():
     overwritten."""
     import pytest
 
-    taken = sorted(registry.reports())[0]
+    taken = sorted(registry.reports.names())[0]
 
     def mine(rows, sweep, out):
         return {}
 
     with pytest.raises(ValueError, match=rf"'{taken}' is taken by .*; .*mine needs another"):
-        registry.report(taken)(mine)
-    assert registry.reports()[taken] is not mine
+        registry.reports.register(name=taken)(mine)
+    assert registry.reports.get(taken) is not mine
     with pytest.raises(ValueError, match=r"'crosscheck' is taken by mjfriction\.papers\.p4"):
-        registry.command("crosscheck", "h", "d", lambda p: None)(mine)
-    assert registry.commands()["crosscheck"].run is not mine
+        registry.commands.register(name="crosscheck", help="h", description="d", configure=lambda p: None)(mine)
+    assert registry.commands.get("crosscheck").run is not mine

@@ -23,7 +23,7 @@ MODULES = ["run/runner.py", "run/scenario.py", "registry.py", "plugins.py", "eng
 
 ENTRY_POINTS = [
     "mjfriction.run.runner:run_scenario", "mjfriction.run.runner:read_run", "mjfriction.run.scenario:load_scenario",
-    "mjfriction.registry:register_controller", "mjfriction.registry:register_observer",
+    "mjfriction.registry:Kind.register",
     "mjfriction.engine:load_plugin", "mjfriction.controllers.base:Controller.step",
     "mjfriction.observers.base:Observer.update", "mjfriction.friction.base:FrictionLaw.step",
     "mjfriction.friction.base:StaticFrictionLaw.slip_force", "mjfriction.friction.base:StaticFrictionLaw.breakaway",

@@ -27,7 +27,9 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .. import registry
 from ..errors import ConfigError
+from ..paths import models_dir
 from .actuator import Actuator
 
 __all__ = ["Description", "MODES", "SETTINGS", "load_description", "shipped", "find", "known_names",
@@ -238,43 +240,40 @@ def load_description(path: str | Path) -> Description:
 
 def descriptions_dir() -> Path:
     """The folder of the shipped descriptions (``models/servo_pendulum/actuators``)."""
-    from ..paths import models_dir
-
     return models_dir() / "servo_pendulum" / "actuators"
 
 
-_SHIPPED: dict[str, Description] | None = None
-
-
 def shipped() -> dict[str, Description]:
-    """The shipped descriptions by name (read once)."""
-    global _SHIPPED
-    if _SHIPPED is None:
-        table = {}
-        for p in sorted(descriptions_dir().glob("*.toml")):
-            d = load_description(p)
-            if p.stem != d.name:
-                raise ConfigError("name", f"the file's name ({p.stem})", got=d.name, has_got=True, file=str(p))
-            table[d.name] = d
-        _SHIPPED = table
-    return _SHIPPED
+    """The shipped descriptions by name (the files of :func:`descriptions_dir`, registered when this package is
+    imported)."""
+    home = descriptions_dir().resolve()
+    return {n: d for n, d in registry.actuators.items()
+            if n == d.name and d.path and Path(d.path).resolve().parent == home}
 
 
 def known() -> dict[str, Description]:
-    """Every description by name: the shipped ones and those registered (:func:`mjfriction.registry.register_actuator`,
-    or an installed package's entry point in the group ``mjfriction.actuators``: a Description or a file path)."""
-    from .. import registry
+    """Every description by name (aliases not repeated): the shipped ones and those registered
+    (``actuators.register`` of :mod:`mjfriction.plugins`, or an installed package's entry point in the group
+    ``mjfriction.actuators``: a Description or a file path)."""
+    return {n: d for n, d in ((n, registry.actuators.get(n)) for n in registry.actuators.names()) if n == d.name}
 
-    registry.load("actuators")
-    return dict(registry.ACTUATORS)
+
+def _as_description(part):
+    """A description, or the description a path names (what ``actuators.register`` takes)."""
+    return load_description(part) if isinstance(part, (str, Path)) else part
+
+
+registry.actuators.read = _as_description
 
 
 def register_shipped() -> None:
-    """Register the shipped descriptions (the registry's loader calls it once)."""
-    from .. import registry
-
-    for d in shipped().values():
-        registry.register_actuator(d)
+    """Register the shipped descriptions, each file's ``name`` its file's (this package's ``__init__`` calls it
+    once)."""
+    for p in sorted(descriptions_dir().glob("*.toml")):
+        d = load_description(p)
+        if p.stem != d.name:
+            raise ConfigError("name", f"the file's name ({p.stem})", got=d.name, has_got=True, file=str(p))
+        registry.actuators.register(d)
 
 
 def known_names() -> str:

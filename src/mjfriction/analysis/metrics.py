@@ -15,12 +15,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import registry
 from .intervals import stick_intervals
 from .limit_cycle import cycle_period
 from .settings import AnalysisSettings
 
 __all__ = ["AnalysisSettings", "METRICS", "PER_COORDINATE", "REGIMES", "Windows", "windows", "summarize", "regime",
-           "metric_base", "rounded", "metric_names", "FAMILIES", "Family", "family"]
+           "metric_base", "rounded", "metric_names", "families", "family"]
 
 
 REGIMES = ("stick-slip", "stuck", "steady sliding", "oscillating", "at rest")
@@ -174,29 +175,31 @@ class _Logged:
     friction_joint: str | None
 
 
-@dataclass(frozen=True)
-class Family:
-    """A family of metrics: the function computing them and the names it may return (per tracked coordinate:
-    named ``<metric>.<coordinate>`` where the plant tracks several)."""
-
-    fn: object  # (logged[, coordinate]) -> dict
-    names: tuple[str, ...]
-    per_coordinate: bool
-
-
-FAMILIES: list[Family] = []
-"""The metric families, in the order their metrics are written (per coordinate first, coordinate by
-coordinate, then the run's): :func:`summarize` is their composition."""
-
-
 def family(*names: str, per_coordinate: bool = False):
-    """Decorator: register a metric family computing ``names`` (each in :data:`METRICS`)."""
-    def wrap(fn):
-        missing = set(names) - set(METRICS)
-        assert not missing, f"{fn.__name__}: metrics missing from METRICS: {missing}"
-        FAMILIES.append(Family(fn, names, per_coordinate))
-        return fn
-    return wrap
+    """The registry's decorator of a generic metric family (``registry.metric_families.register``) with the
+    units and meanings of ``names`` from :data:`METRICS` (each must be there)."""
+    missing = set(names) - set(METRICS)
+    assert not missing, f"metrics missing from METRICS: {missing}"
+    return registry.metric_families.register(table={n: METRICS[n] for n in names}, per_coordinate=per_coordinate)
+
+
+def families() -> list:
+    """The generic metric families (:class:`~mjfriction.registry.Family`), in the order their metrics are
+    written (per coordinate first, coordinate by coordinate, then the run's): :func:`summarize` is their
+    composition."""
+    return list({id(f): f for f in registry.metric_families.values()}.values())
+
+
+@family("samples", "t_end_s", "tail_window_s")
+def _extent(r: _Logged) -> dict:
+    return {"samples": int(len(r.t)), "t_end_s": float(r.t[-1]), "tail_window_s": float(r.t[-1] - r.t[r.win.tail][0])}
+
+
+@family("simulated_s", "wall_time_s", "realtime_factor", "mujoco_warnings")
+def _run_timing(r: _Logged) -> dict:
+    """The run's own figures: the runner writes them (:mod:`mjfriction.run.runner`, what it measured and the
+    warnings MuJoCo raised), not a function of the logged signals: nothing here."""
+    return {}
 
 
 @family("stick_intervals_over_1s", "longest_stick_s", "stick_intervals_in_tail", "max_abs_velocity",
@@ -344,7 +347,7 @@ def _estimate(r: _Logged) -> dict:
 def summarize(data, settings: AnalysisSettings | None = None, coordinates=(), *,
               friction_joint: str | None = None) -> tuple[dict, Windows | None]:
     """Metrics of a run (a subset of :data:`METRICS`, by the signals logged), and their windows: the run's
-    extent, then each registered family (:data:`FAMILIES`), the per-coordinate ones for every coordinate.
+    extent, then each registered family (:func:`families`), the per-coordinate ones for every coordinate.
 
     Parameters
     ----------
@@ -367,14 +370,15 @@ def summarize(data, settings: AnalysisSettings | None = None, coordinates=(), *,
     win = windows(t, s)
     logged = _Logged(data, s, t, win, st, data.signals.get("/reference"), data.signals.get("/command"),
                      tuple(coordinates), friction_joint)
-    out: dict = {"samples": int(len(t)), "t_end_s": float(t[-1]), "tail_window_s": float(t[-1] - t[win.tail][0])}
+    out: dict = _extent(logged)  # the run's extent first
     many = len(coordinates) > 1
+    fams = families()
     for c in coordinates:
-        for fam in FAMILIES:
+        for fam in fams:
             if fam.per_coordinate:
                 out.update({f"{k}.{c.name}" if many else k: v for k, v in fam.fn(logged, c).items()})
-    for fam in FAMILIES:
-        if not fam.per_coordinate:
+    for fam in fams:
+        if not fam.per_coordinate and fam.fn is not _extent:
             out.update(fam.fn(logged))
     unknown = {k for k in out if metric_base(k) not in METRICS}
     assert not unknown, f"metrics missing from METRICS: {unknown}"
@@ -386,5 +390,5 @@ def rounded(metrics: dict) -> dict:
     return {k: (round(v, 12) if isinstance(v, float) else v) for k, v in metrics.items()}
 
 
-PER_COORDINATE = tuple(n for f in FAMILIES if f.per_coordinate for n in f.names)
+PER_COORDINATE = tuple(n for f in families() if f.per_coordinate for n in f.names)
 """Metrics computed for every tracked coordinate (the per-coordinate families')."""

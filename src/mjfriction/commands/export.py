@@ -37,7 +37,8 @@ def configure_export(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", required=True, help="the MJCF file to write")
 
 
-@registry.command("export", help="write a scenario's model with its friction as MuJoCo engine-plugin elements",
+@registry.commands.register(
+    name="export", help="write a scenario's model with its friction as MuJoCo engine-plugin elements",
                   description=("Write the scenario's model (MJCF) with each friction actuator a "
                                "`mjfriction.friction` engine-plugin actuator configured with the scenario's law "
                                "and parameters: the file runs in any MuJoCo program that loaded the library "
@@ -46,7 +47,7 @@ def configure_export(p: argparse.ArgumentParser) -> None:
 def cmd_export(args) -> int:
     """Write a scenario's model, or a servo put on a model, as engine-plugin MJCF."""
     from ..engine import BuildError
-    from ..engine.files import export_scenario
+    from ..export.scenario import export_scenario
 
     if args.params is not None:
         if args.scenario or args.set or args.native:
@@ -64,7 +65,7 @@ def cmd_export(args) -> int:
     try:
         if args.params is not None:
             from ..actuators import find
-            from ..engine.robot import export_robot
+            from ..export.robot import export_robot
 
             joints = _joints(args.joint, args.params)
             _, notes = export_robot(args.model, joints, kp=args.kp, period=args.period, vin=args.vin,

@@ -23,7 +23,7 @@ def configure_list(p: argparse.ArgumentParser) -> None:
     p.add_argument("--dir", help="folder to list (default: the shipped scenarios)")
 
 
-@registry.command("list", help="list the shipped scenarios and sweeps",
+@registry.commands.register(name="list", help="list the shipped scenarios and sweeps",
                   description=("List the scenarios and the sweeps, grouped by paper, with their one-line "
                                "descriptions; run one by its name."),
                   configure=configure_list)
@@ -66,7 +66,7 @@ def configure_init(p: argparse.ArgumentParser) -> None:
     p.add_argument("dest", metavar="DEST", nargs="?", help="where to write it (default ./NAME.toml)")
 
 
-@registry.command("init", help="copy a shipped scenario or sweep out to edit",
+@registry.commands.register(name="init", help="copy a shipped scenario or sweep out to edit",
                   description=("Copy the shipped scenario or sweep NAME to DEST (a file, or a folder to put "
                                "NAME.toml in; default ./NAME.toml); a sweep's base scenario comes along. Never "
                                "overwrites."),

@@ -14,7 +14,7 @@ def configure_identify(p: argparse.ArgumentParser) -> None:
     configure(p)
 
 
-@registry.command("identify", help="identify friction from measured logs (fit, evaluate)",
+@registry.commands.register(name="identify", help="identify friction from measured logs (fit, evaluate)",
                   description=("Friction identification from measured logs of the servo-pendulum bench "
                                "(docs/identification.md): `identify fit` and `identify evaluate`."),
                   configure=configure_identify, preload=("mjfriction.identification.replay",))

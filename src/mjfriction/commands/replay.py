@@ -25,7 +25,7 @@ def configure_replay(p: argparse.ArgumentParser) -> None:
                    help="port of --serve-web's recording server, which the viewer's page reads (default 9876)")
 
 
-@registry.command("replay", help="open a recorded run in Rerun",
+@registry.commands.register(name="replay", help="open a recorded run in Rerun",
                   description=("Replay a run from its MCAP alone: open the Rerun viewer, write a .rrd (--save), "
                                "serve a web viewer (--serve-web) or send it to a running viewer (--connect)."),
                   configure=configure_replay)

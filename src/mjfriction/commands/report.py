@@ -16,11 +16,12 @@ def configure_report(p: argparse.ArgumentParser) -> None:
     p.add_argument("--force", action="store_true", help="rerun the reproductions already done")
     p.add_argument("--only", action="append", metavar="NAME", help="only this reproduction (repeatable)")
     p.add_argument("--update-docs", action="store_true",
-                     help="then rewrite the tables the docs pages quote (<!-- report:... --> sections) from it "
-                          "and keep its criteria as what the quick form is checked against (full_checks.json)")
+                   help="then rewrite the docs' generated files, the reproductions' tables quoted from this report "
+                        "(mjfriction docs --report DIR), and keep its criteria as what the quick form is checked "
+                        "against (full_checks.json)")
 
 
-@registry.command("report", help="rerun every paper's reproductions into one HTML + Markdown page",
+@registry.commands.register(name="report", help="rerun every paper's reproductions into one HTML + Markdown page",
                   description=("Rerun every paper's reproductions (with --quick their short forms, minutes) and "
                                "write one static page, index.html and report.md: each table beside the printed "
                                "numbers, each figure with its caption, every shape criterion passed or failed, the "
@@ -48,9 +49,9 @@ def cmd_report(args) -> int:
     print(terminal_summary(out, "quick" if args.quick else "full"))
     print(f"wrote {files['html']} and {files['md']}")
     if args.update_docs:
-        from ..reporting.report import update_docs
+        from .docs import regenerate
 
-        changed = update_docs(out, docs)
+        changed = regenerate(docs, report=out)
         print("updated " + (", ".join(str(p) for p in changed) if changed else "nothing (the docs were current)"))
         from ..reporting.report import write_full_checks
 

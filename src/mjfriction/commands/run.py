@@ -59,7 +59,7 @@ def configure_run(p: argparse.ArgumentParser) -> None:
                    "cores; the same files)")
 
 
-@registry.command("run", help="run one or more scenarios",
+@registry.commands.register(name="run", help="run one or more scenarios",
                   description=("Run scenarios; write run.mcap, run.rrd, summary.json and plot.png into the output "
                                "folder."),
                   configure=configure_run, preload=("mjfriction.run.runner",))

@@ -12,7 +12,7 @@ def configure_schema(p: argparse.ArgumentParser) -> None:
     del p  # no arguments
 
 
-@registry.command("schema", help="print the scenario schema (Markdown)",
+@registry.commands.register(name="schema", help="print the scenario schema (Markdown)",
                   description=("Print the scenario schema."),
                   configure=configure_schema)
 def cmd_schema(args) -> int:

@@ -29,7 +29,7 @@ def configure_sweep(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
-@registry.command("sweep", help="run a parameter sweep",
+@registry.commands.register(name="sweep", help="run a parameter sweep",
                   description=("Run (or resume) a sweep: one run per point of its axes and seed; results.csv (one "
                                "row per run, appended as runs finish), results.parquet, summary.csv/.md and plots "
                                "in the output folder. Rerunning the same command resumes."),

@@ -22,12 +22,11 @@ __all__ = [
     "StateFeedbackParams",
     "KarnoppServo",
     "KarnoppServoParams",
-    "CONTROLLERS",
     "build_controller",
 ]
 
-# CONTROLLERS is the registry's: every controller module above registers its class (@register_controller)
-from ..registry import CONTROLLERS, import_package_modules  # noqa: E402
+# every module of this package registers its controller (@controllers.register), as a user's file does
+from ..registry import controllers, import_package_modules  # noqa: E402
 
 import_package_modules(__name__, __path__)  # a module added here registers itself: nothing to edit
 
@@ -43,4 +42,4 @@ def build_controller(kind: str, params, plant, period: float, resolutions: dict[
     """
     if kind == "none":
         return OpenLoop(plant.contract.command_units)
-    return CONTROLLERS[kind][0](params, plant.constants(), period, resolutions, input_delay, contract=plant.contract)
+    return controllers[kind][0](params, plant.constants(), period, resolutions, input_delay, contract=plant.contract)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-from ..registry import register_controller
+from ..registry import controllers
 
 __all__ = ["Controller", "OpenLoop"]
 
@@ -58,7 +58,7 @@ class Controller:
         raise NotImplementedError
 
 
-@register_controller()
+@controllers.register()
 class OpenLoop(Controller):
     """Zero command on every command of the plant: it runs on its kinematic inputs alone."""
 

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 from ..errors import ConfigError
 from ..params import param
-from ..registry import register_controller
+from ..registry import controllers
 from .base import Controller
 
 __all__ = ["ComputedTorqueParams", "ComputedTorque"]
@@ -75,7 +75,7 @@ class ComputedTorqueParams:
                                                                                        f"{prefix}.gains"))
 
 
-@register_controller(params=ComputedTorqueParams)
+@controllers.register(params=ComputedTorqueParams)
 class ComputedTorque(Controller):
     """See the module docstring."""
 

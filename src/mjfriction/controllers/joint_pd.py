@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 from ..errors import ConfigError
 from ..params import param
-from ..registry import register_controller
+from ..registry import controllers
 from .base import Controller
 
 __all__ = ["JointPDParams", "JointPD"]
@@ -44,7 +44,7 @@ class JointPDParams:
                 raise ConfigError(f"{prefix}.{name}", "an array of at least one gain")
 
 
-@register_controller(params=JointPDParams)
+@controllers.register(params=JointPDParams)
 class JointPD(Controller):
     """See the module docstring."""
 

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..params import param
-from ..registry import register_controller
+from ..registry import controllers
 from .base import Controller
 
 __all__ = ["KarnoppServoParams", "KarnoppServo"]
@@ -49,7 +49,7 @@ class KarnoppServoParams:
                      doc="design 2's gain k (its derivative gain is k/wn^2)", min=0.0, exclusive_min=True)
 
 
-@register_controller(params=KarnoppServoParams)
+@controllers.register(params=KarnoppServoParams)
 class KarnoppServo(Controller):
     """See the module docstring."""
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..params import param
-from ..registry import register_controller
+from ..registry import controllers
 from .base import Controller
 
 __all__ = ["SetpointParams", "Setpoint"]
@@ -25,7 +25,7 @@ class SetpointParams:
                           doc="value of every command that drives no tracked coordinate")
 
 
-@register_controller(params=SetpointParams)
+@controllers.register(params=SetpointParams)
 class Setpoint(Controller):
     """See the module docstring."""
 

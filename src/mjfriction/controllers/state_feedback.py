@@ -32,7 +32,7 @@ from ..design.differencing import PrefilteredDifference
 from ..design.linear import discrete_lqr, place_poles, portable, zoh
 from ..errors import ConfigError
 from ..params import param
-from ..registry import register_controller
+from ..registry import controllers
 from .base import Controller
 
 __all__ = ["StateFeedbackParams", "StateFeedback", "discrete_lqr", "place_poles", "zoh"]
@@ -75,7 +75,7 @@ class StateFeedbackParams:
                               has_got=True)
 
 
-@register_controller(params=StateFeedbackParams)
+@controllers.register(params=StateFeedbackParams)
 class StateFeedback(Controller):
     """See the module docstring."""
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..params import param
-from ..registry import register_controller
+from ..registry import controllers
 from .base import Controller
 
 __all__ = ["WagonPIDParams", "WagonPID"]
@@ -26,7 +26,7 @@ class WagonPIDParams:
     )
 
 
-@register_controller(params=WagonPIDParams)
+@controllers.register(params=WagonPIDParams)
 class WagonPID(Controller):
     """``U = Kp*e + KD*e_dot + KI*int(e) + feedforward + F_hat`` (P1 eq. 20).
 

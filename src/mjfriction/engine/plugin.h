@@ -31,7 +31,7 @@
 //   bench.c     the identification's bench: lanes of (candidate, log) replayed in one call, on every core
 //   register.c  what MuJoCo and the Python side see (registration, introspection)
 // generated/params.h: the laws' and firmwares' parameters (names, ranges, modes), written from the Python
-// declarations (python -m mjfriction.engine.tables). Only the functions marked MJF_API leave the library.
+// declarations (mjfriction docs). Only the functions marked MJF_API leave the library.
 #ifndef MJFRICTION_PLUGIN_H
 #define MJFRICTION_PLUGIN_H
 

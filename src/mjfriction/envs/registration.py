@@ -16,6 +16,11 @@ max_episode_steps=N)`` or ``time_limit=`` (s) shortens it).
 
 from __future__ import annotations
 
+import tomllib
+
+from .. import registry
+from ..paths import scenarios_dir
+
 __all__ = ["register_scenarios", "episode_steps"]
 
 
@@ -28,23 +33,28 @@ def episode_steps(raw: dict) -> int:
     return max(1, round(float(run["duration"]) / float(run["control_period"])))
 
 
-def register_scenarios() -> list[str]:
-    """Register every shipped scenario (not the sweeps) as ``mjfriction/<name>-v0``; returns the ids. A call
-    again registers nothing twice."""
-    import tomllib
-
-    import gymnasium
-
-    from ..paths import scenarios_dir
-
-    ids = []
+def _register_ids() -> None:
+    """Every shipped scenario (not the sweeps) in the registry's ``gym_ids`` (this module is their plugin, entry
+    point ``gym_ids``)."""
     for path in sorted(scenarios_dir().glob("*.toml")):
         raw = tomllib.loads(path.read_text(encoding="utf-8"))
-        if "sweep" in raw:
-            continue
-        env_id = f"mjfriction/{path.stem}-v0"
-        if env_id not in gymnasium.registry:
-            gymnasium.register(env_id, entry_point="mjfriction.envs.gym:GymEnv", kwargs={"scenario": path.stem},
-                               max_episode_steps=episode_steps(raw))
-        ids.append(env_id)
+        if "sweep" not in raw:
+            registry.gym_ids.register(path, name=path.stem, max_episode_steps=episode_steps(raw))
+
+
+def register_scenarios() -> list[str]:
+    """Register every shipped scenario as the Gymnasium id ``mjfriction/<name>-v0`` (from the registry's
+    ``gym_ids``); returns the ids. A call again registers nothing twice."""
+    import gymnasium
+
+    ids = []
+    for name in registry.gym_ids.names():
+        entry = registry.gym_ids.get(name)
+        if entry.id not in gymnasium.registry:
+            gymnasium.register(entry.id, entry_point="mjfriction.envs.gym:GymEnv", kwargs={"scenario": name},
+                               max_episode_steps=entry.max_episode_steps)
+        ids.append(entry.id)
     return ids
+
+
+_register_ids()

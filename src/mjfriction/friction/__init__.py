@@ -22,13 +22,13 @@ from .stribeck import Stribeck
 from .tustin import Tustin
 from .walrath import Walrath
 
-__all__ = ["FrictionLaw", "StaticFrictionLaw", "StickContext", "STICK", "SLIP", "LAWS", "make_law", "make_friction",
+__all__ = ["FrictionLaw", "StaticFrictionLaw", "StickContext", "STICK", "SLIP", "make_law", "make_friction",
            "friction_table", "law_table",
            "Classical", "Stribeck", "Karnopp", "Tustin", "Dahl", "Walrath", "ModifiedDahl", "LuGre",
            "ExtendedFriction"]
 
-# LAWS is the registry's: every law module above registers its class (@register_law), as a user's does
-from ..registry import LAWS, import_package_modules  # noqa: E402
+# every module of this package registers its law (@laws.register), as a user's file does
+from ..registry import import_package_modules, laws  # noqa: E402
 
 import_package_modules(__name__, __path__)  # a module added here registers itself: nothing to edit
 
@@ -46,15 +46,15 @@ COMMON_NAMES = {
 def make_law(table: Mapping[str, Any], prefix: str = "friction") -> FrictionLaw:
     """Build a law from a table with a ``law`` key and the law's parameters."""
     name = table.get("law")
-    if name not in LAWS:
+    if name not in laws:
         hint = f"; '{name}' is {COMMON_NAMES[name]}" if isinstance(name, str) and name in COMMON_NAMES else ""
-        hint = hint or close_names(name, LAWS)
+        hint = hint or close_names(name, laws)
         raise ConfigError(
-            f"{prefix}.law", "one of " + ", ".join(repr(n) for n in LAWS) + hint + "; a law of your own: register "
+            f"{prefix}.law", "one of " + ", ".join(repr(n) for n in laws) + hint + "; a law of your own: register "
             "it in a Python file and pass it with --plugin FILE or [plugins] files (docs/extend.md)",
             got=name, has_got="law" in table
         )
-    return build(LAWS[name], table, prefix, ignore=("law",))
+    return build(laws[name], table, prefix, ignore=("law",))
 
 
 def make_friction(table: Mapping[str, Any], joints: tuple[str, ...], prefix: str = "friction"
@@ -126,7 +126,7 @@ def law_table() -> str:
     """The Markdown table of every registered law: its ``law`` name, what it is, its source, its internal
     state (``docs/friction-laws.md``)."""
     lines = ["| `law` | what | source | internal state |", "|---|---|---|---|"]
-    for name, cls in LAWS.items():
+    for name, cls in laws.items():
         state = ("stick/slip mode" if cls.state_names == ("mode",) else ", ".join(cls.state_names) or "none")
         lines.append(f"| `{name}` | {cls.summary} | {cls.source} | {state} |")
     return "\n".join(lines) + "\n"

@@ -12,7 +12,7 @@ from typing import ClassVar
 
 from ..errors import ConfigError
 from ..params import param
-from ..registry import register_law
+from ..registry import laws
 from .base import StaticFrictionLaw
 
 __all__ = ["Classical"]
@@ -20,7 +20,7 @@ __all__ = ["Classical"]
 _SRC = "P4 eqs. (1), (6), (9)"
 
 
-@register_law
+@laws.register
 @dataclass(frozen=True)
 class Classical(StaticFrictionLaw):
     """Static + kinetic + viscous friction with asymmetric coefficients (P4 eqs. 1, 6, 9).

@@ -9,7 +9,7 @@ from typing import ClassVar
 import numpy as np
 
 from ..params import param
-from ..registry import register_law
+from ..registry import laws
 from .base import FrictionLaw, sgn
 
 __all__ = ["Dahl", "dahl_relax"]
@@ -41,7 +41,7 @@ def dahl_relax(f: float, v: float, h: float, sigma: float, fc: float, i: float) 
     return s * fc * (1.0 - math.copysign(w_new, u))
 
 
-@register_law
+@laws.register
 @dataclass(frozen=True)
 class Dahl(FrictionLaw):
     """Dahl's model: ``dF/dx = sigma*|1 - (F/Fc)*sgn(xd)|^i * sgn(1 - (F/Fc)*sgn(xd))`` (P4 eqs. 2-3).

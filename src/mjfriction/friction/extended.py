@@ -34,7 +34,7 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 from ..params import param
-from ..registry import register_law
+from ..registry import laws
 from .base import StaticFrictionLaw
 
 __all__ = ["ExtendedFriction", "MODELS"]
@@ -58,7 +58,7 @@ MODELS = {
 """BAM's models M1-M6: the parameters each one has (the others are zero; M5 and M6 are ``directional``)."""
 
 
-@register_law
+@laws.register
 @dataclass(frozen=True)
 class ExtendedFriction(StaticFrictionLaw):
     """Load-dependent Stribeck friction of a servo's gearbox (see the module docstring)."""

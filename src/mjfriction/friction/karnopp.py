@@ -10,7 +10,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..params import param
-from ..registry import register_law
+from ..registry import laws
 from .base import FREE, HELD, FrictionLaw, sgn
 
 __all__ = ["Karnopp"]
@@ -18,7 +18,7 @@ __all__ = ["Karnopp"]
 _SRC = "P0 (Karnopp model), section 2"
 
 
-@register_law
+@laws.register
 @dataclass(frozen=True)
 class Karnopp(FrictionLaw):
     """Karnopp model with stick band ``dv`` (P0, section 2).

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..params import param
-from ..registry import register_law
+from ..registry import laws
 from .base import FrictionLaw, exp_relax, sgn
 
 __all__ = ["LuGre"]
@@ -18,7 +18,7 @@ __all__ = ["LuGre"]
 _SRC = "Canudas de Wit et al. 1995, eqs. (2)-(4)"
 
 
-@register_law
+@laws.register
 @dataclass(frozen=True)
 class LuGre(FrictionLaw):
     """``dz/dt = v - sigma0*|v|*z/g(v)``, ``F = sigma0*z + sigma1*dz/dt + sigma2*v``.

@@ -9,13 +9,13 @@ from typing import ClassVar
 import numpy as np
 
 from ..params import param
-from ..registry import register_law
+from ..registry import laws
 from .base import FrictionLaw, exp_relax, sgn
 
 __all__ = ["ModifiedDahl"]
 
 
-@register_law
+@laws.register
 @dataclass(frozen=True)
 class ModifiedDahl(FrictionLaw):
     """``eps*dz/dt = -|v|*z + |v|*f(v)``, ``F = z + alpha2*v`` (P2 eqs. 7-8).

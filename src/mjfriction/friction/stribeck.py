@@ -8,7 +8,7 @@ from typing import ClassVar
 
 from ..errors import ConfigError
 from ..params import param
-from ..registry import register_law
+from ..registry import laws
 from .base import StaticFrictionLaw
 
 __all__ = ["Stribeck"]
@@ -16,7 +16,7 @@ __all__ = ["Stribeck"]
 _SRC = "P4 eq. (4)"
 
 
-@register_law
+@laws.register
 @dataclass(frozen=True)
 class Stribeck(StaticFrictionLaw):
     """``F = Fk*sgn(V) + mu*V + (Fs - Fk)*exp(-(|V|/Vstr)^delta)*sgn(V)`` (P4 eq. 4).

@@ -8,13 +8,13 @@ from typing import ClassVar
 
 from ..errors import ConfigError
 from ..params import param
-from ..registry import register_law
+from ..registry import laws
 from .base import StaticFrictionLaw
 
 __all__ = ["Tustin"]
 
 
-@register_law
+@laws.register
 @dataclass(frozen=True)
 class Tustin(StaticFrictionLaw):
     """``F = max(mu + (alpha0 - mu)*exp(-|v|/x_stri) - alpha2*|v|, 0)*sgn(v)`` (P1 eqs. 11, 15, 17-18).

@@ -9,13 +9,13 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..params import param
-from ..registry import register_law
+from ..registry import laws
 from .base import FrictionLaw, exp_relax, sgn
 
 __all__ = ["Walrath"]
 
 
-@register_law
+@laws.register
 @dataclass(frozen=True)
 class Walrath(FrictionLaw):
     """``tau*dTf/dt + Tf = Tc*sgn(thd)`` (P4 eq. 12).

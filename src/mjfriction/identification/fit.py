@@ -32,8 +32,8 @@ import numpy as np
 
 from ..actuators.description import Description
 from ..errors import ConfigError
-from ..friction import LAWS
 from ..friction.extended import MODELS, ExtendedFriction
+from ..registry import laws
 from .bench import Actuator
 from .evaluate import Evaluator
 from .logs import MeasuredLog
@@ -127,11 +127,11 @@ def space_for(model: str, description: Description, free: tuple[str, ...] = (), 
     if model in MODELS:
         cls, law_free = ExtendedFriction, MODELS[model]
         fixed = {"directional": model in ("m5", "m6")}  # the terms a model lacks keep their defaults (0)
-    elif model in LAWS:
-        cls = LAWS[model]
+    elif model in laws:
+        cls = laws[model]
         fixed = {}
     else:
-        raise ConfigError("--model", "m1 ... m6 or a registered law (" + ", ".join(LAWS) + ")", got=model,
+        raise ConfigError("--model", "m1 ... m6 or a registered law (" + ", ".join(laws) + ")", got=model,
                           has_got=True)
     bounds = {n: b for n, b in _fields(cls).items()}
     bounds.update({n: b for n, b in law_ranges(cls).items() if n in bounds})

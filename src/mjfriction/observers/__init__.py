@@ -29,12 +29,11 @@ __all__ = [
     "FullOrderParams",
     "KarnoppCompensator",
     "KarnoppCompensatorParams",
-    "OBSERVERS",
     "build_observer",
 ]
 
-# OBSERVERS is the registry's: every observer module above registers its class (@register_observer)
-from ..registry import OBSERVERS, import_package_modules  # noqa: E402
+# every module of this package registers its observer (@observers.register), as a user's file does
+from ..registry import import_package_modules, observers  # noqa: E402
 
 import_package_modules(__name__, __path__)  # a module added here registers itself: nothing to edit
 
@@ -43,4 +42,4 @@ def build_observer(kind: str, params, plant, period: float) -> Observer | None:
     """Instantiate observer ``kind`` (``None`` for ``"none"``)."""
     if kind == "none":
         return None
-    return OBSERVERS[kind][0](params, plant.constants(), period)
+    return observers[kind][0](params, plant.constants(), period)

@@ -42,7 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..params import param
-from ..registry import register_observer
+from ..registry import observers
 from .base import Observer
 
 __all__ = ["AdaptiveRegressorParams", "AdaptiveRegressor", "regressor"]
@@ -101,7 +101,7 @@ _VELOCITY_TERMS = {"a": (True, False), "b": (True, True, False, False), "c": (Tr
                    "d": (True, False, False)}
 
 
-@register_observer(params=AdaptiveRegressorParams)
+@observers.register(params=AdaptiveRegressorParams)
 class AdaptiveRegressor(Observer):
     """See the module docstring."""
 

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 from ..friction import Tustin
 from ..params import param
-from ..registry import register_observer
+from ..registry import observers
 from .base import Observer
 
 __all__ = ["FriedlandParkParams", "FriedlandPark"]
@@ -40,7 +40,7 @@ class FriedlandParkParams:
                                 choices=("reference", "none"))
 
 
-@register_observer(params=FriedlandParkParams)
+@observers.register(params=FriedlandParkParams)
 class FriedlandPark(Observer):
     """Estimate of the dynamic friction level ``mu`` of the Tustin law and of the force.
 

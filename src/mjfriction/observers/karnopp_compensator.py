@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 from ..friction.base import sgn
 from ..params import param
-from ..registry import register_observer
+from ..registry import observers
 from .base import Observer
 
 __all__ = ["KarnoppCompensatorParams", "KarnoppCompensator"]
@@ -38,7 +38,7 @@ class KarnoppCompensatorParams:
                      min=0.0)
 
 
-@register_observer(params=KarnoppCompensatorParams)
+@observers.register(params=KarnoppCompensatorParams)
 class KarnoppCompensator(Observer):
     """See the module docstring."""
 

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from ..design.differencing import PrefilteredDifference
 from ..friction import ModifiedDahl
 from ..params import param
-from ..registry import register_observer
+from ..registry import observers
 from .base import Observer
 
 __all__ = ["MdDahlParams", "MdDahl", "divergence_velocity"]
@@ -59,7 +59,7 @@ def divergence_velocity(eps: float, period: float) -> float:
     return 2.0 * eps / period
 
 
-@register_observer(params=MdDahlParams)
+@observers.register(params=MdDahlParams)
 class MdDahl(Observer):
     """See the module docstring."""
 

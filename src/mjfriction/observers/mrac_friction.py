@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..params import param
-from ..registry import register_observer
+from ..registry import observers
 from .base import Observer
 
 __all__ = ["MracFrictionParams", "MracFriction"]
@@ -50,7 +50,7 @@ class MracFrictionParams:
                              source="P4 section 4: kinetic friction 0.72 lbf·in", doc="scale of the bound")
 
 
-@register_observer(params=MracFrictionParams)
+@observers.register(params=MracFrictionParams)
 class MracFriction(Observer):
     """See the module docstring."""
 

@@ -38,7 +38,7 @@ import numpy as np
 from ..errors import ConfigError
 from ..friction.base import sgn
 from ..params import param
-from ..registry import register_observer
+from ..registry import observers
 from .base import Observer
 
 __all__ = ["ReducedOrderParams", "ReducedOrder", "FullOrderParams", "FullOrder"]
@@ -100,7 +100,7 @@ class ReducedOrderParams:
                         doc="velocity band inside which the compensation is linear, fc*v/band (a boundary layer)")
 
 
-@register_observer(params=ReducedOrderParams)
+@observers.register(params=ReducedOrderParams)
 class ReducedOrder(_VelocityObserver):
     """See the module docstring."""
 
@@ -158,7 +158,7 @@ class FullOrderParams:
             raise ConfigError(f"{prefix}.poles", "distinct negative poles", got=list(self.poles), has_got=True)
 
 
-@register_observer(params=FullOrderParams)
+@observers.register(params=FullOrderParams)
 class FullOrder(_VelocityObserver):
     """See the module docstring."""
 

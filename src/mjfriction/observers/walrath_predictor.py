@@ -20,7 +20,7 @@ import math
 from dataclasses import dataclass
 
 from ..params import param
-from ..registry import register_observer
+from ..registry import observers
 from .base import Observer
 
 __all__ = ["WalrathPredictorParams", "WalrathPredictor"]
@@ -49,7 +49,7 @@ class WalrathPredictorParams:
                       doc="kinetic friction Tc of eq. (12)")
 
 
-@register_observer(params=WalrathPredictorParams)
+@observers.register(params=WalrathPredictorParams)
 class WalrathPredictor(Observer):
     """See the module docstring."""
 

@@ -39,12 +39,11 @@ __all__ = [
     "Servo",
     "ServoParams",
     "ServoConstants",
-    "PLANTS",
     "resolve_model",
 ]
 
-# PLANTS is the registry's: every plant module above registers its class (@register_plant)
-from ..registry import PLANTS, import_package_modules  # noqa: E402
+# every module of this package registers its plant (@plants.register), as a user's file does
+from ..registry import import_package_modules, plants  # noqa: E402
 
 import_package_modules(__name__, __path__)  # a module added here registers itself: nothing to edit
 
@@ -56,12 +55,12 @@ def resolve_model(model: str, scenario_path: str | Path | None) -> tuple[type[Pl
     (``models/<name>/<name>.xml``) or a path to an ``.xml`` file (relative to
     the scenario file's folder) gives :class:`MjcfPlant` on that file.
     """
-    if model in PLANTS:
-        return PLANTS[model], None
+    if model in plants:
+        return plants[model], None
     if model and "/" not in model and "\\" not in model and not model.endswith(".xml"):
         xml = model_xml(model)
         if not xml.is_file():
-            raise ConfigError("scenario.model", "a registered plant (" + ", ".join(PLANTS) + "), a model folder under "
+            raise ConfigError("scenario.model", "a registered plant (" + ", ".join(plants) + "), a model folder under "
                               "models/, or a path to an MJCF .xml file", got=model, has_got=True)
         return MjcfPlant, str(xml)
     p = Path(model)

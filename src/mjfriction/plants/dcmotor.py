@@ -42,7 +42,7 @@ import numpy as np
 
 from ..injection import periodic_torque
 from ..params import param
-from ..registry import register_plant
+from ..registry import plants
 from .base import Plant
 from .contract import Command, Coordinate, Joint, SignalSpec, constant
 
@@ -96,7 +96,7 @@ class DCMotorConstants:
     u_max: float = constant("V", "control range of actuator motor")
 
 
-@register_plant
+@plants.register
 class DCMotor(Plant):
     """Direct-drive DC motor (see the module docstring)."""
 

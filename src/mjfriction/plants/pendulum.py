@@ -46,7 +46,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..params import param
-from ..registry import register_plant
+from ..registry import plants
 from .base import Plant
 from .contract import Command, Coordinate, Joint, SignalSpec, constant
 from .linearize import linearize
@@ -130,7 +130,7 @@ class PendulumConstants:
     mass_total: float = constant("kg", "M + m1 + m2 (body masses)")
 
 
-@register_plant
+@plants.register
 class Pendulum(Plant):
     """Double inverted pendulum on a cart (see the module docstring)."""
 

@@ -29,7 +29,7 @@ import mujoco
 import numpy as np
 
 from ..params import param
-from ..registry import register_plant
+from ..registry import plants
 from .base import Plant
 from .contract import Command, Coordinate, Joint, SignalSpec, constant
 from .linearize import linearize
@@ -80,7 +80,7 @@ class RotorConstants:
     u_max: float = constant("V", "input limit (ctrlrange of actuator motor)")
 
 
-@register_plant
+@plants.register
 class Rotor(Plant):
     """Two-inertia rotor (see the module docstring)."""
 

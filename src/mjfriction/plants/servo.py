@@ -14,7 +14,7 @@ import mujoco
 import numpy as np
 
 from ..params import param
-from ..registry import register_plant
+from ..registry import plants
 from .base import Plant
 from .contract import Command, Coordinate, Joint, SignalSpec, constant
 
@@ -37,7 +37,7 @@ class ServoConstants:
     m: float = constant("kg", "body mass of mass")
 
 
-@register_plant
+@plants.register
 class Servo(Plant):
     """The servo mass (see the module docstring)."""
 

@@ -33,7 +33,7 @@ import numpy as np
 
 from ..actuators.firmware import Firmware
 from ..params import param
-from ..registry import register_plant
+from ..registry import plants
 from .base import Plant
 from .contract import Command, Coordinate, Joint, SignalSpec, constant
 
@@ -103,7 +103,7 @@ class ServoPendulumConstants:
     dt: float = constant("s", "physics step")
 
 
-@register_plant
+@plants.register
 class ServoPendulum(Plant):
     """The servo bench (see the module docstring)."""
 

@@ -31,7 +31,7 @@ import mujoco
 import numpy as np
 
 from ..params import param
-from ..registry import register_plant
+from ..registry import plants
 from .base import Plant
 from .contract import Command, Coordinate, Joint, SignalSpec, constant
 
@@ -63,7 +63,7 @@ class WagonConstants:
     v1: float = constant("m/s", "driver velocity (keyframe home)")
 
 
-@register_plant
+@plants.register
 class Wagon(Plant):
     """Sliding wagon (see the module docstring)."""
 

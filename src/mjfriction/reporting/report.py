@@ -1,6 +1,6 @@
 """One report of every paper's reproductions: ``mjfriction report [--quick] [--out DIR] [--force]``.
 
-Every reproduction registered with :func:`mjfriction.registry.report_command` is run into
+Every reproduction registered (``mjfriction.registry.reproductions``) is run into
 ``<out>/<name>/`` (its ``reproduce(out, quick, progress)``), then one static page is written:
 ``<out>/index.html`` and ``<out>/report.md``. For each reproduction, the page gives:
 
@@ -26,48 +26,8 @@ from pathlib import Path
 
 from .tables import md_cell
 
-__all__ = ["write_checks", "build_report", "render", "docs_section", "update_docs", "MARKER", "QUICK_SAME",
+__all__ = ["write_checks", "build_report", "render", "QUICK_SAME",
            "full_checks_file", "write_full_checks", "within_tolerance", "quick_against_full", "tolerance_text"]
-
-MARKER = re.compile(r"(<!-- report:(?P<src>[\w.-]+/[\w.-]+\.md) -->\n)(?P<body>.*?)(<!-- /report -->)", re.S)
-"""A docs page's section quoting a reproduction's table: ``<!-- report:<reproduction>/<table>.md -->`` ...
-``<!-- /report -->``; :func:`update_docs` rewrites it from a report folder, the tests compare it."""
-
-
-def docs_section(md_text: str) -> str:
-    """What a docs page quotes of a reproduction's ``.md``: its tables (every block of ``|`` lines), as
-    written, separated by a blank line."""
-    blocks, cur = [], []
-    for line in md_text.splitlines():
-        if line.startswith("|"):
-            cur.append(line)
-        elif cur:
-            blocks.append("\n".join(cur))
-            cur = []
-    if cur:
-        blocks.append("\n".join(cur))
-    return "\n\n".join(blocks) + "\n"
-
-
-def update_docs(report_dir: str | Path, docs_dir: str | Path) -> list[Path]:
-    """Rewrite every marked section of ``docs_dir/*.md`` from ``report_dir`` (sections whose source the
-    report lacks are left as they are); returns the pages changed."""
-    report_dir, changed = Path(report_dir), []
-    for page in sorted(Path(docs_dir).glob("*.md")):
-        text = page.read_text(encoding="utf-8")
-
-        def sub(m):
-            src = report_dir / m.group("src")
-            return (
-                m.group(1) + docs_section(src.read_text(encoding="utf-8")) + m.group(4) if src.is_file() else m.group(0)
-            )
-
-        new = MARKER.sub(sub, text)
-        if new != text:
-            page.write_text(new, encoding="utf-8")
-            changed.append(page)
-    return changed
-
 
 QUICK_SAME = {"rel": 1e-6}
 """The quick tolerance of a criterion the quick form measures as the full form does (the same runs): equal
@@ -108,7 +68,7 @@ def write_full_checks(report_dir: str | Path) -> list[Path]:
     from .. import registry
 
     written = []
-    for name, (_title, module) in registry.reproductions().items():
+    for name, (_title, module) in registry.reproduction_index().items():
         sub = Path(report_dir) / name
         done = sub / "done.json"
         if not (done.is_file() and (sub / "checks.json").is_file()
@@ -233,7 +193,7 @@ def build_report(out: str | Path, quick: bool = False, force: bool = False, only
     progress = progress or (lambda m: print(m, file=sys.stderr, flush=True))
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    every = registry.reproductions()
+    every = registry.reproduction_index()
     repros = every
     if only:
         unknown = [n for n in only if n not in every]
@@ -338,7 +298,7 @@ def _sections(sections, mode: str) -> tuple[list[_Section], dict]:
             counts["fail"] += sum(not c["passed"] for c in checks)
             blocks.append(("checks", checks))
             if mode == "quick":
-                full = _load_full_checks(registry.reproductions().get(name, (None, None))[1])
+                full = _load_full_checks(registry.reproduction_index().get(name, (None, None))[1])
                 if full is None:
                     blocks.append(("no_full",))
                 else:
@@ -450,7 +410,7 @@ def terminal_summary(out: str | Path, mode: str) -> str:
     from .. import registry
 
     lines = []
-    for name, (_title, module) in registry.reproductions().items():
+    for name, (_title, module) in registry.reproduction_index().items():
         done = Path(out) / name / "done.json"
         if not done.is_file():
             continue

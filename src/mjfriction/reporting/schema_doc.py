@@ -7,20 +7,20 @@ contracts" section is :func:`contracts_text`; a test keeps them equal.
 from __future__ import annotations
 
 from .. import registry
-from ..analysis.metrics import FAMILIES, METRICS
+from ..analysis.metrics import METRICS, families
 from ..analysis.settings import AnalysisSettings
-from ..controllers import CONTROLLERS
-from ..friction import LAWS
-from ..observers import OBSERVERS
 from ..params import schema_markdown
 from ..paths import model_xml, models_dir
-from ..plants import PLANTS, MjcfParams, MjcfPlant
+from ..plants import MjcfParams, MjcfPlant
 from ..run.loop import LoopSettings
 from ..run.references import REFERENCES
 from ..run.scenario import FrictionOptions, Outputs, ScenarioInfo, Study
 from ..run.sensors import SensorParams
 
 __all__ = ["schema_text", "contracts_text", "metrics_text"]
+
+
+_PARTS = ("laws", "plants", "controllers", "observers")
 
 
 def _shipped(obj) -> bool:
@@ -30,23 +30,26 @@ def _shipped(obj) -> bool:
 
 
 def schema_text() -> str:
+    """The scenario schema of docs/schema.md: every section's keys, and those of each shipped plant, law,
+    controller and observer."""
+    registry.load(*_PARTS)
     parts = [schema_markdown(ScenarioInfo, "[scenario]"), schema_markdown(LoopSettings, "[run]")]
-    for name, cls in PLANTS.items():
+    for name, cls in registry.plants.items():
         if not _shipped(cls):
             continue
         parts.append(schema_markdown(cls.Params, f"[plant] (model = \"{name}\")"))
     parts.append(schema_markdown(MjcfParams, "[plant] (any other model: a folder under models/ or an MJCF file)"))
     parts.append(schema_markdown(FrictionOptions, "[friction] (beside the law)"))
-    for name, cls in LAWS.items():
+    for name, cls in registry.laws.items():
         if _shipped(cls):
             parts.append(schema_markdown(cls, f"[friction] or [friction.<joint>] law = \"{name}\""))
     for name, cls in REFERENCES.items():
         if _shipped(cls):
             parts.append(schema_markdown(cls, f"[reference] type = \"{name}\""))
-    for name, (c, params) in CONTROLLERS.items():
+    for name, (c, params) in registry.controllers.items():
         if params is not None and _shipped(c):
             parts.append(schema_markdown(params, f"[controller] type = \"{name}\""))
-    for name, (c, params) in OBSERVERS.items():
+    for name, (c, params) in registry.observers.items():
         if params is not None and _shipped(c):
             parts.append(schema_markdown(params, f"[observer] type = \"{name}\""))
     parts.append(schema_markdown(SensorParams, "[sensors.<signal>]"))
@@ -74,11 +77,12 @@ def _contract_markdown(c) -> str:
 def contracts_text() -> str:
     """The contract of every registered plant and of every other shipped model (on MjcfPlant), and what
     each controller and observer needs of one."""
-    parts = [_contract_markdown(cls.declare(cls.Params())) for cls in PLANTS.values() if _shipped(cls)]
-    for folder in sorted(p for p in models_dir().iterdir() if p.is_dir() and p.name not in PLANTS):
+    registry.load(*_PARTS)
+    parts = [_contract_markdown(cls.declare(cls.Params())) for cls in registry.plants.values() if _shipped(cls)]
+    for folder in sorted(p for p in models_dir().iterdir() if p.is_dir() and p.name not in registry.plants):
         parts.append(_contract_markdown(MjcfPlant.declare(MjcfParams(), str(model_xml(folder.name)))))
     rows = ["| section | type | constants | signals | commands | coordinates |", "|---|---|---|---|---|---|"]
-    for section, parts_of in (("controller", CONTROLLERS), ("observer", OBSERVERS)):
+    for section, parts_of in (("controller", registry.controllers), ("observer", registry.observers)):
         for name, (cls, _p) in parts_of.items():
             if cls is None or name == "none" or not _shipped(cls):
                 continue
@@ -110,7 +114,7 @@ def _window(name: str) -> str:
 def metrics_text() -> str:
     """Every metric a run can report (``registry.all_metrics()``: the generic ones and the paper packages'), as
     a Markdown table: name, unit, the window it summarises, who reports it and what it means (docs/metrics.md)."""
-    per_coordinate = {n for f in FAMILIES if f.per_coordinate for n in f.names}
+    per_coordinate = {n for f in families() if f.per_coordinate for n in f.names}
     owners = {}
     for plugin, index in registry.indexes().items():
         for name in (index or {}).get("metrics", {}).get("names", {}):

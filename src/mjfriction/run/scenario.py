@@ -44,11 +44,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from .. import registry
 from ..analysis.settings import DEFAULT_TAIL_SHARE, AnalysisSettings
-from ..controllers import CONTROLLERS
 from ..errors import ConfigError, close_names
 from ..friction import FrictionLaw, friction_table, make_friction
-from ..observers import OBSERVERS
 from ..params import as_dict, build, param
 from ..paths import check_name
 from ..plants import Contract, check_pairing, resolve_model
@@ -411,13 +410,13 @@ def with_plugins(raw: dict, plugins) -> dict:
     return out
 
 
-def _typed(raw: dict, section: str, registry: dict) -> tuple[str, Any]:
+def _typed(raw: dict, section: str, kind_of: Any) -> tuple[str, Any]:
     """``(type, validated params or None)`` of a ``[section]`` selected by its ``type`` key."""
     tab = dict(_table(raw, section) or {"type": "none"})
     kind = tab.get("type", "none")
-    if kind not in registry:
-        raise ConfigError(f"{section}.type", "one of " + ", ".join(repr(k) for k in registry)
-                          + close_names(kind, registry) + " (a type of your own: "
+    if kind not in kind_of:
+        raise ConfigError(f"{section}.type", "one of " + ", ".join(repr(k) for k in kind_of)
+                          + close_names(kind, kind_of) + " (a type of your own: "
                           "register it in a Python file given with --plugin FILE or [plugins] files = [...], or as "
                           "an entry point; docs/api.md)", got=kind, has_got=True)
     if kind == "none":
@@ -426,7 +425,7 @@ def _typed(raw: dict, section: str, registry: dict) -> tuple[str, Any]:
                 f"{section}." + next(k for k in tab if k != "type"), f"no other key for {section} type 'none'"
             )
         return kind, None
-    return kind, build(registry[kind][1], tab, section, ignore=("type",))
+    return kind, build(kind_of[kind][1], tab, section, ignore=("type",))
 
 
 def validate_raw(raw: dict, path: str) -> Scenario:
@@ -480,11 +479,11 @@ def _reference_section(raw: dict, path: str, v: dict) -> dict:
 
 def _parts_section(raw: dict, path: str, v: dict) -> dict:
     """The controller and the observer, each paired with the plant's contract."""
-    ctype, controller = _typed(raw, "controller", CONTROLLERS)
-    otype, observer = _typed(raw, "observer", OBSERVERS)
-    for section, kind, params, registry in (("controller", ctype, controller, CONTROLLERS),
-                                            ("observer", otype, observer, OBSERVERS)):
-        cls = registry[kind][0]
+    ctype, controller = _typed(raw, "controller", registry.controllers)
+    otype, observer = _typed(raw, "observer", registry.observers)
+    for section, kind, params, kind_of in (("controller", ctype, controller, registry.controllers),
+                                           ("observer", otype, observer, registry.observers)):
+        cls = kind_of[kind][0]
         if cls is not None:
             check_pairing(v["contract"], cls, section, kind)
             check = getattr(cls, "check_contract", None)
@@ -541,9 +540,7 @@ the one reported."""
 def _validate(raw: dict, path: str) -> tuple[Scenario, Any]:
     """The validated scenario, and the plant its validation compiled to check the model (closed; None for a
     study, whose variants each compile their own): handed to the caller, not kept on the scenario."""
-    from ..plugins import load_entry_points
-
-    load_entry_points()  # installed plugins' laws, controllers and observers (once per process)
+    registry.load_entry_points()  # installed plugins' laws, controllers and observers (once per process)
     load_plugins(raw, path)  # the scenario's own plugin files ([plugins] files), before any type is looked up
     if "sweep" in raw and "scenario" not in raw:
         raise ConfigError("sweep", "a scenario file (this is a sweep file: run it with `mjfriction sweep`)")

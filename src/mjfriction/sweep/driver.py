@@ -170,7 +170,7 @@ def _run_locked(sweep: Sweep, out: Path, executor: str, workers: int | None, add
             files["summary_csv"], files["summary_md"] = write_summary(rows, sweep, out)
             files.update(_plots(sweep, rows, out))
             if sweep.info.report:
-                files.update(registry.find_report(sweep.info.report)(rows, sweep, out))
+                files.update(registry.reports.get(sweep.info.report)(rows, sweep, out))
     return SweepResult(sweep=sweep, out_dir=out, status=status, rows=rows, ran=ran, skipped=skipped,
                        wall_s=time.perf_counter() - t0, files=files, stopped_by=stop.signal_name)
 

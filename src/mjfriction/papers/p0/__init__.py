@@ -25,5 +25,5 @@ def _map_k(rows, sweep, out):
     return p0_map_k(rows, sweep, out)
 
 
-registry.report("p0_map")(_map)
-registry.report("p0_map_k")(_map_k)
+registry.reports.register(name="p0_map")(_map)
+registry.reports.register(name="p0_map_k")(_map_k)

@@ -16,7 +16,7 @@ from . import cli as _cli  # noqa: F401  (registers the p1-report subcommand)
 __all__ = ["p1_metrics"]
 
 
-@registry.metrics({
+@registry.metrics.register(table={
     "spring_force_ptp_tail": ("N", "peak-to-peak string force over the tail window (P1's stick-slip amplitude; "
                               "plants with a 'spring' signal)"),
     "mu_hat_final": ("N", "Friedland-Park observer's Coulomb estimate mu_hat at the end (P1 Fig. 7 left)"),

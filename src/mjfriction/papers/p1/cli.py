@@ -2,8 +2,9 @@
 
 from ... import registry
 
-registry.report_command(
-    "p1-report", help="P1: stick-slip without compensation, none with the friction observer",
+registry.reproductions.register(
+    "mjfriction.papers.p1.reproduce", name="p1-report",
+    title="P1: stick-slip without compensation, none with the friction observer",
     description="Rerun P1's open-loop stick-slip against its closed form and Figs. 5-7 (PID without and with "
     "the Friedland-Park observer); write p1.md/.csv, the figures and the shape criteria.",
-    module="mjfriction.papers.p1.reproduce", quick_help="the same as the full form (its runs take seconds)")
+    quick_help="the same as the full form (its runs take seconds)")

@@ -19,4 +19,4 @@ def _tolerance(rows, sweep, out):
     return p2_tolerance(rows, sweep, out)
 
 
-registry.report("p2_tolerance")(_tolerance)
+registry.reports.register(name="p2_tolerance")(_tolerance)

@@ -29,10 +29,10 @@ def _report(name: str):
 
 
 for _name in ("p4_table1", "p4_table2", "p4_fig5"):
-    registry.report(_name)(_report(_name))
+    registry.reports.register(name=_name)(_report(_name))
 
 
-@registry.metrics({
+@registry.metrics.register(table={
     "fk_hat_final": ("N·m", "adaptive kinetic-friction estimate at the end (AEC I, II)"),
     "fk_hat_mean_window": ("N·m", "mean adaptive kinetic-friction estimate over the RMS window (AEC I, II)"),
     "fk_fit_window": ("N·m", "least-squares fit c of the true friction to c*sgn(v) over the RMS window: "

@@ -19,7 +19,7 @@ def configure(cc) -> None:
                     help="override a scenario value; repeatable")
 
 
-@registry.command("crosscheck", help="P4 plant vs MuJoCo's native dcmotor + lugre",
+@registry.commands.register(name="crosscheck", help="P4 plant vs MuJoCo's native dcmotor + lugre",
                   description="Replay the same voltages (the PID's closed-loop voltage, a breakaway triangle, "
                   "and the PID voltage without friction) on the P4 plant and on a twin built on MuJoCo's "
                   "native dcmotor actuator with cogging and lugre; write crosscheck.csv/.md/.png.",
@@ -54,12 +54,13 @@ def run(args) -> int:
     return 0
 
 
-registry.report_command(
-    "p4-report", help="P4: the PID benchmark and the cross-check against MuJoCo's native dcmotor",
+registry.reproductions.register(
+    "mjfriction.papers.p4.reproduce", name="p4-report",
+    title="P4: the PID benchmark and the cross-check against MuJoCo's native dcmotor",
     description="Run P4's PID benchmark (0.5 Hz, 50 Hz) and the cross-check of the plant against MuJoCo's "
     "native dcmotor + lugre twin; write the figures, crosscheck.md and the shape criteria. P4's tables are "
     "its sweeps (mjfriction sweep p4_table1, ...).",
-    module="mjfriction.papers.p4.reproduce", quick_help="the same as the full form (its runs take seconds)")
+    quick_help="the same as the full form (its runs take seconds)")
 
 
 def configure_calibrate(p) -> None:
@@ -70,7 +71,7 @@ def configure_calibrate(p) -> None:
     p.add_argument("--seed", type=int, default=1, help="CMA-ES seed (default 1: the shipped calibration)")
 
 
-@registry.command("p4-calibrate", help="P4: fit the torque ripple and the delay to the PID benchmark",
+@registry.commands.register(name="p4-calibrate", help="P4: fit the torque ripple and the delay to the PID benchmark",
                   description="CMA-ES over the ripple's amplitude, periods and phase and the computation delay, "
                   "against P4 Table 1's PID column and Table 2's mean and spread (docs/p4-motor.md, "
                   "'Calibration'); write calibration.json/.md/.csv and history.csv.",

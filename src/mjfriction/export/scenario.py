@@ -1,18 +1,25 @@
-"""The files ``mjfriction export`` writes: a scenario's model with its friction (and a servo bench's firmware) as
-engine-plugin elements (:mod:`.export` builds them), or MuJoCo's native equivalents, at full precision; the
-writer every export uses (a user's robot with servos: :mod:`.robot`)."""
+"""The files ``mjfriction export`` writes: a scenario's model with its friction (and a servo bench's firmware)
+as engine-plugin elements (:mod:`mjfriction.engine.export` builds them), or MuJoCo's native equivalents, at
+full precision; the writer every export uses (a user's robot with servos: :mod:`.robot`)."""
 
 from __future__ import annotations
 
 import ctypes
+import os
 from contextlib import contextmanager
+from pathlib import Path
 
 import mujoco
 
-from .export import plugin_spec
+from ..engine import laws as kernel_laws
+from ..engine.build import _libmujoco
+from ..engine.export import plugin_spec, servo_spec
+from ..errors import ConfigError
+from ..plants.servo_pendulum import ServoPendulum
+from ..run.scenario import load_scenario
 
 __all__ = ["export_scenario", "native_form", "native_spec", "NATIVE_FORMS", "full_precision",
-           "to_xml"]
+           "to_xml", "write_file"]
 
 
 def export_scenario(path, overrides=(), out=None, plugins=(), native: bool = False) -> tuple[str, list[str]]:
@@ -20,10 +27,6 @@ def export_scenario(path, overrides=(), out=None, plugins=(), native: bool = Fal
     equivalents, :func:`native_spec`), and the notes to print (what of the scenario the file does not carry: the
     controller, sensors and references are the testbed's Python). Writes ``out`` when given (whole or not at
     all). Raises ConfigError naming the law without a kernel (or, ``native``, without an equivalent)."""
-    from ..errors import ConfigError
-    from ..plants.servo_pendulum import ServoPendulum
-    from ..run.scenario import load_scenario
-
     sc = load_scenario(path, overrides, plugins=plugins)
     notes = []
     with sc.build_plant() as plant:
@@ -42,8 +45,6 @@ def export_scenario(path, overrides=(), out=None, plugins=(), native: bool = Fal
         if native:
             spec = native_spec(plant, notes)
         elif firmware:  # the servo bench: its firmware too (goal and enable the file's controls, BAM's start)
-            from .export import servo_spec
-
             period = float(sc.run.control_period)
             spec = servo_spec(plant, period)
             notes.append(f"the firmware ({plant.params.mode} mode, kp {plant.params.kp:g}) is the servo plugin's, "
@@ -58,7 +59,7 @@ def export_scenario(path, overrides=(), out=None, plugins=(), native: bool = Fal
     notes.append("the controller, observer, sensors and reference are the testbed's (Python), not in the file: "
                  "drive the model's controls from your program")
     if out is not None:
-        _write(out, xml)
+        write_file(out, xml)
     return xml, notes
 
 
@@ -139,8 +140,6 @@ def full_precision():
     default is 6: a plant's computed mass position or a fit's armature would come back rounded). The writer's
     own switch, ``_mjPRIVATE__set_xml_precision`` of ``libmujoco`` (what MuJoCo's tests use); yields whether it
     was found."""
-    from .build import _libmujoco
-
     lib = ctypes.CDLL(str(_libmujoco(mujoco)))
     try:
         get, put = lib._mjPRIVATE__get_xml_precision, lib._mjPRIVATE__set_xml_precision
@@ -165,19 +164,12 @@ def to_xml(spec: mujoco.MjSpec, notes: list[str]) -> str:
 
 
 def _kernel_laws() -> set[str]:
-    from . import laws
-
-    return set(laws())
+    return set(kernel_laws())
 
 
-def _write(out, text: str, check: bool = False) -> None:
+def write_file(out, text: str, check: bool = False) -> None:
     """``text`` into ``out``, whole or not at all (a temporary file beside it, renamed). ``check``: loaded by
     MuJoCo from that folder first (a file whose assets do not load there is not kept: ConfigError)."""
-    import os
-    from pathlib import Path
-
-    from ..errors import ConfigError
-
     out = Path(out)
     if out.is_dir():
         raise ConfigError("--out", "a file to write, not a folder", got=str(out), has_got=True)

@@ -22,8 +22,11 @@ from pathlib import Path
 import mujoco
 
 from ..actuators.firmware import MODE_KEYS
+from ..engine import has_kernel
+from ..engine.export import attach_law, attach_servo
 from ..errors import ConfigError
-from .export import attach_law, attach_servo
+from ..identification.model import read_model
+from .scenario import to_xml, write_file
 
 __all__ = ["ServoFit", "read_servo", "put_servo", "export_robot"]
 
@@ -56,8 +59,6 @@ def read_servo(params, *, kp: float, period: float, vin: float | None = None, ac
     the option (``--kp``, ``--period``, ``--vin``): a gain or period that is not a finite number of its range,
     a constant outside the bench's declared range, a law without a kernel, a latency that is not a whole number
     of periods."""
-    from ..identification.model import read_model
-    from . import has_kernel
 
     kp = _number(kp, "--kp", "the firmware gain the servo runs at (a finite number >= 0)")
     period = _number(period, "--period", "the firmware's sample period (a finite number of s > 0)", positive=True)
@@ -244,8 +245,6 @@ def export_robot(model, joints: dict[str, str], *, kp: float, period: float, vin
     the notes to print (:func:`put_servo`, one joint after another in the order given). Writes ``out`` when
     given: never over ``model``, a file that MuJoCo loads from its folder (asset paths rewritten; loaded back
     before it is kept), whole or not at all. Raises ConfigError naming the option or the file's key."""
-    from .files import _write, to_xml
-
     model = Path(model)
     if out is not None:
         out = Path(out)
@@ -273,5 +272,5 @@ def export_robot(model, joints: dict[str, str], *, kp: float, period: float, vin
         notes += _rebase_assets(spec, model, out)
     xml = to_xml(spec, notes)
     if out is not None:
-        _write(out, xml, check=True)
+        write_file(out, xml, check=True)
     return xml, notes
