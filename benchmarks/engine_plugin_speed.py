@@ -84,8 +84,8 @@ def _plant_models(name):
         with dispatcher.compiling():
             spec = p._spec.copy()
         laws = dict(p.friction)
-        names = dict(p._friction_actuators)
-        ripples = {j: p.ripple_of(j) for j in laws}  # the motor's torque ripple, on both friction paths
+        names = dict(p.attachment.actuators)
+        ripples = {j: p.attachment.ripple_of(j) for j in laws}  # the motor's torque ripple, on both friction paths
         periodic = tuple(p._periodic)
 
     def bare():

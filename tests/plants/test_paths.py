@@ -201,3 +201,32 @@ def test_python_path_leaves_the_processs_other_callbacks_alone():
         assert not dispatcher._entries and dispatcher.mode is None
     finally:
         mujoco.set_mjcb_act_bias(None)
+
+
+def test_the_model_is_compiled_once_with_the_ripple_in_its_friction_instance(monkeypatch):
+    """P4's motor with its torque ripple on the engine path: one compile of the specification (the ripple
+    configured in the friction's plugin instance before it; it compiled twice), the ripple written by that
+    instance (no Python step by step), the same doubles as the Python path. Mutation caught: a second compile,
+    the ripple left to Python on the engine path, the ripple dropped from the instance."""
+    import mujoco
+
+    from mjfriction.friction import LuGre
+    from mjfriction.plants import DCMotor, DCMotorParams
+
+    compiles = []
+    real = mujoco.MjSpec.compile
+    monkeypatch.setattr(mujoco.MjSpec, "compile", lambda self, *a: compiles.append(1) or real(self, *a))
+    params = DCMotorParams(ripple_amplitude=0.01, ripple_periods=4.0, ripple_phase=0.3)
+    with DCMotor(params, {"rotor_hinge": LuGre()}) as eng:
+        assert len(compiles) == 1 and eng.engine and eng.attachment.served == {"rotor_hinge": (0.01, 4.0, 0.3)}
+        assert eng.unserved_periodic() == () and not eng._per_step
+        cfg = {p.name: dict(zip(p.config[::2], p.config[1::2], strict=True)) if isinstance(p.config, list) else p.config
+               for p in eng.spec_copy().plugins}
+        assert any("0.01" in str(c) for c in cfg.values()), cfg
+        with DCMotor(params, {"rotor_hinge": LuGre()}, native=False) as py:
+            assert not py.engine and py.attachment.served == {}
+            for p in (eng, py):
+                p.set_command({"u": 2.0})
+                p.step(500)
+            assert eng.data.qpos[0] == py.data.qpos[0] and eng.data.qfrc_applied[0] == py.data.qfrc_applied[0]
+            assert eng.data.qfrc_applied[0] != 0.0

@@ -116,7 +116,7 @@ def test_a_logged_friction_is_paired_with_the_velocity_it_was_computed_from(tmp_
 BAD_CONTROLLER = ("from dataclasses import dataclass\nfrom mjfriction.plugins import controllers\n"
                   "from mjfriction.controllers.base import Controller\n\n"
                   "@dataclass(frozen=True)\nclass P:\n    pass\n\n"
-                  "@controllers.register('first_hour_bad', P)\nclass Bad(Controller):\n"
+                  "@controllers.register(name='first_hour_bad', params=P)\nclass Bad(Controller):\n"
                   "    def __init__(self, params, constants, period, resolutions=None, input_delay=0.0,\n"
                   "                 contract=None):\n        pass\n"
                   "    def step(self, t, y, r, estimate):\n        return {'u': 1.0}\n")

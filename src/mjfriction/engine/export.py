@@ -101,7 +101,7 @@ def servo_spec(plant, period: float) -> mujoco.MjSpec:
     attach_servo(spec, "shaft", plant.params, period, "motor", "emf", name="servo", start="zero")
     for joint, law in plant.friction.items():
         if law is not None:
-            attach_law(spec, joint, law, plant._friction_actuators[joint], plant.ripple_of(joint))
+            attach_law(spec, joint, law, plant.attachment.actuators[joint], plant.attachment.ripple_of(joint))
     return spec
 
 
@@ -109,13 +109,10 @@ def plugin_spec(plant) -> mujoco.MjSpec:
     """A copy of a built plant's model specification with each friction actuator a plugin actuator (the same
     names, the same actuator order: the controls keep their indices), a position-periodic torque on a
     frictional joint in its instance. A plant on the engine path is that model already."""
-    from ..injection import dispatcher
-
-    with dispatcher.compiling():
-        spec = plant._spec.copy()
+    spec = plant.spec_copy()
     if plant.engine:
         return spec
     for joint, law in plant.friction.items():
         if law is not None:
-            attach_law(spec, joint, law, plant._friction_actuators[joint], plant.ripple_of(joint))
+            attach_law(spec, joint, law, plant.attachment.actuators[joint], plant.attachment.ripple_of(joint))
     return spec

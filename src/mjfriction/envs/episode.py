@@ -28,5 +28,4 @@ def start_episode(physics) -> None:
     with physics.reset_context():
         physics.data.qpos[:] = qpos
         physics.data.qvel[:] = qvel
-        for b in p._bindings:
-            physics.data.act[b.act_adr:b.act_adr + b.law.n_state] = b.law.initial_state()
+        p.attachment.reset(physics.data)

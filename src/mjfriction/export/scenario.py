@@ -113,7 +113,7 @@ def native_spec(plant, notes: list[str]) -> mujoco.MjSpec:
     for joint, law in plant.friction.items():
         form, prm = native_form(law)
         a, j = spec.actuator(names[joint]), spec.joint(joint)
-        ripple = plant.ripple_of(joint) or (0.0, 0.0, 0.0)
+        ripple = plant.attachment.ripple_of(joint) or (0.0, 0.0, 0.0)
         if form == "lugre":
             a.dyntype, a.actdim = mujoco.mjtDyn.mjDYN_NONE, -1
             a.set_to_dcmotor(motorconst=[0.0, 0.0], resistance=1.0, cogging=list(ripple),

@@ -14,11 +14,11 @@ from typing import Any, ClassVar
 import mujoco
 import numpy as np
 
-from ..engine import engine_serves
 from ..errors import ConfigError
 from ..friction import FrictionLaw
-from ..injection import FrictionBinding, dispatcher, periodic_torque
+from ..injection import dispatcher, periodic_torque
 from ..paths import model_xml
+from .attachment import FrictionAttachment
 from .contract import Command, Contract, Coordinate, Joint, SignalSpec
 
 __all__ = ["Plant"]
@@ -97,32 +97,19 @@ class Plant:
         if physics_dt is not None:
             spec.option.timestep = physics_dt
         self.edit_spec(spec)
-        self._friction_actuators = self.attach_friction(spec)
-        # the engine plugin serves the friction where every law has a kernel in it and it loads here; a law
-        # written in Python (or run.injection = "python") takes MuJoCo's user callbacks (docs/injection.md)
-        self.engine = native and bool(self.friction) and engine_serves(self.friction.values())
-        self._ripple: dict[str, tuple[float, float, float]] = {}
-        if self.engine:
-            self._attach_engine(spec)
-        self.model = self._compile(spec)
+        ripples = {joint: (amp, n, phi) for joint, amp, n, phi in self.periodic_torques()}
+        self.attachment = FrictionAttachment(spec, self.friction, self.attach_friction(spec), ripples, native)
+        self.model = self._compile(spec)  # once: the ripples the plugin writes are configured already
         self._spec = spec
-        self.model_friction_removed = self._own_friction(replace_model_friction)
+        self.attachment.bind(self.model, replace_model_friction)
         self.data = mujoco.MjData(self.model)
         self.post_compile()
-        self._periodic = tuple(self.periodic_torques())
-        if self.engine and self._periodic:  # the ripples on frictional joints go into their plugin instances
-            self._ripple = self._served_ripples()
-            if self._ripple:
-                self._attach_engine(spec)
-                self.model = self._compile(spec)
-                self._own_friction(replace_model_friction)
-                self.data = mujoco.MjData(self.model)
-                self.post_compile()
-        self._bindings = [FrictionBinding(actuator=self._friction_actuators[j], joint=j, law=law)
-                          for j, law in self.friction.items()]
+        self._periodic = tuple((int(self.model.jnt_dofadr[self._id(mujoco.mjtObj.mjOBJ_JOINT, joint)]),
+                                int(self.model.jnt_qposadr[self._id(mujoco.mjtObj.mjOBJ_JOINT, joint)]), *r)
+                               for joint, r in ripples.items())
         self._open = False
         # Python must impose the inputs before every step only where no friction solve realises them
-        self._per_step = bool(self.unserved_periodic()) and (self.engine or not self._bindings)
+        self._per_step = bool(self.attachment.unserved()) and (self.engine or not self.attachment.bindings)
         self._ctrl_ids = {c.name: self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, c.actuator) for c in self.contract.commands}
         self._body_ids = [self._id(mujoco.mjtObj.mjOBJ_BODY, b) for b in self.bodies]
         ids = self._body_ids  # consecutive ids (the usual case) index as a slice: a view, no copy per sample
@@ -132,26 +119,25 @@ class Plant:
         self.open()
 
     @property
+    def engine(self) -> bool:
+        """Whether the engine plugin computes the friction (:class:`~.attachment.FrictionAttachment`)."""
+        return self.attachment.engine
+
+    @property
+    def model_friction_removed(self) -> dict[str, float]:
+        """Joint -> the model's own ``frictionloss`` zeroed (``[friction] replace_model_friction``)."""
+        return self.attachment.model_friction_removed
+
+    @property
     def friction_path(self) -> str:
         """Which path computes the friction: ``"engine"`` (the plugin, inside ``mj_step``), ``"python"`` (MuJoCo's
         user callbacks calling the readable laws) or ``"none"`` (no friction law on the plant)."""
-        return "none" if not self.friction else ("engine" if self.engine else "python")
+        return self.attachment.path
 
     @property
     def python_path_reason(self) -> str:
-        """Why the friction runs on the Python callbacks ("" where it does not): a law without a kernel in the
-        engine plugin (named), the plugin not loadable here, or the Python path asked for."""
-        if self.friction_path != "python":
-            return ""
-        from ..engine import BuildError, has_kernel
-
-        try:
-            own = [f"'{law.name}' on joint {j}" for j, law in self.friction.items() if not has_kernel(law)]
-        except BuildError as e:  # the library neither loads nor builds here
-            return f"the engine plugin is not available here ({e})"
-        if own:
-            return f"law {', '.join(own)} has no kernel in the engine plugin (a law written in Python)"
-        return 'run.injection = "python"'
+        """Why the friction runs on the Python callbacks ("" where it does not)."""
+        return self.attachment.python_path_reason()
 
     @staticmethod
     def _compile(spec: mujoco.MjSpec) -> mujoco.MjModel:
@@ -162,74 +148,16 @@ class Plant:
                 msg = str(e).strip().splitlines()[0] if str(e).strip() else "compile error"
                 raise ConfigError("plant", f"parameters MuJoCo can compile ({msg})") from None
 
-    def _attach_engine(self, spec: mujoco.MjSpec) -> None:
-        """Each friction actuator of ``spec`` as a ``mjfriction.friction`` plugin actuator (its law, and the
-        ripple on its joint where one is served there); an earlier attachment's instances are configured again."""
-        from ..engine.export import attach_law, instance_config
-
-        existing = {p.name: p for p in spec.plugins}
-        for joint, law in self.friction.items():
-            name = self._friction_actuators[joint]
-            if name in existing:  # the second pass: the ripple added to the instance's configuration
-                existing[name].config = instance_config(law, self._ripple.get(joint))
-            else:
-                attach_law(spec, joint, law, name, self._ripple.get(joint))
-
-    def _served_ripples(self) -> dict[str, tuple[float, float, float]]:
-        """Joint -> (A, N, phi) of the periodic torques on frictional joints (their instances write them)."""
-        dofs = {int(self.model.jnt_dofadr[self._id(mujoco.mjtObj.mjOBJ_JOINT, j)]): j for j in self.friction}
-        return {dofs[dof]: (amp, n, phi) for dof, _q, amp, n, phi in self._periodic if dof in dofs}
-
-    def ripple_of(self, joint: str) -> tuple[float, float, float] | None:
-        """The position-periodic torque ``(A, N, phi)`` on a frictional joint, or None."""
-        if not hasattr(self, "_periodic"):
-            return None
-        dofs = {int(self.model.jnt_dofadr[self._id(mujoco.mjtObj.mjOBJ_JOINT, j)]): j for j in self.friction}
-        return next(((a, n, f) for dof, _q, a, n, f in self._periodic if dofs.get(dof) == joint), None)
-
-    def unserved_periodic(self) -> tuple:
-        """The periodic torques no friction solve writes (on a joint without friction, or on a plant whose
-        friction is not on the engine path): Python imposes them."""
-        if not self.engine:
-            return () if self.friction else self._periodic
-        return tuple(t for t in self._periodic if t[0] not in {
-            int(self.model.jnt_dofadr[self._id(mujoco.mjtObj.mjOBJ_JOINT, j)]) for j in self._ripple})
-
-    def _own_friction(self, replace: bool) -> dict[str, float]:
-        """The model's own dry friction (joint ``frictionloss``) on a joint that gets an injected law: refused
-        (both would act), or, with ``replace``, set to zero in the compiled model; returns joint -> the value
-        removed. The model's damping and armature are kept: they are no dry friction (docs/models.md)."""
-        removed = {}
-        for joint in self.friction:
-            dof = int(self.model.jnt_dofadr[self._id(mujoco.mjtObj.mjOBJ_JOINT, joint)])
-            value = float(self.model.dof_frictionloss[dof])
-            if value == 0.0:
-                continue
-            if not replace:
-                raise ConfigError(f"friction.{joint}", f"no MJCF frictionloss on joint '{joint}' beside its injected "
-                                  "law (both would act); remove it from the model, or set [friction] "
-                                  "replace_model_friction = true to replace it", got=f"frictionloss={value:g}",
-                                  has_got=True)
-            self.model.dof_frictionloss[dof] = 0.0
-            removed[joint] = value
-        return removed
+    def unserved_periodic(self) -> tuple[str, ...]:
+        """The joints whose periodic torque no friction solve writes: Python imposes them."""
+        return self.attachment.unserved()
 
     def open(self) -> None:
         r"""Serve this plant's friction from now on (the constructor calls it) and reset it: a plant
         :meth:`close`\ d and opened again runs as one just built, without compiling its model again."""
         if not self._open:
-            dispatcher.register(self.model, self._bindings, self.data,
-                                periodic=() if self.engine else self._periodic, engine=self.engine)
+            self.attachment.open(self.model, self.data, self._periodic)
             self._open = True
-            # friction_signals' values in friction_units' order (forces, states, modes) as indexes into MjData,
-            # for write_friction (the bindings hold their addresses once registered)
-            force_ids, state_adr, mode_adr = [], [], []
-            for b in self._bindings:
-                force_ids.append(b.actuator_id)
-                for k, nm in enumerate(b.law.state_names):
-                    (mode_adr if nm == "mode" else state_adr).append(b.act_adr + k)
-            self._friction_index = (np.array(force_ids, dtype=np.intp),
-                                    np.array(state_adr + mode_adr, dtype=np.intp))
         self.reset()
 
     def post_compile(self) -> None:
@@ -293,10 +221,11 @@ class Plant:
         :meth:`step` call, i.e. once per control period. Inputs that must change between two periods are
         realised in the model (the wagon's driver) or by the friction callback (:meth:`periodic_torques`)."""
 
-    def periodic_torques(self) -> list[tuple[int, int, float, float, float]]:
-        """Position-periodic joint torques ``(dof, qposadr, A, N, phi)``: ``A*sin(N*q + phi)`` written into
-        ``qfrc_applied`` at the start of every physics step by the friction callback, and by the plant
-        around each :meth:`step` call (none by default)."""
+    def periodic_torques(self) -> list[tuple[str, float, float, float]]:
+        """Position-periodic joint torques ``(joint, A, N, phi)``, ``A*sin(N*q + phi)``, from the parameters
+        (called before the compile): written into ``qfrc_applied`` at the start of every physics step by the
+        friction solve (the joint's plugin instance, or the Python callback), and by the plant around each
+        :meth:`step` call (none by default)."""
         return []
 
     def _impose(self, t: float) -> None:
@@ -322,9 +251,7 @@ class Plant:
         qpos, qvel = self.initial_state()
         d.qpos[:] = qpos
         d.qvel[:] = qvel
-        for b in self._bindings:
-            n = b.law.n_state
-            d.act[b.act_adr:b.act_adr + n] = b.law.initial_state()
+        self.attachment.reset(d)
         self._impose(0.0)
         mujoco.mj_forward(m, d)
 
@@ -362,40 +289,31 @@ class Plant:
 
         The force is the one applied during the last step (``-actuator_force``).
         """
-        out: dict[str, dict[str, float]] = {"force": {}, "state": {}, "mode": {}}
-        for b in self._bindings:
-            out["force"][b.joint] = -float(self.data.actuator_force[b.actuator_id])
-            for k, nm in enumerate(b.law.state_names):
-                val = float(self.data.act[b.act_adr + k])
-                (out["mode"] if nm == "mode" else out["state"])[f"{b.joint}.{nm}"] = val
-        return out
+        return self.attachment.signals(self.data)
 
     def write_friction(self, out: np.ndarray) -> None:
         """:meth:`friction_signals`' values into ``out`` (e.g. the recorder's row), in :meth:`friction_units`'
         order: every force, then every state, then every mode; no dictionary made per sample where the plant
         keeps the base :meth:`friction_signals`."""
         if self._friction_own:
-            forces, acts = self._friction_index
-            nf = len(forces)
-            np.negative(self.data.actuator_force[forces], out=out[:nf])
-            out[nf:] = self.data.act[acts]
+            self.attachment.write(self.data, out)
             return
         sig, units = self.friction_signals(), self.friction_units()
         out[:] = [sig[g].get(n, math.nan) for g in ("force", "state", "mode") for n in units[g]]
 
     def friction_units(self) -> dict[str, dict[str, str]]:
         """Units of :meth:`friction_signals` (the joint's force unit; the laws' state units in joint units)."""
-        out: dict[str, dict[str, str]] = {"force": {}, "state": {}, "mode": {}}
-        for b in self._bindings:
-            joint = self.contract.joint(b.joint)
-            out["force"][b.joint] = joint.force_unit
-            for nm, unit in zip(b.law.state_names, b.law.state_units, strict=True):
-                (out["mode"] if nm == "mode" else out["state"])[f"{b.joint}.{nm}"] = _in_joint_units(unit, joint)
-        return out
+        return self.attachment.units(self.contract)
 
     def body_positions(self) -> np.ndarray:
         """World positions (n_bodies, 3) of ``bodies`` (m), for 3-D replay."""
         return self.data.xpos[self._body_ids]  # indexing by a list copies
+
+    def spec_copy(self) -> mujoco.MjSpec:
+        """A copy of the specification the model was compiled from (the scenario's edits, the friction
+        attached)."""
+        with dispatcher.compiling():  # copying compiles nothing, but a Python callback must not run meanwhile
+            return self._spec.copy()
 
     def mjcf_xml(self) -> str:
         """The MJCF of the model as compiled (the shipped file with the scenario's edits and the friction
@@ -430,7 +348,7 @@ class Plant:
     def close(self) -> None:
         """Release the model from the friction dispatcher (:meth:`open` takes it back)."""
         if self._open:
-            dispatcher.unregister(self.model)
+            self.attachment.close(self.model)
             self._open = False
 
     def __enter__(self):
@@ -440,11 +358,3 @@ class Plant:
     def __exit__(self, *exc):
         """Release the plant's friction (:meth:`close`)."""
         self.close()
-
-
-def _in_joint_units(unit: str, joint: Joint) -> str:
-    """A law's ``"N or N·m"``-style unit resolved for ``joint`` (slide: the first, hinge: the second)."""
-    if " or " not in unit:
-        return unit
-    first, second = unit.split(" or ", 1)
-    return first if joint.kind == "slide" else second

@@ -143,7 +143,7 @@ class DCMotor(Plant):
         p = self.params
         if p.ripple_amplitude == 0.0:
             return []
-        return [(self._dof, self._q, p.ripple_amplitude, p.ripple_periods, p.ripple_phase)]
+        return [("rotor_hinge", p.ripple_amplitude, p.ripple_periods, p.ripple_phase)]
 
     def true_state(self) -> dict[str, float]:
         d = self.data
