@@ -44,6 +44,8 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """The ``mjfriction`` command line: parse ``argv`` (default: the process's), run the subcommand, return its exit
+    status (2 and one line for a bad input; 1 and one line when interrupted by SIGINT or SIGTERM)."""
     import importlib
 
     from .run.stopping import StopFlag, signals_raise

@@ -55,12 +55,19 @@ def test_a_taken_plugin_name_is_refused():
 
 
 def test_readme_is_a_front_door():
-    """Under 12 KB; its minimal scenario validates and runs (exact compensation aside: the over-compensated
-    servo limit-cycles, as P0 says); every shipped scenario and sweep is in its table; every relative link
-    of the README and the docs pages resolves."""
+    """Under 10 KB, its first screen (up to the quick start) what the testbed is for; no timing or score in
+    its prose (they live in docs/benchmarks.md and the pages they belong to, measured and dated: the README
+    carried 27 of them, each figure update a README edit); every shipped scenario and sweep is in its
+    table; every relative link of the README and the docs pages resolves. Mutation caught: a fit's MAE or a
+    speed ratio written into the README again."""
     readme = ROOT / "README.md"
-    assert readme.stat().st_size < 12 * 1024, readme.stat().st_size
+    assert readme.stat().st_size < 10 * 1024, readme.stat().st_size
     text = readme.read_text(encoding="utf-8")
+    first = text.split("## Quick start", 1)[0]
+    assert len(first.splitlines()) <= 25 and "MuJoCo testbed for friction" in first
+    prose = re.sub(r"`[^`\n]*`", "", re.sub(r"```.*?```", "", text, flags=re.S))  # code is no figure
+    figures = re.findall(r"\b\d+\.\d{2,}\b|\b\d+(?:\.\d+)?\s?(?:ms|min|minutes|seconds|s)\b(?![-.\w])|\b0\.\d+ rad\b", prose)
+    assert figures == [], figures
     from mjfriction.paths import scenarios_dir
 
     for f in scenarios_dir().glob("*.toml"):
@@ -271,7 +278,7 @@ def test_every_subcommand_the_docs_name_exists():
     named = set()
     for page in [root / "README.md", *sorted((root / "docs").glob("*.md"))]:
         text = page.read_text(encoding="utf-8")
-        prose = re.sub(r"```.*?```", "", text, flags=re.S)
+        prose = re.sub(r"`[^`\n]*`", "", re.sub(r"```.*?```", "", text, flags=re.S))  # code is no figure
         code = re.findall(r"```.*?```", text, re.S) + re.findall(r"`[^`\n]+`", prose)
         for block in code:  # commands as written to be typed: in code blocks and code spans, not Python imports
             for line in block.splitlines():

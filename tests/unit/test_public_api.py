@@ -18,7 +18,7 @@ MODULES = ["run/runner.py", "run/scenario.py", "registry.py", "plugins.py", "eng
            "controllers/base.py", "observers/base.py", "friction/base.py", "identification/logs.py",
            "identification/model.py", "identification/evaluate.py", "identification/fit.py",
            "identification/crossval.py", "sweep/driver.py", "sweep/spec.py", "reporting/reproduction.py",
-           "analysis/metrics.py"]
+           "analysis/metrics.py", "plants/attachment.py", "commands/docs.py", "export/robot.py", "export/scenario.py"]
 """The modules of the public API (docs/api.md, docs/extend.md, docs/identification.md)."""
 
 ENTRY_POINTS = [
@@ -82,3 +82,54 @@ def test_every_parameter_of_an_entry_point_is_documented(target):
     params = [p for p in inspect.signature(fn).parameters if p not in ("self", "cls")]
     missing = [p for p in params if p not in _documented(doc or "")]
     assert not missing, f"{target}: parameters without a line in the docstring's Parameters section: {missing}"
+
+
+def _undocumented(root: Path) -> list[str]:
+    """Every public function or method with parameters under ``root`` that has no docstring of its own or
+    inherited (an override of a documented base method reads the base's, as ``inspect.getdoc`` does)."""
+    import ast
+
+    out = []
+    for path in sorted(root.rglob("*.py")):
+        rel = path.relative_to(root.parent).with_suffix("")
+        module = ".".join(rel.parts[:-1] if rel.name == "__init__" else rel.parts)
+
+        def visit(node, cls=None, private=False, module=module, path=path):
+            for n in ast.iter_child_nodes(node):
+                if isinstance(n, ast.ClassDef):
+                    visit(n, n.name, private or n.name.startswith("_"))
+                if not isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef)) or n.name.startswith("_") or private:
+                    continue
+                a = n.args
+                if not [x for x in a.posonlyargs + a.args + a.kwonlyargs if x.arg not in ("self", "cls")] \
+                        and not a.vararg and not a.kwarg:
+                    continue
+                if ast.get_docstring(n) is not None:
+                    continue
+                if cls is not None and inspect.getdoc(getattr(getattr(importlib.import_module(module), cls), n.name)):
+                    continue
+                out.append(f"{path.relative_to(root.parent)}:{n.lineno} {cls + '.' if cls else ''}{n.name}")
+        visit(ast.parse(path.read_text(encoding="utf-8")))
+    return out
+
+
+def test_every_public_function_with_parameters_is_documented():
+    """The whole package, not only the API modules: a public function or method that takes parameters says
+    what it does with them (99 had no docstring of their own, 34 none inherited either). Mutation caught: a
+    new public function without its docstring."""
+    assert _undocumented(ROOT / "src" / "mjfriction") == []
+
+
+def test_the_docstring_check_sees_a_missing_one(tmp_path):
+    pkg = tmp_path / "docprobe_pkg"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "m.py").write_text('class Base:\n    def f(self, x):\n        """Doc."""\n\n'
+                              'class Child(Base):\n    def f(self, x):\n        return x\n\n'
+                              '    def g(self, y):\n        return y\n\n'
+                              'def h(z):\n    return z\n\ndef _private(z):\n    return z\n')
+    sys.path.insert(0, str(tmp_path))
+    try:
+        assert _undocumented(pkg) == ["docprobe_pkg/m.py:9 Child.g", "docprobe_pkg/m.py:12 h"]
+    finally:
+        sys.path.remove(str(tmp_path))

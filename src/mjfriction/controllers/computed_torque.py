@@ -69,6 +69,7 @@ class ComputedTorqueParams:
                                    doc="static friction the dither amplitude refers to")
 
     def validate(self, prefix: str) -> None:
+        """Refuse ``gains = 'given'`` without positive ``kp`` and ``kd`` (``prefix``: the table's key in messages)."""
         if self.gains == "given" and not (self.kp > 0 and self.kd > 0):
             raise ConfigError(f"{prefix}.kp", "positive kp and kd when gains = 'given' (the defaults are 0: the "
                               "loop would run open)", got=self.kp, has_got=True, also=(f"{prefix}.kd",

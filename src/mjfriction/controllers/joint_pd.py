@@ -39,6 +39,7 @@ class JointPDParams:
                                   source="assumed: 0, a PD", doc="integral gains")
 
     def validate(self, prefix: str) -> None:
+        """Refuse an empty gain array (``prefix``: the table's key in messages)."""
         for name in ("kp", "kd", "ki"):
             if not getattr(self, name):
                 raise ConfigError(f"{prefix}.{name}", "an array of at least one gain")

@@ -68,6 +68,8 @@ class StateFeedbackParams:
                                 doc="cut-off of the first-order position prefilter (0: raw differences)")
 
     def validate(self, prefix: str) -> None:
+        """Refuse a design without what it needs: gains for ``given``, stable poles for ``place`` (``prefix``: the
+        table's key in messages)."""
         if self.gains == "given" and not self.k:
             raise ConfigError(f"{prefix}.k", "one gain per state when gains = 'given'")
         if self.gains == "place" and not all(p < 0 for p in self.poles):

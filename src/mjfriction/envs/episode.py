@@ -14,6 +14,8 @@ class PlantPhysics(dm_mujoco.Physics):
 
     @classmethod
     def from_plant(cls, plant):
+        """dm_control's Physics over ``plant``'s compiled model, stepping the plant's friction with dm_control's
+        MjData."""
         physics = cls.from_model(dm_mujoco.wrapper.MjModel(plant.model))
         physics.plant = plant
         plant.use_data(physics.data._data)  # the compiled friction callback finds the model by this MjData

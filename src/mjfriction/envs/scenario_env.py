@@ -43,6 +43,7 @@ class ScenarioPhysics(PlantPhysics):
 
     @classmethod
     def from_plant(cls, plant) -> ScenarioPhysics:
+        """The Physics over ``plant``, the plant reading dm_control's MjData from now on (its sensors and readout)."""
         physics = super().from_plant(plant)
         plant.data = physics.data._data
         return physics

@@ -59,7 +59,6 @@ def read_servo(params, *, kp: float, period: float, vin: float | None = None, ac
     the option (``--kp``, ``--period``, ``--vin``): a gain or period that is not a finite number of its range,
     a constant outside the bench's declared range, a law without a kernel, a latency that is not a whole number
     of periods."""
-
     kp = _number(kp, "--kp", "the firmware gain the servo runs at (a finite number >= 0)")
     period = _number(period, "--period", "the firmware's sample period (a finite number of s > 0)", positive=True)
     if vin is not None:

@@ -54,14 +54,20 @@ class StickLaw(Protocol):
     """What the stick solve (:func:`~.stick.solve_stick`) asks of a law: every
     :class:`~.base.FrictionLaw` is one (declared here so that the solve needs no import of the base class)."""
 
-    def step(self, v: float, state, ctx, h: float) -> tuple[float, tuple[float, ...]]: ...
+    def step(self, v: float, state, ctx, h: float) -> tuple[float, tuple[float, ...]]:
+        """The force at velocity ``v`` and the internal ``state`` after a step ``h`` (``ctx``: the joint's
+        stick context; :meth:`mjfriction.friction.base.FrictionLaw.step`)."""
 
-    def role(self, v: float, state) -> str: ...
+    def role(self, v: float, state) -> str:
+        """``FREE``, ``HELD`` or ``SLIDING`` at the start of a step, at ``v`` and ``state``."""
 
-    def hold_limit(self, s: float) -> float: ...
+    def hold_limit(self, s: float) -> float:
+        """Largest force that holds the joint at rest against an applied force of direction ``s``."""
 
-    def breakaway_force(self, s: float) -> tuple[float, tuple[float, ...]]: ...
+    def breakaway_force(self, s: float) -> tuple[float, tuple[float, ...]]:
+        """Force and state of a held joint that breaks away in direction ``s``."""
 
-    def slide(self, v: float) -> tuple[float, tuple[float, ...]]: ...
+    def slide(self, v: float) -> tuple[float, tuple[float, ...]]:
+        """Force and state of a joint sliding at ``v`` that is not stopped in this step."""
 
     def held_state(self) -> tuple[float, ...]: ...

@@ -13,6 +13,7 @@ __all__ = ["configure", "run"]
 
 
 def configure(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``mjfriction identify`` and its subcommands (``p``: the subcommand's parser)."""
     sub = p.add_subparsers(dest="identify_command", required=True)
     sub.add_parser("actuators", help="list the actuator descriptions (firmware and motor as data) with their sources",
                    description="List the shipped actuator descriptions (models/servo_pendulum/actuators/*.toml): "
@@ -109,6 +110,7 @@ def _select(logs, masses, trajectories):
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``mjfriction identify <command>`` with the parsed ``args``; returns the exit status."""
     from ..actuators.description import find
     from .choice import choose_description, override_note
     from .logs import read_logs

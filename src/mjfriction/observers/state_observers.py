@@ -154,6 +154,7 @@ class FullOrderParams:
                         doc="velocity band inside which the compensation is linear, fc*v/band (a boundary layer)")
 
     def validate(self, prefix: str) -> None:
+        """Refuse poles that are not distinct and negative (``prefix``: the table's key in messages)."""
         if not all(p < 0 for p in self.poles) or len(set(self.poles)) != len(self.poles):
             raise ConfigError(f"{prefix}.poles", "distinct negative poles", got=list(self.poles), has_got=True)
 

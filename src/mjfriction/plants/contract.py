@@ -113,6 +113,7 @@ class Contract:
     friction_joints: tuple[str, ...]  # joints that may carry friction
 
     def joint(self, name: str) -> Joint:
+        """The declared joint ``name`` (StopIteration where the plant has none)."""
         return next(j for j in self.joints if j.name == name)
 
     @property

@@ -105,6 +105,7 @@ class PendulumParams:
     th2_0: float = param(0.0, unit="rad", source="P2 section III.C", doc="initial upper link angle (absolute)")
 
     def validate(self, prefix: str) -> None:
+        """Refuse a cart start outside the rail's stops (``prefix``: the table's key in messages)."""
         half = self.rail_length / 2 - _CART_HALF
         if abs(self.x0) >= half:
             raise ConfigError(f"{prefix}.x0", f"a cart position inside the stops (|x0| < {half:g} m)", got=self.x0,

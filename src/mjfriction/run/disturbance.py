@@ -38,6 +38,7 @@ class DisturbanceParams:
                                          doc="direction of the force")
 
     def validate(self, prefix: str) -> None:
+        """Refuse a disturbance without a body or with a zero direction (``prefix``: the table's key in messages)."""
         if not self.body:
             raise ConfigError(f"{prefix}.body", "the name of a body of the model")
         if len(self.direction) != 3 or not any(self.direction):

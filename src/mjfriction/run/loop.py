@@ -74,6 +74,9 @@ class LoopSettings:
     )
 
     def validate(self, prefix: str) -> None:
+        """Refuse a run of more than ``max_steps`` physics steps or ``max_samples`` logged samples, and a period
+        that is not a whole multiple of the one below it: the control period (and its input delay) of the
+        physics step, the log period and the duration of the control period (``prefix``: the table's key)."""
         steps = self.duration / self.physics_dt
         if not math.isfinite(steps) or steps > self.max_steps:
             raise ConfigError(f"{prefix}.duration", f"at most {prefix}.max_steps = {self.max_steps} physics steps "

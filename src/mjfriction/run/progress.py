@@ -76,6 +76,7 @@ class Progress:
                 self._next_line += 1
 
     def update(self, k: int = 1, postfix: str | None = None) -> None:
+        """Advance the count by ``k`` and show ``postfix`` beside it."""
         self.set(self.n + k, postfix)
 
     def _line(self) -> None:

@@ -119,6 +119,9 @@ class Recorder:
             s.open(self.units, self.columns, self.metadata)
 
     def sample(self, t, plant, true, y, r, u, est) -> None:
+        """Record one sample at time ``t``: the ``plant``'s readout, the ``true`` signals, the measurements ``y``, the
+        reference ``r``, the commands ``u`` (and the ones MuJoCo applies, clamped) and the observer's estimate
+        ``est``."""
         g = self._getters
         row = (t, *g[0](true), *g[1](y), *g[2](r), *g[3](u), *g[4](est or {}),
                *((min(max(u[n], lo), hi) for n, lo, hi in self._applied) if self._applied else ()))  # MuJoCo's clamp

@@ -120,6 +120,8 @@ REFERENCES = {c.name: c for c in (Ramp, Hold, Sine, Step, Move)}
 
 
 def make_reference(table, prefix: str = "reference") -> Reference:
+    """The reference a scenario's ``[reference]`` ``table`` describes (default: hold); a bad key is a ConfigError on
+    ``prefix``."""
     table = dict(table or {"type": "hold"})
     kind = table.get("type", "hold")
     if kind not in REFERENCES:

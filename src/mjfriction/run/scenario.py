@@ -129,6 +129,8 @@ class Study:
     label: str = param("", unit="", source="scenario", doc="legend label, '{}' is replaced by the value")
 
     def validate(self, prefix: str) -> None:
+        """Refuse a study without a key and values, or of a key it cannot vary (``prefix``: the table's key in
+        messages)."""
         if not self.key or not self.values:
             raise ConfigError(f"{prefix}.key", "a key and a non-empty array of values")
         if self.key.split(".")[0] in ("study", "scenario", "outputs"):

@@ -248,15 +248,18 @@ class WorkerSink:
         self._attachments = attachments
 
     def open(self, units, columns, metadata=None) -> None:
+        """Open the file in the worker process with the run's ``units``, ``columns`` and ``metadata``."""
         self._worker._holds_record = False
         self._worker._sink(("sink.open", str(self.path), self.flush_every, self._attachments, units, columns,
                             metadata), wait_for=None)
 
     def write_block(self, rows) -> None:
+        """Hand a block of ``rows`` to the worker process."""
         self._worker._wait(0)  # the previous block (and the opening) taken and written
         self._worker._sink(("sink.block", rows), wait_for=None)
 
     def finish(self, run=None) -> None:
+        """Finish the file in the worker process with the ``run``'s outcome."""
         self._worker._sink(("sink.finish", run), wait_for=0)
         self._worker._holds_record = True
 

@@ -48,6 +48,7 @@ class Executor:
     workers = 1
 
     def run(self, tasks: Iterable[Task], stop=None) -> Iterator[dict]:
+        """Run ``tasks`` and yield each result row as it finishes (``stop``: a flag that ends the run early)."""
         raise NotImplementedError
 
     def close(self) -> None:
@@ -129,6 +130,8 @@ class LocalExecutor(Executor):
         self._pool = self._new_pool()
 
     def run(self, tasks: Iterable[Task], stop=None) -> Iterator[dict]:
+        """Run ``tasks`` in worker processes, yielding each result row as it finishes (``stop``: a flag that ends the
+        run early)."""
         pending = deque(tasks)
         suspects: deque[Task] = deque()
         inflight: dict = {}
@@ -199,6 +202,8 @@ class RayExecutor(Executor):
         self._refs: list = []
 
     def run(self, tasks: Iterable[Task], stop=None) -> Iterator[dict]:
+        """Run ``tasks`` on the Ray cluster, yielding each result row as it finishes (``stop``: a flag that ends the run
+        early)."""
         ray = self._ray
         pending = list(tasks)[::-1]
         inflight = self.workers * 2

@@ -122,6 +122,7 @@ class ResultsFile:
         self.rows = _rows_of(_lines(data), self.cols, self.path)
 
     def append(self, row: dict) -> None:
+        """Append ``row`` to the table and flush it to disk (a sweep cut off keeps every finished row)."""
         self._w.writerow([_cell(row.get(c)) for c in self.cols])
         self._f.flush()
         os.fsync(self._f.fileno())

@@ -195,6 +195,8 @@ def _sorted_eig(A):
 
 
 def main(argv=None) -> int:
+    """``python -m mjfriction.papers.p2.identification``: fit the pendulum's parameters to P2's printed A and B
+    (``argv``: the arguments); returns the exit status."""
     ap = argparse.ArgumentParser(prog="python -m mjfriction.papers.p2.identification",
                                  description="Fit the pendulum's parameters to P2's printed A and B and compare "
                                  "the compiled model's linearisation with them.")

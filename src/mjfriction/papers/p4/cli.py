@@ -11,6 +11,7 @@ __all__ = ["configure", "run"]
 
 
 def configure(cc) -> None:
+    """The arguments of ``mjfriction crosscheck`` (``cc``: its parser)."""
     cc.add_argument("scenario", nargs="?", default=None,
                     help="a P4 scenario with LuGre friction (default scenarios/p4_pid.toml)")
     cc.add_argument("--duration", type=float, help="seconds of input to replay (default: the scenario's duration)")
@@ -25,6 +26,7 @@ def configure(cc) -> None:
                   "native dcmotor actuator with cogging and lugre; write crosscheck.csv/.md/.png.",
                   configure=configure)
 def run(args) -> int:
+    """Run ``mjfriction crosscheck`` with the parsed ``args``; returns the exit status."""
     from ...paths import scenarios_dir
     from ...run.scenario import load_scenario
     from .crosscheck import crosscheck, write_crosscheck
@@ -64,6 +66,7 @@ registry.reproductions.register(
 
 
 def configure_calibrate(p) -> None:
+    """The arguments of ``mjfriction p4-calibrate`` (``p``: its parser)."""
     p.add_argument("--out", help="output folder (default runs/p4_calibration)")
     p.add_argument("--budget", type=int, default=104,
                    help="candidates to evaluate, rounded up to whole generations of 8 (default 104; 19 runs each)")
@@ -77,6 +80,7 @@ def configure_calibrate(p) -> None:
                   "'Calibration'); write calibration.json/.md/.csv and history.csv.",
                   configure=configure_calibrate)
 def run_calibrate(args) -> int:
+    """Run ``mjfriction p4-calibrate`` with the parsed ``args``; returns the exit status."""
     import sys
 
     from .calibration import calibrate
