@@ -66,7 +66,8 @@ def test_readme_is_a_front_door():
     first = text.split("## Quick start", 1)[0]
     assert len(first.splitlines()) <= 25 and "MuJoCo testbed for friction" in first
     prose = re.sub(r"`[^`\n]*`", "", re.sub(r"```.*?```", "", text, flags=re.S))  # code is no figure
-    figures = re.findall(r"\b\d+\.\d{2,}\b|\b\d+(?:\.\d+)?\s?(?:ms|min|minutes|seconds|s)\b(?![-.\w])|\b0\.\d+ rad\b", prose)
+    figure = r"\b\d+\.\d{2,}\b|\b\d+(?:\.\d+)?\s?(?:ms|min|minutes|seconds|s)\b(?![-.\w])|\b0\.\d+ rad\b"
+    figures = re.findall(figure, prose)
     assert figures == [], figures
     from mjfriction.paths import scenarios_dir
 
