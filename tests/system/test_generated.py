@@ -46,16 +46,22 @@ def test_the_check_names_a_stale_file_and_the_writer_mends_it(tmp_path, capsys):
     page = docs / "laws.md"
     page.write_text("# Laws\n<!-- generated: laws -->\nold\n<!-- /generated -->\n<!-- generated: report x/y.md -->\n"
                     "kept\n<!-- /generated -->\n", encoding="utf-8")
-    files = generated_files(docs)
+    files = generated_files(docs, code=False)
     assert page in files and "| `lugre` |" in files[page] and "kept" in files[page]
-    assert page in regenerate(docs, check=True) and "old" in page.read_text("utf-8")
+    assert page in regenerate(docs, check=True, code=False) and "old" in page.read_text("utf-8")
     (tmp_path / "x").mkdir()
     (tmp_path / "x" / "y.md").write_text("# y\n\n| a |\n|---|\n| 1 |\n", encoding="utf-8")
-    text = generated_files(docs, report=tmp_path)[page]
+    text = generated_files(docs, report=tmp_path, code=False)[page]
     assert "| 1 |" in text and "kept" not in text
+    (docs / "x_fig.png").write_bytes(b"old")
+    (tmp_path / "x-report").mkdir()
+    (tmp_path / "x-report" / "fig.png").write_bytes(b"new")
+    assert regenerate(docs, report=tmp_path, check=True, code=False) == [page, docs / "x_fig.png"]  # a reproduction's figure
+    assert (docs / "x_fig.png").read_bytes() == b"old" and regenerate(docs, report=tmp_path, code=False)
+    assert (docs / "x_fig.png").read_bytes() == b"new" and regenerate(docs, report=tmp_path, check=True, code=False) == []
     page.write_text("<!-- generated: lawz -->\n<!-- /generated -->\n", encoding="utf-8")
     with pytest.raises(ValueError, match="unknown key 'lawz'"):
-        generated_files(docs)
+        generated_files(docs, code=False)
 
 
 def test_the_command_checks_and_says_current(capsys):

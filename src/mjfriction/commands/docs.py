@@ -7,6 +7,8 @@ What it writes:
   ``KEY`` one of :func:`sections` (the scenario schema, the plants' contracts, the metrics, the friction
   laws, the Gymnasium ids) or ``report NAME/FILE.md``: a reproduction's tables, quoted from a full report
   folder (``--report DIR``; ``mjfriction report --update-docs`` passes its own);
+* with ``--report DIR``, the docs' figures that a reproduction draws: ``docs/<paper>_<figure>.png`` is the
+  report's ``<paper>-report/<figure>.png`` (:func:`report_figures`);
 * every plugin package's index of what it registers (:func:`mjfriction.registry.index_text`);
 * the engine plugin's parameter tables, ``engine/generated/params.h``
   (:func:`mjfriction.export.plugin_tables.header_text`).
@@ -25,7 +27,7 @@ from .. import registry
 from ..errors import ConfigError
 from ..paths import repo_docs_dir
 
-__all__ = ["MARKER", "sections", "generated_files", "regenerate", "docs_section"]
+__all__ = ["MARKER", "sections", "generated_files", "regenerate", "docs_section", "report_figures"]
 
 MARKER = re.compile(r"(<!-- generated: (?P<key>[^>]+?) -->\n)(?P<body>.*?)(<!-- /generated -->)", re.S)
 """A generated section of a docs page: ``<!-- generated: KEY -->`` ... ``<!-- /generated -->``."""
@@ -71,9 +73,22 @@ def _page(text: str, made: dict[str, str], report: Path | None, where: str) -> s
     return MARKER.sub(sub, text)
 
 
-def generated_files(docs_dir: Path, report: Path | None = None) -> dict[Path, str]:
-    """Every generated file of the checkout whose ``docs/`` is ``docs_dir`` and the text its generator gives
-    now (the docs pages with a marked section, the plugins' indexes, ``params.h``)."""
+def report_figures(docs_dir: Path, report: Path) -> dict[Path, Path]:
+    """The docs' figures a reproduction of ``report`` draws: ``docs/<paper>_<figure>.png`` -> the report's
+    ``<paper>-report/<figure>.png`` (the figures of sweeps and scenarios are made by their own commands)."""
+    out = {}
+    for png in sorted(docs_dir.glob("*.png")):
+        paper, _, figure = png.stem.partition("_")
+        src = report / f"{paper}-report" / f"{figure}.png"
+        if figure and src.is_file():
+            out[png] = src
+    return out
+
+
+def generated_files(docs_dir: Path, report: Path | None = None, code: bool = True) -> dict[Path, str | bytes]:
+    """Every generated file of the checkout whose ``docs/`` is ``docs_dir`` and what its generator gives now
+    (the docs pages with a marked section, the plugins' indexes, ``params.h``; with ``report`` the figures of
+    :func:`report_figures`, as bytes; ``code``: the files under ``src/`` too, the indexes and the header)."""
     from ..export.plugin_tables import HEADER, header_text
 
     made = {k: fn() for k, fn in sections().items()}
@@ -83,23 +98,27 @@ def generated_files(docs_dir: Path, report: Path | None = None) -> dict[Path, st
         if MARKER.search(text):
             out[page] = _page(text, made, report, str(page))
     root = Path(registry.__file__).parent
-    for plugin, module in registry._plugins().items():
+    for plugin, module in registry._plugins().items() if code else ():
         where = registry._index_file(module)
         if where.is_relative_to(root):
             out[where] = registry.index_text(plugin)
-    out[HEADER] = header_text()
+    if code:
+        out[HEADER] = header_text()
+    if report is not None:
+        out.update({png: src.read_bytes() for png, src in report_figures(docs_dir, report).items()})
     return out
 
 
-def regenerate(docs_dir: Path, report: Path | None = None, check: bool = False) -> list[Path]:
-    """Rewrite every generated file that differs from its generator (``check``: write nothing); returns those
-    files."""
+def regenerate(docs_dir: Path, report: Path | None = None, check: bool = False, code: bool = True) -> list[Path]:
+    """Rewrite every generated file that differs from its generator (``check``: write nothing; ``code``: the
+    files under ``src/`` too, :func:`generated_files`); returns those files."""
     stale = []
-    for path, text in generated_files(Path(docs_dir), report).items():
-        if not path.is_file() or path.read_text(encoding="utf-8") != text:
+    for path, made in generated_files(Path(docs_dir), report, code).items():
+        data = made if isinstance(made, bytes) else made.encode("utf-8")
+        if not path.is_file() or path.read_bytes() != data:
             stale.append(path)
             if not check:
-                path.write_text(text, encoding="utf-8")
+                path.write_bytes(data)
     return stale
 
 
@@ -107,14 +126,15 @@ def configure_docs(p: argparse.ArgumentParser) -> None:
     """The arguments of ``mjfriction docs``."""
     p.add_argument("--check", action="store_true", help="write nothing; name the stale files and exit 1")
     p.add_argument("--report", metavar="DIR", help="a full report folder (mjfriction report) whose tables the "
-                   "pages quote (<!-- generated: report NAME/FILE.md --> sections; without it they are kept)")
+                   "pages quote (<!-- generated: report NAME/FILE.md --> sections) and whose figures they show "
+                   "(docs/<paper>_<figure>.png); without it they are kept")
 
 
 @registry.commands.register(
     name="docs", help="rewrite every generated docs table, plugin index and plugin header from the code",
     description="Rewrite the generated sections of the docs pages (<!-- generated: KEY --> ... <!-- /generated "
     "-->: the scenario schema, the plants' contracts, the metrics, the friction laws, the Gymnasium ids, and with "
-    "--report DIR the reproductions' tables), every plugin package's index.toml and the engine plugin's "
+    "--report DIR the reproductions' tables and figures), every plugin package's index.toml and the engine plugin's "
     "generated/params.h from the code; --check names the stale ones and exits 1.",
     configure=configure_docs)
 def cmd_docs(args) -> int:
