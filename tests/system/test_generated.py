@@ -56,9 +56,11 @@ def test_the_check_names_a_stale_file_and_the_writer_mends_it(tmp_path, capsys):
     (docs / "x_fig.png").write_bytes(b"old")
     (tmp_path / "x-report").mkdir()
     (tmp_path / "x-report" / "fig.png").write_bytes(b"new")
-    assert regenerate(docs, report=tmp_path, check=True, code=False) == [page, docs / "x_fig.png"]  # a reproduction's figure
+    stale = regenerate(docs, report=tmp_path, check=True, code=False)
+    assert stale == [page, docs / "x_fig.png"]  # a reproduction's figure too
     assert (docs / "x_fig.png").read_bytes() == b"old" and regenerate(docs, report=tmp_path, code=False)
-    assert (docs / "x_fig.png").read_bytes() == b"new" and regenerate(docs, report=tmp_path, check=True, code=False) == []
+    assert (docs / "x_fig.png").read_bytes() == b"new"
+    assert regenerate(docs, report=tmp_path, check=True, code=False) == []
     page.write_text("<!-- generated: lawz -->\n<!-- /generated -->\n", encoding="utf-8")
     with pytest.raises(ValueError, match="unknown key 'lawz'"):
         generated_files(docs, code=False)
