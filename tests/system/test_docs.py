@@ -24,6 +24,9 @@ def test_api_page_examples_run_in_order(tmp_path, monkeypatch):
     blocks = _python_blocks(DOCS / "api.md")
     assert len(blocks) >= 6
     monkeypatch.chdir(tmp_path)
+    from mjfriction import registry
+
+    registry.load_entry_points()  # the shipped parts in, so that what is restored has them
     saved = (dict(LAWS.entries), dict(CONTROLLERS.entries), dict(OBSERVERS.entries))
     ns: dict = {"__name__": "docs_api"}
     try:
@@ -304,6 +307,9 @@ def test_extend_page_is_a_newcomers_first_hour_that_runs(tmp_path, monkeypatch):
     text = (DOCS / "extend.md").read_text(encoding="utf-8")
     blocks = re.findall(r"```(python|toml|xml)\n(.*?)```", text, flags=re.S)
     monkeypatch.chdir(tmp_path)
+    from mjfriction import registry
+
+    registry.load_entry_points()  # the shipped parts in, so that what is restored has them
     saved = (dict(LAWS.entries), dict(CONTROLLERS.entries), dict(OBSERVERS.entries))
     ns: dict = {"__name__": "docs_extend"}
     files, ran = [], 0

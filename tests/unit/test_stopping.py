@@ -20,6 +20,7 @@ def test_a_signal_inside_an_import_is_delivered_once_the_import_is_done(tmp_path
         f"import signal\nsignal.raise_signal({int(sig)})\ndone = True\n", encoding="utf-8")
     monkeypatch.syspath_prepend(str(tmp_path))
     imported = False
+    before = signal.getsignal(signal.SIGINT)  # Python's default, or SIG_IGN in a process started in the background
     with pytest.raises(Interrupted) as e:
         with signals_raise():
             imported = importlib.import_module("mjf_signal_probe").done  # the import ran to its end
@@ -28,7 +29,7 @@ def test_a_signal_inside_an_import_is_delivered_once_the_import_is_done(tmp_path
                 time.sleep(0.005)
     assert imported and e.value.signal_name == signal.Signals(sig).name
     sys.modules.pop("mjf_signal_probe", None)
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert signal.getsignal(signal.SIGINT) is before  # the handler the process had, restored
 
 
 def test_a_signal_outside_an_import_raises_at_once():
