@@ -28,12 +28,10 @@ def main(argv: list[str]) -> int:
           f"imports against the layer table {len(climbs)}")
     for line in climbs:
         print(f"  {line}")
-    if src == ROOT / "src" / "mjfriction":  # the docstring count imports the package: this checkout's only
-        api = _load("house_api", ROOT / "tests" / "unit" / "test_public_api.py")
-        missing = api._undocumented(src)
-        print(f"public functions with parameters and no docstring: {len(missing)}")
-        for line in missing:
-            print(f"  {line}")
+    missing = _load("house_api", ROOT / "tests" / "unit" / "test_public_api.py")._undocumented(src)
+    print(f"public functions with parameters and no docstring of their own: {len(missing)}")
+    for line in missing:
+        print(f"  {line}")
     return 0
 
 

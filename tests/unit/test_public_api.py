@@ -85,16 +85,14 @@ def test_every_parameter_of_an_entry_point_is_documented(target):
 
 
 def _undocumented(root: Path) -> list[str]:
-    """Every public function or method with parameters under ``root`` that has no docstring of its own or
-    inherited (an override of a documented base method reads the base's, as ``inspect.getdoc`` does)."""
+    """Every public function or method with parameters under ``root`` that has no docstring of its own (an
+    override says what it does beyond its base: the formula, the paper's equation)."""
     import ast
 
     out = []
     for path in sorted(root.rglob("*.py")):
-        rel = path.relative_to(root.parent).with_suffix("")
-        module = ".".join(rel.parts[:-1] if rel.name == "__init__" else rel.parts)
 
-        def visit(node, cls=None, private=False, module=module, path=path):
+        def visit(node, cls=None, private=False, path=path):
             for n in ast.iter_child_nodes(node):
                 if isinstance(n, ast.ClassDef):
                     visit(n, n.name, private or n.name.startswith("_"))
@@ -106,8 +104,6 @@ def _undocumented(root: Path) -> list[str]:
                     continue
                 if ast.get_docstring(n) is not None:
                     continue
-                if cls is not None and inspect.getdoc(getattr(getattr(importlib.import_module(module), cls), n.name)):
-                    continue
                 out.append(f"{path.relative_to(root.parent)}:{n.lineno} {cls + '.' if cls else ''}{n.name}")
         visit(ast.parse(path.read_text(encoding="utf-8")))
     return out
@@ -115,8 +111,9 @@ def _undocumented(root: Path) -> list[str]:
 
 def test_every_public_function_with_parameters_is_documented():
     """The whole package, not only the API modules: a public function or method that takes parameters says
-    what it does with them (99 had no docstring of their own, 34 none inherited either). Mutation caught: a
-    new public function without its docstring."""
+    what it does with them (99 had no docstring of their own: the laws' forces without their equations, the
+    controllers' and observers' steps, the validate methods, the CLI entry points). Mutation caught: a new
+    public function, or an override, without its docstring."""
     assert _undocumented(ROOT / "src" / "mjfriction") == []
 
 
@@ -126,10 +123,6 @@ def test_the_docstring_check_sees_a_missing_one(tmp_path):
     (pkg / "__init__.py").write_text("")
     (pkg / "m.py").write_text('class Base:\n    def f(self, x):\n        """Doc."""\n\n'
                               'class Child(Base):\n    def f(self, x):\n        return x\n\n'
-                              '    def g(self, y):\n        return y\n\n'
+                              '    def g(self):\n        return 1\n\n'
                               'def h(z):\n    return z\n\ndef _private(z):\n    return z\n')
-    sys.path.insert(0, str(tmp_path))
-    try:
-        assert _undocumented(pkg) == ["docprobe_pkg/m.py:9 Child.g", "docprobe_pkg/m.py:12 h"]
-    finally:
-        sys.path.remove(str(tmp_path))
+    assert _undocumented(pkg) == ["docprobe_pkg/m.py:6 Child.f", "docprobe_pkg/m.py:12 h"]

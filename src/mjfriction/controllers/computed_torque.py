@@ -125,6 +125,9 @@ class ComputedTorque(Controller):
         self.integral = 0.0
 
     def step(self, t, y, r, estimate):
+        """P4 eq. 7 at ``t``: ``u = (v + c1 thd)/c3`` with ``v = kp e + kd de/dt + ki int(e)`` (and the reference's
+        acceleration fed forward) on the measured ``y`` against ``r``, plus ``(c2/c3) F_hat`` of the ``estimate``,
+        clamping anti-windup and the dither's square wave."""
         c, p = self.c, self.p
         e = r["x_d"] - y["x"]
         v = self.kp * e + self.kd * (r["v_d"] - y["v"]) + self.ki * self.integral

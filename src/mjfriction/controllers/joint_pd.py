@@ -77,6 +77,8 @@ class JointPD(Controller):
         self.integral = [0.0] * len(self.coords)
 
     def step(self, t, y, r, estimate):
+        """Each tracked joint's command ``kp e + kd de/dt + ki int(e)`` from its measured ``y`` against the reference
+        ``r`` (Hutchinson & Vidyasagar eq. 8.11); an observer's ``estimate`` is not used."""
         u = {name: 0.0 for name in self.command_units}
         kp, kd, ki = self.gains["kp"], self.gains["kd"], self.gains["ki"]
         for i, c in enumerate(self.coords):

@@ -86,6 +86,8 @@ class KarnoppServo(Controller):
         self.xf = None
 
     def step(self, t, y, r, estimate):
+        """P0's servo force at ``t``: design 1's PD or design 2's prefilter and derivative loop (P0 eqs. 4, 8-11) on the
+        measured ``y`` and reference ``r``, plus the compensator's ``estimate``."""
         p = self.p
         ref = r.get("x_d", 0.0)
         if p.design == "pd":  # design 1: F = C1 (r - C2 y) = m wn^2 (r - y - (2 zeta/wn) y_dot)

@@ -39,6 +39,8 @@ class Setpoint(Controller):
         self.others = float(params.others)
 
     def step(self, t, y, r, estimate):
+        """Each tracked coordinate's command is its reference in ``r`` (a set-point for a plant with its own loop, the
+        servo's firmware); the other commands ``others``."""
         u = {name: self.others for name in self.command_units}
         for c in self.coords:
             u[c.command] = float(r.get(c.keys[0], 0.0))

@@ -144,6 +144,8 @@ class StateFeedback(Controller):
         return np.concatenate([meas, v])
 
     def step(self, t, y, r, estimate):
+        """``u = -K x + F_hat/input_gain`` (P2 eq. 6) on the state built from the measured ``y`` (velocities by
+        differences or an observer's ``estimate``) about the reference ``r``."""
         x = self.estimate_state(y, estimate)
         xd = np.array([r.get(k, 0.0) for k in self._keys])
         u = -self.params.input_scale * float(self.K @ (x - xd))

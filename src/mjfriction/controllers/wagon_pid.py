@@ -62,6 +62,8 @@ class WagonPID(Controller):
         self.integral = 0.0
 
     def step(self, t, y, r, estimate):
+        """P1 eq. 20 at ``t``: ``kp e + kd de/dt + ki int(e)`` on the wagon's measured ``y`` against ``r``, the model
+        terms ``m a_d - (c rho_dot_d + k rho_d)`` fed forward and the observer's ``estimate`` ``F_hat`` added."""
         p, c = self.p, self.c
         e = r["x_d"] - y["x"]
         e_dot = r["v_d"] - y["v"]

@@ -47,6 +47,8 @@ class GymEnv(gymnasium.Env):
         return {k: np.asarray(v, dtype=np.float64) for k, v in ts.observation.items()}
 
     def reset(self, *, seed: int | None = None, options=None):
+        """Gymnasium's reset: the episode's start (``seed`` becomes the scenario's ``run.seed``, the sensors' noise;
+        ``options`` is not used)."""
         super().reset(seed=seed)
         if seed is not None:
             import dataclasses
@@ -57,6 +59,8 @@ class GymEnv(gymnasium.Env):
         return self._obs(ts), {}
 
     def step(self, action):
+        """Gymnasium's step: the ``action`` held for one control period; returns observation, reward, terminated,
+        truncated and info."""
         ts = self._env.step(np.asarray(action, dtype=np.float64))
         last = ts.last()
         terminated = bool(last and ts.discount == 0.0)

@@ -80,6 +80,7 @@ class ScenarioTask(base.Task):
         return self._cmd
 
     def action_spec(self, physics):
+        """The action's bounds for ``physics``: -1..1 (normalised) or the commands' physical range."""
         names, scales = self._commands(physics)
         bound = scales if self.physical_actions else np.ones(len(names))
         return specs.BoundedArray(shape=(len(names),), dtype=np.float64, minimum=-bound, maximum=bound,
@@ -99,6 +100,8 @@ class ScenarioTask(base.Task):
 
     # -- episode -------------------------------------------------------------------------------------------
     def initialize_episode(self, physics) -> None:
+        """The scenario's start on ``physics`` (the plant's initial state, friction states at rest, the sensors
+        reset)."""
         start_episode(physics)
         self._sensors = Sensors(self._sensor_params(physics), np.random.default_rng(self.sc.run.seed))
         self._sensors.reset()
@@ -107,6 +110,7 @@ class ScenarioTask(base.Task):
         self._measure(physics)
 
     def before_step(self, action, physics) -> None:
+        """Hold the ``action`` (scaled to the commands) on ``physics`` for the control period."""
         names, scales = self._commands(physics)
         a = np.asarray(action, dtype=float).reshape(-1)
         u = np.clip(a, -scales, scales) if self.physical_actions else np.clip(a, -1.0, 1.0) * scales
@@ -114,6 +118,7 @@ class ScenarioTask(base.Task):
         physics.plant.prescribe(physics.data.time)
 
     def after_step(self, physics) -> None:
+        """After the physics steps of a period: impose the plant's inputs on ``physics`` and sample the sensors."""
         physics.plant.prescribe(physics.data.time)
         self._measure(physics)
 
@@ -133,6 +138,7 @@ class ScenarioTask(base.Task):
         return self._last
 
     def get_observation(self, physics):
+        """The sensors' measurements, the reference and the error of the tracked coordinates on ``physics``."""
         y, r, e = self._observed(physics)
         names = self.observation_names(physics)
         obs = collections.OrderedDict()
@@ -142,10 +148,14 @@ class ScenarioTask(base.Task):
         return obs
 
     def get_reward(self, physics) -> float:
+        """The mean over the tracked coordinates of ``exp(-(e/reward_scale)^2)`` of their measured error ``e`` on
+        ``physics`` (1 on target)."""
         e = self._observed(physics)[2]
         return float(np.mean(np.exp(-(e / self.reward_scale) ** 2))) if len(e) else 0.0
 
     def get_termination(self, physics):
+        """End the episode (discount 0) where a true signal of ``physics`` is not finite or passes its ``[limits]``
+        bound; None otherwise."""
         st = physics.plant.true_state()
         for key, bound in self.sc.limits.items():
             v = st.get(key)

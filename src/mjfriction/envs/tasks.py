@@ -71,6 +71,7 @@ class WagonTracking(_TrueStateTask):
     """Follow P1's ramp ``x_d(t)`` with the force on the wagon (P1 section IV)."""
 
     def get_observation(self, physics):
+        """The wagon's true position and velocity, the driver's position and the error to P1's ramp on ``physics``."""
         s = physics.plant.true_state()
         e = self.sc.reference(float(physics.data.time))["x_d"] - s["x"]
         return collections.OrderedDict(position=np.array([s["x"]]), velocity=np.array([s["v"]]),
@@ -81,12 +82,14 @@ class PendulumBalance(_TrueStateTask):
     """Keep both links upright, the cart near the centre, from P2's initial state."""
 
     def get_observation(self, physics):
+        """The true cart position, link angles and their velocities, and the full state, on ``physics``."""
         s = physics.plant.true_state()
         return collections.OrderedDict(position=np.array([s["x"], s["th1"], s["phi"]]),
                                        velocity=np.array([s["v"], s["w1"], s["phi_v"]]),
                                        state=np.array([s[k] for k in ("x", "th1", "th2", "v", "w1", "w2")]))
 
     def get_reward(self, physics) -> float:
+        """``exp(-(th1^2 + th2^2)/0.05^2 - (x/0.2)^2)`` of ``physics``' true state: 1 upright at the rail's centre."""
         s = physics.plant.true_state()
         return float(np.exp(-(s["th1"] ** 2 + s["th2"] ** 2) / 0.05 ** 2 - (s["x"] / 0.2) ** 2))
 
@@ -95,6 +98,7 @@ class RotorPositioning(_TrueStateTask):
     """Bring both inertias to ``setpoint`` (rad) from the plant's initial angles (P3 Fig. 4.2: to 0 rad)."""
 
     def get_observation(self, physics):
+        """Both rotors' true angles and velocities and their error to the set-point on ``physics``."""
         s = physics.plant.true_state()
         pos = np.array([s["q1"], s["q2"]])
         return collections.OrderedDict(position=pos, velocity=np.array([s["w1"], s["w2"]]),
@@ -105,6 +109,7 @@ class ServoStep(_TrueStateTask):
     """Follow a step to ``setpoint`` (m) from rest at 0 (P0 Fig. 4: 2 m)."""
 
     def get_observation(self, physics):
+        """The servo mass's true position and velocity and its error to the step's set-point on ``physics``."""
         s = physics.plant.true_state()
         return collections.OrderedDict(position=np.array([s["x"]]), velocity=np.array([s["v"]]),
                                        error=np.array([self.setpoint - s["x"]]))

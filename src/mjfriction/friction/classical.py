@@ -54,6 +54,7 @@ class Classical(StaticFrictionLaw):
                                search=(0.0, 1.0))
 
     def validate(self, prefix: str) -> None:
+        """Refuse a kinetic level above its direction's static level (``prefix``: the table's key)."""
         if self.fk_pos > self.fs_pos:
             raise ConfigError(
                 f"{prefix}.fk_pos", f"a kinetic level <= fs_pos = {self.fs_pos:g}", got=self.fk_pos, has_got=True
@@ -64,9 +65,12 @@ class Classical(StaticFrictionLaw):
             )
 
     def slip_force(self, v, s):
+        """Kinetic plus viscous friction of the direction ``s``: ``fk_pos + viscous_pos v`` (s > 0) or ``-fk_neg +
+        viscous_neg v`` (P4 eqs. 1, 6, 9)."""
         if s > 0:
             return self.fk_pos + self.viscous_pos * v
         return -self.fk_neg + self.viscous_neg * v
 
     def breakaway(self, s):
+        """The static level of the direction ``s``: ``fs_pos`` or ``fs_neg`` (P4 eq. 1)."""
         return self.fs_pos if s > 0 else self.fs_neg

@@ -79,8 +79,11 @@ class Dahl(FrictionLaw):
         return (0.0,)
 
     def step(self, v, state, ctx, h):
+        """The force ``F`` now and after ``h`` with ``v`` held: Dahl's ``dF/dx = sigma |1 - F sgn(v)/Fc|^i sgn(1 - F
+        sgn(v)/Fc)`` solved exactly (P4 eqs. 2-3; Dahl 1968)."""
         f = float(state[0])
         return f, (dahl_relax(f, v, h, self.sigma, self.fc, self.exponent),)
 
     def steady(self, v):
+        """The friction at constant velocity ``v`` (array): ``Fc sgn(v)`` (P4 eq. 3's fixed point)."""
         return self.fc * np.sign(np.asarray(v, dtype=float))

@@ -140,9 +140,12 @@ class ExtendedFriction(StaticFrictionLaw):
         return f
 
     def slip_force(self, v, s):
+        """``s level(v) + friction_viscous v``: the load-dependent Stribeck level of BAM's models M1-M6 plus viscous
+        friction (Duclusaud & Passault)."""
         return s * self.level(v) + self.friction_viscous * v
 
     def breakaway(self, s):
+        """The level at zero velocity, ``level(0)`` (BAM's static friction with its load terms)."""
         return self.level(0.0)
 
 

@@ -59,19 +59,25 @@ class Karnopp(FrictionLaw):
     )
 
     def validate(self, prefix: str) -> None:
+        """Refuse a Coulomb level above the static one (``prefix``: the table's key)."""
         if self.fc > self.fs:
             raise ConfigError(f"{prefix}.fc", f"a Coulomb level <= fs = {self.fs:g}", got=self.fc, has_got=True)
 
     def role(self, v, state):
+        """``HELD`` inside the stick band ``|v| < dv`` with the dead-beat band force, else ``FREE`` (P0 section 2)."""
         return HELD if (self.deadbeat and abs(v) < self.dv) else FREE
 
     def hold_limit(self, s):
+        """The static level ``fs``: the most the band holds (P0 section 2)."""
         return self.fs
 
     def breakaway_force(self, s):
+        """``s fs``, no state (Karnopp 1985: breaking away from the band at the static level)."""
         return s * self.fs, ()
 
     def step(self, v, state, ctx, h):
+        """Outside the band ``fc sgn(v) + viscous v``; inside it the force that cancels the rest of the applied force,
+        saturated at ``fs`` (P0 section 2), or the stick solve's dead-beat band force (``deadbeat``)."""
         if abs(v) >= self.dv:
             return self.fc * sgn(v) + self.viscous * v, ()
         if ctx is None:
@@ -84,5 +90,6 @@ class Karnopp(FrictionLaw):
         return math.copysign(min(abs(f), self.fs), f), ()
 
     def steady(self, v):
+        """The friction at constant velocity ``v`` (array): ``fc sgn(v) + viscous v`` outside the band, 0 inside."""
         v = np.asarray(v, dtype=float)
         return np.where(np.abs(v) >= self.dv, self.fc * np.sign(v) + self.viscous * v, 0.0)

@@ -64,6 +64,7 @@ class LuGre(FrictionLaw):
                       min=0.0, exclusive_min=True, search=(0.01, 3.0))
 
     def validate(self, prefix: str) -> None:
+        """Refuse a Coulomb level above the static one (``prefix``: the table's key)."""
         if self.fc > self.fs:
             raise ConfigError(f"{prefix}.fc", f"a Coulomb level <= fs = {self.fs:g}", got=self.fc, has_got=True)
 
@@ -75,6 +76,9 @@ class LuGre(FrictionLaw):
         return (0.0,)
 
     def step(self, v, state, ctx, h):
+        """``sigma0 z + sigma1 dz/dt + sigma2 v`` and the bristle state after ``h``: ``dz/dt = v - sigma0 |v| z /
+        g(v)`` solved exactly with ``v`` held, the damping on the step's mean bristle rate (Canudas de Wit et al.
+        1995, eqs. 2-4)."""
         z = float(state[0])
         if v == 0.0:
             return self.sigma0 * z, (z,)
@@ -83,5 +87,6 @@ class LuGre(FrictionLaw):
         return self.sigma0 * z + self.sigma1 * (z_new - z) / h + self.sigma2 * v, (z_new,)
 
     def steady(self, v):
+        """The friction at constant velocity ``v`` (array): ``g(v) sgn(v) + sigma2 v``, the law's steady state."""
         v = np.asarray(v, dtype=float)
         return (self.fc + (self.fs - self.fc) * np.exp(-((v / self.vs) ** 2))) * np.sign(v) + self.sigma2 * v

@@ -69,6 +69,8 @@ class ModifiedDahl(FrictionLaw):
         return (0.0,)
 
     def step(self, v, state, ctx, h):
+        """``z + alpha2 v`` and ``z`` after ``h``: ``eps dz/dt = -|v| z + |v| f(v)`` solved exactly, or P2's recursion
+        eq. 9 (``discretisation``; P2 eqs. 7-9)."""
         z = float(state[0])
         force = z + self.alpha2 * v
         if self.discretisation == "exact":
@@ -79,5 +81,7 @@ class ModifiedDahl(FrictionLaw):
         return force, (z_new,)
 
     def steady(self, v):
+        """The friction at constant velocity ``v`` (array): ``f(v) sgn(v) + alpha2 v`` with ``f(v) = alpha0 + alpha1
+        exp(-(v/v0)^2)`` (P2 eq. 8)."""
         v = np.asarray(v, dtype=float)
         return (self.alpha0 + self.alpha1 * np.exp(-((v / self.v0) ** 2))) * np.sign(v) + self.alpha2 * v

@@ -45,12 +45,15 @@ class Stribeck(StaticFrictionLaw):
     )
 
     def validate(self, prefix: str) -> None:
+        """Refuse a kinetic level above the static one (``prefix``: the table's key)."""
         if self.fk > self.fs:
             raise ConfigError(f"{prefix}.fk", f"a kinetic level <= fs = {self.fs:g}", got=self.fk, has_got=True)
 
     def slip_force(self, v, s):
+        """``(Fk + (Fs - Fk) exp(-(|v|/Vstr)^delta)) s + mu v`` (P4 eq. 4)."""
         drop = (self.fs - self.fk) * math.exp(-((abs(v) / self.v_stribeck) ** self.shape))
         return (self.fk + drop) * s + self.viscous * v
 
     def breakaway(self, s):
+        """The static level ``Fs`` (P4 eq. 4 at v = 0)."""
         return self.fs

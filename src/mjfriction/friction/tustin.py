@@ -56,6 +56,7 @@ class Tustin(StaticFrictionLaw):
     )
 
     def validate(self, prefix: str) -> None:
+        """Refuse a dynamic level ``mu`` above the static ``alpha0`` (``prefix``: the table's key)."""
         if self.mu > self.alpha0:
             raise ConfigError(f"{prefix}.mu", f"a dynamic level <= alpha0 = {self.alpha0:g} (the static level: a law "
                               "whose friction rises as the joint breaks away has no stick-slip)", got=self.mu,
@@ -74,8 +75,10 @@ class Tustin(StaticFrictionLaw):
         return self.sigma(v), self.known(v)
 
     def slip_force(self, v, s):
+        """``max(mu + (alpha0 - mu) exp(-|v|/x_stri) - alpha2 |v|, 0) s`` (P1 eqs. 11, 15, 17-18)."""
         e = math.exp(-abs(v) / self.x_stri)
         return max(self.mu + (self.alpha0 - self.mu) * e - self.alpha2 * abs(v), 0.0) * s
 
     def breakaway(self, s):
+        """The static level ``alpha0`` (the law at v = 0)."""
         return self.alpha0

@@ -48,6 +48,7 @@ class Walrath(FrictionLaw):
     )
 
     def validate(self, prefix: str) -> None:
+        """Refuse both or neither of ``sigma`` and ``omega`` positive (``prefix``: the table's key)."""
         if (self.sigma > 0.0) == (self.omega > 0.0):
             raise ConfigError(f"{prefix}.sigma", "exactly one of sigma and omega to be positive",
                               got=(self.sigma, self.omega), has_got=True)
@@ -62,8 +63,11 @@ class Walrath(FrictionLaw):
         return (0.0,)
 
     def step(self, v, state, ctx, h):
+        """The force ``Tf`` now and its state after ``h``: the exact solution of ``tau dTf/dt + Tf = Tc sgn(v)`` over
+        the step, ``1/tau`` from :meth:`rate` (P4 eqs. 12-13)."""
         tf = float(state[0])
         return tf, (exp_relax(tf, self.tc * sgn(v), self.rate(v), h),)
 
     def steady(self, v):
+        """The friction at constant velocity ``v`` (array): ``Tc sgn(v)`` (P4 eq. 12's fixed point)."""
         return self.tc * np.sign(np.asarray(v, dtype=float))

@@ -130,6 +130,9 @@ class AdaptiveRegressor(Observer):
         return {"F_hat": f, "fk_hat": float(fk), **{f"p{i + 1}": float(x) for i, x in enumerate(self.theta)}}
 
     def update(self, t, y, r, u_prev):
+        """One period of AEC II (P4 eqs. 7-11): the parameters along the regressor ``phi(v)`` driven by ``e1 = de/dt +
+        psi e + psi_i int(e)`` of the measured ``y`` against ``r``, clipped to their bounds; returns the friction
+        estimate."""
         e = r["x_d"] - y["x"]
         e1 = (r["v_d"] - y["v"]) + self.p.psi * e + self.p.psi_integral * self.integral
         self.integral += self.T * e

@@ -98,6 +98,8 @@ class FriedlandPark(Observer):
         return {"F_hat": mu_hat * sigma + known, "mu_hat": mu_hat}
 
     def update(self, t, y, r, u_prev):
+        """One period of the Friedland-Park observer (P1 eqs. 23-24) from the measured ``y`` and last command ``u``
+        (``r`` names the rest direction); returns ``F_hat`` and ``mu_hat``."""
         p, c = self.p, self.c
         v = y["v"]
         if self._last is not None:  # advance z over the last period with the data of its start

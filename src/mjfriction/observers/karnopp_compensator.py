@@ -55,6 +55,8 @@ class KarnoppCompensator(Observer):
         self._f = 0.0
 
     def update(self, t, y, r, u_prev):
+        """P0 eq. 3 from the measured velocity in ``y``, times ``g``: ``fc sgn(v)`` outside the band ``|v| > dv``,
+        inside it ``fs`` in the direction of the controller's last force without the compensation."""
         v = y["v"]
         p = self.p
         f = p.fc * sgn(v) if abs(v) > p.dv else p.fs * sgn(self._fe)
@@ -62,4 +64,6 @@ class KarnoppCompensator(Observer):
         return {"F_hat": self._f}
 
     def applied(self, u) -> None:
+        """Keep the controller's force ``u`` less the compensation last added: the direction the band's ``fs`` takes
+        next."""
         self._fe = float(next(iter(u.values()))) - self._f  # the controller's force, without the compensation

@@ -80,6 +80,8 @@ class MdDahl(Observer):
         self.diff.reset()
 
     def update(self, t, y, r, u_prev):
+        """One period of the modified-Dahl compensator (P2 eqs. 7-9) on the velocity estimated from the measured ``y``;
+        returns ``F_hat``."""
         _xf, (v,) = self.diff.update([y["x"]])
         force, self.z = self.law.step(v, self.z, None, self.T)  # F_hat(k) = z(k) + alpha2 v(k); z(k+1) by eq. 9
         return {"F_hat": force, "v_hat": v, "switched": float(abs(v) > self.v_switch)}

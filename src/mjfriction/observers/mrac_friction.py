@@ -70,6 +70,8 @@ class MracFriction(Observer):
         self.ef = 0.0
 
     def update(self, t, y, r, u_prev):
+        """One period of AEC I (P4 eq. 6, Gilbert & Winston's MRAC): the two kinetic levels driven by the filtered error
+        of the measured ``y`` against ``r``, clipped; returns ``F_hat`` and the levels."""
         p = self.p
         e = r["x_d"] - y["x"]
         self.ef = self.decay * self.ef + (1 - self.decay) * ((r["v_d"] - y["v"]) + p.lam * e)

@@ -127,6 +127,8 @@ class ReducedOrder(_VelocityObserver):
         self._xm_prev = None
 
     def update(self, t, y, r, u_prev):
+        """One period of the reduced-order velocity observer (P3 eqs. 3.3-3.5) from the measured positions ``y``, its
+        own compensation held over the period; returns the velocity estimates and the Coulomb compensation."""
         xm = self._xm(y)
         if self.z is None:  # start at rest: xu_hat = 0
             self.z = -self.L @ xm
@@ -188,6 +190,8 @@ class FullOrder(_VelocityObserver):
         self._y_prev = None
 
     def update(self, t, y, r, u_prev):
+        """One period of the full-order observer (a predictor) from the measured positions ``y``, its own compensation
+        held over the period; returns the velocity estimates and the Coulomb compensation."""
         xm = self._xm(y)
         if self.x is None:
             self.x = np.concatenate([xm, np.zeros(len(self.A) - self.m)])

@@ -69,6 +69,8 @@ class WalrathPredictor(Observer):
         self.sumsq = 0.0
 
     def update(self, t, y, r, u_prev):
+        """One period of AEC III (P4 eqs. 12-13): Walrath's predictor with ``omega`` scheduled on the RMS velocity of
+        the measured ``y``; returns the friction prediction."""
         p = self.p
         v = y["v"]
         if len(self.buf) == self.buf.maxlen:

@@ -115,6 +115,8 @@ class DCMotor(Plant):
     bodies: ClassVar[tuple[str, ...]] = ("rotor",)
 
     def edit_spec(self, spec: mujoco.MjSpec) -> None:
+        """Set the rotor's inertia, the hinge's damping, the motor's gain and voltage range from the parameters (P4 eq.
+        5) on ``spec``."""
         p: DCMotorParams = self.params
         body = spec.body("rotor")
         body.inertia = [p.inertia / 2, p.inertia / 2, p.inertia]

@@ -116,6 +116,8 @@ class MjcfPlant(Plant):
 
     @classmethod
     def declare(cls, params: MjcfParams, model: str | None = None) -> Contract:
+        """The contract read from the MJCF file ``model`` (its joints, actuators and sensors) with ``params``' choices
+        (tracked joints, friction joints)."""
         if model is None:
             raise ValueError("an MJCF plant needs the model's path")
         m = read_model(model)

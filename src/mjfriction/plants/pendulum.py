@@ -159,6 +159,8 @@ class Pendulum(Plant):
     bodies: ClassVar[tuple[str, ...]] = ("cart", "link1", "link2", "link2_tip")
 
     def edit_spec(self, spec: mujoco.MjSpec) -> None:
+        """Set gravity, the cart's mass, the links' masses, centres, inertias and lengths, the joints' damping, the
+        motor's gain and range and the rail's stops from the parameters (P2) on ``spec``."""
         p: PendulumParams = self.params
         spec.option.gravity = [0.0, 0.0, -p.gravity]
         cart = spec.body("cart")

@@ -101,6 +101,8 @@ class Rotor(Plant):
     bodies: ClassVar[tuple[str, ...]] = ("motor", "load")
 
     def edit_spec(self, spec: mujoco.MjSpec) -> None:
+        """Set the two rotors' inertias, the belt's stiffness and damping and the motor's gain from the parameters (P3)
+        on ``spec``."""
         p: RotorParams = self.params
         for body, J in (("motor", p.J1), ("load", p.J2)):
             spec.body(body).inertia = [J, J, J]  # about the z axis J; the others do not move

@@ -55,6 +55,7 @@ class Servo(Plant):
     bodies: ClassVar[tuple[str, ...]] = ("mass",)
 
     def edit_spec(self, spec: mujoco.MjSpec) -> None:
+        """Set the servo's mass from the parameters (P0) on ``spec``."""
         spec.body("mass").mass = self.params.mass
 
     def post_compile(self) -> None:

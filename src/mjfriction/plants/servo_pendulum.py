@@ -124,6 +124,8 @@ class ServoPendulum(Plant):
     bodies: ClassVar[tuple[str, ...]] = ("arm", "mass")
 
     def edit_spec(self, spec: mujoco.MjSpec) -> None:
+        """Set the mass and its arm (length, rest offset ``q_offset``, a uniform rod's mass), the shaft's armature and
+        the motor's gains for the firmware's mode from the parameters on ``spec`` (BAM's Pendulum)."""
         p: ServoPendulumParams = self.params
         mass = spec.body("mass")
         mass.mass = p.mass

@@ -84,6 +84,8 @@ class Wagon(Plant):
     bodies: ClassVar[tuple[str, ...]] = ("driver", "wagon")
 
     def edit_spec(self, spec: mujoco.MjSpec) -> None:
+        """Set the wagon's mass, the string's stiffness and damping, and the start (the preload's stretch, the drive's
+        velocity) from the parameters (P1 section IV) on ``spec``."""
         p: WagonParams = self.params
         spec.geom("wagon_geom").mass = p.mass
         t = spec.tendon("string")
@@ -111,6 +113,7 @@ class Wagon(Plant):
         return self._x10 + self._v1 * t, self._v1
 
     def prescribe(self, t: float) -> None:
+        """The driver's position and velocity at ``t``: the string's far end moving at the drive velocity."""
         x1, v1 = self.driver(t)
         self.data.qpos[self._qx1] = x1
         self.data.qvel[self._vx1] = v1

@@ -69,6 +69,8 @@ class NativeDCMotor(DCMotor):
         super().__init__(params, {}, physics_dt=physics_dt)
 
     def edit_spec(self, spec: mujoco.MjSpec) -> None:
+        """The plant's edits, then MuJoCo's native ``dcmotor`` actuator on ``spec`` with LuGre and cogging in place of
+        the testbed's friction and ripple."""
         super().edit_spec(spec)  # same inertia, damping, gear and ctrlrange edits as our plant
         p, law, mp = self.params, self.law, self.mapping
         for name in ("rotor_friction", "motor"):
