@@ -1,5 +1,5 @@
 """The one registry: every kind of part is a :class:`Kind` with the same three doors, ``register``, ``get`` and
-``names``, under one lock, one naming rule and one clash rule; :data:`KINDS` lists them.
+``names``, one naming rule and one clash rule, one lock over every loader and cache; :data:`KINDS` lists them.
 
 The kinds: friction ``laws``, ``plants``, ``controllers``, ``observers``, servo ``actuators`` (descriptions),
 generic ``metric_families`` and the papers' ``metrics``, sweep ``reports``, CLI ``commands``, the papers'
@@ -50,7 +50,9 @@ __all__ = [
 NAME_RULE = re.compile(r"[A-Za-z][A-Za-z0-9_-]*")
 """The one naming rule of every kind: a letter, then letters, digits, ``_`` and ``-``."""
 
-_lock = threading.RLock()  # the one lock: every registration, load and cache, by any thread
+_lock = threading.RLock()  # the one lock of every loader and cache (held while a plugin imports), any thread
+_entries = threading.Lock()  # held only to change the entries, never while importing: a part registered
+# by a thread that imports its module directly cannot wait on a load holding _lock (that could deadlock)
 
 
 @dataclass(frozen=True)
@@ -189,7 +191,7 @@ class Kind:
         if self.read is not None:
             part = self.read(part)
         names, entry = self._make(part, **info)
-        with _lock:
+        with _entries:
             for name in names:
                 if not isinstance(name, str) or not NAME_RULE.fullmatch(name):
                     raise ValueError(f"a {self.what} needs a name of letters, digits, '_' and '-' starting with a "

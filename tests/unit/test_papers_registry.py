@@ -171,3 +171,29 @@ def test_a_taken_report_or_subcommand_name_is_refused_naming_both_owners():
     with pytest.raises(ValueError, match=r"'crosscheck' is taken by mjfriction\.papers\.p4"):
         registry.commands.register(name="crosscheck", help="h", description="d", configure=lambda p: None)(mine)
     assert registry.commands.get("crosscheck").run is not mine
+
+
+def test_a_part_registers_while_another_thread_loads_a_plugin():
+    """A module imported directly by one thread registers its part while another thread holds the loaders'
+    lock importing a plugin (registration takes its own short lock, never held while importing: waiting on
+    the loaders' lock there could deadlock against Python's import locks). Mutation caught: ``register``
+    under the loaders' lock (the thread below waits until the load ends)."""
+    import threading
+
+    def mine(rows, sweep, out):
+        """A probe report."""
+        return {}
+
+    done = threading.Event()
+
+    def register():
+        registry.reports.register(mine, name="thread_probe_report")
+        done.set()
+
+    with registry._lock:  # a load in progress on this thread
+        t = threading.Thread(target=register)
+        t.start()
+        registered = done.wait(timeout=30)  # microseconds of work; 30 s only bounds a hung thread
+    t.join()
+    registry.reports.entries.pop("thread_probe_report", None)
+    assert registered
