@@ -28,8 +28,8 @@ from pathlib import Path
 __all__ = ["SOURCES", "LIBRARY_NAME", "LIBRARY_DIR", "build", "ensure", "stamp", "BuildError"]
 
 HERE = Path(__file__).parent
-SOURCES = tuple(HERE / f for f in ("config.c", "laws.c", "stick.c", "friction.c", "firmware.c", "servo.c", "bench.c",
-                                   "register.c"))
+SOURCES = tuple(HERE / f for f in ("config.c", "laws.c", "stick.c", "actuator.c", "friction.c", "firmware.c",
+                                   "servo.c", "bench.c", "register.c"))
 """The library's C files, compiled in one call."""
 HEADERS = (HERE / "plugin.h", HERE / "generated" / "params.h")
 """What they include: the internals' header and the tables written from the Python declarations (:mod:`.tables`)."""

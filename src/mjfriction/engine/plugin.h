@@ -103,7 +103,7 @@ void firmware_init(Firmware* s);
 void firmware_update(const Firmware* s, double goal_smooth, double goal, double q, double dq, double period,
                      double enable, double* out);
 
-// register.c
+// actuator.c
 int register_actuator_plugin(const char* name, int nattribute, const char* const* attributes,
                              int (*nstate)(const mjModel*, int), int (*init)(const mjModel*, mjData*, int),
                              void (*destroy)(mjData*, int), void (*reset)(const mjModel*, mjtNum*, void*, int),

@@ -27,28 +27,7 @@ MJF_API const char* mjfriction_servo_key(int k) { return (k >= 0 && k < NSERVO) 
 MJF_API int mjfriction_law_width(void) { return NPARAM; }
 
 // --------------------------------------------------------------------------------------------------------
-// Registration
-
-int register_actuator_plugin(const char* name, int nattribute, const char* const* attributes,
-                                    int (*nstate)(const mjModel*, int), int (*init)(const mjModel*, mjData*, int),
-                                    void (*destroy)(mjData*, int),
-                                    void (*reset)(const mjModel*, mjtNum*, void*, int),
-                                    void (*compute)(const mjModel*, mjData*, int, int),
-                                    void (*advance)(const mjModel*, mjData*, int)) {
-  mjpPlugin plugin;
-  mjp_defaultPlugin(&plugin);
-  plugin.name = name;
-  plugin.capabilityflags |= mjPLUGIN_ACTUATOR;
-  plugin.nattribute = nattribute;
-  plugin.attributes = attributes;
-  plugin.nstate = nstate;
-  plugin.init = init;
-  plugin.destroy = destroy;
-  plugin.reset = reset;
-  plugin.compute = compute;
-  plugin.advance = advance;
-  return mjp_registerPlugin(&plugin);
-}
+// Registration: each plugin registers itself (friction.c, servo.c, through actuator.c)
 
 mjPLUGIN_LIB_INIT(mjfriction) {
   friction_register();
