@@ -122,8 +122,10 @@ class GymId:
 def _owner(obj: Any) -> str:
     if not hasattr(obj, "__qualname__") and getattr(obj, "path", None):  # a part read from a file: the file
         return str(obj.path)
-    if isinstance(obj, (Reproduction, GymId)):
-        return f"{obj.module if isinstance(obj, Reproduction) else obj.scenario}"
+    if isinstance(obj, Reproduction):
+        return obj.module
+    if isinstance(obj, GymId):
+        return obj.scenario
     if isinstance(obj, (MetricFunction, Family)):  # an entry wrapping a function: the function
         obj = obj.fn
     elif isinstance(obj, Subcommand):
@@ -684,16 +686,3 @@ def index_text(plugin: str) -> str:
 
 def _summary_line(fn: Callable) -> str:
     return ((fn.__doc__ or "").strip().splitlines() or [""])[0]
-
-
-def write_indexes() -> list[Path]:
-    """Rewrite every plugin's :data:`INDEX` of this distribution (``mjfriction docs``); returns the files."""
-    out = []
-    for plugin, module in _plugins().items():
-        where = _index_file(module)
-        if where.is_relative_to(Path(__file__).parent):
-            where.write_text(index_text(plugin), encoding="utf-8")
-            out.append(where)
-    with _lock:
-        _cache.pop("indexes", None)
-    return out

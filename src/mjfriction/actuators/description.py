@@ -255,7 +255,8 @@ def known() -> dict[str, Description]:
     """Every description by name (aliases not repeated): the shipped ones and those registered
     (``actuators.register`` of :mod:`mjfriction.plugins`, or an installed package's entry point in the group
     ``mjfriction.actuators``: a Description or a file path)."""
-    return {n: d for n, d in ((n, registry.actuators.get(n)) for n in registry.actuators.names()) if n == d.name}
+    registry.actuators.names()  # every plugin that may have some loaded
+    return {n: d for n, d in registry.actuators.items() if n == d.name}
 
 
 def _as_description(part):

@@ -92,17 +92,17 @@ def generated_files(docs_dir: Path, report: Path | None = None, code: bool = Tru
     from ..export.plugin_tables import HEADER, header_text
 
     made = {k: fn() for k, fn in sections().items()}
-    out: dict[Path, str] = {}
+    out: dict[Path, str | bytes] = {}
     for page in sorted([*docs_dir.glob("*.md"), docs_dir.parent / "README.md"]):
         text = page.read_text(encoding="utf-8") if page.is_file() else ""
         if MARKER.search(text):
             out[page] = _page(text, made, report, str(page))
-    root = Path(registry.__file__).parent
-    for plugin, module in registry._plugins().items() if code else ():
-        where = registry._index_file(module)
-        if where.is_relative_to(root):
-            out[where] = registry.index_text(plugin)
     if code:
+        root = Path(registry.__file__).parent
+        for plugin, module in registry._plugins().items():
+            where = registry._index_file(module)
+            if where.is_relative_to(root):
+                out[where] = registry.index_text(plugin)
         out[HEADER] = header_text()
     if report is not None:
         out.update({png: src.read_bytes() for png, src in report_figures(docs_dir, report).items()})

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import mujoco
 
+from ..engine import has_kernel
 from ..engine import laws as kernel_laws
 from ..engine.build import _libmujoco
 from ..engine.export import plugin_spec, servo_spec
@@ -37,9 +38,9 @@ def export_scenario(path, overrides=(), out=None, plugins=(), native: bool = Fal
                 except ValueError as e:
                     raise ConfigError(f"friction.{joint}.law", str(e), file=str(sc.path), got=law.name,
                                       has_got=True) from None
-            elif law.name not in _kernel_laws():
+            elif not has_kernel(law):
                 raise ConfigError(f"friction.{joint}.law", "a law with a kernel in the engine plugin ("
-                                  + ", ".join(sorted(_kernel_laws())) + "); a law written in Python runs in the "
+                                  + ", ".join(sorted(kernel_laws())) + "); a law written in Python runs in the "
                                   "testbed only", file=str(sc.path), got=law.name, has_got=True)
         firmware = isinstance(plant, ServoPendulum)
         if native:
@@ -161,10 +162,6 @@ def to_xml(spec: mujoco.MjSpec, notes: list[str]) -> str:
     if not full:
         notes.append("this MuJoCo's XML writer keeps 6 significant digits: the file's numbers are rounded")
     return xml
-
-
-def _kernel_laws() -> set[str]:
-    return set(kernel_laws())
 
 
 def write_file(out, text: str, check: bool = False) -> None:
