@@ -33,7 +33,7 @@ void firmware_update(const Firmware* s, double goal_smooth, double goal, double 
   }
   double g = goal_smooth;
   out[0] = goal_smooth;
-  if (s->mode == MODE_VOLTAGE) {
+  if (s->mode == MODE_VOLTAGE) {  // BAM's VoltageControlledActuator (bam/actuator.py), docs/your-own-servo.md
     double duty = (g - q) * s->duty_gain;
     if (v->ff_coulomb != 0.0 || v->ff_viscous != 0.0) {
       double r = (g - before) / period;
@@ -50,7 +50,7 @@ void firmware_update(const Firmware* s, double goal_smooth, double goal, double 
     out[2] = enable;
     return;
   }
-  if (s->mode == MODE_CURRENT_PD) {
+  if (s->mode == MODE_CURRENT_PD) {  // BAM's ErobActuator (bam/erob/actuator.py): current PD, back-EMF bounds
     double amps = (g - q) * v->kp - v->damping * sqrt(v->kp) * dq;
     amps = clip(amps, -v->max_current, v->max_current) * enable;
     double bound = v->kt / v->R * v->vin;
@@ -59,6 +59,7 @@ void firmware_update(const Firmware* s, double goal_smooth, double goal, double 
     out[2] = 0.0;
     return;
   }
+  // torque_pd: BAM's UnitreeGo1Actuator (bam/unitree/actuator.py), a torque PD
   double tau = (g - q) * v->kp * v->torque_ratio - v->damping * dq;
   out[1] = clip(tau, -v->max_torque, v->max_torque) * enable;
   out[2] = 0.0;
